@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark and end-to-end runs); not part of CTest.

@@ -1,0 +1,44 @@
+# Helpers that keep every target's CMakeLists short and alike.
+
+set(BORESIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# boresight_add_library(NAME SOURCES ... DEPS ...)
+#   A static library for one core layer. Headers are included as
+#   "core/<layer>/<file>.h" from the repository root.
+function(boresight_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+  target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# boresight_add_test(NAME SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s] [XVFB])
+#   A GoogleTest executable registered with CTest. Tests find the real sample data
+#   through BORESIGHT_SHARED_DATA_DIR and scratch space through the working directory.
+#   XVFB: the test needs a display and runs under xvfb-run.
+function(boresight_add_test name)
+  cmake_parse_arguments(ARG "XVFB" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gmock GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    BORESIGHT_SHARED_DATA_DIR="${BORESIGHT_SHARED_DATA_DIR}"
+    BORESIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    BORESIGHT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set(work_dir "${CMAKE_CURRENT_BINARY_DIR}/${name}.work")
+  file(MAKE_DIRECTORY "${work_dir}")
+  if(ARG_XVFB)
+    find_program(XVFB_RUN xvfb-run REQUIRED)
+    add_test(NAME ${name}
+             COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:${name}>
+             WORKING_DIRECTORY "${work_dir}")
+  else()
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY "${work_dir}")
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()

@@ -1,0 +1,1 @@
+# Layer 'calibration': sources are added by its implementation.

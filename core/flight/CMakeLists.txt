@@ -1,0 +1,1 @@
+# Layer 'flight': sources are added by its implementation.

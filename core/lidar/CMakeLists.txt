@@ -1,0 +1,1 @@
+# Layer 'lidar': sources are added by its implementation.

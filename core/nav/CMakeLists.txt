@@ -1,0 +1,1 @@
+# Layer 'nav': sources are added by its implementation.

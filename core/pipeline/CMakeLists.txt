@@ -1,0 +1,1 @@
+# Layer 'pipeline': sources are added by its implementation.

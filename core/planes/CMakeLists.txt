@@ -1,0 +1,1 @@
+# Layer 'planes': sources are added by its implementation.

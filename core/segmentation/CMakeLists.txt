@@ -1,0 +1,1 @@
+# Layer 'segmentation': sources are added by its implementation.

@@ -1,0 +1,1 @@
+# Layer 'sim': sources are added by its implementation.

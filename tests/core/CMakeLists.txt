@@ -1,0 +1,2 @@
+add_subdirectory(util)
+add_subdirectory(geometry)
