@@ -1,0 +1,52 @@
+#pragma once
+// Streaming access to a LiDAR recording. Readers never hold the whole recording: each
+// ReadBatch() call decodes the next packets and returns their points in time order.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/lidar/lidar_point.h"
+
+namespace boresight {
+
+struct LidarReaderOptions {
+  std::string format = "velodyne-pcap";  // the manifest's lidar.format
+  std::string model = "VLP-16";          // VLP-16, VLP-32C, HDL-32E
+  std::string calibration_xml;           // optional Velodyne/VeloView XML; empty = built-in table
+  int leap_seconds = 18;                 // GPS - UTC, s
+  double min_range_m = 0.5;              // closer returns are dropped (hits on the airframe)
+  double max_range_m = 200.0;
+  bool keep_second_returns = false;      // dual-return captures: also keep the non-strongest
+  void Check() const;                    // throws Error explaining a bad option
+};
+
+struct LidarReadStats {
+  std::uint64_t bytes_read = 0;
+  std::uint64_t data_packets = 0;
+  std::uint64_t position_packets = 0;
+  std::uint64_t other_packets = 0;       // non-Velodyne traffic, skipped
+  std::uint64_t points = 0;              // points returned so far
+  double first_time_gps_sow = 0.0;
+  double last_time_gps_sow = 0.0;
+  std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
+};
+
+class LidarReader {
+ public:
+  virtual ~LidarReader() = default;
+  // Clears `batch` and fills it with the next points (time order). Returns false at the end
+  // of the recording (batch then empty). Throws Error naming the file, the byte offset and
+  // the problem for bad input.
+  virtual bool ReadBatch(LidarPoints* batch) = 0;
+  // Fraction of the file consumed, for progress bars.
+  virtual double FractionRead() const = 0;
+  virtual const LidarReadStats& stats() const = 0;
+};
+
+// Opens `path` with the reader for options.format. Throws Error for unknown formats and
+// unreadable files.
+std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
+                                             const LidarReaderOptions& options);
+
+}  // namespace boresight

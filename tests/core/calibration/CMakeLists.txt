@@ -1,0 +1,1 @@
+# Tests for core/calibration: added by its implementation.

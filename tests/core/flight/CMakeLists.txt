@@ -1,0 +1,1 @@
+# Tests for core/flight: added by its implementation.

@@ -1,0 +1,1 @@
+# Tests for core/lidar: added by its implementation.

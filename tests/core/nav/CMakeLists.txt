@@ -1,0 +1,1 @@
+# Tests for core/nav: added by its implementation.

@@ -1,0 +1,1 @@
+# Tests for core/pipeline: added by its implementation.

@@ -1,0 +1,1 @@
+# Tests for core/planes: added by its implementation.

@@ -1,0 +1,1 @@
+# Tests for core/segmentation: added by its implementation.

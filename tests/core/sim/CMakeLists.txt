@@ -1,0 +1,1 @@
+# Tests for core/sim: added by its implementation.
