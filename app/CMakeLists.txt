@@ -11,6 +11,8 @@ foreach(layer boresight_sim boresight_pipeline)
   endif()
 endforeach()
 
+install(TARGETS boresight RUNTIME DESTINATION bin)
+
 # boresight-studio: the desktop application (Qt 6 + VTK), only with the GUI enabled.
 if(BORESIGHT_BUILD_GUI)
   add_subdirectory(studio)
