@@ -1,0 +1,144 @@
+#pragma once
+// Joint least squares of the extrinsics and the associated planes (a small bundle adjustment):
+//   minimise  sum_i rho( (n_g . p_local_i - d_g)^2 )  [+ lever-arm priors]
+//   p_local_i = local_from_body_i * (body_from_lidar(roll, pitch, yaw, x, y, z) * p_lidar_i)
+// Unknowns: the six extrinsics (deg, m; any of them can be held fixed) and, per plane group g,
+// a unit normal n_g (ceres::SphereManifold<3>) and an offset d_g. Ceres Levenberg-Marquardt
+// with the plane blocks eliminated by the Schur complement.
+//
+// Uncertainty (CovarianceOptions below): the normal matrix of the extrinsics with the planes
+// marginalised (Schur complement) gives the formal covariance, scaled by the a-posteriori
+// residual variance. Points of one plane in one line are not independent (INS errors move
+// them together), so the reported covariance is the larger of the formal one and a
+// cluster-robust (sandwich) one with one cluster per (plane group, line) and per line segment
+// of `cluster_duration_s`.
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/geometry/pose.h"
+#include "core/util/progress.h"
+
+namespace boresight {
+
+enum class RobustLoss { kNone, kHuber, kCauchy };
+const char* ToString(RobustLoss loss);             // "none", "huber", "cauchy"
+RobustLoss RobustLossFromString(const std::string& name);  // case-insensitive; throws Error
+
+// One point of an associated plane, ready for the solver.
+struct SolverPoint {
+  Eigen::Vector3d point_in_lidar_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d local_from_body_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d local_from_body_translation_m = Eigen::Vector3d::Zero();
+  int group = 0;          // plane group index, 0 .. group_count-1
+  int line_id = 0;        // flight line
+  double time_s = 0.0;    // time within the flight (any origin), s; for clustering
+};
+
+// A prior value +- sigma on one lever-arm component.
+struct LeverArmPrior {
+  bool enabled = false;
+  double value_m = 0.0;  // m, body frame
+  double sigma_m = 0.01; // 1 sigma, m
+};
+
+struct SolverOptions {
+  RobustLoss loss = RobustLoss::kHuber;          // robust loss on point-to-plane residuals
+  double loss_scale_m = 0.05;                    // where the robust loss starts to bend, m
+  std::array<bool, 6> fixed = {false, false, false, false, false, false};  // roll..z held fixed
+  std::array<LeverArmPrior, 3> lever_arm_prior;  // x, y, z
+  int max_iterations = 50;                       // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-10;             // relative cost change to stop
+  double parameter_tolerance = 1e-10;            // relative step to stop
+  int num_threads = 2;                           // Ceres threads
+  double cluster_duration_s = 2.0;               // covariance clusters split a line this often, s
+  double max_sigma_angle_deg = 0.02;             // larger 1 sigma: angle "not determined", deg
+  double max_sigma_lever_m = 0.03;               // larger 1 sigma: lever arm "not determined", m
+  double max_correlation = 0.98;                 // |correlation| above which the pair is weak
+
+  void Check() const;
+};
+
+// Per solver iteration (what a live convergence chart needs).
+struct SolverIteration {
+  int iteration = 0;
+  double cost = 0.0;          // 0.5 * sum of squared (robustified) residuals, m^2
+  double cost_change = 0.0;
+  double gradient_norm = 0.0;
+  double step_norm = 0.0;
+  bool step_successful = false;
+  Extrinsics estimate;        // the parameters after this iteration
+};
+
+// Called from the solver's thread after every iteration. Return false to stop the solve
+// (it ends with the current estimate, reported as cancelled).
+using SolverIterationCallback = std::function<bool(const SolverIteration&)>;
+
+struct ParameterVerdict {
+  bool determined = true;
+  double sigma = 0.0;               // 1 sigma, deg or m (infinity when not determined at all)
+  double variance_inflation = 1.0;  // sigma(all free) / sigma(others known)
+  int most_correlated_with = -1;    // parameter index (roll..z), or -1
+  double correlation = 0.0;         // with that parameter
+  std::string advice;               // a sentence for the surveyor, empty when determined
+};
+
+struct ObservabilityReport {
+  std::array<ParameterVerdict, 6> parameters;  // roll, pitch, yaw, x, y, z
+  Eigen::Matrix<double, 6, 1> normal_eigenvalues = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 6> normal_eigenvectors = Eigen::Matrix<double, 6, 6>::Zero();
+  double condition_number = 0.0;  // of the scaled normal matrix of the free parameters
+  std::string Summary() const;    // one line per undetermined parameter, or "all determined"
+};
+
+struct ResidualStatistics {
+  std::size_t count = 0;
+  double rms_m = 0.0;
+  double q0_m = 0, q1_m = 0, median_m = 0, q3_m = 0, q4_m = 0;  // |residual| quartiles
+  static ResidualStatistics Of(std::vector<double> residuals_m);
+};
+
+struct SolverResult {
+  bool converged = false;       // Ceres reported convergence
+  bool cancelled = false;
+  bool usable = false;          // a valid estimate with finite covariance for free parameters
+  std::string message;          // Ceres' brief report, or why it is not usable
+  Extrinsics initial;
+  Extrinsics estimate;
+  std::vector<Eigen::Vector4d> planes;  // per group: normal (x, y, z), offset
+  std::vector<SolverIteration> iterations;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double sigma0_m = 0.0;        // a-posteriori residual standard deviation, m
+  std::size_t point_count = 0;
+  std::size_t group_count = 0;
+  ResidualStatistics residuals_before;  // plain point-to-plane distances at the start
+  ResidualStatistics residuals_after;
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // deg, m
+  Eigen::Matrix<double, 6, 6> correlation = Eigen::Matrix<double, 6, 6>::Identity();
+  ObservabilityReport observability;
+
+  std::array<double, 6> Sigma() const;  // sqrt of the covariance diagonal
+  bool IsSolutionUsable() const { return usable; }
+  std::string BriefReport() const;
+};
+
+// Initial plane parameters per group (normal, offset); `points` hold the group of each point.
+// Throws Error on inconsistent input or bad options; Cancelled is never thrown (see callback).
+SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
+                             const std::vector<Eigen::Vector4d>& initial_planes,
+                             const Extrinsics& initial, const SolverOptions& options,
+                             const SolverIterationCallback& callback = nullptr);
+
+// Verdict per parameter from the Schur-complement normal matrix (free parameters only;
+// deg and m) and the covariance. Exposed for tests.
+ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& normal,
+                                         const Eigen::Matrix<double, 6, 6>& covariance,
+                                         const std::array<bool, 6>& fixed,
+                                         const SolverOptions& options);
+
+}  // namespace boresight

@@ -1,0 +1,189 @@
+#pragma once
+// The calibration engine: from a loaded flight to calibrated extrinsics with honest
+// uncertainty. Each stage is a plain function with an options struct (units, Check()) and a
+// result struct, so the desktop app can run, inspect and redo stages one by one; RunCalibration
+// runs them all (the CLI uses it).
+//
+//   LoadFlight (core/flight)                       -> Flight
+//   SegmentFlight            steady lines          -> SegmentationResult
+//   BuildLineClouds          posed, voxel-thinned  -> std::vector<LineCloud>
+//   GeoreferenceLine[ForDisplay] (core/segmentation/line_cloud.h): fast, for a slider
+//   DetectPlanesInLines      PCL sample consensus  -> std::vector<PlaneDetectionResult>
+//   AssociatePlanes (core/planes/plane_association.h), manual decisions take precedence
+//   SolveCalibration         Ceres bundle adjustment of extrinsics + planes -> SolverResult
+//   RunCalibration           all of it, outer iterations of georeference/detect/associate/solve
+//   Export: core/pipeline/calibration_io.h
+//
+// Threading: every function here is reentrant; nothing keeps references to its arguments
+// after it returns. Observers are called from the thread running the stage.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/calibration/extrinsics_solver.h"
+#include "core/geometry/pose.h"
+#include "core/planes/plane_association.h"
+#include "core/planes/plane_detection.h"
+#include "core/segmentation/flight_lines.h"
+#include "core/segmentation/line_cloud.h"
+#include "core/util/progress.h"
+
+namespace boresight {
+
+struct Flight;  // core/flight/flight.h
+
+// Which points of the associated planes feed the solver.
+struct SamplingOptions {
+  int max_points_per_plane = 400;  // per detected plane (one line), evenly spread; 0 = all
+  double min_point_spacing_m = 0.0;  // extra voxel grid on a plane's points, m; 0 = off
+
+  void Check() const;
+};
+
+struct PipelineOptions {
+  SegmentationOptions segmentation;
+  LineCloudOptions line_cloud;
+  PlaneDetectionOptions planes;
+  AssociationOptions association;
+  SamplingOptions sampling;
+  SolverOptions solver;
+  int max_outer_iterations = 6;       // georeference -> detect -> associate -> solve rounds
+  double outer_tolerance_deg = 2e-4;  // stop when no angle changed more than this, deg
+  double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
+  // First round only: association thresholds are multiplied by this, since planes seen with
+  // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
+  double initial_association_factor = 4.0;
+
+  void Check() const;
+};
+
+// --- options <-> text ----------------------------------------------------------------------
+// Keys are "<section>.<field>", e.g. "planes.distance_threshold_m", "solver.loss",
+// "solver.fixed.z_m", "solver.prior.z_m.sigma_m", "max_outer_iterations".
+std::vector<std::string> PipelineOptionKeys();
+// Throws Error naming the key (unknown key, or a value that does not parse).
+void SetPipelineOption(PipelineOptions* options, const std::string& key, const std::string& value);
+std::string GetPipelineOption(const PipelineOptions& options, const std::string& key);
+// Nested YAML mapping: sections as mappings, fields as scalars.
+std::string PipelineOptionsToYaml(const PipelineOptions& options);
+// Unknown keys throw Error; missing keys keep their defaults. `source` names the origin in
+// error messages.
+PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text,
+                                        const std::string& source = "options");
+
+// --- stages --------------------------------------------------------------------------------
+// Lines of the flight's trajectory, with the LiDAR points inside each counted.
+SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions& options);
+
+// The posed, voxel-thinned cloud of each line (voxel grid laid out with the manifest's
+// initial extrinsics). Lines without points get an empty cloud.
+std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<FlightLine>& lines,
+                                       const LineCloudOptions& options,
+                                       ProgressSink* progress = nullptr);
+
+// Georeferences every line with `extrinsics` and detects its planes.
+std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineCloud>& clouds,
+                                                      const Extrinsics& extrinsics,
+                                                      const PlaneDetectionOptions& options,
+                                                      ProgressSink* progress = nullptr);
+// All planes of all lines in one list (the input of AssociatePlanes).
+std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& detections);
+
+// Solver input from the associated planes: sampled points with their poses, and initial plane
+// parameters per group (fitted to the group's points georeferenced with `extrinsics`).
+struct SolverInput {
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> initial_planes;  // per group: normal, offset
+};
+SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
+                            const std::vector<DetectedPlane>& planes,
+                            const AssociationResult& association, const Extrinsics& extrinsics,
+                            const SamplingOptions& options);
+
+// One solve from `initial` (MakeSolverInput + SolveExtrinsics). Throws Error when there are
+// no associated planes.
+SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
+                              const std::vector<DetectedPlane>& planes,
+                              const AssociationResult& association, const Extrinsics& initial,
+                              const SamplingOptions& sampling, const SolverOptions& options,
+                              const SolverIterationCallback& callback = nullptr);
+
+// --- the controller ------------------------------------------------------------------------
+struct OuterIteration {
+  int index = 0;
+  Extrinsics estimate;            // after this round's solve
+  double cost = 0.0;              // final cost of this round's solve, m^2
+  int solver_iterations = 0;
+  std::size_t planes_detected = 0;
+  std::size_t groups = 0;
+  std::size_t points_used = 0;
+  ResidualStatistics residuals;   // point-to-plane, after this round's solve
+  double max_angle_change_deg = 0.0;  // vs the previous round
+  double max_lever_change_m = 0.0;
+};
+
+// Separation of the associated planes of two lines (the misfit wrong extrinsics cause).
+struct LinePairSeparation {
+  int line_a = 0;
+  int line_b = 0;
+  int shared_groups = 0;
+  double mean_before_m = 0.0;  // with the initial extrinsics
+  double mean_after_m = 0.0;   // with the calibrated extrinsics
+};
+
+struct InputFile {
+  std::string role;  // "manifest", "lidar", "trajectory", "calibration_xml"
+  std::string path;
+  std::uint64_t size_bytes = 0;
+  std::string sha256;
+};
+
+struct StageTiming {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+struct CalibrationResult {
+  bool usable = false;            // a calibration worth writing
+  std::string message;            // why not, or the solver's verdict
+  std::string flight_name;
+  Extrinsics initial;
+  Extrinsics estimate;
+  SolverResult solve;             // the last round's solve (sigma, correlation, observability)
+  std::vector<OuterIteration> history;
+  std::vector<FlightLine> lines;
+  std::vector<LinePairSeparation> line_pairs;
+  std::vector<InputFile> inputs;
+  std::vector<StageTiming> timings;
+  PipelineOptions options;
+  std::string software_version;
+
+  bool IsSolutionUsable() const { return usable; }
+  std::string BriefReport() const;  // a short human summary
+};
+
+// Receives progress from RunCalibration. Calls come from the worker thread and carry copies,
+// so they can be forwarded to another thread as they are. Defaults do nothing.
+class CalibrationObserver : public ProgressSink {
+ public:
+  void Update(const std::string& stage, double fraction) override {}
+  virtual void OnSolverIteration(int outer_iteration, const SolverIteration& iteration) {}
+  virtual void OnOuterIteration(const OuterIteration& iteration) {}
+  virtual void OnLines(const std::vector<FlightLine>& lines) {}
+};
+
+// Runs every stage. Never throws for bad data: a flight with no usable lines or no associated
+// planes, or a failed solve, comes back with usable = false and a clear message. Throws Error
+// on bad options and Cancelled when the observer asks to stop (within about a second).
+CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& options,
+                                 const ManualAssociations& manual = {},
+                                 CalibrationObserver* observer = nullptr);
+
+// The same on data already in memory (used by RunCalibration and by tests with synthetic data).
+CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
+                                         const Extrinsics& initial, const PipelineOptions& options,
+                                         const ManualAssociations& manual = {},
+                                         CalibrationObserver* observer = nullptr);
+
+}  // namespace boresight

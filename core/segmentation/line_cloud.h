@@ -1,0 +1,76 @@
+#pragma once
+// The points of one flight line, each with its own pose, and georeferencing them with a given
+// body_from_lidar (thesis section 4.3):
+//   p_local = local_from_body(t) * (body_from_lidar * p_lidar)
+//
+// A line cloud is built once by streaming over the line's raw points and keeping one raw point
+// per voxel (in the local frame, with the initial extrinsics). Kept points are raw
+// measurements with their own interpolated pose, never averages, so they can be
+// re-georeferenced exactly with any other extrinsics. Memory is per voxel, not per raw point.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/geometry/pose.h"
+#include "core/lidar/lidar_point.h"
+#include "core/segmentation/flight_lines.h"
+#include "core/util/progress.h"
+
+namespace boresight {
+
+// One raw LiDAR return with the INS pose at its time (80 bytes).
+struct PosedPoint {
+  Eigen::Quaterniond local_from_body_rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d local_from_body_translation_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3f point_in_lidar_m = Eigen::Vector3f::Zero();
+  float time_since_line_start_s = 0.0f;  // s after FlightLine::begin_time_gps_sow
+  std::uint8_t intensity = 0;
+  std::uint8_t laser_id = 0;
+};
+
+struct LineCloudOptions {
+  double voxel_size_m = 0.2;          // one raw point kept per voxel (local frame); 0 keeps all
+  double min_range_m = 1.0;           // closer returns (the airframe) are dropped, m
+  double max_range_m = 200.0;         // farther returns are dropped, m
+  std::size_t max_points = 2000000;   // per line, after the voxel grid; 0 = no limit
+
+  void Check() const;
+};
+
+struct LineCloud {
+  FlightLine line;                 // the line these points belong to
+  std::vector<PosedPoint> points;  // in time order
+  std::size_t raw_point_count = 0; // raw returns inside the line's time span
+};
+
+// Returns local_from_body at a GPS time (seconds of week). Called with non-decreasing times,
+// so implementations may keep a sequential cursor. Must throw Error outside its time span.
+using PoseAtTime = std::function<Rigid3d(double time_gps_sow)>;
+
+// Builds the cloud of one line from time-sorted raw points [begin, end). The voxel grid is
+// laid out with `initial_body_from_lidar`. Polls `progress` for cancellation (throws Cancelled).
+LineCloud BuildLineCloud(const FlightLine& line, const LidarPoint* begin, const LidarPoint* end,
+                         const PoseAtTime& local_from_body_at,
+                         const Rigid3d& initial_body_from_lidar, const LineCloudOptions& options,
+                         ProgressSink* progress = nullptr);
+
+// p_local for every point (double). Fast: ~10 ns per point. `out` is resized.
+void GeoreferenceLine(const LineCloud& cloud, const Rigid3d& body_from_lidar,
+                      std::vector<Eigen::Vector3d>* points_in_local_m);
+// The same into floats relative to `origin_in_local_m` (for display; keep the origin near the
+// data so floats keep millimetres). Every `stride`-th point only (stride >= 1).
+void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from_lidar,
+                                const Eigen::Vector3d& origin_in_local_m, std::size_t stride,
+                                std::vector<Eigen::Vector3f>* points_m);
+// One point.
+inline Eigen::Vector3d GeoreferencePoint(const PosedPoint& p, const Rigid3d& body_from_lidar) {
+  return p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m.cast<double>()) +
+         p.local_from_body_translation_m;
+}
+
+}  // namespace boresight
