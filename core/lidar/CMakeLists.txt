@@ -1,1 +1,5 @@
-# Layer 'lidar': sources are added by its implementation.
+# Layer 'lidar': Velodyne pcap decoding and encoding, NMEA, GPS time.
+boresight_add_library(boresight_lidar
+  SOURCES velodyne_packet.cc nmea.cc velodyne_writer.cc
+  DEPS boresight_geometry boresight_util
+  PRIVATE_DEPS PkgConfig::PCAP)

@@ -1,1 +1,3 @@
-# Tests for core/lidar: added by its implementation.
+boresight_add_test(test_lidar
+  SOURCES velodyne_writer_test.cc
+  DEPS boresight_lidar LABELS core TIMEOUT 120)
