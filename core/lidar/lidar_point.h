@@ -2,9 +2,10 @@
 // One LiDAR return as the readers deliver it: sensor-frame coordinates and its own time.
 // Kept small (24 bytes): a 10-minute VLP-16 flight has ~180 million of them.
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace boresight {
 

@@ -17,19 +17,19 @@ struct LidarReaderOptions {
   int leap_seconds = 18;                 // GPS - UTC, s
   double min_range_m = 0.5;              // closer returns are dropped (hits on the airframe)
   double max_range_m = 200.0;
-  bool keep_second_returns = false;  // dual-return captures: also keep the non-strongest
-  void Check() const;                // throws Error explaining a bad option
+  bool keep_second_returns = false;      // dual-return captures: also keep the non-strongest
+  void Check() const;                    // throws Error explaining a bad option
 };
 
 struct LidarReadStats {
   std::uint64_t bytes_read = 0;
   std::uint64_t data_packets = 0;
   std::uint64_t position_packets = 0;
-  std::uint64_t other_packets = 0;  // non-Velodyne traffic, skipped
-  std::uint64_t points = 0;         // points returned so far
+  std::uint64_t other_packets = 0;       // non-Velodyne traffic, skipped
+  std::uint64_t points = 0;              // points returned so far
   double first_time_gps_sow = 0.0;
   double last_time_gps_sow = 0.0;
-  std::string time_source;  // e.g. "$GPRMC", "pcap timestamps"
+  std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
 };
 
 class LidarReader {
