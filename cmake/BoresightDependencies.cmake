@@ -34,7 +34,7 @@ if(BORESIGHT_BUILD_GUI)
   # child window instead (ui/view3d).
   find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor
                RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
-               InteractionStyle InteractionWidgets FiltersCore FiltersSources
+               RenderingUI InteractionStyle InteractionWidgets FiltersCore FiltersSources
                IOImage)
 endif()
 

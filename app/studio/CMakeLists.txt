@@ -1,1 +1,5 @@
-
+# boresight-studio: the desktop application; all of it lives in ui/ (boresight_ui).
+add_executable(boresight-studio main.cc)
+target_compile_options(boresight-studio PRIVATE ${BORESIGHT_WARNINGS})
+target_link_libraries(boresight-studio PRIVATE boresight_ui)
+install(TARGETS boresight-studio RUNTIME DESTINATION bin)

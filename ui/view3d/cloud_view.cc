@@ -1,0 +1,310 @@
+#include "ui/view3d/cloud_view.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <QLabel>
+#include <QLocale>
+#include <QVBoxLayout>
+#include <vtkActor.h>
+#include <vtkAxesActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkFloatArray.h>
+#include <vtkPointData.h>
+#include <vtkPointPicker.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkUnsignedCharArray.h>
+
+#include "ui/view3d/vtk_view_widget.h"
+
+namespace boresight::ui {
+
+const char* ToString(ColorMode mode) {
+  switch (mode) {
+    case ColorMode::kFlightLine:
+      return "flight line";
+    case ColorMode::kPlane:
+      return "plane";
+    case ColorMode::kGroup:
+      return "association group";
+    case ColorMode::kHeight:
+      return "height";
+    case ColorMode::kIntensity:
+      return "intensity";
+  }
+  return "?";
+}
+
+void CategoryColor(int id, unsigned char rgb[3]) {
+  // A qualitative palette (Tableau 10 plus two), readable on a dark background.
+  static const unsigned char kPalette[][3] = {
+      {78, 121, 167},  {242, 142, 43}, {225, 87, 89},   {118, 183, 178},
+      {89, 161, 79},   {237, 201, 72}, {176, 122, 161}, {255, 157, 167},
+      {156, 117, 95},  {186, 176, 172}, {31, 190, 220}, {210, 240, 90}};
+  constexpr int kCount = sizeof(kPalette) / sizeof(kPalette[0]);
+  if (id < 0) {
+    rgb[0] = rgb[1] = rgb[2] = 110;
+    return;
+  }
+  for (int c = 0; c < 3; ++c) rgb[c] = kPalette[id % kCount][c];
+}
+
+namespace {
+
+// A blue -> cyan -> yellow -> red ramp for t in [0, 1].
+void RampColor(double t, unsigned char rgb[3]) {
+  t = std::clamp(t, 0.0, 1.0);
+  static const double kStops[4][3] = {{40, 60, 200}, {40, 200, 220}, {240, 220, 60}, {220, 50, 40}};
+  const double s = t * 3.0;
+  const int i = std::min(2, static_cast<int>(s));
+  const double f = s - i;
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] = static_cast<unsigned char>(kStops[i][c] * (1 - f) + kStops[i + 1][c] * f);
+  }
+}
+
+}  // namespace
+
+CloudView::CloudView(QWidget* parent) : QWidget(parent) {
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->setSpacing(2);
+  view_ = new VtkViewWidget(this);
+  layout->addWidget(view_, 1);
+  status_ = new QLabel(this);
+  status_->setObjectName("cloudStatus");
+  layout->addWidget(status_);
+
+  points_ = vtkSmartPointer<vtkPoints>::New();
+  points_->SetDataTypeToFloat();
+  colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors_->SetNumberOfComponents(3);
+  colors_->SetName("colors");
+  cloud_data_ = vtkSmartPointer<vtkPolyData>::New();
+  cloud_data_->SetPoints(points_);
+  cloud_data_->GetPointData()->SetScalars(colors_);
+  auto cloud_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  cloud_mapper->SetInputData(cloud_data_);
+  cloud_mapper->SetColorModeToDirectScalars();
+  cloud_mapper->SetScalarModeToUsePointData();
+  cloud_actor_ = vtkSmartPointer<vtkActor>::New();
+  cloud_actor_->SetMapper(cloud_mapper);
+  cloud_actor_->GetProperty()->SetPointSize(2.0);
+  cloud_actor_->GetProperty()->LightingOff();
+  view_->renderer()->AddActor(cloud_actor_);
+
+  trajectory_data_ = vtkSmartPointer<vtkPolyData>::New();
+  auto trajectory_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  trajectory_mapper->SetInputData(trajectory_data_);
+  trajectory_mapper->SetColorModeToDirectScalars();
+  trajectory_mapper->SetScalarModeToUseCellData();
+  trajectory_actor_ = vtkSmartPointer<vtkActor>::New();
+  trajectory_actor_->SetMapper(trajectory_mapper);
+  trajectory_actor_->GetProperty()->SetLineWidth(3.0);
+  trajectory_actor_->GetProperty()->LightingOff();
+  view_->renderer()->AddActor(trajectory_actor_);
+
+  // A small axes marker at the origin so an empty scene still shows the frame (E, N, U).
+  auto axes = vtkSmartPointer<vtkAxesActor>::New();
+  axes->SetTotalLength(10, 10, 10);
+  axes->SetXAxisLabelText("E");
+  axes->SetYAxisLabelText("N");
+  axes->SetZAxisLabelText("U");
+  view_->renderer()->AddActor(axes);
+  view_->renderer()->ResetCamera();
+
+  picker_ = vtkSmartPointer<vtkPointPicker>::New();
+  picker_->SetTolerance(0.005);
+  picker_->PickFromListOn();
+  picker_->AddPickList(cloud_actor_);
+  connect(view_, &VtkViewWidget::clicked, this, &CloudView::OnClicked);
+  UpdateStatus();
+}
+
+CloudView::~CloudView() = default;
+
+void CloudView::SetCloud(const DisplayCloud& cloud, bool reset_camera) {
+  cloud_ = cloud;
+  const vtkIdType n = static_cast<vtkIdType>(cloud_.points_m.size());
+  points_->SetNumberOfPoints(n);
+  for (vtkIdType i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = cloud_.points_m[i];
+    points_->SetPoint(i, p.x(), p.y(), p.z());
+  }
+  points_->Modified();
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  verts->AllocateExact(1, n);
+  verts->InsertNextCell(n);
+  for (vtkIdType i = 0; i < n; ++i) verts->InsertCellPoint(i);
+  cloud_data_->SetVerts(verts);
+  Recolor();
+  if (reset_camera) ResetCamera();
+  UpdateStatus();
+  view_->RequestRender();
+}
+
+bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
+  if (points_m.size() != cloud_.points_m.size()) return false;
+  cloud_.points_m = points_m;
+  auto* data = static_cast<float*>(points_->GetVoidPointer(0));
+  for (std::size_t i = 0; i < points_m.size(); ++i) {
+    data[3 * i + 0] = points_m[i].x();
+    data[3 * i + 1] = points_m[i].y();
+    data[3 * i + 2] = points_m[i].z();
+  }
+  points_->Modified();
+  cloud_data_->Modified();
+  if (color_mode_ == ColorMode::kHeight) Recolor();
+  view_->RequestRender();
+  return true;
+}
+
+void CloudView::SetTrajectory(const DisplayTrajectory& trajectory) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  const std::size_t n = trajectory.positions_m.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = trajectory.positions_m[i];
+    points->InsertNextPoint(p.x(), p.y(), p.z());
+  }
+  // One polyline per run of equal line id; runs share their end point so the path is closed.
+  std::size_t start = 0;
+  while (start + 1 < n) {
+    std::size_t end = start + 1;
+    while (end < n && trajectory.line_id[end] == trajectory.line_id[start]) ++end;
+    const std::size_t last = std::min(end, n - 1);
+    lines->InsertNextCell(static_cast<vtkIdType>(last - start + 1));
+    for (std::size_t i = start; i <= last; ++i) lines->InsertCellPoint(static_cast<vtkIdType>(i));
+    unsigned char rgb[3];
+    CategoryColor(trajectory.line_id[start], rgb);
+    colors->InsertNextTypedTuple(rgb);
+    start = last;
+    if (end >= n) break;
+  }
+  trajectory_data_->SetPoints(points);
+  trajectory_data_->SetLines(lines);
+  trajectory_data_->GetCellData()->SetScalars(colors);
+  trajectory_data_->Modified();
+  view_->RequestRender();
+}
+
+void CloudView::SetColorMode(ColorMode mode) {
+  color_mode_ = mode;
+  Recolor();
+  UpdateStatus();
+  view_->RequestRender();
+}
+
+void CloudView::SetSelectedLine(int line_id) {
+  if (selected_line_ == line_id) return;
+  selected_line_ = line_id;
+  Recolor();
+  view_->RequestRender();
+}
+
+void CloudView::SetSelectedPlane(int plane_id) {
+  if (selected_plane_ == plane_id) return;
+  selected_plane_ = plane_id;
+  Recolor();
+  view_->RequestRender();
+}
+
+void CloudView::ResetCamera() {
+  vtkRenderer* renderer = view_->renderer();
+  if (!cloud_.points_m.empty()) {
+    double bounds[6];
+    cloud_data_->GetBounds(bounds);
+    // An oblique view from the south-west, above.
+    vtkCamera* camera = renderer->GetActiveCamera();
+    const double cx = 0.5 * (bounds[0] + bounds[1]);
+    const double cy = 0.5 * (bounds[2] + bounds[3]);
+    const double cz = 0.5 * (bounds[4] + bounds[5]);
+    camera->SetFocalPoint(cx, cy, cz);
+    camera->SetPosition(cx - 1.0, cy - 1.5, cz + 1.2);
+    camera->SetViewUp(0, 0, 1);
+    renderer->ResetCamera(bounds);
+  } else {
+    renderer->ResetCamera();
+  }
+  view_->RequestRender();
+}
+
+void CloudView::Recolor() {
+  const std::size_t n = cloud_.points_m.size();
+  colors_->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  float z_min = 0.0f, z_max = 1.0f;
+  if (color_mode_ == ColorMode::kHeight && n > 0) {
+    // Robust range: 2nd and 98th percentiles of a sample.
+    std::vector<float> sample;
+    const std::size_t step = std::max<std::size_t>(1, n / 5000);
+    for (std::size_t i = 0; i < n; i += step) sample.push_back(cloud_.points_m[i].z());
+    std::sort(sample.begin(), sample.end());
+    z_min = sample[sample.size() * 2 / 100];
+    z_max = sample[std::min(sample.size() - 1, sample.size() * 98 / 100)];
+    if (z_max <= z_min) z_max = z_min + 1.0f;
+  }
+  unsigned char* out = colors_->GetPointer(0);
+  for (std::size_t i = 0; i < n; ++i) {
+    unsigned char rgb[3] = {128, 128, 128};
+    switch (color_mode_) {
+      case ColorMode::kFlightLine:
+        CategoryColor(cloud_.line_id[i], rgb);
+        break;
+      case ColorMode::kPlane:
+        CategoryColor(cloud_.plane_id[i] < 0 ? -1 : cloud_.line_id[i], rgb);
+        if (cloud_.plane_id[i] < 0) rgb[0] = rgb[1] = rgb[2] = 70;
+        break;
+      case ColorMode::kGroup:
+        CategoryColor(cloud_.group_id[i], rgb);
+        if (cloud_.group_id[i] < 0) rgb[0] = rgb[1] = rgb[2] = 70;
+        break;
+      case ColorMode::kHeight:
+        RampColor((cloud_.points_m[i].z() - z_min) / (z_max - z_min), rgb);
+        break;
+      case ColorMode::kIntensity:
+        RampColor(cloud_.intensity[i] / 255.0 * 2.0, rgb);
+        break;
+    }
+    const bool dim = (selected_line_ >= 0 && cloud_.line_id[i] != selected_line_) ||
+                     (selected_plane_ >= 0 && cloud_.plane_id[i] != selected_plane_);
+    const bool highlight = selected_plane_ >= 0 && cloud_.plane_id[i] == selected_plane_;
+    for (int c = 0; c < 3; ++c) {
+      int v = rgb[c];
+      if (dim) v = v / 4 + 20;
+      if (highlight) v = std::min(255, v + 60);
+      out[3 * i + c] = static_cast<unsigned char>(v);
+    }
+  }
+  colors_->Modified();
+  cloud_data_->Modified();
+}
+
+void CloudView::UpdateStatus() {
+  const QLocale locale;
+  status_->setText(tr("%1 of %2 points drawn · colour by %3 · drag: rotate, wheel: zoom, "
+                      "shift-drag: pan, R: reset view")
+                       .arg(locale.toString(static_cast<qulonglong>(cloud_.points_m.size())),
+                            locale.toString(static_cast<qulonglong>(cloud_.total_points)),
+                            QString::fromUtf8(ToString(color_mode_))));
+}
+
+void CloudView::OnClicked(const QPoint& position, Qt::KeyboardModifiers modifiers) {
+  if (cloud_.points_m.empty()) return;
+  const double ratio = view_->devicePixelRatioF();
+  const double x = position.x() * ratio;
+  const double y = (view_->height() - 1 - position.y()) * ratio;
+  if (picker_->Pick(x, y, 0.0, view_->renderer()) == 0) return;
+  const vtkIdType id = picker_->GetPointId();
+  if (id < 0 || id >= static_cast<vtkIdType>(cloud_.points_m.size())) return;
+  emit pointPicked(static_cast<int>(id), modifiers);
+}
+
+}  // namespace boresight::ui

@@ -1,0 +1,94 @@
+#pragma once
+// The 3D view of a flight: the georeferenced (display-decimated) cloud, the trajectory as a
+// polyline coloured by flight line, and picking. Holds no flight logic: it draws the arrays it
+// is given (DisplayCloud) and reports which point was clicked.
+
+#include <QWidget>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <vtkSmartPointer.h>
+
+class QLabel;
+class vtkActor;
+class vtkPoints;
+class vtkPolyData;
+class vtkUnsignedCharArray;
+class vtkPointPicker;
+
+namespace boresight::ui {
+
+class VtkViewWidget;
+
+enum class ColorMode { kFlightLine, kPlane, kGroup, kHeight, kIntensity };
+const char* ToString(ColorMode mode);
+
+// Per-point attributes of the displayed subset. All vectors have points_m.size() entries.
+struct DisplayCloud {
+  std::vector<Eigen::Vector3f> points_m;  // relative to the view origin, m (local ENU)
+  std::vector<int> line_id;               // flight line of the point
+  std::vector<int> plane_id;              // global plane index, -1 when in no plane
+  std::vector<int> group_id;              // association group, -1 when in none
+  std::vector<std::uint8_t> intensity;    // raw intensity 0..255
+  std::size_t total_points = 0;           // points in the full clouds (before decimation)
+};
+
+// Trajectory samples relative to the view origin, with the flight line or -1 in turns.
+struct DisplayTrajectory {
+  std::vector<Eigen::Vector3f> positions_m;
+  std::vector<int> line_id;
+};
+
+// Categorical colour for an id (>= 0), grey for -1. Shared by the 3D view and the charts.
+void CategoryColor(int id, unsigned char rgb[3]);
+
+class CloudView : public QWidget {
+  Q_OBJECT
+
+ public:
+  explicit CloudView(QWidget* parent = nullptr);
+  ~CloudView() override;
+
+  // Replaces the cloud; the camera is reset when `reset_camera`.
+  void SetCloud(const DisplayCloud& cloud, bool reset_camera);
+  // Moves the points only (same count and attributes as the last SetCloud); the fast path for
+  // extrinsic sliders. Returns false (and does nothing) on a size mismatch.
+  bool UpdatePositions(const std::vector<Eigen::Vector3f>& points_m);
+  void SetTrajectory(const DisplayTrajectory& trajectory);
+  void SetColorMode(ColorMode mode);
+  ColorMode color_mode() const { return color_mode_; }
+  // Highlights one flight line (others dimmed); -1 clears.
+  void SetSelectedLine(int line_id);
+  void SetSelectedPlane(int plane_id);
+  void ResetCamera();
+
+  VtkViewWidget* vtk_widget() const { return view_; }
+  std::size_t drawn_points() const { return cloud_.points_m.size(); }
+  const DisplayCloud& cloud() const { return cloud_; }
+
+ signals:
+  // A displayed point was clicked: its index in DisplayCloud.
+  void pointPicked(int index, Qt::KeyboardModifiers modifiers);
+
+ private:
+  void Recolor();
+  void UpdateStatus();
+  void OnClicked(const QPoint& position, Qt::KeyboardModifiers modifiers);
+
+  VtkViewWidget* view_ = nullptr;
+  QLabel* status_ = nullptr;
+  DisplayCloud cloud_;
+  ColorMode color_mode_ = ColorMode::kFlightLine;
+  int selected_line_ = -1;
+  int selected_plane_ = -1;
+  vtkSmartPointer<vtkPoints> points_;
+  vtkSmartPointer<vtkPolyData> cloud_data_;
+  vtkSmartPointer<vtkUnsignedCharArray> colors_;
+  vtkSmartPointer<vtkActor> cloud_actor_;
+  vtkSmartPointer<vtkPolyData> trajectory_data_;
+  vtkSmartPointer<vtkActor> trajectory_actor_;
+  vtkSmartPointer<vtkPointPicker> picker_;
+};
+
+}  // namespace boresight::ui
