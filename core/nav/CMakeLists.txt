@@ -1,1 +1,4 @@
-# Layer 'nav': sources are added by its implementation.
+# Layer 'nav': INS trajectories (SBET I/O) and pose interpolation in the local frame.
+boresight_add_library(boresight_nav
+  SOURCES sbet.cc trajectory.cc
+  DEPS boresight_geometry boresight_util)

@@ -1,1 +1,2 @@
-# Tests for core/nav: added by its implementation.
+boresight_add_test(test_nav SOURCES sbet_test.cc trajectory_test.cc
+  DEPS boresight_nav LABELS core TIMEOUT 120)

@@ -1,0 +1,121 @@
+#pragma once
+// An INS trajectory in the flight's local ENU frame, with pose interpolation at any time.
+//
+// Each record's pose is precomputed as local_from_body (LocalTangentFrame::LocalFromBody:
+// the record's NED attitude, the rotation from the NED frame at its position to the local
+// frame, and its position in the local frame). Between records:
+//   position  : linear in the local Cartesian frame,
+//   attitude  : slerp of the unit quaternions of local_from_body (shortest arc, so heading
+//               wrapping at +-180 deg is handled: nothing is interpolated as an angle).
+// At a record's own time the record's precomputed pose is returned exactly.
+//
+// Thread-safety: a Trajectory is immutable after construction; const queries may run on
+// any number of threads. A Cursor is a small per-thread object.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/geometry/geodesy.h"
+#include "core/geometry/pose.h"
+#include "core/nav/nav_record.h"
+
+namespace boresight {
+
+// Where the local frame's origin goes when the caller does not give one.
+enum class TrajectoryOrigin {
+  kCentre,       // middle of the latitude/longitude/height extent of the records
+  kFirstRecord,  // position of the first record
+};
+
+class Trajectory {
+ public:
+  // An empty trajectory (size() == 0); every time query throws.
+  Trajectory();
+  // `records`: at least 2, strictly increasing finite times. `source_name` (usually the
+  // file's path) is named in error messages. Throws Error for bad records.
+  Trajectory(std::vector<NavRecord> records, std::string source_name,
+             TrajectoryOrigin origin = TrajectoryOrigin::kCentre);
+  // Same, with the caller's local frame.
+  Trajectory(std::vector<NavRecord> records, std::string source_name,
+             const LocalTangentFrame& frame);
+
+  // Centre of the records' latitude, longitude and height extents. Throws for no records.
+  static Geodetic CentreOf(const std::vector<NavRecord>& records);
+
+  bool empty() const { return records_.empty(); }
+  std::size_t size() const { return records_.size(); }
+  const std::vector<NavRecord>& records() const { return records_; }
+  const NavRecord& record(std::size_t i) const { return records_[i]; }
+  const LocalTangentFrame& frame() const { return frame_; }
+  const std::string& source_name() const { return source_name_; }
+
+  // Per-record values (i < size()).
+  double time(std::size_t i) const { return records_[i].time_gps_sow; }
+  double heading_rad(std::size_t i) const { return records_[i].heading_rad; }     // true heading
+  double height_m(std::size_t i) const { return records_[i].position.height_m; }  // ellipsoidal
+  const Rigid3d& local_from_body(std::size_t i) const { return local_from_body_[i]; }
+  const Eigen::Vector3d& position_in_local_m(std::size_t i) const {
+    return local_from_body_[i].translation;
+  }
+
+  double start_time() const;  // GPS seconds of week of the first record
+  double end_time() const;    // ... of the last record
+  double duration_s() const { return empty() ? 0.0 : end_time() - start_time(); }
+  // True for start_time() <= t <= end_time().
+  bool Contains(double time_gps_sow) const;
+
+  // Interpolated pose at `time_gps_sow` (bucket index, then a short search). Throws Error naming
+  // the source, the time and the valid span when the time is outside it (or not finite).
+  Rigid3d LocalFromBodyAt(double time_gps_sow) const;
+
+  // Index k of the interval [time(k), time(k+1)] holding t (k <= size() - 2). Throws like
+  // LocalFromBodyAt.
+  std::size_t IntervalAt(double time_gps_sow) const;
+
+  // Fast pose queries for (mostly) increasing times: remembers the last interval and steps
+  // forward from it; falls back to binary search for jumps and backward queries. Results are
+  // identical to Trajectory::LocalFromBodyAt. Keeps a reference: the trajectory must outlive
+  // it.
+  class Cursor {
+   public:
+    explicit Cursor(const Trajectory& trajectory) : trajectory_(&trajectory) {}
+    Rigid3d LocalFromBodyAt(double time_gps_sow);
+
+   private:
+    const Trajectory* trajectory_;
+    std::size_t interval_ = 0;
+  };
+
+  // One-line summary: records, span, rate, source.
+  std::string BriefReport() const;
+
+ private:
+  // Interpolation data per record (structure of arrays would not be faster here: one query
+  // touches two neighbouring nodes).
+  struct Node {
+    double quaternion_wxyz[4];  // of local_from_body, sign chosen so dot(q_k, q_{k+1}) >= 0
+    double inverse_dt = 0.0;    // 1 / (t_{k+1} - t_k), s^-1; 0 for the last record
+    double omega_rad = 0.0;     // angle between q_k and q_{k+1} (half the rotation angle)
+    double inverse_sin_omega = 0.0;
+  };
+
+  void Build();
+  [[noreturn]] void ThrowOutside(double time_gps_sow) const;
+  Rigid3d Interpolate(std::size_t k, double time_gps_sow) const;
+
+  std::vector<NavRecord> records_;
+  std::string source_name_;
+  LocalTangentFrame frame_;
+  std::vector<double> times_;  // copy of record times: dense for searching
+  // Search index: bucket b covers [t0 + b / bucket_rate_, t0 + (b + 1) / bucket_rate_) and
+  // holds the interval that contains its start time.
+  std::vector<std::uint32_t> bucket_interval_;
+  double bucket_rate_ = 0.0;  // buckets per second
+  std::vector<Rigid3d> local_from_body_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace boresight

@@ -1,0 +1,250 @@
+#include "core/nav/trajectory.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/nav/sbet.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+const Geodetic kOrigin{DegToRad(41.18), DegToRad(-8.6), 150.0};
+
+NavRecord Record(double t, double roll_deg, double pitch_deg, double heading_deg,
+                 double north_m = 0.0) {
+  NavRecord r;
+  r.time_gps_sow = t;
+  r.position = kOrigin;
+  r.position.latitude_rad += north_m / 6.37e6;
+  r.roll_rad = DegToRad(roll_deg);
+  r.pitch_rad = DegToRad(pitch_deg);
+  r.heading_rad = DegToRad(heading_deg);
+  return r;
+}
+
+// Heading of local_from_body as the INS would report it at the pose's own position.
+double HeadingDegAt(const Trajectory& trajectory, const Rigid3d& local_from_body) {
+  const Geodetic where = trajectory.frame().GeodeticFromLocal(local_from_body.translation);
+  const Eigen::Matrix3d nav_from_body =
+      trajectory.frame().LocalFromNavRotation(where.latitude_rad, where.longitude_rad).transpose() *
+      local_from_body.rotation;
+  return RadToDeg(RollPitchYawFromRotation(nav_from_body).z());
+}
+
+TEST(TrajectoryTest, ExactAtRecords) {
+  const std::vector<NavRecord> records = {Record(10.0, 1, 2, 30, 0), Record(10.5, -3, 4, 35, 20),
+                                          Record(11.0, 2, -1, 33, 45)};
+  const Trajectory trajectory(records, "test.out", LocalTangentFrame(kOrigin));
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const Rigid3d expected = trajectory.frame().LocalFromBody(
+        records[i].position,
+        NavFromBodyRotation(records[i].roll_rad, records[i].pitch_rad, records[i].heading_rad));
+    const Rigid3d at = trajectory.LocalFromBodyAt(records[i].time_gps_sow);
+    EXPECT_EQ(at.rotation, expected.rotation) << i;
+    EXPECT_EQ(at.translation, expected.translation) << i;
+    Trajectory::Cursor cursor(trajectory);
+    EXPECT_EQ(cursor.LocalFromBodyAt(records[i].time_gps_sow).rotation, expected.rotation);
+  }
+  EXPECT_DOUBLE_EQ(trajectory.start_time(), 10.0);
+  EXPECT_DOUBLE_EQ(trajectory.end_time(), 11.0);
+  EXPECT_TRUE(trajectory.Contains(10.0));
+  EXPECT_TRUE(trajectory.Contains(11.0));
+  EXPECT_FALSE(trajectory.Contains(11.0 + 1e-9));
+  EXPECT_DOUBLE_EQ(trajectory.heading_rad(1), DegToRad(35));
+  EXPECT_DOUBLE_EQ(trajectory.height_m(2), 150.0);
+}
+
+TEST(TrajectoryTest, MidpointIsSlerpAndPositionIsLinear) {
+  const std::vector<NavRecord> records = {Record(0.0, 10, 5, 0, 0), Record(1.0, -20, 15, 90, 100)};
+  const Trajectory trajectory(records, "test.out", LocalTangentFrame(kOrigin));
+  const Eigen::Quaterniond q0(trajectory.local_from_body(0).rotation);
+  const Eigen::Quaterniond q1(trajectory.local_from_body(1).rotation);
+  for (double s : {0.25, 0.5, 0.9}) {
+    const Rigid3d at = trajectory.LocalFromBodyAt(s);
+    const Eigen::Matrix3d expected = q0.slerp(s, q1).toRotationMatrix();
+    EXPECT_LT(RotationAngleBetween(at.rotation, expected), 1e-12) << s;
+    // Constant angular velocity: the angle from the start grows linearly.
+    const double total = RotationAngleBetween(q0.toRotationMatrix(), q1.toRotationMatrix());
+    EXPECT_NEAR(RotationAngleBetween(q0.toRotationMatrix(), at.rotation), s * total, 1e-12);
+    const Eigen::Vector3d expected_position =
+        (1 - s) * trajectory.position_in_local_m(0) + s * trajectory.position_in_local_m(1);
+    EXPECT_LT((at.translation - expected_position).norm(), 1e-9) << s;
+    EXPECT_NEAR((at.rotation.transpose() * at.rotation - Eigen::Matrix3d::Identity()).norm(), 0,
+                1e-14);
+  }
+}
+
+TEST(TrajectoryTest, InterpolatesAcrossHeadingWrap) {
+  const std::vector<NavRecord> records = {Record(0.0, 0, 0, 179), Record(1.0, 0, 0, -179)};
+  const Trajectory trajectory(records, "wrap.out", LocalTangentFrame(kOrigin));
+  EXPECT_NEAR(std::abs(HeadingDegAt(trajectory, trajectory.LocalFromBodyAt(0.5))), 180.0, 1e-9);
+  EXPECT_NEAR(HeadingDegAt(trajectory, trajectory.LocalFromBodyAt(0.25)), 179.5, 1e-9);
+  EXPECT_NEAR(HeadingDegAt(trajectory, trajectory.LocalFromBodyAt(0.75)), -179.5, 1e-9);
+  // The rotation between neighbours is 2 deg, not 358 deg.
+  EXPECT_NEAR(RadToDeg(RotationAngleBetween(trajectory.local_from_body(0).rotation,
+                                            trajectory.LocalFromBodyAt(0.5).rotation)),
+              1.0, 1e-9);
+}
+
+TEST(TrajectoryTest, OutsideSpanIsAClearError) {
+  const Trajectory trajectory({Record(100.0, 0, 0, 0), Record(101.0, 0, 0, 10)}, "flight/sbet.out");
+  for (double t : {99.5, 101.25}) {
+    try {
+      trajectory.LocalFromBodyAt(t);
+      FAIL() << "no error at " << t;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), AllOf(HasSubstr("flight/sbet.out"),
+                                  HasSubstr(t < 100 ? "99.500000" : "101.250000"),
+                                  HasSubstr("[100.000000, 101.000000]")));
+    }
+    Trajectory::Cursor cursor(trajectory);
+    EXPECT_THROW(cursor.LocalFromBodyAt(t), Error);
+  }
+  EXPECT_THROW(trajectory.LocalFromBodyAt(std::nan("")), Error);
+  EXPECT_THROW(Trajectory().LocalFromBodyAt(0.0), Error);
+}
+
+TEST(TrajectoryTest, RejectsTooFewOrUnorderedRecords) {
+  EXPECT_THROW(Trajectory({Record(1.0, 0, 0, 0)}, "one.out"), Error);
+  try {
+    Trajectory({Record(1.0, 0, 0, 0), Record(1.0, 0, 0, 0)}, "twice.out");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("twice.out"), HasSubstr("record 1")));
+  }
+}
+
+TEST(TrajectoryTest, DefaultOriginIsTheCentre) {
+  const std::vector<NavRecord> records = {Record(0.0, 0, 0, 0, 0), Record(1.0, 0, 0, 0, 1000)};
+  const Trajectory centred(records, "c.out");
+  // Records 1000 m apart (to 0.2 %): the origin lies half-way.
+  EXPECT_NEAR(centred.position_in_local_m(0).y(), -500.0, 2.0);
+  EXPECT_NEAR(centred.position_in_local_m(0).y(), -centred.position_in_local_m(1).y(), 1e-3);
+  const Trajectory first(records, "f.out", TrajectoryOrigin::kFirstRecord);
+  EXPECT_LT(first.position_in_local_m(0).norm(), 1e-6);
+}
+
+TEST(TrajectoryTest, CursorMatchesRandomAccess) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<NavRecord> records;
+  for (int i = 0; i < 500; ++i) {
+    records.push_back(Record(0.01 * i, 10 * u(rng), 10 * u(rng), 180 * u(rng), 0.5 * i));
+  }
+  const Trajectory trajectory(records, "random.out");
+  Trajectory::Cursor cursor(trajectory);
+  std::uniform_real_distribution<double> when(trajectory.start_time(), trajectory.end_time());
+  double t = trajectory.start_time();
+  for (int i = 0; i < 20000; ++i) {
+    // Mostly small forward steps, sometimes a jump anywhere (also backwards).
+    t = (i % 97 == 0) ? when(rng) : std::min(t + 0.0004 * (1 + u(rng)), trajectory.end_time());
+    const Rigid3d a = cursor.LocalFromBodyAt(t);
+    const Rigid3d b = trajectory.LocalFromBodyAt(t);
+    ASSERT_EQ(a.rotation, b.rotation) << t;
+    ASSERT_EQ(a.translation, b.translation) << t;
+  }
+}
+
+// Irregular record times (bursts and a long gap) exercise the search index's slow paths.
+TEST(TrajectoryTest, IntervalSearchWithIrregularTimes) {
+  std::mt19937 rng(11);
+  std::exponential_distribution<double> gap(1.0);
+  std::vector<NavRecord> records;
+  double t = 50.0;
+  for (int i = 0; i < 3000; ++i) {
+    t += (i == 1500) ? 40.0 : 1e-3 * gap(rng) * ((i / 100) % 2 ? 0.01 : 1.0);
+    records.push_back(Record(t, 0, 0, 0.01 * i));
+  }
+  const Trajectory trajectory(records, "irregular.out");
+  std::vector<double> times;
+  for (const NavRecord& r : records) times.push_back(r.time_gps_sow);
+  std::uniform_real_distribution<double> when(trajectory.start_time(), trajectory.end_time());
+  for (int i = 0; i < 20000; ++i) {
+    const double q = (i % 10 == 0) ? times[static_cast<std::size_t>(i) % times.size()] : when(rng);
+    const std::size_t j =
+        static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), q) - times.begin());
+    const std::size_t expected = std::min(j - 1, times.size() - 2);
+    ASSERT_EQ(trajectory.IntervalAt(q), expected) << q;
+  }
+  EXPECT_EQ(trajectory.IntervalAt(trajectory.end_time()), times.size() - 2);
+  EXPECT_EQ(trajectory.IntervalAt(trajectory.start_time()), 0u);
+}
+
+// On the real 200 Hz SBET: the motion of the interpolated positions agrees with the
+// recorded velocity rotated into the local frame.
+TEST(TrajectoryTest, LeewardVelocityConsistency) {
+  const std::string path = std::string(BORESIGHT_SHARED_DATA_DIR) + "/leeward-aerial/sbet.out";
+  const Trajectory trajectory(ReadSbet(path), path);
+  EXPECT_EQ(trajectory.size(), 200u);
+  for (std::size_t i = 10; i < 190; i += 20) {
+    const double t = trajectory.time(i);
+    const Eigen::Vector3d velocity_local = (trajectory.LocalFromBodyAt(t + 0.0125).translation -
+                                            trajectory.LocalFromBodyAt(t - 0.0125).translation) /
+                                           0.025;
+    const NavRecord& r = trajectory.record(i);
+    const Eigen::Vector3d expected =
+        trajectory.frame().LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad) *
+        r.velocity_ned_mps;
+    EXPECT_LT((velocity_local - expected).norm(), 0.2) << i;
+  }
+  EXPECT_THAT(trajectory.BriefReport(), HasSubstr("200 records"));
+}
+
+// Speed figures: a 10-minute 1000 Hz trajectory, 20 million time-ordered queries through a
+// cursor (a VLP-16 delivers ~300 000 points/s), and 2 million random-access queries.
+TEST(TrajectoryTest, InterpolationThroughput) {
+  std::vector<NavRecord> records;
+  const int n = 600000;
+  records.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    const double t = 1e-3 * i;
+    records.push_back(
+        Record(t, 2 * std::sin(t), 3 * std::cos(0.5 * t), 179.0 * std::sin(0.01 * t), 10.0 * t));
+  }
+  const Trajectory trajectory(std::move(records), "speed.out");
+  const double span = trajectory.duration_s();
+
+  const int sequential = 20000000;
+  Trajectory::Cursor cursor(trajectory);
+  double checksum = 0.0;
+  auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < sequential; ++i) {
+    const Rigid3d pose = cursor.LocalFromBodyAt(span * (static_cast<double>(i) / sequential));
+    checksum += pose.rotation(0, 1) + pose.translation.y();
+  }
+  const double sequential_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const int random = 2000000;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> when(0.0, span);
+  std::vector<double> times(random);
+  for (double& t : times) t = when(rng);
+  start = std::chrono::steady_clock::now();
+  for (double t : times) checksum += trajectory.LocalFromBodyAt(t).translation.x();
+  const double random_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const double sequential_rate = sequential / sequential_s, random_rate = random / random_s;
+  std::printf("Interpolation: cursor %.1f million/s, random access %.2f million/s (checksum %g)\n",
+              sequential_rate * 1e-6, random_rate * 1e-6, checksum);
+  RecordProperty("cursor_interpolations_per_second", std::to_string(sequential_rate));
+  RecordProperty("random_interpolations_per_second", std::to_string(random_rate));
+  EXPECT_TRUE(std::isfinite(checksum));
+  EXPECT_GT(sequential_rate, 1e6);
+}
+
+}  // namespace
+}  // namespace boresight
