@@ -1,1 +1,6 @@
-# Layer 'flight': sources are added by its implementation.
+# Layer 'flight': the flight manifest, LAS point clouds, and loading a flight's points
+# with its trajectory.
+boresight_add_library(boresight_flight
+  SOURCES las_reader.cc
+  DEPS boresight_nav boresight_lidar boresight_geometry boresight_util
+  PRIVATE_DEPS yaml-cpp)

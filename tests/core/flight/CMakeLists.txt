@@ -1,1 +1,3 @@
-# Tests for core/flight: added by its implementation.
+boresight_add_test(test_flight SOURCES las_reader_test.cc
+  DEPS boresight_flight ${GeographicLib_LIBRARIES} LABELS core TIMEOUT 120)
+target_include_directories(test_flight PRIVATE ${GeographicLib_INCLUDE_DIRS})

@@ -1,0 +1,185 @@
+#include "core/flight/las_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <GeographicLib/UTMUPS.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/geometry/geodesy.h"
+#include "core/nav/sbet.h"
+#include "core/nav/trajectory.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+const std::string kLeeward = std::string(BORESIGHT_SHARED_DATA_DIR) + "/leeward-aerial/";
+
+std::string ErrorOf(const std::string& path) {
+  try {
+    ReadLasPoints(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// A copy of the real file with some bytes changed.
+std::string PatchedCopy(const std::string& name, std::size_t offset, const std::string& bytes,
+                        std::size_t truncate_to = 0) {
+  std::string data = ReadWholeFile(kLeeward + "points.las");
+  data.replace(offset, bytes.size(), bytes);
+  if (truncate_to > 0) data.resize(truncate_to);
+  std::ofstream(name, std::ios::binary).write(data.data(), static_cast<long>(data.size()));
+  return name;
+}
+
+Geodetic GeodeticFromUtm(int zone, const Eigen::Vector3d& utm) {
+  double lat_deg, lon_deg;
+  GeographicLib::UTMUPS::Reverse(zone, true, utm.x(), utm.y(), lat_deg, lon_deg);
+  return Geodetic{DegToRad(lat_deg), DegToRad(lon_deg), utm.z()};
+}
+
+// Header facts from the sample's SOURCE.txt: LAS 1.2, point format 3, 1325 points, GPS time
+// 400825.105690 .. 400825.899465 (seconds of the GPS week); first record from leeward's
+// unit tests: time 400825.80571932 at (320000.34, 4181319.35, 2687.59).
+TEST(LasReaderTest, ReadsLeewardHeaderAndFirstPoint) {
+  LasHeader header;
+  const std::vector<LasPoint> points = ReadLasPoints(kLeeward + "points.las", &header);
+  EXPECT_EQ(header.version_major, 1);
+  EXPECT_EQ(header.version_minor, 2);
+  EXPECT_EQ(header.point_format, 3);
+  EXPECT_EQ(header.point_count, 1325u);
+  EXPECT_FALSE(header.adjusted_standard_gps_time());
+  EXPECT_THAT(header.generating_software, HasSubstr("PDAL"));
+  ASSERT_EQ(points.size(), 1325u);
+  EXPECT_DOUBLE_EQ(points[0].gps_time, 400825.80571932);
+  EXPECT_NEAR(points[0].position.x(), 320000.34, 1e-9);
+  EXPECT_NEAR(points[0].position.y(), 4181319.35, 1e-9);
+  EXPECT_NEAR(points[0].position.z(), 2687.59, 1e-9);
+  double t_min = 1e300, t_max = -1e300;
+  for (const LasPoint& p : points) {
+    t_min = std::min(t_min, p.gps_time);
+    t_max = std::max(t_max, p.gps_time);
+    ASSERT_GE(p.scan_angle_deg, -30.0f);
+    ASSERT_LE(p.scan_angle_deg, 29.0f);
+    ASSERT_LE(p.position.x(), header.max.x() + 0.01);
+    ASSERT_GE(p.position.x(), header.min.x() - 0.01);
+  }
+  EXPECT_NEAR(t_min, 400825.105690, 1e-6);
+  EXPECT_NEAR(t_max, 400825.899465, 1e-6);
+}
+
+// points_ecef.las holds the same points converted to ECEF by PDAL (PROJ). Our chain
+// (GeographicLib UTM zone 11 N -> geodetic -> ECEF) must agree with it to the files'
+// 1 cm resolution.
+TEST(LasReaderTest, UtmAndEcefFilesAgreeThroughGeographicLib) {
+  const std::vector<LasPoint> utm = ReadLasPoints(kLeeward + "points.las");
+  const std::vector<LasPoint> ecef = ReadLasPoints(kLeeward + "points_ecef.las");
+  ASSERT_EQ(utm.size(), ecef.size());
+  double max_error_m = 0.0;
+  for (std::size_t i = 0; i < utm.size(); ++i) {
+    ASSERT_EQ(utm[i].gps_time, ecef[i].gps_time);
+    const Eigen::Vector3d ours = EcefFromGeodetic(GeodeticFromUtm(11, utm[i].position));
+    max_error_m = std::max(max_error_m, (ours - ecef[i].position).norm());
+  }
+  EXPECT_LT(max_error_m, 0.02);
+}
+
+// The whole georeferencing chain on real data, inverted: LAS point (UTM) -> geodetic ->
+// local ENU -> body frame through the interpolated SBET pose at the point's own time.
+// Known answer (leeward's unit tests, src/measurement.rs): body-frame coordinates of the
+// first point ~(-405.710, 1780.085, 4287.566) m (rel. 1e-3), range ~4660 m (rel. 1e-2; the
+// range there is from the scanner, lever arm 0, i.e. the body-frame norm).
+//
+// What was compared: leeward's body frame is ours (x forward, y right, z down; NED attitude
+// R = Rz(yaw) Ry(pitch) Rx(roll)) but it takes yaw = the SBET's *platform heading* and
+// ignores the wander angle. Feeding our chain records whose heading is the platform heading
+// reproduces its numbers (x differs by 0.11 m, inside the tolerance: we interpolate the
+// pose at the point's time, leeward takes an SBET record). With the true heading (platform heading
+// - wander, our reader's convention; see core/nav/sbet.h) the body-frame point is the same vector
+// turned by the 1.02 deg wander angle about the vertical: same range and height, horizontal
+// direction rotated; that is asserted too.
+TEST(LasReaderTest, LeewardBodyFrameKnownAnswer) {
+  const std::vector<NavRecord> records = ReadSbet(kLeeward + "sbet.out");
+  std::vector<NavRecord> platform_heading_records = records;
+  for (NavRecord& r : platform_heading_records) r.heading_rad = r.heading_rad + r.wander_rad;
+  const Trajectory leeward_convention(platform_heading_records, "sbet.out (platform heading)");
+  const Trajectory ours(records, "sbet.out");
+
+  const std::vector<LasPoint> points = ReadLasPoints(kLeeward + "points.las");
+  const LasPoint& p = points.front();
+  ASSERT_TRUE(ours.Contains(p.gps_time));
+  const Geodetic g = GeodeticFromUtm(11, p.position);
+
+  const Eigen::Vector3d body_leeward = leeward_convention.LocalFromBodyAt(p.gps_time).Inverse() *
+                                       leeward_convention.frame().LocalFromGeodetic(g);
+  const Eigen::Vector3d expected(-405.710, 1780.085, 4287.566);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(body_leeward[a], expected[a], 1e-3 * std::abs(expected[a])) << "axis " << a;
+  }
+  EXPECT_NEAR(body_leeward.norm(), 4660.0, 1e-2 * 4660.0);
+
+  const Eigen::Vector3d body_true =
+      ours.LocalFromBodyAt(p.gps_time).Inverse() * ours.frame().LocalFromGeodetic(g);
+  EXPECT_NEAR(body_true.norm(), body_leeward.norm(), 1e-6);
+  const std::size_t k = ours.IntervalAt(p.gps_time);
+  const double wander_deg = RadToDeg(records[k].wander_rad);
+  // Turning the heading by -wander turns the point, seen from the body, by +wander about the
+  // (nearly vertical, pitch 2.9 deg) down axis.
+  const Eigen::Vector3d down_in_body =
+      ours.LocalFromBodyAt(p.gps_time).rotation.transpose() * Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d a = body_leeward - body_leeward.dot(down_in_body) * down_in_body;
+  const Eigen::Vector3d b = body_true - body_true.dot(down_in_body) * down_in_body;
+  const double turn_deg = RadToDeg(std::atan2(a.cross(b).dot(down_in_body), a.dot(b)));
+  EXPECT_NEAR(turn_deg, wander_deg, 0.01);
+  EXPECT_NEAR(body_true.dot(down_in_body), body_leeward.dot(down_in_body), 1e-3);
+  std::printf("body frame, platform heading: (%.3f, %.3f, %.3f) m, range %.3f m\n",
+              body_leeward.x(), body_leeward.y(), body_leeward.z(), body_leeward.norm());
+  std::printf("body frame, true heading:     (%.3f, %.3f, %.3f) m, turned %.4f deg\n",
+              body_true.x(), body_true.y(), body_true.z(), turn_deg);
+}
+
+TEST(LasReaderTest, StreamsInBatches) {
+  LasReader reader(kLeeward + "points.las");
+  std::vector<LasPoint> batch;
+  std::size_t total = 0, batches = 0;
+  while (reader.ReadBatch(&batch, 500)) {
+    total += batch.size();
+    ++batches;
+  }
+  EXPECT_EQ(total, 1325u);
+  EXPECT_EQ(batches, 3u);
+  EXPECT_DOUBLE_EQ(reader.FractionRead(), 1.0);
+}
+
+TEST(LasReaderTest, BadFilesAreClearErrors) {
+  EXPECT_THAT(ErrorOf("missing.las"), AllOf(HasSubstr("missing.las"), HasSubstr("cannot open")));
+  EXPECT_THAT(ErrorOf(PatchedCopy("signature.las", 0, "LASX")),
+              AllOf(HasSubstr("signature.las"), HasSubstr("at byte 0"), HasSubstr("LASF")));
+  EXPECT_THAT(ErrorOf(PatchedCopy("version.las", 25, std::string(1, '\x05'))),
+              AllOf(HasSubstr("at byte 24"), HasSubstr("version 1.5")));
+  EXPECT_THAT(ErrorOf(PatchedCopy("laz.las", 104, std::string(1, '\x83'))),
+              AllOf(HasSubstr("at byte 104"), HasSubstr("LAZ")));
+  EXPECT_THAT(ErrorOf(PatchedCopy("format.las", 104, std::string(1, '\x07'))),
+              AllOf(HasSubstr("at byte 104"), HasSubstr("format 7")));
+  // 653-byte header + VLRs, 34-byte records: cut in the middle of record 1000.
+  EXPECT_THAT(ErrorOf(PatchedCopy("truncated.las", 0, "LASF", 653 + 34 * 1000 + 10)),
+              AllOf(HasSubstr("truncated.las"), HasSubstr("at byte 34653"),
+                    HasSubstr("announces 1325 points"), HasSubstr("holds 1000")));
+  std::ofstream("short.las", std::ios::binary).write("LASF", 4);
+  EXPECT_THAT(ErrorOf("short.las"), AllOf(HasSubstr("short.las"), HasSubstr("too short")));
+}
+
+}  // namespace
+}  // namespace boresight
