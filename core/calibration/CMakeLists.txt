@@ -1,1 +1,6 @@
-# Layer 'calibration': sources are added by its implementation.
+# Layer 'calibration': the Ceres bundle adjustment of extrinsics and planes, covariance,
+# observability.
+boresight_add_library(boresight_calibration
+  SOURCES extrinsics_solver.cc
+  DEPS boresight_geometry boresight_util Eigen3::Eigen
+  PRIVATE_DEPS Ceres::ceres)

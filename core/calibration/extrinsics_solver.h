@@ -59,6 +59,7 @@ struct SolverOptions {
   double max_sigma_angle_deg = 0.02;             // larger 1 sigma: angle "not determined", deg
   double max_sigma_lever_m = 0.03;               // larger 1 sigma: lever arm "not determined", m
   double max_correlation = 0.98;                 // |correlation| above which the pair is weak
+  double point_sigma_m = 0.02;                   // expected point noise; weights the priors, m
 
   void Check() const;
 };

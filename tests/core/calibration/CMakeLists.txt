@@ -1,1 +1,2 @@
-# Tests for core/calibration: added by its implementation.
+boresight_add_test(test_calibration SOURCES extrinsics_solver_test.cc
+  DEPS boresight_calibration boresight_segmentation LABELS core TIMEOUT 120)

@@ -1,0 +1,583 @@
+#include "core/calibration/extrinsics_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
+#include <ceres/sphere_manifold.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / kPi;
+
+bool IsAngle(int i) { return i < 3; }
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// R = Rz(yaw) Ry(pitch) Rx(roll), angles in radians, row-major 3x3 into r.
+template <typename T>
+void RotationFromRpy(const T* rpy, T* r) {
+  using std::cos;
+  using std::sin;
+  const T cr = cos(rpy[0]), sr = sin(rpy[0]);
+  const T cp = cos(rpy[1]), sp = sin(rpy[1]);
+  const T cy = cos(rpy[2]), sy = sin(rpy[2]);
+  r[0] = cy * cp;
+  r[1] = cy * sp * sr - sy * cr;
+  r[2] = cy * sp * cr + sy * sr;
+  r[3] = sy * cp;
+  r[4] = sy * sp * sr + cy * cr;
+  r[5] = sy * sp * cr - cy * sr;
+  r[6] = -sp;
+  r[7] = cp * sr;
+  r[8] = cp * cr;
+}
+
+// Residual n . (R_lb (R_bl p + lever) + t) - d, rewritten as
+// (R_lb^T n) . (R_bl p + lever) + n . t - d.
+struct PointToPlaneResidual {
+  PointToPlaneResidual(const SolverPoint& point)
+      : p(point.point_in_lidar_m), r_lb(point.local_from_body_rotation),
+        t(point.local_from_body_translation_m) {}
+
+  template <typename T>
+  bool operator()(const T* extrinsics, const T* plane, T* residual) const {
+    const T* normal = plane;
+    T r[9];
+    RotationFromRpy(extrinsics, r);
+    T q[3];
+    for (int i = 0; i < 3; ++i) {
+      q[i] = r[3 * i] * p.x() + r[3 * i + 1] * p.y() + r[3 * i + 2] * p.z() + extrinsics[3 + i];
+    }
+    T value = -plane[3];
+    for (int i = 0; i < 3; ++i) {
+      // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
+      const T m = r_lb(0, i) * normal[0] + r_lb(1, i) * normal[1] + r_lb(2, i) * normal[2];
+      value += m * q[i] + normal[i] * t(i);
+    }
+    residual[0] = value;
+    return true;
+  }
+
+  Eigen::Vector3d p;
+  Eigen::Matrix3d r_lb;
+  Eigen::Vector3d t;
+};
+
+struct LeverPriorResidual {
+  int component;
+  double value_m;
+  double weight;  // 1/m
+  template <typename T>
+  bool operator()(const T* extrinsics, T* residual) const {
+    residual[0] = (extrinsics[3 + component] - T(value_m)) * T(weight);
+    return true;
+  }
+};
+
+class CallbackAdapter : public ceres::IterationCallback {
+ public:
+  CallbackAdapter(const double* extrinsics, const SolverIterationCallback* callback,
+                  std::vector<SolverIteration>* log, bool* cancelled)
+      : extrinsics_(extrinsics), callback_(callback), log_(log), cancelled_(cancelled) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    SolverIteration it;
+    it.iteration = s.iteration;
+    it.cost = s.cost;
+    it.cost_change = s.cost_change;
+    it.gradient_norm = s.gradient_norm;
+    it.step_norm = s.step_norm;
+    it.step_successful = s.step_is_successful;
+    for (int i = 0; i < 6; ++i) it.estimate[i] = IsAngle(i) ? extrinsics_[i] * kDegPerRad : extrinsics_[i];
+    log_->push_back(it);
+    if (*callback_ && !(*callback_)(it)) {
+      *cancelled_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const double* extrinsics_;
+  const SolverIterationCallback* callback_;
+  std::vector<SolverIteration>* log_;
+  bool* cancelled_;
+};
+
+// Two unit vectors completing n to an orthonormal basis.
+void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
+  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  *b1 = n.cross(a).normalized();
+  *b2 = n.cross(*b1);
+}
+
+double RobustWeight(RobustLoss loss, double scale, double r) {
+  const double a = std::abs(r);
+  switch (loss) {
+    case RobustLoss::kNone:
+      return 1.0;
+    case RobustLoss::kHuber:
+      return a <= scale ? 1.0 : scale / a;
+    case RobustLoss::kCauchy:
+      return 1.0 / (1.0 + (r / scale) * (r / scale));
+  }
+  return 1.0;
+}
+
+const char* kParameterWords[6] = {"roll", "pitch", "yaw", "lever arm x", "lever arm y",
+                                  "lever arm z"};
+
+std::string AdviceFor(int i, const ParameterVerdict& v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << kParameterWords[i] << " is not determined by this flight (";
+  if (std::isfinite(v.sigma)) {
+    s << "1 sigma " << v.sigma << (IsAngle(i) ? " deg" : " m");
+  } else {
+    s << "no information at all";
+  }
+  if (v.most_correlated_with >= 0 && std::abs(v.correlation) > 0.5) {
+    s << ", correlated " << std::abs(v.correlation) << " with "
+      << kParameterWords[v.most_correlated_with];
+  }
+  s << "): ";
+  switch (i) {
+    case 0:
+    case 1:
+      s << "fly opposite line pairs over sloped roofs and vertical facades";
+      break;
+    case 2:
+      s << "add a same-heading pair with a large lateral offset over vertical facades";
+      break;
+    case 3:
+      s << "fly the opposite pair again at a second, clearly different height, or fix x to "
+           "your measured value";
+      break;
+    case 4:
+      s << "add a perpendicular crossing set over sloped roofs and facades, or fix y to your "
+           "measured value";
+      break;
+    default:
+      s << "fly the opposite pair again at a second height, or fix z to your measured value";
+      break;
+  }
+  s << ".";
+  return s.str();
+}
+
+}  // namespace
+
+const char* ToString(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kNone:
+      return "none";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      return "cauchy";
+  }
+  return "?";
+}
+
+RobustLoss RobustLossFromString(const std::string& name) {
+  const std::string n = Lower(name);
+  if (n == "none") return RobustLoss::kNone;
+  if (n == "huber") return RobustLoss::kHuber;
+  if (n == "cauchy") return RobustLoss::kCauchy;
+  throw Error("unknown robust loss '" + name + "' (valid: none, huber, cauchy)");
+}
+
+void SolverOptions::Check() const {
+  Require(loss_scale_m > 0 && std::isfinite(loss_scale_m), "solver.loss_scale_m must be > 0");
+  Require(max_iterations >= 1, "solver.max_iterations must be >= 1");
+  Require(function_tolerance > 0, "solver.function_tolerance must be > 0");
+  Require(parameter_tolerance > 0, "solver.parameter_tolerance must be > 0");
+  Require(num_threads >= 1, "solver.num_threads must be >= 1");
+  Require(cluster_duration_s > 0, "solver.cluster_duration_s must be > 0");
+  Require(max_sigma_angle_deg > 0, "solver.max_sigma_angle_deg must be > 0");
+  Require(max_sigma_lever_m > 0, "solver.max_sigma_lever_m must be > 0");
+  Require(max_correlation > 0 && max_correlation <= 1, "solver.max_correlation must be in (0, 1]");
+  Require(point_sigma_m > 0, "solver.point_sigma_m must be > 0");
+  for (int i = 0; i < 3; ++i) {
+    const LeverArmPrior& p = lever_arm_prior[i];
+    Require(!p.enabled || (p.sigma_m > 0 && std::isfinite(p.sigma_m) && std::isfinite(p.value_m)),
+            std::string("solver.prior.") + Extrinsics::ParameterName(3 + i) +
+                ": sigma_m must be > 0 and the value finite");
+  }
+}
+
+ResidualStatistics ResidualStatistics::Of(std::vector<double> residuals_m) {
+  ResidualStatistics s;
+  s.count = residuals_m.size();
+  if (residuals_m.empty()) return s;
+  double sum2 = 0;
+  for (double& r : residuals_m) {
+    sum2 += r * r;
+    r = std::abs(r);
+  }
+  s.rms_m = std::sqrt(sum2 / residuals_m.size());
+  std::sort(residuals_m.begin(), residuals_m.end());
+  auto q = [&](double f) {
+    const double pos = f * (residuals_m.size() - 1);
+    const std::size_t k = static_cast<std::size_t>(pos);
+    const double frac = pos - k;
+    return k + 1 < residuals_m.size() ? residuals_m[k] * (1 - frac) + residuals_m[k + 1] * frac
+                                      : residuals_m[k];
+  };
+  s.q0_m = residuals_m.front();
+  s.q1_m = q(0.25);
+  s.median_m = q(0.5);
+  s.q3_m = q(0.75);
+  s.q4_m = residuals_m.back();
+  return s;
+}
+
+std::array<double, 6> SolverResult::Sigma() const {
+  std::array<double, 6> s;
+  for (int i = 0; i < 6; ++i) s[i] = std::sqrt(std::max(0.0, covariance(i, i)));
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(covariance(i, i))) s[i] = std::numeric_limits<double>::infinity();
+  }
+  return s;
+}
+
+std::string SolverResult::BriefReport() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s << (usable ? "usable" : "NOT usable") << (converged ? ", converged" : "")
+    << (cancelled ? ", cancelled" : "") << "; " << iterations.size() << " iterations, "
+    << point_count << " points on " << group_count << " planes, cost " << initial_cost << " -> "
+    << final_cost << ", sigma0 " << sigma0_m * 1000 << " mm\n";
+  const auto sigma = Sigma();
+  for (int i = 0; i < 6; ++i) {
+    s.precision(IsAngle(i) ? 5 : 4);
+    s << "  " << Extrinsics::ParameterName(i) << " = " << estimate[i] << " +- " << sigma[i]
+      << (observability.parameters[i].determined ? "" : "  (not determined)") << "\n";
+  }
+  if (!message.empty()) s << "  " << message << "\n";
+  return s.str();
+}
+
+std::string ObservabilityReport::Summary() const {
+  std::string out;
+  for (int i = 0; i < 6; ++i) {
+    if (!parameters[i].determined && !parameters[i].advice.empty()) out += parameters[i].advice + "\n";
+  }
+  return out.empty() ? "all free parameters are determined by this flight\n" : out;
+}
+
+ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& normal,
+                                         const Eigen::Matrix<double, 6, 6>& covariance,
+                                         const std::array<bool, 6>& fixed,
+                                         const SolverOptions& options) {
+  ObservabilityReport report;
+  std::vector<int> free;
+  for (int i = 0; i < 6; ++i) {
+    if (!fixed[i]) free.push_back(i);
+  }
+  const int n = static_cast<int>(free.size());
+  if (n > 0) {
+    Eigen::MatrixXd s(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
+    Eigen::VectorXd d(n);
+    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+    const Eigen::MatrixXd scaled = d.asDiagonal() * s * d.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+    const Eigen::VectorXd ev = eig.eigenvalues();
+    report.condition_number =
+        ev(0) > 0 ? ev(n - 1) / ev(0) : std::numeric_limits<double>::infinity();
+    for (int a = 0; a < n; ++a) {
+      report.normal_eigenvalues(free[a]) = ev(a);
+      for (int b = 0; b < n; ++b) report.normal_eigenvectors(free[b], free[a]) = eig.eigenvectors()(b, a);
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    ParameterVerdict& v = report.parameters[i];
+    if (fixed[i]) {
+      v.determined = true;
+      v.sigma = 0.0;
+      continue;
+    }
+    const double var = covariance(i, i);
+    v.sigma = std::isfinite(var) ? std::sqrt(std::max(0.0, var)) : std::numeric_limits<double>::infinity();
+    v.variance_inflation = normal(i, i) > 0 && std::isfinite(var) && var > 0
+                               ? std::sqrt(var * normal(i, i)) : std::numeric_limits<double>::infinity();
+    double best = 0.0;
+    for (int j = 0; j < 6; ++j) {
+      if (j == i || fixed[j]) continue;
+      const double c = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
+      if (std::isfinite(c) && std::abs(c) > std::abs(best)) {
+        best = c;
+        v.most_correlated_with = j;
+      }
+    }
+    v.correlation = best;
+    const double limit = IsAngle(i) ? options.max_sigma_angle_deg : options.max_sigma_lever_m;
+    v.determined = std::isfinite(v.sigma) && v.sigma <= limit;
+    if (!v.determined) v.advice = AdviceFor(i, v);
+  }
+  return report;
+}
+
+SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
+                             const std::vector<Eigen::Vector4d>& initial_planes,
+                             const Extrinsics& initial, const SolverOptions& options,
+                             const SolverIterationCallback& callback) {
+  options.Check();
+  const int group_count = static_cast<int>(initial_planes.size());
+  Require(!points.empty(), "solver: no points on associated planes");
+  Require(group_count > 0, "solver: no plane groups");
+  for (const SolverPoint& p : points) {
+    Require(p.group >= 0 && p.group < group_count, "solver: point with a bad plane group index");
+  }
+
+  SolverResult result;
+  result.initial = initial;
+  result.point_count = points.size();
+  result.group_count = group_count;
+
+  double extrinsics[6];
+  for (int i = 0; i < 6; ++i) extrinsics[i] = IsAngle(i) ? DegToRad(initial[i]) : initial[i];
+  std::vector<Eigen::Vector4d> planes(group_count);  // normal (unit), offset
+  for (int g = 0; g < group_count; ++g) {
+    Require(initial_planes[g].head<3>().norm() > 0.5, "solver: initial plane without a normal");
+    planes[g].head<3>() = initial_planes[g].head<3>().normalized();
+    planes[g](3) = initial_planes[g](3) / initial_planes[g].head<3>().norm();
+  }
+
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  std::vector<ceres::CostFunction*> cost_functions;
+  cost_functions.reserve(points.size());
+  for (const SolverPoint& p : points) {
+    auto* cost = new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, 6, 4>(
+        new PointToPlaneResidual(p));
+    cost_functions.push_back(cost);
+    ceres::LossFunction* loss = nullptr;
+    const double s = options.loss_scale_m;
+    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(s);
+    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(s);
+    problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
+  }
+  using PlaneManifold = ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
+  for (int g = 0; g < group_count; ++g) {
+    problem.SetManifold(planes[g].data(),
+                        new PlaneManifold(ceres::SphereManifold<3>(), ceres::EuclideanManifold<1>()));
+  }
+  std::vector<LeverPriorResidual> priors;
+  for (int i = 0; i < 3; ++i) {
+    const LeverArmPrior& prior = options.lever_arm_prior[i];
+    if (!prior.enabled || options.fixed[3 + i]) continue;
+    priors.push_back({i, prior.value_m, options.point_sigma_m / prior.sigma_m});
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LeverPriorResidual, 1, 6>(
+                                 new LeverPriorResidual(priors.back())),
+                             nullptr, extrinsics);
+  }
+  std::vector<int> fixed_indices;
+  for (int i = 0; i < 6; ++i) {
+    if (options.fixed[i]) fixed_indices.push_back(i);
+  }
+  if (fixed_indices.size() == 6) {
+    problem.SetParameterBlockConstant(extrinsics);
+  } else if (!fixed_indices.empty()) {
+    problem.SetManifold(extrinsics, new ceres::SubsetManifold(6, fixed_indices));
+  }
+
+  // Plain residuals before.
+  auto residuals_now = [&]() {
+    std::vector<double> r(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double* params[2] = {extrinsics, planes[points[i].group].data()};
+      cost_functions[i]->Evaluate(params, &r[i], nullptr);
+    }
+    return r;
+  };
+  result.residuals_before = ResidualStatistics::Of(residuals_now());
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  for (int g = 0; g < group_count; ++g) ordering->AddElementToGroup(planes[g].data(), 0);
+  ordering->AddElementToGroup(extrinsics, 1);
+  solver_options.linear_solver_ordering.reset(ordering);
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.gradient_tolerance = 1e-14;
+  solver_options.num_threads = options.num_threads;
+  solver_options.update_state_every_iteration = true;
+  solver_options.logging_type = ceres::SILENT;
+  bool cancelled = false;
+  CallbackAdapter adapter(extrinsics, &callback, &result.iterations, &cancelled);
+  solver_options.callbacks.push_back(&adapter);
+
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  result.cancelled = cancelled;
+  result.converged = summary.termination_type == ceres::CONVERGENCE && !cancelled;
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  for (int i = 0; i < 6; ++i) result.estimate[i] = IsAngle(i) ? extrinsics[i] * kDegPerRad : extrinsics[i];
+  result.planes.resize(group_count);
+  for (int g = 0; g < group_count; ++g) result.planes[g] = planes[g];
+  result.message = summary.BriefReport();
+  if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) {
+    result.usable = false;
+    result.message = "solver failed: " + summary.message;
+    result.covariance.setConstant(std::numeric_limits<double>::infinity());
+    return result;
+  }
+  const std::vector<double> residuals = residuals_now();
+  result.residuals_after = ResidualStatistics::Of(residuals);
+
+  // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
+  // Jacobians in deg (angles) and m; plane tangent space: 2 normal directions + offset.
+  Eigen::Matrix<double, 6, 6> h_ee = Eigen::Matrix<double, 6, 6>::Zero();
+  std::vector<Eigen::Matrix<double, 6, 3>> h_ep(group_count, Eigen::Matrix<double, 6, 3>::Zero());
+  std::vector<Eigen::Matrix3d> h_pp(group_count, Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Vector3d> b1(group_count), b2(group_count);
+  for (int g = 0; g < group_count; ++g) TangentBasis(planes[g].head<3>(), &b1[g], &b2[g]);
+  struct ClusterScore {
+    int group;
+    Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  };
+  std::map<std::tuple<int, int, long>, ClusterScore> clusters;
+  double weighted_sum2 = 0.0;
+  double weight_sum = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const int g = points[i].group;
+    const double* params[2] = {extrinsics, planes[g].data()};
+    double r;
+    double j_e[6], j_plane[4];
+    double* jac[2] = {j_e, j_plane};
+    cost_functions[i]->Evaluate(params, &r, jac);
+    Eigen::Matrix<double, 6, 1> je;
+    for (int k = 0; k < 6; ++k) je(k) = IsAngle(k) ? j_e[k] / kDegPerRad : j_e[k];
+    for (int k = 0; k < 6; ++k) {
+      if (options.fixed[k]) je(k) = 0.0;
+    }
+    const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
+    const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
+    const double w = RobustWeight(options.loss, options.loss_scale_m, r);
+    h_ee += w * je * je.transpose();
+    h_ep[g] += w * je * jp.transpose();
+    h_pp[g] += w * jp * jp.transpose();
+    weighted_sum2 += w * r * r;
+    weight_sum += w;
+    const long slot = static_cast<long>(std::floor(points[i].time_s / options.cluster_duration_s));
+    ClusterScore& c = clusters[{g, points[i].line_id, slot}];
+    c.group = g;
+    c.e += w * r * je;
+    c.p += w * r * jp;
+  }
+  int free_count = 0;
+  for (int k = 0; k < 6; ++k) free_count += options.fixed[k] ? 0 : 1;
+  const double dof = static_cast<double>(points.size()) - free_count - 3.0 * group_count;
+  result.sigma0_m = dof > 0 ? std::sqrt(weighted_sum2 / dof) : std::numeric_limits<double>::quiet_NaN();
+  for (const LeverPriorResidual& p : priors) {
+    // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).
+    h_ee(3 + p.component, 3 + p.component) += p.weight * p.weight;
+  }
+  Eigen::Matrix<double, 6, 6> schur = h_ee;
+  std::vector<Eigen::Matrix3d> h_pp_inv(group_count);
+  for (int g = 0; g < group_count; ++g) {
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(h_pp[g], Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector3d inv = svd.singularValues();
+    for (int k = 0; k < 3; ++k) inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
+    h_pp_inv[g] = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+    schur -= h_ep[g] * h_pp_inv[g] * h_ep[g].transpose();
+  }
+  schur = 0.5 * (schur + schur.transpose()).eval();
+
+  // Inverse over the free parameters; directions without information get infinite variance.
+  std::vector<int> free;
+  for (int k = 0; k < 6; ++k) {
+    if (!options.fixed[k]) free.push_back(k);
+  }
+  const int n = static_cast<int>(free.size());
+  Eigen::Matrix<double, 6, 6> schur_inv = Eigen::Matrix<double, 6, 6>::Zero();
+  std::array<bool, 6> singular = {false, false, false, false, false, false};
+  if (n > 0) {
+    Eigen::MatrixXd s(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) s(a, b) = schur(free[a], free[b]);
+    Eigen::VectorXd d(n);
+    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
+    Eigen::VectorXd inv(n);
+    for (int a = 0; a < n; ++a) {
+      if (eig.eigenvalues()(a) > 1e-10 && d(a) > 0) {
+        inv(a) = 1.0 / eig.eigenvalues()(a);
+      } else {
+        inv(a) = 0.0;
+        for (int b = 0; b < n; ++b) {
+          if (std::abs(eig.eigenvectors()(b, a)) > 0.1) singular[free[b]] = true;
+        }
+      }
+    }
+    for (int a = 0; a < n; ++a) {
+      if (d(a) == 0) singular[free[a]] = true;
+    }
+    const Eigen::MatrixXd s_inv =
+        d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose() *
+        d.asDiagonal();
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
+  }
+  const double sigma0_sq = std::isfinite(result.sigma0_m) ? result.sigma0_m * result.sigma0_m : 0.0;
+  Eigen::Matrix<double, 6, 6> formal = sigma0_sq * schur_inv;
+  // Cluster-robust (sandwich) covariance of the extrinsics.
+  Eigen::Matrix<double, 6, 6> sandwich = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& [key, c] : clusters) {
+    const Eigen::Matrix<double, 6, 1> u =
+        schur_inv * (c.e - h_ep[c.group] * h_pp_inv[c.group] * c.p);
+    sandwich += u * u.transpose();
+  }
+  const double cluster_count = static_cast<double>(clusters.size());
+  if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
+  Eigen::Matrix<double, 6, 1> inflate = Eigen::Matrix<double, 6, 1>::Ones();
+  for (int k = 0; k < 6; ++k) {
+    if (formal(k, k) > 0 && sandwich(k, k) > formal(k, k)) inflate(k) = std::sqrt(sandwich(k, k) / formal(k, k));
+  }
+  result.covariance = inflate.asDiagonal() * formal * inflate.asDiagonal();
+  for (int k = 0; k < 6; ++k) {
+    if (singular[k]) {
+      result.covariance.row(k).setConstant(std::numeric_limits<double>::infinity());
+      result.covariance.col(k).setConstant(std::numeric_limits<double>::infinity());
+    }
+  }
+  result.correlation.setIdentity();
+  for (int a = 0; a < 6; ++a) {
+    for (int b = 0; b < 6; ++b) {
+      if (a == b || options.fixed[a] || options.fixed[b] || singular[a] || singular[b]) continue;
+      const double den = std::sqrt(result.covariance(a, a) * result.covariance(b, b));
+      result.correlation(a, b) = den > 0 ? result.covariance(a, b) / den : 0.0;
+    }
+  }
+  result.observability = AnalyzeObservability(schur / std::max(sigma0_sq, 1e-30),
+                                              result.covariance, options.fixed, options);
+  result.usable = !cancelled && std::isfinite(result.sigma0_m);
+  for (int k = 0; k < 6; ++k) {
+    if (!std::isfinite(result.estimate[k])) result.usable = false;
+  }
+  if (cancelled) result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
+  return result;
+}
+
+}  // namespace boresight

@@ -1,0 +1,166 @@
+#include "core/calibration/extrinsics_solver.h"
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "core/util/error.h"
+#include "tests/core/calibration/synthetic_flight.h"
+
+namespace boresight {
+namespace {
+
+using testing::MakeSyntheticFlight;
+using testing::RichSpec;
+
+// Solver input with the true association: every `stride`-th point, plane parameters from
+// the true surfaces, slightly perturbed.
+void MakeInput(const testing::SyntheticFlightSpec& spec, const testing::SyntheticFlight& flight,
+               int stride, std::vector<SolverPoint>* points, std::vector<Eigen::Vector4d>* planes) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> small(0.0, 0.01);
+  planes->clear();
+  for (const auto& r : spec.surfaces) {
+    Eigen::Vector3d n = r.Normal() + Eigen::Vector3d(small(rng), small(rng), small(rng));
+    n.normalize();
+    planes->push_back(Eigen::Vector4d(n.x(), n.y(), n.z(), n.dot(r.corner) + 0.1));
+  }
+  points->clear();
+  for (std::size_t l = 0; l < flight.clouds.size(); ++l) {
+    const auto& cloud = flight.clouds[l];
+    for (std::size_t i = 0; i < cloud.points.size(); i += stride) {
+      const PosedPoint& p = cloud.points[i];
+      SolverPoint sp;
+      sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
+      sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
+      sp.local_from_body_translation_m = p.local_from_body_translation_m;
+      sp.group = flight.surface_of_point[l][i];
+      sp.line_id = cloud.line.id;
+      sp.time_s = p.time_since_line_start_s + 100.0 * l;
+      points->push_back(sp);
+    }
+  }
+}
+
+Extrinsics Perturbed(const Extrinsics& truth, double angle_deg, double lever_m) {
+  Extrinsics e = truth;
+  e.roll_deg -= angle_deg;
+  e.pitch_deg += angle_deg;
+  e.yaw_deg -= angle_deg;
+  e.x_m -= lever_m;
+  e.y_m += lever_m;
+  e.z_m -= lever_m;
+  return e;
+}
+
+TEST(ExtrinsicsSolver, RecoversTruthWithHonestSigmaOnSeveralSeeds) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const auto spec = RichSpec(seed);
+    const auto flight = MakeSyntheticFlight(spec);
+    std::vector<SolverPoint> points;
+    std::vector<Eigen::Vector4d> planes;
+    MakeInput(spec, flight, 40, &points, &planes);
+    ASSERT_GT(points.size(), 5000u);
+    SolverOptions options;
+    const SolverResult result =
+        SolveExtrinsics(points, planes, Perturbed(spec.truth, 2.0, 0.15), options);
+    ASSERT_TRUE(result.usable) << result.BriefReport();
+    const auto sigma = result.Sigma();
+    for (int i = 0; i < 6; ++i) {
+      const double error = std::abs(result.estimate[i] - spec.truth[i]);
+      if (result.observability.parameters[i].determined) {
+        EXPECT_LT(error, i < 3 ? 0.005 : 0.01) << Extrinsics::ParameterName(i) << " seed " << seed;
+      } else {
+        EXPECT_GE(i, 3) << "angles must be determined by this flight";
+      }
+      EXPECT_LE(error, 3.0 * sigma[i]) << Extrinsics::ParameterName(i) << " seed " << seed << "\n"
+                                       << result.BriefReport();
+      EXPECT_GT(sigma[i], 0.0);
+    }
+    if (seed == 1) std::cout << result.BriefReport() << result.observability.Summary();
+    EXPECT_LT(result.sigma0_m, 0.012);
+    EXPECT_GT(result.sigma0_m, 0.008);
+    EXPECT_FALSE(result.iterations.empty());
+    EXPECT_LT(result.residuals_after.rms_m, result.residuals_before.rms_m);
+  }
+}
+
+TEST(ExtrinsicsSolver, FixedParameterStaysAtItsValue) {
+  const auto spec = RichSpec(4);
+  const auto flight = MakeSyntheticFlight(spec);
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+  MakeInput(spec, flight, 60, &points, &planes);
+  SolverOptions options;
+  options.fixed[5] = true;  // z
+  Extrinsics initial = Perturbed(spec.truth, 1.0, 0.1);
+  initial.z_m = spec.truth.z_m;
+  const SolverResult result = SolveExtrinsics(points, planes, initial, options);
+  ASSERT_TRUE(result.usable);
+  EXPECT_DOUBLE_EQ(result.estimate.z_m, spec.truth.z_m);
+  EXPECT_EQ(result.Sigma()[5], 0.0);
+  EXPECT_NEAR(result.estimate.roll_deg, spec.truth.roll_deg, 0.01);
+}
+
+TEST(ExtrinsicsSolver, UndeterminedLeverArmIsReported) {
+  // Ground only: a horizontal plane says nothing about the horizontal lever arm.
+  auto spec = RichSpec(5);
+  spec.surfaces.resize(1);
+  const auto flight = MakeSyntheticFlight(spec);
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+  MakeInput(spec, flight, 40, &points, &planes);
+  SolverOptions options;
+  const SolverResult result = SolveExtrinsics(points, planes, spec.truth, options);
+  EXPECT_FALSE(result.observability.parameters[3].determined);
+  EXPECT_FALSE(result.observability.parameters[4].determined);
+  EXPECT_NE(result.observability.parameters[3].advice.find("lever arm x"), std::string::npos);
+  EXPECT_NE(result.observability.Summary().find("not determined"), std::string::npos);
+}
+
+TEST(ExtrinsicsSolver, PriorPullsUndeterminedComponent) {
+  auto spec = RichSpec(6);
+  spec.surfaces.resize(1);
+  const auto flight = MakeSyntheticFlight(spec);
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+  MakeInput(spec, flight, 40, &points, &planes);
+  SolverOptions options;
+  options.lever_arm_prior[0] = {true, 0.33, 0.005};
+  const SolverResult result = SolveExtrinsics(points, planes, spec.truth, options);
+  EXPECT_NEAR(result.estimate.x_m, 0.33, 0.01);
+  EXPECT_LT(result.Sigma()[0 + 3], 0.02);
+}
+
+TEST(ExtrinsicsSolver, CallbackCanStopTheSolve) {
+  const auto spec = RichSpec(7);
+  const auto flight = MakeSyntheticFlight(spec);
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+  MakeInput(spec, flight, 60, &points, &planes);
+  int calls = 0;
+  const SolverResult result = SolveExtrinsics(
+      points, planes, Perturbed(spec.truth, 3.0, 0.2), SolverOptions(),
+      [&](const SolverIteration&) { return ++calls < 2; });
+  EXPECT_TRUE(result.cancelled);
+  EXPECT_FALSE(result.usable);
+  EXPECT_EQ(calls, 2);
+}
+
+TEST(ExtrinsicsSolver, BadInputThrows) {
+  std::vector<SolverPoint> points(3);
+  points[1].group = 5;
+  std::vector<Eigen::Vector4d> planes = {Eigen::Vector4d(0, 0, 1, 0)};
+  EXPECT_THROW(SolveExtrinsics(points, planes, Extrinsics(), SolverOptions()), Error);
+  SolverOptions bad;
+  bad.loss_scale_m = -1;
+  EXPECT_THROW(bad.Check(), Error);
+  EXPECT_THROW(RobustLossFromString("square"), Error);
+  EXPECT_EQ(RobustLossFromString("Cauchy"), RobustLoss::kCauchy);
+  EXPECT_STREQ(ToString(RobustLoss::kHuber), "huber");
+}
+
+}  // namespace
+}  // namespace boresight
