@@ -30,6 +30,8 @@ struct LidarReadStats {
   double first_time_gps_sow = 0.0;
   double last_time_gps_sow = 0.0;
   std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
+  std::string sensor_model;              // as decoded, e.g. "VLP-16"
+  std::string notes;                     // how the model and the time base were decided
 };
 
 class LidarReader {
@@ -45,7 +47,9 @@ class LidarReader {
 };
 
 // Opens `path` with the reader for options.format. Throws Error for unknown formats and
-// unreadable files.
+// unreadable files. Formats: "velodyne-pcap" (core/lidar/velodyne_decoder.h explains the model
+// detection and the GPS time; batches hold the points of up to 64 data packets; with
+// options.model the decoder only breaks ties the file cannot decide).
 std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options);
 
