@@ -1,0 +1,287 @@
+#include "core/planes/plane_detection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include <Eigen/Eigenvalues>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/lmeds.h>
+#include <pcl/sample_consensus/mlesac.h>
+#include <pcl/sample_consensus/msac.h>
+#include <pcl/sample_consensus/prosac.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/rmsac.h>
+#include <pcl/sample_consensus/rransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The plane model with an explicit seed (PCL seeds its generator with a constant or the
+// clock; the generator is a protected member).
+class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
+ public:
+  SeededPlaneModel(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, std::uint32_t seed)
+      : pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, false) {
+    rng_alg_.seed(seed);
+  }
+};
+
+std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> MakeEstimator(
+    SacMethod method, const pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr& model) {
+  using P = pcl::PointXYZ;
+  switch (method) {
+    case SacMethod::kRansac:
+      return std::make_unique<pcl::RandomSampleConsensus<P>>(model);
+    case SacMethod::kLmeds:
+      return std::make_unique<pcl::LeastMedianSquares<P>>(model);
+    case SacMethod::kMsac:
+      return std::make_unique<pcl::MEstimatorSampleConsensus<P>>(model);
+    case SacMethod::kRransac:
+      return std::make_unique<pcl::RandomizedRandomSampleConsensus<P>>(model);
+    case SacMethod::kRmsac:
+      return std::make_unique<pcl::RandomizedMEstimatorSampleConsensus<P>>(model);
+    case SacMethod::kMlesac:
+      return std::make_unique<pcl::MaximumLikelihoodSampleConsensus<P>>(model);
+    case SacMethod::kProsac:
+      return std::make_unique<pcl::ProgressiveSampleConsensus<P>>(model);
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+const char* ToString(SacMethod method) {
+  switch (method) {
+    case SacMethod::kRansac:
+      return "RANSAC";
+    case SacMethod::kLmeds:
+      return "LMEDS";
+    case SacMethod::kMsac:
+      return "MSAC";
+    case SacMethod::kRransac:
+      return "RRANSAC";
+    case SacMethod::kRmsac:
+      return "RMSAC";
+    case SacMethod::kMlesac:
+      return "MLESAC";
+    case SacMethod::kProsac:
+      return "PROSAC";
+  }
+  return "?";
+}
+
+SacMethod SacMethodFromString(const std::string& name) {
+  const std::string n = Upper(name);
+  for (SacMethod m : {SacMethod::kRansac, SacMethod::kLmeds, SacMethod::kMsac, SacMethod::kRransac,
+                      SacMethod::kRmsac, SacMethod::kMlesac, SacMethod::kProsac}) {
+    if (n == ToString(m)) return m;
+  }
+  throw Error("unknown sample consensus method '" + name +
+              "' (valid: RANSAC, LMEDS, MSAC, RRANSAC, RMSAC, MLESAC, PROSAC)");
+}
+
+void PlaneDetectionOptions::Check() const {
+  Require(distance_threshold_m > 0 && std::isfinite(distance_threshold_m),
+          "planes.distance_threshold_m must be > 0");
+  Require(max_iterations >= 1, "planes.max_iterations must be >= 1");
+  Require(min_points >= 3, "planes.min_points must be >= 3");
+  Require(max_planes >= 1, "planes.max_planes must be >= 1");
+  Require(voxel_size_m >= 0, "planes.voxel_size_m must be >= 0");
+  Require(cluster_tolerance_m > 0, "planes.cluster_tolerance_m must be > 0");
+  Require(min_extent_m >= 0, "planes.min_extent_m must be >= 0");
+  Require(max_rms_m > 0, "planes.max_rms_m must be > 0");
+  Require(stop_fraction >= 0 && stop_fraction < 1, "planes.stop_fraction must be in [0, 1)");
+}
+
+std::string PlaneDetectionResult::BriefReport() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << "line " << line_id << ": " << planes.size() << " planes, " << points_in_planes << " of "
+    << input_points << " points\n";
+  for (const DetectedPlane& p : planes) {
+    s << "  plane " << p.plane_index << ": n = (" << p.normal_in_local.x() << ", "
+      << p.normal_in_local.y() << ", " << p.normal_in_local.z() << "), d = " << p.offset_m
+      << " m, " << p.point_indices.size() << " points, " << p.extent_major_m << " x "
+      << p.extent_minor_m << " m, rms " << p.rms_m * 1000 << " mm\n";
+  }
+  return s.str();
+}
+
+void FitPlane(const std::vector<Eigen::Vector3d>& points, const std::vector<std::uint32_t>& indices,
+              DetectedPlane* plane) {
+  Require(indices.size() >= 3, "FitPlane: fewer than 3 points");
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (std::uint32_t i : indices) {
+    mean += points[i];
+    lo = lo.cwiseMin(points[i]);
+    hi = hi.cwiseMax(points[i]);
+  }
+  mean /= static_cast<double>(indices.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::uint32_t i : indices) {
+    const Eigen::Vector3d d = points[i] - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  // Canonical sign: the largest component positive-ish (up for horizontal planes).
+  int k = 0;
+  n.cwiseAbs().maxCoeff(&k);
+  if (n(k) < 0) n = -n;
+  if (std::abs(n.z()) > 0.3 && n.z() < 0) n = -n;
+  plane->normal_in_local = n;
+  plane->offset_m = n.dot(mean);
+  plane->centroid_in_local_m = mean;
+  plane->min_in_local_m = lo;
+  plane->max_in_local_m = hi;
+  const Eigen::Vector3d a1 = eig.eigenvectors().col(2), a2 = eig.eigenvectors().col(1);
+  double min1 = 1e300, max1 = -1e300, min2 = 1e300, max2 = -1e300, sum2 = 0;
+  for (std::uint32_t i : indices) {
+    const Eigen::Vector3d d = points[i] - mean;
+    const double u = d.dot(a1), v = d.dot(a2), w = d.dot(n);
+    min1 = std::min(min1, u);
+    max1 = std::max(max1, u);
+    min2 = std::min(min2, v);
+    max2 = std::max(max2, v);
+    sum2 += w * w;
+  }
+  plane->extent_major_m = max1 - min1;
+  plane->extent_minor_m = max2 - min2;
+  plane->rms_m = std::sqrt(sum2 / indices.size());
+  plane->point_indices = indices;
+}
+
+PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, int line_id,
+                                  const PlaneDetectionOptions& options, ProgressSink* progress) {
+  options.Check();
+  PlaneDetectionResult result;
+  result.line_id = line_id;
+  result.input_points = points.size();
+  if (points.size() < static_cast<std::size_t>(options.min_points)) return result;
+
+  // Candidate indices (optionally thinned by a voxel grid), relative to the centroid so that
+  // PCL's floats keep millimetres.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const auto& p : points) origin += p;
+  origin /= static_cast<double>(points.size());
+  std::vector<std::uint32_t> remaining;
+  remaining.reserve(points.size());
+  if (options.voxel_size_m > 0) {
+    std::unordered_map<std::uint64_t, std::uint32_t> voxel;
+    const double inv = 1.0 / options.voxel_size_m;
+    for (std::uint32_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d q = (points[i] - origin) * inv;
+      auto axis = [](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + (1 << 20)) & 0x1FFFFF; };
+      const std::uint64_t key = axis(q.x()) | axis(q.y()) << 21 | axis(q.z()) << 42;
+      if (voxel.emplace(key, i).second) remaining.push_back(i);
+    }
+  } else {
+    remaining.resize(points.size());
+    std::iota(remaining.begin(), remaining.end(), 0u);
+  }
+  const std::size_t stop_below = std::max<std::size_t>(
+      options.min_points, static_cast<std::size_t>(options.stop_fraction * remaining.size()));
+
+  int attempts = 0;
+  const int max_attempts = 3 * options.max_planes;
+  while (remaining.size() >= stop_below && static_cast<int>(result.planes.size()) < options.max_planes &&
+         attempts < max_attempts) {
+    ++attempts;
+    if (progress != nullptr) {
+      if (progress->IsCancelRequested()) throw Cancelled{};
+      progress->Update("line " + std::to_string(line_id) + ": detecting planes",
+                       static_cast<double>(result.planes.size()) / options.max_planes);
+    }
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->resize(remaining.size());
+    for (std::size_t k = 0; k < remaining.size(); ++k) {
+      const Eigen::Vector3d q = points[remaining[k]] - origin;
+      (*cloud)[k] = pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                 static_cast<float>(q.z()));
+    }
+    pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr model(
+        new SeededPlaneModel(cloud, options.seed + static_cast<std::uint32_t>(attempts)));
+    auto estimator = MakeEstimator(options.method, model);
+    estimator->setDistanceThreshold(options.distance_threshold_m);
+    estimator->setMaxIterations(options.max_iterations);
+    estimator->setProbability(0.99);
+    if (!estimator->computeModel()) break;
+    pcl::Indices inliers;
+    estimator->getInliers(inliers);
+    Eigen::VectorXf coefficients;
+    estimator->getModelCoefficients(coefficients);
+    if (coefficients.size() == 4) {
+      // Least-squares refit of the model on its inliers, then inliers again.
+      Eigen::VectorXf refined;
+      model->optimizeModelCoefficients(inliers, coefficients, refined);
+      model->selectWithinDistance(refined, options.distance_threshold_m, inliers);
+    }
+    if (inliers.size() < static_cast<std::size_t>(options.min_points)) break;
+
+    // Connected pieces of the inliers.
+    pcl::PointCloud<pcl::PointXYZ>::Ptr inlier_cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    inlier_cloud->resize(inliers.size());
+    for (std::size_t k = 0; k < inliers.size(); ++k) (*inlier_cloud)[k] = (*cloud)[inliers[k]];
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(inlier_cloud);
+    std::vector<pcl::PointIndices> pieces;
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> clustering;
+    clustering.setClusterTolerance(options.cluster_tolerance_m);
+    clustering.setMinClusterSize(options.min_points);
+    clustering.setMaxClusterSize(std::numeric_limits<int>::max());
+    clustering.setSearchMethod(tree);
+    clustering.setInputCloud(inlier_cloud);
+    clustering.extract(pieces);
+    // Deterministic order: largest first, ties by first index.
+    for (auto& piece : pieces) std::sort(piece.indices.begin(), piece.indices.end());
+    std::sort(pieces.begin(), pieces.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
+      return a.indices.size() != b.indices.size() ? a.indices.size() > b.indices.size()
+                                                  : a.indices.front() < b.indices.front();
+    });
+    for (const auto& piece : pieces) {
+      if (static_cast<int>(result.planes.size()) >= options.max_planes) break;
+      std::vector<std::uint32_t> indices;
+      indices.reserve(piece.indices.size());
+      for (int k : piece.indices) indices.push_back(remaining[inliers[k]]);
+      std::sort(indices.begin(), indices.end());
+      DetectedPlane plane;
+      FitPlane(points, indices, &plane);
+      if (plane.extent_minor_m < options.min_extent_m || plane.rms_m > options.max_rms_m) continue;
+      plane.line_id = line_id;
+      plane.plane_index = static_cast<int>(result.planes.size());
+      result.points_in_planes += plane.point_indices.size();
+      result.planes.push_back(std::move(plane));
+    }
+    // All inliers of the model leave the pool (also unclustered stragglers).
+    std::vector<char> used(remaining.size(), 0);
+    for (int k : inliers) used[k] = 1;
+    std::vector<std::uint32_t> next;
+    next.reserve(remaining.size() - inliers.size());
+    for (std::size_t k = 0; k < remaining.size(); ++k) {
+      if (!used[k]) next.push_back(remaining[k]);
+    }
+    remaining.swap(next);
+  }
+  return result;
+}
+
+}  // namespace boresight
