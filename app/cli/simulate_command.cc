@@ -1,16 +1,97 @@
-#include "app/cli/commands.h"
-
+#include <chrono>
 #include <iostream>
+#include <string>
+#include <vector>
+
+#include "app/cli/commands.h"
+#include "core/sim/simulator.h"
+#include "core/util/error.h"
 
 namespace boresight::cli {
+namespace {
 
-// Placeholder until the simulate pipeline lands: says so plainly and fails.
+// Prints the stage and percentage to stderr, at most a few times per second.
+class StderrProgress : public ProgressSink {
+ public:
+  void Update(const std::string& stage, double fraction) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (stage == last_stage_ && now - last_print_ < std::chrono::milliseconds(500)) return;
+    last_stage_ = stage;
+    last_print_ = now;
+    std::cerr << "  " << stage;
+    if (fraction >= 0) std::cerr << " " << static_cast<int>(100.0 * fraction) << "%";
+    std::cerr << "\n";
+  }
+
+ private:
+  std::string last_stage_;
+  std::chrono::steady_clock::time_point last_print_;
+};
+
+std::string KnobList() {
+  std::string text;
+  for (const SimulationKnob& knob : SimulationKnobs(ScenarioOptions("demo"))) {
+    text += "  " + knob.name + " — " + knob.help + "\n";
+  }
+  return text;
+}
+
+}  // namespace
+
 void AddSimulateCommand(CLI::App& app, int* exit_code) {
-  auto* sub = app.add_subcommand("simulate", "(not available yet in this build)");
-  sub->allow_extras();
-  sub->callback([exit_code] {
-    std::cerr << "boresight simulate: not available yet in this build\n";
-    *exit_code = 3;
+  auto* sub = app.add_subcommand(
+      "simulate",
+      "Simulate a calibration flight: writes lidar.pcap (VLP-16), trajectory.out (SBET), "
+      "flight.yaml and truth.yaml into --out");
+  struct Args {
+    std::string scenario;
+    std::string out_dir;
+    long long seed = -1;
+    double scale = 0.0;
+    std::vector<std::string> sets;
+    bool list_knobs = false;
+  };
+  auto args = std::make_shared<Args>();
+  std::string names;
+  for (const auto& n : ScenarioNames()) names += (names.empty() ? "" : ", ") + n;
+  sub->add_option("--scenario", args->scenario, "Scenario: " + names);
+  sub->add_option("--out", args->out_dir, "Output folder (created if missing)");
+  sub->add_option("--seed", args->seed, "Noise random seed (default: the scenario's, 1)");
+  sub->add_option("--scale", args->scale,
+                  "Multiplies the line lengths: shorter/longer flight, fewer/more points");
+  sub->add_option("--set", args->sets, "Set a knob, key=value (repeatable); see --list-knobs");
+  sub->add_flag("--list-knobs", args->list_knobs, "List the knobs --set accepts, then exit");
+  sub->callback([args, exit_code] {
+    try {
+      if (args->list_knobs) {
+        std::cout << "Knobs for --set (key=value):\n" << KnobList();
+        *exit_code = 0;
+        return;
+      }
+      if (args->scenario.empty() || args->out_dir.empty()) {
+        throw Error("simulate needs --scenario NAME and --out DIR");
+      }
+      SimulationOptions options = ScenarioOptions(args->scenario);
+      if (args->seed >= 0) options.seed = static_cast<std::uint64_t>(args->seed);
+      if (args->scale != 0.0) options.scale = args->scale;
+      for (const std::string& set : args->sets) {
+        const auto eq = set.find('=');
+        if (eq == std::string::npos || eq == 0) {
+          throw Error("--set expects key=value, got '" + set + "'");
+        }
+        SetSimulationKnob(set.substr(0, eq), set.substr(eq + 1), &options);
+      }
+      options.Check();
+      std::cerr << "boresight simulate: scenario " << options.scenario << ", seed " << options.seed
+                << ", scale " << options.scale << "\n";
+      StderrProgress progress;
+      const SimulationSummary summary = SimulateFlight(options, args->out_dir, &progress);
+      std::cout << summary.BriefReport() << "\n";
+      *exit_code = 0;
+    } catch (const Error& e) {
+      std::cerr << "boresight simulate: error: " << e.what() << "\n";
+      *exit_code = 1;
+    }
   });
 }
 

@@ -1,0 +1,142 @@
+#pragma once
+// Simulated calibration flights written as the files a real survey produces:
+//   lidar.pcap       VLP-16 capture (classic libpcap; data packets on UDP 2368, position
+//                    packets with $GPRMC and PPS locked on UDP 8308), at the sensor's rates
+//   trajectory.out   Applanix SBET of the INS solution (noisy, default 200 Hz)
+//   flight.yaml      the flight manifest (core/flight/flight_manifest.h), paths relative
+//   truth.yaml       the true body_from_lidar and every knob needed to reproduce the run
+//
+// The models:
+//  - scene (scene.h): "planes3" (thesis sec. 6.1) or "urban" (buildings, poles, trees);
+//  - true trajectory (flight_path.h), evaluated analytically at the time of EVERY firing;
+//  - VLP-16: 16 lasers -15..+15 deg, Velodyne's firing timing table
+//    (core/lidar/velodyne_packet.h), rotation at spin_rate_hz, first hit along each ray within
+//    max_range_m, Gaussian range noise; no return from the sky;
+//  - INS: the true trajectory sampled at sbet_rate_hz, white noise on position and attitude,
+//    optional per-line position bias; velocities, accelerations and rates from the true motion;
+//  - clocks: LiDAR timestamps are "us past the UTC hour" on the LiDAR clock, which runs
+//    clock_offset_s ahead of GPS/INS time (so the correction a user would put into the
+//    manifest's time.lidar_time_offset_s is -clock_offset_s; the manifest written says 0).
+//
+// Every knob has a name (the keys of `boresight simulate --set key=value` and of truth.yaml's
+// `simulation:` map); see SimulationKnobs().
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/geometry/pose.h"
+#include "core/sim/flight_path.h"
+#include "core/sim/scene.h"
+#include "core/util/progress.h"
+
+namespace boresight {
+
+struct SimulationOptions {
+  std::string scenario = "demo";        // name of the scenario the options came from (free text)
+  std::string pattern = "recommended";  // line pattern: thesis | recommended | demo
+  std::string scene = "urban";          // planes3 | urban
+  std::uint64_t seed = 1;               // noise (range, INS) random stream
+  std::uint64_t scene_seed = 1;         // scene layout random stream (urban)
+  double scale = 1.0;                   // multiplies line lengths (and so duration, point count)
+  double max_duration_s = 0.0;          // > 0: stop the flight after this long, s
+
+  // Line pattern (BuildFlightLines): lines through (centre_east_m, centre_north_m).
+  double centre_east_m = 0.0;      // local frame, m
+  double centre_north_m = 0.0;     // local frame, m
+  double line_heading_deg = 80.0;  // heading of the first line, deg from north, clockwise
+  double line_length_m = 150.0;    // at scale 1, m
+  double height_m = 40.0;          // first height above the ground, m
+  double height_step_m = 30.0;     // the second height is height_m + height_step_m, m
+  double lateral_offset_m = 60.0;  // offset of the same-heading line, m
+  FlightPathOptions path;          // speed, turn radius, UAV roll and pitch
+
+  // Sensor (VLP-16).
+  double spin_rate_hz = 10.0;              // rotation rate, Hz (5..20)
+  double start_azimuth_deg = 0.0;          // azimuth at the start of the flight, deg
+  double min_range_m = 0.5;                // closer hits give no return, m
+  double max_range_m = 100.0;              // farther hits give no return, m
+  double range_noise_m = 0.015;            // range noise sigma, m
+  double position_packet_rate_hz = 147.0;  // position packets per second (as real VLP-16s)
+
+  // INS / SBET.
+  double sbet_rate_hz = 200.0;              // SBET record rate, Hz
+  double ins_sigma_horizontal_m = 0.02;     // white noise per horizontal axis, m
+  double ins_sigma_vertical_m = 0.03;       // white noise on height, m
+  double ins_sigma_roll_pitch_deg = 0.005;  // white noise on roll and pitch, deg
+  double ins_sigma_heading_deg = 0.01;      // white noise on heading, deg
+  double line_bias_sigma_m = 0.0;           // per-line constant position bias sigma (each axis), m
+  double clock_offset_s = 0.0;              // LiDAR clock minus GPS time, s
+
+  // Place and time.
+  double latitude_deg = 41.1785;   // local origin (ground level), deg north
+  double longitude_deg = -8.6068;  // deg east
+  double ground_height_m = 150.0;  // ellipsoidal height of the ground (local z = 0), m
+  std::string start_utc = "2026-06-15T10:20:00Z";  // UTC of flight time 0 (whole seconds)
+  int leap_seconds = 18;                           // GPS - UTC, s
+
+  // Scenes.
+  Planes3SceneOptions planes3;
+  UrbanSceneOptions urban;  // urban.seed is replaced by scene_seed
+
+  Extrinsics truth_body_from_lidar;    // what the data were made with
+  Extrinsics initial_body_from_lidar;  // the "tape-measure" guess written into flight.yaml
+
+  void Check() const;  // throws Error explaining a bad option
+};
+
+// Names of the built-in scenarios: thesis, thesis-two-heights, recommended, demo.
+std::vector<std::string> ScenarioNames();
+// The options of a scenario. Throws Error listing the known names for an unknown one.
+SimulationOptions ScenarioOptions(const std::string& name);
+
+// The knobs: name, current value as text, one-line help with unit.
+struct SimulationKnob {
+  std::string name;
+  std::string value;
+  std::string help;
+};
+std::vector<SimulationKnob> SimulationKnobs(const SimulationOptions& options);
+// Sets one knob from text. Throws Error for an unknown key (listing the known ones) or a
+// value that does not parse.
+void SetSimulationKnob(const std::string& key, const std::string& value,
+                       SimulationOptions* options);
+
+// The pieces, for tests and tools that need the truth behind a simulated flight.
+Scene BuildScene(const SimulationOptions& options);
+std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& options);
+FlightPath BuildFlightPath(const SimulationOptions& options);
+// Flight duration actually simulated (max_duration_s applied), s.
+double SimulatedDuration(const SimulationOptions& options, const FlightPath& path);
+
+// The time base: flight time 0 is start_utc.
+struct SimulationTimeBase {
+  std::int64_t start_unix_s = 0;  // UTC, s since 1970
+  int gps_week = 0;
+  double start_gps_sow = 0.0;  // GPS seconds of week at flight time 0
+};
+SimulationTimeBase TimeBase(const SimulationOptions& options);
+
+struct SimulationSummary {
+  std::string out_dir;
+  std::string pcap_path, sbet_path, manifest_path, truth_path;
+  std::uint64_t pcap_bytes = 0, sbet_bytes = 0;
+  std::uint64_t firings = 0;  // laser firings simulated
+  std::uint64_t points = 0;   // firings that returned
+  std::uint64_t data_packets = 0;
+  std::uint64_t position_packets = 0;
+  std::uint64_t sbet_records = 0;
+  int scene_triangles = 0;
+  double flight_duration_s = 0.0;  // simulated flight time, s
+  double wall_time_s = 0.0;        // time the simulation took, s
+  std::string BriefReport() const;
+};
+
+// Simulates the flight and writes the four files into out_dir (created if missing). Same
+// options -> byte-identical files. Throws Error for bad options or I/O failures and
+// Cancelled when `progress` asks to stop (no partial files are left under the final names).
+SimulationSummary SimulateFlight(const SimulationOptions& options, const std::string& out_dir,
+                                 ProgressSink* progress = nullptr);
+
+}  // namespace boresight
