@@ -187,6 +187,7 @@ void VelodynePcapDecoder::PreScan() {
   bool dual = false;
   int data_seen = 0;
   bool have_product = false;
+  std::uint64_t product_offset = 0;
   // Phase 1: the first data packets, read in full.
   while (data_seen < kMaxPrescanDataPackets && scan.Next(&record)) {
     if (!ExtractUdp(scan.link_type(), record.data, record.captured_bytes, &udp)) continue;
@@ -199,6 +200,9 @@ void VelodynePcapDecoder::PreScan() {
     if (!have_product) {
       stats_.product_id = product;
       have_product = true;
+      product_offset = record.file_offset + 16 +
+                       static_cast<std::uint64_t>(udp.payload - record.data) +
+                       kVelodyneProductIdOffset;
       dual = udp.payload[kVelodyneReturnModeOffset] ==
              static_cast<std::uint8_t>(VelodyneReturnMode::kDual);
     }
@@ -242,7 +246,7 @@ void VelodynePcapDecoder::PreScan() {
       stats_.notes = buf;
     }
   } else {
-    throw Error(FileErrorMessage(path_, record.file_offset,
+    throw Error(FileErrorMessage(path_, product_offset,
                                  "unknown Velodyne product id " + Hex8(stats_.product_id) +
                                      " (supported: 0x21 HDL-32E / early VLP-16, 0x22 VLP-16, "
                                      "0x28 VLP-32C)"));
