@@ -1,0 +1,210 @@
+#include "core/flight/flight.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "core/nav/sbet.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+std::string FormatTime(double t) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.6f", t);
+  return buffer;
+}
+
+void CheckCancel(ProgressSink* progress) {
+  if (progress != nullptr && progress->IsCancelRequested()) throw Cancelled{};
+}
+
+// Keeps every stride-th candidate; halves the kept set (doubling the stride) when it would
+// exceed the budget. kept[j] is always candidate j * stride.
+class Thinner {
+ public:
+  Thinner(std::uint64_t stride, std::uint64_t budget) : stride_(stride), budget_(budget) {}
+
+  bool Keep() { return candidates_++ % stride_ == 0; }
+
+  // Call after appending; returns how many kept points it removed.
+  std::uint64_t Enforce(LidarPoints* kept) {
+    std::uint64_t removed = 0;
+    while (budget_ > 0 && kept->size() > budget_) {
+      std::size_t out = 0;
+      for (std::size_t j = 0; j < kept->size(); j += 2) (*kept)[out++] = (*kept)[j];
+      removed += kept->size() - out;
+      kept->resize(out);
+      stride_ *= 2;
+      applied_ = true;
+    }
+    return removed;
+  }
+
+  std::uint64_t stride() const { return stride_; }
+  bool applied() const { return applied_; }
+
+ private:
+  std::uint64_t stride_;
+  std::uint64_t budget_;
+  std::uint64_t candidates_ = 0;
+  bool applied_ = false;
+};
+
+}  // namespace
+
+void LoadFlightOptions::Check() const {
+  Require(decimation >= 1, "LoadFlightOptions.decimation must be >= 1");
+  Require(max_points == 0 || max_points >= 2, "LoadFlightOptions.max_points must be 0 or >= 2");
+  Require(std::isfinite(min_range_m) && min_range_m >= 0.0,
+          "LoadFlightOptions.min_range_m must be >= 0");
+  Require(std::isfinite(max_range_m) && max_range_m > min_range_m,
+          "LoadFlightOptions.max_range_m must be greater than min_range_m");
+}
+
+std::string FlightLoadStats::BriefReport() const {
+  std::ostringstream out;
+  const std::uint64_t outside = points_before_trajectory + points_after_trajectory;
+  out << "kept " << points_kept << " of " << points_read << " LiDAR points";
+  if (final_decimation > 1) {
+    out << " (every " << final_decimation << "th" << (budget_applied ? ", point budget" : "")
+        << ")";
+  }
+  out << "; " << outside << " outside the trajectory (" << points_before_trajectory << " before, "
+      << points_after_trajectory << " after); trajectory " << trajectory_records << " records "
+      << FormatTime(trajectory_start_gps_sow) << " .. " << FormatTime(trajectory_end_gps_sow)
+      << " s; LiDAR " << FormatTime(first_point_time_gps_sow) << " .. "
+      << FormatTime(last_point_time_gps_sow) << " s (offset " << lidar_time_offset_s << " s)";
+  if (points_read > 0 && 2 * outside > points_read) {
+    out << "; WARNING: most points are outside the trajectory - check time.lidar_time_offset_s "
+           "and time.leap_seconds";
+  }
+  if (had_to_sort) out << "; reader batches were out of time order (sorted)";
+  char seconds_text[32];
+  std::snprintf(seconds_text, sizeof(seconds_text), "%.2f", seconds);
+  out << "; " << seconds_text << " s";
+  return out.str();
+}
+
+Trajectory LoadTrajectory(const TrajectorySource& source, TrajectoryOrigin origin) {
+  if (source.format == "sbet") return Trajectory(ReadSbet(source.path), source.path, origin);
+  throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
+}
+
+LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,
+                                         const LoadFlightOptions& options) {
+  LidarReaderOptions r;
+  r.format = manifest.lidar.format;
+  r.model = manifest.lidar.model;
+  r.calibration_xml = manifest.lidar.calibration_xml;
+  r.leap_seconds = manifest.leap_seconds;
+  r.min_range_m = options.min_range_m;
+  r.max_range_m = options.max_range_m;
+  r.keep_second_returns = options.keep_second_returns;
+  return r;
+}
+
+Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajectory,
+                            LidarReader& reader, const LoadFlightOptions& options,
+                            ProgressSink* progress) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  if (trajectory.empty()) throw Error(FileErrorMessage(manifest.manifest_path, "empty trajectory"));
+  Flight flight;
+  flight.manifest = manifest;
+  FlightLoadStats& stats = flight.stats;
+  stats.lidar_time_offset_s = manifest.lidar_time_offset_s;
+  stats.trajectory_start_gps_sow = trajectory.start_time();
+  stats.trajectory_end_gps_sow = trajectory.end_time();
+  stats.trajectory_records = trajectory.size();
+
+  const std::string stage =
+      "reading " + std::filesystem::path(manifest.lidar.path).filename().string();
+  const double offset = manifest.lidar_time_offset_s;
+  const double t0 = trajectory.start_time(), t1 = trajectory.end_time();
+  LidarPoints& kept = flight.points;
+  Thinner thinner(options.decimation, options.max_points);
+  LidarPoints batch;
+  bool reserved = false;
+  double last_kept_time = -std::numeric_limits<double>::infinity();
+  bool first = true;
+  if (progress != nullptr) progress->Update(stage, 0.0);
+  while (true) {
+    CheckCancel(progress);
+    if (!reader.ReadBatch(&batch)) break;
+    stats.points_read += batch.size();
+    for (LidarPoint p : batch) {
+      p.time_gps_sow += offset;
+      if (first) {
+        stats.first_point_time_gps_sow = stats.last_point_time_gps_sow = p.time_gps_sow;
+        first = false;
+      }
+      stats.first_point_time_gps_sow = std::min(stats.first_point_time_gps_sow, p.time_gps_sow);
+      stats.last_point_time_gps_sow = std::max(stats.last_point_time_gps_sow, p.time_gps_sow);
+      if (!(p.time_gps_sow >= t0)) {
+        ++stats.points_before_trajectory;
+        continue;
+      }
+      if (p.time_gps_sow > t1) {
+        ++stats.points_after_trajectory;
+        continue;
+      }
+      if (!thinner.Keep()) {
+        ++stats.points_decimated;
+        continue;
+      }
+      if (p.time_gps_sow < last_kept_time) stats.had_to_sort = true;
+      last_kept_time = p.time_gps_sow;
+      kept.push_back(p);
+    }
+    stats.points_decimated += thinner.Enforce(&kept);
+    const double fraction = std::clamp(reader.FractionRead(), 0.0, 1.0);
+    // Reserve once, from the rate so far, so a long flight does not grow by doubling
+    // (which would briefly need three times the memory).
+    if (!reserved && fraction >= 0.02) {
+      const double estimate = static_cast<double>(kept.size()) / fraction * 1.05 + 1024.0;
+      double target = estimate;
+      if (options.max_points > 0)
+        target = std::min(target, static_cast<double>(options.max_points));
+      if (target > static_cast<double>(kept.capacity())) {
+        kept.reserve(static_cast<std::size_t>(target));
+      }
+      reserved = true;
+    }
+    if (progress != nullptr) progress->Update(stage, fraction);
+  }
+  if (stats.had_to_sort) {
+    std::stable_sort(kept.begin(), kept.end(), [](const LidarPoint& a, const LidarPoint& b) {
+      return a.time_gps_sow < b.time_gps_sow;
+    });
+  }
+  if (kept.capacity() > kept.size() + kept.size() / 8 + 4096) kept.shrink_to_fit();
+  stats.points_kept = kept.size();
+  stats.final_decimation = thinner.stride();
+  stats.budget_applied = thinner.applied();
+  stats.lidar = reader.stats();
+  if (stats.points_read == 0) {
+    throw Error(FileErrorMessage(manifest.lidar.path, "the LiDAR recording holds no points"));
+  }
+  if (stats.points_kept == 0) {
+    throw Error(FileErrorMessage(
+        manifest.lidar.path,
+        "no LiDAR point falls inside the trajectory's span [" + FormatTime(t0) + ", " +
+            FormatTime(t1) + "] s: the points span [" + FormatTime(stats.first_point_time_gps_sow) +
+            ", " + FormatTime(stats.last_point_time_gps_sow) +
+            "] s after the time offset; check time.lidar_time_offset_s and time.leap_seconds in " +
+            manifest.manifest_path));
+  }
+  flight.trajectory = std::move(trajectory);
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (progress != nullptr) progress->Update(stage, 1.0);
+  return flight;
+}
+
+}  // namespace boresight

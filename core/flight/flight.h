@@ -1,0 +1,83 @@
+#pragma once
+// Loading one flight: its manifest, its trajectory and its LiDAR points with their times on
+// the trajectory's time base.
+//
+// LiDAR points are streamed from the reader (OpenLidarReader, core/lidar/lidar_reader.h);
+// only the 24-byte LidarPoint of each kept point is held. For each point:
+//   time_on_trajectory = lidar time + manifest.lidar_time_offset_s
+// and points outside the trajectory's span are dropped (counted before/after). Decimation
+// keeps every n-th in-span point; a point budget thins uniformly over the whole flight by
+// doubling the decimation whenever the kept points would exceed it (so the kept set stays
+// spread over the flight, between budget/2 and budget points).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/flight/flight_manifest.h"
+#include "core/lidar/lidar_point.h"
+#include "core/lidar/lidar_reader.h"
+#include "core/nav/trajectory.h"
+#include "core/util/progress.h"
+
+namespace boresight {
+
+struct LoadFlightOptions {
+  std::uint64_t decimation = 1;      // keep every n-th in-span point (1 = all)
+  std::uint64_t max_points = 0;      // point budget, points; 0 = no limit
+  double min_range_m = 0.5;          // closer returns are dropped by the reader, m
+  double max_range_m = 200.0;        // farther returns are dropped by the reader, m
+  bool keep_second_returns = false;  // dual-return captures: also keep the other return
+  TrajectoryOrigin origin = TrajectoryOrigin::kCentre;  // local frame origin
+  void Check() const;                                   // throws Error explaining a bad option
+};
+
+struct FlightLoadStats {
+  std::uint64_t points_read = 0;               // returned by the reader
+  std::uint64_t points_before_trajectory = 0;  // dropped: earlier than the trajectory's start
+  std::uint64_t points_after_trajectory = 0;   // dropped: later than its end
+  std::uint64_t points_decimated = 0;          // dropped by decimation and the point budget
+  std::uint64_t points_kept = 0;
+  std::uint64_t final_decimation = 1;  // effective: requested x budget doublings
+  bool budget_applied = false;
+  bool had_to_sort = false;               // the reader's batches were not in time order
+  double lidar_time_offset_s = 0.0;       // applied, s
+  double first_point_time_gps_sow = 0.0;  // of all points read, after the offset
+  double last_point_time_gps_sow = 0.0;
+  double trajectory_start_gps_sow = 0.0;
+  double trajectory_end_gps_sow = 0.0;
+  std::size_t trajectory_records = 0;
+  double seconds = 0.0;  // wall time of the load, s
+  LidarReadStats lidar;  // the reader's own statistics
+
+  std::string BriefReport() const;
+};
+
+struct Flight {
+  FlightManifest manifest;
+  Trajectory trajectory;
+  LidarPoints points;  // time-sorted, times on the trajectory's time base
+  FlightLoadStats stats;
+};
+
+// Reads the manifest's trajectory (format "sbet"). Throws Error.
+Trajectory LoadTrajectory(const TrajectorySource& source,
+                          TrajectoryOrigin origin = TrajectoryOrigin::kCentre);
+
+// The reader options a manifest + load options imply.
+LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,
+                                         const LoadFlightOptions& options);
+
+// Loads the flight a manifest describes: trajectory, then LiDAR through OpenLidarReader.
+// Progress goes to `progress` (stages "reading trajectory", "reading <lidar file>"); if it
+// requests cancellation the load throws Cancelled. Throws Error for bad files and when no
+// point falls inside the trajectory's span (the message gives both time spans).
+Flight LoadFlight(const std::string& manifest_path, const LoadFlightOptions& options,
+                  ProgressSink* progress = nullptr);
+
+// Same with a given manifest, trajectory and reader (tests, the simulator, other sources).
+Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajectory,
+                            LidarReader& reader, const LoadFlightOptions& options,
+                            ProgressSink* progress = nullptr);
+
+}  // namespace boresight

@@ -1,0 +1,275 @@
+#include "core/flight/flight_manifest.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace fs = std::filesystem;
+namespace {
+
+// Reads typed values from one manifest, with messages naming the file, line and key.
+class ManifestParser {
+ public:
+  ManifestParser(std::string path, fs::path folder)
+      : path_(std::move(path)), folder_(std::move(folder)) {}
+
+  static int Line(const YAML::Node& node) { return node.IsDefined() ? node.Mark().line : -1; }
+
+  // line: 0-based, or -1 when unknown.
+  [[noreturn]] void Fail(int line, const std::string& key, const std::string& problem) const {
+    std::ostringstream message;
+    if (line >= 0) message << "line " << line + 1 << ": ";
+    message << "key '" << key << "': " << problem;
+    throw Error(FileErrorMessage(path_, message.str()));
+  }
+
+  // The map at `key` (or the root for an empty key). Optional maps may be absent.
+  YAML::Node Map(const YAML::Node& parent, const std::string& name, const std::string& key,
+                 bool required, const std::set<std::string>& allowed) const {
+    const YAML::Node node = parent[name];
+    if (!node.IsDefined() || node.IsNull()) {
+      if (required) Fail(-1, key, "is missing");
+      return YAML::Node();
+    }
+    if (!node.IsMap()) Fail(Line(node), key, "must be a map of keys");
+    CheckKeys(node, key, allowed);
+    return node;
+  }
+
+  void CheckKeys(const YAML::Node& map, const std::string& prefix,
+                 const std::set<std::string>& allowed) const {
+    for (const auto& entry : map) {
+      const std::string name = entry.first.as<std::string>();
+      if (allowed.count(name) == 0) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(Line(entry.first), prefix.empty() ? name : prefix + "." + name,
+             "unknown key (expected one of: " + list + ")");
+      }
+    }
+  }
+
+  template <typename T>
+  bool Read(const YAML::Node& parent, const std::string& name, const std::string& key,
+            const char* type_name, bool required, T* value) const {
+    if (!parent.IsDefined() || !parent.IsMap()) {
+      if (required) Fail(-1, key, "is missing");
+      return false;
+    }
+    const YAML::Node node = parent[name];
+    if (!node.IsDefined()) {
+      if (required) Fail(-1, key, "is missing");
+      return false;
+    }
+    if (!node.IsScalar() || !YAML::convert<T>::decode(node, *value)) {
+      const std::string got = node.IsScalar() ? "'" + node.Scalar() + "'"
+                              : node.IsNull() ? "nothing"
+                                              : "a map or list";
+      Fail(Line(node), key, std::string("must be ") + type_name + ", got " + got);
+    }
+    return true;
+  }
+
+  std::string ReadString(const YAML::Node& parent, const std::string& name, const std::string& key,
+                         bool required, const std::string& fallback = "") const {
+    std::string value = fallback;
+    if (parent.IsDefined() && parent.IsMap() && parent[name].IsDefined() && parent[name].IsNull() &&
+        !required) {
+      return fallback;
+    }
+    Read(parent, name, key, "text", required, &value);
+    return value;
+  }
+
+  // A path relative to the manifest's folder (or absolute) that must exist.
+  std::string ReadExistingPath(const YAML::Node& parent, const std::string& name,
+                               const std::string& key, bool required) const {
+    const std::string text = ReadString(parent, name, key, required);
+    if (text.empty()) {
+      if (required) Fail(Line(parent[name]), key, "is empty (a file name is required)");
+      return "";
+    }
+    const fs::path resolved = fs::path(text).is_absolute() ? fs::path(text).lexically_normal()
+                                                           : (folder_ / text).lexically_normal();
+    std::error_code ec;
+    if (!fs::is_regular_file(resolved, ec)) {
+      Fail(Line(parent[name]), key,
+           "file '" + text + "' does not exist (looked for " + resolved.string() + ")");
+    }
+    return resolved.string();
+  }
+
+  void CheckOneOf(const YAML::Node& parent, const std::string& name, const std::string& key,
+                  const std::string& value, const std::vector<std::string>& allowed) const {
+    if (std::find(allowed.begin(), allowed.end(), value) != allowed.end()) return;
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    Fail(Line(parent[name]), key, "'" + value + "' is not one of: " + list);
+  }
+
+ private:
+  std::string path_;
+  fs::path folder_;
+};
+
+// Path as written into a manifest in `folder`: relative when inside it.
+std::string PathForManifest(const std::string& path, const fs::path& source_folder,
+                            const fs::path& folder) {
+  if (path.empty()) return path;
+  fs::path p(path);
+  if (p.is_relative()) {
+    if (source_folder.empty()) return path;
+    p = source_folder / p;
+  }
+  p = p.lexically_normal();
+  const fs::path relative = p.lexically_relative(folder);
+  if (!relative.empty() && *relative.begin() != "..") return relative.generic_string();
+  return p.string();
+}
+
+fs::path AbsoluteFolderOf(const std::string& path) {
+  std::error_code ec;
+  fs::path absolute = fs::absolute(fs::path(path), ec);
+  if (ec) absolute = fs::path(path);
+  return absolute.lexically_normal().parent_path();
+}
+
+}  // namespace
+
+const std::vector<std::string>& TrajectoryFormats() {
+  static const std::vector<std::string> formats = {"sbet"};
+  return formats;
+}
+
+const std::vector<std::string>& LidarModels() {
+  static const std::vector<std::string> models = {"VLP-16", "VLP-32C", "HDL-32E"};
+  return models;
+}
+
+FlightManifest LoadFlightManifest(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw Error(FileErrorMessage(path, "flight manifest not found"));
+  }
+  const std::string text = ReadWholeFile(path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(FileErrorMessage(
+        path, "line " + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg));
+  }
+  if (!root.IsMap()) throw Error(FileErrorMessage(path, "not a flight manifest (not a YAML map)"));
+
+  FlightManifest m;
+  const fs::path folder = AbsoluteFolderOf(path);
+  m.manifest_path = (fs::absolute(fs::path(path), ec)).lexically_normal().string();
+  const ManifestParser p(path, folder);
+  try {
+    p.CheckKeys(
+        root, "",
+        {"boresight_flight", "name", "lidar", "trajectory", "time", "initial_body_from_lidar"});
+    p.Read(root, "boresight_flight", "boresight_flight", "an integer", true, &m.schema_version);
+    if (m.schema_version != kFlightManifestSchemaVersion) {
+      p.Fail(ManifestParser::Line(root["boresight_flight"]), "boresight_flight",
+             "schema version " + std::to_string(m.schema_version) +
+                 " is not supported (this version of boresight reads " +
+                 std::to_string(kFlightManifestSchemaVersion) + ")");
+    }
+    m.name = p.ReadString(root, "name", "name", false);
+
+    const YAML::Node lidar = p.Map(root, "lidar", "lidar", true,
+                                   {"path", "format", "model", "calibration_xml", "return_mode"});
+    m.lidar.format = p.ReadString(lidar, "format", "lidar.format", true);
+    m.lidar.model = p.ReadString(lidar, "model", "lidar.model", false, m.lidar.model);
+    p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, LidarModels());
+    m.lidar.return_mode =
+        p.ReadString(lidar, "return_mode", "lidar.return_mode", false, m.lidar.return_mode);
+    m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true);
+    m.lidar.calibration_xml =
+        p.ReadExistingPath(lidar, "calibration_xml", "lidar.calibration_xml", false);
+
+    const YAML::Node trajectory = p.Map(root, "trajectory", "trajectory", true, {"path", "format"});
+    m.trajectory.format = p.ReadString(trajectory, "format", "trajectory.format", true);
+    p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,
+                 TrajectoryFormats());
+    m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true);
+
+    const YAML::Node time =
+        p.Map(root, "time", "time", false, {"leap_seconds", "lidar_time_offset_s"});
+    p.Read(time, "leap_seconds", "time.leap_seconds", "an integer", false, &m.leap_seconds);
+    if (m.leap_seconds < 0 || m.leap_seconds > 100) {
+      p.Fail(
+          ManifestParser::Line(time["leap_seconds"]), "time.leap_seconds",
+          std::to_string(m.leap_seconds) + " is not a plausible GPS - UTC offset (18 since 2017)");
+    }
+    p.Read(time, "lidar_time_offset_s", "time.lidar_time_offset_s", "a number", false,
+           &m.lidar_time_offset_s);
+    if (!std::isfinite(m.lidar_time_offset_s)) {
+      p.Fail(ManifestParser::Line(time["lidar_time_offset_s"]), "time.lidar_time_offset_s",
+             "must be finite");
+    }
+
+    const YAML::Node extrinsics =
+        p.Map(root, "initial_body_from_lidar", "initial_body_from_lidar", false,
+              {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m"});
+    for (int i = 0; i < 6; ++i) {
+      const std::string name = Extrinsics::ParameterName(i);
+      const std::string key = "initial_body_from_lidar." + name;
+      p.Read(extrinsics, name, key, "a number", false, &m.initial_body_from_lidar[i]);
+      if (!std::isfinite(m.initial_body_from_lidar[i])) {
+        p.Fail(ManifestParser::Line(extrinsics[name]), key, "must be finite");
+      }
+    }
+  } catch (const YAML::Exception& e) {
+    throw Error(FileErrorMessage(path, "line " + std::to_string(e.mark.line + 1) + ": " + e.msg));
+  }
+  return m;
+}
+
+void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
+  const fs::path folder = AbsoluteFolderOf(path);
+  const fs::path source_folder =
+      m.manifest_path.empty() ? fs::path() : AbsoluteFolderOf(m.manifest_path);
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "boresight_flight" << YAML::Value << m.schema_version;
+  out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << m.name;
+  out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "path" << YAML::Value << PathForManifest(m.lidar.path, source_folder, folder);
+  out << YAML::Key << "format" << YAML::Value << m.lidar.format;
+  out << YAML::Key << "model" << YAML::Value << m.lidar.model;
+  out << YAML::Key << "calibration_xml" << YAML::Value << YAML::DoubleQuoted
+      << PathForManifest(m.lidar.calibration_xml, source_folder, folder);
+  out << YAML::Key << "return_mode" << YAML::Value << m.lidar.return_mode;
+  out << YAML::EndMap;
+  out << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "path" << YAML::Value
+      << PathForManifest(m.trajectory.path, source_folder, folder);
+  out << YAML::Key << "format" << YAML::Value << m.trajectory.format;
+  out << YAML::EndMap;
+  out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "leap_seconds" << YAML::Value << m.leap_seconds;
+  out << YAML::Key << "lidar_time_offset_s" << YAML::Value << m.lidar_time_offset_s;
+  out << YAML::EndMap;
+  out << YAML::Key << "initial_body_from_lidar" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  for (int i = 0; i < 6; ++i) {
+    out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << m.initial_body_from_lidar[i];
+  }
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  if (!out.good())
+    throw Error(FileErrorMessage(path, "cannot encode manifest: " + out.GetLastError()));
+  WriteFileAtomically(path, std::string(out.c_str()) + "\n");
+}
+
+}  // namespace boresight

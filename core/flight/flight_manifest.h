@@ -1,0 +1,72 @@
+#pragma once
+// The flight manifest `flight.yaml`: which recordings make up one flight and how their times
+// relate. It is the contract between the flight layer, the simulator and the engine.
+//
+//   boresight_flight: 1            # schema version (int); other values are rejected
+//   name: demo                     # free text
+//   lidar:
+//     path: lidar.pcap             # relative to the manifest's folder (absolute allowed)
+//     format: velodyne-pcap        # passed to OpenLidarReader (core/lidar/lidar_reader.h)
+//     model: VLP-16                # VLP-16 | VLP-32C | HDL-32E
+//     calibration_xml: ""          # optional Velodyne XML, relative to the manifest
+//     return_mode: strongest       # informational
+//   trajectory:
+//     path: trajectory.out
+//     format: sbet                 # see kTrajectoryFormats
+//   time:
+//     leap_seconds: 18             # GPS - UTC, s
+//     lidar_time_offset_s: 0.0     # added to LiDAR times to put them on the trajectory's base
+//   initial_body_from_lidar: {roll_deg: 0, pitch_deg: 0, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0}
+//
+// Required keys: boresight_flight, lidar.path, lidar.format, trajectory.path,
+// trajectory.format. The others default to the values above (extrinsics to 0). Unknown keys
+// are errors (a misspelt key must not be silently ignored).
+
+#include <string>
+#include <vector>
+
+#include "core/geometry/pose.h"
+
+namespace boresight {
+
+constexpr int kFlightManifestSchemaVersion = 1;
+
+// Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
+const std::vector<std::string>& TrajectoryFormats();  // {"sbet"}
+// LiDAR models the manifest accepts.
+const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
+
+struct LidarSource {
+  std::string path;                      // absolute after loading
+  std::string format = "velodyne-pcap";  // OpenLidarReader format name
+  std::string model = "VLP-16";
+  std::string calibration_xml;            // absolute after loading; empty = built-in table
+  std::string return_mode = "strongest";  // informational
+};
+
+struct TrajectorySource {
+  std::string path;  // absolute after loading
+  std::string format = "sbet";
+};
+
+struct FlightManifest {
+  int schema_version = kFlightManifestSchemaVersion;
+  std::string name;
+  std::string manifest_path;  // absolute path of the file it was loaded from (or saved to)
+  LidarSource lidar;
+  TrajectorySource trajectory;
+  int leap_seconds = 18;             // GPS - UTC, s
+  double lidar_time_offset_s = 0.0;  // added to LiDAR times, s
+  Extrinsics initial_body_from_lidar;
+};
+
+// Reads and checks a manifest; makes its paths absolute. Throws Error naming the file and the
+// key that is missing, has the wrong type or value, or names a file that does not exist.
+FlightManifest LoadFlightManifest(const std::string& path);
+
+// Writes `manifest` to `path` atomically. Paths inside the manifest's folder are written
+// relative to it, others absolute. Relative paths in `manifest` are taken relative to the
+// folder of manifest.manifest_path (or written unchanged when that is empty). Throws Error.
+void SaveFlightManifest(const FlightManifest& manifest, const std::string& path);
+
+}  // namespace boresight
