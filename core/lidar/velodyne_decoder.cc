@@ -74,11 +74,11 @@ struct XmlCursor {
 
 VelodyneCalibration VelodyneCalibration::Default(VelodyneModel model) {
   VelodyneCalibration c;
-  c.distance_unit_m = kVelodyneDistanceUnitM;
+  c.distance_unit_m = DistanceUnitM(model);
   c.lasers.resize(NumLasers(model));
   for (int i = 0; i < NumLasers(model); ++i) {
     c.lasers[i].vertical_deg = DefaultVerticalAngleDeg(model, i);
-    c.lasers[i].rotation_deg = DefaultAzimuthOffsetDeg(model, i);
+    c.lasers[i].rotation_deg = -DefaultAzimuthOffsetDeg(model, i);  // VeloView's sign
   }
   return c;
 }

@@ -63,6 +63,10 @@ bool VelodyneModelFromString(const std::string& name, VelodyneModel* model) {
 
 int NumLasers(VelodyneModel model) { return model == VelodyneModel::kVlp16 ? 16 : 32; }
 
+double DistanceUnitM(VelodyneModel model) {
+  return model == VelodyneModel::kVlp32c ? 0.004 : kVelodyneDistanceUnitM;
+}
+
 std::string ToString(VelodyneReturnMode mode) {
   switch (mode) {
     case VelodyneReturnMode::kStrongest:

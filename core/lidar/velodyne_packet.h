@@ -4,7 +4,7 @@
 //
 // Data packet (UDP payload, 1206 bytes): 12 blocks of 100 bytes, each
 //   uint16 LE flag 0xEEFF (bytes FF EE), uint16 LE azimuth in 0.01 deg,
-//   32 x (uint16 LE distance in 2 mm units, uint8 reflectivity);
+//   32 x (uint16 LE distance in 2 mm units (4 mm on the VLP-32C), uint8 reflectivity);
 // then uint32 LE timestamp (microseconds past the UTC hour, time of the first firing of
 // block 0), a return-mode byte and a product-id byte.
 // Position packet (UDP payload, 512 bytes): uint32 LE timestamp at byte 198, PPS status at
@@ -31,13 +31,15 @@ constexpr std::size_t kPositionTimestampOffset = 198;
 constexpr std::size_t kPositionPpsOffset = 202;
 constexpr std::size_t kPositionNmeaOffset = 206;
 constexpr std::size_t kPositionNmeaMaxBytes = 306;  // up to the end of the 512-byte payload
-constexpr double kVelodyneDistanceUnitM = 0.002;    // VLP-16, HDL-32E, VLP-32C
+constexpr double kVelodyneDistanceUnitM = 0.002;    // VLP-16, HDL-32E (VLP-32C: 0.004)
 
 enum class VelodyneModel { kVlp16, kVlp32c, kHdl32e };
 std::string ToString(VelodyneModel model);  // "VLP-16", "VLP-32C", "HDL-32E"
 // Accepts the names above (case-insensitive, '-' optional). False for anything else.
 bool VelodyneModelFromString(const std::string& name, VelodyneModel* model);
 int NumLasers(VelodyneModel model);  // 16 or 32
+// Distance unit of the data packets, m: 2 mm, 4 mm for the VLP-32C (VeloView's distLSB_).
+double DistanceUnitM(VelodyneModel model);
 
 enum class VelodyneReturnMode : std::uint8_t { kStrongest = 0x37, kLast = 0x38, kDual = 0x39 };
 std::string ToString(VelodyneReturnMode mode);
@@ -79,8 +81,9 @@ int LaserIdOfChannel(VelodyneModel model, int channel);
 // Factory vertical angle of laser `laser_id`, degrees (VLP-16: -15..15 in 2 deg steps,
 // interleaved; HDL-32E: -30.67..10.67; VLP-32C: -25..15).
 double DefaultVerticalAngleDeg(VelodyneModel model, int laser_id);
-// Factory azimuth offset of the laser, degrees (non-zero for the VLP-32C only); the laser's
-// true azimuth is the interpolated firing azimuth minus this offset (VeloView convention).
+// Factory azimuth offset of the laser, degrees (non-zero for the VLP-32C only, manual table
+// 9-2): the laser looks at the interpolated firing azimuth plus this offset. VeloView's XML
+// stores the negated value as rotCorrection_ (laser 0: -1.4), which it subtracts.
 double DefaultAzimuthOffsetDeg(VelodyneModel model, int laser_id);
 
 // Little-endian helpers for packet bytes.

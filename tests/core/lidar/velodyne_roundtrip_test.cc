@@ -233,3 +233,47 @@ TEST(VelodyneRoundTrip, StreamingMemoryDoesNotGrowWithLength) {
 
 }  // namespace
 }  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// VLP-32C (0x28): 4 mm distance unit, lasers fire in pairs, per-laser azimuth offsets.
+TEST(VelodyneModels, Vlp32cPacket) {
+  const std::string path = "vlp32c.pcap";
+  {
+    Vlp16DataPacket packet;  // same byte layout; the product id is patched below
+    packet.timestamp_us_past_hour = 2000000;
+    for (int b = 0; b < 12; ++b) {
+      packet.blocks[b].azimuth_centideg = static_cast<std::uint16_t>(9000 + 20 * b);
+      for (int c = 0; c < 32; ++c) packet.blocks[b].returns[c].distance_m = 0.002 * 2500;
+    }
+    VelodyneDataPayload payload = EncodeVlp16DataPacket(packet);
+    payload[1205] = 0x28;
+    VelodynePcapWriter writer(path);
+    writer.WriteDataPacket(1773572400000000LL, payload);
+    writer.Close();
+  }
+  VelodynePcapDecoder decoder(path, VelodyneDecoderOptions());
+  EXPECT_EQ(decoder.model(), VelodyneModel::kVlp32c);
+  VelodynePacket packet;
+  ASSERT_TRUE(decoder.NextPacket(&packet));
+  ASSERT_EQ(packet.returns.size(), 12u * 32);
+  const VelodyneReturn& laser0 = packet.returns[0];
+  EXPECT_NEAR(laser0.distance_m, 2500 * 0.004, 1e-6);
+  // Laser 0: -25 deg elevation, looks 1.4 deg clockwise of the firing azimuth (90 deg).
+  const double alpha = DegToRad(90.0 + 1.4);
+  const double omega = DegToRad(-25.0);
+  const Eigen::Vector3d expected =
+      10.0 * Eigen::Vector3d(std::cos(omega) * std::sin(alpha), std::cos(omega) * std::cos(alpha),
+                             std::sin(omega));
+  EXPECT_LT((laser0.point_in_lidar_m.cast<double>() - expected).norm(), 1e-5);
+  // Channels 2 and 3 fire together, 2.304 us after channels 0 and 1.
+  EXPECT_NEAR(packet.returns[3].time_us_past_hour - packet.returns[0].time_us_past_hour, 2.304,
+              1e-9);
+  EXPECT_DOUBLE_EQ(packet.returns[3].time_us_past_hour, packet.returns[2].time_us_past_hour);
+  EXPECT_EQ(packet.returns[31].laser_id, 31);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace boresight
