@@ -1,6 +1,7 @@
 #include "core/lidar/lidar_reader.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "core/lidar/velodyne_decoder.h"
 #include "core/util/error.h"
@@ -82,6 +83,17 @@ class VelodynePcapLidarReader : public LidarReader {
 };
 
 }  // namespace
+
+std::string LidarReadStats::BriefReport() const {
+  char span[96];
+  std::snprintf(span, sizeof(span), "GPS seconds of week %.6f .. %.6f (%.3f s)", first_time_gps_sow,
+                last_time_gps_sow, last_time_gps_sow - first_time_gps_sow);
+  return (sensor_model.empty() ? std::string("LiDAR") : sensor_model) + ": " +
+         std::to_string(data_packets) + " data + " + std::to_string(position_packets) +
+         " position packets (" + std::to_string(other_packets) + " other skipped), " +
+         std::to_string(points) + " points, " + std::to_string(bytes_read) + " bytes; " + span +
+         "; time from " + time_source + (notes.empty() ? "" : "; " + notes);
+}
 
 void LidarReaderOptions::Check() const {
   Require(format == "velodyne-pcap",

@@ -32,6 +32,8 @@ struct LidarReadStats {
   std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
   std::string sensor_model;              // as decoded, e.g. "VLP-16"
   std::string notes;                     // how the model and the time base were decided
+  // One paragraph for logs and reports: model, packet counts, points, time span and source.
+  std::string BriefReport() const;
 };
 
 class LidarReader {

@@ -277,7 +277,11 @@ void VelodynePcapDecoder::PreScan() {
 void VelodynePcapDecoder::HandlePosition(const PcapRecord& record, const UdpDatagram& udp) {
   ++stats_.position_packets;
   if (udp.payload[kPositionPpsOffset] != static_cast<std::uint8_t>(PpsStatus::kLocked)) {
-    ++stats_.pps_not_locked;
+    if (stats_.pps_not_locked++ == 0) {
+      stats_.notes += "; PPS not locked in some position packets (status " +
+                      std::to_string(udp.payload[kPositionPpsOffset]) +
+                      "): the sensor clock may drift from GPS time";
+    }
   }
   const char* nmea = reinterpret_cast<const char*>(udp.payload + kPositionNmeaOffset);
   std::size_t n = 0;

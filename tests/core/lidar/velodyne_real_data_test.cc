@@ -223,3 +223,20 @@ TEST(VelodyneRealData, RustVlp16FallsBackToPcapClock) {
 
 }  // namespace
 }  // namespace boresight
+
+namespace boresight {
+namespace {
+
+TEST(VelodyneRealData, BriefReportSaysWhatWasRead) {
+  auto reader = OpenLidarReader(Data("rust-lidar-utils/velodyne_vlp32.pcap"), LidarReaderOptions());
+  LidarPoints batch;
+  while (reader->ReadBatch(&batch)) {
+  }
+  const std::string report = reader->stats().BriefReport();
+  EXPECT_NE(report.find("HDL-32E: 91 data + 9 position packets"), std::string::npos) << report;
+  EXPECT_NE(report.find("time from $GPRMC"), std::string::npos) << report;
+  EXPECT_NE(report.find("PPS not locked"), std::string::npos) << report;
+}
+
+}  // namespace
+}  // namespace boresight
