@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/nav/ascii_trajectory.h"
 #include "core/nav/sbet.h"
 #include "core/util/error.h"
 
@@ -94,6 +95,9 @@ std::string FlightLoadStats::BriefReport() const {
 
 Trajectory LoadTrajectory(const TrajectorySource& source, TrajectoryOrigin origin) {
   if (source.format == "sbet") return Trajectory(ReadSbet(source.path), source.path, origin);
+  if (source.format == "novatel-ascii") {
+    return Trajectory(ReadNovatelAscii(source.path), source.path, origin);
+  }
   throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
 }
 

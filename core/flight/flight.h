@@ -60,7 +60,7 @@ struct Flight {
   FlightLoadStats stats;
 };
 
-// Reads the manifest's trajectory (format "sbet"). Throws Error.
+// Reads the manifest's trajectory (formats "sbet", "novatel-ascii"). Throws Error.
 Trajectory LoadTrajectory(const TrajectorySource& source,
                           TrajectoryOrigin origin = TrajectoryOrigin::kCentre);
 

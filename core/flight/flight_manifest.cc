@@ -145,7 +145,7 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 }  // namespace
 
 const std::vector<std::string>& TrajectoryFormats() {
-  static const std::vector<std::string> formats = {"sbet"};
+  static const std::vector<std::string> formats = {"sbet", "novatel-ascii"};
   return formats;
 }
 

@@ -12,7 +12,7 @@
 //     return_mode: strongest       # informational
 //   trajectory:
 //     path: trajectory.out
-//     format: sbet                 # see kTrajectoryFormats
+//     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())
 //   time:
 //     leap_seconds: 18             # GPS - UTC, s
 //     lidar_time_offset_s: 0.0     # added to LiDAR times to put them on the trajectory's base
@@ -32,7 +32,8 @@ namespace boresight {
 constexpr int kFlightManifestSchemaVersion = 1;
 
 // Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
-const std::vector<std::string>& TrajectoryFormats();  // {"sbet"}
+// "sbet" (core/nav/sbet.h), "novatel-ascii" (core/nav/ascii_trajectory.h).
+const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
 const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
 

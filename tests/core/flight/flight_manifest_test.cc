@@ -185,7 +185,7 @@ TEST_F(FlightManifestTest, RejectsOtherSchemaVersionsValuesAndUnknownKeys) {
   EXPECT_THAT(ErrorOf(Replace(Valid(), "model: VLP-16", "model: VLP-64")),
               AllOf(HasSubstr("key 'lidar.model'"), HasSubstr("'VLP-64' is not one of")));
   EXPECT_THAT(ErrorOf(Replace(Valid(), "format: sbet", "format: csv")),
-              HasSubstr("key 'trajectory.format': 'csv' is not one of: sbet"));
+              HasSubstr("key 'trajectory.format': 'csv' is not one of: sbet, novatel-ascii"));
   EXPECT_THAT(ErrorOf(Replace(Valid(), "lidar_time_offset_s", "lidar_time_ofset_s")),
               AllOf(HasSubstr("key 'time.lidar_time_ofset_s'"), HasSubstr("unknown key")));
 }
