@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -207,6 +209,20 @@ TEST_F(FlightTest, NoPointInsideTheSpanIsAClearError) {
                                 HasSubstr("[2002.500000, 2003.499000]"),
                                 HasSubstr("time.lidar_time_offset_s"), HasSubstr("flight.yaml")));
   }
+}
+
+// Speed figure: points per second through the loader (time offset, span filter, copy), fake
+// reader included: 20 million points = 1.1 minutes of VLP-16 data.
+TEST_F(FlightTest, LoadThroughput) {
+  FakeLidarReader reader(997.5, 1007.5, 2e6, 20000);
+  const auto start = std::chrono::steady_clock::now();
+  const Flight flight = Load(reader);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(flight.points.size(), 20000000u);
+  EXPECT_LE(flight.points.capacity(), flight.points.size() + flight.points.size() / 8 + 4096);
+  std::printf("LoadFlightFromReader: %.1f million points/s\n", 20.0 / seconds);
+  RecordProperty("load_points_per_second", std::to_string(2e7 / seconds));
 }
 
 TEST_F(FlightTest, OptionsAreChecked) {
