@@ -14,6 +14,8 @@ namespace {
 
 using Eigen::Vector2d;
 
+constexpr double kMaxClimbGradient = 0.5;  // climb per metre flown (about 27 deg)
+
 double Mod2Pi(double a) {
   a = std::fmod(a, 2.0 * kPi);
   if (a < 0) a += 2.0 * kPi;
@@ -114,6 +116,14 @@ void FlightPath::AddConnector(const Vector2d& p0, double course0, const Vector2d
   const Csc csc = ShortestCsc(p0, course0, p1, course1, r);
   if (!csc.valid) throw Error("flight path: no turn joins two consecutive lines");
   const double connector_length = csc.Length(r);
+  // Smoothstep climb: the steepest gradient is 1.5 * dh / length.
+  if (1.5 * std::abs(h1 - h0) > kMaxClimbGradient * connector_length) {
+    std::ostringstream why;
+    why << "flight path: the turn between two lines (" << connector_length << " m) is too short "
+        << "to change height by " << std::abs(h1 - h0) << " m at a gradient of at most "
+        << kMaxClimbGradient << "; lower the height change or reorder the lines";
+    throw Error(why.str());
+  }
   heights_.push_back(HeightPiece{total_length_m_, total_length_m_ + connector_length, h0, h1});
   const int piece = static_cast<int>(heights_.size()) - 1;
   auto add_arc = [&](const Vector2d& start, double course, double turn, double angle) {

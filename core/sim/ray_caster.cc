@@ -1,5 +1,6 @@
 #include "core/sim/ray_caster.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -1,5 +1,6 @@
 // Scenario definitions, the knob table and the line patterns.
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,15 +16,15 @@ namespace {
 
 using Eigen::Vector2d;
 
-// Shortest text that reads back as the same double.
+}  // namespace
+
 std::string FormatDouble(double v) {
   char buf[64];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
+  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, result.ptr);
 }
+
+namespace {
 
 double ParseDouble(const std::string& key, const std::string& text) {
   errno = 0;
@@ -303,7 +304,7 @@ SimulationOptions ScenarioOptions(const std::string& name) {
       o.line_length_m = 60.0;
       o.height_m = 35.0;
       o.height_step_m = 25.0;
-      o.lateral_offset_m = 40.0;
+      o.lateral_offset_m = 50.0;
       o.path.speed_mps = 8.0;
       o.path.turn_radius_m = 10.0;
       o.truth_body_from_lidar = MakeExtrinsics(88.8, 1.4, 91.1, 0.08, 0.05, 0.15);
@@ -361,21 +362,25 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
     lines.push_back(Line(c + half * u, c - half * u, h2));
     return lines;
   }
-  // Opposite pairs are flown 2 r apart so that each reversal is a plain half circle.
-  // A1/A2: opposite pair at h1; B1 (and B2): at h2; C1/C2: perpendicular at h3;
-  // D1: same heading as A1 and B1, laterally offset.
-  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h1));  // A1
-  lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h1));  // A2
-  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2));  // B1
-  if (o.pattern == "recommended") {
-    lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2));  // B2
-  }
-  lines.push_back(Line(c - half * n + r * u, c + half * n + r * u, h3));  // C1
-  if (o.pattern == "recommended") {
-    lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3));  // C2
-  }
+  // Opposite pairs are flown 2 r apart so that each reversal is a plain half circle; the
+  // changes of height happen on the longer transits (climbs stay gentle).
+  //   recommended: A1/A2 opposite pair at h1, C1/C2 perpendicular pair at h3, B1/B2 opposite
+  //                pair at h2, D1 same heading as A1 and B1 with a large lateral offset (h3);
+  //   demo:        A1/A2 at h1, C1 perpendicular at h3, B1 at h2 (opposite to A2),
+  //                D1 same heading as A2 with a large lateral offset (h3).
+  const bool full = o.pattern == "recommended";
+  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h1));            // A1
+  lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h1));            // A2
+  lines.push_back(Line(c - half * n + r * u, c + half * n + r * u, h3));            // C1
+  if (full) lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3));  // C2
+  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2));            // B1
+  if (full) lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2));  // B2
   const Vector2d d = c + o.lateral_offset_m * n;
-  lines.push_back(Line(d - half * u, d + half * u, h3));  // D1
+  if (full) {
+    lines.push_back(Line(d - half * u, d + half * u, h3));  // D1, heading u
+  } else {
+    lines.push_back(Line(d + half * u, d - half * u, h3));  // D1, heading -u
+  }
   return lines;
 }
 

@@ -80,8 +80,9 @@ class LineBias {
 
 void EmitExtrinsics(YAML::Emitter* out, const Extrinsics& e) {
   *out << YAML::Flow << YAML::BeginMap;
-  for (int i = 0; i < 6; ++i)
-    *out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << e[i];
+  for (int i = 0; i < 6; ++i) {
+    *out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << FormatDouble(e[i]);
+  }
   *out << YAML::EndMap;
 }
 
@@ -89,7 +90,6 @@ std::string TruthYaml(const SimulationOptions& options, const FlightPath& path,
                       const SimulationTimeBase& base, const SimulationSummary& summary,
                       const LineBias& bias) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::Comment(
       "Truth of a simulated flight (boresight simulate). Extrinsics are "
       "body_from_lidar, Z-Y-X angles in degrees, lever arm in metres.");
@@ -105,15 +105,17 @@ std::string TruthYaml(const SimulationOptions& options, const FlightPath& path,
   out << YAML::EndMap;
   out << YAML::Key << "derived" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "gps_week" << YAML::Value << base.gps_week;
-  out << YAML::Key << "start_gps_sow" << YAML::Value << base.start_gps_sow;
+  out << YAML::Key << "start_gps_sow" << YAML::Value << FormatDouble(base.start_gps_sow);
   out << YAML::Key << "start_unix_s" << YAML::Value << base.start_unix_s;
-  out << YAML::Key << "flight_duration_s" << YAML::Value << summary.flight_duration_s;
-  out << YAML::Key << "lidar_clock_minus_gps_s" << YAML::Value << options.clock_offset_s;
-  out << YAML::Key << "correct_lidar_time_offset_s" << YAML::Value << -options.clock_offset_s;
+  out << YAML::Key << "flight_duration_s" << YAML::Value << FormatDouble(summary.flight_duration_s);
+  out << YAML::Key << "lidar_clock_minus_gps_s" << YAML::Value
+      << FormatDouble(options.clock_offset_s);
+  out << YAML::Key << "correct_lidar_time_offset_s" << YAML::Value
+      << FormatDouble(0.0 - options.clock_offset_s);
   out << YAML::Key << "local_origin" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-      << "latitude_deg" << YAML::Value << options.latitude_deg << YAML::Key << "longitude_deg"
-      << YAML::Value << options.longitude_deg << YAML::Key << "height_m" << YAML::Value
-      << options.ground_height_m << YAML::EndMap;
+      << "latitude_deg" << YAML::Value << FormatDouble(options.latitude_deg) << YAML::Key
+      << "longitude_deg" << YAML::Value << FormatDouble(options.longitude_deg) << YAML::Key
+      << "height_m" << YAML::Value << FormatDouble(options.ground_height_m) << YAML::EndMap;
   out << YAML::Key << "points" << YAML::Value << summary.points;
   out << YAML::Key << "firings" << YAML::Value << summary.firings;
   out << YAML::Key << "scene_triangles" << YAML::Value << summary.scene_triangles;
@@ -123,14 +125,19 @@ std::string TruthYaml(const SimulationOptions& options, const FlightPath& path,
     const LineInterval& interval = path.line_intervals()[i];
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "start_en_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << lines[i].start_en_m.x() << lines[i].start_en_m.y() << YAML::EndSeq;
+        << FormatDouble(lines[i].start_en_m.x()) << FormatDouble(lines[i].start_en_m.y())
+        << YAML::EndSeq;
     out << YAML::Key << "end_en_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << lines[i].end_en_m.x() << lines[i].end_en_m.y() << YAML::EndSeq;
-    out << YAML::Key << "height_m" << YAML::Value << lines[i].height_m;
-    out << YAML::Key << "start_gps_sow" << YAML::Value << base.start_gps_sow + interval.start_s;
-    out << YAML::Key << "end_gps_sow" << YAML::Value << base.start_gps_sow + interval.end_s;
+        << FormatDouble(lines[i].end_en_m.x()) << FormatDouble(lines[i].end_en_m.y())
+        << YAML::EndSeq;
+    out << YAML::Key << "height_m" << YAML::Value << FormatDouble(lines[i].height_m);
+    out << YAML::Key << "start_gps_sow" << YAML::Value
+        << FormatDouble(base.start_gps_sow + interval.start_s);
+    out << YAML::Key << "end_gps_sow" << YAML::Value
+        << FormatDouble(base.start_gps_sow + interval.end_s);
     out << YAML::Key << "ins_bias_enu_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << bias.biases()[i].x() << bias.biases()[i].y() << bias.biases()[i].z() << YAML::EndSeq;
+        << FormatDouble(bias.biases()[i].x()) << FormatDouble(bias.biases()[i].y())
+        << FormatDouble(bias.biases()[i].z()) << YAML::EndSeq;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;

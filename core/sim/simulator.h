@@ -103,6 +103,9 @@ std::vector<SimulationKnob> SimulationKnobs(const SimulationOptions& options);
 void SetSimulationKnob(const std::string& key, const std::string& value,
                        SimulationOptions* options);
 
+// Shortest decimal text that reads back as the same double (knob values, truth.yaml).
+std::string FormatDouble(double value);
+
 // The pieces, for tests and tools that need the truth behind a simulated flight.
 Scene BuildScene(const SimulationOptions& options);
 std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& options);

@@ -1,1 +1,4 @@
-# Tests for core/sim: added by its implementation.
+boresight_add_test(test_sim
+  SOURCES scene_raycast_test.cc flight_path_test.cc simulator_test.cc
+  DEPS boresight_sim boresight_flight boresight_lidar boresight_nav
+  LABELS core TIMEOUT 240)

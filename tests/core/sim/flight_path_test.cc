@@ -1,0 +1,147 @@
+#include "core/sim/flight_path.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/geometry/geodesy.h"
+#include "core/geometry/pose.h"
+#include "core/sim/simulator.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+// Angular velocity in the body frame from two nearby attitudes (central difference).
+Eigen::Vector3d BodyRateByDifference(const FlightPath& path, double t, double dt) {
+  const Eigen::Matrix3d r0 = path.Evaluate(t - dt).local_from_body;
+  const Eigen::Matrix3d r1 = path.Evaluate(t + dt).local_from_body;
+  const Eigen::AngleAxisd aa(r0.transpose() * r1);
+  return aa.axis() * aa.angle() / (2.0 * dt);
+}
+
+class FlightPathScenarioTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FlightPathScenarioTest, MotionIsContinuousAndSelfConsistent) {
+  const SimulationOptions options = ScenarioOptions(GetParam());
+  const FlightPath path = BuildFlightPath(options);
+  const double v = options.path.speed_mps;
+  const double dt = 1e-3;
+  double max_velocity_error = 0, max_accel_error = 0, max_rate_error = 0, max_heading_error = 0;
+  for (double t = dt; t < path.duration_s() - dt; t += 0.0503) {
+    const TruePose p = path.Evaluate(t);
+    const TruePose before = path.Evaluate(t - dt), after = path.Evaluate(t + dt);
+    // Position is continuous (no jump bigger than the distance flown).
+    ASSERT_LT((after.position_local_m - p.position_local_m).norm(), 1.1 * v * dt) << "t " << t;
+    // Horizontal speed is constant.
+    EXPECT_NEAR(p.velocity_local_mps.head<2>().norm(), v, 1e-9);
+    // Velocity and acceleration are the derivatives (away from the kinks of the turn joins).
+    const Eigen::Vector3d fd_velocity =
+        (after.position_local_m - before.position_local_m) / (2 * dt);
+    max_velocity_error = std::max(max_velocity_error, (fd_velocity - p.velocity_local_mps).norm());
+    if (before.line_index == after.line_index &&
+        (after.acceleration_local_mps2 - before.acceleration_local_mps2).norm() < 1e-3 * 50) {
+      const Eigen::Vector3d fd_accel =
+          (after.velocity_local_mps - before.velocity_local_mps) / (2 * dt);
+      max_accel_error = std::max(max_accel_error, (fd_accel - p.acceleration_local_mps2).norm());
+    }
+    // Heading follows the direction of travel; the body x axis points along track.
+    const double course = std::atan2(p.velocity_local_mps.x(), p.velocity_local_mps.y());
+    max_heading_error =
+        std::max(max_heading_error, std::abs(WrapAngleRad(course - p.heading_local_rad)));
+    // Body angular rate matches the attitude's derivative.
+    if ((after.angular_rate_body_radps - before.angular_rate_body_radps).norm() < 1e-6) {
+      max_rate_error = std::max(
+          max_rate_error, (BodyRateByDifference(path, t, dt) - p.angular_rate_body_radps).norm());
+    }
+  }
+  EXPECT_LT(max_velocity_error, 0.02);
+  EXPECT_LT(max_accel_error, 0.05);
+  EXPECT_LT(max_heading_error, 1e-9);
+  EXPECT_LT(max_rate_error, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, FlightPathScenarioTest,
+                         ::testing::Values("thesis", "thesis-two-heights", "recommended", "demo"));
+
+TEST(FlightPathTest, LinesAreFlownAtTheirHeightHeadingAndAttitude) {
+  const SimulationOptions options = ScenarioOptions("thesis-two-heights");
+  const FlightPath path = BuildFlightPath(options);
+  const auto lines = BuildFlightLines(options);
+  ASSERT_EQ(path.line_intervals().size(), 2u);
+  const double expected_heading[2] = {std::atan2(-5.0, 3.0), std::atan2(5.0, -3.0)};
+  for (int i = 0; i < 2; ++i) {
+    const LineInterval& interval = path.line_intervals()[i];
+    EXPECT_NEAR(interval.end_s - interval.start_s,
+                options.line_length_m * options.scale / options.path.speed_mps, 1e-9);
+    const TruePose mid = path.Evaluate(0.5 * (interval.start_s + interval.end_s));
+    EXPECT_EQ(mid.line_index, i);
+    EXPECT_NEAR(mid.position_local_m.z(), lines[i].height_m, 1e-12);
+    EXPECT_NEAR(WrapAngleRad(mid.heading_local_rad - expected_heading[i]), 0.0, 1e-12);
+    // local_from_body = R_enu_ned * Rz(heading) Ry(pitch) Rx(roll) with pitch 10, roll 0.
+    const Eigen::Matrix3d nav_from_body = EnuFromNedRotation().transpose() * mid.local_from_body;
+    const Eigen::Vector3d rph = RollPitchYawFromRotation(nav_from_body);
+    EXPECT_NEAR(rph[0], 0.0, 1e-12);
+    EXPECT_NEAR(rph[1], DegToRad(10.0), 1e-12);
+    EXPECT_NEAR(mid.angular_rate_body_radps.norm(), 0.0, 1e-15);
+  }
+  EXPECT_NEAR(lines[1].height_m - lines[0].height_m, 10.0, 1e-12);
+  // Before and after the flight the UAV continues along the first and last lines.
+  const TruePose early = path.Evaluate(-1.0);
+  EXPECT_NEAR((early.position_local_m - path.Evaluate(0).position_local_m).norm(),
+              options.path.speed_mps, 1e-9);
+}
+
+TEST(FlightPathTest, RecommendedPatternHasTheSurveyLines) {
+  const SimulationOptions options = ScenarioOptions("recommended");
+  const auto lines = BuildFlightLines(options);
+  ASSERT_EQ(lines.size(), 7u);
+  auto heading = [](const FlightLineSpec& l) {
+    const Eigen::Vector2d d = l.end_en_m - l.start_en_m;
+    return std::atan2(d.x(), d.y());
+  };
+  // Order: A1 A2 (h1), C1 C2 (perpendicular), B1 B2 (h2), D1 (offset, heading of A1).
+  // Opposite pairs at two heights at least 20 m apart.
+  EXPECT_NEAR(std::abs(WrapAngleRad(heading(lines[0]) - heading(lines[1]))), kPi, 1e-12);
+  EXPECT_NEAR(std::abs(WrapAngleRad(heading(lines[4]) - heading(lines[5]))), kPi, 1e-12);
+  EXPECT_GE(lines[4].height_m - lines[0].height_m, 20.0);
+  EXPECT_NEAR(WrapAngleRad(heading(lines[4]) - heading(lines[0])), 0.0, 1e-12);
+  // A perpendicular crossing pair.
+  EXPECT_NEAR(std::abs(WrapAngleRad(heading(lines[2]) - heading(lines[0]))), kPi / 2, 1e-12);
+  EXPECT_NEAR(std::abs(WrapAngleRad(heading(lines[3]) - heading(lines[2]))), kPi, 1e-12);
+  // A same-heading line with a large lateral offset.
+  EXPECT_NEAR(WrapAngleRad(heading(lines[6]) - heading(lines[0])), 0.0, 1e-12);
+  const Eigen::Vector2d u = (lines[0].end_en_m - lines[0].start_en_m).normalized();
+  const Eigen::Vector2d offset = lines[6].start_en_m - lines[0].start_en_m;
+  EXPECT_GT(std::abs(u.x() * offset.y() - u.y() * offset.x()), 40.0);
+  const FlightPath path = BuildFlightPath(options);
+  EXPECT_GT(path.duration_s(), 120.0);  // a few minutes
+  EXPECT_LT(path.duration_s(), 600.0);
+  const FlightPath demo = BuildFlightPath(ScenarioOptions("demo"));
+  EXPECT_GT(demo.duration_s(), 30.0);
+  EXPECT_LT(demo.duration_s(), 90.0);
+}
+
+TEST(FlightPathTest, BadInputIsRejected) {
+  FlightPathOptions options;
+  // A 30 m climb within one half-circle turn is too steep.
+  FlightLineSpec a, b;
+  a.end_en_m = Eigen::Vector2d(50, 0);
+  b.start_en_m = Eigen::Vector2d(50, 30);
+  b.end_en_m = Eigen::Vector2d(0, 30);
+  b.height_m = a.height_m + 30.0;
+  EXPECT_THROW(FlightPath({a, b}, options), Error);
+  b.height_m = a.height_m + 5.0;
+  EXPECT_NO_THROW(FlightPath({a, b}, options));
+  EXPECT_THROW(FlightPath({}, options), Error);
+  FlightLineSpec tiny;
+  tiny.end_en_m = Eigen::Vector2d(0.5, 0);
+  EXPECT_THROW(FlightPath({tiny}, options), Error);
+  options.speed_mps = 0;
+  FlightLineSpec line;
+  line.end_en_m = Eigen::Vector2d(10, 0);
+  EXPECT_THROW(FlightPath({line}, options), Error);
+}
+
+}  // namespace
+}  // namespace boresight

@@ -1,0 +1,392 @@
+#include "core/sim/simulator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/flight/flight_manifest.h"
+#include "core/geometry/geodesy.h"
+#include "core/lidar/lidar_reader.h"
+#include "core/lidar/nmea.h"
+#include "core/lidar/velodyne_packet.h"
+#include "core/nav/sbet.h"
+#include "core/nav/trajectory.h"
+#include "core/sim/ray_caster.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A short "demo" flight: the first line and the start of the first turn.
+SimulationOptions SmallFlight(std::uint64_t seed = 1) {
+  SimulationOptions options = ScenarioOptions("demo");
+  options.seed = seed;
+  options.scale = 0.25;
+  options.max_duration_s = 4.0;
+  return options;
+}
+
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = fs::current_path() / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+double Rms(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / v.size());
+}
+double Percentile(std::vector<double> v, double q) {
+  for (double& x : v) x = std::abs(x);
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1))];
+}
+
+// One small flight shared by the read-back tests.
+class SimulatedFlightTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    options_ = new SimulationOptions(SmallFlight());
+    dir_ = new std::string(FreshDir("small_flight"));
+    summary_ = new SimulationSummary(SimulateFlight(*options_, *dir_));
+  }
+  static void TearDownTestSuite() {
+    delete options_;
+    delete dir_;
+    delete summary_;
+  }
+  static SimulationOptions* options_;
+  static std::string* dir_;
+  static SimulationSummary* summary_;
+};
+SimulationOptions* SimulatedFlightTest::options_ = nullptr;
+std::string* SimulatedFlightTest::dir_ = nullptr;
+SimulationSummary* SimulatedFlightTest::summary_ = nullptr;
+
+TEST_F(SimulatedFlightTest, WritesTheFourFiles) {
+  for (const char* name : {"lidar.pcap", "trajectory.out", "flight.yaml", "truth.yaml"}) {
+    EXPECT_TRUE(fs::exists(fs::path(*dir_) / name)) << name;
+  }
+  EXPECT_EQ(summary_->pcap_bytes, fs::file_size(summary_->pcap_path));
+  EXPECT_GT(summary_->points, summary_->firings / 4);
+  EXPECT_LT(summary_->points, summary_->firings);
+  std::cout << summary_->BriefReport() << "\n";
+}
+
+TEST_F(SimulatedFlightTest, ManifestLoadsAndCarriesTheInitialGuess) {
+  const FlightManifest manifest = LoadFlightManifest(summary_->manifest_path);
+  EXPECT_EQ(fs::path(manifest.lidar.path), fs::absolute(summary_->pcap_path));
+  EXPECT_EQ(fs::path(manifest.trajectory.path), fs::absolute(summary_->sbet_path));
+  EXPECT_EQ(manifest.lidar.model, "VLP-16");
+  EXPECT_EQ(manifest.trajectory.format, "sbet");
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_DOUBLE_EQ(manifest.initial_body_from_lidar[i], options_->initial_body_from_lidar[i]);
+  }
+  // Paths are written relative to the manifest.
+  EXPECT_THAT(ReadWholeFile(summary_->manifest_path), ::testing::HasSubstr("path: lidar.pcap"));
+}
+
+TEST_F(SimulatedFlightTest, TruthYamlHasTheTruthAndEveryKnob) {
+  const std::string truth = ReadWholeFile(summary_->truth_path);
+  EXPECT_THAT(truth, ::testing::HasSubstr("body_from_lidar: {roll_deg: 88.8"));
+  for (const SimulationKnob& knob : SimulationKnobs(*options_)) {
+    EXPECT_THAT(truth, ::testing::HasSubstr(knob.name + ": ")) << knob.name;
+  }
+}
+
+// Walks the pcap by hand (independently of the project's reader).
+TEST_F(SimulatedFlightTest, PacketsHaveTheVlp16StructureAndRates) {
+  const std::string bytes = ReadWholeFile(summary_->pcap_path);
+  const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  ASSERT_GE(bytes.size(), 24u);
+  EXPECT_EQ(ReadU32Le(p), 0xa1b2c3d4u);
+  EXPECT_EQ(ReadU32Le(p + 20), 1u);  // Ethernet
+  std::map<std::uint32_t, int> data_per_second, position_per_second;
+  size_t offset = 24;
+  int data = 0, position = 0;
+  std::uint32_t previous_stamp = 0;
+  const SimulationTimeBase base = TimeBase(*options_);
+  while (offset + 16 <= bytes.size()) {
+    const std::uint32_t ts = ReadU32Le(p + offset);
+    const std::uint32_t incl = ReadU32Le(p + offset + 8);
+    const std::uint8_t* frame = p + offset + 16;
+    ASSERT_LE(offset + 16 + incl, bytes.size());
+    const int port = (frame[36] << 8) | frame[37];
+    const std::uint8_t* payload = frame + 42;
+    const size_t payload_size = incl - 42;
+    if (port == kVelodyneDataPort) {
+      ASSERT_EQ(payload_size, kVelodyneDataPacketBytes);
+      EXPECT_EQ(payload[1204], 0x37);
+      EXPECT_EQ(payload[1205], 0x22);
+      for (int b = 0; b < 12; ++b) {
+        ASSERT_EQ(payload[100 * b], 0xFF);
+        ASSERT_EQ(payload[100 * b + 1], 0xEE);
+        ASSERT_LT(ReadU16Le(payload + 100 * b + 2), 36000);
+      }
+      const std::uint32_t stamp = ReadU32Le(payload + 1200);
+      if (data > 0) {
+        EXPECT_NEAR(static_cast<double>(stamp - previous_stamp), 1327.1, 1.0);
+      }
+      previous_stamp = stamp;
+      ++data_per_second[ts];
+      ++data;
+    } else if (port == kVelodynePositionPort) {
+      ASSERT_EQ(payload_size, kVelodynePositionPacketBytes);
+      EXPECT_EQ(payload[kPositionPpsOffset], 2);  // PPS locked
+      const std::string nmea(reinterpret_cast<const char*>(payload + kPositionNmeaOffset));
+      GprmcFix fix;
+      std::string problem;
+      ASSERT_TRUE(ParseGprmc(nmea, &fix, &problem)) << problem << ": " << nmea;
+      EXPECT_TRUE(fix.valid);
+      EXPECT_NEAR(fix.latitude_deg, options_->latitude_deg, 0.01);
+      EXPECT_NEAR(fix.longitude_deg, options_->longitude_deg, 0.01);
+      // The fix is the last whole UTC second before the packet's capture time.
+      EXPECT_NEAR(fix.UnixSeconds(), std::floor(ts), 1.0);
+      EXPECT_GE(fix.UnixSeconds(), static_cast<double>(base.start_unix_s));
+      ++position_per_second[ts];
+      ++position;
+    }
+    offset += 16 + incl;
+  }
+  EXPECT_EQ(offset, bytes.size());
+  EXPECT_EQ(static_cast<std::uint64_t>(data), summary_->data_packets);
+  EXPECT_EQ(static_cast<std::uint64_t>(position), summary_->position_packets);
+  // Whole seconds (not the first or last, which are partial).
+  ASSERT_GE(data_per_second.size(), 3u);
+  for (auto it = std::next(data_per_second.begin()); it != std::prev(data_per_second.end()); ++it) {
+    EXPECT_NEAR(it->second, 753.5, 1.0) << "second " << it->first;
+    EXPECT_NEAR(position_per_second[it->first], 147, 1) << "second " << it->first;
+  }
+}
+
+struct Residuals {
+  std::vector<double> along_ray_m;       // measured range - true range along the ray
+  std::vector<double> to_surface_m;      // distance to the plane of the true surface hit
+  std::vector<double> to_surface_ins_m;  // same, georeferenced with the noisy SBET
+  size_t misses = 0;                     // decoded rays that found no surface
+  size_t points = 0;
+};
+
+Residuals ComputeResiduals(const SimulationOptions& options, const SimulationSummary& summary) {
+  const Scene scene = BuildScene(options);
+  const RayCaster caster(scene);
+  const FlightPath path = BuildFlightPath(options);
+  const SimulationTimeBase base = TimeBase(options);
+  const LocalTangentFrame frame(Geodetic{DegToRad(options.latitude_deg),
+                                         DegToRad(options.longitude_deg), options.ground_height_m});
+  const Trajectory trajectory(ReadSbet(summary.sbet_path), summary.sbet_path, frame);
+  const Rigid3d body_from_lidar = options.truth_body_from_lidar.ToBodyFromLidar();
+  auto reader = OpenLidarReader(summary.pcap_path, LidarReaderOptions{});
+  Residuals r;
+  LidarPoints batch;
+  while (reader->ReadBatch(&batch)) {
+    for (const LidarPoint& point : batch) {
+      ++r.points;
+      const double t = point.time_gps_sow - base.start_gps_sow;
+      Eigen::Vector3d position;
+      Eigen::Matrix3d local_from_body;
+      path.EvaluatePose(t, &position, &local_from_body);
+      const Rigid3d local_from_lidar = Rigid3d{local_from_body, position} * body_from_lidar;
+      const Eigen::Vector3d p_lidar = point.point_in_lidar_m.cast<double>();
+      const Eigen::Vector3d p_local = local_from_lidar * p_lidar;
+      const Eigen::Vector3d origin = local_from_lidar.translation;
+      const double range = (p_local - origin).norm();
+      RayHit hit;
+      if (!caster.Cast(origin, (p_local - origin) / range, 0.1, 130.0, &hit)) {
+        ++r.misses;
+        continue;
+      }
+      const double along = range - hit.range_m;
+      if (std::abs(along) > 0.2) {  // the decoded ray grazed an edge and found another surface
+        ++r.misses;
+        continue;
+      }
+      r.along_ray_m.push_back(along);
+      r.to_surface_m.push_back(scene.DistanceToPlane(hit.triangle, p_local));
+      const Eigen::Vector3d p_ins =
+          trajectory.LocalFromBodyAt(point.time_gps_sow) * (body_from_lidar * p_lidar);
+      r.to_surface_ins_m.push_back(scene.DistanceToPlane(hit.triangle, p_ins));
+    }
+  }
+  return r;
+}
+
+TEST_F(SimulatedFlightTest, PointsReadBackLieOnTheSceneWithinTheRangeNoise) {
+  const Residuals r = ComputeResiduals(*options_, *summary_);
+  ASSERT_EQ(r.points, summary_->points);
+  ASSERT_GT(r.along_ray_m.size(), 100000u);
+  const double sigma = options_->range_noise_m;
+  const double rms = Rms(r.along_ray_m);
+  const double p99 = Percentile(r.along_ray_m, 0.99);
+  const double surface_rms = Rms(r.to_surface_m);
+  const double ins_rms = Rms(r.to_surface_ins_m);
+  std::cout << "points " << r.points << ", edge misses " << r.misses << "; along-ray RMS "
+            << rms * 1000 << " mm (sigma " << sigma * 1000 << " mm), p99 " << p99 * 1000
+            << " mm; point-to-surface RMS " << surface_rms * 1000 << " mm; with the noisy SBET "
+            << ins_rms * 1000 << " mm\n";
+  EXPECT_LT(static_cast<double>(r.misses), 0.005 * r.points);
+  EXPECT_NEAR(rms, sigma, 0.1 * sigma);
+  EXPECT_LT(p99, 4.0 * sigma);
+  EXPECT_LT(surface_rms, 1.05 * sigma);
+  // The INS noise (2 cm / 3 cm position, 0.005-0.01 deg attitude) makes the cloud blurrier,
+  // but not by more than its own size.
+  EXPECT_GT(ins_rms, 1.2 * surface_rms);
+  EXPECT_LT(ins_rms, std::sqrt(sigma * sigma + 0.03 * 0.03 + 0.02 * 0.02) * 1.5);
+}
+
+TEST_F(SimulatedFlightTest, SbetSamplesTheMotionAtItsRate) {
+  const std::vector<NavRecord> records = ReadSbet(summary_->sbet_path);
+  const SimulationTimeBase base = TimeBase(*options_);
+  ASSERT_EQ(records.size(), summary_->sbet_records);
+  EXPECT_LE(records.front().time_gps_sow, base.start_gps_sow - 0.99);
+  EXPECT_GE(records.back().time_gps_sow, base.start_gps_sow + summary_->flight_duration_s + 0.99);
+  for (size_t i = 1; i < records.size(); ++i) {
+    ASSERT_NEAR(records[i].time_gps_sow - records[i - 1].time_gps_sow, 1.0 / 200.0, 1e-9);
+  }
+}
+
+TEST(SimulatorTest, NoiseFreeSbetIsConsistentWithTheMotion) {
+  SimulationOptions options = SmallFlight();
+  options.max_duration_s = 1.0;
+  options.ins_sigma_horizontal_m = options.ins_sigma_vertical_m = 0.0;
+  options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
+  options.sbet_rate_hz = 100.0;
+  const SimulationSummary summary = SimulateFlight(options, FreshDir("noise_free"));
+  const std::vector<NavRecord> records = ReadSbet(summary.sbet_path);
+  ASSERT_GT(records.size(), 250u);
+  const LocalTangentFrame frame(Geodetic{DegToRad(options.latitude_deg),
+                                         DegToRad(options.longitude_deg), options.ground_height_m});
+  const double line_end_sow =
+      TimeBase(options).start_gps_sow + BuildFlightPath(options).line_intervals()[0].end_s;
+  for (size_t i = 1; i + 1 < records.size(); ++i) {
+    const NavRecord& r = records[i];
+    if (records[i + 1].time_gps_sow > line_end_sow) break;  // the first turn begins
+    const Eigen::Vector3d before = frame.LocalFromGeodetic(records[i - 1].position);
+    const Eigen::Vector3d after = frame.LocalFromGeodetic(records[i + 1].position);
+    const Eigen::Vector3d velocity_local =
+        (after - before) / (records[i + 1].time_gps_sow - records[i - 1].time_gps_sow);
+    const Eigen::Matrix3d local_from_nav =
+        frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad);
+    EXPECT_LT((local_from_nav * r.velocity_ned_mps - velocity_local).norm(), 1e-3);
+    // On the first line: heading = direction of travel, the UAV's roll and pitch.
+    EXPECT_NEAR(r.heading_rad, std::atan2(r.velocity_ned_mps.y(), r.velocity_ned_mps.x()),
+                DegToRad(0.001));
+    EXPECT_NEAR(r.pitch_rad, DegToRad(options.path.pitch_deg), DegToRad(0.001));
+    EXPECT_NEAR(r.roll_rad, 0.0, DegToRad(0.001));
+    EXPECT_NEAR(r.position.height_m - options.ground_height_m, options.height_m, 0.01);
+  }
+}
+
+TEST(SimulatorTest, SameSeedGivesIdenticalFilesOtherSeedDifferent) {
+  SimulationOptions options = SmallFlight(7);
+  options.max_duration_s = 0.6;
+  const SimulationSummary a = SimulateFlight(options, FreshDir("seed7a"));
+  const SimulationSummary b = SimulateFlight(options, FreshDir("seed7b"));
+  options.seed = 8;
+  const SimulationSummary c = SimulateFlight(options, FreshDir("seed8"));
+  EXPECT_EQ(Sha256OfFile(a.pcap_path), Sha256OfFile(b.pcap_path));
+  EXPECT_EQ(Sha256OfFile(a.sbet_path), Sha256OfFile(b.sbet_path));
+  EXPECT_EQ(Sha256OfFile(a.manifest_path), Sha256OfFile(b.manifest_path));
+  EXPECT_EQ(Sha256OfFile(a.truth_path), Sha256OfFile(b.truth_path));
+  EXPECT_NE(Sha256OfFile(a.pcap_path), Sha256OfFile(c.pcap_path));
+  EXPECT_NE(Sha256OfFile(a.sbet_path), Sha256OfFile(c.sbet_path));
+  EXPECT_NE(Sha256OfFile(a.truth_path), Sha256OfFile(c.truth_path));
+}
+
+TEST(SimulatorTest, ClockOffsetShiftsTheLidarTimestamps) {
+  SimulationOptions options = SmallFlight();
+  options.max_duration_s = 0.3;
+  const SimulationSummary plain = SimulateFlight(options, FreshDir("clock0"));
+  options.clock_offset_s = 0.001;
+  const SimulationSummary shifted = SimulateFlight(options, FreshDir("clock1"));
+  auto first_point_time = [](const std::string& pcap) {
+    auto reader = OpenLidarReader(pcap, LidarReaderOptions{});
+    LidarPoints batch;
+    EXPECT_TRUE(reader->ReadBatch(&batch));
+    return batch.front().time_gps_sow;
+  };
+  EXPECT_NEAR(first_point_time(shifted.pcap_path) - first_point_time(plain.pcap_path), 0.001, 2e-6);
+  EXPECT_THAT(ReadWholeFile(shifted.truth_path),
+              ::testing::HasSubstr("correct_lidar_time_offset_s: -0.001"));
+  // The SBET is on GPS time and does not move.
+  EXPECT_EQ(Sha256OfFile(plain.sbet_path), Sha256OfFile(shifted.sbet_path));
+}
+
+TEST(SimulatorTest, KnobsRoundTripAndUnknownKeysListTheKnownOnes) {
+  const SimulationOptions recommended = ScenarioOptions("recommended");
+  SimulationOptions copy = ScenarioOptions("thesis");
+  for (const SimulationKnob& knob : SimulationKnobs(recommended)) {
+    SetSimulationKnob(knob.name, knob.value, &copy);
+  }
+  const auto a = SimulationKnobs(recommended), b = SimulationKnobs(copy);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].value, b[i].value) << a[i].name;
+  try {
+    SetSimulationKnob("range_noise", "0.02", &copy);
+    FAIL() << "unknown knob accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("range_noise_m"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("sbet_rate_hz"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("clock_offset_s"));
+  }
+  EXPECT_THROW(SetSimulationKnob("range_noise_m", "abc", &copy), Error);
+  EXPECT_THROW(SetSimulationKnob("seed", "-3", &copy), Error);
+  SetSimulationKnob("range_noise_m", "0.02", &copy);
+  EXPECT_DOUBLE_EQ(copy.range_noise_m, 0.02);
+  SetSimulationKnob("start_utc", "2026-13-01T00:00:00Z", &copy);
+  EXPECT_THROW(copy.Check(), Error);
+}
+
+TEST(SimulatorTest, ScenariosAreValidAndUnknownOnesAreNamed) {
+  for (const std::string& name : ScenarioNames()) {
+    EXPECT_NO_THROW(ScenarioOptions(name).Check()) << name;
+  }
+  try {
+    ScenarioOptions("nope");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("thesis-two-heights"));
+  }
+  const SimulationOptions thesis = ScenarioOptions("thesis");
+  EXPECT_DOUBLE_EQ(thesis.truth_body_from_lidar.pitch_deg, 77.0);
+  EXPECT_DOUBLE_EQ(thesis.initial_body_from_lidar.z_m, 0.36);
+  EXPECT_EQ(thesis.scene, "planes3");
+  // The start time: GPS week and seconds of week agree with the UTC date.
+  const SimulationTimeBase base = TimeBase(thesis);
+  EXPECT_NEAR(base.gps_week * kSecondsPerWeek + base.start_gps_sow,
+              base.start_unix_s - kUnixToGpsEpochS + 18.0, 1e-6);
+  EXPECT_NEAR(GpsSecondsOfWeekFromUnix(static_cast<double>(base.start_unix_s), 18),
+              base.start_gps_sow, 1e-6);
+}
+
+TEST(SimulatorTest, BadOptionsAndOutputFoldersAreErrors) {
+  SimulationOptions options = SmallFlight();
+  options.scale = 0.0;
+  EXPECT_THROW(SimulateFlight(options, FreshDir("bad")), Error);
+  options = SmallFlight();
+  const std::string file = (fs::current_path() / "not_a_folder").string();
+  WriteFileAtomically(file, "x");
+  EXPECT_THROW(SimulateFlight(options, file), Error);
+}
+
+TEST(SimulatorTest, CancelLeavesNoPartialFiles) {
+  CancelFlag cancel;
+  cancel.Cancel();
+  const std::string dir = FreshDir("cancelled");
+  EXPECT_THROW(SimulateFlight(SmallFlight(), dir, &cancel), Cancelled);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "lidar.pcap"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "flight.yaml"));
+}
+
+}  // namespace
+}  // namespace boresight
