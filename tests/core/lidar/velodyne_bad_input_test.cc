@@ -269,3 +269,42 @@ TEST(Nmea, GpsTimeConversion) {
 
 }  // namespace
 }  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// Seeded random corruption of a valid capture (byte flips, truncation, inserted bytes): every
+// outcome is either a clean read or an Error naming the file; never a crash or a hang.
+TEST(VelodyneBadInput, RandomCorruptionNeverCrashes) {
+  const std::vector<std::uint8_t> good = ReadBytes(GoodCapture("fuzz_source.pcap", 60));
+  std::mt19937 rng(20261212);
+  int errors = 0, clean = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<std::uint8_t> bytes = good;
+    const int kind = trial % 3;
+    if (kind == 0) {
+      const int flips = 1 + static_cast<int>(rng() % 20);
+      for (int i = 0; i < flips; ++i)
+        bytes[rng() % bytes.size()] = static_cast<std::uint8_t>(rng());
+    } else if (kind == 1) {
+      bytes.resize(rng() % bytes.size());
+    } else {
+      const std::size_t at = rng() % bytes.size();
+      bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(at), 1 + rng() % 7,
+                   static_cast<std::uint8_t>(rng()));
+    }
+    WriteBytes("fuzz.pcap", bytes);
+    const std::string error = ReadError("fuzz.pcap");
+    if (error.empty()) {
+      ++clean;
+    } else {
+      ++errors;
+      EXPECT_THAT(error, HasSubstr("fuzz.pcap")) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(errors, 100);
+  EXPECT_GT(clean, 10);  // flips inside ranges and reflectivities are still valid captures
+}
+
+}  // namespace
+}  // namespace boresight
