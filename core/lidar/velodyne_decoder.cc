@@ -251,6 +251,9 @@ void VelodynePcapDecoder::PreScan() {
                                      " (supported: 0x21 HDL-32E / early VLP-16, 0x22 VLP-16, "
                                      "0x28 VLP-32C)"));
   }
+  if (have_product && stats_.model != option_model) {
+    stats_.notes += "; the file overrides the model option " + ToString(option_model);
+  }
   // Phase 2: the first $GPRMC, skipping everything but position packets.
   PcapStream fast(path_);
   while (fast.Next(&record, kVelodynePositionPort)) {

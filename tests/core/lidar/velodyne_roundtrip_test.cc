@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <pcap/pcap.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -272,6 +274,50 @@ TEST(VelodyneModels, Vlp32cPacket) {
               1e-9);
   EXPECT_DOUBLE_EQ(packet.returns[3].time_us_past_hour, packet.returns[2].time_us_past_hour);
   EXPECT_EQ(packet.returns[31].laser_id, 31);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// Frames split exactly at the azimuth wrap: the synthetic sensor starts at 123.45 deg and
+// turns 0.40 deg per block, so the first frame holds 592 blocks and the next ones 900.
+TEST(VelodyneFrames, SplitAtTheAzimuthWrap) {
+  testing_support::SyntheticCaptureOptions o;
+  o.seed = 21;
+  o.packets = 250;  // 3000 blocks
+  const std::string path = "frames.pcap";
+  testing_support::WriteSyntheticCapture(path, o);
+  VelodyneFrameReader reader(path, VelodyneDecoderOptions());
+  std::vector<VelodyneReturn> frame;
+  std::vector<std::size_t> blocks_per_frame;
+  while (reader.NextFrame(&frame)) {
+    ASSERT_FALSE(frame.empty());
+    if (!blocks_per_frame.empty()) {
+      EXPECT_LT(frame.front().azimuth_deg, 0.4f);  // a frame starts at the wrap
+    }
+    std::set<long> block_starts;
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+      const VelodyneReturn& r = frame[i];
+      block_starts.insert(std::lround(r.time_us_past_hour -
+                                      Vlp16FiringTimeOffsetUs(0, r.channel / 16, r.channel % 16)));
+      if (i > 0) {
+        // Azimuth only advances, by less than a block, modulo 360 deg.
+        const float step = std::fmod(r.azimuth_deg - frame[i - 1].azimuth_deg + 360.0f, 360.0f);
+        ASSERT_LT(step, 0.41f) << "return " << i;
+      }
+    }
+    blocks_per_frame.push_back(block_starts.size());
+  }
+  ASSERT_EQ(blocks_per_frame.size(), 4u);
+  EXPECT_EQ(blocks_per_frame[0], 592u);
+  EXPECT_EQ(blocks_per_frame[1], 900u);
+  EXPECT_EQ(blocks_per_frame[2], 900u);
+  EXPECT_EQ(blocks_per_frame[3], 3000u - 592 - 1800);
+  EXPECT_EQ(reader.decoder().stats().data_packets, 250u);
   std::remove(path.c_str());
 }
 
