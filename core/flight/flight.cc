@@ -67,18 +67,23 @@ void LoadFlightOptions::Check() const {
           "LoadFlightOptions.min_range_m must be >= 0");
   Require(std::isfinite(max_range_m) && max_range_m > min_range_m,
           "LoadFlightOptions.max_range_m must be greater than min_range_m");
+  Require(std::isfinite(max_trajectory_gap_s) && max_trajectory_gap_s > 0.0,
+          "LoadFlightOptions.max_trajectory_gap_s must be a positive number of seconds");
 }
 
 std::string FlightLoadStats::BriefReport() const {
   std::ostringstream out;
-  const std::uint64_t outside = points_before_trajectory + points_after_trajectory;
+  const std::uint64_t outside =
+      points_before_trajectory + points_after_trajectory + points_in_trajectory_gaps;
   out << "kept " << points_kept << " of " << points_read << " LiDAR points";
   if (final_decimation > 1) {
     out << " (every " << final_decimation << "th" << (budget_applied ? ", point budget" : "")
         << ")";
   }
   out << "; " << outside << " outside the trajectory (" << points_before_trajectory << " before, "
-      << points_after_trajectory << " after); trajectory " << trajectory_records << " records "
+      << points_after_trajectory << " after";
+  if (points_in_trajectory_gaps > 0) out << ", " << points_in_trajectory_gaps << " in its gaps";
+  out << "); trajectory " << trajectory_records << " records "
       << FormatTime(trajectory_start_gps_sow) << " .. " << FormatTime(trajectory_end_gps_sow)
       << " s; LiDAR " << FormatTime(first_point_time_gps_sow) << " .. "
       << FormatTime(last_point_time_gps_sow) << " s (offset " << lidar_time_offset_s << " s)";
@@ -93,10 +98,17 @@ std::string FlightLoadStats::BriefReport() const {
   return out.str();
 }
 
-Trajectory LoadTrajectory(const TrajectorySource& source, TrajectoryOrigin origin) {
-  if (source.format == "sbet") return Trajectory(ReadSbet(source.path), source.path, origin);
+TrajectoryOptions TrajectoryOptionsFor(const LoadFlightOptions& options) {
+  TrajectoryOptions t;
+  t.origin = options.origin;
+  t.max_gap_s = options.max_trajectory_gap_s;
+  return t;
+}
+
+Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOptions& options) {
+  if (source.format == "sbet") return Trajectory(ReadSbet(source.path), source.path, options);
   if (source.format == "novatel-ascii") {
-    return Trajectory(ReadNovatelAscii(source.path), source.path, origin);
+    return Trajectory(ReadNovatelAscii(source.path), source.path, options);
   }
   throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
 }
@@ -132,6 +144,7 @@ Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajector
       "reading " + std::filesystem::path(manifest.lidar.path).filename().string();
   const double offset = manifest.lidar_time_offset_s;
   const double t0 = trajectory.start_time(), t1 = trajectory.end_time();
+  const bool has_gaps = !trajectory.gaps().empty();
   LidarPoints& kept = flight.points;
   Thinner thinner(options.decimation, options.max_points);
   LidarPoints batch;
@@ -157,6 +170,10 @@ Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajector
       }
       if (p.time_gps_sow > t1) {
         ++stats.points_after_trajectory;
+        continue;
+      }
+      if (has_gaps && trajectory.InGap(p.time_gps_sow)) {
+        ++stats.points_in_trajectory_gaps;
         continue;
       }
       if (!thinner.Keep()) {
@@ -201,9 +218,13 @@ Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajector
         manifest.lidar.path,
         "no LiDAR point falls inside the trajectory's span [" + FormatTime(t0) + ", " +
             FormatTime(t1) + "] s: the points span [" + FormatTime(stats.first_point_time_gps_sow) +
-            ", " + FormatTime(stats.last_point_time_gps_sow) +
-            "] s after the time offset; check time.lidar_time_offset_s and time.leap_seconds in " +
-            manifest.manifest_path));
+            ", " + FormatTime(stats.last_point_time_gps_sow) + "] s after the time offset" +
+            (stats.points_in_trajectory_gaps > 0
+                 ? " (" + std::to_string(stats.points_in_trajectory_gaps) +
+                       " fell in trajectory gaps longer than max_trajectory_gap_s = " +
+                       std::to_string(options.max_trajectory_gap_s) + " s)"
+                 : std::string()) +
+            "; check time.lidar_time_offset_s and time.leap_seconds in " + manifest.manifest_path));
   }
   flight.trajectory = std::move(trajectory);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

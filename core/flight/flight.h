@@ -5,7 +5,7 @@
 // LiDAR points are streamed from the reader (OpenLidarReader, core/lidar/lidar_reader.h);
 // only the 24-byte LidarPoint of each kept point is held. For each point:
 //   time_on_trajectory = lidar time + manifest.lidar_time_offset_s
-// and points outside the trajectory's span are dropped (counted before/after). Decimation
+// and points outside the trajectory's span or inside its gaps are dropped (and counted). Decimation
 // keeps every n-th in-span point; a point budget thins uniformly over the whole flight by
 // doubling the decimation whenever the kept points would exceed it (so the kept set stays
 // spread over the flight, between budget/2 and budget points).
@@ -29,14 +29,16 @@ struct LoadFlightOptions {
   double max_range_m = 200.0;        // farther returns are dropped by the reader, m
   bool keep_second_returns = false;  // dual-return captures: also keep the other return
   TrajectoryOrigin origin = TrajectoryOrigin::kCentre;  // local frame origin
-  void Check() const;                                   // throws Error explaining a bad option
+  double max_trajectory_gap_s = 0.5;  // longer record intervals are gaps: their points dropped, s
+  void Check() const;                 // throws Error explaining a bad option
 };
 
 struct FlightLoadStats {
-  std::uint64_t points_read = 0;               // returned by the reader
-  std::uint64_t points_before_trajectory = 0;  // dropped: earlier than the trajectory's start
-  std::uint64_t points_after_trajectory = 0;   // dropped: later than its end
-  std::uint64_t points_decimated = 0;          // dropped by decimation and the point budget
+  std::uint64_t points_read = 0;                // returned by the reader
+  std::uint64_t points_before_trajectory = 0;   // dropped: earlier than the trajectory's start
+  std::uint64_t points_after_trajectory = 0;    // dropped: later than its end
+  std::uint64_t points_in_trajectory_gaps = 0;  // dropped: inside a gap of the trajectory
+  std::uint64_t points_decimated = 0;           // dropped by decimation and the point budget
   std::uint64_t points_kept = 0;
   std::uint64_t final_decimation = 1;  // effective: requested x budget doublings
   bool budget_applied = false;
@@ -61,8 +63,9 @@ struct Flight {
 };
 
 // Reads the manifest's trajectory (formats "sbet", "novatel-ascii"). Throws Error.
-Trajectory LoadTrajectory(const TrajectorySource& source,
-                          TrajectoryOrigin origin = TrajectoryOrigin::kCentre);
+Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOptions& options = {});
+// The trajectory options the load options imply.
+TrajectoryOptions TrajectoryOptionsFor(const LoadFlightOptions& options);
 
 // The reader options a manifest + load options imply.
 LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,

@@ -14,7 +14,7 @@ Flight LoadFlight(const std::string& manifest_path, const LoadFlightOptions& opt
   const FlightManifest manifest = LoadFlightManifest(manifest_path);
   if (progress != nullptr) progress->Update("reading trajectory", 0.0);
   if (progress != nullptr && progress->IsCancelRequested()) throw Cancelled{};
-  Trajectory trajectory = LoadTrajectory(manifest.trajectory, options.origin);
+  Trajectory trajectory = LoadTrajectory(manifest.trajectory, TrajectoryOptionsFor(options));
   if (progress != nullptr && progress->IsCancelRequested()) throw Cancelled{};
   std::unique_ptr<LidarReader> reader =
       OpenLidarReader(manifest.lidar.path, LidarReaderOptionsFor(manifest, options));

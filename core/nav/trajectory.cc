@@ -49,19 +49,32 @@ LocalTangentFrame FrameFor(const std::vector<NavRecord>& records, TrajectoryOrig
 
 }  // namespace
 
+void TrajectoryOptions::Check() const {
+  Require(std::isfinite(max_gap_s) && max_gap_s > 0.0,
+          "TrajectoryOptions.max_gap_s must be a positive number of seconds");
+}
+
 Trajectory::Trajectory() : frame_(Geodetic{}) {}
 
 Trajectory::Trajectory(std::vector<NavRecord> records, std::string source_name,
                        TrajectoryOrigin origin)
+    : Trajectory(std::move(records), std::move(source_name), TrajectoryOptions{origin}) {}
+
+Trajectory::Trajectory(std::vector<NavRecord> records, std::string source_name,
+                       const TrajectoryOptions& options)
     : records_(std::move(records)),
       source_name_(std::move(source_name)),
-      frame_(FrameFor(records_, origin)) {
+      options_(options),
+      frame_(FrameFor(records_, options.origin)) {
   Build();
 }
 
 Trajectory::Trajectory(std::vector<NavRecord> records, std::string source_name,
-                       const LocalTangentFrame& frame)
-    : records_(std::move(records)), source_name_(std::move(source_name)), frame_(frame) {
+                       const LocalTangentFrame& frame, const TrajectoryOptions& options)
+    : records_(std::move(records)),
+      source_name_(std::move(source_name)),
+      options_(options),
+      frame_(frame) {
   Build();
 }
 
@@ -81,6 +94,7 @@ Geodetic Trajectory::CentreOf(const std::vector<NavRecord>& records) {
 }
 
 void Trajectory::Build() {
+  options_.Check();
   const std::size_t n = records_.size();
   if (n < 2) {
     throw Error(FileErrorMessage(
@@ -119,6 +133,10 @@ void Trajectory::Build() {
     Node& a = nodes_[i];
     const Node& b = nodes_[i + 1];
     a.inverse_dt = 1.0 / (times_[i + 1] - times_[i]);
+    if (times_[i + 1] - times_[i] > options_.max_gap_s) {
+      a.gap_to_next = true;
+      gaps_.emplace_back(times_[i], times_[i + 1]);
+    }
     double diff2 = 0.0, sum2 = 0.0;
     for (int c = 0; c < 4; ++c) {
       const double d = b.quaternion_wxyz[c] - a.quaternion_wxyz[c];
@@ -147,8 +165,21 @@ void Trajectory::Build() {
 double Trajectory::start_time() const { return empty() ? 0.0 : times_.front(); }
 double Trajectory::end_time() const { return empty() ? 0.0 : times_.back(); }
 
-bool Trajectory::Contains(double t) const {
-  return !empty() && t >= times_.front() && t <= times_.back();
+bool Trajectory::InGap(double t) const {
+  // First gap ending after t.
+  const auto it = std::upper_bound(
+      gaps_.begin(), gaps_.end(), t,
+      [](double time, const std::pair<double, double>& gap) { return time < gap.second; });
+  return it != gaps_.end() && t > it->first;
+}
+
+void Trajectory::ThrowInGap(std::size_t k, double t) const {
+  std::ostringstream problem;
+  problem << "time " << FormatTime(t) << " s falls in a " << times_[k + 1] - times_[k]
+          << " s gap of the trajectory between records " << k << " (" << FormatTime(times_[k])
+          << " s) and " << k + 1 << " (" << FormatTime(times_[k + 1])
+          << " s), longer than max_gap_s = " << options_.max_gap_s << " s";
+  throw Error(FileErrorMessage(source_name_.empty() ? "trajectory" : source_name_, problem.str()));
 }
 
 void Trajectory::ThrowOutside(double t) const {
@@ -168,7 +199,7 @@ void Trajectory::ThrowOutside(double t) const {
 }
 
 std::size_t Trajectory::IntervalAt(double t) const {
-  if (!Contains(t)) ThrowOutside(t);
+  if (empty() || !(t >= times_.front() && t <= times_.back())) ThrowOutside(t);
   const std::size_t last = times_.size() - 2;
   const std::size_t b = std::min(static_cast<std::size_t>((t - times_.front()) * bucket_rate_),
                                  bucket_interval_.size() - 2);
@@ -191,6 +222,7 @@ Rigid3d Trajectory::Interpolate(std::size_t k, double t) const {
   if (t == t0) return local_from_body_[k];
   if (t == times_[k + 1]) return local_from_body_[k + 1];
   const Node& a = nodes_[k];
+  if (a.gap_to_next) ThrowInGap(k, t);
   const Node& b = nodes_[k + 1];
   const double s = (t - t0) * a.inverse_dt;
   double wa, wb;
@@ -221,7 +253,7 @@ Rigid3d Trajectory::Cursor::LocalFromBodyAt(double t) {
   if (k + 1 < times.size() && t >= times[k] && t <= times[k + 1]) {
     return tr.Interpolate(k, t);
   }
-  if (!tr.Contains(t)) tr.ThrowOutside(t);
+  if (times.empty() || !(t >= times.front() && t <= times.back())) tr.ThrowOutside(t);
   // Step forward a few intervals (the usual case for time-ordered points), else search.
   const std::size_t last = times.size() - 2;
   if (t > times[k]) {
@@ -238,6 +270,12 @@ std::string Trajectory::BriefReport() const {
   out << size() << " records, " << FormatTime(start_time()) << " .. " << FormatTime(end_time())
       << " s GPS (" << duration_s() << " s, "
       << (duration_s() > 0 ? static_cast<double>(size() - 1) / duration_s() : 0.0) << " Hz)";
+  if (!gaps_.empty()) {
+    double longest = 0.0;
+    for (const auto& g : gaps_) longest = std::max(longest, g.second - g.first);
+    out << ", " << gaps_.size() << " gap(s) > " << options_.max_gap_s << " s (longest " << longest
+        << " s)";
+  }
   if (!source_name_.empty()) out << " from " << source_name_;
   return out.str();
 }

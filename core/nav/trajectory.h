@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/geometry/geodesy.h"
@@ -30,6 +31,15 @@ enum class TrajectoryOrigin {
   kFirstRecord,  // position of the first record
 };
 
+struct TrajectoryOptions {
+  TrajectoryOrigin origin = TrajectoryOrigin::kCentre;  // used when no frame is given
+  // Longest interval between records that is interpolated across, s. Times inside a longer
+  // gap (an INS outage, a cut file) are not covered: Contains() is false there and pose
+  // queries throw, rather than inventing a pose.
+  double max_gap_s = 0.5;
+  void Check() const;  // throws Error explaining a bad option
+};
+
 class Trajectory {
  public:
   // An empty trajectory (size() == 0); every time query throws.
@@ -38,9 +48,11 @@ class Trajectory {
   // file's path) is named in error messages. Throws Error for bad records.
   Trajectory(std::vector<NavRecord> records, std::string source_name,
              TrajectoryOrigin origin = TrajectoryOrigin::kCentre);
-  // Same, with the caller's local frame.
   Trajectory(std::vector<NavRecord> records, std::string source_name,
-             const LocalTangentFrame& frame);
+             const TrajectoryOptions& options);
+  // Same, with the caller's local frame (options.origin is then unused).
+  Trajectory(std::vector<NavRecord> records, std::string source_name,
+             const LocalTangentFrame& frame, const TrajectoryOptions& options = {});
 
   // Centre of the records' latitude, longitude and height extents. Throws for no records.
   static Geodetic CentreOf(const std::vector<NavRecord>& records);
@@ -64,19 +76,28 @@ class Trajectory {
   double start_time() const;  // GPS seconds of week of the first record
   double end_time() const;    // ... of the last record
   double duration_s() const { return empty() ? 0.0 : end_time() - start_time(); }
-  // True for start_time() <= t <= end_time().
-  bool Contains(double time_gps_sow) const;
+  // True for start_time() <= t <= end_time(), outside the gaps.
+  bool Contains(double time_gps_sow) const {
+    return !empty() && time_gps_sow >= times_.front() && time_gps_sow <= times_.back() &&
+           (gaps_.empty() || !InGap(time_gps_sow));
+  }
+  // Record intervals longer than options.max_gap_s, as (start, end) times; times strictly
+  // between them are not covered.
+  const std::vector<std::pair<double, double>>& gaps() const { return gaps_; }
+  bool InGap(double time_gps_sow) const;
+  const TrajectoryOptions& options() const { return options_; }
 
   // Interpolated pose at `time_gps_sow` (bucket index, then a short search). Throws Error naming
-  // the source, the time and the valid span when the time is outside it (or not finite).
+  // the source, the time and the valid span when the time is outside it, in a gap, or not
+  // finite.
   Rigid3d LocalFromBodyAt(double time_gps_sow) const;
 
-  // Index k of the interval [time(k), time(k+1)] holding t (k <= size() - 2). Throws like
-  // LocalFromBodyAt.
+  // Index k of the interval [time(k), time(k+1)] holding t (k <= size() - 2); gaps are not
+  // checked. Throws Error for times outside the span.
   std::size_t IntervalAt(double time_gps_sow) const;
 
   // Fast pose queries for (mostly) increasing times: remembers the last interval and steps
-  // forward from it; falls back to binary search for jumps and backward queries. Results are
+  // forward from it; falls back to the index search for jumps and backward queries. Results are
   // identical to Trajectory::LocalFromBodyAt. Keeps a reference: the trajectory must outlive
   // it.
   class Cursor {
@@ -100,14 +121,18 @@ class Trajectory {
     double inverse_dt = 0.0;    // 1 / (t_{k+1} - t_k), s^-1; 0 for the last record
     double omega_rad = 0.0;     // angle between q_k and q_{k+1} (half the rotation angle)
     double inverse_sin_omega = 0.0;
+    bool gap_to_next = false;  // the interval to the next record is a gap
   };
 
   void Build();
   [[noreturn]] void ThrowOutside(double time_gps_sow) const;
+  [[noreturn]] void ThrowInGap(std::size_t k, double time_gps_sow) const;
   Rigid3d Interpolate(std::size_t k, double time_gps_sow) const;
 
   std::vector<NavRecord> records_;
   std::string source_name_;
+  TrajectoryOptions options_;
+  std::vector<std::pair<double, double>> gaps_;
   LocalTangentFrame frame_;
   std::vector<double> times_;  // copy of record times: dense for searching
   // Search index: bucket b covers [t0 + b / bucket_rate_, t0 + (b + 1) / bucket_rate_) and

@@ -147,6 +147,24 @@ TEST_F(FlightTest, DropsAndCountsPointsOutsideTheTrajectory) {
   EXPECT_THAT(s.BriefReport(), HasSubstr("2999 outside the trajectory (1000 before, 1999 after)"));
 }
 
+TEST_F(FlightTest, DropsAndCountsPointsInTrajectoryGaps) {
+  // The trajectory's records, without those strictly between 1004 and 1006 s.
+  std::vector<NavRecord> records;
+  const Trajectory full = LoadTrajectory(manifest_.trajectory);
+  for (const NavRecord& r : full.records()) {
+    if (r.time_gps_sow <= 1004.0 + 1e-9 || r.time_gps_sow >= 1006.0 - 1e-9) records.push_back(r);
+  }
+  FakeLidarReader reader(997.5, 1007.5, 1000.0);  // 1000 .. 1010 s after the offset
+  const Flight flight = LoadFlightFromReader(
+      manifest_, Trajectory(records, manifest_.trajectory.path), reader, LoadFlightOptions());
+  EXPECT_EQ(flight.stats.points_in_trajectory_gaps, 1999u);  // (1004, 1006) exclusive
+  EXPECT_EQ(flight.points.size(), 10000u - 1999u);
+  for (const LidarPoint& p : flight.points) {
+    ASSERT_FALSE(p.time_gps_sow > 1004.0 + 1e-9 && p.time_gps_sow < 1006.0 - 1e-9);
+  }
+  EXPECT_THAT(flight.stats.BriefReport(), HasSubstr("1999 in its gaps"));
+}
+
 TEST_F(FlightTest, DecimationKeepsEveryNthPoint) {
   FakeLidarReader reader(997.5, 1007.5, 1000.0);
   LoadFlightOptions options;

@@ -34,6 +34,13 @@ NavRecord Record(double t, double roll_deg, double pitch_deg, double heading_deg
   return r;
 }
 
+// Records 1 s apart are interpolated across.
+TrajectoryOptions OneSecondGaps() {
+  TrajectoryOptions options;
+  options.max_gap_s = 1.0;
+  return options;
+}
+
 // Heading of local_from_body as the INS would report it at the pose's own position.
 double HeadingDegAt(const Trajectory& trajectory, const Rigid3d& local_from_body) {
   const Geodetic where = trajectory.frame().GeodeticFromLocal(local_from_body.translation);
@@ -68,7 +75,7 @@ TEST(TrajectoryTest, ExactAtRecords) {
 
 TEST(TrajectoryTest, MidpointIsSlerpAndPositionIsLinear) {
   const std::vector<NavRecord> records = {Record(0.0, 10, 5, 0, 0), Record(1.0, -20, 15, 90, 100)};
-  const Trajectory trajectory(records, "test.out", LocalTangentFrame(kOrigin));
+  const Trajectory trajectory(records, "test.out", LocalTangentFrame(kOrigin), OneSecondGaps());
   const Eigen::Quaterniond q0(trajectory.local_from_body(0).rotation);
   const Eigen::Quaterniond q1(trajectory.local_from_body(1).rotation);
   for (double s : {0.25, 0.5, 0.9}) {
@@ -88,7 +95,7 @@ TEST(TrajectoryTest, MidpointIsSlerpAndPositionIsLinear) {
 
 TEST(TrajectoryTest, InterpolatesAcrossHeadingWrap) {
   const std::vector<NavRecord> records = {Record(0.0, 0, 0, 179), Record(1.0, 0, 0, -179)};
-  const Trajectory trajectory(records, "wrap.out", LocalTangentFrame(kOrigin));
+  const Trajectory trajectory(records, "wrap.out", LocalTangentFrame(kOrigin), OneSecondGaps());
   EXPECT_NEAR(std::abs(HeadingDegAt(trajectory, trajectory.LocalFromBodyAt(0.5))), 180.0, 1e-9);
   EXPECT_NEAR(HeadingDegAt(trajectory, trajectory.LocalFromBodyAt(0.25)), 179.5, 1e-9);
   EXPECT_NEAR(HeadingDegAt(trajectory, trajectory.LocalFromBodyAt(0.75)), -179.5, 1e-9);
@@ -114,6 +121,44 @@ TEST(TrajectoryTest, OutsideSpanIsAClearError) {
   }
   EXPECT_THROW(trajectory.LocalFromBodyAt(std::nan("")), Error);
   EXPECT_THROW(Trajectory().LocalFromBodyAt(0.0), Error);
+}
+
+TEST(TrajectoryTest, GapsAreNotInterpolated) {
+  std::vector<NavRecord> records;
+  for (int i = 0; i <= 100; ++i) records.push_back(Record(0.01 * i, 0, 0, 10, 0.1 * i));
+  for (int i = 0; i <= 100; ++i) records.push_back(Record(3.0 + 0.01 * i, 0, 0, 10, 30 + 0.1 * i));
+  const Trajectory trajectory(records, "gappy.out");
+  ASSERT_EQ(trajectory.gaps().size(), 1u);
+  EXPECT_DOUBLE_EQ(trajectory.gaps()[0].first, 1.0);
+  EXPECT_DOUBLE_EQ(trajectory.gaps()[0].second, 3.0);
+  EXPECT_TRUE(trajectory.Contains(1.0));
+  EXPECT_FALSE(trajectory.Contains(2.0));
+  EXPECT_TRUE(trajectory.Contains(3.0));
+  EXPECT_TRUE(trajectory.Contains(0.5));
+  EXPECT_TRUE(trajectory.Contains(3.5));
+  EXPECT_NO_THROW(trajectory.LocalFromBodyAt(1.0));
+  EXPECT_NO_THROW(trajectory.LocalFromBodyAt(3.0));
+  try {
+    trajectory.LocalFromBodyAt(2.0);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("gappy.out"), HasSubstr("2.000000"), HasSubstr("2 s gap"),
+                                HasSubstr("max_gap_s")));
+  }
+  Trajectory::Cursor cursor(trajectory);
+  EXPECT_NO_THROW(cursor.LocalFromBodyAt(0.99));
+  EXPECT_THROW(cursor.LocalFromBodyAt(1.5), Error);
+  EXPECT_NO_THROW(cursor.LocalFromBodyAt(3.01));
+  EXPECT_THAT(trajectory.BriefReport(), HasSubstr("1 gap(s)"));
+
+  TrajectoryOptions lenient;
+  lenient.max_gap_s = 5.0;
+  const Trajectory bridged(records, "gappy.out", lenient);
+  EXPECT_TRUE(bridged.gaps().empty());
+  EXPECT_TRUE(bridged.Contains(2.0));
+  EXPECT_NO_THROW(bridged.LocalFromBodyAt(2.0));
+  lenient.max_gap_s = 0.0;
+  EXPECT_THROW(Trajectory(records, "gappy.out", lenient), Error);
 }
 
 TEST(TrajectoryTest, RejectsTooFewOrUnorderedRecords) {
