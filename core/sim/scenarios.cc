@@ -301,12 +301,12 @@ SimulationOptions ScenarioOptions(const std::string& name) {
       o.urban.building_count = 7;
       o.urban.pole_count = 4;
       o.urban.tree_count = 8;
-      o.line_length_m = 60.0;
+      o.line_length_m = 50.0;
       o.height_m = 35.0;
       o.height_step_m = 25.0;
-      o.lateral_offset_m = 50.0;
+      o.lateral_offset_m = 40.0;
       o.path.speed_mps = 8.0;
-      o.path.turn_radius_m = 10.0;
+      o.path.turn_radius_m = 8.0;
       o.truth_body_from_lidar = MakeExtrinsics(88.8, 1.4, 91.1, 0.08, 0.05, 0.15);
       o.initial_body_from_lidar = MakeExtrinsics(90.0, 0.0, 90.0, 0.05, 0.02, 0.12);
     }

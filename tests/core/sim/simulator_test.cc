@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/flight/flight.h"
 #include "core/flight/flight_manifest.h"
 #include "core/geometry/geodesy.h"
 #include "core/lidar/lidar_reader.h"
@@ -244,6 +245,43 @@ TEST_F(SimulatedFlightTest, PointsReadBackLieOnTheSceneWithinTheRangeNoise) {
   EXPECT_LT(ins_rms, std::sqrt(sigma * sigma + 0.03 * 0.03 + 0.02 * 0.02) * 1.5);
 }
 
+TEST_F(SimulatedFlightTest, LoadFlightGivesEveryPointOnTheTrajectoryTimeBase) {
+  const Flight flight = LoadFlight(summary_->manifest_path, LoadFlightOptions{});
+  EXPECT_EQ(flight.stats.points_read, summary_->points);
+  EXPECT_EQ(flight.points.size(), summary_->points);
+  EXPECT_EQ(flight.stats.points_before_trajectory + flight.stats.points_after_trajectory, 0u);
+  // Georeferenced with the loaded (noisy) trajectory and the truth, the points lie on the
+  // scene within range + INS noise. The loader's local frame has its own origin: compare in
+  // ECEF through both frames.
+  const Scene scene = BuildScene(*options_);
+  const RayCaster caster(scene);
+  const LocalTangentFrame frame(Geodetic{DegToRad(options_->latitude_deg),
+                                         DegToRad(options_->longitude_deg),
+                                         options_->ground_height_m});
+  const Rigid3d body_from_lidar = options_->truth_body_from_lidar.ToBodyFromLidar();
+  std::vector<double> heights;
+  size_t ground = 0;
+  for (size_t i = 0; i < flight.points.size(); i += 50) {
+    const LidarPoint& point = flight.points[i];
+    const Eigen::Vector3d p = frame.LocalFromEcef(flight.trajectory.frame().EcefFromLocal(
+        flight.trajectory.LocalFromBodyAt(point.time_gps_sow) *
+        (body_from_lidar * point.point_in_lidar_m.cast<double>())));
+    // Points well away from buildings and trees: straight down to the ground.
+    RayHit hit;
+    if (!caster.Cast(p + Eigen::Vector3d(0, 0, 30), -Eigen::Vector3d::UnitZ(), 0.0, 60.0, &hit)) {
+      continue;
+    }
+    if (scene.info(hit.triangle).kind != SurfaceKind::kGround) continue;
+    if (std::abs(p.z()) > 0.5) continue;  // on a low facade or pole
+    heights.push_back(p.z());
+    ++ground;
+  }
+  ASSERT_GT(ground, 2000u);
+  const double rms = Rms(heights);
+  EXPECT_GT(rms, 0.01);
+  EXPECT_LT(rms, 0.045);
+}
+
 TEST_F(SimulatedFlightTest, SbetSamplesTheMotionAtItsRate) {
   const std::vector<NavRecord> records = ReadSbet(summary_->sbet_path);
   const SimulationTimeBase base = TimeBase(*options_);
@@ -257,7 +295,7 @@ TEST_F(SimulatedFlightTest, SbetSamplesTheMotionAtItsRate) {
 
 TEST(SimulatorTest, NoiseFreeSbetIsConsistentWithTheMotion) {
   SimulationOptions options = SmallFlight();
-  options.max_duration_s = 1.0;
+  options.max_duration_s = 4.0;
   options.ins_sigma_horizontal_m = options.ins_sigma_vertical_m = 0.0;
   options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
   options.sbet_rate_hz = 100.0;
@@ -268,6 +306,33 @@ TEST(SimulatorTest, NoiseFreeSbetIsConsistentWithTheMotion) {
                                          DegToRad(options.longitude_deg), options.ground_height_m});
   const double line_end_sow =
       TimeBase(options).start_gps_sow + BuildFlightPath(options).line_intervals()[0].end_s;
+  // In the first turn: angular rates and accelerations are the derivatives of the attitude and
+  // the velocity (checked where the turn rate is steady).
+  int turn_records = 0;
+  for (size_t i = 1; i + 1 < records.size(); ++i) {
+    const NavRecord& r = records[i];
+    if (r.time_gps_sow < line_end_sow + 0.1 ||
+        (records[i + 1].angular_rate_body_radps - records[i - 1].angular_rate_body_radps).norm() >
+            1e-9 ||
+        r.angular_rate_body_radps.norm() < 0.1) {
+      continue;
+    }
+    ++turn_records;
+    const double dt = records[i + 1].time_gps_sow - records[i - 1].time_gps_sow;
+    auto local_from_body = [&](const NavRecord& n) -> Eigen::Matrix3d {
+      return frame.LocalFromNavRotation(n.position.latitude_rad, n.position.longitude_rad) *
+             NavFromBodyRotation(n.roll_rad, n.pitch_rad, n.heading_rad);
+    };
+    const Eigen::AngleAxisd delta(local_from_body(records[i - 1]).transpose() *
+                                  local_from_body(records[i + 1]));
+    EXPECT_LT((delta.axis() * delta.angle() / dt - r.angular_rate_body_radps).norm(), 1e-4);
+    const Eigen::Vector3d accel_nav =
+        (records[i + 1].velocity_ned_mps - records[i - 1].velocity_ned_mps) / dt;
+    const Eigen::Matrix3d nav_from_body =
+        NavFromBodyRotation(r.roll_rad, r.pitch_rad, r.heading_rad);
+    EXPECT_LT((nav_from_body * r.acceleration_body_mps2 - accel_nav).norm(), 0.02);
+  }
+  EXPECT_GT(turn_records, 50);
   for (size_t i = 1; i + 1 < records.size(); ++i) {
     const NavRecord& r = records[i];
     if (records[i + 1].time_gps_sow > line_end_sow) break;  // the first turn begins
