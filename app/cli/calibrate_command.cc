@@ -1,16 +1,128 @@
-#include "app/cli/commands.h"
-
+#include <chrono>
+#include <cstdio>
 #include <iostream>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "app/cli/commands.h"
+#include "core/flight/flight.h"
+#include "core/pipeline/calibration_io.h"
+#include "core/pipeline/pipeline.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
 
 namespace boresight::cli {
+namespace {
 
-// Placeholder until the calibrate pipeline lands: says so plainly and fails.
+// Prints stage changes and round summaries to stderr, throttled.
+class ConsoleObserver : public CalibrationObserver {
+ public:
+  void Update(const std::string& stage, double fraction) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    if (stage == last_stage_ && now - last_print_ < std::chrono::seconds(2)) return;
+    last_stage_ = stage;
+    last_print_ = now;
+    if (fraction >= 0) {
+      std::fprintf(stderr, "  %s (%.0f%%)\n", stage.c_str(), 100.0 * fraction);
+    } else {
+      std::fprintf(stderr, "  %s\n", stage.c_str());
+    }
+  }
+  void OnLines(const std::vector<FlightLine>& lines) override {
+    std::fprintf(stderr, "  %zu flight lines\n", lines.size());
+    for (const FlightLine& l : lines) {
+      std::fprintf(stderr, "    line %d: %.1f s, heading %.1f deg, height %.1f m, %zu points\n", l.id,
+                   l.DurationS(), l.heading_deg, l.height_m, l.point_count);
+    }
+  }
+  void OnOuterIteration(const OuterIteration& it) override {
+    std::fprintf(stderr,
+                 "  round %d: %zu planes, %zu groups, %zu points, %d iterations, residual rms "
+                 "%.1f mm; roll %.4f pitch %.4f yaw %.4f deg, lever %.4f %.4f %.4f m\n",
+                 it.index + 1, it.planes_detected, it.groups, it.points_used, it.solver_iterations,
+                 it.residuals.rms_m * 1000, it.estimate.roll_deg, it.estimate.pitch_deg,
+                 it.estimate.yaw_deg, it.estimate.x_m, it.estimate.y_m, it.estimate.z_m);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::string last_stage_;
+  std::chrono::steady_clock::time_point last_print_;
+};
+
+}  // namespace
+
 void AddCalibrateCommand(CLI::App& app, int* exit_code) {
-  auto* sub = app.add_subcommand("calibrate", "(not available yet in this build)");
-  sub->allow_extras();
-  sub->callback([exit_code] {
-    std::cerr << "boresight calibrate: not available yet in this build\n";
-    *exit_code = 3;
+  auto* sub = app.add_subcommand(
+      "calibrate", "Calibrate body_from_lidar (boresight angles and lever arm) from a flight");
+  struct Args {
+    std::string manifest;
+    std::string out;
+    std::string report;
+    std::string options_file;
+    std::vector<std::string> sets;
+    std::uint64_t decimation = 1;
+    std::uint64_t max_points = 0;
+    bool print_options = false;
+  };
+  auto args = std::make_shared<Args>();
+  sub->add_option("flight", args->manifest, "flight manifest (flight.yaml)")->required();
+  sub->add_option("--out", args->out, "calibration file to write (calibration.yaml)")->required();
+  sub->add_option("--report", args->report, "JSON report to write (everything a plot needs)");
+  sub->add_option("--options", args->options_file, "YAML file with pipeline options");
+  sub->add_option("--set", args->sets,
+                  "override one option, key=value (e.g. planes.distance_threshold_m=0.05, "
+                  "solver.fixed.z_m=true); see --print-options for all keys");
+  sub->add_option("--decimation", args->decimation, "keep every n-th LiDAR point while loading");
+  sub->add_option("--max-points", args->max_points, "LiDAR point budget while loading (0 = all)");
+  sub->add_flag("--print-options", args->print_options, "print the effective options and exit");
+  sub->callback([args, exit_code] {
+    PipelineOptions options;
+    if (!args->options_file.empty()) {
+      options = PipelineOptionsFromYaml(ReadWholeFile(args->options_file), args->options_file);
+    }
+    for (const std::string& kv : args->sets) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        throw Error("--set expects key=value, got '" + kv + "'");
+      }
+      SetPipelineOption(&options, kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    options.Check();
+    if (args->print_options) {
+      std::cout << PipelineOptionsToYaml(options);
+      *exit_code = 0;
+      return;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    ConsoleObserver observer;
+    std::fprintf(stderr, "boresight calibrate: loading %s\n", args->manifest.c_str());
+    LoadFlightOptions load;
+    load.decimation = args->decimation;
+    load.max_points = args->max_points;
+    load.Check();
+    const Flight flight = LoadFlight(args->manifest, load, &observer);
+    std::fprintf(stderr, "  %zu points, %zu trajectory records\n", flight.points.size(),
+                 flight.trajectory.size());
+    const CalibrationResult result = RunCalibration(flight, options, {}, &observer);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!result.usable) {
+      std::cerr << "boresight calibrate: no calibration: " << result.message << "\n"
+                << "nothing was written.\n";
+      *exit_code = 4;
+      return;
+    }
+    WriteCalibrationYaml(result, args->out);
+    if (!args->report.empty()) WriteCalibrationReportJson(result, args->report);
+    std::cout << result.BriefReport();
+    std::cout << "stage times:";
+    for (const StageTiming& t : result.timings) std::printf(" %s %.1f s;", t.stage.c_str(), t.seconds);
+    std::printf(" total %.1f s\n", seconds);
+    std::cout << "wrote " << args->out << (args->report.empty() ? "" : " and " + args->report) << "\n";
+    *exit_code = 0;
   });
 }
 

@@ -54,7 +54,7 @@ struct SolverOptions {
   int max_iterations = 50;                       // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;             // relative cost change to stop
   double parameter_tolerance = 1e-10;            // relative step to stop
-  int num_threads = 2;                           // Ceres threads
+  int num_threads = 1;                           // Ceres threads (1 keeps results bit-identical)
   double cluster_duration_s = 2.0;               // covariance clusters split a line this often, s
   double max_sigma_angle_deg = 0.02;             // larger 1 sigma: angle "not determined", deg
   double max_sigma_lever_m = 0.03;               // larger 1 sigma: lever arm "not determined", m

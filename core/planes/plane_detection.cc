@@ -1,6 +1,8 @@
 #include "core/planes/plane_detection.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -236,6 +238,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
       model->selectWithinDistance(refined, options.distance_threshold_m, inliers);
     }
     if (inliers.size() < static_cast<std::size_t>(options.min_points)) break;
+
 
     // Connected pieces of the inliers.
     pcl::PointCloud<pcl::PointXYZ>::Ptr inlier_cloud(new pcl::PointCloud<pcl::PointXYZ>);

@@ -28,7 +28,7 @@ struct PlaneDetectionOptions {
   int max_planes = 40;                    // per line
   double voxel_size_m = 0.0;              // extra voxel downsampling before RANSAC, m; 0 = off
   double cluster_tolerance_m = 0.8;       // inliers closer than this are one connected piece, m
-  double min_extent_m = 1.0;              // both in-plane extents must reach this, m
+  double min_extent_m = 2.0;              // both in-plane extents must reach this, m
   double max_rms_m = 0.05;                // planes with larger refit RMS are dropped, m
   std::uint32_t seed = 12345;             // random seed of the sample consensus
   double stop_fraction = 0.02;            // stop when fewer points than this fraction remain

@@ -1,0 +1,67 @@
+#pragma once
+// The exported calibration files.
+//
+// calibration.yaml (schema `boresight_calibration: 1`; keys are stable, new keys may be added):
+//   boresight_calibration: 1
+//   software_version: "0.1.0"
+//   flight: "demo"
+//   convention: "body_from_lidar: p_body = R_body_from_lidar * p_lidar + lever_arm_body; ..."
+//   body_from_lidar:
+//     roll_deg, pitch_deg, yaw_deg: Z-Y-X angles, deg  (R = Rz(yaw) Ry(pitch) Rx(roll))
+//     x_m, y_m, z_m:                lever arm in the body frame (x fwd, y right, z down), m
+//     quaternion_wxyz: [w, x, y, z] of R_body_from_lidar, w >= 0
+//     sigma:      {same six keys}: 1 sigma (deg, m); .inf when not determined, 0 when fixed
+//     determined: {same six keys}: true/false
+//     fixed:      {same six keys}: true/false (held at the initial value)
+//   correlation: 6 rows of 6 numbers, order roll, pitch, yaw, x, y, z
+//   observability: {condition_number, advice: [sentences for undetermined parameters]}
+//   initial_body_from_lidar: {six keys}
+//   qa: {rounds, points, planes, lines, sigma0_m, residuals_before/after_m: {rms, q0..q4}}
+//   history: [{round, cost, solver_iterations, planes_detected, groups, points,
+//              residual_rms_m, residual_median_m, roll_deg .. z_m}]
+//   line_pairs: [{line_a, line_b, shared_groups, separation_before_m, separation_after_m}]
+//   lines: [{id, begin_time_gps_sow, end_time_gps_sow, heading_deg, height_m, point_count}]
+//   inputs: [{role, path, size_bytes, sha256}]
+//   options: the PipelineOptions used (PipelineOptionsToYaml)
+//
+// report.json carries the same plus every solver iteration of every round and per-plane
+// detail, for plots.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/pipeline/pipeline.h"
+
+namespace boresight {
+
+constexpr int kCalibrationSchemaVersion = 1;
+
+// Throws Error when the result is not usable (nothing that looks like a valid calibration is
+// ever produced for a failed run).
+std::string CalibrationToYaml(const CalibrationResult& result);
+void WriteCalibrationYaml(const CalibrationResult& result, const std::string& path);  // atomic
+std::string CalibrationReportJson(const CalibrationResult& result);
+void WriteCalibrationReportJson(const CalibrationResult& result, const std::string& path);
+
+// What a calibration.yaml holds (the reader used by the desktop app and the tests).
+struct CalibrationFile {
+  int schema_version = kCalibrationSchemaVersion;
+  std::string software_version;
+  std::string flight_name;
+  Extrinsics body_from_lidar;
+  std::array<double, 6> sigma = {0, 0, 0, 0, 0, 0};
+  std::array<bool, 6> determined = {true, true, true, true, true, true};
+  std::array<bool, 6> fixed = {false, false, false, false, false, false};
+  Eigen::Matrix<double, 6, 6> correlation = Eigen::Matrix<double, 6, 6>::Identity();
+  Extrinsics initial_body_from_lidar;
+  std::vector<InputFile> inputs;
+  PipelineOptions options;
+};
+// Throws Error naming the file and the key that is missing or wrong.
+CalibrationFile ReadCalibrationYaml(const std::string& path);
+CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string& source);
+
+}  // namespace boresight

@@ -1,0 +1,324 @@
+#include "core/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <iomanip>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_set>
+
+#include "core/util/error.h"
+#include "core/util/version.h"
+
+namespace boresight {
+namespace {
+
+class Stopwatch {
+ public:
+  double Seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Plane fitted to given points of one cloud georeferenced with `extrinsics`.
+DetectedPlane FitOnCloud(const LineCloud& cloud, const std::vector<std::uint32_t>& indices,
+                         const Rigid3d& body_from_lidar) {
+  std::vector<Eigen::Vector3d> x(indices.size());
+  std::vector<std::uint32_t> local(indices.size());
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    x[k] = GeoreferencePoint(cloud.points[indices[k]], body_from_lidar);
+    local[k] = static_cast<std::uint32_t>(k);
+  }
+  DetectedPlane plane;
+  FitPlane(x, local, &plane);
+  return plane;
+}
+
+const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id) {
+  for (const LineCloud& c : clouds) {
+    if (c.line.id == line_id) return c;
+  }
+  throw Error("no cloud for flight line " + std::to_string(line_id));
+}
+
+std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPlane>& planes) {
+  std::map<PlaneRef, const DetectedPlane*> index;
+  for (const DetectedPlane& p : planes) index[{p.line_id, p.plane_index}] = &p;
+  return index;
+}
+
+std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,
+                                            const std::vector<DetectedPlane>& planes,
+                                            const AssociationResult& association,
+                                            const Extrinsics& before, const Extrinsics& after) {
+  const auto index = PlaneIndex(planes);
+  std::map<std::pair<int, int>, LinePairSeparation> pairs;
+  const Rigid3d b = before.ToBodyFromLidar(), a = after.ToBodyFromLidar();
+  for (const PlaneGroup& g : association.groups) {
+    std::map<int, std::vector<std::uint32_t>> by_line;
+    for (const PlaneRef& r : g.members) {
+      const DetectedPlane* p = index.at(r);
+      auto& v = by_line[r.line_id];
+      v.insert(v.end(), p->point_indices.begin(), p->point_indices.end());
+    }
+    std::map<int, std::pair<DetectedPlane, DetectedPlane>> fits;
+    for (auto& [line, idx] : by_line) {
+      if (idx.size() < 3) continue;
+      const LineCloud& cloud = CloudOfLine(clouds, line);
+      fits[line] = {FitOnCloud(cloud, idx, b), FitOnCloud(cloud, idx, a)};
+    }
+    for (auto i = fits.begin(); i != fits.end(); ++i) {
+      for (auto j = std::next(i); j != fits.end(); ++j) {
+        LinePairSeparation& s = pairs[{i->first, j->first}];
+        s.line_a = i->first;
+        s.line_b = j->first;
+        s.mean_before_m += PlaneSeparationM(i->second.first, j->second.first);
+        s.mean_after_m += PlaneSeparationM(i->second.second, j->second.second);
+        ++s.shared_groups;
+      }
+    }
+  }
+  std::vector<LinePairSeparation> out;
+  for (auto& [key, s] : pairs) {
+    s.mean_before_m /= s.shared_groups;
+    s.mean_after_m /= s.shared_groups;
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineCloud>& clouds,
+                                                      const Extrinsics& extrinsics,
+                                                      const PlaneDetectionOptions& options,
+                                                      ProgressSink* progress) {
+  options.Check();
+  std::vector<PlaneDetectionResult> out;
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t l = 0; l < clouds.size(); ++l) {
+    if (progress != nullptr) {
+      if (progress->IsCancelRequested()) throw Cancelled{};
+      progress->Update("detecting planes", static_cast<double>(l) / clouds.size());
+    }
+    GeoreferenceLine(clouds[l], body_from_lidar, &points);
+    out.push_back(DetectPlanes(points, clouds[l].line.id, options, progress));
+  }
+  return out;
+}
+
+std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& detections) {
+  std::vector<DetectedPlane> all;
+  for (const auto& d : detections) all.insert(all.end(), d.planes.begin(), d.planes.end());
+  return all;
+}
+
+SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
+                            const std::vector<DetectedPlane>& planes,
+                            const AssociationResult& association, const Extrinsics& extrinsics,
+                            const SamplingOptions& options) {
+  options.Check();
+  SolverInput input;
+  const auto index = PlaneIndex(planes);
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  for (const PlaneGroup& g : association.groups) {
+    const int group = static_cast<int>(input.initial_planes.size());
+    std::vector<Eigen::Vector3d> x;
+    for (const PlaneRef& r : g.members) {
+      auto it = index.find(r);
+      if (it == index.end()) throw Error("association names a plane that was not detected");
+      const DetectedPlane& plane = *it->second;
+      const LineCloud& cloud = CloudOfLine(clouds, r.line_id);
+      std::vector<std::uint32_t> chosen;
+      if (options.min_point_spacing_m > 0) {
+        std::unordered_set<std::uint64_t> occupied;
+        const double inv = 1.0 / options.min_point_spacing_m;
+        for (std::uint32_t i : plane.point_indices) {
+          const Eigen::Vector3d p = GeoreferencePoint(cloud.points[i], body_from_lidar) -
+                                    plane.centroid_in_local_m;
+          auto axis = [&](double v) {
+            return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF;
+          };
+          if (occupied.insert(axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42).second) chosen.push_back(i);
+        }
+      } else {
+        chosen = plane.point_indices;
+      }
+      const std::size_t limit = options.max_points_per_plane > 0
+                                    ? static_cast<std::size_t>(options.max_points_per_plane)
+                                    : chosen.size();
+      const double step = chosen.size() > limit ? static_cast<double>(chosen.size()) / limit : 1.0;
+      for (double k = 0; static_cast<std::size_t>(k) < chosen.size(); k += step) {
+        const PosedPoint& p = cloud.points[chosen[static_cast<std::size_t>(k)]];
+        SolverPoint sp;
+        sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
+        sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
+        sp.local_from_body_translation_m = p.local_from_body_translation_m;
+        sp.group = group;
+        sp.line_id = r.line_id;
+        sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
+        input.points.push_back(sp);
+        x.push_back(GeoreferencePoint(p, body_from_lidar));
+      }
+    }
+    std::vector<std::uint32_t> all(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) all[k] = static_cast<std::uint32_t>(k);
+    DetectedPlane fit;
+    FitPlane(x, all, &fit);
+    input.initial_planes.push_back(Eigen::Vector4d(fit.normal_in_local.x(), fit.normal_in_local.y(),
+                                                   fit.normal_in_local.z(), fit.offset_m));
+  }
+  return input;
+}
+
+SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
+                              const std::vector<DetectedPlane>& planes,
+                              const AssociationResult& association, const Extrinsics& initial,
+                              const SamplingOptions& sampling, const SolverOptions& options,
+                              const SolverIterationCallback& callback) {
+  if (association.groups.empty()) {
+    throw Error("no plane was seen in two or more flight lines: nothing to calibrate on");
+  }
+  const SolverInput input = MakeSolverInput(clouds, planes, association, initial, sampling);
+  return SolveExtrinsics(input.points, input.initial_planes, initial, options, callback);
+}
+
+std::string CalibrationResult::BriefReport() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  if (!usable) {
+    s << "NO calibration: " << message << "\n";
+    return s.str();
+  }
+  s << "calibrated body_from_lidar (" << history.size() << " rounds, " << solve.point_count
+    << " points on " << solve.group_count << " planes in " << lines.size() << " lines; residual "
+    << "rms " << std::setprecision(1) << solve.residuals_after.rms_m * 1000 << " mm):\n";
+  const auto sigma = solve.Sigma();
+  for (int i = 0; i < 6; ++i) {
+    s.precision(i < 3 ? 4 : 4);
+    s << "  " << Extrinsics::ParameterName(i) << ": " << estimate[i] << " +- " << sigma[i]
+      << "   (initial " << initial[i] << ")"
+      << (solve.observability.parameters[i].determined ? "" : "  NOT DETERMINED") << "\n";
+  }
+  s << solve.observability.Summary();
+  return s.str();
+}
+
+CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
+                                         const Extrinsics& initial, const PipelineOptions& options,
+                                         const ManualAssociations& manual,
+                                         CalibrationObserver* observer) {
+  options.Check();
+  CalibrationResult result;
+  result.options = options;
+  result.initial = initial;
+  result.estimate = initial;
+  result.software_version = VersionString();
+  for (const LineCloud& c : clouds) result.lines.push_back(c.line);
+  std::size_t usable_lines = 0;
+  for (const LineCloud& c : clouds) usable_lines += c.points.empty() ? 0 : 1;
+  if (usable_lines < 2) {
+    result.message = "fewer than two flight lines with points (" + std::to_string(usable_lines) +
+                     "): nothing to compare planes across";
+    return result;
+  }
+  Extrinsics current = initial;
+  std::vector<DetectedPlane> previous_planes;
+  ManualAssociations current_manual = manual;
+  std::vector<DetectedPlane> last_planes;
+  AssociationResult last_association;
+  double detect_s = 0, associate_s = 0, solve_s = 0;
+  for (int round = 0; round < options.max_outer_iterations; ++round) {
+    if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
+    Stopwatch detect_watch;
+    PlaneDetectionOptions detection_options = options.planes;
+    if (round == 0) detection_options.distance_threshold_m *= options.initial_detection_factor;
+    const auto detections = DetectPlanesInLines(clouds, current, detection_options, observer);
+    std::vector<DetectedPlane> planes = AllPlanes(detections);
+    detect_s += detect_watch.Seconds();
+    Stopwatch associate_watch;
+    if (round > 0 && !current_manual.empty()) {
+      current_manual = TranslateManualAssociations(current_manual, previous_planes, planes);
+    }
+    AssociationOptions association_options = options.association;
+    if (round == 0) {
+      association_options.max_normal_angle_deg =
+          std::min(45.0, association_options.max_normal_angle_deg * options.initial_association_factor);
+      association_options.max_distance_m *= options.initial_association_factor;
+      association_options.extent_margin_m *= options.initial_association_factor;
+    }
+    if (observer != nullptr) observer->Update("associating planes", -1);
+    AssociationResult association = AssociatePlanes(planes, association_options, current_manual);
+    associate_s += associate_watch.Seconds();
+    if (association.groups.empty()) {
+      if (round == 0) {
+        result.message = "no plane was seen in two or more flight lines (" +
+                         std::to_string(planes.size()) +
+                         " planes detected): nothing to calibrate on";
+        return result;
+      }
+      break;  // keep the previous round's solve
+    }
+    Stopwatch solve_watch;
+    if (observer != nullptr) observer->Update("solving (round " + std::to_string(round + 1) + ")", -1);
+    const SolverIterationCallback callback = [&](const SolverIteration& it) {
+      if (observer == nullptr) return true;
+      observer->OnSolverIteration(round, it);
+      return !observer->IsCancelRequested();
+    };
+    SolverResult solve =
+        SolveCalibration(clouds, planes, association, current, options.sampling, options.solver, callback);
+    solve_s += solve_watch.Seconds();
+    if (solve.cancelled) throw Cancelled{};
+    if (!std::isfinite(solve.final_cost)) {
+      result.message = solve.message;
+      return result;
+    }
+    OuterIteration outer;
+    outer.index = round;
+    outer.estimate = solve.estimate;
+    outer.cost = solve.final_cost;
+    outer.solver_iterations = static_cast<int>(solve.iterations.size());
+    outer.planes_detected = planes.size();
+    outer.groups = association.groups.size();
+    outer.points_used = solve.point_count;
+    outer.residuals = solve.residuals_after;
+    for (int i = 0; i < 6; ++i) {
+      const double change = std::abs(solve.estimate[i] - current[i]);
+      if (i < 3) {
+        outer.max_angle_change_deg = std::max(outer.max_angle_change_deg, change);
+      } else {
+        outer.max_lever_change_m = std::max(outer.max_lever_change_m, change);
+      }
+    }
+    result.history.push_back(outer);
+    if (observer != nullptr) observer->OnOuterIteration(outer);
+    current = solve.estimate;
+    result.solve = std::move(solve);
+    previous_planes = planes;
+    last_planes = std::move(planes);
+    last_association = std::move(association);
+    if (outer.max_angle_change_deg < options.outer_tolerance_deg &&
+        outer.max_lever_change_m < options.outer_tolerance_m) {
+      break;
+    }
+  }
+  result.estimate = current;
+  result.usable = result.solve.usable;
+  result.message = result.usable ? result.solve.message : "solver failed: " + result.solve.message;
+  Stopwatch report_watch;
+  result.line_pairs = Separations(clouds, last_planes, last_association, initial, current);
+  result.timings.push_back({"detect planes", detect_s});
+  result.timings.push_back({"associate", associate_s});
+  result.timings.push_back({"solve", solve_s});
+  result.timings.push_back({"report", report_watch.Seconds()});
+  return result;
+}
+
+}  // namespace boresight

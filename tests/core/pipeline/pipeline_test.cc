@@ -1,0 +1,124 @@
+#include "core/pipeline/pipeline.h"
+
+#include <cmath>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "core/util/error.h"
+#include "tests/core/calibration/synthetic_flight.h"
+
+namespace boresight {
+namespace {
+
+using testing::MakeSyntheticFlight;
+using testing::RichSpec;
+
+PipelineOptions FastOptions() {
+  PipelineOptions options;
+  options.planes.max_planes = 12;
+  options.planes.voxel_size_m = 0.3;
+  options.sampling.max_points_per_plane = 300;
+  return options;
+}
+
+class CountingObserver : public CalibrationObserver {
+ public:
+  void OnSolverIteration(int, const SolverIteration&) override { ++solver_iterations; }
+  void OnOuterIteration(const OuterIteration&) override { ++outer_iterations; }
+  bool IsCancelRequested() const override { return cancel_after >= 0 && solver_iterations >= cancel_after; }
+  int solver_iterations = 0;
+  int outer_iterations = 0;
+  int cancel_after = -1;
+};
+
+testing::SyntheticFlightSpec Spec(unsigned seed) {
+  auto spec = RichSpec(seed);
+  spec.azimuth_step_deg = 0.5;
+  spec.scan_rate_hz = 10;
+  return spec;
+}
+
+TEST(Pipeline, RecoversAnglesFromAWrongStartOnSyntheticFlight) {
+  for (unsigned seed : {11u}) {
+    const auto spec = Spec(seed);
+    const auto flight = MakeSyntheticFlight(spec);
+    Extrinsics initial = spec.truth;
+    initial.roll_deg -= 1.5;
+    initial.pitch_deg += 1.0;
+    initial.yaw_deg -= 2.0;
+    initial.y_m += 0.1;
+    CountingObserver observer;
+    const CalibrationResult result =
+        RunCalibrationOnClouds(flight.clouds, initial, FastOptions(), {}, &observer);
+    ASSERT_TRUE(result.usable) << result.message;
+    if (seed == 11u) std::cout << result.BriefReport();
+    const auto sigma = result.solve.Sigma();
+    for (int i = 0; i < 6; ++i) {
+      const double error = std::abs(result.estimate[i] - spec.truth[i]);
+      EXPECT_LE(error, 3 * sigma[i] + 1e-9) << Extrinsics::ParameterName(i);
+      if (i < 3) EXPECT_LT(error, 0.01) << Extrinsics::ParameterName(i);
+    }
+    EXPECT_GT(observer.solver_iterations, 0);
+    EXPECT_EQ(observer.outer_iterations, static_cast<int>(result.history.size()));
+    ASSERT_FALSE(result.line_pairs.empty());
+    for (const auto& pair : result.line_pairs) EXPECT_LT(pair.mean_after_m, pair.mean_before_m);
+  }
+}
+
+TEST(Pipeline, IsDeterministic) {
+  const auto spec = Spec(13);
+  const auto flight = MakeSyntheticFlight(spec);
+  Extrinsics initial = spec.truth;
+  initial.yaw_deg += 1.0;
+  const auto a = RunCalibrationOnClouds(flight.clouds, initial, FastOptions());
+  const auto b = RunCalibrationOnClouds(flight.clouds, initial, FastOptions());
+  ASSERT_TRUE(a.usable);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(a.estimate[i], b.estimate[i]);
+}
+
+TEST(Pipeline, CancelStopsTheRun) {
+  const auto spec = Spec(14);
+  const auto flight = MakeSyntheticFlight(spec);
+  CountingObserver observer;
+  observer.cancel_after = 1;
+  EXPECT_THROW(RunCalibrationOnClouds(flight.clouds, spec.truth, FastOptions(), {}, &observer),
+               Cancelled);
+}
+
+TEST(Pipeline, OneLineIsNotEnough) {
+  const auto spec = Spec(15);
+  auto flight = MakeSyntheticFlight(spec);
+  flight.clouds.resize(1);
+  const auto result = RunCalibrationOnClouds(flight.clouds, spec.truth, FastOptions());
+  EXPECT_FALSE(result.usable);
+  EXPECT_NE(result.message.find("two flight lines"), std::string::npos);
+}
+
+TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
+  PipelineOptions options;
+  SetPipelineOption(&options, "planes.distance_threshold_m", "0.05");
+  SetPipelineOption(&options, "planes.method", "msac");
+  SetPipelineOption(&options, "solver.loss", "cauchy");
+  SetPipelineOption(&options, "solver.fixed.z_m", "true");
+  SetPipelineOption(&options, "solver.prior.x_m.enabled", "yes");
+  SetPipelineOption(&options, "solver.prior.x_m.sigma_m", "0.02");
+  SetPipelineOption(&options, "max_outer_iterations", "3");
+  const std::string yaml = PipelineOptionsToYaml(options);
+  const PipelineOptions back = PipelineOptionsFromYaml(yaml);
+  for (const std::string& key : PipelineOptionKeys()) {
+    EXPECT_EQ(GetPipelineOption(options, key), GetPipelineOption(back, key)) << key;
+  }
+  EXPECT_EQ(back.planes.method, SacMethod::kMsac);
+  EXPECT_TRUE(back.solver.fixed[5]);
+  EXPECT_DOUBLE_EQ(back.planes.distance_threshold_m, 0.05);
+  EXPECT_THROW(SetPipelineOption(&options, "planes.nonsense", "1"), Error);
+  EXPECT_THROW(SetPipelineOption(&options, "planes.max_iterations", "many"), Error);
+  EXPECT_THROW(PipelineOptionsFromYaml("planes: {distance_threshold_m: x}"), Error);
+  PipelineOptions bad;
+  bad.max_outer_iterations = 0;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
+}  // namespace
+}  // namespace boresight
