@@ -175,6 +175,7 @@ struct Residuals {
   std::vector<double> to_surface_m;      // distance to the plane of the true surface hit
   std::vector<double> to_surface_ins_m;  // same, georeferenced with the noisy SBET
   size_t misses = 0;                     // decoded rays that found no surface
+  size_t per_kind[5] = {};               // points per true surface kind
   size_t points = 0;
 };
 
@@ -212,6 +213,7 @@ Residuals ComputeResiduals(const SimulationOptions& options, const SimulationSum
         ++r.misses;
         continue;
       }
+      ++r.per_kind[static_cast<int>(scene.info(hit.triangle).kind)];
       r.along_ray_m.push_back(along);
       r.to_surface_m.push_back(scene.DistanceToPlane(hit.triangle, p_local));
       const Eigen::Vector3d p_ins =
@@ -236,6 +238,12 @@ TEST_F(SimulatedFlightTest, PointsReadBackLieOnTheSceneWithinTheRangeNoise) {
             << " mm; point-to-surface RMS " << surface_rms * 1000 << " mm; with the noisy SBET "
             << ins_rms * 1000 << " mm\n";
   EXPECT_LT(static_cast<double>(r.misses), 0.005 * r.points);
+  // The urban scene is seen as ground, facades, roofs and vegetation.
+  const double n = static_cast<double>(r.along_ray_m.size());
+  EXPECT_GT(r.per_kind[static_cast<int>(SurfaceKind::kGround)], 0.3 * n);
+  EXPECT_GT(r.per_kind[static_cast<int>(SurfaceKind::kWall)], 0.01 * n);
+  EXPECT_GT(r.per_kind[static_cast<int>(SurfaceKind::kRoof)], 0.01 * n);
+  EXPECT_GT(r.per_kind[static_cast<int>(SurfaceKind::kVegetation)], 0.001 * n);
   EXPECT_NEAR(rms, sigma, 0.1 * sigma);
   EXPECT_LT(p99, 4.0 * sigma);
   EXPECT_LT(surface_rms, 1.05 * sigma);
@@ -350,6 +358,41 @@ TEST(SimulatorTest, NoiseFreeSbetIsConsistentWithTheMotion) {
     EXPECT_NEAR(r.roll_rad, 0.0, DegToRad(0.001));
     EXPECT_NEAR(r.position.height_m - options.ground_height_m, options.height_m, 0.01);
   }
+}
+
+TEST(SimulatorTest, ThesisPassSeesAllThreePlanes) {
+  SimulationOptions options = ScenarioOptions("thesis");
+  options.scale = 0.5;  // the first line, 60 m across the corner, 12 s
+  options.max_duration_s = 12.0;
+  const SimulationSummary summary = SimulateFlight(options, FreshDir("thesis_pass"));
+  const Residuals r = ComputeResiduals(options, summary);
+  std::cout << "thesis pass: " << r.points << " points, ground " << r.per_kind[0] << ", walls "
+            << r.per_kind[1] << "\n";
+  EXPECT_GT(r.per_kind[static_cast<int>(SurfaceKind::kGround)], 10000u);
+  EXPECT_GT(r.per_kind[static_cast<int>(SurfaceKind::kWall)], 10000u);
+  EXPECT_NEAR(Rms(r.along_ray_m), options.range_noise_m, 0.1 * options.range_noise_m);
+  EXPECT_LT(Percentile(r.along_ray_m, 0.99), 4.0 * options.range_noise_m);
+  // Both walls: the planes x = 0 and y = 0.
+  const Scene scene = BuildScene(options);
+  const FlightPath path = BuildFlightPath(options);
+  const Rigid3d body_from_lidar = options.truth_body_from_lidar.ToBodyFromLidar();
+  const SimulationTimeBase base = TimeBase(options);
+  size_t on_x0 = 0, on_y0 = 0;
+  auto reader = OpenLidarReader(summary.pcap_path, LidarReaderOptions{});
+  LidarPoints batch;
+  while (reader->ReadBatch(&batch)) {
+    for (const LidarPoint& point : batch) {
+      Eigen::Vector3d position;
+      Eigen::Matrix3d local_from_body;
+      path.EvaluatePose(point.time_gps_sow - base.start_gps_sow, &position, &local_from_body);
+      const Eigen::Vector3d p = Rigid3d{local_from_body, position} *
+                                (body_from_lidar * point.point_in_lidar_m.cast<double>());
+      if (p.z() > 0.5 && std::abs(p.x()) < 0.1) ++on_x0;
+      if (p.z() > 0.5 && std::abs(p.y()) < 0.1) ++on_y0;
+    }
+  }
+  EXPECT_GT(on_x0, 3000u);
+  EXPECT_GT(on_y0, 3000u);
 }
 
 TEST(SimulatorTest, SameSeedGivesIdenticalFilesOtherSeedDifferent) {
