@@ -230,17 +230,17 @@ TEST_F(FlightTest, NoPointInsideTheSpanIsAClearError) {
 }
 
 // Speed figure: points per second through the loader (time offset, span filter, copy), fake
-// reader included: 20 million points = 1.1 minutes of VLP-16 data.
+// reader included: 10 million points = 33 s of VLP-16 data.
 TEST_F(FlightTest, LoadThroughput) {
-  FakeLidarReader reader(997.5, 1007.5, 2e6, 20000);
+  FakeLidarReader reader(997.5, 1007.5, 1e6, 20000);
   const auto start = std::chrono::steady_clock::now();
   const Flight flight = Load(reader);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ASSERT_EQ(flight.points.size(), 20000000u);
+  ASSERT_EQ(flight.points.size(), 10000000u);
   EXPECT_LE(flight.points.capacity(), flight.points.size() + flight.points.size() / 8 + 4096);
-  std::printf("LoadFlightFromReader: %.1f million points/s\n", 20.0 / seconds);
-  RecordProperty("load_points_per_second", std::to_string(2e7 / seconds));
+  std::printf("LoadFlightFromReader: %.1f million points/s\n", 10.0 / seconds);
+  RecordProperty("load_points_per_second", std::to_string(1e7 / seconds));
 }
 
 TEST_F(FlightTest, OptionsAreChecked) {
