@@ -251,6 +251,7 @@ void VelodynePcapDecoder::PreScan() {
                                      " (supported: 0x21 HDL-32E / early VLP-16, 0x22 VLP-16, "
                                      "0x28 VLP-32C)"));
   }
+  stats_.sensor_model = ToString(stats_.model);
   if (have_product && stats_.model != option_model) {
     stats_.notes += "; the file overrides the model option " + ToString(option_model);
   }

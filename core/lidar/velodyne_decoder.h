@@ -99,7 +99,6 @@ struct VelodyneDecodeStats : LidarReadStats {
   std::uint8_t product_id = 0;
   std::uint64_t gprmc_sentences = 0;  // valid $GPRMC decoded from position packets
   std::uint64_t pps_not_locked = 0;   // position packets whose PPS status was not "locked"
-  std::string notes;                  // e.g. how the model was decided
 };
 
 class VelodynePcapDecoder {
@@ -128,9 +127,8 @@ class VelodynePcapDecoder {
   VelodyneCalibration calibration_;
   VelodyneDecodeStats stats_;
   bool have_nmea_reference_ = false;
-  double nmea_unix_s_ = 0.0;                   // latest $GPRMC time
-  double nmea_record_time_s_ = 0.0;            // pcap record time of its packet
-  std::vector<double> cos_table_, sin_table_;  // by 0.01 deg
+  double nmea_unix_s_ = 0.0;         // latest $GPRMC time
+  double nmea_record_time_s_ = 0.0;  // pcap record time of its packet
 };
 
 // Splits the returns of a capture into frames (revolutions) as VeloView does: a new frame
