@@ -130,6 +130,15 @@ TEST(LasReaderTest, LeewardBodyFrameKnownAnswer) {
   }
   EXPECT_NEAR(body_leeward.norm(), 4660.0, 1e-2 * 4660.0);
 
+  // The same point from the ECEF file (PDAL's conversion) lands at the same body-frame
+  // coordinates, to the file's 1 cm resolution.
+  const LasPoint& p_ecef = ReadLasPoints(kLeeward + "points_ecef.las").front();
+  ASSERT_EQ(p_ecef.gps_time, p.gps_time);
+  const Eigen::Vector3d body_from_ecef_file =
+      leeward_convention.LocalFromBodyAt(p.gps_time).Inverse() *
+      leeward_convention.frame().LocalFromEcef(p_ecef.position);
+  EXPECT_LT((body_from_ecef_file - body_leeward).norm(), 0.02);
+
   const Eigen::Vector3d body_true =
       ours.LocalFromBodyAt(p.gps_time).Inverse() * ours.frame().LocalFromGeodetic(g);
   EXPECT_NEAR(body_true.norm(), body_leeward.norm(), 1e-6);
