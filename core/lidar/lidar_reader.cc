@@ -99,8 +99,8 @@ void LidarReaderOptions::Check() const {
   Require(format == "velodyne-pcap",
           "lidar format: '" + format + "' is not supported (supported: velodyne-pcap)");
   VelodyneModel m;
-  Require(VelodyneModelFromString(model, &m),
-          "lidar model: '" + model + "' is not one of VLP-16, VLP-32C, HDL-32E");
+  Require(model == "auto" || VelodyneModelFromString(model, &m),
+          "lidar model: '" + model + "' is not one of auto, VLP-16, VLP-32C, HDL-32E");
   Require(leap_seconds >= 0 && leap_seconds <= 100,
           "lidar leap_seconds: " + std::to_string(leap_seconds) + " is outside 0..100 s");
   Require(min_range_m >= 0.0, "lidar min_range_m: must be >= 0 m");

@@ -142,8 +142,8 @@ Eigen::Vector3d VelodyneCalibration::PointInLidar(int laser_id, double azimuth_d
 
 void VelodyneDecoderOptions::Check() const {
   VelodyneModel m;
-  Require(VelodyneModelFromString(model, &m),
-          "lidar model: '" + model + "' is not one of VLP-16, VLP-32C, HDL-32E");
+  Require(model == "auto" || VelodyneModelFromString(model, &m),
+          "lidar model: '" + model + "' is not one of auto, VLP-16, VLP-32C, HDL-32E");
   Require(leap_seconds >= 0 && leap_seconds <= 100,
           "lidar leap_seconds: " + std::to_string(leap_seconds) + " is outside 0..100 s");
 }
@@ -252,7 +252,7 @@ void VelodynePcapDecoder::PreScan() {
                                      "0x28 VLP-32C)"));
   }
   stats_.sensor_model = ToString(stats_.model);
-  if (have_product && stats_.model != option_model) {
+  if (have_product && options_.model != "auto" && stats_.model != option_model) {
     stats_.notes += "; the file overrides the model option " + ToString(option_model);
   }
   // Phase 2: the first $GPRMC, skipping everything but position packets.

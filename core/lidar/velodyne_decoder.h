@@ -61,7 +61,7 @@ struct VelodyneCalibration {
 };
 
 struct VelodyneDecoderOptions {
-  std::string model = "VLP-16";  // used only when the file cannot tell (see above)
+  std::string model = "VLP-16";  // used only when the file cannot tell (see above); "auto" = VLP-16
   std::string calibration_xml;   // VeloView XML; empty = built-in factory table
   int leap_seconds = 18;         // GPS - UTC, s (18 since 2017-01-01)
   // Round each firing's interpolated azimuth to 0.01 deg before the trigonometry, as VeloView

@@ -192,6 +192,9 @@ TEST(VelodyneBadInput, BadOptions) {
   options.leap_seconds = -1;
   EXPECT_THROW(options.Check(), Error);
   EXPECT_NO_THROW(LidarReaderOptions().Check());
+  options = LidarReaderOptions();
+  options.model = "auto";
+  EXPECT_NO_THROW(options.Check());
 }
 
 TEST(VelodyneBadInput, CalibrationXml) {
