@@ -5,10 +5,10 @@
 // LiDAR points are streamed from the reader (OpenLidarReader, core/lidar/lidar_reader.h);
 // only the 24-byte LidarPoint of each kept point is held. For each point:
 //   time_on_trajectory = lidar time + manifest.lidar_time_offset_s
-// and points outside the trajectory's span or inside its gaps are dropped (and counted). Decimation
-// keeps every n-th in-span point; a point budget thins uniformly over the whole flight by
-// doubling the decimation whenever the kept points would exceed it (so the kept set stays
-// spread over the flight, between budget/2 and budget points).
+// and points outside the trajectory's span or inside its gaps are dropped (and counted).
+// Decimation keeps every n-th in-span point; a point budget thins uniformly over the whole
+// flight by doubling the decimation whenever the kept points would exceed it (so the kept set
+// stays spread over the flight, between budget/2 and budget points).
 
 #include <cstdint>
 #include <memory>

@@ -159,6 +159,84 @@ TEST(LasReaderTest, LeewardBodyFrameKnownAnswer) {
               body_true.x(), body_true.y(), body_true.z(), turn_deg);
 }
 
+template <typename T>
+void Put(std::string* bytes, std::size_t offset, T value) {
+  if (bytes->size() < offset + sizeof(T)) bytes->resize(offset + sizeof(T), '\0');
+  std::memcpy(bytes->data() + offset, &value, sizeof(T));
+}
+
+// A hand-made LAS 1.4 file, point format 6, adjusted standard GPS time, 64-bit point count
+// (legacy count 0), 2 extra bytes per record.
+TEST(LasReaderTest, ReadsLas14PointFormat6) {
+  std::string file(375, '\0');
+  std::memcpy(file.data(), "LASF", 4);
+  Put<std::uint16_t>(&file, 6, 1);  // global encoding: adjusted standard GPS time
+  file[24] = 1;
+  file[25] = 4;
+  Put<std::uint16_t>(&file, 94, 375);
+  Put<std::uint32_t>(&file, 96, 375);
+  file[104] = 6;
+  Put<std::uint16_t>(&file, 105, 32);
+  for (int i = 0; i < 3; ++i) {
+    Put<double>(&file, 131 + 8 * i, 0.001);
+    Put<double>(&file, 155 + 8 * i, 1000.0 * (i + 1));
+  }
+  Put<std::uint64_t>(&file, 247, 2);
+  for (int k = 0; k < 2; ++k) {
+    std::string r(32, '\0');
+    Put<std::int32_t>(&r, 0, 1234 + k);
+    Put<std::int32_t>(&r, 4, -5678);
+    Put<std::int32_t>(&r, 8, 42);
+    Put<std::uint16_t>(&r, 12, 777);
+    r[14] = static_cast<char>((3 << 4) | 2);  // return 2 of 3
+    r[16] = 6;                                // building
+    Put<std::int16_t>(&r, 18, -5000);         // -30 deg
+    Put<std::uint16_t>(&r, 20, 9);
+    Put<double>(&r, 22, 1.4e9 - 1e9 + 0.5 * k);
+    file += r;
+  }
+  std::ofstream("format6.las", std::ios::binary).write(file.data(), static_cast<long>(file.size()));
+  LasHeader header;
+  const std::vector<LasPoint> points = ReadLasPoints("format6.las", &header);
+  EXPECT_EQ(header.version_minor, 4);
+  EXPECT_EQ(header.point_format, 6);
+  EXPECT_EQ(header.point_count, 2u);
+  EXPECT_TRUE(header.adjusted_standard_gps_time());
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_NEAR(points[1].position.x(), 1000.0 + 1.235, 1e-9);
+  EXPECT_NEAR(points[1].position.y(), 2000.0 - 5.678, 1e-9);
+  EXPECT_NEAR(points[1].position.z(), 3000.0 + 0.042, 1e-9);
+  EXPECT_EQ(points[1].intensity, 777);
+  EXPECT_EQ(points[1].return_number, 2);
+  EXPECT_EQ(points[1].number_of_returns, 3);
+  EXPECT_EQ(points[1].classification, 6);
+  EXPECT_FLOAT_EQ(points[1].scan_angle_deg, -30.0f);
+  EXPECT_EQ(points[1].point_source_id, 9);
+  EXPECT_DOUBLE_EQ(points[1].gps_time, 4e8 + 0.5);
+}
+
+// Formats 0, 1 and 2 share their first bytes with format 3: the real file relabelled (its
+// 34-byte records then carry extra bytes) decodes to the same positions, with GPS time only
+// for format 1.
+TEST(LasReaderTest, ReadsFormats0To2) {
+  const std::vector<LasPoint> original = ReadLasPoints(kLeeward + "points.las");
+  for (int format : {0, 1, 2}) {
+    const std::string name = "format" + std::to_string(format) + ".las";
+    LasHeader header;
+    const std::vector<LasPoint> points =
+        ReadLasPoints(PatchedCopy(name, 104, std::string(1, static_cast<char>(format))), &header);
+    EXPECT_EQ(header.point_format, format);
+    EXPECT_EQ(header.has_gps_time(), format == 1);
+    ASSERT_EQ(points.size(), original.size());
+    for (std::size_t i = 0; i < points.size(); i += 100) {
+      EXPECT_EQ(points[i].position, original[i].position);
+      EXPECT_EQ(points[i].intensity, original[i].intensity);
+      EXPECT_EQ(points[i].scan_angle_deg, original[i].scan_angle_deg);
+      EXPECT_EQ(points[i].gps_time, format == 1 ? original[i].gps_time : 0.0);
+    }
+  }
+}
+
 TEST(LasReaderTest, StreamsInBatches) {
   LasReader reader(kLeeward + "points.las");
   std::vector<LasPoint> batch;
