@@ -19,6 +19,7 @@ static_assert(sizeof(double) == 8, "SBET needs 64-bit doubles");
 #endif
 
 constexpr std::size_t kBlockRecords = 8192;
+constexpr double kSecondsPerGpsWeek = 604800.0;
 
 const char* kFieldNames[kSbetFieldsPerRecord] = {
     "time",           "latitude",       "longitude",      "altitude",       "x velocity",
@@ -133,6 +134,10 @@ bool SbetReader::Next(NavRecord* record) {
             << (f[0] == previous_time_ ? "repeats" : "is earlier than")
             << " the previous record's time " << FormatTime(previous_time_)
             << " s (times must strictly increase)";
+    if (previous_time_ - f[0] > 0.9 * kSecondsPerGpsWeek) {
+      problem << "; this looks like a GPS week rollover (seconds of week restart at 0), which "
+                 "is not supported: split the flight at the week boundary";
+    }
     throw Error(FileErrorMessage(path_, offset, problem.str()));
   }
   previous_time_ = f[0];

@@ -211,6 +211,16 @@ TEST(SbetTest, DecreasingTimeIsAnError) {
               AllOf(HasSubstr("at byte 136"), HasSubstr("is earlier than")));
 }
 
+TEST(SbetTest, WeekRolloverIsNamed) {
+  std::vector<double> raw = ThreeRawRecords();
+  raw[0] = 604799.990;
+  raw[kSbetFieldsPerRecord] = 604799.995;
+  raw[2 * kSbetFieldsPerRecord] = 0.0;
+  WriteRaw("rollover.out", raw);
+  EXPECT_THAT(ErrorOf("rollover.out"),
+              AllOf(HasSubstr("at byte 272"), HasSubstr("GPS week rollover")));
+}
+
 TEST(SbetTest, NanIsAnErrorNamingTheField) {
   std::vector<double> raw = ThreeRawRecords();
   raw[2 * kSbetFieldsPerRecord + 8] = std::numeric_limits<double>::quiet_NaN();  // pitch
