@@ -4,9 +4,19 @@ set(CMAKE_AUTOMOC ON)
 
 add_library(boresight_ui STATIC
   main_window.cc main_window.h
+  model/flight_session_model.cc model/flight_session_model.h
+  model/session_file.cc model/session_file.h
+  model/session_types.h
+  worker/session_worker.cc worker/session_worker.h
   view3d/vtk_view_widget.cc view3d/vtk_view_widget.h
   view3d/cloud_view.cc view3d/cloud_view.h
-  charts/heading_chart.cc charts/heading_chart.h)
+  charts/heading_chart.cc charts/heading_chart.h
+  charts/convergence_chart.cc charts/convergence_chart.h
+  panels/slider_spin.cc panels/slider_spin.h
+  panels/tuning_panel.cc panels/tuning_panel.h
+  panels/plane_panel.cc panels/plane_panel.h
+  panels/results_panel.cc panels/results_panel.h
+  report/html_report.cc report/html_report.h)
 target_include_directories(boresight_ui PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_compile_options(boresight_ui PRIVATE ${BORESIGHT_WARNINGS})
 target_link_libraries(boresight_ui
@@ -15,6 +25,12 @@ target_link_libraries(boresight_ui
          VTK::RenderingUI VTK::RenderingFreeType VTK::RenderingAnnotation
          VTK::InteractionStyle VTK::InteractionWidgets VTK::FiltersCore VTK::FiltersSources
          VTK::IOImage)
+# The core layers the application drives (the pipeline brings the ones below it).
+foreach(layer boresight_pipeline boresight_sim boresight_flight)
+  if(TARGET ${layer})
+    target_link_libraries(boresight_ui PUBLIC ${layer})
+  endif()
+endforeach()
 # Registers VTK's OpenGL and FreeType implementations with the object factories.
 vtk_module_autoinit(TARGETS boresight_ui
   MODULES VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle

@@ -1,29 +1,492 @@
 #include "ui/main_window.h"
 
-#include <QSplitter>
-#include <QTabWidget>
+#include <cmath>
 
+#include <QAction>
+#include <QApplication>
+#include <QChartView>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QDropEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSettings>
+#include <QSplitter>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <QToolBar>
+#include <QVBoxLayout>
+
+#include "core/util/error.h"
 #include "core/util/version.h"
+#include "ui/charts/convergence_chart.h"
 #include "ui/charts/heading_chart.h"
+#include "ui/model/flight_session_model.h"
+#include "ui/panels/plane_panel.h"
+#include "ui/panels/results_panel.h"
+#include "ui/panels/tuning_panel.h"
+#include "ui/report/html_report.h"
 #include "ui/view3d/cloud_view.h"
+#include "ui/view3d/vtk_view_widget.h"
 
 namespace boresight::ui {
 
+namespace {
+constexpr int kMaxRecent = 8;
+const char* kRecentKey = "recentFlights";
+
+bool IsSessionPath(const QString& path) {
+  return path.endsWith(QStringLiteral(".json"), Qt::CaseInsensitive);
+}
+}  // namespace
+
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle(QStringLiteral("boresight-studio %1").arg(VersionString()));
+  setAcceptDrops(true);
+  model_ = new FlightSessionModel(this);
+
+  // Centre: the 3D view with its display controls, the tabs beside it.
   auto* splitter = new QSplitter(Qt::Horizontal, this);
-  cloud_view_ = new CloudView(splitter);
-  auto* tabs = new QTabWidget(splitter);
-  heading_chart_ = new HeadingChart(tabs);
-  tabs->addTab(heading_chart_, tr("Flight lines"));
-  splitter->addWidget(cloud_view_);
-  splitter->addWidget(tabs);
+  auto* view_box = new QWidget(splitter);
+  auto* view_layout = new QVBoxLayout(view_box);
+  view_layout->setContentsMargins(0, 0, 0, 0);
+  auto* view_bar = new QHBoxLayout();
+  view_bar->addWidget(new QLabel(tr("Colour by"), view_box));
+  color_mode_ = new QComboBox(view_box);
+  for (ColorMode m : {ColorMode::kFlightLine, ColorMode::kPlane, ColorMode::kGroup,
+                      ColorMode::kHeight, ColorMode::kIntensity}) {
+    color_mode_->addItem(tr(ToString(m)), int(m));
+  }
+  view_bar->addWidget(color_mode_);
+  view_bar->addSpacing(12);
+  view_bar->addWidget(new QLabel(tr("Cloud with"), view_box));
+  shown_extrinsics_ = new QComboBox(view_box);
+  shown_extrinsics_->addItem(tr("initial extrinsics (tuning)"));
+  shown_extrinsics_->addItem(tr("calibrated extrinsics"));
+  shown_extrinsics_->setEnabled(false);
+  view_bar->addWidget(shown_extrinsics_);
+  view_bar->addStretch(1);
+  view_layout->addLayout(view_bar);
+  cloud_view_ = new CloudView(view_box);
+  view_layout->addWidget(cloud_view_, 1);
+
+  tabs_ = new QTabWidget(splitter);
+  heading_chart_ = new HeadingChart(tabs_);
+  convergence_chart_ = new ConvergenceChart(tabs_);
+  plane_panel_ = new PlanePanel(model_, tabs_);
+  results_panel_ = new ResultsPanel(tabs_);
+  tabs_->addTab(heading_chart_, tr("Flight lines"));
+  tabs_->addTab(plane_panel_, tr("Planes"));
+  tabs_->addTab(convergence_chart_, tr("Convergence"));
+  tabs_->addTab(results_panel_, tr("Results"));
+  splitter->addWidget(view_box);
+  splitter->addWidget(tabs_);
   splitter->setStretchFactor(0, 3);
   splitter->setStretchFactor(1, 2);
   setCentralWidget(splitter);
-  resize(1200, 760);
+
+  // Left: the tuning panel.
+  tuning_panel_ = new TuningPanel();
+  auto* scroll = new QScrollArea();
+  scroll->setWidget(tuning_panel_);
+  scroll->setWidgetResizable(true);
+  auto* dock = new QDockWidget(tr("Tuning"), this);
+  dock->setObjectName("tuningDock");
+  dock->setWidget(scroll);
+  dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
+  addDockWidget(Qt::LeftDockWidgetArea, dock);
+
+  // Bottom: progress of the running job.
+  status_label_ = new QLabel(tr("Ready."), this);
+  progress_bar_ = new QProgressBar(this);
+  progress_bar_->setMaximumWidth(260);
+  progress_bar_->setRange(0, 1000);
+  progress_bar_->setVisible(false);
+  cancel_button_ = new QPushButton(tr("Cancel"), this);
+  cancel_button_->setVisible(false);
+  statusBar()->addWidget(status_label_, 1);
+  statusBar()->addPermanentWidget(progress_bar_);
+  statusBar()->addPermanentWidget(cancel_button_);
+
+  BuildMenus();
+  ConnectModel();
+  OnJobChanged();
+  resize(1440, 880);
 }
 
 MainWindow::~MainWindow() = default;
+
+void MainWindow::BuildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* open = file->addAction(tr("&Open flight…"), this, &MainWindow::OpenDialog);
+  open->setShortcut(QKeySequence::Open);
+  QAction* demo = file->addAction(tr("Open &demo flight"), model_, &FlightSessionModel::OpenDemo);
+  recent_menu_ = file->addMenu(tr("Open &recent"));
+  RebuildRecentMenu();
+  file->addSeparator();
+  file->addAction(tr("Open &session…"), this, &MainWindow::OpenSessionDialog);
+  save_session_action_ = file->addAction(tr("&Save session…"), this, &MainWindow::SaveSessionDialog);
+  save_session_action_->setShortcut(QKeySequence::Save);
+  file->addSeparator();
+  export_action_ =
+      file->addAction(tr("&Export calibration (YAML)…"), this, &MainWindow::ExportCalibrationDialog);
+  report_action_ = file->addAction(tr("Export &report (HTML)…"), this, &MainWindow::ExportReportDialog);
+  file->addSeparator();
+  QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
+  quit->setShortcut(QKeySequence::Quit);
+
+  QMenu* calibration = menuBar()->addMenu(tr("&Calibration"));
+  detect_action_ = calibration->addAction(tr("&Detect planes"), model_,
+                                          &FlightSessionModel::RequestDetection);
+  run_action_ = calibration->addAction(tr("&Run calibration"), model_,
+                                       &FlightSessionModel::RunCalibration);
+  run_action_->setShortcut(Qt::CTRL | Qt::Key_R);
+  cancel_action_ = calibration->addAction(tr("&Cancel"), model_, &FlightSessionModel::Cancel);
+  cancel_action_->setShortcut(Qt::Key_Escape);
+  calibration->addSeparator();
+  calibration->addAction(tr("Clear manual plane decisions"), model_,
+                         &FlightSessionModel::ClearManualAssociations);
+
+  QToolBar* toolbar = addToolBar(tr("Main"));
+  toolbar->setObjectName("mainToolbar");
+  toolbar->addAction(open);
+  toolbar->addAction(demo);
+  toolbar->addSeparator();
+  toolbar->addAction(detect_action_);
+  toolbar->addAction(run_action_);
+  toolbar->addAction(cancel_action_);
+  toolbar->addSeparator();
+  toolbar->addAction(export_action_);
+  toolbar->addAction(report_action_);
+}
+
+void MainWindow::ConnectModel() {
+  connect(model_, &FlightSessionModel::jobChanged, this, &MainWindow::OnJobChanged);
+  connect(model_, &FlightSessionModel::progress, this, [this](const QString& stage, double f) {
+    status_label_->setText(stage);
+    if (f < 0) {
+      progress_bar_->setRange(0, 0);
+    } else {
+      progress_bar_->setRange(0, 1000);
+      progress_bar_->setValue(static_cast<int>(f * 1000));
+    }
+  });
+  connect(cancel_button_, &QPushButton::clicked, model_, &FlightSessionModel::Cancel);
+  connect(model_, &FlightSessionModel::flightLoaded, this, &MainWindow::OnFlightLoaded);
+  connect(model_, &FlightSessionModel::displayChanged, this, [this](bool reset_camera) {
+    cloud_view_->SetCloud(model_->display_cloud(), reset_camera);
+    if (shown_extrinsics_->currentIndex() == 1) ShowCalibratedCloud(true);
+  });
+  connect(model_, &FlightSessionModel::displayMoved, this, [this] {
+    if (shown_extrinsics_->currentIndex() == 1) {
+      const QSignalBlocker block(shown_extrinsics_);
+      shown_extrinsics_->setCurrentIndex(0);
+    }
+    cloud_view_->UpdatePositions(model_->display_cloud().points_m);
+    tuning_panel_->SetGeoreferenceTime(model_->last_georeference_ms(),
+                                       model_->display_cloud().points_m.size());
+  });
+  connect(model_, &FlightSessionModel::selectionChanged, this, [this] {
+    cloud_view_->SetSelectedPlane(model_->selected_plane());
+    cloud_view_->SetSelectedLine(model_->selected_plane() >= 0 ? -1 : model_->selected_line());
+    heading_chart_->SetSelectedLine(model_->selected_line());
+  });
+  connect(model_, &FlightSessionModel::optionsChanged, this, [this] {
+    tuning_panel_->SetValues(model_->options(), model_->extrinsics(),
+                             model_->reference_extrinsics());
+  });
+  connect(model_, &FlightSessionModel::extrinsicsChanged, this, [this] {
+    // Edits that came from the panel itself are already shown (and may be mid-drag).
+    const Extrinsics shown = tuning_panel_->extrinsics();
+    bool same = true;
+    for (int i = 0; i < 6; ++i) same = same && std::abs(shown[i] - model_->extrinsics()[i]) < 1e-9;
+    if (same) return;
+    tuning_panel_->SetValues(model_->options(), model_->extrinsics(),
+                             model_->reference_extrinsics());
+  });
+  connect(model_, &FlightSessionModel::calibrationStarted, this, [this] {
+    convergence_chart_->Clear();
+    tabs_->setCurrentWidget(convergence_chart_);
+  });
+  connect(model_, &FlightSessionModel::solverIteration, convergence_chart_,
+          &ConvergenceChart::AddSolverIteration);
+  connect(model_, &FlightSessionModel::outerIteration, convergence_chart_,
+          &ConvergenceChart::AddOuterIteration);
+  connect(model_, &FlightSessionModel::calibrationFinished, this,
+          &MainWindow::OnCalibrationFinished);
+  connect(model_, &FlightSessionModel::errorOccurred, this,
+          [this](const QString& title, const QString& text) { ShowMessage(title, text, true); });
+  connect(model_, &FlightSessionModel::notice, this,
+          [this](const QString& text) { ShowMessage(tr("Note"), text, false); });
+  connect(model_, &FlightSessionModel::jobCancelled, this, [this](const QString& what) {
+    status_label_->setText(tr("%1 cancelled.").arg(what));
+  });
+
+  // Widgets -> model.
+  connect(tuning_panel_, &TuningPanel::extrinsicsEdited, model_,
+          &FlightSessionModel::SetExtrinsics);
+  connect(tuning_panel_, &TuningPanel::optionsEdited, this, [this] {
+    PipelineOptions options = model_->options();
+    tuning_panel_->ApplyTo(&options);
+    model_->SetAutoDetect(tuning_panel_->auto_detect());
+    model_->SetOptions(options);
+  });
+  connect(tuning_panel_, &TuningPanel::detectRequested, model_,
+          &FlightSessionModel::RequestDetection);
+  connect(tuning_panel_, &TuningPanel::resetExtrinsicsRequested, model_,
+          &FlightSessionModel::ResetExtrinsics);
+  connect(color_mode_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] {
+    cloud_view_->SetColorMode(static_cast<ColorMode>(color_mode_->currentData().toInt()));
+  });
+  connect(shown_extrinsics_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+          [this](int index) { ShowCalibratedCloud(index == 1); });
+  connect(cloud_view_, &CloudView::pointPicked, this,
+          [this](int index, Qt::KeyboardModifiers modifiers) {
+            const int plane = model_->PlaneOfDisplayPoint(index);
+            if (plane >= 0) {
+              model_->SelectPlane(plane, modifiers & Qt::ControlModifier);
+            } else {
+              model_->SelectPlane(-1);
+              model_->SelectLine(model_->LineOfDisplayPoint(index));
+            }
+          });
+  connect(heading_chart_, &HeadingChart::lineClicked, this, [this](int line_id) {
+    model_->SelectPlane(-1);
+    model_->SelectLine(model_->selected_line() == line_id ? -1 : line_id);
+  });
+}
+
+void MainWindow::OnJobChanged() {
+  const bool busy = model_->busy();
+  const bool has_flight = model_->has_flight();
+  const bool calibrating = model_->job() == FlightSessionModel::Job::kCalibrating;
+  run_action_->setEnabled(has_flight && !calibrating &&
+                          model_->job() != FlightSessionModel::Job::kLoading);
+  detect_action_->setEnabled(has_flight && !busy);
+  cancel_action_->setEnabled(busy);
+  cancel_button_->setVisible(busy);
+  progress_bar_->setVisible(busy);
+  export_action_->setEnabled(model_->result() != nullptr && model_->result()->usable);
+  report_action_->setEnabled(model_->result() != nullptr);
+  save_session_action_->setEnabled(has_flight);
+  tuning_panel_->SetBusy(busy);
+  switch (model_->job()) {
+    case FlightSessionModel::Job::kNone:
+      if (has_flight) {
+        status_label_->setText(tr("%1 — %2 lines, %3 planes.")
+                                   .arg(QString::fromStdString(model_->flight()->name))
+                                   .arg(model_->flight()->segmentation.lines.size())
+                                   .arg(model_->planes() ? model_->planes()->planes.size() : 0));
+      }
+      break;
+    case FlightSessionModel::Job::kLoading:
+      status_label_->setText(tr("Loading…"));
+      break;
+    case FlightSessionModel::Job::kDetecting:
+      status_label_->setText(tr("Detecting planes…"));
+      break;
+    case FlightSessionModel::Job::kCalibrating:
+      status_label_->setText(tr("Calibrating…"));
+      break;
+  }
+}
+
+void MainWindow::OnFlightLoaded() {
+  const LoadedFlight* flight = model_->flight();
+  setWindowTitle(QStringLiteral("%1 — boresight-studio %2")
+                     .arg(QString::fromStdString(flight->name), VersionString()));
+  cloud_view_->SetTrajectory(model_->display_trajectory());
+  heading_chart_->SetData(model_->heading_chart_data());
+  if (model_->result()) {
+    results_panel_->SetResult(*model_->result());
+  } else {
+    results_panel_->Clear();
+  }
+  convergence_chart_->Clear();
+  shown_extrinsics_->setCurrentIndex(0);
+  shown_extrinsics_->setEnabled(model_->result() != nullptr);
+  if (model_->manifest_path() != model_->DemoManifestPath()) AddRecentFlight(model_->manifest_path());
+  OnJobChanged();
+}
+
+void MainWindow::OnCalibrationFinished() {
+  convergence_chart_->FlushNow();
+  if (model_->result()) {
+    results_panel_->SetResult(*model_->result());
+    shown_extrinsics_->setEnabled(true);
+    if (model_->job() == FlightSessionModel::Job::kNone) tabs_->setCurrentWidget(results_panel_);
+  }
+  OnJobChanged();
+}
+
+void MainWindow::ShowCalibratedCloud(bool calibrated) {
+  const CalibrationResult* result = model_->result();
+  if (calibrated && result != nullptr) {
+    cloud_view_->UpdatePositions(model_->DisplayPositions(result->estimate));
+  } else {
+    cloud_view_->UpdatePositions(model_->display_cloud().points_m);
+  }
+}
+
+void MainWindow::ShowMessage(const QString& title, const QString& text, bool error) {
+  last_message_ = title + ": " + text;
+  statusBar()->showMessage(title, 8000);
+  if (!show_message_boxes_) return;
+  auto* box = new QMessageBox(error ? QMessageBox::Warning : QMessageBox::Information, title,
+                              text, QMessageBox::Ok, this);
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->setModal(false);
+  box->show();
+}
+
+// --- opening ---------------------------------------------------------------------------------
+
+void MainWindow::OpenInitial(const QString& path, bool demo) {
+  if (!path.isEmpty()) {
+    OpenPath(path);
+    return;
+  }
+  if (!demo) {
+    const QStringList recent = RecentFlights();
+    if (!recent.isEmpty() && QFileInfo::exists(recent.front())) {
+      model_->OpenFlight(recent.front());
+      return;
+    }
+  }
+  model_->OpenDemo();
+}
+
+void MainWindow::OpenPath(const QString& path) {
+  if (IsSessionPath(path)) {
+    model_->OpenSession(path);
+  } else {
+    model_->OpenFlight(path);
+  }
+}
+
+void MainWindow::OpenDialog() {
+  const QString path = QFileDialog::getOpenFileName(
+      this, tr("Open flight manifest"), QString(),
+      tr("Flight manifests (*.yaml *.yml);;Sessions (*.json);;All files (*)"));
+  if (!path.isEmpty()) OpenPath(path);
+}
+
+QStringList MainWindow::RecentFlights() const {
+  return QSettings().value(kRecentKey).toStringList();
+}
+
+void MainWindow::AddRecentFlight(const QString& path) {
+  QStringList recent = RecentFlights();
+  recent.removeAll(path);
+  recent.prepend(path);
+  while (recent.size() > kMaxRecent) recent.removeLast();
+  QSettings().setValue(kRecentKey, recent);
+  RebuildRecentMenu();
+}
+
+void MainWindow::RebuildRecentMenu() {
+  recent_menu_->clear();
+  const QStringList recent = RecentFlights();
+  for (const QString& path : recent) {
+    recent_menu_->addAction(path, this, [this, path] { OpenPath(path); });
+  }
+  recent_menu_->setEnabled(!recent.isEmpty());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+  if (event->mimeData()->hasUrls()) event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+  const QList<QUrl> urls = event->mimeData()->urls();
+  if (!urls.isEmpty() && urls.front().isLocalFile()) OpenPath(urls.front().toLocalFile());
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  model_->Cancel();
+  QMainWindow::closeEvent(event);
+}
+
+// --- saving ----------------------------------------------------------------------------------
+
+void MainWindow::OpenSessionDialog() {
+  const QString path = QFileDialog::getOpenFileName(this, tr("Open session"), QString(),
+                                                    tr("Sessions (*.json);;All files (*)"));
+  if (!path.isEmpty()) model_->OpenSession(path);
+}
+
+void MainWindow::SaveSessionDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Save session"), QString(),
+                                              tr("Sessions (*.bsession.json *.json)"));
+  if (path.isEmpty()) return;
+  if (!IsSessionPath(path)) path += QStringLiteral(".bsession.json");
+  try {
+    model_->SaveSession(path);
+    statusBar()->showMessage(tr("Session saved to %1").arg(path), 5000);
+  } catch (const std::exception& e) {
+    ShowMessage(tr("Cannot save session"),
+                tr("%1\n\nChoose a folder you can write to.").arg(QString::fromUtf8(e.what())),
+                true);
+  }
+}
+
+void MainWindow::ExportCalibrationDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Export calibration"), QString(),
+                                              tr("Calibration (*.yaml)"));
+  if (path.isEmpty()) return;
+  if (!path.endsWith(QStringLiteral(".yaml"), Qt::CaseInsensitive)) path += QStringLiteral(".yaml");
+  try {
+    model_->ExportCalibration(path);
+    statusBar()->showMessage(tr("Calibration written to %1").arg(path), 5000);
+  } catch (const std::exception& e) {
+    ShowMessage(tr("Cannot export calibration"), QString::fromUtf8(e.what()), true);
+  }
+}
+
+void MainWindow::ExportReportDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Export report"), QString(),
+                                              tr("HTML report (*.html)"));
+  if (path.isEmpty()) return;
+  if (!path.endsWith(QStringLiteral(".html"), Qt::CaseInsensitive)) path += QStringLiteral(".html");
+  try {
+    WriteReport(path);
+    statusBar()->showMessage(tr("Report written to %1").arg(path), 5000);
+  } catch (const std::exception& e) {
+    ShowMessage(tr("Cannot write report"), QString::fromUtf8(e.what()), true);
+  }
+}
+
+void MainWindow::WriteReport(const QString& path) {
+  const CalibrationResult* result = model_->result();
+  if (result == nullptr) throw Error("there is no calibration to report: run one first");
+  std::vector<ReportFigure> figures;
+  const int shown = shown_extrinsics_->currentIndex();
+  const ColorMode mode = cloud_view_->color_mode();
+  cloud_view_->SetColorMode(ColorMode::kGroup);
+  ShowCalibratedCloud(false);
+  figures.push_back({tr("Cloud with the initial extrinsics (colour by plane group)"),
+                     cloud_view_->vtk_widget()->GrabFramebuffer()});
+  ShowCalibratedCloud(true);
+  figures.push_back({tr("Cloud with the calibrated extrinsics"),
+                     cloud_view_->vtk_widget()->GrabFramebuffer()});
+  cloud_view_->SetColorMode(mode);
+  ShowCalibratedCloud(shown == 1);
+  figures.push_back({tr("Flight lines"), heading_chart_->grab().toImage()});
+  convergence_chart_->FlushNow();
+  figures.push_back({tr("Convergence"), convergence_chart_->cost_view()->grab().toImage()});
+  figures.push_back({tr("Residuals per round"),
+                     convergence_chart_->residual_view()->grab().toImage()});
+  WriteHtmlReport(path, *result, model_->manifest_path(), figures);
+}
 
 }  // namespace boresight::ui

@@ -1,13 +1,32 @@
 #pragma once
-// The main window: lays out the widgets of each concern and wires them to the session model.
-// It owns no flight state (FlightSessionModel does) and runs no algorithm.
+// The main window: lays out one widget per concern around the session model and wires their
+// signals. It owns no flight state (FlightSessionModel does) and runs no algorithm.
+//
+//   centre : 3D view of the cloud (view3d/) | tabs: flight lines chart, convergence, planes,
+//            results (charts/, panels/)
+//   left   : tuning panel (options and initial extrinsics)
+//   bottom : status bar with the running job's progress and a Cancel button
 
 #include <QMainWindow>
+#include <QStringList>
+
+class QAction;
+class QComboBox;
+class QLabel;
+class QMenu;
+class QProgressBar;
+class QPushButton;
+class QTabWidget;
 
 namespace boresight::ui {
 
 class CloudView;
+class ConvergenceChart;
+class FlightSessionModel;
 class HeadingChart;
+class PlanePanel;
+class ResultsPanel;
+class TuningPanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -16,12 +35,72 @@ class MainWindow : public QMainWindow {
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
+  // What to open at start: `path` (manifest or session) if given, else the demo if `demo`,
+  // else the most recent flight if it still exists, else the demo.
+  void OpenInitial(const QString& path, bool demo);
+  void OpenPath(const QString& path);  // a manifest (.yaml) or a session (.json)
+
+  // Show the cloud georeferenced with the calibrated extrinsics (true) or the initial ones.
+  void ShowCalibratedCloud(bool calibrated);
+  // Writes the HTML report (charts and before/after pictures embedded). Throws Error.
+  void WriteReport(const QString& path);
+
+  FlightSessionModel* model() const { return model_; }
   CloudView* cloud_view() const { return cloud_view_; }
   HeadingChart* heading_chart() const { return heading_chart_; }
+  ConvergenceChart* convergence_chart() const { return convergence_chart_; }
+  TuningPanel* tuning_panel() const { return tuning_panel_; }
+  PlanePanel* plane_panel() const { return plane_panel_; }
+  ResultsPanel* results_panel() const { return results_panel_; }
+  QTabWidget* tabs() const { return tabs_; }
+  // The last error or notice shown to the user (tests).
+  QString last_message() const { return last_message_; }
+  QStringList RecentFlights() const;
+  // Messages are shown in non-modal boxes; tests switch them off.
+  void SetShowMessageBoxes(bool show) { show_message_boxes_ = show; }
+
+ protected:
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+  void closeEvent(QCloseEvent* event) override;
 
  private:
+  void BuildMenus();
+  void ConnectModel();
+  void OnJobChanged();
+  void OnFlightLoaded();
+  void OnCalibrationFinished();
+  void ShowMessage(const QString& title, const QString& text, bool error);
+  void AddRecentFlight(const QString& path);
+  void RebuildRecentMenu();
+  void OpenDialog();
+  void OpenSessionDialog();
+  void SaveSessionDialog();
+  void ExportCalibrationDialog();
+  void ExportReportDialog();
+
+  FlightSessionModel* model_ = nullptr;
   CloudView* cloud_view_ = nullptr;
   HeadingChart* heading_chart_ = nullptr;
+  ConvergenceChart* convergence_chart_ = nullptr;
+  TuningPanel* tuning_panel_ = nullptr;
+  PlanePanel* plane_panel_ = nullptr;
+  ResultsPanel* results_panel_ = nullptr;
+  QTabWidget* tabs_ = nullptr;
+  QComboBox* color_mode_ = nullptr;
+  QComboBox* shown_extrinsics_ = nullptr;
+  QMenu* recent_menu_ = nullptr;
+  QAction* run_action_ = nullptr;
+  QAction* cancel_action_ = nullptr;
+  QAction* detect_action_ = nullptr;
+  QAction* export_action_ = nullptr;
+  QAction* report_action_ = nullptr;
+  QAction* save_session_action_ = nullptr;
+  QProgressBar* progress_bar_ = nullptr;
+  QLabel* status_label_ = nullptr;
+  QPushButton* cancel_button_ = nullptr;
+  QString last_message_;
+  bool show_message_boxes_ = true;
 };
 
 }  // namespace boresight::ui

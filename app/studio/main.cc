@@ -75,5 +75,6 @@ int main(int argc, char** argv) {
   QCoreApplication::setApplicationVersion(QString::fromLatin1(boresight::VersionString()));
   boresight::ui::MainWindow window;
   window.show();
+  window.OpenInitial(arguments.flight_path, arguments.demo);
   return app.exec();
 }

@@ -1,0 +1,659 @@
+#include "ui/model/flight_session_model.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <set>
+
+#include <QDir>
+#include <QFileInfo>
+#include <QStandardPaths>
+#include <QThread>
+#include <QTimer>
+
+#include "core/pipeline/calibration_io.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+#include "ui/model/session_file.h"
+#include "ui/worker/session_worker.h"
+
+namespace boresight::ui {
+
+namespace {
+
+void RegisterMetaTypes() {
+  qRegisterMetaType<std::shared_ptr<const LoadedFlight>>();
+  qRegisterMetaType<std::shared_ptr<const PlaneSet>>();
+  qRegisterMetaType<std::shared_ptr<const CalibrationResult>>();
+  qRegisterMetaType<SolverIteration>();
+  qRegisterMetaType<OuterIteration>();
+  qRegisterMetaType<LoadRequest>();
+  qRegisterMetaType<DetectRequest>();
+  qRegisterMetaType<CalibrateRequest>();
+  qRegisterMetaType<FlightSessionModel::Job>();
+}
+
+}  // namespace
+
+FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
+  RegisterMetaTypes();
+  demo_simulation_ = ScenarioOptions("demo");
+  load_options_.max_points = 4000000;
+  thread_ = new QThread(this);
+  thread_->setObjectName(QStringLiteral("boresight-worker"));
+  worker_ = new SessionWorker();
+  worker_->moveToThread(thread_);
+  connect(thread_, &QThread::finished, worker_, &QObject::deleteLater);
+  connect(worker_, &SessionWorker::progress, this, &FlightSessionModel::progress);
+  connect(worker_, &SessionWorker::loaded, this, &FlightSessionModel::OnLoaded);
+  connect(worker_, &SessionWorker::detected, this, &FlightSessionModel::OnDetected);
+  connect(worker_, &SessionWorker::calibrated, this, &FlightSessionModel::OnCalibrated);
+  connect(worker_, &SessionWorker::solverIteration, this, [this](int outer, SolverIteration it) {
+    if (job_ == Job::kCalibrating) emit solverIteration(outer, it);
+  });
+  connect(worker_, &SessionWorker::outerIteration, this, [this](OuterIteration it) {
+    if (job_ == Job::kCalibrating) emit outerIteration(it);
+  });
+  connect(worker_, &SessionWorker::failed, this, &FlightSessionModel::OnFailed);
+  connect(worker_, &SessionWorker::cancelled, this, &FlightSessionModel::OnCancelled);
+  thread_->start();
+
+  detect_timer_ = new QTimer(this);
+  detect_timer_->setSingleShot(true);
+  detect_timer_->setInterval(auto_detect_delay_ms());
+  connect(detect_timer_, &QTimer::timeout, this, &FlightSessionModel::RequestDetection);
+}
+
+FlightSessionModel::~FlightSessionModel() {
+  worker_->Cancel();
+  thread_->quit();
+  thread_->wait();
+}
+
+// --- opening ---------------------------------------------------------------------------------
+
+QString FlightSessionModel::DemoManifestPath() const {
+  // The folder name carries a digest of every simulation knob, so a changed demo (other
+  // options, another simulator version) is simulated afresh instead of reusing stale files.
+  std::string knobs;
+  for (const SimulationKnob& knob : SimulationKnobs(demo_simulation_)) {
+    knobs += knob.name + "=" + knob.value + "\n";
+  }
+  const QString digest = QString::fromStdString(Sha256OfBytes(knobs).substr(0, 12));
+  const QString cache = QStandardPaths::writableLocation(QStandardPaths::CacheLocation);
+  return QDir(cache).filePath(demo_folder_ + "-" + digest + QStringLiteral("/flight.yaml"));
+}
+
+void FlightSessionModel::SetDemoSimulation(const SimulationOptions& options,
+                                           const QString& folder_name) {
+  demo_simulation_ = options;
+  demo_folder_ = folder_name;
+}
+
+void FlightSessionModel::OpenFlight(const QString& manifest_path) {
+  if (busy()) {
+    emit errorOccurred(tr("Busy"), tr("Wait for the running job to finish, or cancel it, "
+                                      "before opening another flight."));
+    return;
+  }
+  if (!QFileInfo::exists(manifest_path)) {
+    emit errorOccurred(tr("Cannot open flight"),
+                       tr("%1 does not exist. Choose a flight manifest (.yaml) with "
+                          "File > Open, or try File > Open demo.")
+                           .arg(manifest_path));
+    return;
+  }
+  LoadRequest request;
+  request.manifest_path = QFileInfo(manifest_path).absoluteFilePath();
+  request.options = options_;
+  request.load = load_options_;
+  StartJob(Job::kLoading);
+  QMetaObject::invokeMethod(worker_, "Load", Qt::QueuedConnection,
+                            Q_ARG(boresight::ui::LoadRequest, request));
+}
+
+void FlightSessionModel::OpenDemo() {
+  if (busy()) {
+    emit errorOccurred(tr("Busy"), tr("Wait for the running job to finish, or cancel it."));
+    return;
+  }
+  const QString path = DemoManifestPath();
+  QDir().mkpath(QFileInfo(path).absolutePath());
+  LoadRequest request;
+  request.manifest_path = path;
+  request.simulate_if_missing = true;
+  request.simulation = demo_simulation_;
+  request.options = options_;
+  request.load = load_options_;
+  StartJob(Job::kLoading);
+  QMetaObject::invokeMethod(worker_, "Load", Qt::QueuedConnection,
+                            Q_ARG(boresight::ui::LoadRequest, request));
+}
+
+void FlightSessionModel::StartJob(Job job) {
+  job_ = job;
+  emit jobChanged(job_);
+}
+
+void FlightSessionModel::Cancel() {
+  if (!busy()) return;
+  worker_->Cancel();
+}
+
+void FlightSessionModel::OnLoaded(std::shared_ptr<const LoadedFlight> flight) {
+  flight_ = std::move(flight);
+  planes_.reset();
+  association_ = AssociationResult();
+  manual_ = ManualAssociations();
+  result_.reset();
+  selected_line_ = selected_plane_ = -1;
+  picked_planes_.clear();
+  extrinsics_ = flight_->manifest_extrinsics;
+  std::unique_ptr<SessionFile> session = std::move(pending_session_);
+  if (session) {
+    options_ = session->options;
+    extrinsics_ = session->initial;
+    manual_ = session->manual;
+    result_ = session->result;
+  }
+  StartJob(Job::kNone);
+  RebuildDisplay(/*reset_camera=*/true);
+  emit flightLoaded();
+  emit optionsChanged();
+  emit extrinsicsChanged();
+  emit planesChanged();
+  emit selectionChanged();
+  if (result_) emit calibrationFinished();
+  RequestDetection();
+}
+
+// --- options and extrinsics ------------------------------------------------------------------
+
+QString FlightSessionModel::manifest_path() const {
+  return flight_ ? flight_->manifest_path : QString();
+}
+
+const Extrinsics& FlightSessionModel::reference_extrinsics() const {
+  static const Extrinsics kZero;
+  return flight_ ? flight_->manifest_extrinsics : kZero;
+}
+
+void FlightSessionModel::SetOptions(const PipelineOptions& options) {
+  options_ = options;
+  emit optionsChanged();
+  ScheduleDetection();
+}
+
+void FlightSessionModel::SetExtrinsics(const Extrinsics& extrinsics) {
+  extrinsics_ = extrinsics;
+  if (flight_ && !display_.points_m.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    display_.points_m = DisplayPositions(extrinsics_);
+    last_georeference_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
+    emit displayMoved();
+  }
+  emit extrinsicsChanged();
+  ScheduleDetection();
+}
+
+void FlightSessionModel::ResetExtrinsics() { SetExtrinsics(reference_extrinsics()); }
+
+void FlightSessionModel::ScheduleDetection() {
+  if (auto_detect_ && flight_) detect_timer_->start();
+}
+
+// --- display ---------------------------------------------------------------------------------
+
+void FlightSessionModel::SetMaxDisplayPoints(std::size_t max_points) {
+  max_display_points_ = std::max<std::size_t>(1000, max_points);
+  if (flight_) RebuildDisplay(false);
+}
+
+std::vector<Eigen::Vector3f> FlightSessionModel::DisplayPositions(
+    const Extrinsics& extrinsics) const {
+  std::vector<Eigen::Vector3f> all;
+  if (!flight_) return all;
+  all.reserve(display_.points_m.size());
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  std::vector<Eigen::Vector3f> line;
+  for (std::size_t c = 0; c < flight_->clouds->size(); ++c) {
+    GeoreferenceLineForDisplay((*flight_->clouds)[c], body_from_lidar, display_origin_m_,
+                               display_stride_[c], &line);
+    all.insert(all.end(), line.begin(), line.end());
+  }
+  return all;
+}
+
+void FlightSessionModel::RebuildDisplay(bool reset_camera) {
+  display_ = DisplayCloud();
+  display_stride_.clear();
+  display_line_begin_.clear();
+  if (!flight_) {
+    emit displayChanged(reset_camera);
+    return;
+  }
+  const std::vector<LineCloud>& clouds = *flight_->clouds;
+  std::size_t total = 0;
+  for (const LineCloud& c : clouds) total += c.points.size();
+  display_.total_points = total;
+  const std::size_t stride =
+      std::max<std::size_t>(1, (total + max_display_points_ - 1) / max_display_points_);
+  // The origin: the trajectory's mean position, so floats keep millimetres.
+  display_origin_m_.setZero();
+  const auto& positions = flight_->trajectory.position_local_m;
+  for (const Eigen::Vector3d& p : positions) display_origin_m_ += p;
+  if (!positions.empty()) display_origin_m_ /= static_cast<double>(positions.size());
+  display_origin_m_.z() = 0.0;
+  for (const LineCloud& c : clouds) {
+    display_stride_.push_back(stride);
+    display_line_begin_.push_back(display_.line_id.size());
+    for (std::size_t i = 0; i < c.points.size(); i += stride) {
+      display_.line_id.push_back(c.line.id);
+      display_.intensity.push_back(c.points[i].intensity);
+    }
+  }
+  display_line_begin_.push_back(display_.line_id.size());
+  display_.points_m = DisplayPositions(extrinsics_);
+  display_.plane_id.assign(display_.points_m.size(), -1);
+  display_.group_id.assign(display_.points_m.size(), -1);
+  RefreshPlaneAttributes();
+  emit displayChanged(reset_camera);
+}
+
+void FlightSessionModel::RefreshPlaneAttributes() {
+  std::fill(display_.plane_id.begin(), display_.plane_id.end(), -1);
+  std::fill(display_.group_id.begin(), display_.group_id.end(), -1);
+  if (!flight_ || !planes_) return;
+  std::map<int, std::size_t> cloud_of_line;
+  for (std::size_t c = 0; c < flight_->clouds->size(); ++c) {
+    cloud_of_line[(*flight_->clouds)[c].line.id] = c;
+  }
+  for (std::size_t p = 0; p < planes_->planes.size(); ++p) {
+    const DetectedPlane& plane = planes_->planes[p];
+    const auto it = cloud_of_line.find(plane.line_id);
+    if (it == cloud_of_line.end()) continue;
+    const std::size_t c = it->second;
+    const std::size_t stride = display_stride_[c];
+    const std::size_t begin = display_line_begin_[c];
+    const std::size_t end = display_line_begin_[c + 1];
+    const int group = GroupOfPlane(static_cast<int>(p));
+    for (std::uint32_t index : plane.point_indices) {
+      if (index % stride != 0) continue;
+      const std::size_t d = begin + index / stride;
+      if (d >= end) continue;
+      display_.plane_id[d] = static_cast<int>(p);
+      display_.group_id[d] = group;
+    }
+  }
+}
+
+DisplayTrajectory FlightSessionModel::display_trajectory() const {
+  DisplayTrajectory out;
+  if (!flight_) return out;
+  const TrajectorySamples& t = flight_->trajectory;
+  for (std::size_t i = 0; i < t.time_s.size(); ++i) {
+    out.positions_m.push_back((t.position_local_m[i] - display_origin_m_).cast<float>());
+    const double time_gps = t.time_s[i] + t.start_time_gps_sow;
+    int line_id = -1;
+    for (const FlightLine& line : flight_->segmentation.lines) {
+      if (line.Contains(time_gps)) {
+        line_id = line.id;
+        break;
+      }
+    }
+    out.line_id.push_back(line_id);
+  }
+  return out;
+}
+
+HeadingChartData FlightSessionModel::heading_chart_data() const {
+  HeadingChartData out;
+  if (!flight_) return out;
+  const TrajectorySamples& t = flight_->trajectory;
+  out.time_s = t.time_s;
+  out.heading_deg = t.heading_deg;
+  out.height_m = t.height_m;
+  for (const FlightLine& line : flight_->segmentation.lines) {
+    out.lines.push_back(LineSpan{line.id, line.begin_time_gps_sow - t.start_time_gps_sow,
+                                 line.end_time_gps_sow - t.start_time_gps_sow});
+  }
+  return out;
+}
+
+// --- selection -------------------------------------------------------------------------------
+
+void FlightSessionModel::SelectLine(int line_id) {
+  if (selected_line_ == line_id) return;
+  selected_line_ = line_id;
+  emit selectionChanged();
+}
+
+void FlightSessionModel::SelectPlane(int plane, bool add) {
+  if (!planes_ || plane >= static_cast<int>(planes_->planes.size())) plane = -1;
+  if (plane < 0) {
+    picked_planes_.clear();
+  } else if (add) {
+    const auto it = std::find(picked_planes_.begin(), picked_planes_.end(), plane);
+    if (it != picked_planes_.end()) {
+      picked_planes_.erase(it);
+    } else {
+      picked_planes_.push_back(plane);
+    }
+  } else {
+    picked_planes_ = {plane};
+  }
+  selected_plane_ = plane;
+  if (plane >= 0) selected_line_ = planes_->planes[plane].line_id;
+  emit selectionChanged();
+}
+
+int FlightSessionModel::LineOfDisplayPoint(int index) const {
+  if (index < 0 || index >= static_cast<int>(display_.line_id.size())) return -1;
+  return display_.line_id[index];
+}
+
+int FlightSessionModel::PlaneOfDisplayPoint(int index) const {
+  if (index < 0 || index >= static_cast<int>(display_.plane_id.size())) return -1;
+  return display_.plane_id[index];
+}
+
+int FlightSessionModel::GroupOfPlane(int plane) const {
+  if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return -1;
+  const PlaneRef ref = RefOfPlane(plane);
+  for (const PlaneGroup& g : association_.groups) {
+    if (std::find(g.members.begin(), g.members.end(), ref) != g.members.end()) return g.id;
+  }
+  return -1;
+}
+
+PlaneRef FlightSessionModel::RefOfPlane(int plane) const {
+  const DetectedPlane& p = planes_->planes[plane];
+  return PlaneRef{p.line_id, p.plane_index};
+}
+
+int FlightSessionModel::PlaneOfRef(const PlaneRef& ref) const {
+  if (!planes_) return -1;
+  for (std::size_t p = 0; p < planes_->planes.size(); ++p) {
+    if (planes_->planes[p].line_id == ref.line_id &&
+        planes_->planes[p].plane_index == ref.plane_index) {
+      return static_cast<int>(p);
+    }
+  }
+  return -1;
+}
+
+// --- planes ----------------------------------------------------------------------------------
+
+void FlightSessionModel::RequestDetection() {
+  detect_timer_->stop();
+  if (!flight_) return;
+  if (busy()) {
+    detection_pending_ = true;
+    return;
+  }
+  detection_pending_ = false;
+  DetectRequest request;
+  request.clouds = flight_->clouds;
+  request.extrinsics = extrinsics_;
+  request.options = options_;
+  request.manual = manual_;
+  StartJob(Job::kDetecting);
+  QMetaObject::invokeMethod(worker_, "Detect", Qt::QueuedConnection,
+                            Q_ARG(boresight::ui::DetectRequest, request));
+}
+
+void FlightSessionModel::OnDetected(std::shared_ptr<const PlaneSet> planes) {
+  planes_ = std::move(planes);
+  association_ = planes_->association;
+  selected_plane_ = -1;
+  picked_planes_.clear();
+  StartJob(Job::kNone);
+  RefreshPlaneAttributes();
+  emit planesChanged();
+  emit displayChanged(false);
+  emit selectionChanged();
+  if (!planes_->note.empty()) emit notice(QString::fromStdString(planes_->note));
+  if (planes_->planes.empty()) {
+    emit notice(tr("No planes were found in any flight line. Lower the minimum points or raise "
+                   "the distance threshold, or check that the flight covers buildings or "
+                   "other flat surfaces."));
+  } else if (association_.groups.empty()) {
+    emit notice(tr("Planes were found but none is shared by two flight lines. Raise the "
+                   "association thresholds, or correct the initial extrinsics until opposite "
+                   "lines come together."));
+  }
+  if (detection_pending_) RequestDetection();
+}
+
+void FlightSessionModel::Reassociate() {
+  if (!planes_) return;
+  try {
+    association_ = AssociatePlanes(planes_->planes, options_.association, manual_);
+  } catch (const Error& e) {
+    emit errorOccurred(tr("Manual association"),
+                       tr("%1\nThe last change was undone.").arg(QString::fromUtf8(e.what())));
+    return;
+  }
+  RefreshPlaneAttributes();
+  emit planesChanged();
+  emit displayChanged(false);
+}
+
+void FlightSessionModel::AddPlaneToGroup(int plane, int group) {
+  if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return;
+  const PlaneRef ref = RefOfPlane(plane);
+  const ManualAssociations before = manual_;
+  // Leave any manual group it was in, and any exclusion.
+  for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
+  manual_.excluded.erase(std::remove(manual_.excluded.begin(), manual_.excluded.end(), ref),
+                         manual_.excluded.end());
+  std::vector<PlaneRef> members;
+  for (const PlaneGroup& g : association_.groups) {
+    if (g.id == group) members = g.members;
+  }
+  members.push_back(ref);
+  std::sort(members.begin(), members.end());
+  members.erase(std::unique(members.begin(), members.end()), members.end());
+  // Fold the members' old manual groups into the new one.
+  std::vector<std::vector<PlaneRef>> kept;
+  for (auto& g : manual_.groups) {
+    const bool overlaps = std::any_of(g.begin(), g.end(), [&](const PlaneRef& r) {
+      return std::find(members.begin(), members.end(), r) != members.end();
+    });
+    if (!overlaps && g.size() >= 1) kept.push_back(g);
+  }
+  kept.push_back(members);
+  manual_.groups = kept;
+  Reassociate();
+  if (association_.groups.empty() && !before.empty()) manual_ = before;
+}
+
+void FlightSessionModel::GroupPlanes(const std::vector<int>& planes) {
+  if (!planes_ || planes.size() < 2) return;
+  std::vector<PlaneRef> refs;
+  for (int p : planes) {
+    if (p >= 0 && p < static_cast<int>(planes_->planes.size())) refs.push_back(RefOfPlane(p));
+  }
+  std::sort(refs.begin(), refs.end());
+  for (auto& g : manual_.groups) {
+    g.erase(std::remove_if(g.begin(), g.end(),
+                           [&](const PlaneRef& r) {
+                             return std::binary_search(refs.begin(), refs.end(), r);
+                           }),
+            g.end());
+  }
+  manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
+                                      [](const auto& g) { return g.size() < 2; }),
+                       manual_.groups.end());
+  manual_.groups.push_back(refs);
+  Reassociate();
+}
+
+void FlightSessionModel::SplitGroup(int group) {
+  for (const PlaneGroup& g : association_.groups) {
+    if (g.id != group) continue;
+    // Remove manual groups holding these planes, and keep them apart from now on.
+    manual_.groups.erase(
+        std::remove_if(manual_.groups.begin(), manual_.groups.end(),
+                       [&](const std::vector<PlaneRef>& mg) {
+                         return std::any_of(mg.begin(), mg.end(), [&](const PlaneRef& r) {
+                           return std::find(g.members.begin(), g.members.end(), r) !=
+                                  g.members.end();
+                         });
+                       }),
+        manual_.groups.end());
+    manual_.splits.push_back(g.members);
+    Reassociate();
+    return;
+  }
+}
+
+void FlightSessionModel::ExcludePlane(int plane) {
+  if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return;
+  const PlaneRef ref = RefOfPlane(plane);
+  for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
+  manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
+                                      [](const auto& g) { return g.size() < 2; }),
+                       manual_.groups.end());
+  if (std::find(manual_.excluded.begin(), manual_.excluded.end(), ref) == manual_.excluded.end()) {
+    manual_.excluded.push_back(ref);
+  }
+  Reassociate();
+}
+
+void FlightSessionModel::ClearManualAssociations() {
+  manual_ = ManualAssociations();
+  Reassociate();
+}
+
+// --- calibration -----------------------------------------------------------------------------
+
+void FlightSessionModel::RunCalibration() {
+  if (!flight_) {
+    emit errorOccurred(tr("Nothing to calibrate"),
+                       tr("Open a flight first (File > Open, or File > Open demo)."));
+    return;
+  }
+  if (busy()) {
+    if (job_ == Job::kDetecting) {
+      // The calibration detects planes itself: drop the preview detection.
+      worker_->Cancel();
+      detection_pending_ = false;
+    } else {
+      emit errorOccurred(tr("Busy"), tr("Wait for the running job to finish, or cancel it."));
+      return;
+    }
+  }
+  try {
+    options_.Check();
+  } catch (const Error& e) {
+    emit errorOccurred(tr("Invalid options"), QString::fromUtf8(e.what()));
+    return;
+  }
+  detect_timer_->stop();
+  CalibrateRequest request;
+  request.clouds = flight_->clouds;
+  request.initial = extrinsics_;
+  request.options = options_;  // copied: the panels may change options_ during the run
+  request.manual = manual_;
+  request.flight_name = flight_->name;
+  request.inputs = flight_->inputs;
+  for (const LineCloud& c : *flight_->clouds) request.lines.push_back(c.line);
+  StartJob(Job::kCalibrating);
+  emit calibrationStarted();
+  QMetaObject::invokeMethod(worker_, "Calibrate", Qt::QueuedConnection,
+                            Q_ARG(boresight::ui::CalibrateRequest, request));
+}
+
+void FlightSessionModel::OnCalibrated(std::shared_ptr<const CalibrationResult> result) {
+  if (job_ != Job::kCalibrating) return;
+  result_ = std::move(result);
+  StartJob(Job::kNone);
+  emit calibrationFinished();
+  if (!result_->usable) {
+    emit errorOccurred(tr("Calibration not usable"),
+                       QString::fromStdString(result_->message));
+  }
+}
+
+void FlightSessionModel::OnFailed(const QString& what, const QString& message) {
+  const Job failed_job = job_;
+  StartJob(Job::kNone);
+  pending_session_.reset();
+  QString advice;
+  if (failed_job == Job::kLoading) {
+    advice = tr("\n\nCheck the manifest and the files it names, then open it again.");
+  } else if (failed_job == Job::kCalibrating) {
+    advice = tr("\n\nCheck the planes (Planes tab) and the options, then run again.");
+  }
+  emit errorOccurred(tr("%1 failed").arg(what), message + advice);
+  if (detection_pending_) RequestDetection();
+}
+
+void FlightSessionModel::OnCancelled(const QString& what) {
+  const bool was_detecting = job_ == Job::kDetecting;
+  StartJob(Job::kNone);
+  pending_session_.reset();
+  emit jobCancelled(what);
+  if (detection_pending_ && !was_detecting) RequestDetection();
+}
+
+// --- files -----------------------------------------------------------------------------------
+
+void FlightSessionModel::SaveSession(const QString& path) const {
+  if (!flight_) throw Error("there is no flight open to save a session of");
+  SessionFile session;
+  session.manifest_path = flight_->manifest_path;
+  session.options = options_;
+  session.initial = extrinsics_;
+  session.manual = manual_;
+  session.result = result_;
+  WriteSessionFile(path, session);
+}
+
+void FlightSessionModel::OpenSession(const QString& path) {
+  SessionFile session;
+  try {
+    session = ReadSessionFile(path);
+  } catch (const Error& e) {
+    emit errorOccurred(tr("Cannot open session"),
+                       tr("%1\n\nChoose a session file saved by boresight-studio.")
+                           .arg(QString::fromUtf8(e.what())));
+    return;
+  }
+  if (busy()) {
+    emit errorOccurred(tr("Busy"), tr("Wait for the running job to finish, or cancel it."));
+    return;
+  }
+  const QString manifest = session.manifest_path;
+  const PipelineOptions options = session.options;
+  pending_session_ = std::make_unique<SessionFile>(std::move(session));
+  options_ = options;  // the flight is segmented with the session's options
+  if (manifest == DemoManifestPath() && !QFileInfo::exists(manifest)) {
+    OpenDemo();
+  } else {
+    OpenFlight(manifest);
+  }
+  if (!busy()) pending_session_.reset();
+}
+
+}  // namespace boresight::ui
+
+namespace boresight::ui {
+
+void FlightSessionModel::ExportCalibration(const QString& path) const {
+  if (!result_) throw Error("there is no calibration to export: run one first (Calibration > Run)");
+  if (!result_->usable) {
+    throw Error("the last calibration is not usable, so no calibration file is written: " +
+                result_->message);
+  }
+  if (result_->solve.iterations.empty() && result_->history.empty()) {
+    throw Error("this result was restored from a session file and lacks the detail the "
+                "calibration file needs; run the calibration again, then export");
+  }
+  WriteCalibrationYaml(*result_, path.toStdString());
+}
+
+}  // namespace boresight::ui

@@ -1,0 +1,187 @@
+#pragma once
+// The state of one calibration session, shared by every widget: the loaded flight and its
+// line clouds, the options and initial extrinsics being tuned, the detected and associated
+// planes with the user's manual decisions, the selection, and the last calibration. Long work
+// goes to a SessionWorker on a QThread owned here; everything else runs on the GUI thread and
+// is fast (display re-georeferencing of a decimated subset, manual re-association).
+//
+// Widgets call the setters and listen to the signals; they never talk to the worker.
+
+#include <memory>
+#include <vector>
+
+#include <QObject>
+#include <QString>
+
+#include "core/flight/flight.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/simulator.h"
+#include "ui/charts/heading_chart.h"
+#include "ui/model/session_types.h"
+#include "ui/view3d/cloud_view.h"
+
+class QThread;
+class QTimer;
+
+namespace boresight::ui {
+
+class SessionWorker;
+struct SessionFile;
+
+class FlightSessionModel : public QObject {
+  Q_OBJECT
+
+ public:
+  enum class Job { kNone, kLoading, kDetecting, kCalibrating };
+
+  explicit FlightSessionModel(QObject* parent = nullptr);
+  ~FlightSessionModel() override;  // cancels the running job and joins the worker thread
+
+  // --- opening ---------------------------------------------------------------------------
+  // Loads a flight manifest in the background (progress, cancellable).
+  void OpenFlight(const QString& manifest_path);
+  // The built-in demo: simulated into the cache folder on first use, then loaded.
+  void OpenDemo();
+  QString DemoManifestPath() const;
+  // The simulation used for the demo (tests use a smaller one). Default: scenario "demo".
+  void SetDemoSimulation(const SimulationOptions& options, const QString& folder_name);
+  const SimulationOptions& demo_simulation() const { return demo_simulation_; }
+  // How flights are read (point budget). Default: at most 4 million points.
+  void SetLoadOptions(const LoadFlightOptions& options) { load_options_ = options; }
+
+  // --- jobs --------------------------------------------------------------------------------
+  Job job() const { return job_; }
+  bool busy() const { return job_ != Job::kNone; }
+  // Stops the running job (any thread may be computing; the result is discarded).
+  void Cancel();
+
+  // --- state -------------------------------------------------------------------------------
+  bool has_flight() const { return flight_ != nullptr; }
+  const LoadedFlight* flight() const { return flight_.get(); }
+  QString manifest_path() const;
+  const PipelineOptions& options() const { return options_; }
+  // Detection and association options; schedules a re-detection after a pause if enabled.
+  void SetOptions(const PipelineOptions& options);
+  const Extrinsics& extrinsics() const { return extrinsics_; }
+  // Moves the displayed cloud to these initial extrinsics at once (decimated subset).
+  void SetExtrinsics(const Extrinsics& extrinsics);
+  void ResetExtrinsics();
+  const Extrinsics& reference_extrinsics() const;
+  void SetAutoDetect(bool enabled) { auto_detect_ = enabled; }
+  int auto_detect_delay_ms() const { return 1000; }
+
+  const PlaneSet* planes() const { return planes_.get(); }
+  // The association in effect: the detected planes with the manual decisions applied.
+  const AssociationResult& association() const { return association_; }
+  const ManualAssociations& manual() const { return manual_; }
+  const CalibrationResult* result() const { return result_.get(); }
+  std::shared_ptr<const CalibrationResult> shared_result() const { return result_; }
+
+  // --- display -----------------------------------------------------------------------------
+  void SetMaxDisplayPoints(std::size_t max_points);
+  std::size_t max_display_points() const { return max_display_points_; }
+  const DisplayCloud& display_cloud() const { return display_; }
+  DisplayTrajectory display_trajectory() const;
+  HeadingChartData heading_chart_data() const;
+  double last_georeference_ms() const { return last_georeference_ms_; }
+  // Re-georeferences the display subset with `extrinsics` (does not change the session).
+  std::vector<Eigen::Vector3f> DisplayPositions(const Extrinsics& extrinsics) const;
+
+  // --- selection and planes ------------------------------------------------------------------
+  int selected_line() const { return selected_line_; }
+  void SelectLine(int line_id);  // -1 clears
+  int selected_plane() const { return selected_plane_; }
+  // Index into planes()->planes, -1 clears. `add` (ctrl-click) toggles the plane in the
+  // picked set instead of replacing it.
+  void SelectPlane(int plane, bool add = false);
+  const std::vector<int>& picked_planes() const { return picked_planes_; }
+  int LineOfDisplayPoint(int index) const;
+  int PlaneOfDisplayPoint(int index) const;
+  int GroupOfPlane(int plane) const;  // -1 when in no group
+  PlaneRef RefOfPlane(int plane) const;
+  int PlaneOfRef(const PlaneRef& ref) const;  // -1 when absent
+
+  void RequestDetection();
+  // Manual decisions (applied at once to the association, saved with the session).
+  void AddPlaneToGroup(int plane, int group);  // group -1: start a new manual group
+  void GroupPlanes(const std::vector<int>& planes);
+  void SplitGroup(int group);
+  void ExcludePlane(int plane);
+  void ClearManualAssociations();
+
+  // --- calibration -----------------------------------------------------------------------------
+  void RunCalibration();
+
+  // --- files --------------------------------------------------------------------------------
+  // Throws Error with a message for the user.
+  void SaveSession(const QString& path) const;
+  // Opens the session's flight and applies its options, extrinsics, manual associations and
+  // last result once it has loaded.
+  void OpenSession(const QString& path);
+  // The calibration file, with the core's writer (same schema as the CLI).
+  void ExportCalibration(const QString& path) const;
+
+ signals:
+  void jobChanged(boresight::ui::FlightSessionModel::Job job);
+  void progress(const QString& stage, double fraction);
+  void flightLoaded();
+  void displayChanged(bool reset_camera);  // the cloud's attributes or point set changed
+  void displayMoved();                     // the positions only (extrinsic slider)
+  void planesChanged();
+  void optionsChanged();
+  void extrinsicsChanged();
+  void selectionChanged();
+  void calibrationStarted();
+  void solverIteration(int outer_iteration, const boresight::SolverIteration& iteration);
+  void outerIteration(const boresight::OuterIteration& iteration);
+  void calibrationFinished();
+  void jobCancelled(const QString& what);
+  // A message that says what went wrong and what to do.
+  void errorOccurred(const QString& title, const QString& message);
+  void notice(const QString& message);
+
+ private:
+  void StartJob(Job job);
+  void OnLoaded(std::shared_ptr<const LoadedFlight> flight);
+  void OnDetected(std::shared_ptr<const PlaneSet> planes);
+  void OnCalibrated(std::shared_ptr<const CalibrationResult> result);
+  void OnFailed(const QString& what, const QString& message);
+  void OnCancelled(const QString& what);
+  void RebuildDisplay(bool reset_camera);
+  void RefreshPlaneAttributes();
+  void Reassociate();
+  void ScheduleDetection();
+
+  QThread* thread_ = nullptr;
+  SessionWorker* worker_ = nullptr;
+  QTimer* detect_timer_ = nullptr;
+  Job job_ = Job::kNone;
+  bool detection_pending_ = false;
+  bool auto_detect_ = true;
+
+  SimulationOptions demo_simulation_;
+  LoadFlightOptions load_options_;
+  QString demo_folder_ = QStringLiteral("demo-flight");
+  std::shared_ptr<const LoadedFlight> flight_;
+  PipelineOptions options_;
+  Extrinsics extrinsics_;
+  std::shared_ptr<const PlaneSet> planes_;
+  AssociationResult association_;  // of planes_, with manual_ applied
+  ManualAssociations manual_;
+  std::shared_ptr<const CalibrationResult> result_;
+  std::unique_ptr<SessionFile> pending_session_;
+
+  std::size_t max_display_points_ = 300000;
+  std::vector<std::size_t> display_stride_;      // per line cloud
+  std::vector<std::size_t> display_line_begin_;  // first display index of each line cloud
+  Eigen::Vector3d display_origin_m_ = Eigen::Vector3d::Zero();
+  DisplayCloud display_;
+  double last_georeference_ms_ = 0.0;
+  int selected_line_ = -1;
+  int selected_plane_ = -1;
+  std::vector<int> picked_planes_;
+};
+
+}  // namespace boresight::ui
+
+Q_DECLARE_METATYPE(boresight::ui::FlightSessionModel::Job)

@@ -1,0 +1,156 @@
+#include "ui/panels/results_panel.h"
+
+#include <cmath>
+
+#include <QHeaderView>
+#include <QLabel>
+#include <QTableWidget>
+#include <QTextBrowser>
+#include <QVBoxLayout>
+
+namespace boresight::ui {
+
+namespace {
+
+const char* kNames[6] = {"roll", "pitch", "yaw", "lever x", "lever y", "lever z"};
+
+QString Sigma(int i, double sigma) {
+  if (!std::isfinite(sigma)) return QStringLiteral("∞");
+  return QStringLiteral("± ") + FormatParameter(i, sigma);
+}
+
+QString Verdict(const ParameterVerdict& v) {
+  return v.determined ? QObject::tr("determined") : QObject::tr("NOT determined");
+}
+
+}  // namespace
+
+QString FormatParameter(int i, double value) {
+  return i < 3 ? QStringLiteral("%1 deg").arg(value, 0, 'f', 4)
+               : QStringLiteral("%1 m").arg(value, 0, 'f', 4);
+}
+
+QString ResultTableHtml(const CalibrationResult& result) {
+  const std::array<double, 6> sigma = result.solve.Sigma();
+  QString html = QStringLiteral(
+      "<table border='1' cellspacing='0' cellpadding='4'><tr><th>parameter</th><th>initial</th>"
+      "<th>calibrated</th><th>1&sigma;</th><th>verdict</th><th>advice</th></tr>");
+  for (int i = 0; i < 6; ++i) {
+    const ParameterVerdict& v = result.solve.observability.parameters[i];
+    html += QStringLiteral("<tr><td>%1</td><td>%2</td><td><b>%3</b></td><td>%4</td><td>%5</td>"
+                           "<td>%6</td></tr>")
+                .arg(QString::fromLatin1(kNames[i]), FormatParameter(i, result.initial[i]),
+                     FormatParameter(i, result.estimate[i]), Sigma(i, sigma[i]), Verdict(v),
+                     QString::fromStdString(v.advice).toHtmlEscaped());
+  }
+  html += QStringLiteral("</table>");
+  return html;
+}
+
+QString QualityHtml(const CalibrationResult& result) {
+  const SolverResult& s = result.solve;
+  QString html;
+  html += QStringLiteral("<p><b>%1</b></p>")
+              .arg(QString::fromStdString(result.message).toHtmlEscaped());
+  html += QStringLiteral("<ul>");
+  html += QStringLiteral("<li>point-to-plane RMS: %1 cm before, %2 cm after</li>")
+              .arg(s.residuals_before.rms_m * 100, 0, 'f', 2)
+              .arg(s.residuals_after.rms_m * 100, 0, 'f', 2);
+  html += QStringLiteral("<li>a-posteriori &sigma;<sub>0</sub>: %1 cm; %2 points in %3 plane "
+                         "groups</li>")
+              .arg(s.sigma0_m * 100, 0, 'f', 2)
+              .arg(static_cast<qulonglong>(s.point_count))
+              .arg(static_cast<qulonglong>(s.group_count));
+  html += QStringLiteral("<li>%1 outer rounds, %2 solver iterations in the last; condition "
+                         "number %3</li>")
+              .arg(result.history.size())
+              .arg(s.iterations.size())
+              .arg(s.observability.condition_number, 0, 'g', 3);
+  html += QStringLiteral("</ul>");
+  if (!result.line_pairs.empty()) {
+    html += QStringLiteral(
+        "<table border='1' cellspacing='0' cellpadding='3'><tr><th>lines</th><th>shared "
+        "planes</th><th>separation before</th><th>after</th></tr>");
+    for (const LinePairSeparation& p : result.line_pairs) {
+      html += QStringLiteral("<tr><td>%1 / %2</td><td>%3</td><td>%4 cm</td><td>%5 cm</td></tr>")
+                  .arg(p.line_a)
+                  .arg(p.line_b)
+                  .arg(p.shared_groups)
+                  .arg(p.mean_before_m * 100, 0, 'f', 2)
+                  .arg(p.mean_after_m * 100, 0, 'f', 2);
+    }
+    html += QStringLiteral("</table>");
+  }
+  const std::string observability = s.observability.Summary();
+  if (!observability.empty()) {
+    html += QStringLiteral("<p>%1</p>")
+                .arg(QString::fromStdString(observability).toHtmlEscaped().replace("\n", "<br>"));
+  }
+  return html;
+}
+
+ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent) {
+  auto* layout = new QVBoxLayout(this);
+  headline_ = new QLabel(tr("No calibration yet: open a flight, then press Run."), this);
+  headline_->setWordWrap(true);
+  layout->addWidget(headline_);
+  table_ = new QTableWidget(6, kColumnCount, this);
+  table_->setHorizontalHeaderLabels(
+      {tr("parameter"), tr("initial"), tr("calibrated"), tr("1σ"), tr("change"), tr("verdict")});
+  table_->verticalHeader()->setVisible(false);
+  table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  table_->horizontalHeader()->setStretchLastSection(true);
+  for (int i = 0; i < 6; ++i) table_->setItem(i, kName, new QTableWidgetItem(tr(kNames[i])));
+  layout->addWidget(table_, 2);
+  details_ = new QTextBrowser(this);
+  layout->addWidget(details_, 3);
+}
+
+void ResultsPanel::Clear() {
+  headline_->setText(tr("No calibration yet: open a flight, then press Run."));
+  for (int i = 0; i < 6; ++i) {
+    for (int c = kInitial; c < kColumnCount; ++c) table_->setItem(i, c, new QTableWidgetItem());
+  }
+  details_->clear();
+}
+
+void ResultsPanel::SetResult(const CalibrationResult& result) {
+  headline_->setText(result.usable
+                         ? tr("Calibration usable. %1").arg(QString::fromStdString(result.message))
+                         : tr("Calibration NOT usable: %1")
+                               .arg(QString::fromStdString(result.message)));
+  const std::array<double, 6> sigma = result.solve.Sigma();
+  for (int i = 0; i < 6; ++i) {
+    const ParameterVerdict& v = result.solve.observability.parameters[i];
+    table_->setItem(i, kInitial, new QTableWidgetItem(FormatParameter(i, result.initial[i])));
+    table_->setItem(i, kEstimate, new QTableWidgetItem(FormatParameter(i, result.estimate[i])));
+    table_->setItem(i, kSigma, new QTableWidgetItem(Sigma(i, sigma[i])));
+    table_->setItem(i, kChange, new QTableWidgetItem(
+                                    FormatParameter(i, result.estimate[i] - result.initial[i])));
+    auto* verdict = new QTableWidgetItem(Verdict(v));
+    verdict->setToolTip(QString::fromStdString(v.advice));
+    verdict->setForeground(v.determined ? QColor(30, 130, 50) : QColor(200, 60, 40));
+    table_->setItem(i, kVerdict, verdict);
+  }
+  QString html = QualityHtml(result);
+  QString advice;
+  for (int i = 0; i < 6; ++i) {
+    const ParameterVerdict& v = result.solve.observability.parameters[i];
+    if (!v.advice.empty()) {
+      advice += QStringLiteral("<li><b>%1</b>: %2</li>")
+                    .arg(tr(kNames[i]), QString::fromStdString(v.advice).toHtmlEscaped());
+    }
+  }
+  if (!advice.isEmpty()) html += QStringLiteral("<p>Advice:</p><ul>%1</ul>").arg(advice);
+  details_->setHtml(html);
+}
+
+QString ResultsPanel::CellText(int row, int column) const {
+  const QTableWidgetItem* item = table_->item(row, column);
+  return item ? item->text() : QString();
+}
+
+QString ResultsPanel::summary_text() const { return headline_->text(); }
+
+}  // namespace boresight::ui

@@ -1,0 +1,143 @@
+#include "ui/panels/tuning_panel.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QSignalBlocker>
+#include <QVBoxLayout>
+
+#include "ui/panels/slider_spin.h"
+
+namespace boresight::ui {
+
+namespace {
+const SacMethod kMethods[] = {SacMethod::kRansac, SacMethod::kLmeds,  SacMethod::kMsac,
+                              SacMethod::kRransac, SacMethod::kRmsac, SacMethod::kMlesac,
+                              SacMethod::kProsac};
+}
+
+TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
+  auto* layout = new QVBoxLayout(this);
+
+  auto* detection = new QGroupBox(tr("Plane detection (per flight line)"), this);
+  auto* detection_layout = new QVBoxLayout(detection);
+  auto* method_row = new QHBoxLayout();
+  auto* method_label = new QLabel(tr("Estimator"), detection);
+  method_label->setMinimumWidth(110);
+  method_row->addWidget(method_label);
+  method_ = new QComboBox(detection);
+  for (SacMethod m : kMethods) method_->addItem(QString::fromLatin1(ToString(m)), int(m));
+  method_row->addWidget(method_, 1);
+  detection_layout->addLayout(method_row);
+  distance_threshold_ = new SliderSpin(tr("Distance threshold"), "m", 0.01, 0.5, 3, detection);
+  iterations_ = new SliderSpin(tr("Iterations"), "", 10, 5000, 0, detection);
+  min_points_ = new SliderSpin(tr("Minimum points"), "", 5, 2000, 0, detection);
+  voxel_size_ = new SliderSpin(tr("Voxel size"), "m", 0.0, 1.0, 2, detection);
+  for (SliderSpin* s : {distance_threshold_, iterations_, min_points_, voxel_size_}) {
+    detection_layout->addWidget(s);
+    connect(s, &SliderSpin::valueChanged, this, &TuningPanel::optionsEdited);
+  }
+  connect(method_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+          &TuningPanel::optionsEdited);
+  layout->addWidget(detection);
+
+  auto* association = new QGroupBox(tr("Association across lines"), this);
+  auto* association_layout = new QVBoxLayout(association);
+  normal_angle_ = new SliderSpin(tr("Normal angle"), "deg", 0.2, 20.0, 1, association);
+  plane_distance_ = new SliderSpin(tr("Plane distance"), "m", 0.02, 3.0, 2, association);
+  extent_margin_ = new SliderSpin(tr("Extent margin"), "m", 0.0, 10.0, 1, association);
+  for (SliderSpin* s : {normal_angle_, plane_distance_, extent_margin_}) {
+    association_layout->addWidget(s);
+    connect(s, &SliderSpin::valueChanged, this, &TuningPanel::optionsEdited);
+  }
+  layout->addWidget(association);
+
+  auto* extrinsics = new QGroupBox(tr("Initial extrinsics (body_from_lidar)"), this);
+  auto* extrinsics_layout = new QVBoxLayout(extrinsics);
+  const char* names[6] = {"Roll", "Pitch", "Yaw", "Lever x", "Lever y", "Lever z"};
+  for (int i = 0; i < 6; ++i) {
+    const bool angle = i < 3;
+    extrinsic_sliders_[i] =
+        new SliderSpin(tr(names[i]), angle ? "deg" : "m", -1, 1, angle ? 3 : 3, extrinsics);
+    extrinsics_layout->addWidget(extrinsic_sliders_[i]);
+    connect(extrinsic_sliders_[i], &SliderSpin::valueChanged, this,
+            [this] { emit extrinsicsEdited(this->extrinsics()); });
+  }
+  auto* buttons = new QHBoxLayout();
+  auto* reset = new QPushButton(tr("Reset to manifest"), extrinsics);
+  connect(reset, &QPushButton::clicked, this, &TuningPanel::resetExtrinsicsRequested);
+  buttons->addWidget(reset);
+  buttons->addStretch(1);
+  extrinsics_layout->addLayout(buttons);
+  timing_ = new QLabel(extrinsics);
+  timing_->setObjectName("georeferenceTiming");
+  extrinsics_layout->addWidget(timing_);
+  layout->addWidget(extrinsics);
+
+  auto* detect_row = new QHBoxLayout();
+  detect_button_ = new QPushButton(tr("Detect planes"), this);
+  detect_button_->setToolTip(tr("Re-georeference every line with these extrinsics, detect its "
+                                "planes and associate them across lines."));
+  connect(detect_button_, &QPushButton::clicked, this, &TuningPanel::detectRequested);
+  detect_row->addWidget(detect_button_);
+  auto_detect_ = new QCheckBox(tr("after a pause"), this);
+  auto_detect_->setChecked(true);
+  auto_detect_->setToolTip(tr("Detect again one second after the last change."));
+  detect_row->addWidget(auto_detect_);
+  detect_row->addStretch(1);
+  layout->addLayout(detect_row);
+  layout->addStretch(1);
+}
+
+void TuningPanel::SetValues(const PipelineOptions& options, const Extrinsics& initial,
+                            const Extrinsics& reference) {
+  {
+    const QSignalBlocker block(method_);
+    method_->setCurrentIndex(method_->findData(int(options.planes.method)));
+  }
+  distance_threshold_->SetValueSilently(options.planes.distance_threshold_m);
+  iterations_->SetValueSilently(options.planes.max_iterations);
+  min_points_->SetValueSilently(options.planes.min_points);
+  voxel_size_->SetValueSilently(options.planes.voxel_size_m);
+  normal_angle_->SetValueSilently(options.association.max_normal_angle_deg);
+  plane_distance_->SetValueSilently(options.association.max_distance_m);
+  extent_margin_->SetValueSilently(options.association.extent_margin_m);
+  for (int i = 0; i < 6; ++i) {
+    const double span = i < 3 ? kAngleSpanDeg : kLeverSpanM;
+    extrinsic_sliders_[i]->SetRange(reference[i] - span, reference[i] + span);
+    extrinsic_sliders_[i]->SetValueSilently(initial[i]);
+  }
+}
+
+void TuningPanel::ApplyTo(PipelineOptions* options) const {
+  options->planes.method = static_cast<SacMethod>(method_->currentData().toInt());
+  options->planes.distance_threshold_m = distance_threshold_->value();
+  options->planes.max_iterations = static_cast<int>(iterations_->value());
+  options->planes.min_points = static_cast<int>(min_points_->value());
+  options->planes.voxel_size_m = voxel_size_->value();
+  options->association.max_normal_angle_deg = normal_angle_->value();
+  options->association.max_distance_m = plane_distance_->value();
+  options->association.extent_margin_m = extent_margin_->value();
+}
+
+Extrinsics TuningPanel::extrinsics() const {
+  Extrinsics e;
+  for (int i = 0; i < 6; ++i) e[i] = extrinsic_sliders_[i]->value();
+  return e;
+}
+
+bool TuningPanel::auto_detect() const { return auto_detect_->isChecked(); }
+
+void TuningPanel::SetGeoreferenceTime(double milliseconds, std::size_t points) {
+  timing_->setText(tr("re-georeferenced %1 points in %2 ms")
+                       .arg(static_cast<qulonglong>(points))
+                       .arg(milliseconds, 0, 'f', 1));
+}
+
+void TuningPanel::SetBusy(bool busy) { detect_button_->setEnabled(!busy); }
+
+}  // namespace boresight::ui

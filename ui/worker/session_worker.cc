@@ -1,0 +1,195 @@
+#include "ui/worker/session_worker.h"
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+
+#include <QDir>
+#include <QElapsedTimer>
+#include <QFileInfo>
+
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+
+namespace boresight::ui {
+
+namespace {
+
+// Forwards core progress as queued signals, at most ~20 per second, and answers the core's
+// cancellation polls from the worker's flag.
+class SignalProgress : public CalibrationObserver {
+ public:
+  SignalProgress(SessionWorker* worker, const std::atomic<bool>* cancel)
+      : worker_(worker), cancel_(cancel) {
+    timer_.start();
+  }
+  void Update(const std::string& stage, double fraction) override {
+    if (stage != last_stage_ || timer_.elapsed() >= 50 || fraction >= 1.0) {
+      last_stage_ = stage;
+      timer_.restart();
+      emit worker_->progress(QString::fromStdString(stage), fraction);
+    }
+  }
+  bool IsCancelRequested() const override { return cancel_->load(); }
+  void OnSolverIteration(int outer_iteration, const SolverIteration& iteration) override {
+    emit worker_->solverIteration(outer_iteration, iteration);
+  }
+  void OnOuterIteration(const OuterIteration& iteration) override {
+    emit worker_->outerIteration(iteration);
+  }
+
+ private:
+  SessionWorker* worker_;
+  const std::atomic<bool>* cancel_;
+  QElapsedTimer timer_;
+  std::string last_stage_;
+};
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+TrajectorySamples SampleTrajectory(const Trajectory& trajectory) {
+  TrajectorySamples out;
+  if (trajectory.empty()) return out;
+  out.start_time_gps_sow = trajectory.start_time();
+  // About 10 samples per second is plenty for charts and the polyline.
+  const std::size_t n = trajectory.size();
+  const double rate = n / std::max(1e-3, trajectory.duration_s());
+  const std::size_t step = std::max<std::size_t>(1, static_cast<std::size_t>(rate / 10.0));
+  for (std::size_t i = 0; i < n; i += step) {
+    out.time_s.push_back(trajectory.time(i) - out.start_time_gps_sow);
+    out.heading_deg.push_back(RadToDeg(WrapAngleRad(trajectory.heading_rad(i))));
+    out.height_m.push_back(trajectory.height_m(i));
+    out.position_local_m.push_back(trajectory.position_in_local_m(i));
+  }
+  return out;
+}
+
+// The same provenance record the CLI writes into the calibration file.
+void AddInput(const std::string& role, const std::string& path, std::vector<InputFile>* inputs) {
+  if (path.empty() || !QFileInfo::exists(QString::fromStdString(path))) return;
+  InputFile file;
+  file.role = role;
+  file.path = path;
+  file.size_bytes = static_cast<std::uint64_t>(QFileInfo(QString::fromStdString(path)).size());
+  file.sha256 = Sha256OfFile(path);
+  inputs->push_back(file);
+}
+
+}  // namespace
+
+SessionWorker::SessionWorker() = default;
+
+void SessionWorker::Load(const LoadRequest& request) {
+  cancel_.store(false);
+  SignalProgress sink(this, &cancel_);
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    request.options.Check();
+    if (request.simulate_if_missing && !QFileInfo::exists(request.manifest_path)) {
+      const QString dir = QFileInfo(request.manifest_path).absolutePath();
+      sink.Update("simulating the demo flight", 0.0);
+      SimulateFlight(request.simulation, dir.toStdString(), &sink);
+      if (!QFileInfo::exists(request.manifest_path)) {
+        throw Error("the simulator wrote no " + request.manifest_path.toStdString());
+      }
+    }
+    auto flight_data = std::make_shared<LoadedFlight>();
+    flight_data->manifest_path = request.manifest_path;
+    auto flight = std::make_shared<Flight>(LoadFlight(request.manifest_path.toStdString(), request.load, &sink));
+    if (sink.IsCancelRequested()) throw Cancelled();
+    flight_data->name = flight->manifest.name;
+    flight_data->manifest_extrinsics = flight->manifest.initial_body_from_lidar;
+    flight_data->raw_points = flight->points.size();
+    flight_data->trajectory = SampleTrajectory(flight->trajectory);
+    sink.Update("segmenting flight lines", -1.0);
+    flight_data->segmentation = SegmentFlight(*flight, request.options.segmentation);
+    if (flight_data->segmentation.lines.empty()) {
+      throw Error("no flight line found in " + request.manifest_path.toStdString() +
+                  ": the trajectory has no stretch of steady heading and height. Check the "
+                  "trajectory file, or relax the segmentation options.");
+    }
+    // As the CLI's RunCalibration: only lines with points get a cloud.
+    std::vector<FlightLine> lines;
+    for (const FlightLine& line : flight_data->segmentation.lines) {
+      if (line.point_count > 0) lines.push_back(line);
+    }
+    if (lines.size() < 2) {
+      throw Error("only " + std::to_string(lines.size()) + " flight line(s) with LiDAR points "
+                  "in " + request.manifest_path.toStdString() + "; at least two are needed. "
+                  "Check the LiDAR time offset in the manifest, or relax the segmentation "
+                  "options.");
+    }
+    flight_data->clouds = std::make_shared<const std::vector<LineCloud>>(
+        BuildLineClouds(*flight, lines, request.options.line_cloud, &sink));
+    sink.Update("checksums of the input files", -1.0);
+    AddInput("manifest", flight->manifest.manifest_path, &flight_data->inputs);
+    AddInput("lidar", flight->manifest.lidar.path, &flight_data->inputs);
+    AddInput("trajectory", flight->manifest.trajectory.path, &flight_data->inputs);
+    AddInput("calibration_xml", flight->manifest.lidar.calibration_xml, &flight_data->inputs);
+    flight_data->flight = flight;
+    flight_data->seconds = Seconds(start);
+    emit loaded(flight_data);
+  } catch (const Cancelled&) {
+    emit cancelled(tr("Loading"));
+  } catch (const std::exception& e) {
+    emit failed(tr("Loading %1").arg(QFileInfo(request.manifest_path).fileName()),
+                QString::fromStdString(e.what()));
+  }
+}
+
+void SessionWorker::Detect(const DetectRequest& request) {
+  cancel_.store(false);
+  SignalProgress sink(this, &cancel_);
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    request.options.planes.Check();
+    request.options.association.Check();
+    auto set = std::make_shared<PlaneSet>();
+    set->extrinsics = request.extrinsics;
+    set->detections =
+        DetectPlanesInLines(*request.clouds, request.extrinsics, request.options.planes, &sink);
+    set->planes = AllPlanes(set->detections);
+    sink.Update("associating planes", -1.0);
+    ManualAssociations manual = request.manual;
+    try {
+      set->association = AssociatePlanes(set->planes, request.options.association, manual);
+    } catch (const Error& e) {
+      // Manual references to planes that no longer exist (other options or extrinsics): keep
+      // the automatic association and tell the user.
+      set->association = AssociatePlanes(set->planes, request.options.association, {});
+      set->note = std::string("Your manual plane associations were not applied: ") + e.what() +
+                  ". Clear them (Planes > Clear manual associations) or pick the planes again.";
+    }
+    set->seconds = Seconds(start);
+    emit detected(set);
+  } catch (const Cancelled&) {
+    emit cancelled(tr("Plane detection"));
+  } catch (const std::exception& e) {
+    emit failed(tr("Plane detection"), QString::fromStdString(e.what()));
+  }
+}
+
+void SessionWorker::Calibrate(const CalibrateRequest& request) {
+  cancel_.store(false);
+  SignalProgress sink(this, &cancel_);
+  try {
+    auto result = std::make_shared<CalibrationResult>(RunCalibrationOnClouds(
+        *request.clouds, request.initial, request.options, request.manual, &sink));
+    if (result->flight_name.empty()) result->flight_name = request.flight_name;
+    if (result->lines.empty()) result->lines = request.lines;
+    if (result->inputs.empty()) result->inputs = request.inputs;
+    if (sink.IsCancelRequested() && result->solve.cancelled) {
+      emit cancelled(tr("Calibration"));
+      return;
+    }
+    emit calibrated(result);
+  } catch (const Cancelled&) {
+    emit cancelled(tr("Calibration"));
+  } catch (const std::exception& e) {
+    emit failed(tr("Calibration"), QString::fromStdString(e.what()));
+  }
+}
+
+}  // namespace boresight::ui

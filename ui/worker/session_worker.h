@@ -1,0 +1,78 @@
+#pragma once
+// The worker that runs the core's long stages off the GUI thread. It lives on its own QThread
+// (owned by FlightSessionModel); requests arrive as queued slot calls carrying copies of the
+// options, results leave as queued signals carrying copies or shared immutable data. One
+// request runs at a time. Cancel() may be called from any thread and stops the running
+// request at the core's next cancellation check (well under a second).
+
+#include <atomic>
+#include <memory>
+
+#include <QObject>
+#include <QString>
+
+#include "core/flight/flight.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/simulator.h"
+#include "ui/model/session_types.h"
+
+namespace boresight::ui {
+
+struct LoadRequest {
+  QString manifest_path;
+  bool simulate_if_missing = false;  // the demo: simulate into the manifest's folder first
+  SimulationOptions simulation;      // used when simulating
+  LoadFlightOptions load;            // point budget and ranges of the reader
+  PipelineOptions options;           // segmentation and line cloud options are used
+};
+
+struct DetectRequest {
+  std::shared_ptr<const std::vector<LineCloud>> clouds;
+  Extrinsics extrinsics;
+  PipelineOptions options;
+  ManualAssociations manual;
+};
+
+struct CalibrateRequest {
+  std::shared_ptr<const std::vector<LineCloud>> clouds;
+  Extrinsics initial;
+  PipelineOptions options;
+  ManualAssociations manual;
+  std::string flight_name;
+  std::vector<FlightLine> lines;  // recorded in the result
+  std::vector<InputFile> inputs;  // the flight's files with their checksums
+};
+
+class SessionWorker : public QObject {
+  Q_OBJECT
+
+ public:
+  SessionWorker();
+  // Thread-safe.
+  void Cancel() { cancel_.store(true); }
+
+ public slots:
+  void Load(const boresight::ui::LoadRequest& request);
+  void Detect(const boresight::ui::DetectRequest& request);
+  void Calibrate(const boresight::ui::CalibrateRequest& request);
+
+ signals:
+  void progress(const QString& stage, double fraction);
+  void loaded(std::shared_ptr<const boresight::ui::LoadedFlight> flight);
+  void detected(std::shared_ptr<const boresight::ui::PlaneSet> planes);
+  void solverIteration(int outer_iteration, const boresight::SolverIteration& iteration);
+  void outerIteration(const boresight::OuterIteration& iteration);
+  void calibrated(std::shared_ptr<const boresight::CalibrationResult> result);
+  void cancelled(const QString& what);
+  // `what` names the job; `message` says what went wrong and what to do.
+  void failed(const QString& what, const QString& message);
+
+ private:
+  std::atomic<bool> cancel_{false};
+};
+
+}  // namespace boresight::ui
+
+Q_DECLARE_METATYPE(boresight::ui::LoadRequest)
+Q_DECLARE_METATYPE(boresight::ui::DetectRequest)
+Q_DECLARE_METATYPE(boresight::ui::CalibrateRequest)
