@@ -153,7 +153,57 @@ void Report(ProgressSink* progress, const std::string& stage, double fraction) {
   if (progress->IsCancelRequested()) throw Cancelled{};
 }
 
+Extrinsics ReadExtrinsics(const YAML::Node& node, const std::string& path, const std::string& key) {
+  if (!node || !node.IsMap()) throw Error(FileErrorMessage(path, "missing map '" + key + "'"));
+  Extrinsics e;
+  for (int i = 0; i < 6; ++i) {
+    const YAML::Node value = node[Extrinsics::ParameterName(i)];
+    try {
+      if (!value) throw YAML::Exception(YAML::Mark::null_mark(), "missing");
+      e[i] = value.as<double>();
+    } catch (const YAML::Exception&) {
+      throw Error(FileErrorMessage(
+          path, "'" + key + "." + Extrinsics::ParameterName(i) + "' is missing or not a number"));
+    }
+  }
+  return e;
+}
+
 }  // namespace
+
+SimulationTruth ReadSimulationTruth(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(ReadWholeFile(path));
+  } catch (const YAML::Exception& e) {
+    throw Error(FileErrorMessage(path, std::string("not valid YAML: ") + e.what()));
+  }
+  if (!root.IsMap()) throw Error(FileErrorMessage(path, "not a truth.yaml (no top-level map)"));
+  SimulationTruth truth;
+  truth.body_from_lidar = ReadExtrinsics(root["body_from_lidar"], path, "body_from_lidar");
+  truth.initial_body_from_lidar =
+      ReadExtrinsics(root["initial_body_from_lidar"], path, "initial_body_from_lidar");
+  const YAML::Node simulation = root["simulation"];
+  if (!simulation || !simulation.IsMap()) {
+    throw Error(FileErrorMessage(path, "missing map 'simulation'"));
+  }
+  for (const auto& item : simulation) {
+    const std::string key = item.first.as<std::string>();
+    if (!item.second.IsScalar()) {
+      throw Error(FileErrorMessage(path, "'simulation." + key + "' is not a scalar"));
+    }
+    try {
+      SetSimulationKnob(key, item.second.as<std::string>(), &truth.options);
+    } catch (const Error& e) {
+      throw Error(FileErrorMessage(path, e.what()));
+    }
+  }
+  truth.options.Check();
+  const SimulationTimeBase base = TimeBase(truth.options);
+  truth.gps_week = base.gps_week;
+  truth.start_gps_sow = base.start_gps_sow;
+  return truth;
+}
 
 std::string SimulationSummary::BriefReport() const {
   std::ostringstream out;
@@ -264,7 +314,7 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
 
   Vlp16DataPacket packet;
   for (std::int64_t k = 0; k < packet_count; ++k) {
-    if (k % 2000 == 0) {
+    if (k % 256 == 0) {
       Report(progress, "simulating lidar.pcap", 0.9 * static_cast<double>(k) / packet_count);
     }
     const std::int64_t stamp_unix_us =

@@ -136,6 +136,17 @@ struct SimulationSummary {
   std::string BriefReport() const;
 };
 
+// What truth.yaml holds, read back: the extrinsics and the options that reproduce the run.
+struct SimulationTruth {
+  Extrinsics body_from_lidar;          // the truth
+  Extrinsics initial_body_from_lidar;  // the guess written into flight.yaml
+  SimulationOptions options;           // every knob of the run
+  int gps_week = 0;
+  double start_gps_sow = 0.0;  // GPS seconds of week at flight time 0
+};
+// Reads truth.yaml. Throws Error naming the file and the key that is missing or wrong.
+SimulationTruth ReadSimulationTruth(const std::string& truth_yaml_path);
+
 // Simulates the flight and writes the four files into out_dir (created if missing). Same
 // options -> byte-identical files. Throws Error for bad options or I/O failures and
 // Cancelled when `progress` asks to stop (no partial files are left under the final names).

@@ -105,6 +105,62 @@ TEST_F(SimulatedFlightTest, TruthYamlHasTheTruthAndEveryKnob) {
   }
 }
 
+TEST_F(SimulatedFlightTest, TruthYamlReadsBackAndReproducesTheRun) {
+  const SimulationTruth truth = ReadSimulationTruth(summary_->truth_path);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(truth.body_from_lidar[i], options_->truth_body_from_lidar[i]);
+    EXPECT_EQ(truth.initial_body_from_lidar[i], options_->initial_body_from_lidar[i]);
+  }
+  const auto a = SimulationKnobs(*options_), b = SimulationKnobs(truth.options);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].value, b[i].value) << a[i].name;
+  EXPECT_EQ(truth.start_gps_sow, TimeBase(*options_).start_gps_sow);
+  // A shortened copy of the run made from truth.yaml alone matches the original's start.
+  SimulationOptions again = truth.options;
+  again.max_duration_s = 0.2;
+  SimulationOptions original = *options_;
+  original.max_duration_s = 0.2;
+  EXPECT_EQ(Sha256OfFile(SimulateFlight(again, FreshDir("from_truth")).pcap_path),
+            Sha256OfFile(SimulateFlight(original, FreshDir("from_options")).pcap_path));
+  // Bad truth files name the file and the key.
+  const std::string bad = (fs::current_path() / "bad_truth.yaml").string();
+  WriteFileAtomically(bad, "body_from_lidar: {roll_deg: 1}\n");
+  try {
+    ReadSimulationTruth(bad);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("bad_truth.yaml"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("body_from_lidar.pitch_deg"));
+  }
+  std::string text = ReadWholeFile(summary_->truth_path);
+  text.replace(text.find("  seed: 1\n"), 10, "  seed: 1\n  bogus_knob: 3\n");
+  WriteFileAtomically(bad, text);
+  EXPECT_THROW(ReadSimulationTruth(bad), Error);
+}
+
+TEST(SimulatorTest, FlightAcrossTheTopOfTheHourKeepsContinuousTimes) {
+  SimulationOptions options = SmallFlight();
+  options.start_utc = "2026-06-15T10:59:59Z";
+  options.max_duration_s = 2.0;
+  const SimulationSummary summary = SimulateFlight(options, FreshDir("top_of_hour"));
+  const SimulationTimeBase base = TimeBase(options);
+  auto reader = OpenLidarReader(summary.pcap_path, LidarReaderOptions{});
+  LidarPoints batch;
+  double previous = -1.0, first = -1.0, last = -1.0;
+  while (reader->ReadBatch(&batch)) {
+    for (const LidarPoint& point : batch) {
+      if (first < 0) first = point.time_gps_sow;
+      // Half of each rotation looks at the sky; a wrap of the hour would jump by 3600 s.
+      if (previous >= 0) {
+        ASSERT_LT(std::abs(point.time_gps_sow - previous), 0.1);
+      }
+      previous = last = point.time_gps_sow;
+    }
+  }
+  EXPECT_NEAR(first, base.start_gps_sow, 0.01);
+  EXPECT_NEAR(last, base.start_gps_sow + 2.0, 0.01);
+}
+
 // Walks the pcap by hand (independently of the project's reader).
 TEST_F(SimulatedFlightTest, PacketsHaveTheVlp16StructureAndRates) {
   const std::string bytes = ReadWholeFile(summary_->pcap_path);
