@@ -80,17 +80,23 @@ Trajectory::Trajectory(std::vector<NavRecord> records, std::string source_name,
 
 Geodetic Trajectory::CentreOf(const std::vector<NavRecord>& records) {
   if (records.empty()) throw Error("Trajectory::CentreOf: no records");
-  Geodetic lo = records.front().position, hi = lo;
+  // Longitudes relative to the first record, so a flight across the antimeridian (+-180 deg)
+  // is centred where it is, not on the other side of the Earth.
+  const double lon0 = records.front().position.longitude_rad;
+  Geodetic lo{records.front().position.latitude_rad, 0.0, records.front().position.height_m};
+  Geodetic hi = lo;
   for (const NavRecord& r : records) {
+    const double lon = WrapAngleRad(r.position.longitude_rad - lon0);
     lo.latitude_rad = std::min(lo.latitude_rad, r.position.latitude_rad);
-    lo.longitude_rad = std::min(lo.longitude_rad, r.position.longitude_rad);
+    lo.longitude_rad = std::min(lo.longitude_rad, lon);
     lo.height_m = std::min(lo.height_m, r.position.height_m);
     hi.latitude_rad = std::max(hi.latitude_rad, r.position.latitude_rad);
-    hi.longitude_rad = std::max(hi.longitude_rad, r.position.longitude_rad);
+    hi.longitude_rad = std::max(hi.longitude_rad, lon);
     hi.height_m = std::max(hi.height_m, r.position.height_m);
   }
   return Geodetic{0.5 * (lo.latitude_rad + hi.latitude_rad),
-                  0.5 * (lo.longitude_rad + hi.longitude_rad), 0.5 * (lo.height_m + hi.height_m)};
+                  WrapAngleRad(lon0 + 0.5 * (lo.longitude_rad + hi.longitude_rad)),
+                  0.5 * (lo.height_m + hi.height_m)};
 }
 
 void Trajectory::Build() {

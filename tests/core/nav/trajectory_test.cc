@@ -181,6 +181,19 @@ TEST(TrajectoryTest, DefaultOriginIsTheCentre) {
   EXPECT_LT(first.position_in_local_m(0).norm(), 1e-6);
 }
 
+TEST(TrajectoryTest, CentreAcrossTheAntimeridian) {
+  NavRecord a = Record(0.0, 0, 0, 90), b = Record(0.1, 0, 0, 90);
+  a.position.longitude_rad = DegToRad(179.999);
+  b.position.longitude_rad = DegToRad(-179.997);
+  const Geodetic centre = Trajectory::CentreOf({a, b});
+  // Half-way between 179.999 E and 179.997 W: 180.001 E = 179.999 W.
+  EXPECT_NEAR(RadToDeg(centre.longitude_rad), -179.999, 1e-9);
+  const Trajectory trajectory({a, b}, "antimeridian.out");
+  EXPECT_LT(trajectory.position_in_local_m(0).norm(), 200.0);
+  EXPECT_NEAR(trajectory.position_in_local_m(1).x() - trajectory.position_in_local_m(0).x(),
+              DegToRad(0.004) * 6.39e6 * std::cos(kOrigin.latitude_rad), 2.0);
+}
+
 TEST(TrajectoryTest, CursorMatchesRandomAccess) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
