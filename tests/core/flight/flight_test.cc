@@ -243,6 +243,25 @@ TEST_F(FlightTest, LoadThroughput) {
   RecordProperty("load_points_per_second", std::to_string(1e7 / seconds));
 }
 
+TEST_F(FlightTest, LoadsANovatelAsciiTrajectory) {
+  {
+    std::ofstream text(folder_ / "trajectory.txt");
+    text << "GPSTime Latitude Longitude H-Ell Roll Pitch Heading\n";
+    for (int i = 0; i <= 100; ++i) {
+      text << 1000.0 + 0.1 * i << " 41.0 " << -8.0 + 1e-5 * i << " 100.0 0.5 1.5 90.0\n";
+    }
+  }
+  std::ofstream(folder_ / "ascii.yaml")
+      << "boresight_flight: 1\nlidar: {path: lidar.pcap, format: velodyne-pcap}\n"
+         "trajectory: {path: trajectory.txt, format: novatel-ascii}\n";
+  const FlightManifest manifest = LoadFlightManifest((folder_ / "ascii.yaml").string());
+  const Trajectory trajectory = LoadTrajectory(manifest.trajectory);
+  EXPECT_EQ(trajectory.size(), 101u);
+  EXPECT_DOUBLE_EQ(trajectory.end_time(), 1010.0);
+  EXPECT_NEAR(RadToDeg(trajectory.heading_rad(50)), 90.0, 1e-12);
+  EXPECT_TRUE(trajectory.gaps().empty());
+}
+
 TEST_F(FlightTest, OptionsAreChecked) {
   LoadFlightOptions options;
   options.decimation = 0;
