@@ -301,12 +301,12 @@ SimulationOptions ScenarioOptions(const std::string& name) {
       o.urban.building_count = 7;
       o.urban.pole_count = 4;
       o.urban.tree_count = 8;
-      o.line_length_m = 50.0;
+      o.line_length_m = 90.0;
       o.height_m = 35.0;
       o.height_step_m = 25.0;
-      o.lateral_offset_m = 40.0;
-      o.path.speed_mps = 8.0;
-      o.path.turn_radius_m = 8.0;
+      o.lateral_offset_m = 50.0;
+      o.path.speed_mps = 10.0;
+      o.path.turn_radius_m = 10.0;
       o.truth_body_from_lidar = MakeExtrinsics(88.8, 1.4, 91.1, 0.08, 0.05, 0.15);
       o.initial_body_from_lidar = MakeExtrinsics(90.0, 0.0, 90.0, 0.05, 0.02, 0.12);
     }
@@ -366,20 +366,20 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
   // changes of height happen on the longer transits (climbs stay gentle).
   //   recommended: A1/A2 opposite pair at h1, C1/C2 perpendicular pair at h3, B1/B2 opposite
   //                pair at h2, D1 same heading as A1 and B1 with a large lateral offset (h3);
-  //   demo:        A1/A2 at h1, C1 perpendicular at h3, B1 at h2 (opposite to A2),
-  //                D1 same heading as A2 with a large lateral offset (h3).
+  //   demo:        A1/A2 opposite pair at h1, C1 perpendicular at h3, D1 at h2 opposite to A1
+  //                and with the heading of A2, laterally offset.
   const bool full = o.pattern == "recommended";
-  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h1));            // A1
-  lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h1));            // A2
-  lines.push_back(Line(c - half * n + r * u, c + half * n + r * u, h3));            // C1
-  if (full) lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3));  // C2
-  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2));            // B1
-  if (full) lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2));  // B2
+  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h1));  // A1
+  lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h1));  // A2
+  lines.push_back(Line(c - half * n + r * u, c + half * n + r * u, h3));  // C1
   const Vector2d d = c + o.lateral_offset_m * n;
   if (full) {
-    lines.push_back(Line(d - half * u, d + half * u, h3));  // D1, heading u
+    lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3));  // C2
+    lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2));  // B1
+    lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2));  // B2
+    lines.push_back(Line(d - half * u, d + half * u, h3));                  // D1, heading u
   } else {
-    lines.push_back(Line(d + half * u, d - half * u, h3));  // D1, heading -u
+    lines.push_back(Line(d + half * u, d - half * u, h2));  // D1, heading -u
   }
   return lines;
 }
