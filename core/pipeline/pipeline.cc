@@ -312,6 +312,27 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
   result.estimate = current;
   result.usable = result.solve.usable;
   result.message = result.usable ? result.solve.message : "solver failed: " + result.solve.message;
+  // A solve that does not determine the angles, or lands far from any plausible mounting, is
+  // no calibration (it would look like one).
+  if (result.usable) {
+    std::string why;
+    for (int i = 0; i < 3; ++i) {
+      if (!options.solver.fixed[i] && !result.solve.observability.parameters[i].determined) {
+        why += result.solve.observability.parameters[i].advice + " ";
+      }
+    }
+    const double lever = std::sqrt(current.x_m * current.x_m + current.y_m * current.y_m +
+                                   current.z_m * current.z_m);
+    if (lever > 10.0) why += "the lever arm came out " + std::to_string(lever) + " m long. ";
+    if (result.solve.residuals_after.rms_m > 3.0 * options.planes.distance_threshold_m) {
+      why += "the point-to-plane residuals stay large (rms " +
+             std::to_string(result.solve.residuals_after.rms_m) + " m). ";
+    }
+    if (!why.empty()) {
+      result.usable = false;
+      result.message = "the solve did not converge to a trustworthy calibration: " + why;
+    }
+  }
   Stopwatch report_watch;
   result.line_pairs = Separations(clouds, last_planes, last_association, initial, current);
   result.timings.push_back({"detect planes", detect_s});
