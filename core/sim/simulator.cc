@@ -276,8 +276,11 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
 
   VelodynePcapWriter pcap(summary.pcap_path);
   std::int64_t next_position = 0;
-  auto lidar_to_true_s = [&](double lidar_unix_us) {
-    return (lidar_unix_us - static_cast<double>(start_unix_us)) * 1e-6 - options.clock_offset_s;
+  // Flight time of a LiDAR-clock instant (whole microseconds + a fraction, kept apart so that
+  // no precision is lost to the size of Unix times).
+  auto lidar_to_true_s = [&](std::int64_t lidar_unix_us, double extra_us) {
+    return (static_cast<double>(lidar_unix_us - start_unix_us) + extra_us) * 1e-6 -
+           options.clock_offset_s;
   };
   // Writes the position packets due up to (and including) lidar-clock time `until_us`.
   auto write_position_packets = [&](std::int64_t until_us) {
@@ -287,7 +290,7 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
       if (at_us > until_us) return;
       // The fix of the last PPS (whole UTC second on the LiDAR clock).
       const std::int64_t pps_s = FloorDiv(at_us, 1000000);
-      const double pps_true_s = lidar_to_true_s(static_cast<double>(pps_s) * 1e6);
+      const double pps_true_s = lidar_to_true_s(pps_s * 1000000, 0.0);
       const TruePose pose = path.Evaluate(pps_true_s);
       const Geodetic geo = frame.GeodeticFromLocal(pose.position_local_m);
       GprmcFix fix;
@@ -324,8 +327,7 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
     for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
       Vlp16Block& block = packet.blocks[b];
       for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
-        const double t =
-            lidar_to_true_s(static_cast<double>(stamp_unix_us) + firing_offset_us[b][c]);
+        const double t = lidar_to_true_s(stamp_unix_us, firing_offset_us[b][c]);
         double azimuth_deg = std::fmod(options.start_azimuth_deg + spin_deg_per_s * t, 360.0);
         if (azimuth_deg < 0) azimuth_deg += 360.0;
         if (c == 0) {
