@@ -86,6 +86,23 @@ struct SimulationOptions {
   void Check() const;  // throws Error explaining a bad option
 };
 
+// The built-in scenarios (body_from_lidar as roll, pitch, yaw deg / x, y, z m):
+//   thesis              Ferreira 2018 sec. 6.1.1: planes3, one line flown both ways at 30 m,
+//                       UAV roll 0, pitch 10, headings atan2(-5, 3) and atan2(5, -3), 5 m/s.
+//                       truth 5, 77, 95 / 0.05, 0.10, 0.30; initial 0, 75, 90 / 0, 0, 0.36.
+//   thesis-two-heights  the same with the return pass 10 m higher (sec. 6.1.3).
+//   recommended         urban 200 m block; A1/A2 opposite pair at 40 m, C1/C2 perpendicular
+//                       pair at 55 m, B1/B2 opposite pair at 70 m, D1 with A1's heading 60 m
+//                       to the side (55 m); 150 m lines at 6 m/s, 12 m turns, pitch -3; about
+//                       4.2 min. VLP-16 on its side, spin axis along the body's forward axis
+//                       (nominal roll 90, pitch 0, yaw 90: the scan sweeps across the track):
+//                       truth 91.3, -1.8, 88.6 / 0.12, -0.04, 0.21;
+//                       initial 90, 0, 90 / 0.10, 0.00, 0.18.
+//   demo                urban 120 m block; A1/A2 opposite pair at 35 m, C1 perpendicular at
+//                       47.5 m, D1 with A2's heading 50 m to the side at 60 m; 90 m lines at
+//                       10 m/s, 10 m turns; about 58 s. Same mount:
+//                       truth 88.8, 1.4, 91.1 / 0.08, 0.05, 0.15;
+//                       initial 90, 0, 90 / 0.05, 0.02, 0.12.
 // Names of the built-in scenarios: thesis, thesis-two-heights, recommended, demo.
 std::vector<std::string> ScenarioNames();
 // The options of a scenario. Throws Error listing the known names for an unknown one.
