@@ -44,12 +44,11 @@ using testing::GreyStdDev;
 using testing::Pump;
 using testing::WaitUntil;
 
-// The suite's demo: the "demo" scenario shortened so the whole executable stays well under
-// three minutes on two cores.
+// The suite's demo: the "demo" scenario with its own noise seed (the scenario is already small:
+// the whole executable stays under three minutes on two cores).
 SimulationOptions SmallDemo() {
   SimulationOptions options = ScenarioOptions("demo");
   options.seed = 7;
-  options.scale = 0.6;
   return options;
 }
 
@@ -78,10 +77,10 @@ class StudioTest : public ::testing::Test {
     FlightSessionModel* model = window_->model();
     model->SetDemoSimulation(SmallDemo(), "test-demo");
     model->OpenDemo();
-    load_ok_ = WaitUntil([&] { return model->has_flight() && Idle(model); }, 120000);
+    load_ok_ = WaitUntil([&] { return Idle(model); }, 120000) && model->has_flight();
     // The automatic plane detection after loading.
-    planes_ok_ = load_ok_ && WaitUntil([&] { return model->planes() != nullptr && Idle(model); },
-                                       60000);
+    planes_ok_ = load_ok_ && WaitUntil([&] { return Idle(model); }, 60000) &&
+                 model->planes() != nullptr;
   }
   static void TearDownTestSuite() {
     delete window_;
@@ -98,12 +97,11 @@ class StudioTest : public ::testing::Test {
   // Runs a calibration to its end; returns false on timeout.
   bool RunCalibrationToEnd() {
     bool finished = false;
-    QMetaObject::Connection c = QObject::connect(model(), &FlightSessionModel::calibrationFinished,
-                                                 [&] { finished = true; });
+    QObject guard;  // disconnects the lambda when this scope ends
+    QObject::connect(model(), &FlightSessionModel::calibrationFinished, &guard,
+                     [&] { finished = true; });
     model()->RunCalibration();
-    const bool ok = WaitUntil([&] { return finished && Idle(model()); }, 120000);
-    QObject::disconnect(c);
-    return ok;
+    return WaitUntil([&] { return finished && Idle(model()); }, 120000);
   }
 
   static MainWindow* window_;
@@ -226,11 +224,10 @@ TEST_F(StudioTest, ManualDecisionsChangeTheAssociation) {
 TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
   ConvergenceChart* chart = window_->convergence_chart();
   int iterations_seen = 0;
-  QMetaObject::Connection c = QObject::connect(
-      model(), &FlightSessionModel::solverIteration,
-      [&](int, const SolverIteration&) { ++iterations_seen; });
+  QObject guard;
+  QObject::connect(model(), &FlightSessionModel::solverIteration, &guard,
+                   [&](int, const SolverIteration&) { ++iterations_seen; });
   ASSERT_TRUE(RunCalibrationToEnd()) << window_->last_message().toStdString();
-  QObject::disconnect(c);
   const CalibrationResult* result = model()->result();
   ASSERT_NE(result, nullptr);
   EXPECT_TRUE(result->usable) << result->message;
@@ -262,23 +259,31 @@ TEST_F(StudioTest, CancelStopsARunWithinASecond) {
   ASSERT_TRUE(Idle(model()));
   const std::shared_ptr<const CalibrationResult> previous = model()->shared_result();
   bool cancelled = false;
-  QMetaObject::Connection c = QObject::connect(model(), &FlightSessionModel::jobCancelled,
-                                               [&](const QString&) { cancelled = true; });
+  int iterations_after_cancel = 0;
+  QObject guard;
+  QObject::connect(model(), &FlightSessionModel::jobCancelled, &guard,
+                   [&](const QString&) { cancelled = true; });
   model()->RunCalibration();
   ASSERT_EQ(model()->job(), FlightSessionModel::Job::kCalibrating);
   Pump(400);  // let it get going
+  ASSERT_TRUE(model()->busy()) << "the run ended before it could be cancelled";
   QElapsedTimer timer;
   timer.start();
   model()->Cancel();
-  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 5000));
-  const qint64 ms = timer.elapsed();
-  QObject::disconnect(c);
-  std::printf("cancel took %lld ms\n", static_cast<long long>(ms));
-  EXPECT_LT(ms, 1000);
-  // Either the run was cancelled or it finished first on a fast machine; the GUI is idle.
-  if (cancelled) {
-    EXPECT_EQ(model()->shared_result(), previous);
-  }
+  const qint64 ui_ms = timer.elapsed();
+  QObject::connect(model(), &FlightSessionModel::solverIteration, &guard,
+                   [&](int, const SolverIteration&) { ++iterations_after_cancel; });
+  EXPECT_TRUE(Idle(model()));
+  EXPECT_TRUE(cancelled);
+  // The worker itself stops at the core's next cancellation check.
+  ASSERT_TRUE(WaitUntil([&] { return model()->last_worker_stop_ms() >= 0; }, 10000));
+  std::printf("cancel: GUI idle after %lld ms, worker stopped after %.0f ms\n",
+              static_cast<long long>(ui_ms), model()->last_worker_stop_ms());
+  EXPECT_LT(ui_ms, 100);
+  EXPECT_LT(model()->last_worker_stop_ms(), 1000.0);
+  // Nothing of the cancelled run reaches the GUI; the previous result stays.
+  EXPECT_EQ(iterations_after_cancel, 0);
+  EXPECT_EQ(model()->shared_result(), previous);
 }
 
 TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
@@ -334,8 +339,10 @@ TEST_F(StudioTest, SessionSavesAndReopens) {
   reopened.show();
   reopened.OpenPath(path);
   FlightSessionModel* m = reopened.model();
-  ASSERT_TRUE(WaitUntil([&] { return m->has_flight() && m->planes() && Idle(m); }, 120000))
-      << reopened.last_message().toStdString();
+  ASSERT_TRUE(WaitUntil([&] { return m->busy(); }, 2000));
+  ASSERT_TRUE(WaitUntil([&] { return Idle(m); }, 60000));  // loading
+  ASSERT_TRUE(WaitUntil([&] { return Idle(m); }, 60000));  // plane detection
+  ASSERT_TRUE(m->has_flight() && m->planes()) << reopened.last_message().toStdString();
   EXPECT_DOUBLE_EQ(m->options().planes.distance_threshold_m, 0.081);
   EXPECT_NEAR(m->extrinsics().z_m, extrinsics.z_m, 1e-12);
   ASSERT_EQ(m->manual().excluded.size(), 1u);

@@ -44,15 +44,19 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   worker_ = new SessionWorker();
   worker_->moveToThread(thread_);
   connect(thread_, &QThread::finished, worker_, &QObject::deleteLater);
-  connect(worker_, &SessionWorker::progress, this, &FlightSessionModel::progress);
+  connect(worker_, &SessionWorker::progress, this,
+          [this](int job, const QString& stage, double fraction) {
+            if (IsCurrent(job)) emit progress(stage, fraction);
+          });
   connect(worker_, &SessionWorker::loaded, this, &FlightSessionModel::OnLoaded);
   connect(worker_, &SessionWorker::detected, this, &FlightSessionModel::OnDetected);
   connect(worker_, &SessionWorker::calibrated, this, &FlightSessionModel::OnCalibrated);
-  connect(worker_, &SessionWorker::solverIteration, this, [this](int outer, SolverIteration it) {
-    if (job_ == Job::kCalibrating) emit solverIteration(outer, it);
-  });
-  connect(worker_, &SessionWorker::outerIteration, this, [this](OuterIteration it) {
-    if (job_ == Job::kCalibrating) emit outerIteration(it);
+  connect(worker_, &SessionWorker::solverIteration, this,
+          [this](int job, int outer, SolverIteration it) {
+            if (IsCurrent(job)) emit solverIteration(outer, it);
+          });
+  connect(worker_, &SessionWorker::outerIteration, this, [this](int job, OuterIteration it) {
+    if (IsCurrent(job)) emit outerIteration(it);
   });
   connect(worker_, &SessionWorker::failed, this, &FlightSessionModel::OnFailed);
   connect(worker_, &SessionWorker::cancelled, this, &FlightSessionModel::OnCancelled);
@@ -107,7 +111,7 @@ void FlightSessionModel::OpenFlight(const QString& manifest_path) {
   request.manifest_path = QFileInfo(manifest_path).absoluteFilePath();
   request.options = options_;
   request.load = load_options_;
-  StartJob(Job::kLoading);
+  request.job = StartJob(Job::kLoading);
   QMetaObject::invokeMethod(worker_, "Load", Qt::QueuedConnection,
                             Q_ARG(boresight::ui::LoadRequest, request));
 }
@@ -125,22 +129,46 @@ void FlightSessionModel::OpenDemo() {
   request.simulation = demo_simulation_;
   request.options = options_;
   request.load = load_options_;
-  StartJob(Job::kLoading);
+  request.job = StartJob(Job::kLoading);
   QMetaObject::invokeMethod(worker_, "Load", Qt::QueuedConnection,
                             Q_ARG(boresight::ui::LoadRequest, request));
 }
 
-void FlightSessionModel::StartJob(Job job) {
+int FlightSessionModel::StartJob(Job job) {
   job_ = job;
+  ++job_id_;
+  emit jobChanged(job_);
+  return job_id_;
+}
+
+void FlightSessionModel::FinishJob() {
+  job_ = Job::kNone;
   emit jobChanged(job_);
 }
 
 void FlightSessionModel::Cancel() {
   if (!busy()) return;
+  static const char* kNames[] = {"", "Loading", "Plane detection", "Calibration"};
+  const QString what = tr(kNames[static_cast<int>(job_)]);
   worker_->Cancel();
+  cancelled_job_id_ = job_id_;
+  cancel_timer_.start();
+  last_worker_stop_ms_ = -1.0;
+  detection_pending_ = false;
+  pending_session_.reset();
+  FinishJob();
+  emit jobCancelled(what);
 }
 
-void FlightSessionModel::OnLoaded(std::shared_ptr<const LoadedFlight> flight) {
+void FlightSessionModel::OnWorkerStopped(int job) {
+  if (job == cancelled_job_id_ && last_worker_stop_ms_ < 0) {
+    last_worker_stop_ms_ = cancel_timer_.nsecsElapsed() * 1e-6;
+  }
+}
+
+void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> flight) {
+  OnWorkerStopped(job);
+  if (!IsCurrent(job)) return;
   flight_ = std::move(flight);
   planes_.reset();
   association_ = AssociationResult();
@@ -156,7 +184,7 @@ void FlightSessionModel::OnLoaded(std::shared_ptr<const LoadedFlight> flight) {
     manual_ = session->manual;
     result_ = session->result;
   }
-  StartJob(Job::kNone);
+  FinishJob();
   RebuildDisplay(/*reset_camera=*/true);
   emit flightLoaded();
   emit optionsChanged();
@@ -399,17 +427,19 @@ void FlightSessionModel::RequestDetection() {
   request.extrinsics = extrinsics_;
   request.options = options_;
   request.manual = manual_;
-  StartJob(Job::kDetecting);
+  request.job = StartJob(Job::kDetecting);
   QMetaObject::invokeMethod(worker_, "Detect", Qt::QueuedConnection,
                             Q_ARG(boresight::ui::DetectRequest, request));
 }
 
-void FlightSessionModel::OnDetected(std::shared_ptr<const PlaneSet> planes) {
+void FlightSessionModel::OnDetected(int job, std::shared_ptr<const PlaneSet> planes) {
+  OnWorkerStopped(job);
+  if (!IsCurrent(job)) return;
   planes_ = std::move(planes);
   association_ = planes_->association;
   selected_plane_ = -1;
   picked_planes_.clear();
-  StartJob(Job::kNone);
+  FinishJob();
   RefreshPlaneAttributes();
   emit planesChanged();
   emit displayChanged(false);
@@ -541,6 +571,7 @@ void FlightSessionModel::RunCalibration() {
       // The calibration detects planes itself: drop the preview detection.
       worker_->Cancel();
       detection_pending_ = false;
+      FinishJob();
     } else {
       emit errorOccurred(tr("Busy"), tr("Wait for the running job to finish, or cancel it."));
       return;
@@ -561,16 +592,17 @@ void FlightSessionModel::RunCalibration() {
   request.flight_name = flight_->name;
   request.inputs = flight_->inputs;
   for (const LineCloud& c : *flight_->clouds) request.lines.push_back(c.line);
-  StartJob(Job::kCalibrating);
+  request.job = StartJob(Job::kCalibrating);
   emit calibrationStarted();
   QMetaObject::invokeMethod(worker_, "Calibrate", Qt::QueuedConnection,
                             Q_ARG(boresight::ui::CalibrateRequest, request));
 }
 
-void FlightSessionModel::OnCalibrated(std::shared_ptr<const CalibrationResult> result) {
-  if (job_ != Job::kCalibrating) return;
+void FlightSessionModel::OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result) {
+  OnWorkerStopped(job);
+  if (!IsCurrent(job)) return;
   result_ = std::move(result);
-  StartJob(Job::kNone);
+  FinishJob();
   emit calibrationFinished();
   if (!result_->usable) {
     emit errorOccurred(tr("Calibration not usable"),
@@ -578,9 +610,11 @@ void FlightSessionModel::OnCalibrated(std::shared_ptr<const CalibrationResult> r
   }
 }
 
-void FlightSessionModel::OnFailed(const QString& what, const QString& message) {
+void FlightSessionModel::OnFailed(int job, const QString& what, const QString& message) {
+  OnWorkerStopped(job);
+  if (!IsCurrent(job)) return;
   const Job failed_job = job_;
-  StartJob(Job::kNone);
+  FinishJob();
   pending_session_.reset();
   QString advice;
   if (failed_job == Job::kLoading) {
@@ -592,12 +626,13 @@ void FlightSessionModel::OnFailed(const QString& what, const QString& message) {
   if (detection_pending_) RequestDetection();
 }
 
-void FlightSessionModel::OnCancelled(const QString& what) {
-  const bool was_detecting = job_ == Job::kDetecting;
-  StartJob(Job::kNone);
+void FlightSessionModel::OnCancelled(int job, const QString& what) {
+  OnWorkerStopped(job);
+  if (!IsCurrent(job)) return;
+  // Cancelled from elsewhere than Cancel() (the worker's flag was set for a replaced job).
+  FinishJob();
   pending_session_.reset();
   emit jobCancelled(what);
-  if (detection_pending_ && !was_detecting) RequestDetection();
 }
 
 // --- files -----------------------------------------------------------------------------------

@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include <QElapsedTimer>
 #include <QObject>
 #include <QString>
 
@@ -52,8 +53,11 @@ class FlightSessionModel : public QObject {
   // --- jobs --------------------------------------------------------------------------------
   Job job() const { return job_; }
   bool busy() const { return job_ != Job::kNone; }
-  // Stops the running job (any thread may be computing; the result is discarded).
+  // Stops the running job: the model is idle at once and drops the job's result; the worker
+  // stops at the core's next cancellation check.
   void Cancel();
+  // Time from the last Cancel() until the worker had really stopped, ms (-1: not yet known).
+  double last_worker_stop_ms() const { return last_worker_stop_ms_; }
 
   // --- state -------------------------------------------------------------------------------
   bool has_flight() const { return flight_ != nullptr; }
@@ -141,12 +145,16 @@ class FlightSessionModel : public QObject {
   void notice(const QString& message);
 
  private:
-  void StartJob(Job job);
-  void OnLoaded(std::shared_ptr<const LoadedFlight> flight);
-  void OnDetected(std::shared_ptr<const PlaneSet> planes);
-  void OnCalibrated(std::shared_ptr<const CalibrationResult> result);
-  void OnFailed(const QString& what, const QString& message);
-  void OnCancelled(const QString& what);
+  // Makes `job` the current job and returns its number (requests carry it).
+  int StartJob(Job job);
+  void FinishJob();
+  bool IsCurrent(int job) const { return job == job_id_ && job_ != Job::kNone; }
+  void OnLoaded(int job, std::shared_ptr<const LoadedFlight> flight);
+  void OnDetected(int job, std::shared_ptr<const PlaneSet> planes);
+  void OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result);
+  void OnFailed(int job, const QString& what, const QString& message);
+  void OnCancelled(int job, const QString& what);
+  void OnWorkerStopped(int job);
   void RebuildDisplay(bool reset_camera);
   void RefreshPlaneAttributes();
   void Reassociate();
@@ -156,6 +164,10 @@ class FlightSessionModel : public QObject {
   SessionWorker* worker_ = nullptr;
   QTimer* detect_timer_ = nullptr;
   Job job_ = Job::kNone;
+  int job_id_ = 0;
+  int cancelled_job_id_ = -1;
+  QElapsedTimer cancel_timer_;
+  double last_worker_stop_ms_ = -1.0;
   bool detection_pending_ = false;
   bool auto_detect_ = true;
 

@@ -19,28 +19,29 @@ namespace {
 // cancellation polls from the worker's flag.
 class SignalProgress : public CalibrationObserver {
  public:
-  SignalProgress(SessionWorker* worker, const std::atomic<bool>* cancel)
-      : worker_(worker), cancel_(cancel) {
+  SignalProgress(SessionWorker* worker, const std::atomic<bool>* cancel, int job)
+      : worker_(worker), cancel_(cancel), job_(job) {
     timer_.start();
   }
   void Update(const std::string& stage, double fraction) override {
     if (stage != last_stage_ || timer_.elapsed() >= 50 || fraction >= 1.0) {
       last_stage_ = stage;
       timer_.restart();
-      emit worker_->progress(QString::fromStdString(stage), fraction);
+      emit worker_->progress(job_, QString::fromStdString(stage), fraction);
     }
   }
   bool IsCancelRequested() const override { return cancel_->load(); }
   void OnSolverIteration(int outer_iteration, const SolverIteration& iteration) override {
-    emit worker_->solverIteration(outer_iteration, iteration);
+    emit worker_->solverIteration(job_, outer_iteration, iteration);
   }
   void OnOuterIteration(const OuterIteration& iteration) override {
-    emit worker_->outerIteration(iteration);
+    emit worker_->outerIteration(job_, iteration);
   }
 
  private:
   SessionWorker* worker_;
   const std::atomic<bool>* cancel_;
+  int job_;
   QElapsedTimer timer_;
   std::string last_stage_;
 };
@@ -83,7 +84,7 @@ SessionWorker::SessionWorker() = default;
 
 void SessionWorker::Load(const LoadRequest& request) {
   cancel_.store(false);
-  SignalProgress sink(this, &cancel_);
+  SignalProgress sink(this, &cancel_, request.job);
   const auto start = std::chrono::steady_clock::now();
   try {
     request.options.Check();
@@ -130,18 +131,18 @@ void SessionWorker::Load(const LoadRequest& request) {
     AddInput("calibration_xml", flight->manifest.lidar.calibration_xml, &flight_data->inputs);
     flight_data->flight = flight;
     flight_data->seconds = Seconds(start);
-    emit loaded(flight_data);
+    emit loaded(request.job, flight_data);
   } catch (const Cancelled&) {
-    emit cancelled(tr("Loading"));
+    emit cancelled(request.job, tr("Loading"));
   } catch (const std::exception& e) {
-    emit failed(tr("Loading %1").arg(QFileInfo(request.manifest_path).fileName()),
+    emit failed(request.job, tr("Loading %1").arg(QFileInfo(request.manifest_path).fileName()),
                 QString::fromStdString(e.what()));
   }
 }
 
 void SessionWorker::Detect(const DetectRequest& request) {
   cancel_.store(false);
-  SignalProgress sink(this, &cancel_);
+  SignalProgress sink(this, &cancel_, request.job);
   const auto start = std::chrono::steady_clock::now();
   try {
     request.options.planes.Check();
@@ -163,17 +164,17 @@ void SessionWorker::Detect(const DetectRequest& request) {
                   ". Clear them (Planes > Clear manual associations) or pick the planes again.";
     }
     set->seconds = Seconds(start);
-    emit detected(set);
+    emit detected(request.job, set);
   } catch (const Cancelled&) {
-    emit cancelled(tr("Plane detection"));
+    emit cancelled(request.job, tr("Plane detection"));
   } catch (const std::exception& e) {
-    emit failed(tr("Plane detection"), QString::fromStdString(e.what()));
+    emit failed(request.job, tr("Plane detection"), QString::fromStdString(e.what()));
   }
 }
 
 void SessionWorker::Calibrate(const CalibrateRequest& request) {
   cancel_.store(false);
-  SignalProgress sink(this, &cancel_);
+  SignalProgress sink(this, &cancel_, request.job);
   try {
     auto result = std::make_shared<CalibrationResult>(RunCalibrationOnClouds(
         *request.clouds, request.initial, request.options, request.manual, &sink));
@@ -181,14 +182,14 @@ void SessionWorker::Calibrate(const CalibrateRequest& request) {
     if (result->lines.empty()) result->lines = request.lines;
     if (result->inputs.empty()) result->inputs = request.inputs;
     if (sink.IsCancelRequested() && result->solve.cancelled) {
-      emit cancelled(tr("Calibration"));
+      emit cancelled(request.job, tr("Calibration"));
       return;
     }
-    emit calibrated(result);
+    emit calibrated(request.job, result);
   } catch (const Cancelled&) {
-    emit cancelled(tr("Calibration"));
+    emit cancelled(request.job, tr("Calibration"));
   } catch (const std::exception& e) {
-    emit failed(tr("Calibration"), QString::fromStdString(e.what()));
+    emit failed(request.job, tr("Calibration"), QString::fromStdString(e.what()));
   }
 }
 

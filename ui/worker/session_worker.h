@@ -18,7 +18,10 @@
 
 namespace boresight::ui {
 
+// Every request carries the model's job number; every signal answers with it, so results of
+// a job the user already cancelled are recognised and dropped.
 struct LoadRequest {
+  int job = 0;
   QString manifest_path;
   bool simulate_if_missing = false;  // the demo: simulate into the manifest's folder first
   SimulationOptions simulation;      // used when simulating
@@ -27,6 +30,7 @@ struct LoadRequest {
 };
 
 struct DetectRequest {
+  int job = 0;
   std::shared_ptr<const std::vector<LineCloud>> clouds;
   Extrinsics extrinsics;
   PipelineOptions options;
@@ -34,6 +38,7 @@ struct DetectRequest {
 };
 
 struct CalibrateRequest {
+  int job = 0;
   std::shared_ptr<const std::vector<LineCloud>> clouds;
   Extrinsics initial;
   PipelineOptions options;
@@ -57,15 +62,15 @@ class SessionWorker : public QObject {
   void Calibrate(const boresight::ui::CalibrateRequest& request);
 
  signals:
-  void progress(const QString& stage, double fraction);
-  void loaded(std::shared_ptr<const boresight::ui::LoadedFlight> flight);
-  void detected(std::shared_ptr<const boresight::ui::PlaneSet> planes);
-  void solverIteration(int outer_iteration, const boresight::SolverIteration& iteration);
-  void outerIteration(const boresight::OuterIteration& iteration);
-  void calibrated(std::shared_ptr<const boresight::CalibrationResult> result);
-  void cancelled(const QString& what);
+  void progress(int job, const QString& stage, double fraction);
+  void loaded(int job, std::shared_ptr<const boresight::ui::LoadedFlight> flight);
+  void detected(int job, std::shared_ptr<const boresight::ui::PlaneSet> planes);
+  void solverIteration(int job, int outer_iteration, const boresight::SolverIteration& iteration);
+  void outerIteration(int job, const boresight::OuterIteration& iteration);
+  void calibrated(int job, std::shared_ptr<const boresight::CalibrationResult> result);
+  void cancelled(int job, const QString& what);
   // `what` names the job; `message` says what went wrong and what to do.
-  void failed(const QString& what, const QString& message);
+  void failed(int job, const QString& what, const QString& message);
 
  private:
   std::atomic<bool> cancel_{false};
