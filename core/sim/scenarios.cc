@@ -218,7 +218,7 @@ void SimulationOptions::Check() const {
           "simulation: pattern must be thesis, recommended or demo (is '" + pattern + "')");
   Require(scene == "planes3" || scene == "urban",
           "simulation: scene must be planes3 or urban (is '" + scene + "')");
-  Require(scale > 0.0 && scale <= 100.0, "simulation: scale must be in (0, 100]");
+  Require(scale > 0.0 && scale <= 20.0, "simulation: scale must be in (0, 20]");
   Require(line_length_m * scale >= 2.0, "simulation: line_length_m * scale must be >= 2 m");
   Require(max_duration_s >= 0.0, "simulation: max_duration_s must be >= 0");
   Require(height_m > 2.0 && height_m < 1000.0, "simulation: height_m must be in (2, 1000) m");

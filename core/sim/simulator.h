@@ -39,7 +39,7 @@ struct SimulationOptions {
   std::string scene = "urban";          // planes3 | urban
   std::uint64_t seed = 1;               // noise (range, INS) random stream
   std::uint64_t scene_seed = 1;         // scene layout random stream (urban)
-  double scale = 1.0;                   // multiplies line lengths (and so duration, point count)
+  double scale = 1.0;                   // multiplies line lengths (duration, points), (0, 20]
   double max_duration_s = 0.0;          // > 0: stop the flight after this long, s
 
   // Line pattern (BuildFlightLines): lines through (centre_east_m, centre_north_m).
