@@ -386,23 +386,40 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
   records.reserve(static_cast<size_t>(last - first + 1));
   const double sigma_rp = DegToRad(options.ins_sigma_roll_pitch_deg);
   const double sigma_heading = DegToRad(options.ins_sigma_heading_deg);
+  // White noise, or a first-order Gauss-Markov process with the same sigma when a
+  // correlation time is given: e_k = phi e_{k-1} + sqrt(1 - phi^2) sigma w_k.
+  const double phi = options.ins_correlation_time_s > 0.0
+                         ? std::exp(-1.0 / (rate * options.ins_correlation_time_s))
+                         : 0.0;
+  const double innovation = std::sqrt(1.0 - phi * phi);
+  const double sigmas[6] = {options.ins_sigma_horizontal_m,
+                            options.ins_sigma_horizontal_m,
+                            options.ins_sigma_vertical_m,
+                            sigma_rp,
+                            sigma_rp,
+                            sigma_heading};
+  double noise[6];
+  for (int k = 0; k < 6; ++k) noise[k] = ins_rng.Gaussian(sigmas[k]);
   for (std::int64_t i = first; i <= last; ++i) {
     const double sow = static_cast<double>(i) / rate;
     const double t = sow - base.start_gps_sow;
     const TruePose pose = path.Evaluate(t);
     Eigen::Vector3d p = pose.position_local_m + bias.At(t);
-    p.x() += ins_rng.Gaussian(options.ins_sigma_horizontal_m);
-    p.y() += ins_rng.Gaussian(options.ins_sigma_horizontal_m);
-    p.z() += ins_rng.Gaussian(options.ins_sigma_vertical_m);
+    if (i > first) {
+      for (int k = 0; k < 6; ++k) {
+        noise[k] = phi * noise[k] + innovation * ins_rng.Gaussian(sigmas[k]);
+      }
+    }
+    p += Eigen::Vector3d(noise[0], noise[1], noise[2]);
     NavRecord r;
     r.time_gps_sow = sow;
     r.position = frame.GeodeticFromLocal(p);
     const Eigen::Matrix3d nav_from_local =
         frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad).transpose();
     const Eigen::Vector3d rph = RollPitchYawFromRotation(nav_from_local * pose.local_from_body);
-    r.roll_rad = rph[0] + ins_rng.Gaussian(sigma_rp);
-    r.pitch_rad = rph[1] + ins_rng.Gaussian(sigma_rp);
-    r.heading_rad = WrapAngleRad(rph[2] + ins_rng.Gaussian(sigma_heading));
+    r.roll_rad = rph[0] + noise[3];
+    r.pitch_rad = rph[1] + noise[4];
+    r.heading_rad = WrapAngleRad(rph[2] + noise[5]);
     r.wander_rad = 0.0;
     r.velocity_ned_mps = nav_from_local * pose.velocity_local_mps;
     r.acceleration_body_mps2 = pose.local_from_body.transpose() * pose.acceleration_local_mps2;

@@ -12,8 +12,9 @@
 //  - VLP-16: 16 lasers -15..+15 deg, Velodyne's firing timing table
 //    (core/lidar/velodyne_packet.h), rotation at spin_rate_hz, first hit along each ray within
 //    max_range_m, Gaussian range noise; no return from the sky;
-//  - INS: the true trajectory sampled at sbet_rate_hz, white noise on position and attitude,
-//    optional per-line position bias; velocities, accelerations and rates from the true motion;
+//  - INS: the true trajectory sampled at sbet_rate_hz, white noise on position and attitude
+//    (or, optionally, time-correlated noise of the same sigma), optional per-line position
+//    bias; velocities, accelerations and rates from the true motion;
 //  - clocks: LiDAR timestamps are "us past the UTC hour" on the LiDAR clock, which runs
 //    clock_offset_s ahead of GPS/INS time (so the correction a user would put into the
 //    manifest's time.lidar_time_offset_s is -clock_offset_s; the manifest written says 0).
@@ -66,6 +67,7 @@ struct SimulationOptions {
   double ins_sigma_vertical_m = 0.03;       // white noise on height, m
   double ins_sigma_roll_pitch_deg = 0.005;  // white noise on roll and pitch, deg
   double ins_sigma_heading_deg = 0.01;      // white noise on heading, deg
+  double ins_correlation_time_s = 0.0;      // 0: white noise; > 0: Gauss-Markov time constant, s
   double line_bias_sigma_m = 0.0;           // per-line constant position bias sigma (each axis), m
   double clock_offset_s = 0.0;              // LiDAR clock minus GPS time, s
 

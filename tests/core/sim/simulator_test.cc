@@ -451,6 +451,39 @@ TEST(SimulatorTest, ThesisPassSeesAllThreePlanes) {
   EXPECT_GT(on_y0, 3000u);
 }
 
+TEST(SimulatorTest, InsNoiseHasItsSigmaWhiteOrCorrelated) {
+  for (const double tau_s : {0.0, 0.2}) {
+    SimulationOptions options = SmallFlight(3);
+    options.max_duration_s = 2.0;
+    options.ins_correlation_time_s = tau_s;
+    options.sbet_rate_hz = 1000.0;
+    options.ins_sigma_vertical_m = 0.03;
+    const SimulationSummary summary = SimulateFlight(options, FreshDir("ins_noise"));
+    const std::vector<NavRecord> records = ReadSbet(summary.sbet_path);
+    const double true_height = options.ground_height_m + options.height_m;
+    std::vector<double> error, step;
+    for (size_t i = 0; i < records.size(); ++i) {
+      // The first line (and its extension before the start) is flown at one height; the
+      // curvature of the local frame adds well under a millimetre here.
+      if (records[i].time_gps_sow > TimeBase(options).start_gps_sow + 2.0) break;
+      error.push_back(records[i].position.height_m - true_height);
+      if (i > 0) step.push_back(error.back() - error[error.size() - 2]);
+    }
+    ASSERT_GT(error.size(), 2500u);
+    const double rms = Rms(error), step_rms = Rms(step);
+    std::cout << "tau " << tau_s << " s: height error RMS " << rms * 1000 << " mm, step RMS "
+              << step_rms * 1000 << " mm\n";
+    if (tau_s == 0.0) {
+      EXPECT_NEAR(rms, 0.03, 0.003);
+      EXPECT_NEAR(step_rms, 0.03 * std::sqrt(2.0), 0.005);  // independent samples
+    } else {
+      EXPECT_NEAR(rms, 0.03, 0.01);  // 3 s of a 0.2 s process: a loose check
+      // sqrt(2 (1 - phi)) sigma per 1 ms step: about 3 mm.
+      EXPECT_LT(step_rms, 0.005);
+    }
+  }
+}
+
 TEST(SimulatorTest, SameSeedGivesIdenticalFilesOtherSeedDifferent) {
   SimulationOptions options = SmallFlight(7);
   options.max_duration_s = 0.6;
