@@ -484,6 +484,36 @@ TEST(SimulatorTest, InsNoiseHasItsSigmaWhiteOrCorrelated) {
   }
 }
 
+TEST(SimulatorTest, LineBiasIsConstantOnEachLine) {
+  SimulationOptions options = SmallFlight(4);
+  options.max_duration_s = 8.0;  // lines 0 and 1 and the turn between them
+  options.ins_sigma_horizontal_m = options.ins_sigma_vertical_m = 0.0;
+  options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
+  options.line_bias_sigma_m = 0.1;
+  options.sbet_rate_hz = 50.0;
+  const SimulationSummary summary = SimulateFlight(options, FreshDir("line_bias"));
+  const FlightPath path = BuildFlightPath(options);
+  const SimulationTimeBase base = TimeBase(options);
+  const LocalTangentFrame frame(Geodetic{DegToRad(options.latitude_deg),
+                                         DegToRad(options.longitude_deg), options.ground_height_m});
+  Eigen::Vector3d bias[2];
+  for (int line = 0; line < 2; ++line) {
+    const LineInterval& interval = path.line_intervals()[line];
+    std::vector<Eigen::Vector3d> offsets;
+    for (const NavRecord& r : ReadSbet(summary.sbet_path)) {
+      const double t = r.time_gps_sow - base.start_gps_sow;
+      if (t < interval.start_s || t > interval.end_s) continue;
+      offsets.push_back(frame.LocalFromGeodetic(r.position) - path.Evaluate(t).position_local_m);
+    }
+    ASSERT_GT(offsets.size(), 50u);
+    for (const auto& o : offsets) EXPECT_LT((o - offsets.front()).norm(), 1e-6);
+    bias[line] = offsets.front();
+    EXPECT_GT(bias[line].norm(), 0.01);
+    EXPECT_LT(bias[line].norm(), 0.6);
+  }
+  EXPECT_GT((bias[0] - bias[1]).norm(), 0.01);
+}
+
 TEST(SimulatorTest, SameSeedGivesIdenticalFilesOtherSeedDifferent) {
   SimulationOptions options = SmallFlight(7);
   options.max_duration_s = 0.6;
