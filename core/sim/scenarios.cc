@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <functional>
 #include <sstream>
+#include <type_traits>
 
 #include "core/lidar/nmea.h"
 #include "core/sim/simulator.h"
