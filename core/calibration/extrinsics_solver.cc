@@ -78,12 +78,12 @@ struct PointToPlaneResidual {
 };
 
 struct LeverPriorResidual {
-  int component;
+  int component;  // 0..5 (roll..z); values in the solver's units (rad, m)
   double value_m;
   double weight;  // 1/m
   template <typename T>
   bool operator()(const T* extrinsics, T* residual) const {
-    residual[0] = (extrinsics[3 + component] - T(value_m)) * T(weight);
+    residual[0] = (extrinsics[component] - T(value_m)) * T(weight);
     return true;
   }
 };
@@ -211,6 +211,8 @@ void SolverOptions::Check() const {
   Require(max_sigma_lever_m > 0, "solver.max_sigma_lever_m must be > 0");
   Require(max_correlation > 0 && max_correlation <= 1, "solver.max_correlation must be in (0, 1]");
   Require(point_sigma_m > 0, "solver.point_sigma_m must be > 0");
+  Require(stabilizing_sigma_deg >= 0 && stabilizing_sigma_m >= 0,
+          "solver.stabilizing_sigma_deg and _m must be >= 0");
   for (int i = 0; i < 3; ++i) {
     const LeverArmPrior& p = lever_arm_prior[i];
     Require(!p.enabled || (p.sigma_m > 0 && std::isfinite(p.sigma_m) && std::isfinite(p.value_m)),
@@ -383,10 +385,18 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   for (int i = 0; i < 3; ++i) {
     const LeverArmPrior& prior = options.lever_arm_prior[i];
     if (!prior.enabled || options.fixed[3 + i]) continue;
-    priors.push_back({i, prior.value_m, options.point_sigma_m / prior.sigma_m});
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LeverPriorResidual, 1, 6>(
-                                 new LeverPriorResidual(priors.back())),
-                             nullptr, extrinsics);
+    priors.push_back({3 + i, prior.value_m, options.point_sigma_m / prior.sigma_m});
+  }
+  for (int i = 0; i < 6; ++i) {
+    const double sigma = i < 3 ? DegToRad(options.stabilizing_sigma_deg) : options.stabilizing_sigma_m;
+    if (options.fixed[i] || sigma <= 0) continue;
+    if (i >= 3 && options.lever_arm_prior[i - 3].enabled) continue;
+    priors.push_back({i, extrinsics[i], options.point_sigma_m / sigma});
+  }
+  for (const LeverPriorResidual& prior : priors) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<LeverPriorResidual, 1, 6>(new LeverPriorResidual(prior)),
+        nullptr, extrinsics);
   }
   std::vector<int> fixed_indices;
   for (int i = 0; i < 6; ++i) {
@@ -492,7 +502,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   result.sigma0_m = dof > 0 ? std::sqrt(weighted_sum2 / dof) : std::numeric_limits<double>::quiet_NaN();
   for (const LeverPriorResidual& p : priors) {
     // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).
-    h_ee(3 + p.component, 3 + p.component) += p.weight * p.weight;
+    const double unit = p.component < 3 ? kDegPerRad : 1.0;  // weight per deg for angles
+    h_ee(p.component, p.component) += p.weight * p.weight / (unit * unit);
   }
   Eigen::Matrix<double, 6, 6> schur = h_ee;
   std::vector<Eigen::Matrix3d> h_pp_inv(group_count);

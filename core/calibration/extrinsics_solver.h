@@ -60,6 +60,10 @@ struct SolverOptions {
   double max_sigma_lever_m = 0.03;               // larger 1 sigma: lever arm "not determined", m
   double max_correlation = 0.98;                 // |correlation| above which the pair is weak
   double point_sigma_m = 0.02;                   // expected point noise; weights the priors, m
+  // A weak prior on every free parameter at its initial value keeps directions the data do
+  // not determine from wandering (negligible where the data determine them); 0 = off.
+  double stabilizing_sigma_deg = 5.0;            // deg
+  double stabilizing_sigma_m = 0.2;              // m (about a tape measure's accuracy)
 
   void Check() const;
 };

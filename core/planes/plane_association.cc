@@ -151,6 +151,18 @@ AssociationResult AssociatePlanes(const std::vector<DetectedPlane>& planes,
         if (in_manual[i] || in_manual[j]) continue;
         const std::size_t ri = uf.Find(i), rj = uf.Find(j);
         if (ri == rj || conflicts(ri, rj) || conflicts(rj, ri)) continue;
+        // Complete linkage: every member of one set must be compatible with every member of
+        // the other, so that chains of near matches do not merge different planes.
+        bool compatible = true;
+        for (std::size_t u = 0; u < planes.size() && compatible; ++u) {
+          if (excluded[u] || uf.Find(u) != ri) continue;
+          for (std::size_t v = 0; v < planes.size() && compatible; ++v) {
+            if (excluded[v] || uf.Find(v) != rj) continue;
+            compatible = NormalAngleDeg(planes[u], planes[v]) <= options.max_normal_angle_deg &&
+                         PlaneSeparationM(planes[u], planes[v]) <= options.max_distance_m;
+          }
+        }
+        if (!compatible) continue;
         uf.parent[rj] = ri;
       }
     }

@@ -54,10 +54,18 @@ std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> MakeEstimator(
       return std::make_unique<pcl::LeastMedianSquares<P>>(model);
     case SacMethod::kMsac:
       return std::make_unique<pcl::MEstimatorSampleConsensus<P>>(model);
-    case SacMethod::kRransac:
-      return std::make_unique<pcl::RandomizedRandomSampleConsensus<P>>(model);
-    case SacMethod::kRmsac:
-      return std::make_unique<pcl::RandomizedMEstimatorSampleConsensus<P>>(model);
+    // PCL 1.13's randomized pretest draws a set of distinct indices in a loop that does not end
+    // on this platform for more than one point; a one-point pretest keeps it finite.
+    case SacMethod::kRransac: {
+      auto e = std::make_unique<pcl::RandomizedRandomSampleConsensus<P>>(model);
+      e->setFractionNrPretest(100.0 / std::max<std::size_t>(1, model->getIndices()->size()));
+      return e;
+    }
+    case SacMethod::kRmsac: {
+      auto e = std::make_unique<pcl::RandomizedMEstimatorSampleConsensus<P>>(model);
+      e->setFractionNrPretest(100.0 / std::max<std::size_t>(1, model->getIndices()->size()));
+      return e;
+    }
     case SacMethod::kMlesac:
       return std::make_unique<pcl::MaximumLikelihoodSampleConsensus<P>>(model);
     case SacMethod::kProsac:

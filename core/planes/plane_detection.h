@@ -26,7 +26,7 @@ struct PlaneDetectionOptions {
   int max_iterations = 500;               // sample consensus iterations per extracted plane
   int min_points = 30;                    // smaller planes (after splitting) are dropped
   int max_planes = 40;                    // per line
-  double voxel_size_m = 0.0;              // extra voxel downsampling before RANSAC, m; 0 = off
+  double voxel_size_m = 0.4;              // extra voxel downsampling before RANSAC, m; 0 = off
   double cluster_tolerance_m = 0.8;       // inliers closer than this are one connected piece, m
   double min_extent_m = 2.0;              // both in-plane extents must reach this, m
   double max_rms_m = 0.05;                // planes with larger refit RMS are dropped, m

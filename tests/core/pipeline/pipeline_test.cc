@@ -57,7 +57,9 @@ TEST(Pipeline, RecoversAnglesFromAWrongStartOnSyntheticFlight) {
     for (int i = 0; i < 6; ++i) {
       const double error = std::abs(result.estimate[i] - spec.truth[i]);
       EXPECT_LE(error, 3 * sigma[i] + 1e-9) << Extrinsics::ParameterName(i);
-      if (i < 3) EXPECT_LT(error, 0.01) << Extrinsics::ParameterName(i);
+      if (i < 3) {
+        EXPECT_LT(error, 0.01) << Extrinsics::ParameterName(i);
+      }
     }
     EXPECT_GT(observer.solver_iterations, 0);
     EXPECT_EQ(observer.outer_iterations, static_cast<int>(result.history.size()));

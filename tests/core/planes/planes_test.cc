@@ -1,0 +1,137 @@
+#include <cmath>
+#include <algorithm>
+#include <iostream>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "core/planes/plane_association.h"
+#include "core/planes/plane_detection.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+// Two flat roofs at the same height 10 m apart, a wall and a sloped face, with noise.
+std::vector<Eigen::Vector3d> MakeScene(unsigned seed, const Eigen::Vector3d& shift) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> noise(0, 0.01);
+  std::vector<Eigen::Vector3d> points;
+  auto patch = [&](const Eigen::Vector3d& corner, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int n) {
+    const Eigen::Vector3d normal = a.cross(b).normalized();
+    for (int i = 0; i < n; ++i) points.push_back(corner + u(rng) * a + u(rng) * b + noise(rng) * normal + shift);
+  };
+  patch({0, 0, 10}, {8, 0, 0}, {0, 8, 0}, 1500);    // roof A
+  patch({18, 0, 10}, {8, 0, 0}, {0, 8, 0}, 1500);   // roof B: same plane, 10 m away
+  patch({0, -5, 0}, {26, 0, 0}, {0, 0, 8}, 2000);   // wall y = -5
+  patch({0, 12, 0}, {26, 0, 0}, {0, 6, 6}, 2000);   // 45 deg slope
+  return points;
+}
+
+TEST(PlaneDetection, SplitsDisconnectedPiecesAndIsDeterministic) {
+  const auto points = MakeScene(1, Eigen::Vector3d::Zero());
+  PlaneDetectionOptions options;
+  options.voxel_size_m = 0.0;
+  const PlaneDetectionResult a = DetectPlanes(points, 3, options);
+  ASSERT_EQ(a.planes.size(), 4u) << a.BriefReport();
+  int horizontal = 0;
+  for (const DetectedPlane& p : a.planes) {
+    EXPECT_EQ(p.line_id, 3);
+    EXPECT_LT(p.rms_m, 0.02);
+    if (std::abs(p.normal_in_local.z()) > 0.99) {
+      ++horizontal;
+      EXPECT_NEAR(p.offset_m, 10.0, 0.01);
+      EXPECT_GT(p.extent_minor_m, 7.5);  // an 8 m square (principal axes may be diagonal)
+      EXPECT_LT(p.extent_major_m, 11.5);
+    }
+  }
+  EXPECT_EQ(horizontal, 2);
+  const PlaneDetectionResult b = DetectPlanes(points, 3, options);
+  ASSERT_EQ(b.planes.size(), a.planes.size());
+  for (std::size_t i = 0; i < a.planes.size(); ++i) {
+    EXPECT_EQ(a.planes[i].point_indices, b.planes[i].point_indices);
+    EXPECT_EQ(a.planes[i].offset_m, b.planes[i].offset_m);
+  }
+}
+
+TEST(PlaneDetection, EveryMethodFindsTheWall) {
+  const auto points = MakeScene(2, Eigen::Vector3d::Zero());
+  for (const char* name : {"RANSAC", "lmeds", "MSAC", "RRANSAC", "RMSAC", "MLESAC", "PROSAC"}) {
+    PlaneDetectionOptions options;
+    options.method = SacMethodFromString(name);
+    options.max_planes = 6;
+    // LMedS breaks down below 50 % inliers: give it a scene where the wall is the majority.
+    std::vector<Eigen::Vector3d> input = points;
+    if (options.method == SacMethod::kLmeds) {
+      input.assign(points.begin(), points.begin() + 1500);               // roof A
+      input.insert(input.end(), points.begin() + 3000, points.begin() + 5000);  // the wall
+    }
+    const PlaneDetectionResult r = DetectPlanes(input, 0, options);
+    bool wall = false;
+    for (const DetectedPlane& p : r.planes) wall = wall || std::abs(p.normal_in_local.y()) > 0.99;
+    EXPECT_TRUE(wall) << name << "\n" << r.BriefReport();
+  }
+  EXPECT_THROW(SacMethodFromString("hough"), Error);
+  PlaneDetectionOptions bad;
+  bad.distance_threshold_m = 0;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
+std::vector<DetectedPlane> TwoLines() {
+  PlaneDetectionOptions options;
+  auto a = DetectPlanes(MakeScene(3, Eigen::Vector3d::Zero()), 0, options).planes;
+  auto b = DetectPlanes(MakeScene(4, Eigen::Vector3d(0.05, 0.0, 0.03)), 1, options).planes;
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+TEST(PlaneAssociation, MatchesEachPlaneWithItsCounterpartOnly) {
+  const auto planes = TwoLines();
+  ASSERT_EQ(planes.size(), 8u);
+  const AssociationResult r = AssociatePlanes(planes, AssociationOptions());
+  ASSERT_EQ(r.groups.size(), 4u) << r.BriefReport();
+  for (const PlaneGroup& g : r.groups) {
+    ASSERT_EQ(g.members.size(), 2u);
+    EXPECT_EQ(g.LineCount(), 2);
+  }
+  EXPECT_TRUE(r.dropped.empty());
+}
+
+TEST(PlaneAssociation, ManualDecisionsTakePrecedence) {
+  const auto planes = TwoLines();
+  const AssociationResult automatic = AssociatePlanes(planes, AssociationOptions());
+  ASSERT_EQ(automatic.groups.size(), 4u);
+  ManualAssociations manual;
+  manual.excluded.push_back(automatic.groups[0].members[0]);
+  manual.splits.push_back(automatic.groups[1].members);
+  const AssociationResult r = AssociatePlanes(planes, AssociationOptions(), manual);
+  EXPECT_EQ(r.groups.size(), 2u) << r.BriefReport();
+  EXPECT_EQ(r.dropped.size(), 4u);
+  // A manual group of planes that would never match automatically.
+  ManualAssociations forced;
+  forced.groups.push_back({automatic.groups[2].members[0], automatic.groups[3].members[1]});
+  const AssociationResult f = AssociatePlanes(planes, AssociationOptions(), forced);
+  bool found = false;
+  for (const PlaneGroup& g : f.groups) found = found || (g.manual && g.members.size() == 2);
+  EXPECT_TRUE(found) << f.BriefReport();
+  ManualAssociations wrong;
+  wrong.excluded.push_back({7, 0});
+  EXPECT_THROW(AssociatePlanes(planes, AssociationOptions(), wrong), Error);
+}
+
+TEST(PlaneAssociation, TranslatesManualReferencesToRedetectedPlanes) {
+  const auto planes = TwoLines();
+  std::vector<DetectedPlane> renumbered = planes;
+  std::reverse(renumbered.begin(), renumbered.end());
+  for (std::size_t i = 0; i < renumbered.size(); ++i) renumbered[i].plane_index = 100 + static_cast<int>(i);
+  ManualAssociations manual;
+  manual.excluded.push_back({planes[0].line_id, planes[0].plane_index});
+  const ManualAssociations t = TranslateManualAssociations(manual, planes, renumbered);
+  ASSERT_EQ(t.excluded.size(), 1u);
+  EXPECT_EQ(t.excluded[0].line_id, planes[0].line_id);
+  EXPECT_EQ(t.excluded[0].plane_index, 100 + static_cast<int>(renumbered.size()) - 1);
+}
+
+}  // namespace
+}  // namespace boresight
