@@ -71,8 +71,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   view_bar->addSpacing(12);
   view_bar->addWidget(new QLabel(tr("Cloud with"), view_box));
   shown_extrinsics_ = new QComboBox(view_box);
-  shown_extrinsics_->addItem(tr("initial extrinsics (tuning)"));
+  shown_extrinsics_->addItem(tr("initial extrinsics"));
   shown_extrinsics_->addItem(tr("calibrated extrinsics"));
+  shown_extrinsics_->setToolTip(tr("Georeference the cloud with the initial (tuned) extrinsics "
+                                   "or with the last calibration: before / after."));
+  for (QComboBox* combo : {color_mode_, shown_extrinsics_}) {
+    combo->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    combo->setMinimumContentsLength(8);
+  }
   shown_extrinsics_->setEnabled(false);
   view_bar->addWidget(shown_extrinsics_);
   view_bar->addStretch(1);
@@ -93,6 +99,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   splitter->addWidget(tabs_);
   splitter->setStretchFactor(0, 3);
   splitter->setStretchFactor(1, 2);
+  splitter->setSizes({700, 480});
   setCentralWidget(splitter);
 
   // Left: the tuning panel.
@@ -100,6 +107,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   auto* scroll = new QScrollArea();
   scroll->setWidget(tuning_panel_);
   scroll->setWidgetResizable(true);
+  scroll->setMinimumWidth(320);
   auto* dock = new QDockWidget(tr("Tuning"), this);
   dock->setObjectName("tuningDock");
   dock->setWidget(scroll);
@@ -329,8 +337,17 @@ void MainWindow::OnCalibrationFinished() {
   OnJobChanged();
 }
 
+void MainWindow::SetColorMode(int mode) {
+  color_mode_->setCurrentIndex(color_mode_->findData(mode));
+  cloud_view_->SetColorMode(static_cast<ColorMode>(mode));
+}
+
 void MainWindow::ShowCalibratedCloud(bool calibrated) {
   const CalibrationResult* result = model_->result();
+  {
+    const QSignalBlocker block(shown_extrinsics_);
+    shown_extrinsics_->setCurrentIndex(calibrated && result != nullptr ? 1 : 0);
+  }
   if (calibrated && result != nullptr) {
     cloud_view_->UpdatePositions(model_->DisplayPositions(result->estimate));
   } else {

@@ -40,6 +40,8 @@ class MainWindow : public QMainWindow {
   void OpenInitial(const QString& path, bool demo);
   void OpenPath(const QString& path);  // a manifest (.yaml) or a session (.json)
 
+  // Colours the 3D view (and shows the choice in the view's combo box).
+  void SetColorMode(int mode);
   // Show the cloud georeferenced with the calibrated extrinsics (true) or the initial ones.
   void ShowCalibratedCloud(bool calibrated);
   // Writes the HTML report (charts and before/after pictures embedded). Throws Error.

@@ -72,7 +72,7 @@ class StudioTest : public ::testing::Test {
     EnsureApplication();
     window_ = new MainWindow();
     window_->SetShowMessageBoxes(false);
-    window_->resize(1400, 860);
+    window_->resize(1270, 980);  // inside the 1280x1024 Xvfb screen
     window_->show();
     FlightSessionModel* model = window_->model();
     model->SetDemoSimulation(SmallDemo(), "test-demo");
@@ -122,6 +122,8 @@ TEST_F(StudioTest, DemoFlightShowsCloudTrajectoryAndLines) {
   EXPECT_GT(window_->heading_chart()->series_point_count(), 10);
   EXPECT_GT(model()->planes()->planes.size(), 0u);
 
+  // The window fits a 1280-pixel-wide screen.
+  EXPECT_LE(window_->width(), 1280);
   VtkViewWidget* vtk = window_->cloud_view()->vtk_widget();
   const QImage image = vtk->GrabFramebuffer();
   ASSERT_FALSE(image.isNull());
@@ -398,17 +400,18 @@ TEST_F(StudioTest, ScreenshotsOfTheMainStatesAreNotBlank) {
   const std::vector<State> states = {
       {"studio_flight_lines.png",
        [&] {
-         window_->cloud_view()->SetColorMode(ColorMode::kFlightLine);
+         window_->SetColorMode(int(ColorMode::kFlightLine));
          window_->ShowCalibratedCloud(false);
          window_->tabs()->setCurrentWidget(window_->heading_chart());
        }},
       {"studio_planes.png",
        [&] {
-         window_->cloud_view()->SetColorMode(ColorMode::kGroup);
+         window_->SetColorMode(int(ColorMode::kPlane));
          window_->tabs()->setCurrentWidget(window_->plane_panel());
        }},
       {"studio_convergence.png",
        [&] {
+         window_->SetColorMode(int(ColorMode::kGroup));
          window_->ShowCalibratedCloud(true);
          window_->tabs()->setCurrentWidget(window_->convergence_chart());
        }},
@@ -428,8 +431,11 @@ TEST_F(StudioTest, ScreenshotsOfTheMainStatesAreNotBlank) {
     const QRect vtk_rect(window_->cloud_view()->vtk_widget()->mapTo(window_, QPoint(0, 0)),
                          window_->cloud_view()->vtk_widget()->size());
     EXPECT_GT(GreyStdDev(shot.copy(vtk_rect)), 5.0) << state.file;
+    // A README-sized copy.
+    EXPECT_TRUE(shot.scaledToWidth(960, Qt::SmoothTransformation)
+                    .save(WorkPath(QString(state.file).replace(".png", "_small.png"))));
   }
-  window_->cloud_view()->SetColorMode(ColorMode::kFlightLine);
+  window_->SetColorMode(int(ColorMode::kFlightLine));
   window_->ShowCalibratedCloud(false);
 }
 

@@ -37,7 +37,7 @@ QList<QPointF> Decimate(const std::vector<double>& x, const std::vector<double>&
 
 HeadingChart::HeadingChart(QWidget* parent) : QChartView(parent) {
   setRenderHint(QPainter::Antialiasing);
-  setMinimumSize(320, 200);
+  setMinimumSize(240, 200);
   auto* chart = new QChart();
   chart->setTitle(tr("Heading and height over time"));
   chart->legend()->setVisible(true);

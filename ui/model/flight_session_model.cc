@@ -307,8 +307,9 @@ void FlightSessionModel::RefreshPlaneAttributes() {
     const std::size_t begin = display_line_begin_[c];
     const std::size_t end = display_line_begin_[c + 1];
     const int group = GroupOfPlane(static_cast<int>(p));
+    // Plane points may be a sparse subset of the cloud (voxel downsampling before RANSAC): each
+    // marks the displayed point that stands for its stretch of `stride` cloud points.
     for (std::uint32_t index : plane.point_indices) {
-      if (index % stride != 0) continue;
       const std::size_t d = begin + index / stride;
       if (d >= end) continue;
       display_.plane_id[d] = static_cast<int>(p);

@@ -21,7 +21,7 @@ SliderSpin::SliderSpin(const QString& label, const QString& unit, double minimum
   auto* layout = new QHBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   auto* name = new QLabel(label, this);
-  name->setMinimumWidth(110);
+  name->setMinimumWidth(96);
   layout->addWidget(name);
   slider_ = new QSlider(Qt::Horizontal, this);
   slider_->setRange(0, kSteps);
@@ -31,7 +31,7 @@ SliderSpin::SliderSpin(const QString& label, const QString& unit, double minimum
   spin_->setSingleStep(std::pow(10.0, -decimals) * (decimals > 0 ? 10 : 1));
   spin_->setKeyboardTracking(false);
   if (!unit.isEmpty()) spin_->setSuffix(" " + unit);
-  spin_->setMinimumWidth(96);
+  spin_->setMinimumWidth(88);
   layout->addWidget(spin_);
   SetRange(minimum, maximum);
 

@@ -12,6 +12,8 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkFloatArray.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkOrientationMarkerWidget.h>
 #include <vtkPointData.h>
 #include <vtkPointPicker.h>
 #include <vtkPoints.h>
@@ -42,11 +44,12 @@ const char* ToString(ColorMode mode) {
 }
 
 void CategoryColor(int id, unsigned char rgb[3]) {
-  // A qualitative palette (Tableau 10 plus two), readable on a dark background.
+  // A qualitative palette (Tableau 10 with its grey replaced, plus two), readable on a dark
+  // background and never grey, which is kept for "none".
   static const unsigned char kPalette[][3] = {
       {78, 121, 167},  {242, 142, 43}, {225, 87, 89},   {118, 183, 178},
       {89, 161, 79},   {237, 201, 72}, {176, 122, 161}, {255, 157, 167},
-      {156, 117, 95},  {186, 176, 172}, {31, 190, 220}, {210, 240, 90}};
+      {156, 117, 95},  {255, 80, 200}, {31, 190, 220}, {210, 240, 90}};
   constexpr int kCount = sizeof(kPalette) / sizeof(kPalette[0]);
   if (id < 0) {
     rgb[0] = rgb[1] = rgb[2] = 110;
@@ -79,6 +82,7 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   layout->addWidget(view_, 1);
   status_ = new QLabel(this);
   status_->setObjectName("cloudStatus");
+  status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);  // never widens the view
   layout->addWidget(status_);
 
   points_ = vtkSmartPointer<vtkPoints>::New();
@@ -110,13 +114,24 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   trajectory_actor_->GetProperty()->LightingOff();
   view_->renderer()->AddActor(trajectory_actor_);
 
-  // A small axes marker at the origin so an empty scene still shows the frame (E, N, U).
+  // The frame's axes (E, N, U) in the lower-left corner, turning with the camera.
   auto axes = vtkSmartPointer<vtkAxesActor>::New();
-  axes->SetTotalLength(10, 10, 10);
   axes->SetXAxisLabelText("E");
   axes->SetYAxisLabelText("N");
   axes->SetZAxisLabelText("U");
-  view_->renderer()->AddActor(axes);
+  orientation_marker_ = vtkSmartPointer<vtkOrientationMarkerWidget>::New();
+  orientation_marker_->SetOrientationMarker(axes);
+  orientation_marker_->SetViewport(0.0, 0.0, 0.16, 0.22);
+  orientation_marker_initialized_ = false;
+  connect(view_, &VtkViewWidget::rendered, this, [this] {
+    // The marker needs the interactor, which exists once the native window is attached.
+    if (orientation_marker_initialized_) return;
+    orientation_marker_initialized_ = true;
+    orientation_marker_->SetInteractor(view_->interactor());
+    orientation_marker_->SetEnabled(1);
+    orientation_marker_->InteractiveOff();
+    view_->RequestRender();
+  });
   view_->renderer()->ResetCamera();
 
   picker_ = vtkSmartPointer<vtkPointPicker>::New();

@@ -16,6 +16,7 @@ class vtkPoints;
 class vtkPolyData;
 class vtkUnsignedCharArray;
 class vtkPointPicker;
+class vtkOrientationMarkerWidget;
 
 namespace boresight::ui {
 
@@ -89,6 +90,8 @@ class CloudView : public QWidget {
   vtkSmartPointer<vtkPolyData> trajectory_data_;
   vtkSmartPointer<vtkActor> trajectory_actor_;
   vtkSmartPointer<vtkPointPicker> picker_;
+  vtkSmartPointer<vtkOrientationMarkerWidget> orientation_marker_;
+  bool orientation_marker_initialized_ = false;
 };
 
 }  // namespace boresight::ui

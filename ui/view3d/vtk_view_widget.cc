@@ -56,6 +56,7 @@ VtkViewWidget::~VtkViewWidget() {
 
 vtkRenderer* VtkViewWidget::renderer() const { return renderer_; }
 vtkRenderWindow* VtkViewWidget::renderWindow() const { return render_window_; }
+vtkGenericRenderWindowInteractor* VtkViewWidget::interactor() const { return interactor_; }
 
 QSize VtkViewWidget::PixelSize() const {
   const double ratio = devicePixelRatioF();

@@ -27,6 +27,7 @@ class VtkViewWidget : public QWidget {
 
   vtkRenderer* renderer() const;
   vtkRenderWindow* renderWindow() const;
+  vtkGenericRenderWindowInteractor* interactor() const;
 
   // Schedules one render (coalesced). Safe before the widget is shown.
   void RequestRender();
