@@ -1,1 +1,25 @@
-# Benchmarks (Google Benchmark and end-to-end runs); not part of CTest.
+# Benchmarks (Google Benchmark and end-to-end runs); not part of CTest. Each speed program
+# measures against a baseline in the same process and prints the ratios; see README.md.
+
+add_library(boresight_bench_support STATIC ratio_main.cc)
+target_include_directories(boresight_bench_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(boresight_bench_support PRIVATE ${BORESIGHT_WARNINGS})
+target_link_libraries(boresight_bench_support PUBLIC benchmark::benchmark)
+
+# boresight_add_benchmark(NAME SOURCES ... DEPS ...)
+function(boresight_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
+  target_link_libraries(${name} PRIVATE boresight_bench_support ${ARG_DEPS})
+  target_compile_definitions(${name} PRIVATE
+    BORESIGHT_SHARED_DATA_DIR="${BORESIGHT_SHARED_DATA_DIR}")
+endfunction()
+
+boresight_add_benchmark(boresight_bench_lidar SOURCES lidar_decode_benchmark.cc
+  DEPS boresight_lidar)
+boresight_add_benchmark(boresight_bench_nav SOURCES trajectory_benchmark.cc DEPS boresight_nav)
+boresight_add_benchmark(boresight_bench_flight SOURCES flight_load_benchmark.cc
+  DEPS boresight_flight)
+boresight_add_benchmark(boresight_bench_sim SOURCES sim_benchmark.cc DEPS boresight_sim)
+

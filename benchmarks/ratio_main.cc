@@ -1,0 +1,88 @@
+#include "benchmarks/ratio_main.h"
+
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
+namespace boresight::bench {
+namespace {
+
+// Forwards everything to the reporter --benchmark_format asks for and keeps the counters of
+// every iteration run.
+class RatioReporter : public benchmark::BenchmarkReporter {
+ public:
+  explicit RatioReporter(benchmark::BenchmarkReporter* display) : display_(display) {}
+
+  bool ReportContext(const Context& context) override { return display_->ReportContext(context); }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs) {
+      if (run.run_type != Run::RT_Iteration || run.error_occurred) continue;
+      std::string key = run.run_name.function_name;
+      if (!run.run_name.args.empty()) key += "/" + run.run_name.args;
+      for (const auto& [counter_name, counter] : run.counters) {
+        values_[key][counter_name].push_back(counter.value);
+      }
+    }
+    display_->ReportRuns(runs);
+  }
+  void Finalize() override { display_->Finalize(); }
+
+  // Median of a counter over the repetitions; false when the benchmark did not run.
+  bool Median(const std::string& name, const std::string& counter, double* value) const {
+    const auto by_name = values_.find(name);
+    if (by_name == values_.end()) return false;
+    const auto by_counter = by_name->second.find(counter);
+    if (by_counter == by_name->second.end() || by_counter->second.empty()) return false;
+    std::vector<double> v = by_counter->second;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    *value = n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    return true;
+  }
+
+ private:
+  benchmark::BenchmarkReporter* display_;  // owned by Google Benchmark
+  std::map<std::string, std::map<std::string, std::vector<double>>> values_;
+};
+
+}  // namespace
+
+int RunWithRatios(int argc, char** argv,
+                  const std::function<std::vector<Ratio>()>& register_benchmarks,
+                  const std::function<bool(int, char**)>& parse_own_args) {
+  benchmark::Initialize(&argc, argv);
+  if (parse_own_args ? !parse_own_args(argc, argv)
+                     : benchmark::ReportUnrecognizedArguments(argc, argv)) {
+    return 2;
+  }
+  const std::vector<Ratio> ratios = register_benchmarks();
+  RatioReporter reporter(benchmark::CreateDefaultDisplayReporter());
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  if (!ratios.empty()) {
+    std::printf("\nRatios (same process, medians over repetitions):\n");
+    for (const Ratio& r : ratios) {
+      double value = 0.0, base = 0.0;
+      if (!reporter.Median(r.name, r.counter, &value) ||
+          !reporter.Median(r.baseline, r.counter, &base) || base <= 0.0) {
+        std::printf("  %s vs %s: skipped (not run)\n", r.name.c_str(), r.baseline.c_str());
+        continue;
+      }
+      std::printf("  %s vs %s: %s ratio %.4g  (%s)\n", r.name.c_str(), r.baseline.c_str(),
+                  r.counter.c_str(), value / base, r.meaning.c_str());
+    }
+  }
+  std::printf("Peak RSS: %.1f MiB\n", PeakRssMiB());
+  benchmark::Shutdown();
+  return 0;
+}
+
+double PeakRssMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: KiB
+}
+
+}  // namespace boresight::bench
