@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 
@@ -211,6 +212,8 @@ void SolverOptions::Check() const {
   Require(max_sigma_lever_m > 0, "solver.max_sigma_lever_m must be > 0");
   Require(max_correlation > 0 && max_correlation <= 1, "solver.max_correlation must be in (0, 1]");
   Require(point_sigma_m > 0, "solver.point_sigma_m must be > 0");
+  Require(ins_sigma_roll_pitch_deg >= 0 && ins_sigma_heading_deg >= 0,
+          "solver.ins_sigma_*_deg must be >= 0");
   Require(stabilizing_sigma_deg >= 0 && stabilizing_sigma_m >= 0,
           "solver.stabilizing_sigma_deg and _m must be >= 0");
   for (int i = 0; i < 3; ++i) {
@@ -391,7 +394,10 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     const double sigma = i < 3 ? DegToRad(options.stabilizing_sigma_deg) : options.stabilizing_sigma_m;
     if (options.fixed[i] || sigma <= 0) continue;
     if (i >= 3 && options.lever_arm_prior[i - 3].enabled) continue;
-    priors.push_back({i, extrinsics[i], options.point_sigma_m / sigma});
+    const double center = !options.has_stabilizing_center ? extrinsics[i]
+                          : i < 3 ? DegToRad(options.stabilizing_center[i])
+                                  : options.stabilizing_center[i];
+    priors.push_back({i, center, options.point_sigma_m / sigma});
   }
   for (const LeverPriorResidual& prior : priors) {
     problem.AddResidualBlock(
@@ -567,6 +573,16 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     if (formal(k, k) > 0 && sandwich(k, k) > formal(k, k)) inflate(k) = std::sqrt(sandwich(k, k) / formal(k, k));
   }
   result.covariance = inflate.asDiagonal() * formal * inflate.asDiagonal();
+  {
+    std::set<int> lines;
+    for (const SolverPoint& p : points) lines.insert(p.line_id);
+    const double n_lines = static_cast<double>(std::max<std::size_t>(1, lines.size()));
+    const double ins[3] = {options.ins_sigma_roll_pitch_deg, options.ins_sigma_roll_pitch_deg,
+                           options.ins_sigma_heading_deg};
+    for (int k = 0; k < 3; ++k) {
+      if (!options.fixed[k]) result.covariance(k, k) += ins[k] * ins[k] / n_lines;
+    }
+  }
   for (int k = 0; k < 6; ++k) {
     if (singular[k]) {
       result.covariance.row(k).setConstant(std::numeric_limits<double>::infinity());

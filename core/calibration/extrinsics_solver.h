@@ -64,6 +64,15 @@ struct SolverOptions {
   // not determine from wandering (negligible where the data determine them); 0 = off.
   double stabilizing_sigma_deg = 5.0;            // deg
   double stabilizing_sigma_m = 0.2;              // m (about a tape measure's accuracy)
+  // Where the stabilizing priors sit; unset: at the solve's initial value. The pipeline sets
+  // the flight's initial extrinsics so that outer rounds do not move it.
+  bool has_stabilizing_center = false;
+  Extrinsics stabilizing_center;
+  // INS attitude accuracy. Its error is common to all points of a line, so it does not average
+  // away with points: sigma_angle^2 += ins_sigma^2 / lines (roll, pitch: roll/pitch sigma;
+  // yaw: heading sigma). 0 = off.
+  double ins_sigma_roll_pitch_deg = 0.005;       // deg, 1 sigma
+  double ins_sigma_heading_deg = 0.01;           // deg, 1 sigma
 
   void Check() const;
 };

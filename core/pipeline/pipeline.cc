@@ -272,8 +272,13 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
       observer->OnSolverIteration(round, it);
       return !observer->IsCancelRequested();
     };
+    SolverOptions solver_options = options.solver;
+    if (!solver_options.has_stabilizing_center) {
+      solver_options.has_stabilizing_center = true;
+      solver_options.stabilizing_center = initial;
+    }
     SolverResult solve =
-        SolveCalibration(clouds, planes, association, current, options.sampling, options.solver, callback);
+        SolveCalibration(clouds, planes, association, current, options.sampling, solver_options, callback);
     solve_s += solve_watch.Seconds();
     if (solve.cancelled) throw Cancelled{};
     if (!std::isfinite(solve.final_cost)) {
@@ -312,12 +317,15 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
   result.estimate = current;
   result.usable = result.solve.usable;
   result.message = result.usable ? result.solve.message : "solver failed: " + result.solve.message;
-  // A solve that does not determine the angles, or lands far from any plausible mounting, is
+  // A solve whose angles are far from determined (1 sigma > 10x the limit), or that lands far
+  // from any plausible mounting, is
   // no calibration (it would look like one).
   if (result.usable) {
     std::string why;
     for (int i = 0; i < 3; ++i) {
-      if (!options.solver.fixed[i] && !result.solve.observability.parameters[i].determined) {
+      const ParameterVerdict& v = result.solve.observability.parameters[i];
+      if (!options.solver.fixed[i] && !v.determined &&
+          !(v.sigma <= 10.0 * options.solver.max_sigma_angle_deg)) {
         why += result.solve.observability.parameters[i].advice + " ";
       }
     }

@@ -128,6 +128,8 @@ const std::vector<Field>& Fields() {
     f.push_back(DoubleField("solver.point_sigma_m", &P::solver, &SolverOptions::point_sigma_m));
     f.push_back(DoubleField("solver.stabilizing_sigma_deg", &P::solver, &SolverOptions::stabilizing_sigma_deg));
     f.push_back(DoubleField("solver.stabilizing_sigma_m", &P::solver, &SolverOptions::stabilizing_sigma_m));
+    f.push_back(DoubleField("solver.ins_sigma_roll_pitch_deg", &P::solver, &SolverOptions::ins_sigma_roll_pitch_deg));
+    f.push_back(DoubleField("solver.ins_sigma_heading_deg", &P::solver, &SolverOptions::ins_sigma_heading_deg));
     f.push_back({"max_outer_iterations", [](const P& o) { return std::to_string(o.max_outer_iterations); },
                  [](P& o, const std::string& v) { o.max_outer_iterations = static_cast<int>(ParseInt("max_outer_iterations", v)); }});
     f.push_back({"outer_tolerance_deg", [](const P& o) { return FormatDouble(o.outer_tolerance_deg); },
