@@ -63,16 +63,18 @@ int RunWithRatios(int argc, char** argv,
   benchmark::RunSpecifiedBenchmarks(&reporter);
   if (!ratios.empty()) {
     std::printf("\nRatios (same process, medians over repetitions):\n");
+    int skipped = 0;
     for (const Ratio& r : ratios) {
       double value = 0.0, base = 0.0;
       if (!reporter.Median(r.name, r.counter, &value) ||
           !reporter.Median(r.baseline, r.counter, &base) || base <= 0.0) {
-        std::printf("  %s vs %s: skipped (not run)\n", r.name.c_str(), r.baseline.c_str());
+        ++skipped;
         continue;
       }
       std::printf("  %s vs %s: %s ratio %.4g  (%s)\n", r.name.c_str(), r.baseline.c_str(),
                   r.counter.c_str(), value / base, r.meaning.c_str());
     }
+    if (skipped > 0) std::printf("  (%d skipped: a benchmark of the pair did not run)\n", skipped);
   }
   std::printf("Peak RSS: %.1f MiB\n", PeakRssMiB());
   benchmark::Shutdown();

@@ -2,8 +2,8 @@
 // A main() for Google Benchmark programs that also prints speed ratios against a baseline
 // measured in the same process: after the usual console table, one line per comparison
 //   <name> vs <baseline>: <counter> ratio <x>  (<meaning>)
-// Ratios are medians over --benchmark_repetitions; a comparison whose benchmarks were
-// filtered out is listed as skipped. Every Google Benchmark flag works as usual
+// Ratios are medians over --benchmark_repetitions; comparisons whose benchmarks were
+// filtered out (or failed) are only counted as skipped. Every Google Benchmark flag works as usual
 // (--benchmark_filter, --benchmark_repetitions, --benchmark_out=file.json, ...).
 
 #include <functional>

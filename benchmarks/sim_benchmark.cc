@@ -1,12 +1,13 @@
 // Simulator speed, in the same process:
 //   raycast/<scene>/bvh          RayCaster::Cast (the simulator's BVH)
 //   raycast/<scene>/brute_force  Moller-Trumbore over every triangle, the same rays
-//   simulate/<scenario>          SimulateFlight of the first seconds of a scenario, files
-//                                written to a scratch folder (firings/s and returns/s)
+//   simulate/<scenario>          SimulateFlight of a scenario (whole flight, or its first
+//                                --seconds), files written to a scratch folder; firings/s
+//                                and returns/s
 // Scenes are those of the scenarios (demo: urban 120 m block; thesis: planes3). Rays start
 // 30-70 m above the block and point downwards at random, like the scanner's lower half.
 //
-//   boresight_bench_sim [--seconds=3] [Google Benchmark flags]
+//   boresight_bench_sim [--seconds=S] [Google Benchmark flags]
 
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -30,7 +31,7 @@ namespace {
 
 constexpr double kMinRangeM = 0.5, kMaxRangeM = 100.0;
 constexpr int kRays = 4096;
-double g_simulated_seconds = 3.0;
+double g_simulated_seconds = 0.0;  // 0 = the whole scenario
 
 struct Ray {
   Eigen::Vector3d origin, direction;
@@ -93,40 +94,41 @@ SceneCase MakeCase(const std::string& scenario) {
   return c;
 }
 
+// Each iteration casts every ray of the case once (items = rays).
 void CastBvh(benchmark::State& state, const SceneCase* c) {
   const RayCaster caster(c->scene);
-  std::size_t i = 0;
   std::int64_t hits = 0;
   for (auto _ : state) {
-    RayHit hit;
-    hits += caster.Cast(c->rays[i].origin, c->rays[i].direction, kMinRangeM, kMaxRangeM, &hit);
-    benchmark::DoNotOptimize(hit);
-    i = (i + 1) % c->rays.size();
+    hits = 0;
+    for (const Ray& ray : c->rays) {
+      RayHit hit;
+      hits += caster.Cast(ray.origin, ray.direction, kMinRangeM, kMaxRangeM, &hit);
+      benchmark::DoNotOptimize(hit);
+    }
   }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["hit_fraction"] =
-      static_cast<double>(hits) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(c->rays.size()));
+  state.counters["hits"] = static_cast<double>(hits);
   state.counters["triangles"] = c->scene.size();
 }
 
 void CastBruteForce(benchmark::State& state, const SceneCase* c) {
-  std::size_t i = 0;
   std::int64_t hits = 0;
   for (auto _ : state) {
-    double range = 0.0;
-    hits += BruteForceCast(c->scene, c->rays[i], &range);
-    benchmark::DoNotOptimize(range);
-    i = (i + 1) % c->rays.size();
+    hits = 0;
+    for (const Ray& ray : c->rays) {
+      double range = 0.0;
+      hits += BruteForceCast(c->scene, ray, &range);
+      benchmark::DoNotOptimize(range);
+    }
   }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["hit_fraction"] =
-      static_cast<double>(hits) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(c->rays.size()));
+  state.counters["hits"] = static_cast<double>(hits);
   state.counters["triangles"] = c->scene.size();
 }
 
 void Simulate(benchmark::State& state, const std::string& scenario) {
   SimulationOptions options = ScenarioOptions(scenario);
-  options.max_duration_s = g_simulated_seconds;
+  options.max_duration_s = g_simulated_seconds;  // 0 keeps the whole flight
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("boresight-bench-sim-" + std::to_string(::getpid()));
   std::uint64_t firings = 0, points = 0;
@@ -146,7 +148,7 @@ void Simulate(benchmark::State& state, const std::string& scenario) {
   state.SetItemsProcessed(static_cast<std::int64_t>(firings));
   state.counters["returns_per_second"] =
       benchmark::Counter(static_cast<double>(points), benchmark::Counter::kIsRate);
-  state.counters["flight_s_per_wall_s"] = benchmark::Counter(flight_s, benchmark::Counter::kIsRate);
+  state.counters["flight_s_per_cpu_s"] = benchmark::Counter(flight_s, benchmark::Counter::kIsRate);
 }
 
 bool ParseArgs(int argc, char** argv) {
@@ -154,9 +156,11 @@ bool ParseArgs(int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg.rfind("--seconds=", 0) == 0) {
       g_simulated_seconds = std::atof(arg.c_str() + std::strlen("--seconds="));
-      if (g_simulated_seconds > 0.0 && std::isfinite(g_simulated_seconds)) continue;
+      if (g_simulated_seconds >= 0.0 && std::isfinite(g_simulated_seconds)) continue;
     }
-    std::fprintf(stderr, "bad argument '%s'\nusage: %s [--seconds=3] [Google Benchmark flags]\n",
+    std::fprintf(stderr,
+                 "bad argument '%s'\nusage: %s [--seconds=S (0 = whole flight)] [Google "
+                 "Benchmark flags]\n",
                  arg.c_str(), argv[0]);
     return false;
   }
@@ -174,14 +178,13 @@ std::vector<bench::Ratio> Register() {
     benchmark::RegisterBenchmark((std::string("simulate/") + scenario).c_str(), Simulate,
                                  std::string(scenario))
         ->Unit(benchmark::kSecond)
-        ->Iterations(1)
-        ->UseRealTime();
+        ->Iterations(1);
   }
   return {
       {"raycast/urban/bvh", "raycast/urban/brute_force", "items_per_second",
        "BVH speed-up over testing every triangle"},
       {"raycast/planes3/bvh", "raycast/planes3/brute_force", "items_per_second",
-       "BVH overhead on a 6-triangle scene"},
+       "BVH relative to brute force on a 6-triangle scene"},
       {"simulate/demo", "raycast/urban/bvh", "items_per_second",
        "whole simulator firings/s relative to bare BVH casts/s"},
   };
