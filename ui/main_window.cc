@@ -246,9 +246,10 @@ void MainWindow::ConnectModel() {
   connect(tuning_panel_, &TuningPanel::optionsEdited, this, [this] {
     PipelineOptions options = model_->options();
     tuning_panel_->ApplyTo(&options);
-    model_->SetAutoDetect(tuning_panel_->auto_detect());
     model_->SetOptions(options);
   });
+  connect(tuning_panel_, &TuningPanel::autoDetectToggled, model_,
+          &FlightSessionModel::SetAutoDetect);
   connect(tuning_panel_, &TuningPanel::detectRequested, model_,
           &FlightSessionModel::RequestDetection);
   connect(tuning_panel_, &TuningPanel::resetExtrinsicsRequested, model_,

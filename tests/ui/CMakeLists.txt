@@ -6,3 +6,18 @@ boresight_add_test(boresight_ui_test
   TIMEOUT 240
   XVFB)
 set_target_properties(boresight_ui_test PROPERTIES AUTOMOC ON)
+
+# The desktop app must not pull in Qt 5 (Debian's VTK GUISupportQt would).
+add_test(NAME boresight_studio_links_no_qt5
+         COMMAND sh -c "! ldd \"$<TARGET_FILE:boresight-studio>\" | grep -q 'libQt5'")
+# --help and --version work without any display.
+add_test(NAME boresight_studio_help_without_display
+         COMMAND env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:boresight-studio> --help)
+set_tests_properties(boresight_studio_help_without_display PROPERTIES
+                     PASS_REGULAR_EXPRESSION "Usage: boresight-studio" LABELS gui TIMEOUT 30)
+add_test(NAME boresight_studio_version_without_display
+         COMMAND env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:boresight-studio> --version)
+set_tests_properties(boresight_studio_version_without_display PROPERTIES
+                     PASS_REGULAR_EXPRESSION "boresight-studio ${PROJECT_VERSION}" LABELS gui
+                     TIMEOUT 30)
+set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT 30)

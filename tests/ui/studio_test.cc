@@ -81,6 +81,11 @@ class StudioTest : public ::testing::Test {
     // The automatic plane detection after loading.
     planes_ok_ = load_ok_ && WaitUntil([&] { return Idle(model); }, 60000) &&
                  model->planes() != nullptr;
+    if (planes_ok_) {
+      std::printf("demo: simulate+load %.1f s (%zu points kept, %zu lines), detect %.1f s\n",
+                  model->flight()->seconds, model->flight()->raw_points,
+                  model->flight()->clouds->size(), model->planes()->seconds);
+    }
   }
   static void TearDownTestSuite() {
     delete window_;
@@ -432,7 +437,7 @@ TEST_F(StudioTest, ScreenshotsOfTheMainStatesAreNotBlank) {
                          window_->cloud_view()->vtk_widget()->size());
     EXPECT_GT(GreyStdDev(shot.copy(vtk_rect)), 5.0) << state.file;
     // A README-sized copy.
-    EXPECT_TRUE(shot.scaledToWidth(960, Qt::SmoothTransformation)
+    EXPECT_TRUE(shot.scaledToWidth(880, Qt::SmoothTransformation)
                     .save(WorkPath(QString(state.file).replace(".png", "_small.png"))));
   }
   window_->SetColorMode(int(ColorMode::kFlightLine));

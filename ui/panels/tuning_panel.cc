@@ -87,6 +87,7 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   auto_detect_ = new QCheckBox(tr("after a pause"), this);
   auto_detect_->setChecked(true);
   auto_detect_->setToolTip(tr("Detect again one second after the last change."));
+  connect(auto_detect_, &QCheckBox::toggled, this, &TuningPanel::autoDetectToggled);
   detect_row->addWidget(auto_detect_);
   detect_row->addStretch(1);
   layout->addLayout(detect_row);

@@ -45,6 +45,7 @@ class TuningPanel : public QWidget {
   void extrinsicsEdited(const boresight::Extrinsics& extrinsics);
   void optionsEdited();
   void detectRequested();
+  void autoDetectToggled(bool enabled);
   void resetExtrinsicsRequested();
 
  private:

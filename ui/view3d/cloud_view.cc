@@ -246,6 +246,7 @@ void CloudView::ResetCamera() {
     camera->SetPosition(cx - 1.0, cy - 1.5, cz + 1.2);
     camera->SetViewUp(0, 0, 1);
     renderer->ResetCamera(bounds);
+    camera->Zoom(1.3);  // ResetCamera leaves a generous margin around the bounding sphere
   } else {
     renderer->ResetCamera();
   }
