@@ -4,9 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -229,18 +227,14 @@ TEST_F(FlightTest, NoPointInsideTheSpanIsAClearError) {
   }
 }
 
-// Speed figure: points per second through the loader (time offset, span filter, copy), fake
-// reader included: 10 million points = 33 s of VLP-16 data.
-TEST_F(FlightTest, LoadThroughput) {
-  FakeLidarReader reader(997.5, 1007.5, 1e6, 20000);
-  const auto start = std::chrono::steady_clock::now();
+// The loader reserves from an early estimate of the point count and trims the excess: a
+// large flight (2 million points, 48 MB) keeps at most 1/8 spare capacity. (Its speed is
+// measured in benchmarks/flight_load_benchmark.cc.)
+TEST_F(FlightTest, LoadKeepsThePointArrayTight) {
+  FakeLidarReader reader(997.5, 1007.5, 2e5, 20000);
   const Flight flight = Load(reader);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ASSERT_EQ(flight.points.size(), 10000000u);
+  ASSERT_EQ(flight.points.size(), 2000000u);
   EXPECT_LE(flight.points.capacity(), flight.points.size() + flight.points.size() / 8 + 4096);
-  std::printf("LoadFlightFromReader: %.1f million points/s\n", 10.0 / seconds);
-  RecordProperty("load_points_per_second", std::to_string(1e7 / seconds));
 }
 
 TEST_F(FlightTest, LoadsANovatelAsciiTrajectory) {

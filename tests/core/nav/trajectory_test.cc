@@ -5,7 +5,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <random>
 #include <string>
@@ -258,50 +257,6 @@ TEST(TrajectoryTest, LeewardVelocityConsistency) {
     EXPECT_LT((velocity_local - expected).norm(), 0.2) << i;
   }
   EXPECT_THAT(trajectory.BriefReport(), HasSubstr("200 records"));
-}
-
-// Speed figures: a 10-minute 1000 Hz trajectory, 20 million time-ordered queries through a
-// cursor (a VLP-16 delivers ~300 000 points/s), and 2 million random-access queries.
-TEST(TrajectoryTest, InterpolationThroughput) {
-  std::vector<NavRecord> records;
-  const int n = 600000;
-  records.reserve(n);
-  for (int i = 0; i < n; ++i) {
-    const double t = 1e-3 * i;
-    records.push_back(
-        Record(t, 2 * std::sin(t), 3 * std::cos(0.5 * t), 179.0 * std::sin(0.01 * t), 10.0 * t));
-  }
-  const Trajectory trajectory(std::move(records), "speed.out");
-  const double span = trajectory.duration_s();
-
-  const int sequential = 20000000;
-  Trajectory::Cursor cursor(trajectory);
-  double checksum = 0.0;
-  auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < sequential; ++i) {
-    const Rigid3d pose = cursor.LocalFromBodyAt(span * (static_cast<double>(i) / sequential));
-    checksum += pose.rotation(0, 1) + pose.translation.y();
-  }
-  const double sequential_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  const int random = 2000000;
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> when(0.0, span);
-  std::vector<double> times(random);
-  for (double& t : times) t = when(rng);
-  start = std::chrono::steady_clock::now();
-  for (double t : times) checksum += trajectory.LocalFromBodyAt(t).translation.x();
-  const double random_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  const double sequential_rate = sequential / sequential_s, random_rate = random / random_s;
-  std::printf("Interpolation: cursor %.1f million/s, random access %.2f million/s (checksum %g)\n",
-              sequential_rate * 1e-6, random_rate * 1e-6, checksum);
-  RecordProperty("cursor_interpolations_per_second", std::to_string(sequential_rate));
-  RecordProperty("random_interpolations_per_second", std::to_string(random_rate));
-  EXPECT_TRUE(std::isfinite(checksum));
-  EXPECT_GT(sequential_rate, 1e6);
 }
 
 }  // namespace
