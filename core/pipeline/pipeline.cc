@@ -238,7 +238,10 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
     Stopwatch detect_watch;
     PlaneDetectionOptions detection_options = options.planes;
-    if (round == 0) detection_options.distance_threshold_m *= options.initial_detection_factor;
+    if (round == 0) {
+      detection_options.distance_threshold_m *= options.initial_detection_factor;
+      detection_options.max_rms_m *= options.initial_detection_factor;
+    }
     const auto detections = DetectPlanesInLines(clouds, current, detection_options, observer);
     std::vector<DetectedPlane> planes = AllPlanes(detections);
     detect_s += detect_watch.Seconds();

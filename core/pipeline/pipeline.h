@@ -54,7 +54,8 @@ struct PipelineOptions {
   // First round only: association thresholds are multiplied by this, since planes seen with
   // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
   double initial_association_factor = 10.0;
-  // First round only: the plane detection's distance threshold is multiplied by this, since
+  // First round only: the plane detection's distance threshold and max RMS are multiplied by
+  // this, since
   // wrong extrinsics on a pitched platform warp large planes by decimetres.
   double initial_detection_factor = 4.0;
 
