@@ -23,3 +23,9 @@ boresight_add_benchmark(boresight_bench_flight SOURCES flight_load_benchmark.cc
   DEPS boresight_flight)
 boresight_add_benchmark(boresight_bench_sim SOURCES sim_benchmark.cc DEPS boresight_sim)
 
+# End-to-end accuracy of the calibration on simulated flights (a plain program).
+add_executable(boresight_accuracy_sweep accuracy_sweep.cc)
+target_compile_options(boresight_accuracy_sweep PRIVATE ${BORESIGHT_WARNINGS})
+target_include_directories(boresight_accuracy_sweep PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(boresight_accuracy_sweep PRIVATE boresight_pipeline boresight_sim
+  boresight_flight CLI11::CLI11)

@@ -1,0 +1,455 @@
+// Accuracy sweep: simulate -> load -> calibrate for scenarios x seeds, against the known truth.
+//
+//   boresight_accuracy_sweep [--scenarios demo,thesis] [--seeds 1-3] [--scale 1]
+//                            [--initial-offset-deg 0] [--initial-offset-m 0]
+//                            [--set key=value ...] [--sim-set key=value ...]
+//                            [--max-points N] [--work-dir DIR] [--keep] [--out results.md]
+//
+// For each scenario and seed, the flight is simulated into a scratch folder (seed = the noise
+// stream; the scene stays the scenario's), loaded with LoadFlight and calibrated with
+// RunCalibration from the scenario's initial guess, moved by +-initial-offset-deg on each angle
+// and +-initial-offset-m on each lever-arm component (signs drawn from the seed, so a run is
+// reproducible). It prints a markdown section per run (error, reported 1 sigma, error/sigma and
+// the determined verdict per parameter; wall time per stage; peak RSS) and a summary table.
+// Each run happens in its own child process: its peak RSS is its own, and a run that crashes is
+// reported as such without ending the sweep.
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/flight/flight.h"
+#include "core/geometry/pose.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/simulator.h"
+#include "core/util/atomic_file.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct SweepOptions {
+  std::vector<std::string> scenarios = {"thesis", "thesis-two-heights", "recommended", "demo"};
+  std::vector<std::uint64_t> seeds = {1};
+  double scale = 1.0;                        // simulation scale (line lengths), (0, 20]
+  double initial_offset_deg = 0.0;           // each initial angle moved by +- this, deg
+  double initial_offset_m = 0.0;             // each initial lever-arm component moved by +- this, m
+  std::vector<std::string> pipeline_sets;    // key=value pipeline options
+  std::vector<std::string> simulation_sets;  // key=value simulation knobs
+  std::string pipeline_options_file;         // YAML pipeline options, applied before --set
+  std::uint64_t max_points = 0;              // LoadFlight point budget; 0 = all
+  std::string work_dir;                      // scratch folder; empty = a new temporary one
+  bool keep = false;                         // keep the simulated flights
+  std::string out;                           // markdown file to write; empty = stdout only
+};
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+double PeakRssMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: KiB
+}
+
+std::string Fixed(double value, int decimals) {
+  if (!std::isfinite(value)) return value > 0 ? "inf" : (value < 0 ? "-inf" : "nan");
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.*f", decimals, value);
+  return text;
+}
+
+std::pair<std::string, std::string> SplitKeyValue(const std::string& kv, const char* flag) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw Error(std::string(flag) + " expects key=value, got '" + kv + "'");
+  }
+  return {kv.substr(0, eq), kv.substr(eq + 1)};
+}
+
+PipelineOptions MakePipelineOptions(const SweepOptions& sweep) {
+  PipelineOptions options;
+  if (!sweep.pipeline_options_file.empty()) {
+    options = PipelineOptionsFromYaml(ReadWholeFile(sweep.pipeline_options_file),
+                                      sweep.pipeline_options_file);
+  }
+  for (const std::string& kv : sweep.pipeline_sets) {
+    const auto [key, value] = SplitKeyValue(kv, "--set");
+    SetPipelineOption(&options, key, value);
+  }
+  options.Check();
+  return options;
+}
+
+SimulationOptions MakeSimulationOptions(const SweepOptions& sweep, const std::string& scenario,
+                                        std::uint64_t seed) {
+  SimulationOptions options = ScenarioOptions(scenario);
+  options.seed = seed;
+  options.scale = sweep.scale;
+  for (const std::string& kv : sweep.simulation_sets) {
+    const auto [key, value] = SplitKeyValue(kv, "--sim-set");
+    SetSimulationKnob(key, value, &options);
+  }
+  options.Check();
+  return options;
+}
+
+// The initial guess moved by +-offset per parameter, signs from the seed.
+Extrinsics PerturbedInitial(const Extrinsics& initial, const SweepOptions& sweep,
+                            std::uint64_t seed) {
+  std::mt19937_64 rng(0x9e3779b97f4a7c15ull ^ seed);
+  Extrinsics e = initial;
+  for (int i = 0; i < 6; ++i) {
+    const double sign = (rng() & 1u) != 0 ? 1.0 : -1.0;
+    e[i] += sign * (i < 3 ? sweep.initial_offset_deg : sweep.initial_offset_m);
+  }
+  return e;
+}
+
+// Stage changes and round summaries to stderr.
+class ProgressPrinter : public CalibrationObserver {
+ public:
+  explicit ProgressPrinter(std::string run) : run_(std::move(run)) {}
+  void Update(const std::string& stage, double fraction) override {
+    if (stage == last_stage_) return;
+    last_stage_ = stage;
+    std::fprintf(stderr, "[%s] %s\n", run_.c_str(), stage.c_str());
+  }
+  void OnOuterIteration(const OuterIteration& it) override {
+    std::fprintf(stderr,
+                 "[%s] round %d: %zu planes, %zu groups, %zu points, rms %.1f mm; "
+                 "%.4f %.4f %.4f deg, %.4f %.4f %.4f m\n",
+                 run_.c_str(), it.index + 1, it.planes_detected, it.groups, it.points_used,
+                 it.residuals.rms_m * 1000.0, it.estimate.roll_deg, it.estimate.pitch_deg,
+                 it.estimate.yaw_deg, it.estimate.x_m, it.estimate.y_m, it.estimate.z_m);
+  }
+
+ private:
+  std::string run_;
+  std::string last_stage_;
+};
+
+// One run's outcome: its markdown section and its row of the summary table.
+struct RunReport {
+  std::string section;
+  std::string summary_row;
+};
+
+RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::uint64_t seed,
+                 const fs::path& scratch) {
+  const std::string run = scenario + " seed " + std::to_string(seed);
+  const auto run_start = Clock::now();
+  std::vector<std::pair<std::string, double>> stages;  // name, wall s
+
+  // Simulate.
+  const SimulationOptions sim_options = MakeSimulationOptions(sweep, scenario, seed);
+  const PipelineOptions pipeline_options = MakePipelineOptions(sweep);
+  std::fprintf(stderr, "[%s] simulating into %s\n", run.c_str(), scratch.string().c_str());
+  auto t = Clock::now();
+  const SimulationSummary sim = SimulateFlight(sim_options, scratch.string());
+  stages.emplace_back("simulate", Seconds(t));
+  const double rss_after_simulate = PeakRssMiB();
+  const SimulationTruth truth = ReadSimulationTruth(sim.truth_path);
+
+  // Load.
+  std::fprintf(stderr, "[%s] loading %llu points\n", run.c_str(),
+               static_cast<unsigned long long>(sim.points));
+  LoadFlightOptions load;
+  load.max_points = sweep.max_points;
+  t = Clock::now();
+  Flight flight = LoadFlight(sim.manifest_path, load);
+  stages.emplace_back("load", Seconds(t));
+  const double rss_after_load = PeakRssMiB();
+  const Extrinsics initial = PerturbedInitial(truth.initial_body_from_lidar, sweep, seed);
+  flight.manifest.initial_body_from_lidar = initial;
+
+  // Calibrate.
+  ProgressPrinter printer(run);
+  t = Clock::now();
+  const CalibrationResult result = RunCalibration(flight, pipeline_options, {}, &printer);
+  const double calibrate_s = Seconds(t);
+  const double rss_after_calibrate = PeakRssMiB();
+  const double total_s = Seconds(run_start);
+
+  const Extrinsics& truth_e = truth.body_from_lidar;
+  const Extrinsics& estimate = result.estimate;
+  std::ostringstream md;
+  md << "### " << scenario << ", seed " << seed << " (scale " << sweep.scale << ")\n\n";
+  md << "- simulated: " << Fixed(sim.flight_duration_s, 1) << " s of flight, " << sim.points
+     << " returns, " << sim.scene_triangles << " scene triangles\n";
+  md << "- loaded: " << flight.points.size() << " points, " << flight.trajectory.size()
+     << " trajectory records\n";
+  md << "- calibration: " << (result.usable ? "usable" : "NOT usable") << "; "
+     << result.lines.size() << " lines, " << result.history.size() << " outer rounds, "
+     << result.solve.group_count << " plane groups, " << result.solve.point_count
+     << " solver points, sigma0 " << Fixed(result.solve.sigma0_m * 1000.0, 2) << " mm\n";
+  if (!result.message.empty()) {
+    std::string message = result.message;
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    md << "- message: " << message << "\n";
+  }
+  md << "\n| parameter | truth | initial | estimate | error | 1σ | error/σ | determined |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---|\n";
+  double max_angle_error_deg = 0.0, max_lever_error_m = 0.0, max_error_over_sigma = 0.0;
+  std::string undetermined;
+  for (int i = 0; i < 6; ++i) {
+    const bool angle = i < 3;
+    const double error = angle ? RadToDeg(WrapAngleRad(DegToRad(estimate[i] - truth_e[i])))
+                               : estimate[i] - truth_e[i];
+    const ParameterVerdict& verdict = result.solve.observability.parameters[i];
+    const double sigma = verdict.sigma;
+    const double ratio = sigma > 0.0 ? std::abs(error) / sigma : INFINITY;
+    const bool fixed = pipeline_options.solver.fixed[i];
+    if (angle) {
+      max_angle_error_deg = std::max(max_angle_error_deg, std::abs(error));
+    } else {
+      max_lever_error_m = std::max(max_lever_error_m, std::abs(error));
+    }
+    if (!fixed && std::isfinite(ratio))
+      max_error_over_sigma = std::max(max_error_over_sigma, ratio);
+    if (!fixed && !verdict.determined) {
+      undetermined += (undetermined.empty() ? "" : " ") + std::string(Extrinsics::ParameterName(i));
+    }
+    const int decimals = angle ? 5 : 4;  // 0.00001 deg, 0.1 mm
+    md << "| " << Extrinsics::ParameterName(i) << " | " << Fixed(truth_e[i], decimals) << " | "
+       << Fixed(initial[i], decimals) << " | " << Fixed(estimate[i], decimals) << " | "
+       << Fixed(error, decimals) << " | " << Fixed(sigma, decimals) << " | "
+       << (fixed ? "fixed" : Fixed(ratio, 2)) << " | "
+       << (fixed ? "fixed" : (verdict.determined ? "yes" : "no")) << " |\n";
+  }
+  const double rotation_error_deg = RadToDeg(RotationAngleBetween(
+      estimate.ToBodyFromLidar().rotation, truth_e.ToBodyFromLidar().rotation));
+  const double lever_error_norm_m = std::hypot(
+      estimate.x_m - truth_e.x_m, estimate.y_m - truth_e.y_m, estimate.z_m - truth_e.z_m);
+  md << "\nRotation error (angle of R_est^T R_true): " << Fixed(rotation_error_deg, 4)
+     << " deg; lever-arm error norm: " << Fixed(lever_error_norm_m * 100.0, 2) << " cm.\n";
+
+  md << "\n| stage | wall s |\n|---|---:|\n";
+  for (const auto& [name, seconds] : stages)
+    md << "| " << name << " | " << Fixed(seconds, 2) << " |\n";
+  for (const StageTiming& st : result.timings) {
+    md << "| calibrate: " << st.stage << " | " << Fixed(st.seconds, 2) << " |\n";
+  }
+  md << "| calibrate (all) | " << Fixed(calibrate_s, 2) << " |\n";
+  md << "| total | " << Fixed(total_s, 2) << " |\n";
+  md << "\nPeak RSS (MiB): after simulate " << Fixed(rss_after_simulate, 0) << ", after load "
+     << Fixed(rss_after_load, 0) << ", after calibrate " << Fixed(rss_after_calibrate, 0)
+     << ".\n\n";
+
+  std::ostringstream row;
+  row << "| " << scenario << " | " << seed << " | " << (result.usable ? "yes" : "no") << " | "
+      << Fixed(rotation_error_deg, 4) << " | " << Fixed(max_angle_error_deg, 4) << " | "
+      << Fixed(max_lever_error_m * 100.0, 2) << " | " << Fixed(max_error_over_sigma, 2) << " | "
+      << (undetermined.empty() ? "-" : undetermined) << " | " << Fixed(total_s, 1) << " | "
+      << Fixed(rss_after_calibrate, 0) << " |";
+  return {md.str(), row.str()};
+}
+
+// Runs RunOne in a child process; the report comes back through a pipe.
+RunReport RunIsolated(const SweepOptions& sweep, const std::string& scenario, std::uint64_t seed,
+                      const fs::path& scratch) {
+  int fds[2];
+  if (pipe(fds) != 0) throw Error(std::string("pipe: ") + std::strerror(errno));
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw Error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    close(fds[0]);
+    int code = 0;
+    std::string payload;
+    try {
+      const RunReport report = RunOne(sweep, scenario, seed, scratch);
+      payload = report.summary_row + "\n" + report.section;
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      std::replace(what.begin(), what.end(), '\n', ' ');
+      payload = "| " + scenario + " | " + std::to_string(seed) + " | error | | | | | | | |\n" +
+                "### " + scenario + ", seed " + std::to_string(seed) + "\n\nfailed: " + what +
+                "\n\n";
+      code = 3;
+    }
+    const char* data = payload.data();
+    std::size_t left = payload.size();
+    while (left > 0) {
+      const ssize_t n = write(fds[1], data, left);
+      if (n <= 0) break;
+      data += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    close(fds[1]);
+    std::fflush(nullptr);
+    _exit(code);
+  }
+  close(fds[1]);
+  std::string payload;
+  char buffer[4096];
+  ssize_t n;
+  while ((n = read(fds[0], buffer, sizeof(buffer))) > 0) payload.append(buffer, n);
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status) || payload.empty()) {
+    const std::string why = WIFSIGNALED(status)
+                                ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                : "exited with code " + std::to_string(WEXITSTATUS(status));
+    return {"### " + scenario + ", seed " + std::to_string(seed) + "\n\ncrashed: " + why + "\n\n",
+            "| " + scenario + " | " + std::to_string(seed) + " | crashed | | | | | | | |"};
+  }
+  const auto newline = payload.find('\n');
+  return {payload.substr(newline + 1), payload.substr(0, newline)};
+}
+
+std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<std::uint64_t> seeds;
+  std::stringstream list(text);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    if (item.empty()) continue;
+    const auto dash = item.find('-');
+    try {
+      std::size_t used = 0;
+      if (dash == std::string::npos) {
+        seeds.push_back(std::stoull(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } else {
+        const std::uint64_t first = std::stoull(item.substr(0, dash));
+        const std::uint64_t last = std::stoull(item.substr(dash + 1), &used);
+        if (used != item.size() - dash - 1 || last < first || last - first > 1000) {
+          throw std::invalid_argument(item);
+        }
+        for (std::uint64_t s = first; s <= last; ++s) seeds.push_back(s);
+      }
+    } catch (const std::logic_error&) {
+      throw Error("--seeds: '" + item + "' is not a seed or a range like 1-3");
+    }
+  }
+  if (seeds.empty()) throw Error("--seeds: no seed given");
+  return seeds;
+}
+
+std::vector<std::string> ParseScenarios(const std::string& text) {
+  std::vector<std::string> names;
+  std::stringstream list(text);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    if (item.empty()) continue;
+    ScenarioOptions(item);  // throws Error listing the known names
+    names.push_back(item);
+  }
+  if (names.empty()) throw Error("--scenarios: no scenario given");
+  return names;
+}
+
+int Main(int argc, char** argv) {
+  SweepOptions sweep;
+  std::string scenarios_text = "thesis,thesis-two-heights,recommended,demo";
+  std::string seeds_text = "1";
+  CLI::App app{"Accuracy of the calibration on simulated flights with known truth"};
+  app.add_option("--scenarios", scenarios_text, "comma-separated scenario names")
+      ->capture_default_str();
+  app.add_option("--seeds", seeds_text, "noise seeds: list and ranges, e.g. 1-3,7")
+      ->capture_default_str();
+  app.add_option("--scale", sweep.scale, "simulation scale (line lengths), (0, 20]")
+      ->capture_default_str();
+  app.add_option("--initial-offset-deg", sweep.initial_offset_deg,
+                 "move each initial angle by +- this (sign from the seed), deg")
+      ->capture_default_str();
+  app.add_option("--initial-offset-m", sweep.initial_offset_m,
+                 "move each initial lever-arm component by +- this (sign from the seed), m")
+      ->capture_default_str();
+  app.add_option("--options", sweep.pipeline_options_file, "YAML file with pipeline options");
+  app.add_option("--set", sweep.pipeline_sets, "pipeline option key=value (repeatable)");
+  app.add_option("--sim-set", sweep.simulation_sets, "simulation knob key=value (repeatable)");
+  app.add_option("--max-points", sweep.max_points, "LiDAR point budget while loading (0 = all)");
+  app.add_option("--work-dir", sweep.work_dir, "scratch folder (default: a new temporary one)");
+  app.add_flag("--keep", sweep.keep, "keep the simulated flights in the scratch folder");
+  app.add_option("--out", sweep.out, "also write the markdown report to this file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    sweep.scenarios = ParseScenarios(scenarios_text);
+    sweep.seeds = ParseSeeds(seeds_text);
+    if (!(sweep.initial_offset_deg >= 0.0) || !(sweep.initial_offset_m >= 0.0)) {
+      throw Error("--initial-offset-deg and --initial-offset-m must be >= 0");
+    }
+    MakePipelineOptions(sweep);  // bad options fail before any simulation
+    for (const std::string& s : sweep.scenarios) MakeSimulationOptions(sweep, s, 1);
+
+    const bool temporary = sweep.work_dir.empty();
+    const fs::path work =
+        temporary ? fs::temp_directory_path() / ("boresight-sweep-" + std::to_string(getpid()))
+                  : fs::absolute(sweep.work_dir);
+    fs::create_directories(work);
+
+    std::ostringstream header;
+    header << "# Accuracy sweep\n\n"
+           << "Scenarios " << scenarios_text << "; seeds " << seeds_text << "; scale "
+           << sweep.scale << "; initial offset +-" << sweep.initial_offset_deg << " deg, +-"
+           << sweep.initial_offset_m << " m";
+    for (const std::string& kv : sweep.pipeline_sets) header << "; --set " << kv;
+    for (const std::string& kv : sweep.simulation_sets) header << "; --sim-set " << kv;
+    header << ".\nError = estimate - truth; 1σ and the determined verdict are the solver's own; "
+              "error/σ is |error| / 1σ.\n\n";
+
+    std::vector<RunReport> reports;
+    for (const std::string& scenario : sweep.scenarios) {
+      for (const std::uint64_t seed : sweep.seeds) {
+        const fs::path scratch = work / (scenario + "-seed" + std::to_string(seed));
+        reports.push_back(RunIsolated(sweep, scenario, seed, scratch));
+        if (!sweep.keep) {
+          std::error_code ignored;
+          fs::remove_all(scratch, ignored);
+        }
+        std::cout << reports.back().section << std::flush;
+      }
+    }
+    if (temporary && !sweep.keep) {
+      std::error_code ignored;
+      fs::remove(work, ignored);
+    }
+
+    std::ostringstream summary;
+    summary << "## Summary\n\n"
+            << "| scenario | seed | usable | rotation error deg | max angle error deg | max lever "
+               "error cm | max error/σ | not determined | wall s | peak RSS MiB |\n"
+            << "|---|---:|---|---:|---:|---:|---:|---|---:|---:|\n";
+    for (const RunReport& r : reports) summary << r.summary_row << "\n";
+    summary << "\n";
+    std::cout << summary.str() << std::flush;
+    if (!sweep.out.empty()) {
+      std::string all = header.str() + summary.str() + "## Runs\n\n";
+      for (const RunReport& r : reports) all += r.section;
+      WriteFileAtomically(sweep.out, all);
+    }
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "boresight_accuracy_sweep: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace
+}  // namespace boresight
+
+int main(int argc, char** argv) { return boresight::Main(argc, argv); }
