@@ -19,21 +19,31 @@ class RatioReporter : public benchmark::BenchmarkReporter {
   bool ReportContext(const Context& context) override { return display_->ReportContext(context); }
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Iteration || run.error_occurred) continue;
+      if (run.error_occurred) continue;
+      const bool median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+      if (run.run_type != Run::RT_Iteration && !median) continue;
       std::string key = run.run_name.function_name;
       if (!run.run_name.args.empty()) key += "/" + run.run_name.args;
       for (const auto& [counter_name, counter] : run.counters) {
-        values_[key][counter_name].push_back(counter.value);
+        (median ? medians_ : values_)[key][counter_name].push_back(counter.value);
       }
     }
     display_->ReportRuns(runs);
   }
   void Finalize() override { display_->Finalize(); }
 
-  // Median of a counter over the repetitions; false when the benchmark did not run.
+  // Median of a counter over the repetitions (Google Benchmark's own median aggregate when
+  // it reported one); false when the benchmark did not run.
   bool Median(const std::string& name, const std::string& counter, double* value) const {
-    const auto by_name = values_.find(name);
-    if (by_name == values_.end()) return false;
+    return MedianOf(medians_, name, counter, value) || MedianOf(values_, name, counter, value);
+  }
+
+ private:
+  using Values = std::map<std::string, std::map<std::string, std::vector<double>>>;
+  static bool MedianOf(const Values& values, const std::string& name, const std::string& counter,
+                       double* value) {
+    const auto by_name = values.find(name);
+    if (by_name == values.end()) return false;
     const auto by_counter = by_name->second.find(counter);
     if (by_counter == by_name->second.end() || by_counter->second.empty()) return false;
     std::vector<double> v = by_counter->second;
@@ -43,9 +53,9 @@ class RatioReporter : public benchmark::BenchmarkReporter {
     return true;
   }
 
- private:
   benchmark::BenchmarkReporter* display_;  // owned by Google Benchmark
-  std::map<std::string, std::map<std::string, std::vector<double>>> values_;
+  Values values_;                          // per benchmark, counter: iteration runs
+  Values medians_;                         // ... the median aggregates
 };
 
 }  // namespace
