@@ -333,7 +333,27 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
     v.correlation = best;
     const double limit = IsAngle(i) ? options.max_sigma_angle_deg : options.max_sigma_lever_m;
     v.determined = std::isfinite(v.sigma) && v.sigma <= limit;
-    if (!v.determined) v.advice = AdviceFor(i, v);
+  }
+  // A parameter tied (|correlation| > max_correlation) to an undetermined one is only known
+  // through whatever holds that one (a prior, the initial value): not determined either.
+  std::array<bool, 6> determined_by_sigma;
+  for (int i = 0; i < 6; ++i) determined_by_sigma[i] = report.parameters[i].determined;
+  for (int i = 0; i < 6; ++i) {
+    ParameterVerdict& v = report.parameters[i];
+    if (fixed[i] || !v.determined) continue;
+    for (int j = 0; j < 6; ++j) {
+      if (j == i || fixed[j] || determined_by_sigma[j]) continue;
+      const double c = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
+      if (std::isfinite(c) && std::abs(c) > options.max_correlation) {
+        v.determined = false;
+        v.most_correlated_with = j;
+        v.correlation = c;
+      }
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    ParameterVerdict& v = report.parameters[i];
+    if (!fixed[i] && !v.determined) v.advice = AdviceFor(i, v);
   }
   return report;
 }

@@ -1,6 +1,10 @@
 #include "core/pipeline/pipeline.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <iomanip>
 #include <cmath>
@@ -99,17 +103,36 @@ std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineClou
                                                       const PlaneDetectionOptions& options,
                                                       ProgressSink* progress) {
   options.Check();
-  std::vector<PlaneDetectionResult> out;
+  std::vector<PlaneDetectionResult> out(clouds.size());
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  std::vector<Eigen::Vector3d> points;
-  for (std::size_t l = 0; l < clouds.size(); ++l) {
-    if (progress != nullptr) {
-      if (progress->IsCancelRequested()) throw Cancelled{};
-      progress->Update("detecting planes", static_cast<double>(l) / clouds.size());
+  // Lines are independent: up to `threads` at a time, results in line order (deterministic).
+  const std::size_t threads =
+      std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), 4));
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  auto work = [&]() {
+    std::vector<Eigen::Vector3d> points;
+    for (std::size_t l = next++; l < clouds.size(); l = next++) {
+      try {
+        if (progress != nullptr) {
+          if (progress->IsCancelRequested()) throw Cancelled{};
+          progress->Update("detecting planes", static_cast<double>(l) / clouds.size());
+        }
+        GeoreferenceLine(clouds[l], body_from_lidar, &points);
+        out[l] = DetectPlanes(points, clouds[l].line.id, options, progress);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = clouds.size();
+      }
     }
-    GeoreferenceLine(clouds[l], body_from_lidar, &points);
-    out.push_back(DetectPlanes(points, clouds[l].line.id, options, progress));
-  }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   return out;
 }
 

@@ -86,7 +86,8 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
                                        const LineCloudOptions& options,
                                        ProgressSink* progress = nullptr);
 
-// Georeferences every line with `extrinsics` and detects its planes.
+// Georeferences every line with `extrinsics` and detects its planes, several lines at a time
+// (`progress` is then called from several threads).
 std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineCloud>& clouds,
                                                       const Extrinsics& extrinsics,
                                                       const PlaneDetectionOptions& options,

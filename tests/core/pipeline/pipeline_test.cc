@@ -19,6 +19,7 @@ PipelineOptions FastOptions() {
   options.planes.max_planes = 12;
   options.planes.voxel_size_m = 0.3;
   options.sampling.max_points_per_plane = 300;
+  options.max_outer_iterations = 3;
   return options;
 }
 
