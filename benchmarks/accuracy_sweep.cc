@@ -278,8 +278,16 @@ RunReport RunIsolated(const SweepOptions& sweep, const std::string& scenario, st
     try {
       const RunReport report = RunOne(sweep, scenario, seed, scratch);
       payload = report.summary_row + "\n" + report.section;
-    } catch (const std::exception& e) {
-      std::string what = e.what();
+    } catch (...) {
+      std::string what = "unknown exception";
+      try {
+        throw;
+      } catch (const std::exception& e) {
+        what = e.what();
+      } catch (const Cancelled&) {
+        what = "cancelled";
+      } catch (...) {
+      }
       std::replace(what.begin(), what.end(), '\n', ' ');
       payload = "| " + scenario + " | " + std::to_string(seed) + " | error | | | | | | | |\n" +
                 "### " + scenario + ", seed " + std::to_string(seed) + "\n\nfailed: " + what +

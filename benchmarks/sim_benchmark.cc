@@ -79,6 +79,7 @@ bool BruteForceCast(const Scene& scene, const Ray& ray, double* range_m) {
 struct SceneCase {
   Scene scene;
   std::vector<Ray> rays;
+  int disagreements = 0;  // rays where the BVH's hit or range differs from brute force
 };
 
 SceneCase MakeCase(const std::string& scenario) {
@@ -91,11 +92,24 @@ SceneCase MakeCase(const std::string& scenario) {
     // planes3 has its corner at the origin and extends into +x, +y.
     for (Ray& r : c.rays) r.origin.head<2>() += Eigen::Vector2d(half, half);
   }
+  // Both methods must see the same hits, or the comparison means nothing.
+  const RayCaster caster(c.scene);
+  for (const Ray& ray : c.rays) {
+    double range = 0.0;
+    RayHit hit;
+    const bool reference = BruteForceCast(c.scene, ray, &range);
+    const bool got = caster.Cast(ray.origin, ray.direction, kMinRangeM, kMaxRangeM, &hit);
+    if (got != reference || (got && std::abs(hit.range_m - range) > 1e-9)) ++c.disagreements;
+  }
   return c;
 }
 
 // Each iteration casts every ray of the case once (items = rays).
 void CastBvh(benchmark::State& state, const SceneCase* c) {
+  if (c->disagreements > 0) {
+    state.SkipWithError("the BVH and brute force disagree on some rays");
+    return;
+  }
   const RayCaster caster(c->scene);
   std::int64_t hits = 0;
   for (auto _ : state) {
@@ -112,6 +126,10 @@ void CastBvh(benchmark::State& state, const SceneCase* c) {
 }
 
 void CastBruteForce(benchmark::State& state, const SceneCase* c) {
+  if (c->disagreements > 0) {
+    state.SkipWithError("the BVH and brute force disagree on some rays");
+    return;
+  }
   std::int64_t hits = 0;
   for (auto _ : state) {
     hits = 0;
