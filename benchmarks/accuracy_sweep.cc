@@ -115,10 +115,13 @@ SimulationOptions MakeSimulationOptions(const SweepOptions& sweep, const std::st
 // The initial guess moved by +-offset per parameter, signs from the seed.
 Extrinsics PerturbedInitial(const Extrinsics& initial, const SweepOptions& sweep,
                             std::uint64_t seed) {
-  std::mt19937_64 rng(0x9e3779b97f4a7c15ull ^ seed);
+  // seed_seq mixes the seed: nearby seeds give unrelated signs.
+  std::seed_seq mixed{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                      0x5eedu};
+  std::mt19937_64 rng(mixed);
   Extrinsics e = initial;
   for (int i = 0; i < 6; ++i) {
-    const double sign = (rng() & 1u) != 0 ? 1.0 : -1.0;
+    const double sign = (rng() >> 63) != 0 ? 1.0 : -1.0;
     e[i] += sign * (i < 3 ? sweep.initial_offset_deg : sweep.initial_offset_m);
   }
   return e;
