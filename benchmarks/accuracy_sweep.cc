@@ -3,7 +3,8 @@
 //   boresight_accuracy_sweep [--scenarios demo,thesis] [--seeds 1-3] [--scale 1]
 //                            [--initial-offset-deg 0] [--initial-offset-m 0]
 //                            [--set key=value ...] [--sim-set key=value ...]
-//                            [--max-points N] [--work-dir DIR] [--keep] [--out results.md]
+//                            [--max-points N] [--work-dir DIR] [--keep] [--jobs 1]
+//                            [--out results.md]
 //
 // For each scenario and seed, the flight is simulated into a scratch folder (seed = the noise
 // stream; the scene stays the scenario's), loaded with LoadFlight and calibrated with
@@ -11,8 +12,8 @@
 // and +-initial-offset-m on each lever-arm component (signs drawn from the seed, so a run is
 // reproducible). It prints a markdown section per run (error, reported 1 sigma, error/sigma and
 // the determined verdict per parameter; wall time per stage; peak RSS) and a summary table.
-// Each run happens in its own child process: its peak RSS is its own, and a run that crashes is
-// reported as such without ending the sweep.
+// Each run happens in its own child process (--jobs of them at a time): its peak RSS is its
+// own, and a run that crashes is reported as such without ending the sweep.
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -27,6 +28,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -58,6 +60,7 @@ struct SweepOptions {
   std::string work_dir;                      // scratch folder; empty = a new temporary one
   bool keep = false;                         // keep the simulated flights
   std::string out;                           // markdown file to write; empty = stdout only
+  int jobs = 1;                              // runs at the same time (child processes)
 };
 
 double Seconds(Clock::time_point since) {
@@ -266,65 +269,70 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   return {md.str(), row.str()};
 }
 
-// Runs RunOne in a child process; the report comes back through a pipe.
-RunReport RunIsolated(const SweepOptions& sweep, const std::string& scenario, std::uint64_t seed,
-                      const fs::path& scratch) {
-  int fds[2];
-  if (pipe(fds) != 0) throw Error(std::string("pipe: ") + std::strerror(errno));
+// One run of the sweep and its child process.
+struct Job {
+  std::size_t index = 0;  // position in the report
+  std::string scenario;
+  std::uint64_t seed = 0;
+  fs::path scratch;      // the simulated flight
+  fs::path report_path;  // where the child leaves its report
+};
+
+// Starts RunOne in a child process, which writes "<summary row>\n<section>" to
+// job.report_path. Returns the child's pid.
+pid_t StartJob(const SweepOptions& sweep, const Job& job) {
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) throw Error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    close(fds[0]);
-    int code = 0;
-    std::string payload;
-    try {
-      const RunReport report = RunOne(sweep, scenario, seed, scratch);
-      payload = report.summary_row + "\n" + report.section;
-    } catch (...) {
-      std::string what = "unknown exception";
-      try {
-        throw;
-      } catch (const std::exception& e) {
-        what = e.what();
-      } catch (const Cancelled&) {
-        what = "cancelled";
-      } catch (...) {
-      }
-      std::replace(what.begin(), what.end(), '\n', ' ');
-      payload = "| " + scenario + " | " + std::to_string(seed) + " | error | | | | | | | |\n" +
-                "### " + scenario + ", seed " + std::to_string(seed) + "\n\nfailed: " + what +
-                "\n\n";
-      code = 3;
-    }
-    const char* data = payload.data();
-    std::size_t left = payload.size();
-    while (left > 0) {
-      const ssize_t n = write(fds[1], data, left);
-      if (n <= 0) break;
-      data += n;
-      left -= static_cast<std::size_t>(n);
-    }
-    close(fds[1]);
-    std::fflush(nullptr);
-    _exit(code);
-  }
-  close(fds[1]);
+  if (pid > 0) return pid;
+  int code = 0;
   std::string payload;
-  char buffer[4096];
-  ssize_t n;
-  while ((n = read(fds[0], buffer, sizeof(buffer))) > 0) payload.append(buffer, n);
-  close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (WIFSIGNALED(status) || payload.empty()) {
+  try {
+    const RunReport report = RunOne(sweep, job.scenario, job.seed, job.scratch);
+    payload = report.summary_row + "\n" + report.section;
+  } catch (...) {
+    std::string what = "unknown exception";
+    try {
+      throw;
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (const Cancelled&) {
+      what = "cancelled";
+    } catch (...) {
+    }
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    payload = "| " + job.scenario + " | " + std::to_string(job.seed) +
+              " | error | | | | | | | |\n### " + job.scenario + ", seed " +
+              std::to_string(job.seed) + "\n\nfailed: " + what + "\n\n";
+    code = 3;
+  }
+  try {
+    WriteFileAtomically(job.report_path.string(), payload);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "boresight_accuracy_sweep: %s\n", e.what());
+    code = 4;
+  }
+  std::fflush(nullptr);
+  _exit(code);
+}
+
+// The report a finished child left, or a note that it crashed.
+RunReport FinishJob(const Job& job, int status) {
+  std::string payload;
+  std::error_code error;
+  if (fs::is_regular_file(job.report_path, error)) {
+    payload = ReadWholeFile(job.report_path.string());
+    fs::remove(job.report_path, error);
+  }
+  const auto newline = payload.find('\n');
+  if (WIFSIGNALED(status) || newline == std::string::npos) {
     const std::string why = WIFSIGNALED(status)
                                 ? "killed by signal " + std::to_string(WTERMSIG(status))
                                 : "exited with code " + std::to_string(WEXITSTATUS(status));
-    return {"### " + scenario + ", seed " + std::to_string(seed) + "\n\ncrashed: " + why + "\n\n",
-            "| " + scenario + " | " + std::to_string(seed) + " | crashed | | | | | | | |"};
+    return {"### " + job.scenario + ", seed " + std::to_string(job.seed) + "\n\ncrashed: " + why +
+                "\n\n",
+            "| " + job.scenario + " | " + std::to_string(job.seed) + " | crashed | | | | | | | |"};
   }
-  const auto newline = payload.find('\n');
   return {payload.substr(newline + 1), payload.substr(0, newline)};
 }
 
@@ -392,6 +400,9 @@ int Main(int argc, char** argv) {
   app.add_option("--max-points", sweep.max_points, "LiDAR point budget while loading (0 = all)");
   app.add_option("--work-dir", sweep.work_dir, "scratch folder (default: a new temporary one)");
   app.add_flag("--keep", sweep.keep, "keep the simulated flights in the scratch folder");
+  app.add_option("--jobs", sweep.jobs, "runs at the same time, each its own process")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   app.add_option("--out", sweep.out, "also write the markdown report to this file");
   try {
     app.parse(argc, argv);
@@ -423,17 +434,39 @@ int Main(int argc, char** argv) {
     header << ".\nError = estimate - truth; 1σ and the determined verdict are the solver's own; "
               "error/σ is |error| / 1σ.\n\n";
 
-    std::vector<RunReport> reports;
+    std::vector<Job> queue;
     for (const std::string& scenario : sweep.scenarios) {
       for (const std::uint64_t seed : sweep.seeds) {
-        const fs::path scratch = work / (scenario + "-seed" + std::to_string(seed));
-        reports.push_back(RunIsolated(sweep, scenario, seed, scratch));
-        if (!sweep.keep) {
-          std::error_code ignored;
-          fs::remove_all(scratch, ignored);
-        }
-        std::cout << reports.back().section << std::flush;
+        Job job;
+        job.index = queue.size();
+        job.scenario = scenario;
+        job.seed = seed;
+        job.scratch = work / (scenario + "-seed" + std::to_string(seed));
+        job.report_path = work / (scenario + "-seed" + std::to_string(seed) + ".report.md");
+        queue.push_back(job);
       }
+    }
+    std::vector<RunReport> reports(queue.size());
+    std::map<pid_t, Job> running;
+    std::size_t next = 0;
+    while (next < queue.size() || !running.empty()) {
+      while (next < queue.size() && static_cast<int>(running.size()) < sweep.jobs) {
+        running[StartJob(sweep, queue[next])] = queue[next];
+        ++next;
+      }
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, 0);
+      if (pid < 0) throw Error(std::string("waitpid: ") + std::strerror(errno));
+      const auto done = running.find(pid);
+      if (done == running.end()) continue;
+      const Job job = done->second;
+      running.erase(done);
+      reports[job.index] = FinishJob(job, status);
+      if (!sweep.keep) {
+        std::error_code ignored;
+        fs::remove_all(job.scratch, ignored);
+      }
+      std::cout << reports[job.index].section << std::flush;
     }
     if (temporary && !sweep.keep) {
       std::error_code ignored;
