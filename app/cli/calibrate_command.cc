@@ -33,8 +33,8 @@ class ConsoleObserver : public CalibrationObserver {
   void OnLines(const std::vector<FlightLine>& lines) override {
     std::fprintf(stderr, "  %zu flight lines\n", lines.size());
     for (const FlightLine& l : lines) {
-      std::fprintf(stderr, "    line %d: %.1f s, heading %.1f deg, height %.1f m, %zu points\n", l.id,
-                   l.DurationS(), l.heading_deg, l.height_m, l.point_count);
+      std::fprintf(stderr, "    line %d: %.1f s, heading %.1f deg, height %.1f m, %zu points\n",
+                   l.id, l.DurationS(), l.heading_deg, l.height_m, l.point_count);
     }
   }
   void OnOuterIteration(const OuterIteration& it) override {
@@ -119,9 +119,11 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     if (!args->report.empty()) WriteCalibrationReportJson(result, args->report);
     std::cout << result.BriefReport();
     std::cout << "stage times:";
-    for (const StageTiming& t : result.timings) std::printf(" %s %.1f s;", t.stage.c_str(), t.seconds);
+    for (const StageTiming& t : result.timings)
+      std::printf(" %s %.1f s;", t.stage.c_str(), t.seconds);
     std::printf(" total %.1f s\n", seconds);
-    std::cout << "wrote " << args->out << (args->report.empty() ? "" : " and " + args->report) << "\n";
+    std::cout << "wrote " << args->out << (args->report.empty() ? "" : " and " + args->report)
+              << "\n";
     *exit_code = 0;
   });
 }

@@ -1,18 +1,18 @@
 #include "core/calibration/extrinsics_solver.h"
 
+#include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
+#include <ceres/sphere_manifold.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
-#include <set>
 #include <memory>
+#include <set>
 #include <sstream>
-
-#include <ceres/ceres.h>
-#include <ceres/product_manifold.h>
-#include <ceres/sphere_manifold.h>
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "core/util/error.h"
 
@@ -51,7 +51,8 @@ void RotationFromRpy(const T* rpy, T* r) {
 // (R_lb^T n) . (R_bl p + lever) + n . t - d.
 struct PointToPlaneResidual {
   PointToPlaneResidual(const SolverPoint& point)
-      : p(point.point_in_lidar_m), r_lb(point.local_from_body_rotation),
+      : p(point.point_in_lidar_m),
+        r_lb(point.local_from_body_rotation),
         t(point.local_from_body_translation_m) {}
 
   template <typename T>
@@ -102,7 +103,8 @@ class CallbackAdapter : public ceres::IterationCallback {
     it.gradient_norm = s.gradient_norm;
     it.step_norm = s.step_norm;
     it.step_successful = s.step_is_successful;
-    for (int i = 0; i < 6; ++i) it.estimate[i] = IsAngle(i) ? extrinsics_[i] * kDegPerRad : extrinsics_[i];
+    for (int i = 0; i < 6; ++i)
+      it.estimate[i] = IsAngle(i) ? extrinsics_[i] * kDegPerRad : extrinsics_[i];
     log_->push_back(it);
     if (*callback_ && !(*callback_)(it)) {
       *cancelled_ = true;
@@ -120,7 +122,8 @@ class CallbackAdapter : public ceres::IterationCallback {
 
 // Two unit vectors completing n to an orthonormal basis.
 void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
-  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d a =
+      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   *b1 = n.cross(a).normalized();
   *b2 = n.cross(*b1);
 }
@@ -138,8 +141,8 @@ double RobustWeight(RobustLoss loss, double scale, double r) {
   return 1.0;
 }
 
-const char* kParameterWords[6] = {"roll", "pitch", "yaw", "lever arm x", "lever arm y",
-                                  "lever arm z"};
+const char* kParameterWords[6] = {"roll",        "pitch",       "yaw",
+                                  "lever arm x", "lever arm y", "lever arm z"};
 
 std::string AdviceFor(int i, const ParameterVerdict& v) {
   std::ostringstream s;
@@ -279,7 +282,8 @@ std::string SolverResult::BriefReport() const {
 std::string ObservabilityReport::Summary() const {
   std::string out;
   for (int i = 0; i < 6; ++i) {
-    if (!parameters[i].determined && !parameters[i].advice.empty()) out += parameters[i].advice + "\n";
+    if (!parameters[i].determined && !parameters[i].advice.empty())
+      out += parameters[i].advice + "\n";
   }
   return out.empty() ? "all free parameters are determined by this flight\n" : out;
 }
@@ -307,7 +311,8 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
         ev(0) > 0 ? ev(n - 1) / ev(0) : std::numeric_limits<double>::infinity();
     for (int a = 0; a < n; ++a) {
       report.normal_eigenvalues(free[a]) = ev(a);
-      for (int b = 0; b < n; ++b) report.normal_eigenvectors(free[b], free[a]) = eig.eigenvectors()(b, a);
+      for (int b = 0; b < n; ++b)
+        report.normal_eigenvectors(free[b], free[a]) = eig.eigenvectors()(b, a);
     }
   }
   for (int i = 0; i < 6; ++i) {
@@ -318,9 +323,11 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
       continue;
     }
     const double var = covariance(i, i);
-    v.sigma = std::isfinite(var) ? std::sqrt(std::max(0.0, var)) : std::numeric_limits<double>::infinity();
+    v.sigma = std::isfinite(var) ? std::sqrt(std::max(0.0, var))
+                                 : std::numeric_limits<double>::infinity();
     v.variance_inflation = normal(i, i) > 0 && std::isfinite(var) && var > 0
-                               ? std::sqrt(var * normal(i, i)) : std::numeric_limits<double>::infinity();
+                               ? std::sqrt(var * normal(i, i))
+                               : std::numeric_limits<double>::infinity();
     double best = 0.0;
     for (int j = 0; j < 6; ++j) {
       if (j == i || fixed[j]) continue;
@@ -390,8 +397,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   std::vector<ceres::CostFunction*> cost_functions;
   cost_functions.reserve(points.size());
   for (const SolverPoint& p : points) {
-    auto* cost = new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, 6, 4>(
-        new PointToPlaneResidual(p));
+    auto* cost =
+        new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, 6, 4>(new PointToPlaneResidual(p));
     cost_functions.push_back(cost);
     ceres::LossFunction* loss = nullptr;
     const double s = options.loss_scale_m;
@@ -399,10 +406,11 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(s);
     problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
   }
-  using PlaneManifold = ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
+  using PlaneManifold =
+      ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
   for (int g = 0; g < group_count; ++g) {
-    problem.SetManifold(planes[g].data(),
-                        new PlaneManifold(ceres::SphereManifold<3>(), ceres::EuclideanManifold<1>()));
+    problem.SetManifold(planes[g].data(), new PlaneManifold(ceres::SphereManifold<3>(),
+                                                            ceres::EuclideanManifold<1>()));
   }
   std::vector<LeverPriorResidual> priors;
   for (int i = 0; i < 3; ++i) {
@@ -411,12 +419,13 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     priors.push_back({3 + i, prior.value_m, options.point_sigma_m / prior.sigma_m});
   }
   for (int i = 0; i < 6; ++i) {
-    const double sigma = i < 3 ? DegToRad(options.stabilizing_sigma_deg) : options.stabilizing_sigma_m;
+    const double sigma =
+        i < 3 ? DegToRad(options.stabilizing_sigma_deg) : options.stabilizing_sigma_m;
     if (options.fixed[i] || sigma <= 0) continue;
     if (i >= 3 && options.lever_arm_prior[i - 3].enabled) continue;
     const double center = !options.has_stabilizing_center ? extrinsics[i]
-                          : i < 3 ? DegToRad(options.stabilizing_center[i])
-                                  : options.stabilizing_center[i];
+                          : i < 3                         ? DegToRad(options.stabilizing_center[i])
+                                                          : options.stabilizing_center[i];
     priors.push_back({i, center, options.point_sigma_m / sigma});
   }
   for (const LeverPriorResidual& prior : priors) {
@@ -468,7 +477,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   result.converged = summary.termination_type == ceres::CONVERGENCE && !cancelled;
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
-  for (int i = 0; i < 6; ++i) result.estimate[i] = IsAngle(i) ? extrinsics[i] * kDegPerRad : extrinsics[i];
+  for (int i = 0; i < 6; ++i)
+    result.estimate[i] = IsAngle(i) ? extrinsics[i] * kDegPerRad : extrinsics[i];
   result.planes.resize(group_count);
   for (int g = 0; g < group_count; ++g) result.planes[g] = planes[g];
   result.message = summary.BriefReport();
@@ -525,7 +535,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   int free_count = 0;
   for (int k = 0; k < 6; ++k) free_count += options.fixed[k] ? 0 : 1;
   const double dof = static_cast<double>(points.size()) - free_count - 3.0 * group_count;
-  result.sigma0_m = dof > 0 ? std::sqrt(weighted_sum2 / dof) : std::numeric_limits<double>::quiet_NaN();
+  result.sigma0_m =
+      dof > 0 ? std::sqrt(weighted_sum2 / dof) : std::numeric_limits<double>::quiet_NaN();
   for (const LeverPriorResidual& p : priors) {
     // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).
     const double unit = p.component < 3 ? kDegPerRad : 1.0;  // weight per deg for angles
@@ -536,7 +547,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   for (int g = 0; g < group_count; ++g) {
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(h_pp[g], Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Vector3d inv = svd.singularValues();
-    for (int k = 0; k < 3; ++k) inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
+    for (int k = 0; k < 3; ++k)
+      inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
     h_pp_inv[g] = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
     schur -= h_ep[g] * h_pp_inv[g] * h_ep[g].transpose();
   }
@@ -571,9 +583,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     for (int a = 0; a < n; ++a) {
       if (d(a) == 0) singular[free[a]] = true;
     }
-    const Eigen::MatrixXd s_inv =
-        d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose() *
-        d.asDiagonal();
+    const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
+                                  eig.eigenvectors().transpose() * d.asDiagonal();
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
   }
@@ -590,7 +601,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
   Eigen::Matrix<double, 6, 1> inflate = Eigen::Matrix<double, 6, 1>::Ones();
   for (int k = 0; k < 6; ++k) {
-    if (formal(k, k) > 0 && sandwich(k, k) > formal(k, k)) inflate(k) = std::sqrt(sandwich(k, k) / formal(k, k));
+    if (formal(k, k) > 0 && sandwich(k, k) > formal(k, k))
+      inflate(k) = std::sqrt(sandwich(k, k) / formal(k, k));
   }
   result.covariance = inflate.asDiagonal() * formal * inflate.asDiagonal();
   {
@@ -617,13 +629,14 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
       result.correlation(a, b) = den > 0 ? result.covariance(a, b) / den : 0.0;
     }
   }
-  result.observability = AnalyzeObservability(schur / std::max(sigma0_sq, 1e-30),
-                                              result.covariance, options.fixed, options);
+  result.observability = AnalyzeObservability(schur / std::max(sigma0_sq, 1e-30), result.covariance,
+                                              options.fixed, options);
   result.usable = !cancelled && std::isfinite(result.sigma0_m);
   for (int k = 0; k < 6; ++k) {
     if (!std::isfinite(result.estimate[k])) result.usable = false;
   }
-  if (cancelled) result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
+  if (cancelled)
+    result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
   return result;
 }
 

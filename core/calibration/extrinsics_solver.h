@@ -13,12 +13,11 @@
 // cluster-robust (sandwich) one with one cluster per (plane group, line) and per line segment
 // of `cluster_duration_s`.
 
+#include <Eigen/Core>
 #include <array>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/geometry/pose.h"
 #include "core/util/progress.h"
@@ -26,7 +25,7 @@
 namespace boresight {
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
-const char* ToString(RobustLoss loss);             // "none", "huber", "cauchy"
+const char* ToString(RobustLoss loss);                     // "none", "huber", "cauchy"
 RobustLoss RobustLossFromString(const std::string& name);  // case-insensitive; throws Error
 
 // One point of an associated plane, ready for the solver.
@@ -34,36 +33,36 @@ struct SolverPoint {
   Eigen::Vector3d point_in_lidar_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d local_from_body_rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d local_from_body_translation_m = Eigen::Vector3d::Zero();
-  int group = 0;          // plane group index, 0 .. group_count-1
-  int line_id = 0;        // flight line
-  double time_s = 0.0;    // time within the flight (any origin), s; for clustering
+  int group = 0;        // plane group index, 0 .. group_count-1
+  int line_id = 0;      // flight line
+  double time_s = 0.0;  // time within the flight (any origin), s; for clustering
 };
 
 // A prior value +- sigma on one lever-arm component.
 struct LeverArmPrior {
   bool enabled = false;
-  double value_m = 0.0;  // m, body frame
-  double sigma_m = 0.01; // 1 sigma, m
+  double value_m = 0.0;   // m, body frame
+  double sigma_m = 0.01;  // 1 sigma, m
 };
 
 struct SolverOptions {
-  RobustLoss loss = RobustLoss::kHuber;          // robust loss on point-to-plane residuals
-  double loss_scale_m = 0.05;                    // where the robust loss starts to bend, m
+  RobustLoss loss = RobustLoss::kHuber;  // robust loss on point-to-plane residuals
+  double loss_scale_m = 0.05;            // where the robust loss starts to bend, m
   std::array<bool, 6> fixed = {false, false, false, false, false, false};  // roll..z held fixed
-  std::array<LeverArmPrior, 3> lever_arm_prior;  // x, y, z
-  int max_iterations = 50;                       // Levenberg-Marquardt iterations
-  double function_tolerance = 1e-10;             // relative cost change to stop
-  double parameter_tolerance = 1e-10;            // relative step to stop
-  int num_threads = 1;                           // Ceres threads (1 keeps results bit-identical)
-  double cluster_duration_s = 2.0;               // covariance clusters split a line this often, s
-  double max_sigma_angle_deg = 0.02;             // larger 1 sigma: angle "not determined", deg
-  double max_sigma_lever_m = 0.03;               // larger 1 sigma: lever arm "not determined", m
-  double max_correlation = 0.98;                 // |correlation| above which the pair is weak
-  double point_sigma_m = 0.02;                   // expected point noise; weights the priors, m
+  std::array<LeverArmPrior, 3> lever_arm_prior;                            // x, y, z
+  int max_iterations = 50;             // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-10;   // relative cost change to stop
+  double parameter_tolerance = 1e-10;  // relative step to stop
+  int num_threads = 1;                 // Ceres threads (1 keeps results bit-identical)
+  double cluster_duration_s = 2.0;     // covariance clusters split a line this often, s
+  double max_sigma_angle_deg = 0.02;   // larger 1 sigma: angle "not determined", deg
+  double max_sigma_lever_m = 0.03;     // larger 1 sigma: lever arm "not determined", m
+  double max_correlation = 0.98;       // |correlation| above which the pair is weak
+  double point_sigma_m = 0.02;         // expected point noise; weights the priors, m
   // A weak prior on every free parameter at its initial value keeps directions the data do
   // not determine from wandering (negligible where the data determine them); 0 = off.
-  double stabilizing_sigma_deg = 5.0;            // deg
-  double stabilizing_sigma_m = 0.2;              // m (about a tape measure's accuracy)
+  double stabilizing_sigma_deg = 5.0;  // deg
+  double stabilizing_sigma_m = 0.2;    // m (about a tape measure's accuracy)
   // Where the stabilizing priors sit; unset: at the solve's initial value. The pipeline sets
   // the flight's initial extrinsics so that outer rounds do not move it.
   bool has_stabilizing_center = false;
@@ -71,8 +70,8 @@ struct SolverOptions {
   // INS attitude accuracy. Its error is common to all points of a line, so it does not average
   // away with points: sigma_angle^2 += ins_sigma^2 / lines (roll, pitch: roll/pitch sigma;
   // yaw: heading sigma). 0 = off.
-  double ins_sigma_roll_pitch_deg = 0.005;       // deg, 1 sigma
-  double ins_sigma_heading_deg = 0.01;           // deg, 1 sigma
+  double ins_sigma_roll_pitch_deg = 0.005;  // deg, 1 sigma
+  double ins_sigma_heading_deg = 0.01;      // deg, 1 sigma
 
   void Check() const;
 };
@@ -80,12 +79,12 @@ struct SolverOptions {
 // Per solver iteration (what a live convergence chart needs).
 struct SolverIteration {
   int iteration = 0;
-  double cost = 0.0;          // 0.5 * sum of squared (robustified) residuals, m^2
+  double cost = 0.0;  // 0.5 * sum of squared (robustified) residuals, m^2
   double cost_change = 0.0;
   double gradient_norm = 0.0;
   double step_norm = 0.0;
   bool step_successful = false;
-  Extrinsics estimate;        // the parameters after this iteration
+  Extrinsics estimate;  // the parameters after this iteration
 };
 
 // Called from the solver's thread after every iteration. Return false to stop the solve
@@ -117,17 +116,17 @@ struct ResidualStatistics {
 };
 
 struct SolverResult {
-  bool converged = false;       // Ceres reported convergence
+  bool converged = false;  // Ceres reported convergence
   bool cancelled = false;
-  bool usable = false;          // a valid estimate with finite covariance for free parameters
-  std::string message;          // Ceres' brief report, or why it is not usable
+  bool usable = false;  // a valid estimate with finite covariance for free parameters
+  std::string message;  // Ceres' brief report, or why it is not usable
   Extrinsics initial;
   Extrinsics estimate;
   std::vector<Eigen::Vector4d> planes;  // per group: normal (x, y, z), offset
   std::vector<SolverIteration> iterations;
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  double sigma0_m = 0.0;        // a-posteriori residual standard deviation, m
+  double sigma0_m = 0.0;  // a-posteriori residual standard deviation, m
   std::size_t point_count = 0;
   std::size_t group_count = 0;
   ResidualStatistics residuals_before;  // plain point-to-plane distances at the start

@@ -1,10 +1,10 @@
 #include "core/pipeline/calibration_io.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <limits>
-
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -20,12 +20,14 @@ const char* kConvention =
 
 void EmitSix(YAML::Emitter& out, const std::array<double, 6>& v) {
   out << YAML::BeginMap;
-  for (int i = 0; i < 6; ++i) out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << v[i];
+  for (int i = 0; i < 6; ++i)
+    out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << v[i];
   out << YAML::EndMap;
 }
 void EmitSix(YAML::Emitter& out, const std::array<bool, 6>& v) {
   out << YAML::BeginMap;
-  for (int i = 0; i < 6; ++i) out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << v[i];
+  for (int i = 0; i < 6; ++i)
+    out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << v[i];
   out << YAML::EndMap;
 }
 std::array<double, 6> Six(const Extrinsics& e) {
@@ -37,11 +39,12 @@ void EmitStats(YAML::Emitter& out, const ResidualStatistics& s) {
   out << YAML::BeginMap << YAML::Key << "count" << YAML::Value << s.count << YAML::Key << "rms"
       << YAML::Value << s.rms_m << YAML::Key << "q0" << YAML::Value << s.q0_m << YAML::Key << "q1"
       << YAML::Value << s.q1_m << YAML::Key << "median" << YAML::Value << s.median_m << YAML::Key
-      << "q3" << YAML::Value << s.q3_m << YAML::Key << "q4" << YAML::Value << s.q4_m << YAML::EndMap;
+      << "q3" << YAML::Value << s.q3_m << YAML::Key << "q4" << YAML::Value << s.q4_m
+      << YAML::EndMap;
 }
 nlohmann::json StatsJson(const ResidualStatistics& s) {
-  return {{"count", s.count}, {"rms", s.rms_m}, {"q0", s.q0_m}, {"q1", s.q1_m},
-          {"median", s.median_m}, {"q3", s.q3_m}, {"q4", s.q4_m}};
+  return {{"count", s.count},     {"rms", s.rms_m}, {"q0", s.q0_m}, {"q1", s.q1_m},
+          {"median", s.median_m}, {"q3", s.q3_m},   {"q4", s.q4_m}};
 }
 // JSON has no infinity: undetermined sigmas become null.
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
@@ -73,7 +76,8 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
   out << YAML::Key << "flight" << YAML::Value << result.flight_name;
   out << YAML::Key << "convention" << YAML::Value << kConvention;
   out << YAML::Key << "body_from_lidar" << YAML::Value << YAML::BeginMap;
-  for (int i = 0; i < 6; ++i) out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << result.estimate[i];
+  for (int i = 0; i < 6; ++i)
+    out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << result.estimate[i];
   const Eigen::Vector4d q = result.estimate.QuaternionWxyz();
   out << YAML::Key << "quaternion_wxyz" << YAML::Value << YAML::Flow << YAML::BeginSeq << q(0)
       << q(1) << q(2) << q(3) << YAML::EndSeq;
@@ -119,7 +123,8 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
         << YAML::Key << "groups" << YAML::Value << h.groups << YAML::Key << "points" << YAML::Value
         << h.points_used << YAML::Key << "residual_rms_m" << YAML::Value << h.residuals.rms_m
         << YAML::Key << "residual_median_m" << YAML::Value << h.residuals.median_m;
-    for (int i = 0; i < 6; ++i) out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << h.estimate[i];
+    for (int i = 0; i < 6; ++i)
+      out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << h.estimate[i];
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -176,10 +181,13 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     j["body_from_lidar"]["fixed"][Extrinsics::ParameterName(i)] = result.options.solver.fixed[i];
     j["observability"]["parameters"][Extrinsics::ParameterName(i)] = {
         {"variance_inflation", Number(v.variance_inflation)},
-        {"most_correlated_with", v.most_correlated_with >= 0 ? json(Extrinsics::ParameterName(v.most_correlated_with)) : json()},
+        {"most_correlated_with", v.most_correlated_with >= 0
+                                     ? json(Extrinsics::ParameterName(v.most_correlated_with))
+                                     : json()},
         {"correlation", Number(v.correlation)},
         {"advice", v.advice}};
-    j["observability"]["normal_eigenvalues"].push_back(result.solve.observability.normal_eigenvalues(i));
+    j["observability"]["normal_eigenvalues"].push_back(
+        result.solve.observability.normal_eigenvalues(i));
   }
   j["observability"]["condition_number"] = Number(result.solve.observability.condition_number);
   for (int r = 0; r < 6; ++r) {
@@ -188,8 +196,10 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     j["correlation"].push_back(row);
   }
   j["initial_body_from_lidar"] = SixJson(result.initial);
-  j["qa"] = {{"rounds", result.history.size()}, {"points", result.solve.point_count},
-             {"planes", result.solve.group_count}, {"lines", result.lines.size()},
+  j["qa"] = {{"rounds", result.history.size()},
+             {"points", result.solve.point_count},
+             {"planes", result.solve.group_count},
+             {"lines", result.lines.size()},
              {"sigma0_m", Number(result.solve.sigma0_m)},
              {"residuals_before_m", StatsJson(result.solve.residuals_before)},
              {"residuals_after_m", StatsJson(result.solve.residuals_after)}};
@@ -217,22 +227,27 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     j["last_round_iterations"].push_back(e);
   }
   for (const LinePairSeparation& p : result.line_pairs) {
-    j["line_pairs"].push_back({{"line_a", p.line_a}, {"line_b", p.line_b},
+    j["line_pairs"].push_back({{"line_a", p.line_a},
+                               {"line_b", p.line_b},
                                {"shared_groups", p.shared_groups},
                                {"separation_before_m", p.mean_before_m},
                                {"separation_after_m", p.mean_after_m}});
   }
   for (const FlightLine& l : result.lines) {
-    j["lines"].push_back({{"id", l.id}, {"begin_time_gps_sow", l.begin_time_gps_sow},
-                          {"end_time_gps_sow", l.end_time_gps_sow}, {"heading_deg", l.heading_deg},
-                          {"height_m", l.height_m}, {"point_count", l.point_count}});
+    j["lines"].push_back({{"id", l.id},
+                          {"begin_time_gps_sow", l.begin_time_gps_sow},
+                          {"end_time_gps_sow", l.end_time_gps_sow},
+                          {"heading_deg", l.heading_deg},
+                          {"height_m", l.height_m},
+                          {"point_count", l.point_count}});
   }
   for (const InputFile& f : result.inputs) {
-    j["inputs"].push_back({{"role", f.role}, {"path", f.path}, {"size_bytes", f.size_bytes},
-                           {"sha256", f.sha256}});
+    j["inputs"].push_back(
+        {{"role", f.role}, {"path", f.path}, {"size_bytes", f.size_bytes}, {"sha256", f.sha256}});
   }
   for (const StageTiming& t : result.timings) j["timings_s"][t.stage] = t.seconds;
-  for (const std::string& key : PipelineOptionKeys()) j["options"][key] = GetPipelineOption(result.options, key);
+  for (const std::string& key : PipelineOptionKeys())
+    j["options"][key] = GetPipelineOption(result.options, key);
   return j.dump(2) + "\n";
 }
 
@@ -248,7 +263,8 @@ CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string&
     throw Error(FileErrorMessage(source, std::string("not valid YAML: ") + e.what()));
   }
   auto need = [&](const YAML::Node& node, const std::string& key) {
-    if (!node.IsMap() || !node[key]) throw Error(FileErrorMessage(source, "missing key '" + key + "'"));
+    if (!node.IsMap() || !node[key])
+      throw Error(FileErrorMessage(source, "missing key '" + key + "'"));
     return node[key];
   };
   auto number = [&](const YAML::Node& node, const std::string& key) {
@@ -286,13 +302,17 @@ CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string&
     if (b["fixed"]) file.fixed[i] = flag(b["fixed"], k);
   }
   const YAML::Node corr = need(root, "correlation");
-  if (!corr.IsSequence() || corr.size() != 6) throw Error(FileErrorMessage(source, "correlation must be 6 rows"));
+  if (!corr.IsSequence() || corr.size() != 6)
+    throw Error(FileErrorMessage(source, "correlation must be 6 rows"));
   for (int r = 0; r < 6; ++r) {
-    if (!corr[r].IsSequence() || corr[r].size() != 6) throw Error(FileErrorMessage(source, "correlation must be 6 x 6"));
+    if (!corr[r].IsSequence() || corr[r].size() != 6)
+      throw Error(FileErrorMessage(source, "correlation must be 6 x 6"));
     for (int c = 0; c < 6; ++c) file.correlation(r, c) = corr[r][c].as<double>();
   }
   if (root["initial_body_from_lidar"]) {
-    for (int i = 0; i < 6; ++i) file.initial_body_from_lidar[i] = number(root["initial_body_from_lidar"], Extrinsics::ParameterName(i));
+    for (int i = 0; i < 6; ++i)
+      file.initial_body_from_lidar[i] =
+          number(root["initial_body_from_lidar"], Extrinsics::ParameterName(i));
   }
   if (root["inputs"] && root["inputs"].IsSequence()) {
     for (const auto& n : root["inputs"]) {

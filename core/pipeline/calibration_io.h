@@ -27,11 +27,10 @@
 // report.json carries the same plus every solver iteration of every round and per-plane
 // detail, for plots.
 
+#include <Eigen/Core>
 #include <array>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pipeline/pipeline.h"
 

@@ -2,15 +2,15 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <chrono>
-#include <iomanip>
 #include <cmath>
+#include <exception>
+#include <iomanip>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <unordered_set>
 
 #include "core/util/error.h"
@@ -163,12 +163,15 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
         std::unordered_set<std::uint64_t> occupied;
         const double inv = 1.0 / options.min_point_spacing_m;
         for (std::uint32_t i : plane.point_indices) {
-          const Eigen::Vector3d p = GeoreferencePoint(cloud.points[i], body_from_lidar) -
-                                    plane.centroid_in_local_m;
+          const Eigen::Vector3d p =
+              GeoreferencePoint(cloud.points[i], body_from_lidar) - plane.centroid_in_local_m;
           auto axis = [&](double v) {
-            return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) & 0x1FFFFF;
+            return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
+                                              (1 << 20)) &
+                   0x1FFFFF;
           };
-          if (occupied.insert(axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42).second) chosen.push_back(i);
+          if (occupied.insert(axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42).second)
+            chosen.push_back(i);
         }
       } else {
         chosen = plane.point_indices;
@@ -274,8 +277,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     }
     AssociationOptions association_options = options.association;
     if (round == 0) {
-      association_options.max_normal_angle_deg =
-          std::min(45.0, association_options.max_normal_angle_deg * options.initial_association_factor);
+      association_options.max_normal_angle_deg = std::min(
+          45.0, association_options.max_normal_angle_deg * options.initial_association_factor);
       association_options.max_distance_m *= options.initial_association_factor;
       association_options.extent_margin_m *= options.initial_association_factor;
     }
@@ -292,7 +295,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
       break;  // keep the previous round's solve
     }
     Stopwatch solve_watch;
-    if (observer != nullptr) observer->Update("solving (round " + std::to_string(round + 1) + ")", -1);
+    if (observer != nullptr)
+      observer->Update("solving (round " + std::to_string(round + 1) + ")", -1);
     const SolverIterationCallback callback = [&](const SolverIteration& it) {
       if (observer == nullptr) return true;
       observer->OnSolverIteration(round, it);
@@ -303,8 +307,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
       solver_options.has_stabilizing_center = true;
       solver_options.stabilizing_center = initial;
     }
-    SolverResult solve =
-        SolveCalibration(clouds, planes, association, current, options.sampling, solver_options, callback);
+    SolverResult solve = SolveCalibration(clouds, planes, association, current, options.sampling,
+                                          solver_options, callback);
     solve_s += solve_watch.Seconds();
     if (solve.cancelled) throw Cancelled{};
     if (!std::isfinite(solve.final_cost)) {

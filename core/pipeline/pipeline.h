@@ -35,7 +35,7 @@ struct Flight;  // core/flight/flight.h
 
 // Which points of the associated planes feed the solver.
 struct SamplingOptions {
-  int max_points_per_plane = 400;  // per detected plane (one line), evenly spread; 0 = all
+  int max_points_per_plane = 400;    // per detected plane (one line), evenly spread; 0 = all
   double min_point_spacing_m = 0.0;  // extra voxel grid on a plane's points, m; 0 = off
 
   void Check() const;
@@ -117,13 +117,13 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
 // --- the controller ------------------------------------------------------------------------
 struct OuterIteration {
   int index = 0;
-  Extrinsics estimate;            // after this round's solve
-  double cost = 0.0;              // final cost of this round's solve, m^2
+  Extrinsics estimate;  // after this round's solve
+  double cost = 0.0;    // final cost of this round's solve, m^2
   int solver_iterations = 0;
   std::size_t planes_detected = 0;
   std::size_t groups = 0;
   std::size_t points_used = 0;
-  ResidualStatistics residuals;   // point-to-plane, after this round's solve
+  ResidualStatistics residuals;       // point-to-plane, after this round's solve
   double max_angle_change_deg = 0.0;  // vs the previous round
   double max_lever_change_m = 0.0;
 };
@@ -150,12 +150,12 @@ struct StageTiming {
 };
 
 struct CalibrationResult {
-  bool usable = false;            // a calibration worth writing
-  std::string message;            // why not, or the solver's verdict
+  bool usable = false;  // a calibration worth writing
+  std::string message;  // why not, or the solver's verdict
   std::string flight_name;
   Extrinsics initial;
   Extrinsics estimate;
-  SolverResult solve;             // the last round's solve (sigma, correlation, observability)
+  SolverResult solve;  // the last round's solve (sigma, correlation, observability)
   std::vector<OuterIteration> history;
   std::vector<FlightLine> lines;
   std::vector<LinePairSeparation> line_pairs;

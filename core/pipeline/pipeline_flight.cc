@@ -98,8 +98,8 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
   result.lines = lines;
   result.inputs = inputs;
   result.flight_name = flight.manifest.name;
-  result.timings.insert(result.timings.begin(), {{"segment lines", segment_s},
-                                                 {"build line clouds", clouds_s}});
+  result.timings.insert(result.timings.begin(),
+                        {{"segment lines", segment_s}, {"build line clouds", clouds_s}});
   return result;
 }
 

@@ -1,9 +1,9 @@
 // PipelineOptions: Check() and the key/value table behind --set, YAML and the GUI.
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <functional>
 #include <sstream>
-
-#include <yaml-cpp/yaml.h>
 
 #include "core/pipeline/pipeline.h"
 #include "core/util/error.h"
@@ -52,8 +52,9 @@ bool ParseBool(const std::string& key, const std::string& text) {
 
 template <typename T>
 Field DoubleField(const std::string& key, T PipelineOptions::*section, double T::*member) {
-  return {key, [=](const PipelineOptions& o) { return FormatDouble(o.*section.*member); },
-          [=](PipelineOptions& o, const std::string& v) { o.*section.*member = ParseDouble(key, v); }};
+  return {
+      key, [=](const PipelineOptions& o) { return FormatDouble(o.*section.*member); },
+      [=](PipelineOptions& o, const std::string& v) { o.*section.*member = ParseDouble(key, v); }};
 }
 template <typename T, typename I>
 Field IntField(const std::string& key, T PipelineOptions::*section, I T::*member) {
@@ -69,77 +70,133 @@ const std::vector<Field>& Fields() {
   static const std::vector<Field> fields = [] {
     using P = PipelineOptions;
     std::vector<Field> f;
-    f.push_back(DoubleField("segmentation.max_heading_deviation_deg", &P::segmentation, &SegmentationOptions::max_heading_deviation_deg));
-    f.push_back(DoubleField("segmentation.max_heading_rate_degps", &P::segmentation, &SegmentationOptions::max_heading_rate_degps));
-    f.push_back(DoubleField("segmentation.max_height_deviation_m", &P::segmentation, &SegmentationOptions::max_height_deviation_m));
-    f.push_back(DoubleField("segmentation.max_vertical_rate_mps", &P::segmentation, &SegmentationOptions::max_vertical_rate_mps));
-    f.push_back(DoubleField("segmentation.min_speed_mps", &P::segmentation, &SegmentationOptions::min_speed_mps));
-    f.push_back(DoubleField("segmentation.min_duration_s", &P::segmentation, &SegmentationOptions::min_duration_s));
-    f.push_back(DoubleField("segmentation.rate_window_s", &P::segmentation, &SegmentationOptions::rate_window_s));
+    f.push_back(DoubleField("segmentation.max_heading_deviation_deg", &P::segmentation,
+                            &SegmentationOptions::max_heading_deviation_deg));
+    f.push_back(DoubleField("segmentation.max_heading_rate_degps", &P::segmentation,
+                            &SegmentationOptions::max_heading_rate_degps));
+    f.push_back(DoubleField("segmentation.max_height_deviation_m", &P::segmentation,
+                            &SegmentationOptions::max_height_deviation_m));
+    f.push_back(DoubleField("segmentation.max_vertical_rate_mps", &P::segmentation,
+                            &SegmentationOptions::max_vertical_rate_mps));
+    f.push_back(DoubleField("segmentation.min_speed_mps", &P::segmentation,
+                            &SegmentationOptions::min_speed_mps));
+    f.push_back(DoubleField("segmentation.min_duration_s", &P::segmentation,
+                            &SegmentationOptions::min_duration_s));
+    f.push_back(DoubleField("segmentation.rate_window_s", &P::segmentation,
+                            &SegmentationOptions::rate_window_s));
     f.push_back(DoubleField("segmentation.trim_s", &P::segmentation, &SegmentationOptions::trim_s));
-    f.push_back(DoubleField("line_cloud.voxel_size_m", &P::line_cloud, &LineCloudOptions::voxel_size_m));
-    f.push_back(DoubleField("line_cloud.min_range_m", &P::line_cloud, &LineCloudOptions::min_range_m));
-    f.push_back(DoubleField("line_cloud.max_range_m", &P::line_cloud, &LineCloudOptions::max_range_m));
+    f.push_back(
+        DoubleField("line_cloud.voxel_size_m", &P::line_cloud, &LineCloudOptions::voxel_size_m));
+    f.push_back(
+        DoubleField("line_cloud.min_range_m", &P::line_cloud, &LineCloudOptions::min_range_m));
+    f.push_back(
+        DoubleField("line_cloud.max_range_m", &P::line_cloud, &LineCloudOptions::max_range_m));
     f.push_back(IntField("line_cloud.max_points", &P::line_cloud, &LineCloudOptions::max_points));
     f.push_back({"planes.method", [](const P& o) { return std::string(ToString(o.planes.method)); },
                  [](P& o, const std::string& v) { o.planes.method = SacMethodFromString(v); }});
-    f.push_back(DoubleField("planes.distance_threshold_m", &P::planes, &PlaneDetectionOptions::distance_threshold_m));
-    f.push_back(IntField("planes.max_iterations", &P::planes, &PlaneDetectionOptions::max_iterations));
+    f.push_back(DoubleField("planes.distance_threshold_m", &P::planes,
+                            &PlaneDetectionOptions::distance_threshold_m));
+    f.push_back(
+        IntField("planes.max_iterations", &P::planes, &PlaneDetectionOptions::max_iterations));
     f.push_back(IntField("planes.min_points", &P::planes, &PlaneDetectionOptions::min_points));
     f.push_back(IntField("planes.max_planes", &P::planes, &PlaneDetectionOptions::max_planes));
-    f.push_back(DoubleField("planes.voxel_size_m", &P::planes, &PlaneDetectionOptions::voxel_size_m));
-    f.push_back(DoubleField("planes.cluster_tolerance_m", &P::planes, &PlaneDetectionOptions::cluster_tolerance_m));
-    f.push_back(DoubleField("planes.min_extent_m", &P::planes, &PlaneDetectionOptions::min_extent_m));
+    f.push_back(
+        DoubleField("planes.voxel_size_m", &P::planes, &PlaneDetectionOptions::voxel_size_m));
+    f.push_back(DoubleField("planes.cluster_tolerance_m", &P::planes,
+                            &PlaneDetectionOptions::cluster_tolerance_m));
+    f.push_back(
+        DoubleField("planes.min_extent_m", &P::planes, &PlaneDetectionOptions::min_extent_m));
     f.push_back(DoubleField("planes.max_rms_m", &P::planes, &PlaneDetectionOptions::max_rms_m));
     f.push_back(IntField("planes.seed", &P::planes, &PlaneDetectionOptions::seed));
-    f.push_back(DoubleField("planes.stop_fraction", &P::planes, &PlaneDetectionOptions::stop_fraction));
-    f.push_back(DoubleField("association.max_normal_angle_deg", &P::association, &AssociationOptions::max_normal_angle_deg));
-    f.push_back(DoubleField("association.max_distance_m", &P::association, &AssociationOptions::max_distance_m));
-    f.push_back(DoubleField("association.extent_margin_m", &P::association, &AssociationOptions::extent_margin_m));
-    f.push_back(IntField("association.min_lines_per_group", &P::association, &AssociationOptions::min_lines_per_group));
-    f.push_back(IntField("sampling.max_points_per_plane", &P::sampling, &SamplingOptions::max_points_per_plane));
-    f.push_back(DoubleField("sampling.min_point_spacing_m", &P::sampling, &SamplingOptions::min_point_spacing_m));
+    f.push_back(
+        DoubleField("planes.stop_fraction", &P::planes, &PlaneDetectionOptions::stop_fraction));
+    f.push_back(DoubleField("association.max_normal_angle_deg", &P::association,
+                            &AssociationOptions::max_normal_angle_deg));
+    f.push_back(DoubleField("association.max_distance_m", &P::association,
+                            &AssociationOptions::max_distance_m));
+    f.push_back(DoubleField("association.extent_margin_m", &P::association,
+                            &AssociationOptions::extent_margin_m));
+    f.push_back(IntField("association.min_lines_per_group", &P::association,
+                         &AssociationOptions::min_lines_per_group));
+    f.push_back(IntField("sampling.max_points_per_plane", &P::sampling,
+                         &SamplingOptions::max_points_per_plane));
+    f.push_back(DoubleField("sampling.min_point_spacing_m", &P::sampling,
+                            &SamplingOptions::min_point_spacing_m));
     f.push_back({"solver.loss", [](const P& o) { return std::string(ToString(o.solver.loss)); },
                  [](P& o, const std::string& v) { o.solver.loss = RobustLossFromString(v); }});
     f.push_back(DoubleField("solver.loss_scale_m", &P::solver, &SolverOptions::loss_scale_m));
     for (int i = 0; i < 6; ++i) {
       const std::string key = std::string("solver.fixed.") + Extrinsics::ParameterName(i);
-      f.push_back({key, [i](const P& o) { return std::string(o.solver.fixed[i] ? "true" : "false"); },
-                   [i, key](P& o, const std::string& v) { o.solver.fixed[i] = ParseBool(key, v); }});
+      f.push_back(
+          {key, [i](const P& o) { return std::string(o.solver.fixed[i] ? "true" : "false"); },
+           [i, key](P& o, const std::string& v) { o.solver.fixed[i] = ParseBool(key, v); }});
     }
     for (int i = 0; i < 3; ++i) {
       const std::string base = std::string("solver.prior.") + Extrinsics::ParameterName(3 + i);
       f.push_back({base + ".enabled",
-                   [i](const P& o) { return std::string(o.solver.lever_arm_prior[i].enabled ? "true" : "false"); },
-                   [i, base](P& o, const std::string& v) { o.solver.lever_arm_prior[i].enabled = ParseBool(base + ".enabled", v); }});
-      f.push_back({base + ".value_m", [i](const P& o) { return FormatDouble(o.solver.lever_arm_prior[i].value_m); },
-                   [i, base](P& o, const std::string& v) { o.solver.lever_arm_prior[i].value_m = ParseDouble(base + ".value_m", v); }});
-      f.push_back({base + ".sigma_m", [i](const P& o) { return FormatDouble(o.solver.lever_arm_prior[i].sigma_m); },
-                   [i, base](P& o, const std::string& v) { o.solver.lever_arm_prior[i].sigma_m = ParseDouble(base + ".sigma_m", v); }});
+                   [i](const P& o) {
+                     return std::string(o.solver.lever_arm_prior[i].enabled ? "true" : "false");
+                   },
+                   [i, base](P& o, const std::string& v) {
+                     o.solver.lever_arm_prior[i].enabled = ParseBool(base + ".enabled", v);
+                   }});
+      f.push_back({base + ".value_m",
+                   [i](const P& o) { return FormatDouble(o.solver.lever_arm_prior[i].value_m); },
+                   [i, base](P& o, const std::string& v) {
+                     o.solver.lever_arm_prior[i].value_m = ParseDouble(base + ".value_m", v);
+                   }});
+      f.push_back({base + ".sigma_m",
+                   [i](const P& o) { return FormatDouble(o.solver.lever_arm_prior[i].sigma_m); },
+                   [i, base](P& o, const std::string& v) {
+                     o.solver.lever_arm_prior[i].sigma_m = ParseDouble(base + ".sigma_m", v);
+                   }});
     }
     f.push_back(IntField("solver.max_iterations", &P::solver, &SolverOptions::max_iterations));
-    f.push_back(DoubleField("solver.function_tolerance", &P::solver, &SolverOptions::function_tolerance));
-    f.push_back(DoubleField("solver.parameter_tolerance", &P::solver, &SolverOptions::parameter_tolerance));
+    f.push_back(
+        DoubleField("solver.function_tolerance", &P::solver, &SolverOptions::function_tolerance));
+    f.push_back(
+        DoubleField("solver.parameter_tolerance", &P::solver, &SolverOptions::parameter_tolerance));
     f.push_back(IntField("solver.num_threads", &P::solver, &SolverOptions::num_threads));
-    f.push_back(DoubleField("solver.cluster_duration_s", &P::solver, &SolverOptions::cluster_duration_s));
-    f.push_back(DoubleField("solver.max_sigma_angle_deg", &P::solver, &SolverOptions::max_sigma_angle_deg));
-    f.push_back(DoubleField("solver.max_sigma_lever_m", &P::solver, &SolverOptions::max_sigma_lever_m));
+    f.push_back(
+        DoubleField("solver.cluster_duration_s", &P::solver, &SolverOptions::cluster_duration_s));
+    f.push_back(
+        DoubleField("solver.max_sigma_angle_deg", &P::solver, &SolverOptions::max_sigma_angle_deg));
+    f.push_back(
+        DoubleField("solver.max_sigma_lever_m", &P::solver, &SolverOptions::max_sigma_lever_m));
     f.push_back(DoubleField("solver.max_correlation", &P::solver, &SolverOptions::max_correlation));
     f.push_back(DoubleField("solver.point_sigma_m", &P::solver, &SolverOptions::point_sigma_m));
-    f.push_back(DoubleField("solver.stabilizing_sigma_deg", &P::solver, &SolverOptions::stabilizing_sigma_deg));
-    f.push_back(DoubleField("solver.stabilizing_sigma_m", &P::solver, &SolverOptions::stabilizing_sigma_m));
-    f.push_back(DoubleField("solver.ins_sigma_roll_pitch_deg", &P::solver, &SolverOptions::ins_sigma_roll_pitch_deg));
-    f.push_back(DoubleField("solver.ins_sigma_heading_deg", &P::solver, &SolverOptions::ins_sigma_heading_deg));
-    f.push_back({"max_outer_iterations", [](const P& o) { return std::to_string(o.max_outer_iterations); },
-                 [](P& o, const std::string& v) { o.max_outer_iterations = static_cast<int>(ParseInt("max_outer_iterations", v)); }});
-    f.push_back({"outer_tolerance_deg", [](const P& o) { return FormatDouble(o.outer_tolerance_deg); },
-                 [](P& o, const std::string& v) { o.outer_tolerance_deg = ParseDouble("outer_tolerance_deg", v); }});
+    f.push_back(DoubleField("solver.stabilizing_sigma_deg", &P::solver,
+                            &SolverOptions::stabilizing_sigma_deg));
+    f.push_back(
+        DoubleField("solver.stabilizing_sigma_m", &P::solver, &SolverOptions::stabilizing_sigma_m));
+    f.push_back(DoubleField("solver.ins_sigma_roll_pitch_deg", &P::solver,
+                            &SolverOptions::ins_sigma_roll_pitch_deg));
+    f.push_back(DoubleField("solver.ins_sigma_heading_deg", &P::solver,
+                            &SolverOptions::ins_sigma_heading_deg));
+    f.push_back({"max_outer_iterations",
+                 [](const P& o) { return std::to_string(o.max_outer_iterations); },
+                 [](P& o, const std::string& v) {
+                   o.max_outer_iterations = static_cast<int>(ParseInt("max_outer_iterations", v));
+                 }});
+    f.push_back({"outer_tolerance_deg",
+                 [](const P& o) { return FormatDouble(o.outer_tolerance_deg); },
+                 [](P& o, const std::string& v) {
+                   o.outer_tolerance_deg = ParseDouble("outer_tolerance_deg", v);
+                 }});
     f.push_back({"outer_tolerance_m", [](const P& o) { return FormatDouble(o.outer_tolerance_m); },
-                 [](P& o, const std::string& v) { o.outer_tolerance_m = ParseDouble("outer_tolerance_m", v); }});
-    f.push_back({"initial_association_factor", [](const P& o) { return FormatDouble(o.initial_association_factor); },
-                 [](P& o, const std::string& v) { o.initial_association_factor = ParseDouble("initial_association_factor", v); }});
-    f.push_back({"initial_detection_factor", [](const P& o) { return FormatDouble(o.initial_detection_factor); },
-                 [](P& o, const std::string& v) { o.initial_detection_factor = ParseDouble("initial_detection_factor", v); }});
+                 [](P& o, const std::string& v) {
+                   o.outer_tolerance_m = ParseDouble("outer_tolerance_m", v);
+                 }});
+    f.push_back({"initial_association_factor",
+                 [](const P& o) { return FormatDouble(o.initial_association_factor); },
+                 [](P& o, const std::string& v) {
+                   o.initial_association_factor = ParseDouble("initial_association_factor", v);
+                 }});
+    f.push_back({"initial_detection_factor",
+                 [](const P& o) { return FormatDouble(o.initial_detection_factor); },
+                 [](P& o, const std::string& v) {
+                   o.initial_detection_factor = ParseDouble("initial_detection_factor", v);
+                 }});
     return f;
   }();
   return fields;
@@ -219,8 +276,8 @@ PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text, const std:
                                                                         const std::string& prefix) {
     if (!node.IsMap()) throw Error(source + ": '" + prefix + "' must be a mapping");
     for (const auto& kv : node) {
-      const std::string key = prefix.empty() ? kv.first.as<std::string>()
-                                             : prefix + "." + kv.first.as<std::string>();
+      const std::string key =
+          prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>();
       if (kv.second.IsMap()) {
         walk(kv.second, key);
       } else if (kv.second.IsScalar()) {

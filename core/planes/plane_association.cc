@@ -81,7 +81,8 @@ AssociationResult AssociatePlanes(const std::vector<DetectedPlane>& planes,
   }
   auto lookup = [&](const PlaneRef& r) {
     auto it = index.find(r);
-    if (it == index.end()) throw Error("manual association names " + RefName(r) + ", which does not exist");
+    if (it == index.end())
+      throw Error("manual association names " + RefName(r) + ", which does not exist");
     return it->second;
   };
   std::vector<char> excluded(planes.size(), 0);
@@ -190,8 +191,9 @@ AssociationResult AssociatePlanes(const std::vector<DetectedPlane>& planes,
   for (std::size_t i = 0; i < planes.size(); ++i) {
     if (excluded[i]) result.dropped.push_back({planes[i].line_id, planes[i].plane_index});
   }
-  std::sort(groups.begin(), groups.end(),
-            [](const PlaneGroup& a, const PlaneGroup& b) { return a.members.front() < b.members.front(); });
+  std::sort(groups.begin(), groups.end(), [](const PlaneGroup& a, const PlaneGroup& b) {
+    return a.members.front() < b.members.front();
+  });
   for (std::size_t g = 0; g < groups.size(); ++g) groups[g].id = static_cast<int>(g);
   std::sort(result.dropped.begin(), result.dropped.end());
   result.groups = std::move(groups);

@@ -44,15 +44,15 @@ struct ManualAssociations {
 };
 
 struct PlaneGroup {
-  int id = 0;                    // 0, 1, ...
-  std::vector<PlaneRef> members; // sorted
-  bool manual = false;           // formed from a manual group
-  int LineCount() const;         // distinct lines among the members
+  int id = 0;                     // 0, 1, ...
+  std::vector<PlaneRef> members;  // sorted
+  bool manual = false;            // formed from a manual group
+  int LineCount() const;          // distinct lines among the members
 };
 
 struct AssociationResult {
   std::vector<PlaneGroup> groups;
-  std::vector<PlaneRef> dropped;   // planes in no group (seen in one line only, or excluded)
+  std::vector<PlaneRef> dropped;  // planes in no group (seen in one line only, or excluded)
   std::string BriefReport() const;
 };
 

@@ -1,15 +1,5 @@
 #include "core/planes/plane_detection.h"
 
-#include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <cmath>
-#include <memory>
-#include <numeric>
-#include <sstream>
-#include <unordered_map>
-
-#include <Eigen/Eigenvalues>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -23,6 +13,16 @@
 #include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
 
 #include "core/util/error.h"
 
@@ -127,9 +127,9 @@ std::string PlaneDetectionResult::BriefReport() const {
     << input_points << " points\n";
   for (const DetectedPlane& p : planes) {
     s << "  plane " << p.plane_index << ": n = (" << p.normal_in_local.x() << ", "
-      << p.normal_in_local.y() << ", " << p.normal_in_local.z() << "), d = " << p.offset_m
-      << " m, " << p.point_indices.size() << " points, " << p.extent_major_m << " x "
-      << p.extent_minor_m << " m, rms " << p.rms_m * 1000 << " mm\n";
+      << p.normal_in_local.y() << ", " << p.normal_in_local.z() << "), d = " << p.offset_m << " m, "
+      << p.point_indices.size() << " points, " << p.extent_major_m << " x " << p.extent_minor_m
+      << " m, rms " << p.rms_m * 1000 << " mm\n";
   }
   return s.str();
 }
@@ -200,7 +200,10 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     const double inv = 1.0 / options.voxel_size_m;
     for (std::uint32_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector3d q = (points[i] - origin) * inv;
-      auto axis = [](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + (1 << 20)) & 0x1FFFFF; };
+      auto axis = [](double v) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + (1 << 20)) &
+               0x1FFFFF;
+      };
       const std::uint64_t key = axis(q.x()) | axis(q.y()) << 21 | axis(q.z()) << 42;
       if (voxel.emplace(key, i).second) remaining.push_back(i);
     }
@@ -213,8 +216,8 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
 
   int attempts = 0;
   const int max_attempts = 3 * options.max_planes;
-  while (remaining.size() >= stop_below && static_cast<int>(result.planes.size()) < options.max_planes &&
-         attempts < max_attempts) {
+  while (remaining.size() >= stop_below &&
+         static_cast<int>(result.planes.size()) < options.max_planes && attempts < max_attempts) {
     ++attempts;
     if (progress != nullptr) {
       if (progress->IsCancelRequested()) throw Cancelled{};
@@ -226,7 +229,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     for (std::size_t k = 0; k < remaining.size(); ++k) {
       const Eigen::Vector3d q = points[remaining[k]] - origin;
       (*cloud)[k] = pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                                 static_cast<float>(q.z()));
+                                  static_cast<float>(q.z()));
     }
     pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr model(
         new SeededPlaneModel(cloud, options.seed + static_cast<std::uint32_t>(attempts)));
@@ -247,7 +250,6 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     }
     if (inliers.size() < static_cast<std::size_t>(options.min_points)) break;
 
-
     // Connected pieces of the inliers.
     pcl::PointCloud<pcl::PointXYZ>::Ptr inlier_cloud(new pcl::PointCloud<pcl::PointXYZ>);
     inlier_cloud->resize(inliers.size());
@@ -264,10 +266,11 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     clustering.extract(pieces);
     // Deterministic order: largest first, ties by first index.
     for (auto& piece : pieces) std::sort(piece.indices.begin(), piece.indices.end());
-    std::sort(pieces.begin(), pieces.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
-      return a.indices.size() != b.indices.size() ? a.indices.size() > b.indices.size()
-                                                  : a.indices.front() < b.indices.front();
-    });
+    std::sort(pieces.begin(), pieces.end(),
+              [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
+                return a.indices.size() != b.indices.size() ? a.indices.size() > b.indices.size()
+                                                            : a.indices.front() < b.indices.front();
+              });
     for (const auto& piece : pieces) {
       if (static_cast<int>(result.planes.size()) >= options.max_planes) break;
       std::vector<std::uint32_t> indices;

@@ -5,11 +5,10 @@
 // refitted by least squares. Deterministic: the random generator is seeded from the options.
 // PCL stays inside the .cc file.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/util/progress.h"
 
@@ -39,18 +38,20 @@ struct PlaneDetectionOptions {
 // A plane n . x = offset in the local frame, |n| = 1.
 struct DetectedPlane {
   int line_id = 0;
-  int plane_index = 0;                       // 0, 1, ... in extraction order within the line
+  int plane_index = 0;  // 0, 1, ... in extraction order within the line
   Eigen::Vector3d normal_in_local = Eigen::Vector3d::UnitZ();
-  double offset_m = 0.0;                     // n . x for points on the plane, m
+  double offset_m = 0.0;  // n . x for points on the plane, m
   Eigen::Vector3d centroid_in_local_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d min_in_local_m = Eigen::Vector3d::Zero();  // axis-aligned bounds
   Eigen::Vector3d max_in_local_m = Eigen::Vector3d::Zero();
-  double extent_major_m = 0.0;               // in-plane extents along the principal axes, m
+  double extent_major_m = 0.0;  // in-plane extents along the principal axes, m
   double extent_minor_m = 0.0;
   double rms_m = 0.0;                        // RMS distance of its points to the plane, m
   std::vector<std::uint32_t> point_indices;  // into the line's cloud
 
-  double SignedDistance(const Eigen::Vector3d& x) const { return normal_in_local.dot(x) - offset_m; }
+  double SignedDistance(const Eigen::Vector3d& x) const {
+    return normal_in_local.dot(x) - offset_m;
+  }
 };
 
 struct PlaneDetectionResult {

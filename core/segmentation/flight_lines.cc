@@ -44,8 +44,8 @@ std::string SegmentationResult::BriefReport() const {
     << " trajectory records)\n";
   for (const FlightLine& l : lines) {
     s << "  line " << l.id << ": " << l.begin_time_gps_sow << " .. " << l.end_time_gps_sow
-      << " s, heading " << l.heading_deg << " deg, height " << l.height_m << " m, "
-      << l.length_m << " m long, " << l.point_count << " points\n";
+      << " s, heading " << l.heading_deg << " deg, height " << l.height_m << " m, " << l.length_m
+      << " m long, " << l.point_count << " points\n";
   }
   return s.str();
 }

@@ -23,15 +23,15 @@ struct SegmentationOptions {
 };
 
 struct FlightLine {
-  int id = 0;                      // 0, 1, ... in time order
-  double begin_time_gps_sow = 0;   // first record of the line, GPS seconds of week
-  double end_time_gps_sow = 0;     // last record, GPS seconds of week
-  double heading_deg = 0;          // circular mean of the platform heading, (-180, 180]
-  double height_m = 0;             // mean ellipsoidal height, m
-  double mean_speed_mps = 0;       // mean horizontal speed, m/s
-  double length_m = 0;             // horizontal path length, m
-  std::size_t record_count = 0;    // trajectory records inside the line
-  std::size_t point_count = 0;     // LiDAR points inside the time span (0 until counted)
+  int id = 0;                     // 0, 1, ... in time order
+  double begin_time_gps_sow = 0;  // first record of the line, GPS seconds of week
+  double end_time_gps_sow = 0;    // last record, GPS seconds of week
+  double heading_deg = 0;         // circular mean of the platform heading, (-180, 180]
+  double height_m = 0;            // mean ellipsoidal height, m
+  double mean_speed_mps = 0;      // mean horizontal speed, m/s
+  double length_m = 0;            // horizontal path length, m
+  std::size_t record_count = 0;   // trajectory records inside the line
+  std::size_t point_count = 0;    // LiDAR points inside the time span (0 until counted)
 
   double DurationS() const { return end_time_gps_sow - begin_time_gps_sow; }
   bool Contains(double time_gps_sow) const {
@@ -41,9 +41,9 @@ struct FlightLine {
 
 struct SegmentationResult {
   std::vector<FlightLine> lines;
-  std::size_t record_count = 0;       // trajectory records examined
-  std::size_t records_in_lines = 0;   // of which inside a line
-  std::string BriefReport() const;    // one line per flight line
+  std::size_t record_count = 0;      // trajectory records examined
+  std::size_t records_in_lines = 0;  // of which inside a line
+  std::string BriefReport() const;   // one line per flight line
 };
 
 // Splits a time-sorted trajectory into flight lines. Heading comparisons are wrap-safe.
@@ -96,7 +96,8 @@ IndexRange PointRangeOfLine(std::size_t point_count, TimeAt time_at, const Fligh
 
 template <typename TimeAt>
 void CountPointsPerLine(std::size_t point_count, TimeAt time_at, std::vector<FlightLine>* lines) {
-  for (FlightLine& line : *lines) line.point_count = PointRangeOfLine(point_count, time_at, line).size();
+  for (FlightLine& line : *lines)
+    line.point_count = PointRangeOfLine(point_count, time_at, line).size();
 }
 
 }  // namespace boresight

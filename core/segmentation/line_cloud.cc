@@ -10,14 +10,17 @@ namespace boresight {
 namespace {
 
 struct VoxelKeyHash {
-  std::size_t operator()(std::uint64_t k) const { return static_cast<std::size_t>(k * 0x9E3779B97F4A7C15ull >> 7); }
+  std::size_t operator()(std::uint64_t k) const {
+    return static_cast<std::size_t>(k * 0x9E3779B97F4A7C15ull >> 7);
+  }
 };
 
 // 21 bits per axis (+-1048576 voxels): at 0.05 m that is +-52 km around the origin.
 std::uint64_t VoxelKey(const Eigen::Vector3d& x, double inv_size) {
   auto axis = [&](double v) {
     const std::int64_t k = static_cast<std::int64_t>(std::floor(v * inv_size)) + (1 << 20);
-    return static_cast<std::uint64_t>(std::min<std::int64_t>(std::max<std::int64_t>(k, 0), (1 << 21) - 1));
+    return static_cast<std::uint64_t>(
+        std::min<std::int64_t>(std::max<std::int64_t>(k, 0), (1 << 21) - 1));
   };
   return axis(x.x()) | (axis(x.y()) << 21) | (axis(x.z()) << 42);
 }
@@ -56,7 +59,8 @@ LineCloud BuildLineCloud(const FlightLine& line, const LidarPoint* begin, const 
     if (!line.Contains(p->time_gps_sow)) continue;
     const Rigid3d pose = local_from_body_at(p->time_gps_sow);
     if (thin) {
-      const Eigen::Vector3d x = pose * (initial_body_from_lidar * p->point_in_lidar_m.cast<double>());
+      const Eigen::Vector3d x =
+          pose * (initial_body_from_lidar * p->point_in_lidar_m.cast<double>());
       if (!occupied.insert(VoxelKey(x, inv_size)).second) continue;
     }
     PosedPoint q;
@@ -106,8 +110,9 @@ void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from
   const Eigen::Vector3d t = body_from_lidar.translation;
   for (std::size_t i = 0; i < cloud.points.size(); i += stride) {
     const PosedPoint& p = cloud.points[i];
-    const Eigen::Vector3d x = p.local_from_body_rotation * (r * p.point_in_lidar_m.cast<double>() + t) +
-                              p.local_from_body_translation_m - origin_in_local_m;
+    const Eigen::Vector3d x =
+        p.local_from_body_rotation * (r * p.point_in_lidar_m.cast<double>() + t) +
+        p.local_from_body_translation_m - origin_in_local_m;
     points_m->push_back(x.cast<float>());
   }
 }

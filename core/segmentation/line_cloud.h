@@ -8,13 +8,12 @@
 // measurements with their own interpolated pose, never averages, so they can be
 // re-georeferenced exactly with any other extrinsics. Memory is per voxel, not per raw point.
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "core/geometry/pose.h"
 #include "core/lidar/lidar_point.h"
@@ -34,18 +33,18 @@ struct PosedPoint {
 };
 
 struct LineCloudOptions {
-  double voxel_size_m = 0.2;          // one raw point kept per voxel (local frame); 0 keeps all
-  double min_range_m = 1.0;           // closer returns (the airframe) are dropped, m
-  double max_range_m = 200.0;         // farther returns are dropped, m
-  std::size_t max_points = 2000000;   // per line, after the voxel grid; 0 = no limit
+  double voxel_size_m = 0.2;         // one raw point kept per voxel (local frame); 0 keeps all
+  double min_range_m = 1.0;          // closer returns (the airframe) are dropped, m
+  double max_range_m = 200.0;        // farther returns are dropped, m
+  std::size_t max_points = 2000000;  // per line, after the voxel grid; 0 = no limit
 
   void Check() const;
 };
 
 struct LineCloud {
-  FlightLine line;                 // the line these points belong to
-  std::vector<PosedPoint> points;  // in time order
-  std::size_t raw_point_count = 0; // raw returns inside the line's time span
+  FlightLine line;                  // the line these points belong to
+  std::vector<PosedPoint> points;   // in time order
+  std::size_t raw_point_count = 0;  // raw returns inside the line's time span
 };
 
 // Returns local_from_body at a GPS time (seconds of week). Called with non-decreasing times,

@@ -1,10 +1,10 @@
 #include "core/calibration/extrinsics_solver.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iostream>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "core/util/error.h"
 #include "tests/core/calibration/synthetic_flight.h"
@@ -141,9 +141,9 @@ TEST(ExtrinsicsSolver, CallbackCanStopTheSolve) {
   std::vector<Eigen::Vector4d> planes;
   MakeInput(spec, flight, 60, &points, &planes);
   int calls = 0;
-  const SolverResult result = SolveExtrinsics(
-      points, planes, Perturbed(spec.truth, 3.0, 0.2), SolverOptions(),
-      [&](const SolverIteration&) { return ++calls < 2; });
+  const SolverResult result =
+      SolveExtrinsics(points, planes, Perturbed(spec.truth, 3.0, 0.2), SolverOptions(),
+                      [&](const SolverIteration&) { return ++calls < 2; });
   EXPECT_TRUE(result.cancelled);
   EXPECT_FALSE(result.usable);
   EXPECT_EQ(calls, 2);

@@ -5,12 +5,11 @@
 // Produces LineClouds (posed raw points) directly, plus the index of the surface each point
 // hit (the true association).
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "core/geometry/pose.h"
 #include "core/segmentation/line_cloud.h"
@@ -77,16 +76,16 @@ inline SyntheticFlight MakeSyntheticFlight(const SyntheticFlightSpec& spec) {
     cloud.line.heading_deg = ls.heading_deg;
     cloud.line.height_m = ls.start_in_local_m.z();
     std::vector<int> surface_of_point;
-    const Eigen::Vector3d dir(std::sin(DegToRad(ls.heading_deg)), std::cos(DegToRad(ls.heading_deg)), 0);
+    const Eigen::Vector3d dir(std::sin(DegToRad(ls.heading_deg)),
+                              std::cos(DegToRad(ls.heading_deg)), 0);
     const int steps_per_rev = static_cast<int>(std::round(360.0 / spec.azimuth_step_deg));
     const double dt = 1.0 / (spec.scan_rate_hz * steps_per_rev);
     const int total = static_cast<int>(ls.duration_s / dt);
     for (int k = 0; k < total; ++k) {
       const double t = k * dt;
       const double az = DegToRad(spec.azimuth_step_deg * (k % steps_per_rev));
-      const Rigid3d local_from_body =
-          LocalFromBodyPose(ls.start_in_local_m + dir * ls.speed_mps * t, ls.roll_deg, ls.pitch_deg,
-                            ls.heading_deg);
+      const Rigid3d local_from_body = LocalFromBodyPose(
+          ls.start_in_local_m + dir * ls.speed_mps * t, ls.roll_deg, ls.pitch_deg, ls.heading_deg);
       const Rigid3d local_from_lidar = local_from_body * body_from_lidar;
       for (int beam = 0; beam < 16; ++beam) {
         const double el = DegToRad(-15.0 + 2.0 * beam);
@@ -147,13 +146,13 @@ inline SyntheticFlightSpec RichSpec(unsigned seed) {
   spec.truth.z_m = 0.20;
   using V = Eigen::Vector3d;
   spec.surfaces = {
-      {V(-40, -40, 0), V(80, 0, 0), V(0, 80, 0)},           // ground
-      {V(-10, -10, 0), V(0, 20, 0), V(0, 0, 12)},           // wall facing -x... (x = -10)
-      {V(-10, -10, 0), V(20, 0, 0), V(0, 0, 12)},           // wall y = -10
-      {V(10, -10, 12), V(0, 20, 0), V(-10, 0, 5)},           // roof face sloping up to -x
-      {V(-10, 10, 12), V(0, -20, 0), V(10, 0, 5)},           // roof face sloping up to +x
-      {V(20, 15, 0), V(0, 12, 0), V(0, 0, 15)},             // second building facade x = 20
-      {V(20, 15, 15), V(12, 0, 0), V(0, 12, 0)},            // its flat roof
+      {V(-40, -40, 0), V(80, 0, 0), V(0, 80, 0)},   // ground
+      {V(-10, -10, 0), V(0, 20, 0), V(0, 0, 12)},   // wall facing -x... (x = -10)
+      {V(-10, -10, 0), V(20, 0, 0), V(0, 0, 12)},   // wall y = -10
+      {V(10, -10, 12), V(0, 20, 0), V(-10, 0, 5)},  // roof face sloping up to -x
+      {V(-10, 10, 12), V(0, -20, 0), V(10, 0, 5)},  // roof face sloping up to +x
+      {V(20, 15, 0), V(0, 12, 0), V(0, 0, 15)},     // second building facade x = 20
+      {V(20, 15, 15), V(12, 0, 0), V(0, 12, 0)},    // its flat roof
   };
   spec.lines = {
       {V(-5, -45, 45), 0.0, 6.0, 14.0, 3.0, 0.0},

@@ -1,10 +1,10 @@
 #include "core/pipeline/calibration_io.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "core/util/atomic_file.h"

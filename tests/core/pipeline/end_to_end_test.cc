@@ -1,11 +1,11 @@
 // End to end on small simulated flights: simulate (pcap + SBET + manifest), load, calibrate,
 // compare with the truth. The full sweep (recommended scenario, scale 1) is
 // benchmarks/calibration_accuracy.py.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
-
-#include <gtest/gtest.h>
 
 #include "core/flight/flight.h"
 #include "core/pipeline/calibration_io.h"
@@ -28,8 +28,8 @@ std::string Simulate(const std::string& scenario, std::uint64_t seed, double sca
 TEST(EndToEnd, ThesisScenarioReachesTheThesisAnglesOnSeveralSeeds) {
   for (std::uint64_t seed : {1u, 2u}) {
     const std::string manifest = Simulate("thesis", seed, 0.3);
-    const SimulationTruth truth =
-        ReadSimulationTruth((std::filesystem::path(manifest).parent_path() / "truth.yaml").string());
+    const SimulationTruth truth = ReadSimulationTruth(
+        (std::filesystem::path(manifest).parent_path() / "truth.yaml").string());
     const Flight flight = LoadFlight(manifest, LoadFlightOptions());
     const CalibrationResult result = RunCalibration(flight, PipelineOptions());
     ASSERT_TRUE(result.usable) << result.message;

@@ -1,9 +1,9 @@
 #include "core/pipeline/pipeline.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iostream>
-
-#include <gtest/gtest.h>
 
 #include "core/util/error.h"
 #include "tests/core/calibration/synthetic_flight.h"
@@ -27,7 +27,9 @@ class CountingObserver : public CalibrationObserver {
  public:
   void OnSolverIteration(int, const SolverIteration&) override { ++solver_iterations; }
   void OnOuterIteration(const OuterIteration&) override { ++outer_iterations; }
-  bool IsCancelRequested() const override { return cancel_after >= 0 && solver_iterations >= cancel_after; }
+  bool IsCancelRequested() const override {
+    return cancel_after >= 0 && solver_iterations >= cancel_after;
+  }
   int solver_iterations = 0;
   int outer_iterations = 0;
   int cancel_after = -1;

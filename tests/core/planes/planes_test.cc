@@ -1,9 +1,9 @@
-#include <cmath>
+#include <gtest/gtest.h>
+
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "core/planes/plane_association.h"
 #include "core/planes/plane_detection.h"
@@ -18,14 +18,16 @@ std::vector<Eigen::Vector3d> MakeScene(unsigned seed, const Eigen::Vector3d& shi
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> noise(0, 0.01);
   std::vector<Eigen::Vector3d> points;
-  auto patch = [&](const Eigen::Vector3d& corner, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int n) {
+  auto patch = [&](const Eigen::Vector3d& corner, const Eigen::Vector3d& a,
+                   const Eigen::Vector3d& b, int n) {
     const Eigen::Vector3d normal = a.cross(b).normalized();
-    for (int i = 0; i < n; ++i) points.push_back(corner + u(rng) * a + u(rng) * b + noise(rng) * normal + shift);
+    for (int i = 0; i < n; ++i)
+      points.push_back(corner + u(rng) * a + u(rng) * b + noise(rng) * normal + shift);
   };
-  patch({0, 0, 10}, {8, 0, 0}, {0, 8, 0}, 1500);    // roof A
-  patch({18, 0, 10}, {8, 0, 0}, {0, 8, 0}, 1500);   // roof B: same plane, 10 m away
-  patch({0, -5, 0}, {26, 0, 0}, {0, 0, 8}, 2000);   // wall y = -5
-  patch({0, 12, 0}, {26, 0, 0}, {0, 6, 6}, 2000);   // 45 deg slope
+  patch({0, 0, 10}, {8, 0, 0}, {0, 8, 0}, 1500);   // roof A
+  patch({18, 0, 10}, {8, 0, 0}, {0, 8, 0}, 1500);  // roof B: same plane, 10 m away
+  patch({0, -5, 0}, {26, 0, 0}, {0, 0, 8}, 2000);  // wall y = -5
+  patch({0, 12, 0}, {26, 0, 0}, {0, 6, 6}, 2000);  // 45 deg slope
   return points;
 }
 
@@ -64,7 +66,7 @@ TEST(PlaneDetection, EveryMethodFindsTheWall) {
     // LMedS breaks down below 50 % inliers: give it a scene where the wall is the majority.
     std::vector<Eigen::Vector3d> input = points;
     if (options.method == SacMethod::kLmeds) {
-      input.assign(points.begin(), points.begin() + 1500);               // roof A
+      input.assign(points.begin(), points.begin() + 1500);                      // roof A
       input.insert(input.end(), points.begin() + 3000, points.begin() + 5000);  // the wall
     }
     const PlaneDetectionResult r = DetectPlanes(input, 0, options);
@@ -124,7 +126,8 @@ TEST(PlaneAssociation, TranslatesManualReferencesToRedetectedPlanes) {
   const auto planes = TwoLines();
   std::vector<DetectedPlane> renumbered = planes;
   std::reverse(renumbered.begin(), renumbered.end());
-  for (std::size_t i = 0; i < renumbered.size(); ++i) renumbered[i].plane_index = 100 + static_cast<int>(i);
+  for (std::size_t i = 0; i < renumbered.size(); ++i)
+    renumbered[i].plane_index = 100 + static_cast<int>(i);
   ManualAssociations manual;
   manual.excluded.push_back({planes[0].line_id, planes[0].plane_index});
   const ManualAssociations t = TranslateManualAssociations(manual, planes, renumbered);

@@ -1,7 +1,7 @@
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "core/segmentation/flight_lines.h"
 #include "core/segmentation/line_cloud.h"
@@ -23,7 +23,8 @@ std::vector<NavRecord> MakeRecords(const std::vector<Leg>& legs, double speed_mp
       const double f = static_cast<double>(k) / n;
       NavRecord r;
       r.time_gps_sow = t;
-      r.heading_rad = WrapAngleRad(DegToRad(leg.heading0_deg + f * (leg.heading1_deg - leg.heading0_deg)));
+      r.heading_rad =
+          WrapAngleRad(DegToRad(leg.heading0_deg + f * (leg.heading1_deg - leg.heading0_deg)));
       r.position.height_m = leg.height0_m + f * (leg.height1_m - leg.height0_m);
       r.velocity_ned_mps = Eigen::Vector3d(speed_mps * std::cos(r.heading_rad),
                                            speed_mps * std::sin(r.heading_rad), 0);
@@ -49,7 +50,8 @@ TEST(Segmentation, FindsOppositeLinesAcrossTheHeadingWrapAndDropsTurnsAndClimbs)
   EXPECT_NEAR(result.lines[2].height_m, 70.0, 1e-9);
   EXPECT_GT(result.lines[0].DurationS(), 18.0);
   EXPECT_LT(result.lines[0].end_time_gps_sow, 1020.0);
-  for (std::size_t i = 0; i < result.lines.size(); ++i) EXPECT_EQ(result.lines[i].id, static_cast<int>(i));
+  for (std::size_t i = 0; i < result.lines.size(); ++i)
+    EXPECT_EQ(result.lines[i].id, static_cast<int>(i));
 }
 
 TEST(Segmentation, ShortAndSlowStretchesAreNoLines) {
@@ -73,7 +75,8 @@ TEST(Segmentation, PointRangesByTime) {
   FlightLine line;
   line.begin_time_gps_sow = 2.5;
   line.end_time_gps_sow = 5.0;
-  const IndexRange r = PointRangeOfLine(times.size(), [&](std::size_t i) { return times[i]; }, line);
+  const IndexRange r = PointRangeOfLine(
+      times.size(), [&](std::size_t i) { return times[i]; }, line);
   EXPECT_EQ(r.begin, 2u);
   EXPECT_EQ(r.end, 5u);
 }
@@ -102,8 +105,8 @@ TEST(LineCloud, VoxelThinningKeepsRawPointsAndGeoreferencesExactly) {
   e.x_m = 0.2;
   LineCloudOptions options;
   options.voxel_size_m = 2.0;
-  const LineCloud cloud = BuildLineCloud(line, raw.data(), raw.data() + raw.size(), pose,
-                                         e.ToBodyFromLidar(), options);
+  const LineCloud cloud =
+      BuildLineCloud(line, raw.data(), raw.data() + raw.size(), pose, e.ToBodyFromLidar(), options);
   EXPECT_EQ(cloud.raw_point_count, raw.size());
   EXPECT_LT(cloud.points.size(), raw.size() / 3);
   EXPECT_GT(cloud.points.size(), 100u);
@@ -113,7 +116,8 @@ TEST(LineCloud, VoxelThinningKeepsRawPointsAndGeoreferencesExactly) {
   for (std::size_t i = 0; i < x.size(); i += 37) {
     const PosedPoint& p = cloud.points[i];
     const double t = line.begin_time_gps_sow + p.time_since_line_start_s;
-    const Eigen::Vector3d expected = pose(t) * (e.ToBodyFromLidar() * p.point_in_lidar_m.cast<double>());
+    const Eigen::Vector3d expected =
+        pose(t) * (e.ToBodyFromLidar() * p.point_in_lidar_m.cast<double>());
     EXPECT_LT((x[i] - expected).norm(), 1e-3);  // time stored as float offset
     EXPECT_LT((x[i] - GeoreferencePoint(p, e.ToBodyFromLidar())).norm(), 1e-12);
   }
