@@ -29,3 +29,7 @@ target_compile_options(boresight_accuracy_sweep PRIVATE ${BORESIGHT_WARNINGS})
 target_include_directories(boresight_accuracy_sweep PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(boresight_accuracy_sweep PRIVATE boresight_pipeline boresight_sim
   boresight_flight CLI11::CLI11)
+
+# Plane detection on a simulated line (links the engine).
+boresight_add_benchmark(boresight_bench_planes SOURCES planes_benchmark.cc
+  DEPS boresight_pipeline boresight_sim boresight_flight)

@@ -1,0 +1,159 @@
+// Plane detection speed (the calibration's most expensive stage) against georeferencing the
+// same line, in the same process. Set-up (not timed): the demo scenario is simulated into a
+// scratch folder, loaded, segmented and turned into line clouds (PipelineOptions defaults);
+// the line with the most points is used.
+//   georeference              GeoreferenceLine with the true extrinsics (points/s)
+//   detect/<method>/truth     DetectPlanes on that line georeferenced with the truth
+//   detect/ransac/initial     ... with the scenario's initial guess (warped planes)
+//   detect/ransac/first_round ... with the initial guess and the first round's threshold
+//                             (PipelineOptions::initial_detection_factor)
+//
+//   boresight_bench_planes [--scenario=demo] [Google Benchmark flags]
+
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "benchmarks/ratio_main.h"
+#include "core/flight/flight.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/simulator.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+std::string g_scenario = "demo";
+
+struct Case {
+  LineCloud cloud;  // the largest line
+  Extrinsics truth, initial;
+  PipelineOptions options;
+  std::vector<Eigen::Vector3d> points_truth, points_initial;
+};
+
+Case MakeCase() {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("boresight-bench-planes-" + std::to_string(::getpid()));
+  Case c;
+  try {
+    const SimulationOptions sim = ScenarioOptions(g_scenario);
+    std::fprintf(stderr, "set-up: simulating %s, loading, building line clouds\n",
+                 g_scenario.c_str());
+    const SimulationSummary summary = SimulateFlight(sim, dir.string());
+    const Flight flight = LoadFlight(summary.manifest_path, LoadFlightOptions());
+    const SegmentationResult segmentation = SegmentFlight(flight, c.options.segmentation);
+    std::vector<LineCloud> clouds =
+        BuildLineClouds(flight, segmentation.lines, c.options.line_cloud);
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < clouds.size(); ++i) {
+      if (clouds[i].points.size() > clouds[best].points.size()) best = i;
+    }
+    if (clouds.empty() || clouds[best].points.empty()) {
+      throw Error("the " + g_scenario + " flight gave no line with points");
+    }
+    c.cloud = std::move(clouds[best]);
+    c.truth = sim.truth_body_from_lidar;
+    c.initial = sim.initial_body_from_lidar;
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+    throw;
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+  GeoreferenceLine(c.cloud, c.truth.ToBodyFromLidar(), &c.points_truth);
+  GeoreferenceLine(c.cloud, c.initial.ToBodyFromLidar(), &c.points_initial);
+  return c;
+}
+
+void Georeference(benchmark::State& state, const Case* c) {
+  const Rigid3d body_from_lidar = c->truth.ToBodyFromLidar();
+  std::vector<Eigen::Vector3d> points;
+  for (auto _ : state) {
+    GeoreferenceLine(c->cloud, body_from_lidar, &points);
+    benchmark::DoNotOptimize(points.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(c->cloud.points.size()));
+}
+
+void Detect(benchmark::State& state, const Case* c, const std::vector<Eigen::Vector3d>* points,
+            PlaneDetectionOptions options) {
+  std::size_t planes = 0;
+  try {
+    for (auto _ : state) {
+      const PlaneDetectionResult result = DetectPlanes(*points, c->cloud.line.id, options);
+      planes = result.planes.size();
+    }
+  } catch (const Error& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(points->size()));
+  state.counters["planes"] = static_cast<double>(planes);
+  state.counters["points"] = static_cast<double>(points->size());
+}
+
+bool ParseArgs(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--scenario=", 0) == 0) {
+      g_scenario = arg.substr(std::strlen("--scenario="));
+      continue;
+    }
+    std::fprintf(stderr,
+                 "bad argument '%s'\nusage: %s [--scenario=demo] [Google Benchmark flags]\n",
+                 arg.c_str(), argv[0]);
+    return false;
+  }
+  return true;
+}
+
+std::vector<bench::Ratio> Register() {
+  static const Case c = MakeCase();
+  std::fprintf(stderr, "line %d: %zu points\n", c.cloud.line.id, c.cloud.points.size());
+  const PlaneDetectionOptions defaults = c.options.planes;
+  benchmark::RegisterBenchmark("georeference", Georeference, &c)->Unit(benchmark::kMillisecond);
+  std::vector<bench::Ratio> ratios;
+  for (const SacMethod method : {SacMethod::kRansac, SacMethod::kMsac, SacMethod::kProsac}) {
+    PlaneDetectionOptions options = defaults;
+    options.method = method;
+    std::string name = ToString(method);
+    for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    benchmark::RegisterBenchmark(("detect/" + name + "/truth").c_str(), Detect, &c, &c.points_truth,
+                                 options)
+        ->Unit(benchmark::kMillisecond);
+    ratios.push_back({"detect/" + name + "/truth", "georeference", "items_per_second",
+                      "points/s of plane detection relative to georeferencing the same line"});
+  }
+  benchmark::RegisterBenchmark("detect/ransac/initial", Detect, &c, &c.points_initial, defaults)
+      ->Unit(benchmark::kMillisecond);
+  PlaneDetectionOptions first_round = defaults;
+  first_round.distance_threshold_m *= c.options.initial_detection_factor;
+  benchmark::RegisterBenchmark("detect/ransac/first_round", Detect, &c, &c.points_initial,
+                               first_round)
+      ->Unit(benchmark::kMillisecond);
+  ratios.push_back({"detect/ransac/initial", "detect/ransac/truth", "items_per_second",
+                    "detection on planes warped by the initial guess relative to sharp ones"});
+  ratios.push_back({"detect/ransac/first_round", "detect/ransac/truth", "items_per_second",
+                    "first-round threshold on the initial guess relative to the truth"});
+  return ratios;
+}
+
+}  // namespace
+}  // namespace boresight
+
+int main(int argc, char** argv) {
+  try {
+    return boresight::bench::RunWithRatios(argc, argv, boresight::Register, boresight::ParseArgs);
+  } catch (const boresight::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
