@@ -44,11 +44,12 @@ ConvergenceChart::ConvergenceChart(QWidget* parent) : QWidget(parent) {
   iteration_axis_->setRange(0, 10);
   cost_axis_ = new QLogValueAxis();
   cost_axis_->setTitleText(tr("cost"));
-  cost_axis_->setLabelFormat("%.1e");
+  cost_axis_->setLabelFormat("%.2g");
   cost_axis_->setRange(1e-3, 1);
   step_axis_ = new QLogValueAxis();
   step_axis_->setTitleText(tr("step norm"));
   step_axis_->setLabelFormat("%.0e");
+  step_axis_->setMinorTickCount(0);
   step_axis_->setRange(1e-6, 1);
   cost_chart->addAxis(iteration_axis_, Qt::AlignBottom);
   cost_chart->addAxis(cost_axis_, Qt::AlignLeft);
@@ -72,6 +73,10 @@ ConvergenceChart::ConvergenceChart(QWidget* parent) : QWidget(parent) {
   residual_axis_->setRange(0, 5);
   residual_chart->addAxis(residual_axis_, Qt::AlignLeft);
   residual_series_->attachAxis(residual_axis_);
+  round_axis_ = new QBarCategoryAxis();
+  round_axis_->setTitleText(tr("outer round"));
+  residual_chart->addAxis(round_axis_, Qt::AlignBottom);
+  residual_series_->attachAxis(round_axis_);
   residual_view_ = new QChartView(residual_chart, this);
   residual_view_->setRenderHint(QPainter::Antialiasing);
   layout->addWidget(residual_view_, 2);
@@ -89,6 +94,7 @@ void ConvergenceChart::Clear() {
   cost_series_->clear();
   step_series_->clear();
   residual_series_->clear();
+  round_axis_->clear();
   iteration_axis_->setRange(0, 10);
 }
 
@@ -136,9 +142,11 @@ void ConvergenceChart::Flush() {
   double max_cm = 1.0;
   for (std::size_t i = flushed_rounds_; i < rounds_.size(); ++i) {
     const ResidualStatistics& r = rounds_[i].residuals;
+    const QString name = QString::number(rounds_[i].index + 1);
     auto* box = new QBoxSet(r.q0_m * 100, r.q1_m * 100, r.median_m * 100, r.q3_m * 100,
-                            r.q4_m * 100, tr("round %1").arg(rounds_[i].index));
+                            r.q4_m * 100, name);
     residual_series_->append(box);
+    round_axis_->append(name);
   }
   flushed_rounds_ = rounds_.size();
   for (const OuterIteration& round : rounds_) {

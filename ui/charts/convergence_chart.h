@@ -15,6 +15,7 @@ class QLineSeries;
 class QLogValueAxis;
 class QValueAxis;
 class QBoxPlotSeries;
+class QBarCategoryAxis;
 class QTimer;
 
 namespace boresight::ui {
@@ -57,6 +58,7 @@ class ConvergenceChart : public QWidget {
   QValueAxis* iteration_axis_ = nullptr;
   QBoxPlotSeries* residual_series_ = nullptr;
   QValueAxis* residual_axis_ = nullptr;
+  QBarCategoryAxis* round_axis_ = nullptr;
   QTimer* flush_timer_ = nullptr;
   std::vector<Point> costs_;
   std::vector<OuterIteration> rounds_;
