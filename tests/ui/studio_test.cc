@@ -424,7 +424,7 @@ TEST_F(StudioTest, BadFilesGiveMessagesNotCrashes) {
 // PNGs of the main states for CI artifacts (in the test's working folder), each checked not
 // to be blank.
 TEST_F(StudioTest, ScreenshotsOfTheMainStatesAreNotBlank) {
-  if (model()->result() == nullptr) ASSERT_TRUE(RunCalibrationToEnd());
+  ASSERT_TRUE(RunCalibrationToEnd());  // a full convergence chart
   struct State {
     const char* file;
     std::function<void()> enter;

@@ -3,9 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <QBarCategoryAxis>
-#include <QBoxPlotSeries>
-#include <QBoxSet>
 #include <QChart>
 #include <QChartView>
 #include <QLegend>
@@ -64,19 +61,32 @@ ConvergenceChart::ConvergenceChart(QWidget* parent) : QWidget(parent) {
 
   auto* residual_chart = new QChart();
   residual_chart->setTitle(tr("Point-to-plane residuals after each round"));
-  residual_chart->legend()->setVisible(false);
+  residual_chart->legend()->setAlignment(Qt::AlignBottom);
   residual_chart->setMargins(QMargins(4, 4, 4, 4));
-  residual_series_ = new QBoxPlotSeries();
-  residual_chart->addSeries(residual_series_);
   residual_axis_ = new QValueAxis();
   residual_axis_->setTitleText(tr("|residual| (cm)"));
   residual_axis_->setRange(0, 5);
-  residual_chart->addAxis(residual_axis_, Qt::AlignLeft);
-  residual_series_->attachAxis(residual_axis_);
-  round_axis_ = new QBarCategoryAxis();
+  round_axis_ = new QValueAxis();
   round_axis_->setTitleText(tr("outer round"));
+  round_axis_->setLabelFormat("%d");
+  round_axis_->setRange(0.5, 2.5);
+  residual_chart->addAxis(residual_axis_, Qt::AlignLeft);
   residual_chart->addAxis(round_axis_, Qt::AlignBottom);
-  residual_series_->attachAxis(round_axis_);
+  auto add_series = [&](const QString& name, const QPen& pen) {
+    auto* series = new QLineSeries();
+    series->setName(name);
+    series->setPen(pen);
+    series->setPointsVisible(true);
+    residual_chart->addSeries(series);
+    series->attachAxis(round_axis_);
+    series->attachAxis(residual_axis_);
+    return series;
+  };
+  const QColor blue(40, 110, 200);
+  max_series_ = add_series(tr("max"), QPen(QColor(150, 150, 150), 1.0, Qt::DotLine));
+  q3_series_ = add_series(tr("3rd quartile"), QPen(blue, 1.5, Qt::DashLine));
+  median_series_ = add_series(tr("median"), QPen(blue, 2.5));
+  q1_series_ = add_series(tr("1st quartile"), QPen(blue, 1.5, Qt::DashLine));
   residual_view_ = new QChartView(residual_chart, this);
   residual_view_->setRenderHint(QPainter::Antialiasing);
   layout->addWidget(residual_view_, 2);
@@ -93,8 +103,10 @@ void ConvergenceChart::Clear() {
   flushed_costs_ = flushed_rounds_ = 0;
   cost_series_->clear();
   step_series_->clear();
-  residual_series_->clear();
-  round_axis_->clear();
+  for (QLineSeries* series : {q1_series_, median_series_, q3_series_, max_series_}) {
+    series->clear();
+  }
+  round_axis_->setRange(0.5, 2.5);
   iteration_axis_->setRange(0, 10);
 }
 
@@ -109,7 +121,7 @@ void ConvergenceChart::AddOuterIteration(const OuterIteration& iteration) {
 }
 
 int ConvergenceChart::plotted_cost_points() const { return static_cast<int>(cost_series_->count()); }
-int ConvergenceChart::plotted_rounds() const { return static_cast<int>(residual_series_->count()); }
+int ConvergenceChart::plotted_rounds() const { return static_cast<int>(median_series_->count()); }
 
 void ConvergenceChart::FlushNow() {
   flush_timer_->stop();
@@ -142,11 +154,11 @@ void ConvergenceChart::Flush() {
   double max_cm = 1.0;
   for (std::size_t i = flushed_rounds_; i < rounds_.size(); ++i) {
     const ResidualStatistics& r = rounds_[i].residuals;
-    const QString name = QString::number(rounds_[i].index + 1);
-    auto* box = new QBoxSet(r.q0_m * 100, r.q1_m * 100, r.median_m * 100, r.q3_m * 100,
-                            r.q4_m * 100, name);
-    residual_series_->append(box);
-    round_axis_->append(name);
+    const double x = rounds_[i].index + 1;
+    q1_series_->append(x, r.q1_m * 100);
+    median_series_->append(x, r.median_m * 100);
+    q3_series_->append(x, r.q3_m * 100);
+    max_series_->append(x, r.q4_m * 100);
   }
   flushed_rounds_ = rounds_.size();
   for (const OuterIteration& round : rounds_) {
@@ -154,6 +166,7 @@ void ConvergenceChart::Flush() {
     max_cm = std::max(max_cm, std::min(round.residuals.q4_m * 100, round.residuals.q3_m * 400));
   }
   residual_axis_->setRange(0, max_cm);
+  if (!rounds_.empty()) round_axis_->setRange(0.5, std::max<double>(2.5, rounds_.size() + 0.5));
 }
 
 }  // namespace boresight::ui

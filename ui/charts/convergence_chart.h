@@ -1,7 +1,7 @@
 #pragma once
 // The live convergence of a calibration: cost and parameter step per solver iteration (all
 // outer rounds in one run, numbered consecutively), and the point-to-plane residual quartiles
-// after each outer round as box plots. Points arrive at any rate; the charts repaint at most
+// (first quartile, median, third quartile, maximum) after each outer round. Points arrive at any rate; the charts repaint at most
 // every `kRepaintIntervalMs` (about 15 per second).
 
 #include <QWidget>
@@ -14,8 +14,6 @@ class QChartView;
 class QLineSeries;
 class QLogValueAxis;
 class QValueAxis;
-class QBoxPlotSeries;
-class QBarCategoryAxis;
 class QTimer;
 
 namespace boresight::ui {
@@ -56,9 +54,12 @@ class ConvergenceChart : public QWidget {
   QLogValueAxis* cost_axis_ = nullptr;
   QLogValueAxis* step_axis_ = nullptr;
   QValueAxis* iteration_axis_ = nullptr;
-  QBoxPlotSeries* residual_series_ = nullptr;
+  QLineSeries* q1_series_ = nullptr;
+  QLineSeries* median_series_ = nullptr;
+  QLineSeries* q3_series_ = nullptr;
+  QLineSeries* max_series_ = nullptr;
   QValueAxis* residual_axis_ = nullptr;
-  QBarCategoryAxis* round_axis_ = nullptr;
+  QValueAxis* round_axis_ = nullptr;
   QTimer* flush_timer_ = nullptr;
   std::vector<Point> costs_;
   std::vector<OuterIteration> rounds_;
