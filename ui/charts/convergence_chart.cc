@@ -69,6 +69,9 @@ ConvergenceChart::ConvergenceChart(QWidget* parent) : QWidget(parent) {
   round_axis_ = new QValueAxis();
   round_axis_->setTitleText(tr("outer round"));
   round_axis_->setLabelFormat("%d");
+  round_axis_->setTickType(QValueAxis::TicksDynamic);
+  round_axis_->setTickAnchor(1.0);
+  round_axis_->setTickInterval(1.0);
   round_axis_->setRange(0.5, 2.5);
   residual_chart->addAxis(residual_axis_, Qt::AlignLeft);
   residual_chart->addAxis(round_axis_, Qt::AlignBottom);
