@@ -53,7 +53,7 @@ struct PipelineOptions {
   double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
   // First round only: association thresholds are multiplied by this, since planes seen with
   // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
-  double initial_association_factor = 10.0;
+  double initial_association_factor = 4.0;
   // First round only: the plane detection's distance threshold and max RMS are multiplied by
   // this, since
   // wrong extrinsics on a pitched platform warp large planes by decimetres.

@@ -38,6 +38,7 @@ class CountingObserver : public CalibrationObserver {
 testing::SyntheticFlightSpec Spec(unsigned seed) {
   auto spec = RichSpec(seed);
   spec.azimuth_step_deg = 0.5;
+  for (auto& line : spec.lines) line.duration_s = 10.0;  // keeps the suite fast
   spec.scan_rate_hz = 10;
   return spec;
 }
