@@ -1,7 +1,5 @@
 #include "ui/main_window.h"
 
-#include <cmath>
-
 #include <QAction>
 #include <QApplication>
 #include <QChartView>
@@ -26,6 +24,7 @@
 #include <QTabWidget>
 #include <QToolBar>
 #include <QVBoxLayout>
+#include <cmath>
 
 #include "core/util/error.h"
 #include "core/util/version.h"
@@ -73,8 +72,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   shown_extrinsics_ = new QComboBox(view_box);
   shown_extrinsics_->addItem(tr("initial extrinsics"));
   shown_extrinsics_->addItem(tr("calibrated extrinsics"));
-  shown_extrinsics_->setToolTip(tr("Georeference the cloud with the initial (tuned) extrinsics "
-                                   "or with the last calibration: before / after."));
+  shown_extrinsics_->setToolTip(
+      tr("Georeference the cloud with the initial (tuned) extrinsics "
+         "or with the last calibration: before / after."));
   for (QComboBox* combo : {color_mode_, shown_extrinsics_}) {
     combo->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
     combo->setMinimumContentsLength(8);
@@ -143,21 +143,23 @@ void MainWindow::BuildMenus() {
   RebuildRecentMenu();
   file->addSeparator();
   file->addAction(tr("Open &session…"), this, &MainWindow::OpenSessionDialog);
-  save_session_action_ = file->addAction(tr("&Save session…"), this, &MainWindow::SaveSessionDialog);
+  save_session_action_ =
+      file->addAction(tr("&Save session…"), this, &MainWindow::SaveSessionDialog);
   save_session_action_->setShortcut(QKeySequence::Save);
   file->addSeparator();
-  export_action_ =
-      file->addAction(tr("&Export calibration (YAML)…"), this, &MainWindow::ExportCalibrationDialog);
-  report_action_ = file->addAction(tr("Export &report (HTML)…"), this, &MainWindow::ExportReportDialog);
+  export_action_ = file->addAction(tr("&Export calibration (YAML)…"), this,
+                                   &MainWindow::ExportCalibrationDialog);
+  report_action_ =
+      file->addAction(tr("Export &report (HTML)…"), this, &MainWindow::ExportReportDialog);
   file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
 
   QMenu* calibration = menuBar()->addMenu(tr("&Calibration"));
-  detect_action_ = calibration->addAction(tr("&Detect planes"), model_,
-                                          &FlightSessionModel::RequestDetection);
-  run_action_ = calibration->addAction(tr("&Run calibration"), model_,
-                                       &FlightSessionModel::RunCalibration);
+  detect_action_ =
+      calibration->addAction(tr("&Detect planes"), model_, &FlightSessionModel::RequestDetection);
+  run_action_ =
+      calibration->addAction(tr("&Run calibration"), model_, &FlightSessionModel::RunCalibration);
   run_action_->setShortcut(Qt::CTRL | Qt::Key_R);
   cancel_action_ = calibration->addAction(tr("&Cancel"), model_, &FlightSessionModel::Cancel);
   cancel_action_->setShortcut(Qt::Key_Escape);
@@ -236,9 +238,8 @@ void MainWindow::ConnectModel() {
           [this](const QString& title, const QString& text) { ShowMessage(title, text, true); });
   connect(model_, &FlightSessionModel::notice, this,
           [this](const QString& text) { ShowMessage(tr("Note"), text, false); });
-  connect(model_, &FlightSessionModel::jobCancelled, this, [this](const QString& what) {
-    status_label_->setText(tr("%1 cancelled.").arg(what));
-  });
+  connect(model_, &FlightSessionModel::jobCancelled, this,
+          [this](const QString& what) { status_label_->setText(tr("%1 cancelled.").arg(what)); });
 
   // Widgets -> model.
   connect(tuning_panel_, &TuningPanel::extrinsicsEdited, model_,
@@ -324,7 +325,8 @@ void MainWindow::OnFlightLoaded() {
   convergence_chart_->Clear();
   shown_extrinsics_->setCurrentIndex(0);
   shown_extrinsics_->setEnabled(model_->result() != nullptr);
-  if (model_->manifest_path() != model_->DemoManifestPath()) AddRecentFlight(model_->manifest_path());
+  if (model_->manifest_path() != model_->DemoManifestPath())
+    AddRecentFlight(model_->manifest_path());
   OnJobChanged();
 }
 
@@ -360,8 +362,8 @@ void MainWindow::ShowMessage(const QString& title, const QString& text, bool err
   last_message_ = title + ": " + text;
   statusBar()->showMessage(title, 8000);
   if (!show_message_boxes_) return;
-  auto* box = new QMessageBox(error ? QMessageBox::Warning : QMessageBox::Information, title,
-                              text, QMessageBox::Ok, this);
+  auto* box = new QMessageBox(error ? QMessageBox::Warning : QMessageBox::Information, title, text,
+                              QMessageBox::Ok, this);
   box->setAttribute(Qt::WA_DeleteOnClose);
   box->setModal(false);
   box->show();
@@ -495,15 +497,15 @@ void MainWindow::WriteReport(const QString& path) {
   figures.push_back({tr("Cloud with the initial extrinsics (colour by plane group)"),
                      cloud_view_->vtk_widget()->GrabFramebuffer()});
   ShowCalibratedCloud(true);
-  figures.push_back({tr("Cloud with the calibrated extrinsics"),
-                     cloud_view_->vtk_widget()->GrabFramebuffer()});
+  figures.push_back(
+      {tr("Cloud with the calibrated extrinsics"), cloud_view_->vtk_widget()->GrabFramebuffer()});
   cloud_view_->SetColorMode(mode);
   ShowCalibratedCloud(shown == 1);
   figures.push_back({tr("Flight lines"), heading_chart_->grab().toImage()});
   convergence_chart_->FlushNow();
   figures.push_back({tr("Convergence"), convergence_chart_->cost_view()->grab().toImage()});
-  figures.push_back({tr("Residuals per round"),
-                     convergence_chart_->residual_view()->grab().toImage()});
+  figures.push_back(
+      {tr("Residuals per round"), convergence_chart_->residual_view()->grab().toImage()});
   WriteHtmlReport(path, *result, model_->manifest_path(), figures);
 }
 

@@ -1,12 +1,11 @@
 // boresight-studio: the desktop application. Arguments are parsed before any QApplication
 // exists, so --help and --version work without a display.
 
-#include <cstdio>
-
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QCoreApplication>
 #include <QStringList>
+#include <cstdio>
 
 #include "core/util/version.h"
 #include "ui/main_window.h"
@@ -34,8 +33,9 @@ int ParseArguments(int argc, char** argv, Arguments* arguments) {
   parser.addOption(version);
   parser.addOption(demo);
   parser.addPositionalArgument(
-      "FILE", QStringLiteral("A flight manifest (.yaml) or a saved session (.bsession.json) to "
-                             "open. Without it the most recent flight, or the demo, opens."),
+      "FILE",
+      QStringLiteral("A flight manifest (.yaml) or a saved session (.bsession.json) to "
+                     "open. Without it the most recent flight, or the demo, opens."),
       "[FILE]");
   if (!parser.parse(list)) {
     std::fprintf(stderr, "boresight-studio: %s\nTry 'boresight-studio --help'.\n",

@@ -1,11 +1,10 @@
 #include "tests/ui/gui_test_support.h"
 
-#include <cmath>
-#include <set>
-
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QThread>
+#include <cmath>
+#include <set>
 
 namespace boresight::ui::testing {
 

@@ -2,9 +2,8 @@
 // Helpers shared by the GUI tests: one QApplication for the whole executable, waiting for
 // the event loop, and image statistics.
 
-#include <functional>
-
 #include <QImage>
+#include <functional>
 
 namespace boresight::ui::testing {
 

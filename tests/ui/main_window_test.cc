@@ -1,13 +1,14 @@
 // The main window opens under Xvfb with the embedded VTK view and the chart side by side,
 // and VTK really renders into its native child window.
 
+#include "ui/main_window.h"
+
 #include <gtest/gtest.h>
 
 #include <QApplication>
 
 #include "tests/ui/gui_test_support.h"
 #include "ui/charts/heading_chart.h"
-#include "ui/main_window.h"
 #include "ui/view3d/cloud_view.h"
 #include "ui/view3d/vtk_view_widget.h"
 

@@ -2,24 +2,23 @@
 // once for the suite; the tests drive the real widgets and check what the user would see.
 
 #include <gtest/gtest.h>
-
-#include <cmath>
-#include <memory>
+#include <vtkCoordinate.h>
+#include <vtkRenderer.h>
 
 #include <QApplication>
 #include <QChartView>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
-#include <QPushButton>
 #include <QPixmap>
+#include <QPushButton>
 #include <QScreen>
 #include <QSlider>
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QTest>
-#include <vtkCoordinate.h>
-#include <vtkRenderer.h>
+#include <cmath>
+#include <memory>
 
 #include "core/pipeline/calibration_io.h"
 #include "core/util/error.h"
@@ -86,8 +85,8 @@ class StudioTest : public ::testing::Test {
     model->OpenDemo();
     load_ok_ = WaitUntil([&] { return Idle(model); }, 120000) && model->has_flight();
     // The automatic plane detection after loading.
-    planes_ok_ = load_ok_ && WaitUntil([&] { return Idle(model); }, 60000) &&
-                 model->planes() != nullptr;
+    planes_ok_ =
+        load_ok_ && WaitUntil([&] { return Idle(model); }, 60000) && model->planes() != nullptr;
     if (planes_ok_) {
       std::printf("demo: simulate+load %.1f s (%zu points kept, %zu lines), detect %.1f s\n",
                   model->flight()->seconds, model->flight()->raw_points,
@@ -162,8 +161,7 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
   QSlider* slider = yaw->slider();
   slider->setValue(slider->value() + slider->maximum() / 10);  // +1 deg of yaw (10 deg span)
   EXPECT_NEAR(model()->extrinsics().yaw_deg, extrinsics_before.yaw_deg + 1.0, 0.02);
-  ASSERT_TRUE(WaitUntil([&] { return view->vtk_widget()->render_count() > renders_before; },
-                        2000));
+  ASSERT_TRUE(WaitUntil([&] { return view->vtk_widget()->render_count() > renders_before; }, 2000));
   const std::vector<Eigen::Vector3f>& after = view->cloud().points_m;
   ASSERT_EQ(after.size(), before.size());
   double max_move = 0.0;
@@ -221,8 +219,8 @@ TEST_F(StudioTest, ClickingALineInTheChartSelectsItInThe3DView) {
                      static_cast<int>(view->vtk_widget()->height() - 1 - display[1] / ratio));
   QTest::mouseClick(view->vtk_widget(), Qt::LeftButton, {}, click);
   Pump(50);
-  EXPECT_GE(model()->selected_line(), 0) << "the click at " << click.x() << "," << click.y()
-                                          << " picked nothing";
+  EXPECT_GE(model()->selected_line(), 0)
+      << "the click at " << click.x() << "," << click.y() << " picked nothing";
   EXPECT_EQ(chart->selected_line(), model()->selected_line());
   model()->SelectLine(-1);
 }
@@ -310,7 +308,9 @@ TEST_F(StudioTest, CancelStopsARunWithinASecond) {
 }
 
 TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
-  if (model()->result() == nullptr) ASSERT_TRUE(RunCalibrationToEnd());
+  if (model()->result() == nullptr) {
+    ASSERT_TRUE(RunCalibrationToEnd());
+  }
   const CalibrationResult* result = model()->result();
   const QString path = WorkPath("exported_calibration.yaml");
   QFile::remove(path);
@@ -343,7 +343,9 @@ TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
 }
 
 TEST_F(StudioTest, SessionSavesAndReopens) {
-  if (model()->result() == nullptr) ASSERT_TRUE(RunCalibrationToEnd());
+  if (model()->result() == nullptr) {
+    ASSERT_TRUE(RunCalibrationToEnd());
+  }
   // Distinct values to find again.
   PipelineOptions options = model()->options();
   options.planes.distance_threshold_m = 0.081;

@@ -1,8 +1,5 @@
 #include "ui/charts/convergence_chart.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <QChart>
 #include <QChartView>
 #include <QLegend>
@@ -11,6 +8,8 @@
 #include <QTimer>
 #include <QVBoxLayout>
 #include <QValueAxis>
+#include <algorithm>
+#include <cmath>
 
 namespace boresight::ui {
 
@@ -123,7 +122,9 @@ void ConvergenceChart::AddOuterIteration(const OuterIteration& iteration) {
   if (!flush_timer_->isActive()) flush_timer_->start();
 }
 
-int ConvergenceChart::plotted_cost_points() const { return static_cast<int>(cost_series_->count()); }
+int ConvergenceChart::plotted_cost_points() const {
+  return static_cast<int>(cost_series_->count());
+}
 int ConvergenceChart::plotted_rounds() const { return static_cast<int>(median_series_->count()); }
 
 void ConvergenceChart::FlushNow() {

@@ -1,8 +1,8 @@
 #pragma once
 // The live convergence of a calibration: cost and parameter step per solver iteration (all
 // outer rounds in one run, numbered consecutively), and the point-to-plane residual quartiles
-// (first quartile, median, third quartile, maximum) after each outer round. Points arrive at any rate; the charts repaint at most
-// every `kRepaintIntervalMs` (about 15 per second).
+// (first quartile, median, third quartile, maximum) after each outer round. Points arrive at any
+// rate; the charts repaint at most every `kRepaintIntervalMs` (about 15 per second).
 
 #include <QWidget>
 #include <vector>

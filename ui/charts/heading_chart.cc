@@ -1,8 +1,5 @@
 #include "ui/charts/heading_chart.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <QAreaSeries>
 #include <QChart>
 #include <QLegend>
@@ -10,6 +7,8 @@
 #include <QLineSeries>
 #include <QMouseEvent>
 #include <QValueAxis>
+#include <algorithm>
+#include <cmath>
 
 #include "ui/view3d/cloud_view.h"
 
@@ -109,8 +108,7 @@ void HeadingChart::Rebuild() {
   bool turn_named = false;
   for (const LineSpan& line : lines) {
     if (line.begin_s > cursor) {
-      QAreaSeries* turn =
-          add_band(cursor, line.begin_s, QColor(150, 150, 150, 60), tr("turns"));
+      QAreaSeries* turn = add_band(cursor, line.begin_s, QColor(150, 150, 150, 60), tr("turns"));
       if (turn_named) c->legend()->markers(turn).front()->setVisible(false);
       turn_named = true;
     }

@@ -1,15 +1,14 @@
 #include "ui/model/flight_session_model.h"
 
-#include <algorithm>
-#include <chrono>
-#include <map>
-#include <set>
-
 #include <QDir>
 #include <QFileInfo>
 #include <QStandardPaths>
 #include <QThread>
 #include <QTimer>
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <set>
 
 #include "core/pipeline/calibration_io.h"
 #include "core/util/atomic_file.h"
@@ -218,8 +217,7 @@ void FlightSessionModel::SetExtrinsics(const Extrinsics& extrinsics) {
     const auto start = std::chrono::steady_clock::now();
     display_.points_m = DisplayPositions(extrinsics_);
     last_georeference_ms_ =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     emit displayMoved();
   }
   emit extrinsicsChanged();
@@ -447,13 +445,15 @@ void FlightSessionModel::OnDetected(int job, std::shared_ptr<const PlaneSet> pla
   emit selectionChanged();
   if (!planes_->note.empty()) emit notice(QString::fromStdString(planes_->note));
   if (planes_->planes.empty()) {
-    emit notice(tr("No planes were found in any flight line. Lower the minimum points or raise "
-                   "the distance threshold, or check that the flight covers buildings or "
-                   "other flat surfaces."));
+    emit notice(
+        tr("No planes were found in any flight line. Lower the minimum points or raise "
+           "the distance threshold, or check that the flight covers buildings or "
+           "other flat surfaces."));
   } else if (association_.groups.empty()) {
-    emit notice(tr("Planes were found but none is shared by two flight lines. Raise the "
-                   "association thresholds, or correct the initial extrinsics until opposite "
-                   "lines come together."));
+    emit notice(
+        tr("Planes were found but none is shared by two flight lines. Raise the "
+           "association thresholds, or correct the initial extrinsics until opposite "
+           "lines come together."));
   }
   if (detection_pending_) RequestDetection();
 }
@@ -509,10 +509,9 @@ void FlightSessionModel::GroupPlanes(const std::vector<int>& planes) {
   }
   std::sort(refs.begin(), refs.end());
   for (auto& g : manual_.groups) {
-    g.erase(std::remove_if(g.begin(), g.end(),
-                           [&](const PlaneRef& r) {
-                             return std::binary_search(refs.begin(), refs.end(), r);
-                           }),
+    g.erase(std::remove_if(
+                g.begin(), g.end(),
+                [&](const PlaneRef& r) { return std::binary_search(refs.begin(), refs.end(), r); }),
             g.end());
   }
   manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
@@ -606,8 +605,7 @@ void FlightSessionModel::OnCalibrated(int job, std::shared_ptr<const Calibration
   FinishJob();
   emit calibrationFinished();
   if (!result_->usable) {
-    emit errorOccurred(tr("Calibration not usable"),
-                       QString::fromStdString(result_->message));
+    emit errorOccurred(tr("Calibration not usable"), QString::fromStdString(result_->message));
   }
 }
 
@@ -686,8 +684,9 @@ void FlightSessionModel::ExportCalibration(const QString& path) const {
                 result_->message);
   }
   if (result_->solve.iterations.empty() && result_->history.empty()) {
-    throw Error("this result was restored from a session file and lacks the detail the "
-                "calibration file needs; run the calibration again, then export");
+    throw Error(
+        "this result was restored from a session file and lacks the detail the "
+        "calibration file needs; run the calibration again, then export");
   }
   WriteCalibrationYaml(*result_, path.toStdString());
 }

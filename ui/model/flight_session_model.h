@@ -7,12 +7,11 @@
 //
 // Widgets call the setters and listen to the signals; they never talk to the worker.
 
-#include <memory>
-#include <vector>
-
 #include <QElapsedTimer>
 #include <QObject>
 #include <QString>
+#include <memory>
+#include <vector>
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"

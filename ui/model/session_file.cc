@@ -1,13 +1,12 @@
 #include "ui/model/session_file.h"
 
-#include <cmath>
-#include <limits>
-
 #include <QDir>
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <cmath>
+#include <limits>
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -30,8 +29,7 @@ Extrinsics ReadSix(const QJsonObject& o, const std::string& source, const char* 
   for (int i = 0; i < 6; ++i) {
     const QJsonValue v = o.value(Extrinsics::ParameterName(i));
     if (!v.isDouble()) {
-      throw Error(FileErrorMessage(source, std::string(what) + "." +
-                                               Extrinsics::ParameterName(i) +
+      throw Error(FileErrorMessage(source, std::string(what) + "." + Extrinsics::ParameterName(i) +
                                                " is missing or not a number"));
     }
     e[i] = v.toDouble();
@@ -39,7 +37,9 @@ Extrinsics ReadSix(const QJsonObject& o, const std::string& source, const char* 
   return e;
 }
 
-QJsonObject Ref(const PlaneRef& r) { return QJsonObject{{"line", r.line_id}, {"plane", r.plane_index}}; }
+QJsonObject Ref(const PlaneRef& r) {
+  return QJsonObject{{"line", r.line_id}, {"plane", r.plane_index}};
+}
 
 QJsonArray Refs(const std::vector<PlaneRef>& refs) {
   QJsonArray a;
@@ -114,20 +114,19 @@ std::string SessionToJson(const SessionFile& session) {
 
 SessionFile SessionFromJson(const std::string& text, const std::string& source) {
   QJsonParseError parse_error;
-  const QJsonDocument doc =
-      QJsonDocument::fromJson(QByteArray::fromStdString(text), &parse_error);
+  const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(text), &parse_error);
   if (doc.isNull()) {
     throw Error(FileErrorMessage(source, static_cast<std::uint64_t>(parse_error.offset),
                                  "not valid JSON: " + parse_error.errorString().toStdString()));
   }
   const QJsonObject root = doc.object();
   if (root.value("format").toString() != kFormat) {
-    throw Error(FileErrorMessage(source, "not a boresight session (\"format\" is not \"" +
-                                             std::string(kFormat) + "\")"));
+    throw Error(FileErrorMessage(
+        source, "not a boresight session (\"format\" is not \"" + std::string(kFormat) + "\")"));
   }
   if (root.value("version").toInt() != kVersion) {
-    throw Error(FileErrorMessage(source, "unsupported session version " +
-                                             std::to_string(root.value("version").toInt())));
+    throw Error(FileErrorMessage(
+        source, "unsupported session version " + std::to_string(root.value("version").toInt())));
   }
   SessionFile session;
   session.manifest_path = root.value("manifest").toString();
@@ -143,8 +142,8 @@ SessionFile SessionFromJson(const std::string& text, const std::string& source) 
       throw Error(FileErrorMessage(source, std::string("options: ") + e.what()));
     }
   }
-  session.initial = ReadSix(root.value("initial_extrinsics").toObject(), source,
-                            "initial_extrinsics");
+  session.initial =
+      ReadSix(root.value("initial_extrinsics").toObject(), source, "initial_extrinsics");
   const QJsonObject manual = root.value("manual_associations").toObject();
   for (const QJsonValue& g : manual.value("groups").toArray()) {
     session.manual.groups.push_back(ReadRefs(g, source));

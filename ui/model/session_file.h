@@ -22,10 +22,9 @@
 // Plane references are (flight line, plane index) as the detection numbers them; detection is
 // deterministic, so they hold for the same options and extrinsics. Written atomically.
 
+#include <QString>
 #include <memory>
 #include <string>
-
-#include <QString>
 
 #include "core/pipeline/pipeline.h"
 

@@ -1,14 +1,13 @@
 #include "ui/panels/plane_panel.h"
 
-#include <cmath>
-#include <set>
-
 #include <QGridLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QVBoxLayout>
+#include <cmath>
+#include <set>
 
 #include "ui/model/flight_session_model.h"
 
@@ -38,8 +37,9 @@ PlanePanel::PlanePanel(FlightSessionModel* model, QWidget* parent)
   add_ = new QPushButton(tr("Add picked plane to group"), this);
   add_->setToolTip(tr("Click a plane in the 3D view, select a group in the table, then add."));
   new_group_ = new QPushButton(tr("Group picked planes"), this);
-  new_group_->setToolTip(tr("Ctrl-click planes of different lines in the 3D view, then make "
-                            "them one group."));
+  new_group_->setToolTip(
+      tr("Ctrl-click planes of different lines in the 3D view, then make "
+         "them one group."));
   split_ = new QPushButton(tr("Split group"), this);
   split_->setToolTip(tr("Keep the planes of the selected group apart."));
   exclude_ = new QPushButton(tr("Exclude picked plane"), this);
@@ -117,10 +117,11 @@ void PlanePanel::Refresh() {
     groups_->setItem(row, kLines, new QTableWidgetItem(line_names.join(", ")));
     groups_->setItem(row, kPlanes, new QTableWidgetItem(QString::number(g.members.size())));
     groups_->setItem(row, kPoints, new QTableWidgetItem(QString::number(points)));
-    groups_->setItem(row, kNormal, new QTableWidgetItem(QStringLiteral("%1, %2, %3")
-                                                            .arg(normal.x(), 0, 'f', 3)
-                                                            .arg(normal.y(), 0, 'f', 3)
-                                                            .arg(normal.z(), 0, 'f', 3)));
+    groups_->setItem(row, kNormal,
+                     new QTableWidgetItem(QStringLiteral("%1, %2, %3")
+                                              .arg(normal.x(), 0, 'f', 3)
+                                              .arg(normal.y(), 0, 'f', 3)
+                                              .arg(normal.z(), 0, 'f', 3)));
     const double rms = points > 0 ? std::sqrt(rms2 / points) : 0.0;
     groups_->setItem(row, kRms,
                      new QTableWidgetItem(QStringLiteral("%1 cm").arg(rms * 100, 0, 'f', 2)));

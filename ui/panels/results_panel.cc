@@ -1,12 +1,11 @@
 #include "ui/panels/results_panel.h"
 
-#include <cmath>
-
 #include <QHeaderView>
 #include <QLabel>
 #include <QTableWidget>
 #include <QTextBrowser>
 #include <QVBoxLayout>
+#include <cmath>
 
 namespace boresight::ui {
 
@@ -37,8 +36,9 @@ QString ResultTableHtml(const CalibrationResult& result) {
       "<th>calibrated</th><th>1&sigma;</th><th>verdict</th><th>advice</th></tr>");
   for (int i = 0; i < 6; ++i) {
     const ParameterVerdict& v = result.solve.observability.parameters[i];
-    html += QStringLiteral("<tr><td>%1</td><td>%2</td><td><b>%3</b></td><td>%4</td><td>%5</td>"
-                           "<td>%6</td></tr>")
+    html += QStringLiteral(
+                "<tr><td>%1</td><td>%2</td><td><b>%3</b></td><td>%4</td><td>%5</td>"
+                "<td>%6</td></tr>")
                 .arg(QString::fromLatin1(kNames[i]), FormatParameter(i, result.initial[i]),
                      FormatParameter(i, result.estimate[i]), Sigma(i, sigma[i]), Verdict(v),
                      QString::fromStdString(v.advice).toHtmlEscaped());
@@ -56,13 +56,15 @@ QString QualityHtml(const CalibrationResult& result) {
   html += QStringLiteral("<li>point-to-plane RMS: %1 cm before, %2 cm after</li>")
               .arg(s.residuals_before.rms_m * 100, 0, 'f', 2)
               .arg(s.residuals_after.rms_m * 100, 0, 'f', 2);
-  html += QStringLiteral("<li>a-posteriori &sigma;<sub>0</sub>: %1 cm; %2 points in %3 plane "
-                         "groups</li>")
+  html += QStringLiteral(
+              "<li>a-posteriori &sigma;<sub>0</sub>: %1 cm; %2 points in %3 plane "
+              "groups</li>")
               .arg(s.sigma0_m * 100, 0, 'f', 2)
               .arg(static_cast<qulonglong>(s.point_count))
               .arg(static_cast<qulonglong>(s.group_count));
-  html += QStringLiteral("<li>%1 outer rounds, %2 solver iterations in the last; condition "
-                         "number %3</li>")
+  html += QStringLiteral(
+              "<li>%1 outer rounds, %2 solver iterations in the last; condition "
+              "number %3</li>")
               .arg(result.history.size())
               .arg(s.iterations.size())
               .arg(s.observability.condition_number, 0, 'g', 3);
@@ -116,18 +118,18 @@ void ResultsPanel::Clear() {
 }
 
 void ResultsPanel::SetResult(const CalibrationResult& result) {
-  headline_->setText(result.usable
-                         ? tr("Calibration usable. %1").arg(QString::fromStdString(result.message))
-                         : tr("Calibration NOT usable: %1")
-                               .arg(QString::fromStdString(result.message)));
+  headline_->setText(
+      result.usable ? tr("Calibration usable. %1").arg(QString::fromStdString(result.message))
+                    : tr("Calibration NOT usable: %1").arg(QString::fromStdString(result.message)));
   const std::array<double, 6> sigma = result.solve.Sigma();
   for (int i = 0; i < 6; ++i) {
     const ParameterVerdict& v = result.solve.observability.parameters[i];
     table_->setItem(i, kInitial, new QTableWidgetItem(FormatParameter(i, result.initial[i])));
     table_->setItem(i, kEstimate, new QTableWidgetItem(FormatParameter(i, result.estimate[i])));
     table_->setItem(i, kSigma, new QTableWidgetItem(Sigma(i, sigma[i])));
-    table_->setItem(i, kChange, new QTableWidgetItem(
-                                    FormatParameter(i, result.estimate[i] - result.initial[i])));
+    table_->setItem(
+        i, kChange,
+        new QTableWidgetItem(FormatParameter(i, result.estimate[i] - result.initial[i])));
     auto* verdict = new QTableWidgetItem(Verdict(v));
     verdict->setToolTip(QString::fromStdString(v.advice));
     verdict->setForeground(v.determined ? QColor(30, 130, 50) : QColor(200, 60, 40));

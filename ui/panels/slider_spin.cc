@@ -1,13 +1,12 @@
 #include "ui/panels/slider_spin.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <QDoubleSpinBox>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QSignalBlocker>
 #include <QSlider>
+#include <algorithm>
+#include <cmath>
 
 namespace boresight::ui {
 

@@ -15,7 +15,7 @@
 namespace boresight::ui {
 
 namespace {
-const SacMethod kMethods[] = {SacMethod::kRansac, SacMethod::kLmeds,  SacMethod::kMsac,
+const SacMethod kMethods[] = {SacMethod::kRansac,  SacMethod::kLmeds, SacMethod::kMsac,
                               SacMethod::kRransac, SacMethod::kRmsac, SacMethod::kMlesac,
                               SacMethod::kProsac};
 }
@@ -80,8 +80,9 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
 
   auto* detect_row = new QHBoxLayout();
   detect_button_ = new QPushButton(tr("Detect planes"), this);
-  detect_button_->setToolTip(tr("Re-georeference every line with these extrinsics, detect its "
-                                "planes and associate them across lines."));
+  detect_button_->setToolTip(
+      tr("Re-georeference every line with these extrinsics, detect its "
+         "planes and associate them across lines."));
   connect(detect_button_, &QPushButton::clicked, this, &TuningPanel::detectRequested);
   detect_row->addWidget(detect_button_);
   auto_detect_ = new QCheckBox(tr("after a pause"), this);

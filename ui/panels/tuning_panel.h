@@ -2,9 +2,8 @@
 // Sliders with numeric boxes for the plane detection and association options and the six
 // initial extrinsics. The panel edits copies; the session model owns the values.
 
-#include <array>
-
 #include <QWidget>
+#include <array>
 
 #include "core/geometry/pose.h"
 #include "core/pipeline/pipeline.h"

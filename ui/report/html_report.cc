@@ -31,11 +31,12 @@ QString BuildHtmlReport(const CalibrationResult& result, const QString& manifest
       "border:1px solid #ccc}</style></head><body>");
   html += QStringLiteral("<h1>Calibration report: %1</h1>")
               .arg(QString::fromStdString(result.flight_name).toHtmlEscaped());
-  html += QStringLiteral("<p>Flight manifest: <code>%1</code><br>Written %2 by boresight-studio "
-                         "%3.</p>")
-              .arg(manifest_path.toHtmlEscaped(),
-                   QDateTime::currentDateTimeUtc().toString(Qt::ISODate),
-                   QString::fromLatin1(VersionString()));
+  html +=
+      QStringLiteral(
+          "<p>Flight manifest: <code>%1</code><br>Written %2 by boresight-studio "
+          "%3.</p>")
+          .arg(manifest_path.toHtmlEscaped(), QDateTime::currentDateTimeUtc().toString(Qt::ISODate),
+               QString::fromLatin1(VersionString()));
   html += QStringLiteral("<h2>Result: %1</h2>")
               .arg(result.usable ? QStringLiteral("usable") : QStringLiteral("NOT usable"));
   html += ResultTableHtml(result);

@@ -1,11 +1,5 @@
 #include "ui/view3d/cloud_view.h"
 
-#include <algorithm>
-#include <cmath>
-
-#include <QLabel>
-#include <QLocale>
-#include <QVBoxLayout>
 #include <vtkActor.h>
 #include <vtkAxesActor.h>
 #include <vtkCamera.h>
@@ -22,6 +16,12 @@
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
 #include <vtkUnsignedCharArray.h>
+
+#include <QLabel>
+#include <QLocale>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <cmath>
 
 #include "ui/view3d/vtk_view_widget.h"
 
@@ -46,10 +46,10 @@ const char* ToString(ColorMode mode) {
 void CategoryColor(int id, unsigned char rgb[3]) {
   // A qualitative palette (Tableau 10 with its grey replaced, plus two), readable on a dark
   // background and never grey, which is kept for "none".
-  static const unsigned char kPalette[][3] = {
-      {78, 121, 167},  {242, 142, 43}, {225, 87, 89},   {118, 183, 178},
-      {89, 161, 79},   {237, 201, 72}, {176, 122, 161}, {255, 157, 167},
-      {156, 117, 95},  {255, 80, 200}, {31, 190, 220}, {210, 240, 90}};
+  static const unsigned char kPalette[][3] = {{78, 121, 167},  {242, 142, 43},  {225, 87, 89},
+                                              {118, 183, 178}, {89, 161, 79},   {237, 201, 72},
+                                              {176, 122, 161}, {255, 157, 167}, {156, 117, 95},
+                                              {255, 80, 200},  {31, 190, 220},  {210, 240, 90}};
   constexpr int kCount = sizeof(kPalette) / sizeof(kPalette[0]);
   if (id < 0) {
     rgb[0] = rgb[1] = rgb[2] = 110;

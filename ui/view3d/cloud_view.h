@@ -3,12 +3,12 @@
 // polyline coloured by flight line, and picking. Holds no flight logic: it draws the arrays it
 // is given (DisplayCloud) and reports which point was clicked.
 
+#include <vtkSmartPointer.h>
+
+#include <Eigen/Core>
 #include <QWidget>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
-#include <vtkSmartPointer.h>
 
 class QLabel;
 class vtkActor;

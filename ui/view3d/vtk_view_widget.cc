@@ -1,23 +1,23 @@
 #include "ui/view3d/vtk_view_widget.h"
 
-#include <algorithm>
-#include <cstring>
+#include <qguiapplication_platform.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkImageData.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkPointData.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
 
 #include <QElapsedTimer>
 #include <QGuiApplication>
-#include <qguiapplication_platform.h>
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QTimer>
 #include <QWheelEvent>
-#include <vtkGenericRenderWindowInteractor.h>
-#include <vtkInteractorStyleTrackballCamera.h>
-#include <vtkRenderWindow.h>
-#include <vtkRenderer.h>
-#include <vtkImageData.h>
-#include <vtkPointData.h>
-#include <vtkUnsignedCharArray.h>
-#include <vtkWindowToImageFilter.h>
+#include <algorithm>
+#include <cstring>
 
 namespace boresight::ui {
 
@@ -159,10 +159,9 @@ bool VtkViewWidget::event(QEvent* event) {
 
 void VtkViewWidget::SetEventPosition(const QPoint& pos, Qt::KeyboardModifiers modifiers) {
   const double ratio = devicePixelRatioF();
-  interactor_->SetEventInformationFlipY(static_cast<int>(pos.x() * ratio),
-                                        static_cast<int>(pos.y() * ratio),
-                                        (modifiers & Qt::ControlModifier) ? 1 : 0,
-                                        (modifiers & Qt::ShiftModifier) ? 1 : 0);
+  interactor_->SetEventInformationFlipY(
+      static_cast<int>(pos.x() * ratio), static_cast<int>(pos.y() * ratio),
+      (modifiers & Qt::ControlModifier) ? 1 : 0, (modifiers & Qt::ShiftModifier) ? 1 : 0);
 }
 
 void VtkViewWidget::mousePressEvent(QMouseEvent* event) {

@@ -7,9 +7,10 @@
 // vtkGenericRenderWindowInteractor. Renders are coalesced: RequestRender() schedules one
 // render on the next event-loop turn however often it is called.
 
+#include <vtkSmartPointer.h>
+
 #include <QImage>
 #include <QWidget>
-#include <vtkSmartPointer.h>
 
 class vtkRenderer;
 class vtkRenderWindow;

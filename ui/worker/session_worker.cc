@@ -1,12 +1,11 @@
 #include "ui/worker/session_worker.h"
 
-#include <chrono>
-#include <cmath>
-#include <exception>
-
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFileInfo>
+#include <chrono>
+#include <cmath>
+#include <exception>
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -98,7 +97,8 @@ void SessionWorker::Load(const LoadRequest& request) {
     }
     auto flight_data = std::make_shared<LoadedFlight>();
     flight_data->manifest_path = request.manifest_path;
-    auto flight = std::make_shared<Flight>(LoadFlight(request.manifest_path.toStdString(), request.load, &sink));
+    auto flight = std::make_shared<Flight>(
+        LoadFlight(request.manifest_path.toStdString(), request.load, &sink));
     if (sink.IsCancelRequested()) throw Cancelled();
     flight_data->name = flight->manifest.name;
     flight_data->manifest_extrinsics = flight->manifest.initial_body_from_lidar;
@@ -117,8 +117,11 @@ void SessionWorker::Load(const LoadRequest& request) {
       if (line.point_count > 0) lines.push_back(line);
     }
     if (lines.size() < 2) {
-      throw Error("only " + std::to_string(lines.size()) + " flight line(s) with LiDAR points "
-                  "in " + request.manifest_path.toStdString() + "; at least two are needed. "
+      throw Error("only " + std::to_string(lines.size()) +
+                  " flight line(s) with LiDAR points "
+                  "in " +
+                  request.manifest_path.toStdString() +
+                  "; at least two are needed. "
                   "Check the LiDAR time offset in the manifest, or relax the segmentation "
                   "options.");
     }

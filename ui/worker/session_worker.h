@@ -5,11 +5,10 @@
 // request runs at a time. Cancel() may be called from any thread and stops the running
 // request at the core's next cancellation check (well under a second).
 
-#include <atomic>
-#include <memory>
-
 #include <QObject>
 #include <QString>
+#include <atomic>
+#include <memory>
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
