@@ -13,6 +13,7 @@
 #include <thread>
 #include <unordered_set>
 
+#include "core/lidar/velodyne_packet.h"
 #include "core/util/error.h"
 #include "core/util/version.h"
 
@@ -29,20 +30,6 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-// Plane fitted to given points of one cloud georeferenced with `extrinsics`.
-DetectedPlane FitOnCloud(const LineCloud& cloud, const std::vector<std::uint32_t>& indices,
-                         const Rigid3d& body_from_lidar) {
-  std::vector<Eigen::Vector3d> x(indices.size());
-  std::vector<std::uint32_t> local(indices.size());
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    x[k] = GeoreferencePoint(cloud.points[indices[k]], body_from_lidar);
-    local[k] = static_cast<std::uint32_t>(k);
-  }
-  DetectedPlane plane;
-  FitPlane(x, local, &plane);
-  return plane;
-}
-
 const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id) {
   for (const LineCloud& c : clouds) {
     if (c.line.id == line_id) return c;
@@ -56,10 +43,60 @@ std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPl
   return index;
 }
 
+// Clouds split by beam: each line's points in `groups` sets of adjacent elevation angles
+// (VLP-16 table for laser ids < 16, else contiguous id ranges). Sub-clouds get new ids
+// 0, 1, ...; flight_line_of[sub id] is the flight line it came from.
+struct BeamSplit {
+  std::vector<LineCloud> clouds;
+  std::vector<int> flight_line_of;
+};
+
+BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups) {
+  int max_laser = 0;
+  for (const LineCloud& c : clouds)
+    for (const PosedPoint& p : c.points) max_laser = std::max<int>(max_laser, p.laser_id);
+  const int lasers = max_laser + 1;
+  std::vector<int> group_of_laser(lasers, 0);
+  if (lasers <= 16) {
+    std::vector<int> order(lasers);
+    for (int i = 0; i < lasers; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [](int a, int b) {
+      return DefaultVerticalAngleDeg(VelodyneModel::kVlp16, a) <
+             DefaultVerticalAngleDeg(VelodyneModel::kVlp16, b);
+    });
+    for (int rank = 0; rank < lasers; ++rank) group_of_laser[order[rank]] = rank * groups / lasers;
+  } else {
+    for (int i = 0; i < lasers; ++i) group_of_laser[i] = i * groups / lasers;
+  }
+  BeamSplit split;
+  for (const LineCloud& c : clouds) {
+    std::vector<LineCloud> parts(groups);
+    for (int g = 0; g < groups; ++g) {
+      parts[g].line = c.line;
+      parts[g].raw_point_count = 0;
+    }
+    for (const PosedPoint& p : c.points) parts[group_of_laser[p.laser_id]].points.push_back(p);
+    for (int g = 0; g < groups; ++g) {
+      if (parts[g].points.empty()) continue;
+      parts[g].line.id = static_cast<int>(split.clouds.size());
+      parts[g].raw_point_count = parts[g].points.size();
+      split.flight_line_of.push_back(c.line.id);
+      split.clouds.push_back(std::move(parts[g]));
+    }
+  }
+  return split;
+}
+
+// Separations between flight lines; `flight_line_of` maps cloud ids to flight lines (empty:
+// cloud ids are flight lines). Pairs within one flight line are not reported.
 std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,
                                             const std::vector<DetectedPlane>& planes,
                                             const AssociationResult& association,
-                                            const Extrinsics& before, const Extrinsics& after) {
+                                            const Extrinsics& before, const Extrinsics& after,
+                                            const std::vector<int>& flight_line_of) {
+  auto flight_line = [&](int id) {
+    return flight_line_of.empty() ? id : flight_line_of.at(static_cast<std::size_t>(id));
+  };
   const auto index = PlaneIndex(planes);
   std::map<std::pair<int, int>, LinePairSeparation> pairs;
   const Rigid3d b = before.ToBodyFromLidar(), a = after.ToBodyFromLidar();
@@ -70,14 +107,26 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
       auto& v = by_line[r.line_id];
       v.insert(v.end(), p->point_indices.begin(), p->point_indices.end());
     }
-    std::map<int, std::pair<DetectedPlane, DetectedPlane>> fits;
+    // Per flight line: the points of all its clouds, georeferenced before and after.
+    std::map<int, std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>> points;
     for (auto& [line, idx] : by_line) {
-      if (idx.size() < 3) continue;
       const LineCloud& cloud = CloudOfLine(clouds, line);
-      fits[line] = {FitOnCloud(cloud, idx, b), FitOnCloud(cloud, idx, a)};
+      auto& xy = points[flight_line(line)];
+      for (std::uint32_t i : idx) {
+        xy.first.push_back(GeoreferencePoint(cloud.points[i], b));
+        xy.second.push_back(GeoreferencePoint(cloud.points[i], a));
+      }
+    }
+    std::map<int, std::pair<DetectedPlane, DetectedPlane>> fits;
+    for (auto& [line, xy] : points) {
+      if (xy.first.size() < 3) continue;
+      std::vector<std::uint32_t> all(xy.first.size());
+      for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<std::uint32_t>(k);
+      FitPlane(xy.first, all, &fits[line].first);
+      FitPlane(xy.second, all, &fits[line].second);
     }
     for (auto i = fits.begin(); i != fits.end(); ++i) {
-      for (auto j = std::next(i); j != fits.end(); ++j) {
+      for (auto j = std::next(i); j != fits.end(); ++j) {  // distinct flight lines
         LinePairSeparation& s = pairs[{i->first, j->first}];
         s.line_a = i->first;
         s.line_b = j->first;
@@ -260,15 +309,26 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
   std::vector<DetectedPlane> last_planes;
   AssociationResult last_association;
   double detect_s = 0, associate_s = 0, solve_s = 0;
+  const bool split_allowed = options.beam_groups > 1 && manual.empty();
+  BeamSplit split;
+  if (split_allowed) split = SplitByBeam(clouds, options.beam_groups);
+  const std::vector<int> no_map;
+  const std::vector<LineCloud>* last_clouds = &clouds;
+  const std::vector<int>* last_map = &no_map;
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
+    const bool split_round =
+        split_allowed && (options.beam_group_rounds == 0 || round < options.beam_group_rounds);
+    const std::vector<LineCloud>& round_clouds = split_round ? split.clouds : clouds;
+    const std::vector<int>& round_map = split_round ? split.flight_line_of : no_map;
     Stopwatch detect_watch;
     PlaneDetectionOptions detection_options = options.planes;
     if (round == 0) {
       detection_options.distance_threshold_m *= options.initial_detection_factor;
       detection_options.max_rms_m *= options.initial_detection_factor;
     }
-    const auto detections = DetectPlanesInLines(clouds, current, detection_options, observer);
+    const auto detections =
+        DetectPlanesInLines(round_clouds, current, detection_options, observer);
     std::vector<DetectedPlane> planes = AllPlanes(detections);
     detect_s += detect_watch.Seconds();
     Stopwatch associate_watch;
@@ -307,13 +367,30 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
       solver_options.has_stabilizing_center = true;
       solver_options.stabilizing_center = initial;
     }
-    SolverResult solve = SolveCalibration(clouds, planes, association, current, options.sampling,
-                                          solver_options, callback);
+    SolverInput input =
+        MakeSolverInput(round_clouds, planes, association, current, options.sampling);
+    for (SolverPoint& p : input.points) {
+      if (!round_map.empty()) p.line_id = round_map.at(static_cast<std::size_t>(p.line_id));
+    }
+    SolverResult solve =
+        SolveExtrinsics(input.points, input.initial_planes, current, solver_options, callback);
     solve_s += solve_watch.Seconds();
     if (solve.cancelled) throw Cancelled{};
     if (!std::isfinite(solve.final_cost)) {
       result.message = solve.message;
       return result;
+    }
+    // Converged relative to the uncertainty (see PipelineOptions::outer_tolerance_sigma).
+    bool within_sigma = round > 0 && options.outer_tolerance_sigma > 0 &&
+                        solve.residuals_after.rms_m <= 3.0 * options.planes.distance_threshold_m;
+    if (within_sigma) {
+      const auto sigma = solve.Sigma();
+      for (int i = 0; i < 6; ++i) {
+        const double change = std::abs(solve.estimate[i] - current[i]);
+        if (!options.solver.fixed[i] && !(change <= options.outer_tolerance_sigma * sigma[i])) {
+          within_sigma = false;
+        }
+      }
     }
     OuterIteration outer;
     outer.index = round;
@@ -339,8 +416,10 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     previous_planes = planes;
     last_planes = std::move(planes);
     last_association = std::move(association);
-    if (outer.max_angle_change_deg < options.outer_tolerance_deg &&
-        outer.max_lever_change_m < options.outer_tolerance_m) {
+    last_clouds = &round_clouds;
+    last_map = &round_map;
+    if (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&
+                         outer.max_lever_change_m < options.outer_tolerance_m)) {
       break;
     }
   }
@@ -372,7 +451,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     }
   }
   Stopwatch report_watch;
-  result.line_pairs = Separations(clouds, last_planes, last_association, initial, current);
+  result.line_pairs =
+      Separations(*last_clouds, last_planes, last_association, initial, current, *last_map);
   result.timings.push_back({"detect planes", detect_s});
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});

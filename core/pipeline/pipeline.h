@@ -51,6 +51,10 @@ struct PipelineOptions {
   int max_outer_iterations = 6;       // georeference -> detect -> associate -> solve rounds
   double outer_tolerance_deg = 2e-4;  // stop when no angle changed more than this, deg
   double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
+  // ... or (from the second round on, with residuals below 3x the detection threshold) no
+  // parameter changed more than this fraction of its 1-sigma: re-detecting planes moves the
+  // solution by a fraction of its uncertainty, so more rounds would only add time. 0 = off.
+  double outer_tolerance_sigma = 0.5;
   // First round only: association thresholds are multiplied by this, since planes seen with
   // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
   double initial_association_factor = 4.0;
@@ -58,6 +62,13 @@ struct PipelineOptions {
   // this, since
   // wrong extrinsics on a pitched platform warp large planes by decimetres.
   double initial_detection_factor = 4.0;
+  // Planes are detected per (line, beam group): the points of each line are split into this
+  // many groups of adjacent beam elevations (laser_id), so that a boresight error, which
+  // displaces what forward- and backward-looking beams see, does not blur one line's planes.
+  // Planes are then associated across groups and lines. 1 = whole lines. Not applied when
+  // manual associations are given (they name planes of whole lines).
+  int beam_groups = 4;
+  int beam_group_rounds = 0;  // rounds (from the first) that split by beam; 0 = all rounds
 
   void Check() const;
 };

@@ -187,6 +187,11 @@ const std::vector<Field>& Fields() {
                  [](P& o, const std::string& v) {
                    o.outer_tolerance_m = ParseDouble("outer_tolerance_m", v);
                  }});
+    f.push_back({"outer_tolerance_sigma",
+                 [](const P& o) { return FormatDouble(o.outer_tolerance_sigma); },
+                 [](P& o, const std::string& v) {
+                   o.outer_tolerance_sigma = ParseDouble("outer_tolerance_sigma", v);
+                 }});
     f.push_back({"initial_association_factor",
                  [](const P& o) { return FormatDouble(o.initial_association_factor); },
                  [](P& o, const std::string& v) {
@@ -196,6 +201,15 @@ const std::vector<Field>& Fields() {
                  [](const P& o) { return FormatDouble(o.initial_detection_factor); },
                  [](P& o, const std::string& v) {
                    o.initial_detection_factor = ParseDouble("initial_detection_factor", v);
+                 }});
+    f.push_back({"beam_groups", [](const P& o) { return std::to_string(o.beam_groups); },
+                 [](P& o, const std::string& v) {
+                   o.beam_groups = static_cast<int>(ParseInt("beam_groups", v));
+                 }});
+    f.push_back({"beam_group_rounds",
+                 [](const P& o) { return std::to_string(o.beam_group_rounds); },
+                 [](P& o, const std::string& v) {
+                   o.beam_group_rounds = static_cast<int>(ParseInt("beam_group_rounds", v));
                  }});
     return f;
   }();
@@ -226,8 +240,12 @@ void PipelineOptions::Check() const {
   Require(max_outer_iterations >= 1, "max_outer_iterations must be >= 1");
   Require(outer_tolerance_deg > 0, "outer_tolerance_deg must be > 0");
   Require(outer_tolerance_m > 0, "outer_tolerance_m must be > 0");
+  Require(outer_tolerance_sigma >= 0 && std::isfinite(outer_tolerance_sigma),
+          "outer_tolerance_sigma must be >= 0");
   Require(initial_association_factor >= 1, "initial_association_factor must be >= 1");
   Require(initial_detection_factor >= 1, "initial_detection_factor must be >= 1");
+  Require(beam_groups >= 1 && beam_groups <= 16, "beam_groups must be in 1..16");
+  Require(beam_group_rounds >= 0, "beam_group_rounds must be >= 0");
 }
 
 std::vector<std::string> PipelineOptionKeys() {
