@@ -327,8 +327,7 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
       detection_options.distance_threshold_m *= options.initial_detection_factor;
       detection_options.max_rms_m *= options.initial_detection_factor;
     }
-    const auto detections =
-        DetectPlanesInLines(round_clouds, current, detection_options, observer);
+    const auto detections = DetectPlanesInLines(round_clouds, current, detection_options, observer);
     std::vector<DetectedPlane> planes = AllPlanes(detections);
     detect_s += detect_watch.Seconds();
     Stopwatch associate_watch;

@@ -68,7 +68,7 @@ struct PipelineOptions {
   // Planes are then associated across groups and lines. 1 = whole lines. Not applied when
   // manual associations are given (they name planes of whole lines).
   int beam_groups = 4;
-  int beam_group_rounds = 0;  // rounds (from the first) that split by beam; 0 = all rounds
+  int beam_group_rounds = 1;  // rounds (from the first) that split by beam; 0 = all rounds
 
   void Check() const;
 };

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <set>
 
 #include "core/util/error.h"
 #include "tests/core/calibration/synthetic_flight.h"
@@ -101,6 +102,37 @@ TEST(Pipeline, OneLineIsNotEnough) {
   EXPECT_NE(result.message.find("two flight lines"), std::string::npos);
 }
 
+TEST(Pipeline, BeamGroupsReportFlightLinesOnly) {
+  const auto spec = Spec(11u);
+  const auto flight = MakeSyntheticFlight(spec);
+  Extrinsics initial = spec.truth;
+  initial.roll_deg -= 1.0;
+  initial.yaw_deg += 1.0;
+  PipelineOptions options = FastOptions();
+  options.beam_groups = 4;
+  options.beam_group_rounds = 0;  // the last round's planes are per beam group too
+  options.max_outer_iterations = 2;
+  const CalibrationResult result = RunCalibrationOnClouds(flight.clouds, initial, options);
+  ASSERT_FALSE(result.history.empty()) << result.message;
+  EXPECT_GT(result.history.front().planes_detected, 0u);
+  ASSERT_EQ(result.lines.size(), flight.clouds.size());
+  std::set<int> line_ids;
+  for (const LineCloud& c : flight.clouds) line_ids.insert(c.line.id);
+  for (std::size_t i = 0; i < result.lines.size(); ++i) {
+    EXPECT_EQ(result.lines[i].id, flight.clouds[i].line.id);
+  }
+  ASSERT_FALSE(result.line_pairs.empty());
+  for (const auto& pair : result.line_pairs) {
+    EXPECT_TRUE(line_ids.count(pair.line_a)) << pair.line_a;
+    EXPECT_TRUE(line_ids.count(pair.line_b)) << pair.line_b;
+    EXPECT_LT(pair.line_a, pair.line_b);
+    EXPECT_LT(pair.mean_after_m, pair.mean_before_m);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(result.estimate[i] - spec.truth[i]), 0.05) << Extrinsics::ParameterName(i);
+  }
+}
+
 TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
   PipelineOptions options;
   SetPipelineOption(&options, "planes.distance_threshold_m", "0.05");
@@ -110,6 +142,9 @@ TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
   SetPipelineOption(&options, "solver.prior.x_m.enabled", "yes");
   SetPipelineOption(&options, "solver.prior.x_m.sigma_m", "0.02");
   SetPipelineOption(&options, "max_outer_iterations", "3");
+  SetPipelineOption(&options, "beam_groups", "2");
+  SetPipelineOption(&options, "beam_group_rounds", "0");
+  SetPipelineOption(&options, "outer_tolerance_sigma", "0.25");
   const std::string yaml = PipelineOptionsToYaml(options);
   const PipelineOptions back = PipelineOptionsFromYaml(yaml);
   for (const std::string& key : PipelineOptionKeys()) {
@@ -118,12 +153,23 @@ TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
   EXPECT_EQ(back.planes.method, SacMethod::kMsac);
   EXPECT_TRUE(back.solver.fixed[5]);
   EXPECT_DOUBLE_EQ(back.planes.distance_threshold_m, 0.05);
+  EXPECT_EQ(back.beam_groups, 2);
+  EXPECT_EQ(back.beam_group_rounds, 0);
+  EXPECT_DOUBLE_EQ(back.outer_tolerance_sigma, 0.25);
   EXPECT_THROW(SetPipelineOption(&options, "planes.nonsense", "1"), Error);
   EXPECT_THROW(SetPipelineOption(&options, "planes.max_iterations", "many"), Error);
   EXPECT_THROW(PipelineOptionsFromYaml("planes: {distance_threshold_m: x}"), Error);
   PipelineOptions bad;
   bad.max_outer_iterations = 0;
   EXPECT_THROW(bad.Check(), Error);
+  for (int groups : {0, 17}) {
+    PipelineOptions wrong;
+    wrong.beam_groups = groups;
+    EXPECT_THROW(wrong.Check(), Error) << groups;
+  }
+  PipelineOptions negative;
+  negative.outer_tolerance_sigma = -1;
+  EXPECT_THROW(negative.Check(), Error);
 }
 
 }  // namespace
