@@ -81,20 +81,25 @@ FlightPath::FlightPath(const std::vector<FlightLineSpec>& lines, const FlightPat
     : options_(options) {
   options.Check();
   Require(!lines.empty(), "flight path: at least one line is needed");
-  body_attitude_rp_ =
-      RotationY(DegToRad(options.pitch_deg)) * RotationX(DegToRad(options.roll_deg));
   for (size_t i = 0; i < lines.size(); ++i) {
     const FlightLineSpec& line = lines[i];
     const Vector2d d = line.end_en_m - line.start_en_m;
     Require(d.norm() >= 1.0, "flight path: line " + std::to_string(i) + " is shorter than 1 m");
+    Require(std::isfinite(line.roll_offset_deg) && std::isfinite(line.pitch_offset_deg) &&
+                std::abs(options.roll_deg + line.roll_offset_deg) < 45.0 &&
+                std::abs(options.pitch_deg + line.pitch_offset_deg) < 45.0,
+            "flight path: line " + std::to_string(i) +
+                ": roll and pitch (path value plus offset) must be within 45 deg");
+    const double roll = DegToRad(options.roll_deg + line.roll_offset_deg);
+    const double pitch = DegToRad(options.pitch_deg + line.pitch_offset_deg);
     const double course = Angle(d);
     if (i > 0) {
       const FlightLineSpec& prev = lines[i - 1];
       AddConnector(prev.end_en_m, Angle(prev.end_en_m - prev.start_en_m), line.start_en_m, course,
-                   prev.height_m, line.height_m);
+                   prev, line);
     }
-    heights_.push_back(
-        HeightPiece{total_length_m_, total_length_m_ + d.norm(), line.height_m, line.height_m});
+    heights_.push_back(HeightPiece{total_length_m_, total_length_m_ + d.norm(), line.height_m,
+                                   line.height_m, roll, roll, pitch, pitch});
     Segment seg;
     seg.s0 = total_length_m_;
     seg.length = d.norm();
@@ -111,8 +116,10 @@ FlightPath::FlightPath(const std::vector<FlightLineSpec>& lines, const FlightPat
 }
 
 void FlightPath::AddConnector(const Vector2d& p0, double course0, const Vector2d& p1,
-                              double course1, double h0, double h1) {
+                              double course1, const FlightLineSpec& from,
+                              const FlightLineSpec& to) {
   const double r = options_.turn_radius_m;
+  const double h0 = from.height_m, h1 = to.height_m;
   const Csc csc = ShortestCsc(p0, course0, p1, course1, r);
   if (!csc.valid) throw Error("flight path: no turn joins two consecutive lines");
   const double connector_length = csc.Length(r);
@@ -124,7 +131,11 @@ void FlightPath::AddConnector(const Vector2d& p0, double course0, const Vector2d
         << kMaxClimbGradient << "; lower the height change or reorder the lines";
     throw Error(why.str());
   }
-  heights_.push_back(HeightPiece{total_length_m_, total_length_m_ + connector_length, h0, h1});
+  heights_.push_back(HeightPiece{total_length_m_, total_length_m_ + connector_length, h0, h1,
+                                 DegToRad(options_.roll_deg + from.roll_offset_deg),
+                                 DegToRad(options_.roll_deg + to.roll_offset_deg),
+                                 DegToRad(options_.pitch_deg + from.pitch_offset_deg),
+                                 DegToRad(options_.pitch_deg + to.pitch_offset_deg)});
   const int piece = static_cast<int>(heights_.size()) - 1;
   auto add_arc = [&](const Vector2d& start, double course, double turn, double angle) {
     if (angle * r < 1e-9) return;
@@ -199,6 +210,24 @@ void FlightPath::EvaluateHeight(const HeightPiece& piece, double s, double* h, d
   *d2h_ds2 = dh * (6.0 - 12.0 * u) / (span * span);
 }
 
+void FlightPath::EvaluateAttitude(const HeightPiece& piece, double s, double* roll_rad,
+                                  double* pitch_rad, double* droll_ds, double* dpitch_ds) {
+  const double span = piece.s1 - piece.s0;
+  if (span <= 0.0 || (piece.roll0_rad == piece.roll1_rad && piece.pitch0_rad == piece.pitch1_rad)) {
+    *roll_rad = piece.roll0_rad;
+    *pitch_rad = piece.pitch0_rad;
+    *droll_ds = 0.0;
+    *dpitch_ds = 0.0;
+    return;
+  }
+  const double u = std::clamp((s - piece.s0) / span, 0.0, 1.0);
+  const double blend = u * u * (3.0 - 2.0 * u), dblend_ds = 6.0 * u * (1.0 - u) / span;
+  *roll_rad = piece.roll0_rad + (piece.roll1_rad - piece.roll0_rad) * blend;
+  *pitch_rad = piece.pitch0_rad + (piece.pitch1_rad - piece.pitch0_rad) * blend;
+  *droll_ds = (piece.roll1_rad - piece.roll0_rad) * dblend_ds;
+  *dpitch_ds = (piece.pitch1_rad - piece.pitch0_rad) * dblend_ds;
+}
+
 void FlightPath::EvaluatePose(double time_s, Eigen::Vector3d* position_local_m,
                               Eigen::Matrix3d* local_from_body) const {
   const double s = time_s * options_.speed_mps;
@@ -206,8 +235,10 @@ void FlightPath::EvaluatePose(double time_s, Eigen::Vector3d* position_local_m,
   double h, dh, d2h;
   EvaluateHeight(heights_[p.height_piece], s, &h, &dh, &d2h);
   *position_local_m = Eigen::Vector3d(p.position.x(), p.position.y(), h);
+  double roll, pitch, droll, dpitch;
+  EvaluateAttitude(heights_[p.height_piece], s, &roll, &pitch, &droll, &dpitch);
   const double heading = 0.5 * kPi - p.course_rad;
-  *local_from_body = EnuFromNedRotation() * RotationZ(heading) * body_attitude_rp_;
+  *local_from_body = EnuFromNedRotation() * RotationZ(heading) * RotationY(pitch) * RotationX(roll);
 }
 
 TruePose FlightPath::Evaluate(double time_s) const {
@@ -227,14 +258,18 @@ TruePose FlightPath::Evaluate(double time_s) const {
   const Vector2d lateral = v * p.course_rate_radps * LeftNormal(p.course_rad);
   pose.acceleration_local_mps2 = Eigen::Vector3d(lateral.x(), lateral.y(), v * v * d2h);
   pose.heading_local_rad = WrapAngleRad(0.5 * kPi - p.course_rad);
+  double roll, pitch, droll_ds, dpitch_ds;
+  EvaluateAttitude(heights_[p.height_piece], s, &roll, &pitch, &droll_ds, &dpitch_ds);
   pose.local_from_body =
-      EnuFromNedRotation() * RotationZ(pose.heading_local_rad) * body_attitude_rp_;
-  // Euler kinematics with constant roll and pitch: heading rate only.
+      EnuFromNedRotation() * RotationZ(pose.heading_local_rad) * RotationY(pitch) * RotationX(roll);
+  // Z-Y-X Euler kinematics: body rates from the heading, pitch and roll rates.
   const double heading_rate = -p.course_rate_radps;
-  const double roll = DegToRad(options_.roll_deg), pitch = DegToRad(options_.pitch_deg);
-  pose.angular_rate_body_radps = Eigen::Vector3d(-heading_rate * std::sin(pitch),
-                                                 heading_rate * std::sin(roll) * std::cos(pitch),
-                                                 heading_rate * std::cos(roll) * std::cos(pitch));
+  const double roll_rate = v * droll_ds, pitch_rate = v * dpitch_ds;
+  const double sr = std::sin(roll), cr = std::cos(roll);
+  const double sp = std::sin(pitch), cp = std::cos(pitch);
+  pose.angular_rate_body_radps =
+      Eigen::Vector3d(roll_rate - heading_rate * sp, pitch_rate * cr + heading_rate * sr * cp,
+                      -pitch_rate * sr + heading_rate * cr * cp);
   return pose;
 }
 

@@ -4,8 +4,10 @@
 // between lines by a smoothstep. Evaluated analytically at any time: position, velocity,
 // acceleration, attitude and angular rates, all consistent with each other.
 //
-// Everything is in the flight's local ENU frame (core/geometry/geodesy.h). Attitude: the UAV
-// holds a constant roll and pitch; its heading follows the direction of travel, so
+// Everything is in the flight's local ENU frame (core/geometry/geodesy.h). Attitude: on each
+// line the UAV holds the path's roll and pitch plus that line's offsets (a multirotor pitches
+// more into a headwind and rolls into a crosswind); in the turns they blend to the next line's
+// by the same smoothstep as the height. The heading follows the direction of travel, so
 //   local_from_body = R_enu_from_ned * Rz(heading) * Ry(pitch) * Rx(roll)
 // with heading measured in the local frame (clockwise from local north).
 
@@ -19,13 +21,15 @@ struct FlightLineSpec {
   Eigen::Vector2d start_en_m = Eigen::Vector2d::Zero();  // local east/north of the start, m
   Eigen::Vector2d end_en_m = Eigen::Vector2d::Zero();    // local east/north of the end, m
   double height_m = 30.0;                                // local up (above the ground), m
+  double roll_offset_deg = 0.0;   // added to FlightPathOptions::roll_deg on this line, deg
+  double pitch_offset_deg = 0.0;  // added to FlightPathOptions::pitch_deg on this line, deg
 };
 
 struct FlightPathOptions {
   double speed_mps = 5.0;       // horizontal ground speed, m/s
   double turn_radius_m = 15.0;  // radius of the turns between lines, m
-  double roll_deg = 0.0;        // UAV roll held during the whole flight, deg
-  double pitch_deg = 0.0;       // UAV pitch held during the whole flight, deg (+ = nose up)
+  double roll_deg = 0.0;        // UAV roll held on every line (plus its offset), deg
+  double pitch_deg = 0.0;       // UAV pitch held on every line (plus its offset), deg (+ nose up)
   void Check() const;
 };
 
@@ -48,7 +52,8 @@ struct LineInterval {
 
 class FlightPath {
  public:
-  // Throws Error for bad options, fewer than one line, or a line shorter than 1 m.
+  // Throws Error for bad options, fewer than one line, a line shorter than 1 m, or a line whose
+  // roll or pitch (path value plus offset) is not within 45 deg.
   FlightPath(const std::vector<FlightLineSpec>& lines, const FlightPathOptions& options);
 
   double duration_s() const { return total_length_m_ / options_.speed_mps; }
@@ -74,8 +79,10 @@ class FlightPath {
     int height_piece = 0;
     int line_index = -1;
   };
+  // Height and attitude over one line (constant) or one connector (smoothstep blend).
   struct HeightPiece {
     double s0, s1, h0, h1;
+    double roll0_rad, roll1_rad, pitch0_rad, pitch1_rad;
   };
   struct Planar {
     Eigen::Vector2d position;
@@ -87,15 +94,17 @@ class FlightPath {
   Planar EvaluatePlanar(double s) const;
   void EvaluateHeight(const HeightPiece& piece, double s, double* h, double* dh_ds,
                       double* d2h_ds2) const;
+  // Roll and pitch (rad) at arc length s and their derivatives along the path (rad/m).
+  static void EvaluateAttitude(const HeightPiece& piece, double s, double* roll_rad,
+                               double* pitch_rad, double* droll_ds, double* dpitch_ds);
   void AddConnector(const Eigen::Vector2d& p0, double course0, const Eigen::Vector2d& p1,
-                    double course1, double h0, double h1);
+                    double course1, const FlightLineSpec& from, const FlightLineSpec& to);
 
   FlightPathOptions options_;
   std::vector<Segment> segments_;
   std::vector<HeightPiece> heights_;
   std::vector<LineInterval> line_intervals_;
   double total_length_m_ = 0.0;
-  Eigen::Matrix3d body_attitude_rp_;  // Ry(pitch) * Rx(roll)
 };
 
 }  // namespace boresight

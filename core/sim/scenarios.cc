@@ -120,6 +120,11 @@ const std::vector<KnobDef>& KnobTable() {
       Real("speed_mps", "ground speed, m/s", BORESIGHT_FIELD(path.speed_mps)),
       Real("turn_radius_m", "radius of the turns between lines, m",
            BORESIGHT_FIELD(path.turn_radius_m)),
+      Real("upper_pitch_offset_deg",
+           "extra UAV pitch on the lines at the second height (half at the middle one), deg",
+           BORESIGHT_FIELD(upper_pitch_offset_deg)),
+      Real("cross_roll_offset_deg", "extra UAV roll on C1 (+) and C2 (-) in a crosswind, deg",
+           BORESIGHT_FIELD(cross_roll_offset_deg)),
       Real("uav_roll_deg", "UAV roll held during the flight, deg", BORESIGHT_FIELD(path.roll_deg)),
       Real("uav_pitch_deg", "UAV pitch held during the flight (+ nose up), deg",
            BORESIGHT_FIELD(path.pitch_deg)),
@@ -207,11 +212,14 @@ Vector2d HeadingDir(double heading_deg) {
   return Vector2d(std::sin(h), std::cos(h));
 }
 
-FlightLineSpec Line(const Vector2d& from, const Vector2d& to, double height_m) {
+FlightLineSpec Line(const Vector2d& from, const Vector2d& to, double height_m,
+                    double pitch_offset_deg = 0.0, double roll_offset_deg = 0.0) {
   FlightLineSpec line;
   line.start_en_m = from;
   line.end_en_m = to;
   line.height_m = height_m;
+  line.pitch_offset_deg = pitch_offset_deg;
+  line.roll_offset_deg = roll_offset_deg;
   return line;
 }
 
@@ -228,6 +236,9 @@ void SimulationOptions::Check() const {
   Require(height_m > 2.0 && height_m < 1000.0, "simulation: height_m must be in (2, 1000) m");
   Require(height_m + height_step_m > 2.0, "simulation: height_m + height_step_m must be > 2 m");
   path.Check();
+  Require(std::abs(path.pitch_deg + upper_pitch_offset_deg) < 45.0 &&
+              std::abs(path.roll_deg) + std::abs(cross_roll_offset_deg) < 45.0,
+          "simulation: UAV pitch and roll with the per-line offsets must be within 45 deg");
   Require(spin_rate_hz >= 5.0 && spin_rate_hz <= 20.0, "simulation: spin_rate_hz in [5, 20]");
   Require(min_range_m >= 0.0 && min_range_m < max_range_m,
           "simulation: need 0 <= min_range_m < max_range_m");
@@ -281,9 +292,17 @@ SimulationOptions ScenarioOptions(const std::string& name) {
     // each rotation sweeps a plane across the track below the UAV; the truth adds a mounting
     // misalignment of 1-2 deg per axis and a lever arm of a few centimetres to decimetres,
     // the initial guess is the nominal drawing value with a tape-measured lever arm.
+    // A single body pitch on every line leaves the lever arm's x and z inseparable (their
+    // vertical effect x sin(pitch) + z cos(pitch) is the same on every line and is absorbed by
+    // the plane offsets), so the lines differ in attitude as a real multirotor's do: -3 deg
+    // (cruise) at the first height, -9 deg at the second (flown faster, as at about 10 m/s
+    // against 5 m/s; the simulated ground speed stays one value), -6 deg at the middle one, and
+    // +/-3 deg of crosswind roll on the perpendicular lines.
     o.scene = "urban";
     o.path.roll_deg = 0.0;
     o.path.pitch_deg = -3.0;
+    o.upper_pitch_offset_deg = -6.0;
+    o.cross_roll_offset_deg = 3.0;
     o.line_heading_deg = 80.0;
     if (name == "recommended") {
       o.pattern = "recommended";
@@ -372,18 +391,22 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
   //                pair at h2, D1 same heading as A1 and B1 with a large lateral offset (h3);
   //   demo:        A1/A2 opposite pair at h1, C1 perpendicular at h3, D1 at h2 opposite to A1
   //                and with the heading of A2, laterally offset.
+  // Attitude: lines at h2 add upper_pitch_offset_deg to the UAV pitch, lines at h3 half of it;
+  // C1/C2 add +/- cross_roll_offset_deg of roll.
   const bool full = o.pattern == "recommended";
-  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h1));  // A1
-  lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h1));  // A2
-  lines.push_back(Line(c - half * n + r * u, c + half * n + r * u, h3));  // C1
+  const double dp2 = o.upper_pitch_offset_deg, dp3 = 0.5 * o.upper_pitch_offset_deg;
+  const double dr = o.cross_roll_offset_deg;
+  lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h1));           // A1
+  lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h1));           // A2
+  lines.push_back(Line(c - half * n + r * u, c + half * n + r * u, h3, dp3, dr));  // C1
   const Vector2d d = c + o.lateral_offset_m * n;
   if (full) {
-    lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3));  // C2
-    lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2));  // B1
-    lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2));  // B2
-    lines.push_back(Line(d - half * u, d + half * u, h3));                  // D1, heading u
+    lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3, dp3, -dr));  // C2
+    lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2, dp2));       // B1
+    lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2, dp2));       // B2
+    lines.push_back(Line(d - half * u, d + half * u, h3, dp3));  // D1, heading u
   } else {
-    lines.push_back(Line(d + half * u, d - half * u, h2));  // D1, heading -u
+    lines.push_back(Line(d + half * u, d - half * u, h2, dp2));  // D1, heading -u
   }
   return lines;
 }

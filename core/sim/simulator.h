@@ -52,6 +52,12 @@ struct SimulationOptions {
   double height_step_m = 30.0;     // the second height is height_m + height_step_m, m
   double lateral_offset_m = 60.0;  // offset of the same-heading line, m
   FlightPathOptions path;          // speed, turn radius, UAV roll and pitch
+  // Per-line attitude (recommended, demo; the thesis pattern ignores them): lines at the
+  // second height pitch by this much more (flown faster / into a headwind), deg; the lines
+  // at the middle height get half of it.
+  double upper_pitch_offset_deg = 0.0;
+  // Roll of the perpendicular (C) lines in a crosswind, deg: + on C1, - on C2.
+  double cross_roll_offset_deg = 0.0;
 
   // Sensor (VLP-16).
   double spin_rate_hz = 10.0;              // rotation rate, Hz (5..20)
@@ -95,14 +101,16 @@ struct SimulationOptions {
 //   thesis-two-heights  the same with the return pass 10 m higher (sec. 6.1.3).
 //   recommended         urban 200 m block; A1/A2 opposite pair at 40 m, C1/C2 perpendicular
 //                       pair at 55 m, B1/B2 opposite pair at 70 m, D1 with A1's heading 60 m
-//                       to the side (55 m); 150 m lines at 6 m/s, 12 m turns, pitch -3; about
-//                       4.2 min. VLP-16 on its side, spin axis along the body's forward axis
-//                       (nominal roll 90, pitch 0, yaw 90: the scan sweeps across the track):
-//                       truth 91.3, -1.8, 88.6 / 0.12, -0.04, 0.21;
-//                       initial 90, 0, 90 / 0.10, 0.00, 0.18.
+//                       to the side (55 m); 150 m lines at 6 m/s, 12 m turns; UAV pitch -3 at
+//                       40 m, -6 at 55 m, -9 at 70 m, roll +3 on C1 and -3 on C2 (crosswind),
+//                       so that the lever arm's x and z separate; about 4.2 min. VLP-16 on its
+//                       side, spin axis along the body's forward axis (nominal roll 90, pitch 0,
+//                       yaw 90: the scan sweeps across the track): truth 91.3, -1.8, 88.6 / 0.12,
+//                       -0.04, 0.21; initial 90, 0, 90 / 0.10, 0.00, 0.18.
 //   demo                urban 120 m block; A1/A2 opposite pair at 35 m, C1 perpendicular at
 //                       47.5 m, D1 with A2's heading 50 m to the side at 60 m; 90 m lines at
-//                       10 m/s, 10 m turns; about 58 s. Same mount:
+//                       10 m/s, 10 m turns; UAV pitch -3 on A1/A2, -6 and roll +3 on C1, -9
+//                       on D1; about 58 s. Same mount:
 //                       truth 88.8, 1.4, 91.1 / 0.08, 0.05, 0.15;
 //                       initial 90, 0, 90 / 0.05, 0.02, 0.12.
 // Names of the built-in scenarios: thesis, thesis-two-heights, recommended, demo.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "core/geometry/geodesy.h"
 #include "core/geometry/pose.h"
@@ -49,8 +50,9 @@ TEST_P(FlightPathScenarioTest, MotionIsContinuousAndSelfConsistent) {
     const double course = std::atan2(p.velocity_local_mps.x(), p.velocity_local_mps.y());
     max_heading_error =
         std::max(max_heading_error, std::abs(WrapAngleRad(course - p.heading_local_rad)));
-    // Body angular rate matches the attitude's derivative.
-    if ((after.angular_rate_body_radps - before.angular_rate_body_radps).norm() < 1e-6) {
+    // Body angular rate matches the attitude's derivative (also while roll and pitch blend
+    // between lines; skipped only at the rate jumps where arcs meet straights).
+    if ((after.angular_rate_body_radps - before.angular_rate_body_radps).norm() < 1e-3) {
       max_rate_error = std::max(
           max_rate_error, (BodyRateByDifference(path, t, dt) - p.angular_rate_body_radps).norm());
     }
@@ -120,6 +122,67 @@ TEST(FlightPathTest, RecommendedPatternHasTheSurveyLines) {
   const FlightPath demo = BuildFlightPath(ScenarioOptions("demo"));
   EXPECT_GT(demo.duration_s(), 30.0);
   EXPECT_LT(demo.duration_s(), 90.0);
+}
+
+// Roll and pitch (deg) of the UAV in the middle of each line.
+std::vector<Eigen::Vector2d> MidLineRollPitchDeg(const FlightPath& path) {
+  std::vector<Eigen::Vector2d> result;
+  for (const LineInterval& interval : path.line_intervals()) {
+    const TruePose mid = path.Evaluate(0.5 * (interval.start_s + interval.end_s));
+    EXPECT_NEAR(mid.angular_rate_body_radps.norm(), 0.0, 1e-12);
+    const Eigen::Vector3d rph =
+        RollPitchYawFromRotation(EnuFromNedRotation().transpose() * mid.local_from_body);
+    result.push_back(Eigen::Vector2d(RadToDeg(rph[0]), RadToDeg(rph[1])));
+  }
+  return result;
+}
+
+TEST(FlightPathTest, LinesHoldTheirOwnAttitude) {
+  FlightPathOptions options;
+  options.roll_deg = 1.0;
+  options.pitch_deg = -3.0;
+  FlightLineSpec a, b;
+  a.end_en_m = Eigen::Vector2d(50, 0);
+  b.start_en_m = Eigen::Vector2d(50, 30);
+  b.end_en_m = Eigen::Vector2d(0, 30);
+  b.pitch_offset_deg = -6.0;
+  b.roll_offset_deg = 2.5;
+  const auto rp = MidLineRollPitchDeg(FlightPath({a, b}, options));
+  ASSERT_EQ(rp.size(), 2u);
+  EXPECT_NEAR(rp[0].x(), 1.0, 1e-9);
+  EXPECT_NEAR(rp[0].y(), -3.0, 1e-9);
+  EXPECT_NEAR(rp[1].x(), 3.5, 1e-9);
+  EXPECT_NEAR(rp[1].y(), -9.0, 1e-9);
+  // Beyond 45 deg in total is rejected.
+  b.pitch_offset_deg = -43.0;
+  EXPECT_THROW(FlightPath({a, b}, options), Error);
+  b.pitch_offset_deg = std::nan("");
+  EXPECT_THROW(FlightPath({a, b}, options), Error);
+}
+
+TEST(FlightPathTest, SurveyScenariosVaryTheAttitudeBetweenLines) {
+  // recommended: A1 A2 C1 C2 B1 B2 D1; the opposite pairs differ in pitch by >= 5 deg and the
+  // perpendicular pair rolls in a crosswind.
+  const auto rec = MidLineRollPitchDeg(BuildFlightPath(ScenarioOptions("recommended")));
+  ASSERT_EQ(rec.size(), 7u);
+  EXPECT_NEAR(rec[0].y(), -3.0, 1e-9);
+  EXPECT_NEAR(rec[1].y(), -3.0, 1e-9);
+  EXPECT_NEAR(rec[4].y(), -9.0, 1e-9);
+  EXPECT_NEAR(rec[5].y(), -9.0, 1e-9);
+  EXPECT_NEAR(rec[2].x(), 3.0, 1e-9);
+  EXPECT_NEAR(rec[3].x(), -3.0, 1e-9);
+  EXPECT_NEAR(rec[6].y(), -6.0, 1e-9);
+  // demo: A1 A2 C1 D1.
+  const auto demo = MidLineRollPitchDeg(BuildFlightPath(ScenarioOptions("demo")));
+  ASSERT_EQ(demo.size(), 4u);
+  EXPECT_NEAR(demo[0].y(), -3.0, 1e-9);
+  EXPECT_NEAR(demo[2].x(), 3.0, 1e-9);
+  EXPECT_NEAR(demo[3].y(), -9.0, 1e-9);
+  EXPECT_GE(std::abs(demo[3].y() - demo[0].y()), 5.0);
+  // The thesis pattern keeps one attitude.
+  for (const auto& v : MidLineRollPitchDeg(BuildFlightPath(ScenarioOptions("thesis")))) {
+    EXPECT_NEAR(v.y(), 10.0, 1e-9);
+  }
 }
 
 TEST(FlightPathTest, BadInputIsRejected) {
