@@ -4,7 +4,7 @@
 add_library(boresight_bench_support STATIC ratio_main.cc)
 target_include_directories(boresight_bench_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(boresight_bench_support PRIVATE ${BORESIGHT_WARNINGS})
-target_link_libraries(boresight_bench_support PUBLIC benchmark::benchmark)
+target_link_libraries(boresight_bench_support PUBLIC benchmark::benchmark boresight_util)
 
 # boresight_add_benchmark(NAME SOURCES ... DEPS ...)
 function(boresight_add_benchmark name)

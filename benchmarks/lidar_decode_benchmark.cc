@@ -155,10 +155,5 @@ std::vector<bench::Ratio> Register() {
 }  // namespace boresight
 
 int main(int argc, char** argv) {
-  try {
-    return boresight::bench::RunWithRatios(argc, argv, boresight::Register, boresight::ParseArgs);
-  } catch (const boresight::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return boresight::bench::RunWithRatios(argc, argv, boresight::Register, boresight::ParseArgs);
 }

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <string>
+
+#include "core/util/error.h"
 
 namespace boresight::bench {
 namespace {
@@ -62,7 +65,7 @@ class RatioReporter : public benchmark::BenchmarkReporter {
 
 int RunWithRatios(int argc, char** argv,
                   const std::function<std::vector<Ratio>()>& register_benchmarks,
-                  const std::function<bool(int, char**)>& parse_own_args) {
+                  const std::function<bool(int, char**)>& parse_own_args) try {
   benchmark::Initialize(&argc, argv);
   if (parse_own_args ? !parse_own_args(argc, argv)
                      : benchmark::ReportUnrecognizedArguments(argc, argv)) {
@@ -89,6 +92,9 @@ int RunWithRatios(int argc, char** argv,
   std::printf("Peak RSS: %.1f MiB\n", PeakRssMiB());
   benchmark::Shutdown();
   return 0;
+} catch (const Error& e) {
+  std::fprintf(stderr, "error: %s\n", e.what());
+  return 1;
 }
 
 double PeakRssMiB() {

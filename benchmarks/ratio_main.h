@@ -26,7 +26,7 @@ struct Ratio {
 // `parse_own_args(argc, argv)` for the program's remaining flags (it returns false to stop
 // with exit code 2; without it, unknown flags are an error), then `register_benchmarks()`,
 // which registers the benchmarks and returns the comparisons to print; runs them and prints
-// the ratios. Returns the process exit code.
+// the ratios. Returns the process exit code (1 after printing a boresight::Error).
 int RunWithRatios(int argc, char** argv,
                   const std::function<std::vector<Ratio>()>& register_benchmarks,
                   const std::function<bool(int, char**)>& parse_own_args = nullptr);
