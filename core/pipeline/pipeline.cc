@@ -43,50 +43,6 @@ std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPl
   return index;
 }
 
-// Clouds split by beam: each line's points in `groups` sets of adjacent elevation angles
-// (VLP-16 table for laser ids < 16, else contiguous id ranges). Sub-clouds get new ids
-// 0, 1, ...; flight_line_of[sub id] is the flight line it came from.
-struct BeamSplit {
-  std::vector<LineCloud> clouds;
-  std::vector<int> flight_line_of;
-};
-
-BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups) {
-  int max_laser = 0;
-  for (const LineCloud& c : clouds)
-    for (const PosedPoint& p : c.points) max_laser = std::max<int>(max_laser, p.laser_id);
-  const int lasers = max_laser + 1;
-  std::vector<int> group_of_laser(lasers, 0);
-  if (lasers <= 16) {
-    std::vector<int> order(lasers);
-    for (int i = 0; i < lasers; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [](int a, int b) {
-      return DefaultVerticalAngleDeg(VelodyneModel::kVlp16, a) <
-             DefaultVerticalAngleDeg(VelodyneModel::kVlp16, b);
-    });
-    for (int rank = 0; rank < lasers; ++rank) group_of_laser[order[rank]] = rank * groups / lasers;
-  } else {
-    for (int i = 0; i < lasers; ++i) group_of_laser[i] = i * groups / lasers;
-  }
-  BeamSplit split;
-  for (const LineCloud& c : clouds) {
-    std::vector<LineCloud> parts(groups);
-    for (int g = 0; g < groups; ++g) {
-      parts[g].line = c.line;
-      parts[g].raw_point_count = 0;
-    }
-    for (const PosedPoint& p : c.points) parts[group_of_laser[p.laser_id]].points.push_back(p);
-    for (int g = 0; g < groups; ++g) {
-      if (parts[g].points.empty()) continue;
-      parts[g].line.id = static_cast<int>(split.clouds.size());
-      parts[g].raw_point_count = parts[g].points.size();
-      split.flight_line_of.push_back(c.line.id);
-      split.clouds.push_back(std::move(parts[g]));
-    }
-  }
-  return split;
-}
-
 // Separations between flight lines; `flight_line_of` maps cloud ids to flight lines (empty:
 // cloud ids are flight lines). Pairs within one flight line are not reported.
 std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,

@@ -18,6 +18,7 @@
 // after it returns. Observers are called from the thread running the stage.
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,43 @@ std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineClou
 // All planes of all lines in one list (the input of AssociatePlanes).
 std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& detections);
 
+// Clouds split by beam: each line's points in `groups` sets of adjacent elevation angles
+// (VLP-16 table for laser ids < 16, else contiguous id ranges). Sub-clouds get new ids
+// 0, 1, ...; empty groups get no cloud.
+struct BeamSplit {
+  std::vector<LineCloud> clouds;
+  std::vector<int> flight_line_of;  // per sub-cloud id: the flight line it came from
+  std::vector<int> beam_group_of;   // per sub-cloud id: its beam group, 0 .. groups-1
+  // Per sub-cloud, per point: the point's index in its flight line's cloud.
+  std::vector<std::vector<std::uint32_t>> source_index;
+};
+BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups);
+
+// The planes of one outer round of RunCalibrationOnClouds, found the same way, so that a
+// caller can step through the stages (the desktop app's "Detect planes"): with `extrinsics`
+// the round's starting estimate (the initial extrinsics in round 0), planes are detected per
+// (line, beam group) when options.beam_groups > 1, the round splits by beam
+// (options.beam_group_rounds) and `manual` is empty, else per whole line; in round 0 with the
+// detection and association thresholds scaled by options.initial_detection_factor and
+// initial_association_factor. Then associated across groups and lines, `manual` first
+// (manual references name planes of whole lines; an unknown reference throws Error).
+struct RoundPlanes {
+  bool beam_split = false;  // planes refer to split.clouds (else to the whole-line clouds)
+  BeamSplit split;
+  PlaneDetectionOptions detection;  // the options the planes were detected with
+  AssociationOptions association_options;
+  std::vector<PlaneDetectionResult> detections;  // per cloud detected in
+  std::vector<DetectedPlane> planes;             // AllPlanes(detections)
+  AssociationResult association;
+
+  // The flight line of a plane's line_id (a sub-cloud id when beam_split).
+  int FlightLineOf(int cloud_id) const;
+};
+RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
+                              const PipelineOptions& options, int round = 0,
+                              const ManualAssociations& manual = {},
+                              ProgressSink* progress = nullptr);
+
 // Solver input from the associated planes: sampled points with their poses, and initial plane
 // parameters per group (fitted to the group's points georeferenced with `extrinsics`).
 struct SolverInput {
@@ -154,6 +192,10 @@ struct InputFile {
   std::uint64_t size_bytes = 0;
   std::string sha256;
 };
+
+// The flight's files as the calibration file records them: manifest, lidar, trajectory and
+// calibration_xml (those named and present), with their sizes and SHA-256.
+std::vector<InputFile> FlightInputs(const Flight& flight);
 
 struct StageTiming {
   std::string stage;

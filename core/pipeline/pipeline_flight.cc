@@ -14,18 +14,6 @@ auto TimeOf(const Flight& flight) {
   return [&flight](std::size_t i) { return flight.points[i].time_gps_sow; };
 }
 
-void AddInput(const std::string& role, const std::string& path, std::vector<InputFile>* inputs) {
-  if (path.empty()) return;
-  InputFile f;
-  f.role = role;
-  f.path = path;
-  std::error_code ec;
-  f.size_bytes = std::filesystem::file_size(path, ec);
-  if (ec) return;
-  f.sha256 = Sha256OfFile(path);
-  inputs->push_back(f);
-}
-
 }  // namespace
 
 SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions& options) {
@@ -61,11 +49,7 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
   auto seconds_since = [](Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
   };
-  std::vector<InputFile> inputs;
-  AddInput("manifest", flight.manifest.manifest_path, &inputs);
-  AddInput("lidar", flight.manifest.lidar.path, &inputs);
-  AddInput("trajectory", flight.manifest.trajectory.path, &inputs);
-  AddInput("calibration_xml", flight.manifest.lidar.calibration_xml, &inputs);
+  const std::vector<InputFile> inputs = FlightInputs(flight);
 
   auto t0 = Clock::now();
   if (observer != nullptr) observer->Update("segmenting flight lines", -1);
