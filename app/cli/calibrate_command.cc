@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <mutex>
@@ -76,7 +78,9 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                   "override one option, key=value (e.g. planes.distance_threshold_m=0.05, "
                   "solver.fixed.z_m=true); see --print-options for all keys");
   sub->add_option("--decimation", args->decimation, "keep every n-th LiDAR point while loading");
-  sub->add_option("--max-points", args->max_points, "LiDAR point budget while loading (0 = all)");
+  sub->add_option("--max-points", args->max_points,
+                  "LiDAR point budget while loading (0 = all); a budget loads the whole flight "
+                  "in memory instead of streaming it");
   sub->add_flag("--print-options", args->print_options, "print the effective options and exit");
   sub->callback([args, exit_code] {
     PipelineOptions options;
@@ -103,10 +107,17 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     load.decimation = args->decimation;
     load.max_points = args->max_points;
     load.Check();
-    const Flight flight = LoadFlight(args->manifest, load, &observer);
-    std::fprintf(stderr, "  %zu points, %zu trajectory records\n", flight.points.size(),
-                 flight.trajectory.size());
-    const CalibrationResult result = RunCalibration(flight, options, {}, &observer);
+    CalibrationResult result;
+    if (load.max_points == 0) {
+      // Streaming: the LiDAR points are read once and only the lines' voxels are kept.
+      result = CalibrateFlightFile(args->manifest, options, load, {}, &observer);
+    } else {
+      // A point budget needs the whole flight in memory.
+      const Flight flight = LoadFlight(args->manifest, load, &observer);
+      std::fprintf(stderr, "  %zu points, %zu trajectory records\n", flight.points.size(),
+                   flight.trajectory.size());
+      result = RunCalibration(flight, options, {}, &observer);
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!result.usable) {
@@ -122,6 +133,16 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     for (const StageTiming& t : result.timings)
       std::printf(" %s %.1f s;", t.stage.c_str(), t.seconds);
     std::printf(" total %.1f s\n", seconds);
+    // The stages reset the kernel's peak (VmHWM) as they start, so the run's peak is the
+    // largest stage peak.
+    std::uint64_t run_peak = 0;
+    std::printf("peak memory:");
+    for (const StageTiming& t : result.timings) {
+      if (t.peak_rss_bytes == 0) continue;
+      std::printf(" %s %.0f MiB;", t.stage.c_str(), t.peak_rss_bytes / 1048576.0);
+      run_peak = std::max(run_peak, t.peak_rss_bytes);
+    }
+    std::printf(" run %.0f MiB\n", run_peak / 1048576.0);
     std::cout << "wrote " << args->out << (args->report.empty() ? "" : " and " + args->report)
               << "\n";
     *exit_code = 0;

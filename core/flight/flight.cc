@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -126,80 +127,130 @@ LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,
   return r;
 }
 
-Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajectory,
-                            LidarReader& reader, const LoadFlightOptions& options,
-                            ProgressSink* progress) {
-  options.Check();
-  const auto start = std::chrono::steady_clock::now();
-  if (trajectory.empty()) throw Error(FileErrorMessage(manifest.manifest_path, "empty trajectory"));
-  Flight flight;
-  flight.manifest = manifest;
-  FlightLoadStats& stats = flight.stats;
-  stats.lidar_time_offset_s = manifest.lidar_time_offset_s;
-  stats.trajectory_start_gps_sow = trajectory.start_time();
-  stats.trajectory_end_gps_sow = trajectory.end_time();
-  stats.trajectory_records = trajectory.size();
+namespace {
 
+// The filtering shared by LoadFlightFromReader and StreamFlightPointsFromReader: time offset,
+// trajectory span and gaps, decimation (thinner.Keep). Reads the whole recording once; every
+// batch's accepted points go to on_batch(LidarPoints* accepted, double fraction_read).
+// Returns with the statistics filled except points_kept, final_decimation, budget_applied
+// and seconds.
+template <typename OnBatch>
+void ReadAcceptedPoints(const FlightManifest& manifest, const Trajectory& trajectory,
+                        LidarReader& reader, Thinner* thinner, FlightLoadStats* stats,
+                        ProgressSink* progress, OnBatch on_batch) {
+  if (trajectory.empty()) throw Error(FileErrorMessage(manifest.manifest_path, "empty trajectory"));
+  stats->lidar_time_offset_s = manifest.lidar_time_offset_s;
+  stats->trajectory_start_gps_sow = trajectory.start_time();
+  stats->trajectory_end_gps_sow = trajectory.end_time();
+  stats->trajectory_records = trajectory.size();
   const std::string stage =
       "reading " + std::filesystem::path(manifest.lidar.path).filename().string();
   const double offset = manifest.lidar_time_offset_s;
   const double t0 = trajectory.start_time(), t1 = trajectory.end_time();
   const bool has_gaps = !trajectory.gaps().empty();
-  LidarPoints& kept = flight.points;
-  Thinner thinner(options.decimation, options.max_points);
   LidarPoints batch;
-  bool reserved = false;
-  double last_kept_time = -std::numeric_limits<double>::infinity();
+  double last_accepted_time = -std::numeric_limits<double>::infinity();
   bool first = true;
   if (progress != nullptr) progress->Update(stage, 0.0);
   while (true) {
     CheckCancel(progress);
     if (!reader.ReadBatch(&batch)) break;
-    stats.points_read += batch.size();
+    stats->points_read += batch.size();
+    std::size_t accepted = 0;
     for (LidarPoint p : batch) {
       p.time_gps_sow += offset;
       if (first) {
-        stats.first_point_time_gps_sow = stats.last_point_time_gps_sow = p.time_gps_sow;
+        stats->first_point_time_gps_sow = stats->last_point_time_gps_sow = p.time_gps_sow;
         first = false;
       }
-      stats.first_point_time_gps_sow = std::min(stats.first_point_time_gps_sow, p.time_gps_sow);
-      stats.last_point_time_gps_sow = std::max(stats.last_point_time_gps_sow, p.time_gps_sow);
+      stats->first_point_time_gps_sow = std::min(stats->first_point_time_gps_sow, p.time_gps_sow);
+      stats->last_point_time_gps_sow = std::max(stats->last_point_time_gps_sow, p.time_gps_sow);
       if (!(p.time_gps_sow >= t0)) {
-        ++stats.points_before_trajectory;
+        ++stats->points_before_trajectory;
         continue;
       }
       if (p.time_gps_sow > t1) {
-        ++stats.points_after_trajectory;
+        ++stats->points_after_trajectory;
         continue;
       }
       if (has_gaps && trajectory.InGap(p.time_gps_sow)) {
-        ++stats.points_in_trajectory_gaps;
+        ++stats->points_in_trajectory_gaps;
         continue;
       }
-      if (!thinner.Keep()) {
-        ++stats.points_decimated;
+      if (!thinner->Keep()) {
+        ++stats->points_decimated;
         continue;
       }
-      if (p.time_gps_sow < last_kept_time) stats.had_to_sort = true;
-      last_kept_time = p.time_gps_sow;
-      kept.push_back(p);
+      if (p.time_gps_sow < last_accepted_time) stats->had_to_sort = true;
+      last_accepted_time = p.time_gps_sow;
+      batch[accepted++] = p;  // in place: accepted <= the index read
     }
-    stats.points_decimated += thinner.Enforce(&kept);
+    batch.resize(accepted);
     const double fraction = std::clamp(reader.FractionRead(), 0.0, 1.0);
-    // Reserve once, from the rate so far, so a long flight does not grow by doubling
-    // (which would briefly need three times the memory).
-    if (!reserved && fraction >= 0.02) {
-      const double estimate = static_cast<double>(kept.size()) / fraction * 1.05 + 1024.0;
-      double target = estimate;
-      if (options.max_points > 0)
-        target = std::min(target, static_cast<double>(options.max_points));
-      if (target > static_cast<double>(kept.capacity())) {
-        kept.reserve(static_cast<std::size_t>(target));
-      }
-      reserved = true;
-    }
+    on_batch(&batch, fraction);
     if (progress != nullptr) progress->Update(stage, fraction);
   }
+  stats->lidar = reader.stats();
+}
+
+// The errors of a load that kept nothing.
+void CheckSomethingKept(const FlightManifest& manifest, const FlightLoadStats& stats,
+                        const LoadFlightOptions& options) {
+  if (stats.points_read == 0) {
+    throw Error(FileErrorMessage(manifest.lidar.path, "the LiDAR recording holds no points"));
+  }
+  if (stats.points_kept == 0) {
+    throw Error(FileErrorMessage(
+        manifest.lidar.path,
+        "no LiDAR point falls inside the trajectory's span [" +
+            FormatTime(stats.trajectory_start_gps_sow) + ", " +
+            FormatTime(stats.trajectory_end_gps_sow) + "] s: the points span [" +
+            FormatTime(stats.first_point_time_gps_sow) + ", " +
+            FormatTime(stats.last_point_time_gps_sow) + "] s after the time offset" +
+            (stats.points_in_trajectory_gaps > 0
+                 ? " (" + std::to_string(stats.points_in_trajectory_gaps) +
+                       " fell in trajectory gaps longer than max_trajectory_gap_s = " +
+                       std::to_string(options.max_trajectory_gap_s) + " s)"
+                 : std::string()) +
+            "; check time.lidar_time_offset_s and time.leap_seconds in " + manifest.manifest_path));
+  }
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajectory,
+                            LidarReader& reader, const LoadFlightOptions& options,
+                            ProgressSink* progress) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  Flight flight;
+  flight.manifest = manifest;
+  FlightLoadStats& stats = flight.stats;
+  LidarPoints& kept = flight.points;
+  Thinner thinner(options.decimation, options.max_points);
+  bool reserved = false;
+  ReadAcceptedPoints(manifest, trajectory, reader, &thinner, &stats, progress,
+                     [&](LidarPoints* accepted, double fraction) {
+                       kept.insert(kept.end(), accepted->begin(), accepted->end());
+                       stats.points_decimated += thinner.Enforce(&kept);
+                       // Reserve once, from the rate so far, so a long flight does not grow by
+                       // doubling (which would briefly need three times the memory).
+                       if (!reserved && fraction >= 0.02) {
+                         const double estimate =
+                             static_cast<double>(kept.size()) / fraction * 1.05 + 1024.0;
+                         double target = estimate;
+                         if (options.max_points > 0)
+                           target = std::min(target, static_cast<double>(options.max_points));
+                         if (target > static_cast<double>(kept.capacity())) {
+                           kept.reserve(static_cast<std::size_t>(target));
+                         }
+                         reserved = true;
+                       }
+                     });
   if (stats.had_to_sort) {
     std::stable_sort(kept.begin(), kept.end(), [](const LidarPoint& a, const LidarPoint& b) {
       return a.time_gps_sow < b.time_gps_sow;
@@ -209,27 +260,40 @@ Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajector
   stats.points_kept = kept.size();
   stats.final_decimation = thinner.stride();
   stats.budget_applied = thinner.applied();
-  stats.lidar = reader.stats();
-  if (stats.points_read == 0) {
-    throw Error(FileErrorMessage(manifest.lidar.path, "the LiDAR recording holds no points"));
-  }
-  if (stats.points_kept == 0) {
-    throw Error(FileErrorMessage(
-        manifest.lidar.path,
-        "no LiDAR point falls inside the trajectory's span [" + FormatTime(t0) + ", " +
-            FormatTime(t1) + "] s: the points span [" + FormatTime(stats.first_point_time_gps_sow) +
-            ", " + FormatTime(stats.last_point_time_gps_sow) + "] s after the time offset" +
-            (stats.points_in_trajectory_gaps > 0
-                 ? " (" + std::to_string(stats.points_in_trajectory_gaps) +
-                       " fell in trajectory gaps longer than max_trajectory_gap_s = " +
-                       std::to_string(options.max_trajectory_gap_s) + " s)"
-                 : std::string()) +
-            "; check time.lidar_time_offset_s and time.leap_seconds in " + manifest.manifest_path));
-  }
+  CheckSomethingKept(manifest, stats, options);
   flight.trajectory = std::move(trajectory);
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (progress != nullptr) progress->Update(stage, 1.0);
+  stats.seconds = SecondsSince(start);
+  if (progress != nullptr) {
+    progress->Update("reading " + std::filesystem::path(manifest.lidar.path).filename().string(),
+                     1.0);
+  }
   return flight;
+}
+
+FlightLoadStats StreamFlightPointsFromReader(const FlightManifest& manifest,
+                                             const Trajectory& trajectory, LidarReader& reader,
+                                             const LoadFlightOptions& options,
+                                             const FlightPointSink& sink, ProgressSink* progress) {
+  options.Check();
+  Require(options.max_points == 0,
+          "LoadFlightOptions.max_points (a budget of the in-memory load) must be 0 when "
+          "streaming; use decimation");
+  const auto start = std::chrono::steady_clock::now();
+  FlightLoadStats stats;
+  Thinner thinner(options.decimation, 0);
+  ReadAcceptedPoints(manifest, trajectory, reader, &thinner, &stats, progress,
+                     [&](LidarPoints* accepted, double) {
+                       stats.points_kept += accepted->size();
+                       if (!accepted->empty()) sink(*accepted);
+                     });
+  stats.final_decimation = thinner.stride();
+  CheckSomethingKept(manifest, stats, options);
+  stats.seconds = SecondsSince(start);
+  if (progress != nullptr) {
+    progress->Update("reading " + std::filesystem::path(manifest.lidar.path).filename().string(),
+                     1.0);
+  }
+  return stats;
 }
 
 }  // namespace boresight

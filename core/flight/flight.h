@@ -11,6 +11,7 @@
 // stays spread over the flight, between budget/2 and budget points).
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -82,5 +83,33 @@ Flight LoadFlight(const std::string& manifest_path, const LoadFlightOptions& opt
 Flight LoadFlightFromReader(const FlightManifest& manifest, Trajectory trajectory,
                             LidarReader& reader, const LoadFlightOptions& options,
                             ProgressSink* progress = nullptr);
+
+// --- streaming: the flight's points without holding them ----------------------------------
+// The same reading and filtering as LoadFlight (time offset, trajectory span and gaps,
+// decimation, the same errors for bad files and for no point inside the trajectory), but
+// every batch of accepted points goes to the sink and is then discarded, so memory does not
+// grow with the recording. Batches arrive in reader order (usually time order; stats.had_to_sort
+// tells when they were not), times on the trajectory's time base. The point budget
+// (options.max_points) needs the whole flight and must be 0 here (Error otherwise).
+using FlightPointSink = std::function<void(const LidarPoints& accepted)>;
+
+// LoadFlight without the LiDAR points: manifest and trajectory (points empty, stats zero).
+// Progress and cancellation as LoadFlight's "reading trajectory" stage. Throws Error.
+Flight LoadFlightWithoutPoints(const std::string& manifest_path, const LoadFlightOptions& options,
+                               ProgressSink* progress = nullptr);
+
+// Opens the manifest's LiDAR recording and streams it through `sink` (stage "reading <file>";
+// Cancelled when `progress` asks). Returns the load statistics (points_kept = points given to
+// the sink).
+FlightLoadStats StreamFlightPoints(const FlightManifest& manifest, const Trajectory& trajectory,
+                                   const LoadFlightOptions& options, const FlightPointSink& sink,
+                                   ProgressSink* progress = nullptr);
+
+// Same with a given reader.
+FlightLoadStats StreamFlightPointsFromReader(const FlightManifest& manifest,
+                                             const Trajectory& trajectory, LidarReader& reader,
+                                             const LoadFlightOptions& options,
+                                             const FlightPointSink& sink,
+                                             ProgressSink* progress = nullptr);
 
 }  // namespace boresight

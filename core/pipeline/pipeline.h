@@ -32,7 +32,8 @@
 
 namespace boresight {
 
-struct Flight;  // core/flight/flight.h
+struct Flight;             // core/flight/flight.h
+struct LoadFlightOptions;  // core/flight/flight.h
 
 // Which points of the associated planes feed the solver.
 struct SamplingOptions {
@@ -200,6 +201,10 @@ std::vector<InputFile> FlightInputs(const Flight& flight);
 struct StageTiming {
   std::string stage;
   double seconds = 0.0;
+  // Peak resident memory of the process during the stage (Linux VmHWM, reset at each stage
+  // start; where the kernel refuses the reset, the peak since the process started), bytes;
+  // 0 = not measured.
+  std::uint64_t peak_rss_bytes = 0;
 };
 
 struct CalibrationResult {
@@ -237,6 +242,28 @@ class CalibrationObserver : public ProgressSink {
 CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& options,
                                  const ManualAssociations& manual = {},
                                  CalibrationObserver* observer = nullptr);
+
+// The same from a flight manifest, streaming: reads the trajectory, segments the lines from
+// it, then reads the LiDAR recording once, routing each point by its time into its line's
+// voxel grid (LineCloudBuilder; points outside the lines are dropped as they are read), so
+// memory grows with the kept voxels, not with the raw points. Same results as LoadFlight +
+// RunCalibration with the same options (the same clouds, point counts and extrinsics), except
+// that OnLines comes after the LiDAR is read and load.max_points must be 0 (the point budget
+// needs the whole flight in memory; Error otherwise). Throws Error for bad files (as
+// LoadFlight) and Cancelled when the observer asks (polled at least every LiDAR batch).
+// Timings: "read trajectory", "segment lines", "build line clouds" (reading the LiDAR), then
+// RunCalibrationOnClouds's stages.
+CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
+                                      const PipelineOptions& options, const LoadFlightOptions& load,
+                                      const ManualAssociations& manual = {},
+                                      CalibrationObserver* observer = nullptr);
+
+// Peak resident memory of this process since the last ResetPeakRss() (or since it started),
+// bytes; 0 where /proc/self/status is not readable.
+std::uint64_t PeakRssBytes();
+// Resets the peak to the current resident size (Linux /proc/self/clear_refs); false where the
+// kernel does not allow it (PeakRssBytes then keeps the peak since the start).
+bool ResetPeakRss();
 
 // The same on data already in memory (used by RunCalibration and by tests with synthetic data).
 CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,

@@ -1,6 +1,14 @@
-// The stages that read a loaded Flight (core/flight/flight.h).
+// The stages that read a flight (core/flight/flight.h): in memory (a loaded Flight) or
+// streamed from its files; and the peak memory per stage.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <utility>
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
@@ -10,11 +18,168 @@
 namespace boresight {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
 auto TimeOf(const Flight& flight) {
   return [&flight](std::size_t i) { return flight.points[i].time_gps_sow; };
 }
 
+void AddInput(const std::string& role, const std::string& path, std::vector<InputFile>* inputs) {
+  if (path.empty()) return;
+  InputFile f;
+  f.role = role;
+  f.path = path;
+  std::error_code ec;
+  f.size_bytes = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  f.sha256 = Sha256OfFile(path);
+  inputs->push_back(f);
+}
+
+std::vector<InputFile> InputsOf(const FlightManifest& manifest) {
+  std::vector<InputFile> inputs;
+  AddInput("manifest", manifest.manifest_path, &inputs);
+  AddInput("lidar", manifest.lidar.path, &inputs);
+  AddInput("trajectory", manifest.trajectory.path, &inputs);
+  AddInput("calibration_xml", manifest.lidar.calibration_xml, &inputs);
+  return inputs;
+}
+
+// Forwards everything to the caller's observer (which may be null) and splits the process's
+// peak resident memory by stage: the stages this file runs are started with Start(); those of
+// RunCalibrationOnClouds are recognised from its progress ("detecting planes", "associating
+// planes", "solving", and "report" after each round). Thread-safe (plane detection reports
+// from several threads).
+class StageMemoryObserver : public CalibrationObserver {
+ public:
+  explicit StageMemoryObserver(CalibrationObserver* inner) : inner_(inner) {}
+
+  void Update(const std::string& stage, double fraction) override {
+    if (stage.find("detecting planes") != std::string::npos) {
+      Start("detect planes");
+    } else if (stage.rfind("associating planes", 0) == 0) {
+      Start("associate");
+    } else if (stage.rfind("solving", 0) == 0) {
+      Start("solve");
+    }
+    if (inner_ != nullptr) inner_->Update(stage, fraction);
+  }
+  bool IsCancelRequested() const override {
+    return inner_ != nullptr && inner_->IsCancelRequested();
+  }
+  void OnSolverIteration(int outer_iteration, const SolverIteration& iteration) override {
+    if (inner_ != nullptr) inner_->OnSolverIteration(outer_iteration, iteration);
+  }
+  void OnOuterIteration(const OuterIteration& iteration) override {
+    Start("report");  // until the next round's detection starts
+    if (inner_ != nullptr) inner_->OnOuterIteration(iteration);
+  }
+  void OnLines(const std::vector<FlightLine>& lines) override {
+    if (inner_ != nullptr) inner_->OnLines(lines);
+  }
+
+  // Ends the current stage and starts `stage` (no-op if it is the current one).
+  void Start(const std::string& stage) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stage == current_) return;
+    EndLocked();
+    ResetPeakRss();
+    current_ = stage;
+  }
+  void End() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    EndLocked();
+    current_.clear();
+  }
+  // Fills peak_rss_bytes of the timings whose stages were measured.
+  void FillPeaks(std::vector<StageTiming>* timings) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (StageTiming& t : *timings) {
+      const auto it = peaks_.find(t.stage);
+      if (it != peaks_.end()) t.peak_rss_bytes = it->second;
+    }
+  }
+
+ private:
+  void EndLocked() {
+    if (current_.empty()) return;
+    std::uint64_t& peak = peaks_[current_];
+    peak = std::max(peak, PeakRssBytes());
+  }
+
+  CalibrationObserver* inner_;
+  mutable std::mutex mutex_;
+  std::string current_;
+  std::map<std::string, std::uint64_t> peaks_;
+};
+
+// Everything after the lines are known, shared by the in-memory and the streaming path: the
+// verdict for too few lines, else `build_clouds` (the clouds of `lines`, in their order) and
+// RunCalibrationOnClouds. `timings` (the stages so far, and any `build_clouds` adds) come first
+// in the result's timings.
+CalibrationResult CalibrateLines(const FlightManifest& manifest,
+                                 const SegmentationResult& segmentation,
+                                 const std::vector<FlightLine>& lines,
+                                 const std::function<std::vector<LineCloud>()>& build_clouds,
+                                 std::vector<StageTiming>* timings, std::vector<InputFile> inputs,
+                                 const PipelineOptions& options, const ManualAssociations& manual,
+                                 StageMemoryObserver* observer) {
+  CalibrationResult result;
+  if (lines.size() < 2) {
+    observer->End();
+    result.options = options;
+    result.initial = manifest.initial_body_from_lidar;
+    result.estimate = result.initial;
+    result.lines = segmentation.lines;
+    result.inputs = std::move(inputs);
+    result.flight_name = manifest.name;
+    result.message = "the flight has " + std::to_string(lines.size()) +
+                     " usable flight lines (steady heading and height, with LiDAR points); at "
+                     "least two are needed. Trajectory: " +
+                     std::to_string(segmentation.record_count) + " records";
+    result.timings = *timings;
+    observer->FillPeaks(&result.timings);
+    return result;
+  }
+  const std::vector<LineCloud> clouds = build_clouds();
+  observer->Start("detect planes");  // includes splitting the clouds by beam
+  result =
+      RunCalibrationOnClouds(clouds, manifest.initial_body_from_lidar, options, manual, observer);
+  observer->End();
+  result.lines = lines;
+  result.inputs = std::move(inputs);
+  result.flight_name = manifest.name;
+  result.timings.insert(result.timings.begin(), timings->begin(), timings->end());
+  observer->FillPeaks(&result.timings);
+  return result;
+}
+
 }  // namespace
+
+std::uint64_t PeakRssBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) != 0) continue;
+    std::istringstream fields(line.substr(6));
+    std::uint64_t kib = 0;
+    fields >> kib;
+    return kib * 1024;
+  }
+  return 0;
+}
+
+bool ResetPeakRss() {
+  std::ofstream clear_refs("/proc/self/clear_refs");
+  if (!clear_refs) return false;
+  clear_refs << "5";  // 5: reset the peak resident set size to the current one
+  clear_refs.flush();
+  return static_cast<bool>(clear_refs);
+}
 
 SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions& options) {
   SegmentationResult result = SegmentFlightLines(flight.trajectory.records(), options);
@@ -45,46 +210,86 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
 CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& options,
                                  const ManualAssociations& manual, CalibrationObserver* observer) {
   options.Check();
-  using Clock = std::chrono::steady_clock;
-  auto seconds_since = [](Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-  };
-  const std::vector<InputFile> inputs = FlightInputs(flight);
+  StageMemoryObserver memory(observer);
+  std::vector<InputFile> inputs = InputsOf(flight.manifest);
+  std::vector<StageTiming> timings;
 
+  memory.Start("segment lines");
   auto t0 = Clock::now();
-  if (observer != nullptr) observer->Update("segmenting flight lines", -1);
+  memory.Update("segmenting flight lines", -1);
   SegmentationResult segmentation = SegmentFlight(flight, options.segmentation);
   std::vector<FlightLine> lines;
   for (const FlightLine& l : segmentation.lines) {
     if (l.point_count > 0) lines.push_back(l);
   }
-  const double segment_s = seconds_since(t0);
-  if (observer != nullptr) observer->OnLines(lines);
-  CalibrationResult result;
-  if (lines.size() < 2) {
-    result.options = options;
-    result.initial = flight.manifest.initial_body_from_lidar;
-    result.estimate = result.initial;
-    result.lines = segmentation.lines;
-    result.inputs = inputs;
-    result.flight_name = flight.manifest.name;
-    result.message = "the flight has " + std::to_string(lines.size()) +
-                     " usable flight lines (steady heading and height, with LiDAR points); at "
-                     "least two are needed. Trajectory: " +
-                     std::to_string(segmentation.record_count) + " records";
-    return result;
-  }
+  timings.push_back({"segment lines", SecondsSince(t0)});
+  memory.OnLines(lines);
+  return CalibrateLines(
+      flight.manifest, segmentation, lines,
+      [&]() {
+        memory.Start("build line clouds");
+        const auto t1 = Clock::now();
+        std::vector<LineCloud> clouds = BuildLineClouds(flight, lines, options.line_cloud, &memory);
+        timings.push_back({"build line clouds", SecondsSince(t1)});
+        return clouds;
+      },
+      &timings, std::move(inputs), options, manual, &memory);
+}
+
+CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
+                                      const PipelineOptions& options, const LoadFlightOptions& load,
+                                      const ManualAssociations& manual,
+                                      CalibrationObserver* observer) {
+  options.Check();
+  load.Check();
+  Require(load.max_points == 0,
+          "the streaming calibration keeps one point per voxel and takes no point budget "
+          "(LoadFlightOptions.max_points must be 0); use decimation, or LoadFlight + "
+          "RunCalibration");
+  StageMemoryObserver memory(observer);
+  std::vector<StageTiming> timings;
+
+  memory.Start("read trajectory");
+  auto t0 = Clock::now();
+  const Flight flight = LoadFlightWithoutPoints(manifest_path, load, &memory);
+  timings.push_back({"read trajectory", SecondsSince(t0)});
+  std::vector<InputFile> inputs = InputsOf(flight.manifest);
+
+  memory.Start("segment lines");
   t0 = Clock::now();
-  std::vector<LineCloud> clouds = BuildLineClouds(flight, lines, options.line_cloud, observer);
-  const double clouds_s = seconds_since(t0);
-  result = RunCalibrationOnClouds(clouds, flight.manifest.initial_body_from_lidar, options, manual,
-                                  observer);
-  result.lines = lines;
-  result.inputs = inputs;
-  result.flight_name = flight.manifest.name;
-  result.timings.insert(result.timings.begin(),
-                        {{"segment lines", segment_s}, {"build line clouds", clouds_s}});
-  return result;
+  memory.Update("segmenting flight lines", -1);
+  SegmentationResult segmentation =
+      SegmentFlightLines(flight.trajectory.records(), options.segmentation);
+  timings.push_back({"segment lines", SecondsSince(t0)});
+
+  // One pass over the LiDAR recording builds every line's cloud.
+  memory.Start("build line clouds");
+  t0 = Clock::now();
+  Trajectory::Cursor cursor(flight.trajectory);
+  LineCloudBuilder builder(
+      segmentation.lines, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
+      flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
+  StreamFlightPoints(
+      flight.manifest, flight.trajectory, load,
+      [&builder](const LidarPoints& points) {
+        builder.Add(points.data(), points.data() + points.size());
+      },
+      &memory);
+  std::vector<LineCloud> all_clouds = builder.Finish();
+  std::vector<LineCloud> clouds;  // of the lines with points, as RunCalibration keeps them
+  std::vector<FlightLine> lines;
+  for (std::size_t i = 0; i < all_clouds.size(); ++i) {
+    segmentation.lines[i].point_count = all_clouds[i].raw_point_count;
+    if (all_clouds[i].raw_point_count == 0) continue;
+    lines.push_back(segmentation.lines[i]);
+    clouds.push_back(std::move(all_clouds[i]));
+  }
+  all_clouds.clear();
+  timings.push_back({"build line clouds", SecondsSince(t0)});
+  memory.OnLines(lines);
+  return CalibrateLines(
+      flight.manifest, segmentation, lines, [&clouds]() { return std::move(clouds); }, &timings,
+      std::move(inputs), options, manual, &memory);
 }
 
 }  // namespace boresight

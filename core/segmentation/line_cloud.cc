@@ -1,19 +1,14 @@
 #include "core/segmentation/line_cloud.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_set>
+#include <utility>
 
 #include "core/util/error.h"
 
 namespace boresight {
 namespace {
-
-struct VoxelKeyHash {
-  std::size_t operator()(std::uint64_t k) const {
-    return static_cast<std::size_t>(k * 0x9E3779B97F4A7C15ull >> 7);
-  }
-};
 
 // 21 bits per axis (+-1048576 voxels): at 0.05 m that is +-52 km around the origin.
 std::uint64_t VoxelKey(const Eigen::Vector3d& x, double inv_size) {
@@ -25,7 +20,226 @@ std::uint64_t VoxelKey(const Eigen::Vector3d& x, double inv_size) {
   return axis(x.x()) | (axis(x.y()) << 21) | (axis(x.z()) << 42);
 }
 
+// Voxel key -> index of the voxel's point: open addressing, linear probing, load <= 0.7.
+// Two flat arrays: 12 bytes per slot, 17-34 bytes per voxel (far less than a node-based map).
+class VoxelIndex {
+ public:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // VoxelKey never makes it
+
+  // The value stored for `key`, or stores `value` there; second = true when it was stored.
+  std::pair<std::uint32_t*, bool> Insert(std::uint64_t key, std::uint32_t value) {
+    if (10 * (size_ + 1) > 7 * keys_.size()) Grow();
+    std::size_t slot = Slot(key);
+    while (keys_[slot] != kEmpty) {
+      if (keys_[slot] == key) return {&values_[slot], false};
+      slot = (slot + 1) & mask_;
+    }
+    keys_[slot] = key;
+    values_[slot] = value;
+    ++size_;
+    return {&values_[slot], true};
+  }
+  std::size_t Bytes() const {
+    return keys_.capacity() * sizeof(std::uint64_t) + values_.capacity() * sizeof(std::uint32_t);
+  }
+  void Clear() {
+    std::vector<std::uint64_t>().swap(keys_);
+    std::vector<std::uint32_t>().swap(values_);
+    size_ = 0;
+    mask_ = 0;
+  }
+
+ private:
+  std::size_t Slot(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  void Grow() {
+    const std::size_t capacity = keys_.empty() ? 1024 : 2 * keys_.size();
+    std::vector<std::uint64_t> old_keys(capacity, kEmpty);
+    std::vector<std::uint32_t> old_values(capacity, 0);
+    old_keys.swap(keys_);
+    old_values.swap(values_);
+    mask_ = capacity - 1;
+    shift_ = 64;
+    for (std::size_t c = capacity; c > 1; c >>= 1) --shift_;
+    for (std::size_t i = 0; i < old_keys.size(); ++i) {
+      if (old_keys[i] == kEmpty) continue;
+      std::size_t slot = Slot(old_keys[i]);
+      while (keys_[slot] != kEmpty) slot = (slot + 1) & mask_;
+      keys_[slot] = old_keys[i];
+      values_[slot] = old_values[i];
+    }
+  }
+
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint32_t> values_;
+  std::size_t size_ = 0;
+  std::size_t mask_ = 0;
+  int shift_ = 64;
+};
+
 }  // namespace
+
+struct LineCloudBuilder::LineState {
+  LineCloud cloud;
+  VoxelIndex voxels;
+  std::vector<double> times;         // exact time of each kept point, s
+  std::vector<std::uint64_t> order;  // arrival rank of each kept point, once out of order
+  bool in_order = true;              // every point so far came at or after the previous one
+  double last_time = -std::numeric_limits<double>::infinity();
+  std::uint64_t arrivals = 0;  // points posed so far
+};
+
+LineCloudBuilder::LineCloudBuilder(std::vector<FlightLine> lines, PoseAtTime local_from_body_at,
+                                   const Rigid3d& initial_body_from_lidar,
+                                   const LineCloudOptions& options)
+    : local_from_body_at_(std::move(local_from_body_at)),
+      initial_body_from_lidar_(initial_body_from_lidar),
+      options_(options) {
+  options_.Check();
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    Require(lines[i].begin_time_gps_sow <= lines[i].end_time_gps_sow,
+            "line clouds: flight line " + std::to_string(lines[i].id) + " ends before it begins");
+    Require(i == 0 || lines[i].begin_time_gps_sow > lines[i - 1].end_time_gps_sow,
+            "line clouds: flight lines must be in time order without overlaps (line " +
+                std::to_string(lines[i].id) + ")");
+    auto state = std::make_unique<LineState>();
+    state->cloud.line = lines[i];
+    begin_times_.push_back(lines[i].begin_time_gps_sow);
+    lines_.push_back(std::move(state));
+  }
+}
+
+LineCloudBuilder::~LineCloudBuilder() = default;
+
+int LineCloudBuilder::LineOf(double t) {
+  if (lines_.empty()) return -1;
+  if (lines_[last_line_]->cloud.line.Contains(t)) return last_line_;
+  const auto it = std::upper_bound(begin_times_.begin(), begin_times_.end(), t);
+  if (it == begin_times_.begin()) return -1;
+  const int k = static_cast<int>(it - begin_times_.begin()) - 1;
+  if (!lines_[k]->cloud.line.Contains(t)) return -1;
+  last_line_ = k;
+  return k;
+}
+
+void LineCloudBuilder::Add(const LidarPoint& point) {
+  ++points_added_;
+  const int line = LineOf(point.time_gps_sow);
+  if (line < 0) {
+    ++points_outside_lines_;
+    return;
+  }
+  AddToLine(*lines_[line], point);
+}
+
+void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
+  for (const LidarPoint* p = begin; p != end; ++p) Add(*p);
+}
+
+void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
+  LineCloud& cloud = state.cloud;
+  ++cloud.raw_point_count;
+  const double r2 = p.point_in_lidar_m.cast<double>().squaredNorm();
+  if (r2 < options_.min_range_m * options_.min_range_m ||
+      r2 > options_.max_range_m * options_.max_range_m || !std::isfinite(r2)) {
+    return;
+  }
+  const double t = p.time_gps_sow;
+  if (state.in_order && t < state.last_time) {
+    // From now on ranks and times decide (see the class comment); the points so far came in
+    // order, so their ranks are their indices (all below any later arrival).
+    state.in_order = false;
+    state.order.resize(cloud.points.size());
+    for (std::size_t i = 0; i < state.order.size(); ++i) state.order[i] = i;
+  }
+  state.last_time = std::max(state.last_time, t);
+  const std::uint64_t rank = state.arrivals++;
+  const Rigid3d pose = local_from_body_at_(t);
+  PosedPoint q;
+  q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+  q.local_from_body_translation_m = pose.translation;
+  q.point_in_lidar_m = p.point_in_lidar_m;
+  q.time_since_line_start_s = static_cast<float>(t - cloud.line.begin_time_gps_sow);
+  q.intensity = p.intensity;
+  q.laser_id = p.laser_id;
+  if (options_.voxel_size_m > 0) {
+    const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
+    const auto [index, inserted] = state.voxels.Insert(
+        VoxelKey(x, 1.0 / options_.voxel_size_m), static_cast<std::uint32_t>(cloud.points.size()));
+    if (!inserted) {
+      // In order, the voxel's point is never later than this one.
+      if (state.in_order || !(t < state.times[*index])) return;
+      cloud.points[*index] = q;
+      state.times[*index] = t;
+      state.order[*index] = rank;
+      return;
+    }
+  }
+  cloud.points.push_back(q);
+  state.times.push_back(t);
+  if (!state.in_order) state.order.push_back(rank);
+}
+
+std::size_t LineCloudBuilder::kept_points() const {
+  std::size_t n = 0;
+  for (const auto& state : lines_) n += state->cloud.points.size();
+  return n;
+}
+
+std::size_t LineCloudBuilder::BytesUsed() const {
+  std::size_t bytes = 0;
+  for (const auto& state : lines_) {
+    bytes += LineCloudBytes(state->cloud) + state->voxels.Bytes() +
+             state->times.capacity() * sizeof(double) +
+             state->order.capacity() * sizeof(std::uint64_t);
+  }
+  return bytes;
+}
+
+std::vector<LineCloud> LineCloudBuilder::Finish() {
+  std::vector<LineCloud> clouds;
+  clouds.reserve(lines_.size());
+  for (auto& state : lines_) {
+    state->voxels.Clear();
+    LineCloud cloud = std::move(state->cloud);
+    if (!state->in_order) {
+      std::vector<std::uint32_t> by_time(cloud.points.size());
+      for (std::size_t i = 0; i < by_time.size(); ++i) by_time[i] = static_cast<std::uint32_t>(i);
+      const auto& times = state->times;
+      const auto& order = state->order;
+      std::sort(by_time.begin(), by_time.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return times[a] < times[b] || (times[a] == times[b] && order[a] < order[b]);
+      });
+      std::vector<PosedPoint> sorted;
+      sorted.reserve(by_time.size());
+      for (std::uint32_t i : by_time) sorted.push_back(cloud.points[i]);
+      cloud.points.swap(sorted);
+    }
+    state.reset();
+    if (options_.max_points > 0 && cloud.points.size() > options_.max_points) {
+      // Even thinning in time order keeps the coverage.
+      std::vector<PosedPoint> kept;
+      kept.reserve(options_.max_points);
+      const double step = static_cast<double>(cloud.points.size()) / options_.max_points;
+      for (std::size_t k = 0; k < options_.max_points; ++k) {
+        kept.push_back(cloud.points[static_cast<std::size_t>(k * step)]);
+      }
+      cloud.points.swap(kept);
+    }
+    cloud.points.shrink_to_fit();
+    cloud.line.point_count = cloud.raw_point_count;
+    clouds.push_back(std::move(cloud));
+  }
+  lines_.clear();
+  begin_times_.clear();
+  last_line_ = 0;
+  return clouds;
+}
+
+std::size_t LineCloudBytes(const LineCloud& cloud) {
+  return cloud.points.capacity() * sizeof(PosedPoint);
+}
 
 void LineCloudOptions::Check() const {
   Require(voxel_size_m >= 0 && std::isfinite(voxel_size_m), "line_cloud.voxel_size_m must be >= 0");
@@ -37,53 +251,20 @@ LineCloud BuildLineCloud(const FlightLine& line, const LidarPoint* begin, const 
                          const PoseAtTime& local_from_body_at,
                          const Rigid3d& initial_body_from_lidar, const LineCloudOptions& options,
                          ProgressSink* progress) {
-  options.Check();
-  LineCloud cloud;
-  cloud.line = line;
-  cloud.raw_point_count = static_cast<std::size_t>(end - begin);
-  const bool thin = options.voxel_size_m > 0;
-  const double inv_size = thin ? 1.0 / options.voxel_size_m : 0.0;
-  std::unordered_set<std::uint64_t, VoxelKeyHash> occupied;
-  const double min_r2 = options.min_range_m * options.min_range_m;
-  const double max_r2 = options.max_range_m * options.max_range_m;
-  std::size_t done = 0;
-  const std::size_t total = cloud.raw_point_count;
-  for (const LidarPoint* p = begin; p != end; ++p, ++done) {
-    if ((done & 0x3FFFF) == 0 && progress != nullptr) {
+  LineCloudBuilder builder({line}, local_from_body_at, initial_body_from_lidar, options);
+  const std::size_t total = static_cast<std::size_t>(end - begin);
+  constexpr std::size_t kChunk = 0x40000;  // points between progress and cancellation polls
+  for (std::size_t done = 0; done < total; done += kChunk) {
+    if (progress != nullptr) {
       if (progress->IsCancelRequested()) throw Cancelled{};
       progress->Update("line " + std::to_string(line.id) + ": posing points",
-                       total ? static_cast<double>(done) / total : 1.0);
+                       static_cast<double>(done) / total);
     }
-    const double r2 = p->point_in_lidar_m.cast<double>().squaredNorm();
-    if (r2 < min_r2 || r2 > max_r2 || !std::isfinite(r2)) continue;
-    if (!line.Contains(p->time_gps_sow)) continue;
-    const Rigid3d pose = local_from_body_at(p->time_gps_sow);
-    if (thin) {
-      const Eigen::Vector3d x =
-          pose * (initial_body_from_lidar * p->point_in_lidar_m.cast<double>());
-      if (!occupied.insert(VoxelKey(x, inv_size)).second) continue;
-    }
-    PosedPoint q;
-    q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
-    q.local_from_body_translation_m = pose.translation;
-    q.point_in_lidar_m = p->point_in_lidar_m;
-    q.time_since_line_start_s = static_cast<float>(p->time_gps_sow - line.begin_time_gps_sow);
-    q.intensity = p->intensity;
-    q.laser_id = p->laser_id;
-    cloud.points.push_back(q);
+    builder.Add(begin + done, begin + std::min(total, done + kChunk));
   }
-  if (options.max_points > 0 && cloud.points.size() > options.max_points) {
-    // Even thinning in time order keeps the coverage.
-    std::vector<PosedPoint> kept;
-    kept.reserve(options.max_points);
-    const double step = static_cast<double>(cloud.points.size()) / options.max_points;
-    for (std::size_t k = 0; k < options.max_points; ++k) {
-      kept.push_back(cloud.points[static_cast<std::size_t>(k * step)]);
-    }
-    cloud.points.swap(kept);
-  }
-  cloud.points.shrink_to_fit();
-  cloud.line.point_count = cloud.raw_point_count;
+  LineCloud cloud = std::move(builder.Finish().front());
+  cloud.raw_point_count = total;
+  cloud.line.point_count = total;
   return cloud;
 }
 

@@ -12,6 +12,8 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -51,8 +53,60 @@ struct LineCloud {
 // so implementations may keep a sequential cursor. Must throw Error outside its time span.
 using PoseAtTime = std::function<Rigid3d(double time_gps_sow)>;
 
-// Builds the cloud of one line from time-sorted raw points [begin, end). The voxel grid is
-// laid out with `initial_body_from_lidar`. Polls `progress` for cancellation (throws Cancelled).
+// Builds the clouds of several lines in one pass over raw points that come in any order (a
+// recording streamed from its reader): each point is routed by its time to the line whose
+// span holds it (other points are dropped at once and only counted), posed, and put into its
+// line's voxel grid. A voxel keeps its earliest point (equal times: the one added first), and
+// Finish() returns each line's points in time order, so the clouds are exactly those
+// BuildLineCloud makes from the same points sorted by time (stable), whatever their order
+// here. Memory grows with the kept voxels, not with the raw points (BytesUsed()).
+// Not thread-safe; one builder per thread.
+class LineCloudBuilder {
+ public:
+  // `lines` in time order, spans not overlapping (throws Error otherwise). `local_from_body_at`
+  // is called with the kept points' times in the order they come (mostly increasing for a
+  // streamed recording); the voxel grid is laid out with `initial_body_from_lidar`.
+  LineCloudBuilder(std::vector<FlightLine> lines, PoseAtTime local_from_body_at,
+                   const Rigid3d& initial_body_from_lidar, const LineCloudOptions& options);
+  ~LineCloudBuilder();
+  LineCloudBuilder(const LineCloudBuilder&) = delete;
+  LineCloudBuilder& operator=(const LineCloudBuilder&) = delete;
+
+  void Add(const LidarPoint& point);
+  void Add(const LidarPoint* begin, const LidarPoint* end);
+
+  std::uint64_t points_added() const { return points_added_; }
+  std::uint64_t points_outside_lines() const { return points_outside_lines_; }
+  std::size_t kept_points() const;  // over all lines, so far
+  // Heap bytes held now: the kept points and the voxel indices (with their spare capacity).
+  std::size_t BytesUsed() const;
+
+  // One cloud per line, in the constructor's line order (line.point_count = raw_point_count =
+  // the points added inside the line's span), points in time order, each cloud thinned to
+  // options.max_points as BuildLineCloud does. The builder is empty afterwards.
+  std::vector<LineCloud> Finish();
+
+ private:
+  struct LineState;
+  void AddToLine(LineState& state, const LidarPoint& point);
+  int LineOf(double time_gps_sow);
+
+  std::vector<std::unique_ptr<LineState>> lines_;
+  std::vector<double> begin_times_;  // per line, for routing
+  PoseAtTime local_from_body_at_;
+  Rigid3d initial_body_from_lidar_;
+  LineCloudOptions options_;
+  int last_line_ = 0;  // routing hint
+  std::uint64_t points_added_ = 0;
+  std::uint64_t points_outside_lines_ = 0;
+};
+
+// Heap bytes of a cloud's points (capacity), bytes.
+std::size_t LineCloudBytes(const LineCloud& cloud);
+
+// Builds the cloud of one line from time-sorted raw points [begin, end) (a LineCloudBuilder
+// over one line; raw_point_count = end - begin). The voxel grid is laid out with
+// `initial_body_from_lidar`. Polls `progress` for cancellation (throws Cancelled).
 LineCloud BuildLineCloud(const FlightLine& line, const LidarPoint* begin, const LidarPoint* end,
                          const PoseAtTime& local_from_body_at,
                          const Rigid3d& initial_body_from_lidar, const LineCloudOptions& options,

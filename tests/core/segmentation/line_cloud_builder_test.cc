@@ -1,0 +1,163 @@
+// LineCloudBuilder: routing points by time into their lines' voxel grids in one pass, in any
+// order, with memory that grows with the kept voxels.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "core/segmentation/line_cloud.h"
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+FlightLine Line(int id, double begin, double end) {
+  FlightLine line;
+  line.id = id;
+  line.begin_time_gps_sow = begin;
+  line.end_time_gps_sow = end;
+  return line;
+}
+
+// A platform 30 m above the ground going back and forth over the same 20 m x 20 m patch.
+Rigid3d Hover(double t) {
+  Rigid3d pose;
+  pose.rotation = RotationZ(0.2 * std::sin(0.5 * t));
+  pose.translation = Eigen::Vector3d(5.0 * std::sin(0.3 * t), 2.0 * std::cos(0.2 * t), 30.0);
+  return pose;
+}
+
+// `rate` ground hits per second over [t0, t1), as the sensor sees them (identity extrinsics).
+// Every 7th point repeats the previous one's time (a second return), so ties are exercised.
+LidarPoints GroundHits(double t0, double t1, double rate, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  LidarPoints points;
+  const std::size_t n = static_cast<std::size_t>((t1 - t0) * rate);
+  for (std::size_t i = 0; i < n; ++i) {
+    LidarPoint p;
+    p.time_gps_sow = (i % 7 == 6 && i > 0) ? points.back().time_gps_sow : t0 + i / rate;
+    const Eigen::Vector3d ground(u(rng), u(rng), 0.0);
+    p.point_in_lidar_m = (Hover(p.time_gps_sow).Inverse() * ground).cast<float>();
+    p.intensity = static_cast<std::uint8_t>(i % 251);
+    p.laser_id = static_cast<std::uint8_t>(i % 16);
+    points.push_back(p);
+  }
+  return points;
+}
+
+void ExpectSameCloud(const LineCloud& a, const LineCloud& b) {
+  EXPECT_EQ(a.line.id, b.line.id);
+  EXPECT_EQ(a.raw_point_count, b.raw_point_count);
+  EXPECT_EQ(a.line.point_count, b.line.point_count);
+  ASSERT_EQ(a.points.size(), b.points.size()) << "line " << a.line.id;
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    const PosedPoint& p = a.points[i];
+    const PosedPoint& q = b.points[i];
+    ASSERT_EQ(p.point_in_lidar_m, q.point_in_lidar_m) << "line " << a.line.id << " point " << i;
+    ASSERT_EQ(p.local_from_body_rotation.coeffs(), q.local_from_body_rotation.coeffs());
+    ASSERT_EQ(p.local_from_body_translation_m, q.local_from_body_translation_m);
+    ASSERT_EQ(p.time_since_line_start_s, q.time_since_line_start_s);
+    ASSERT_EQ(p.intensity, q.intensity);
+    ASSERT_EQ(p.laser_id, q.laser_id);
+  }
+}
+
+TEST(LineCloudBuilder, ShuffledPointsGiveTheCloudsOfTheStablySortedPoints) {
+  const std::vector<FlightLine> lines = {Line(0, 101.0, 104.0), Line(3, 105.0, 107.5),
+                                         Line(4, 108.0, 109.0)};
+  LidarPoints stream = GroundHits(100.0, 110.0, 20000.0, 5);
+  // Out of order the way readers can be: blocks swapped, plus a few points far out of place.
+  std::mt19937 rng(9);
+  for (std::size_t b = 0; b + 2000 <= stream.size(); b += 4000) {
+    std::swap_ranges(stream.begin() + b, stream.begin() + b + 1000, stream.begin() + b + 1000);
+  }
+  std::uniform_int_distribution<std::size_t> any(0, stream.size() - 1);
+  for (int k = 0; k < 3000; ++k) std::swap(stream[any(rng)], stream[any(rng)]);
+
+  LineCloudOptions options;
+  options.voxel_size_m = 0.5;  // many points per voxel: replacements happen
+  options.max_points = 1000;   // and thinning (1600 voxels of the patch)
+  LineCloudBuilder builder(lines, Hover, Rigid3d(), options);
+  for (std::size_t b = 0; b < stream.size(); b += 777) {
+    builder.Add(stream.data() + b, stream.data() + std::min(stream.size(), b + 777));
+  }
+  EXPECT_EQ(builder.points_added(), stream.size());
+  const std::vector<LineCloud> clouds = builder.Finish();
+  ASSERT_EQ(clouds.size(), lines.size());
+
+  LidarPoints sorted = stream;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const LidarPoint& a, const LidarPoint& b) {
+    return a.time_gps_sow < b.time_gps_sow;
+  });
+  auto time_at = [&](std::size_t i) { return sorted[i].time_gps_sow; };
+  std::size_t inside = 0;
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const IndexRange range = PointRangeOfLine(sorted.size(), time_at, lines[l]);
+    const LineCloud expected = BuildLineCloud(lines[l], sorted.data() + range.begin,
+                                              sorted.data() + range.end, Hover, Rigid3d(), options);
+    ExpectSameCloud(clouds[l], expected);
+    EXPECT_EQ(clouds[l].points.size(), 1000u);
+    inside += range.size();
+  }
+  EXPECT_EQ(builder.points_outside_lines(), stream.size() - inside);
+  EXPECT_EQ(builder.kept_points(), 0u);  // Finish empties the builder
+}
+
+TEST(LineCloudBuilder, KeepsAllPointsWithoutAVoxelGridAndDropsOutOfRange) {
+  LidarPoints points = GroundHits(0.0, 1.0, 1000.0, 2);
+  points[10].point_in_lidar_m = Eigen::Vector3f(0.1f, 0.0f, 0.0f);  // on the airframe
+  LineCloudOptions options;
+  options.voxel_size_m = 0.0;
+  LineCloudBuilder builder({Line(0, 0.0, 1.0)}, Hover, Rigid3d(), options);
+  builder.Add(points.data(), points.data() + points.size());
+  const std::vector<LineCloud> clouds = builder.Finish();
+  ASSERT_EQ(clouds.size(), 1u);
+  EXPECT_EQ(clouds[0].raw_point_count, points.size());
+  EXPECT_EQ(clouds[0].points.size(), points.size() - 1);
+}
+
+TEST(LineCloudBuilder, MemoryGrowsWithKeptVoxelsNotWithRawPoints) {
+  // The same patch flown for 20 s and for 40 s: twice the raw points, the same voxels.
+  LineCloudOptions options;  // 0.2 m voxels
+  auto build = [&](double duration_s, std::size_t* raw, std::size_t* peak_bytes) {
+    const LidarPoints points = GroundHits(0.0, duration_s, 40000.0, 7);
+    LineCloudBuilder builder({Line(0, 0.0, duration_s)}, Hover, Rigid3d(), options);
+    *peak_bytes = 0;
+    for (std::size_t b = 0; b < points.size(); b += 10000) {
+      builder.Add(points.data() + b, points.data() + std::min(points.size(), b + 10000));
+      *peak_bytes = std::max(*peak_bytes, builder.BytesUsed());
+    }
+    std::vector<LineCloud> clouds = builder.Finish();
+    *raw = clouds[0].raw_point_count;
+    return clouds[0];
+  };
+  std::size_t raw_short = 0, raw_long = 0, peak_short = 0, peak_long = 0;
+  const LineCloud short_cloud = build(20.0, &raw_short, &peak_short);
+  const LineCloud long_cloud = build(40.0, &raw_long, &peak_long);
+  EXPECT_EQ(raw_long, 2 * raw_short);
+  const double cloud_ratio = static_cast<double>(LineCloudBytes(long_cloud)) /
+                             static_cast<double>(LineCloudBytes(short_cloud));
+  const double peak_ratio = static_cast<double>(peak_long) / static_cast<double>(peak_short);
+  EXPECT_LT(cloud_ratio, 1.1) << LineCloudBytes(short_cloud) << " -> "
+                              << LineCloudBytes(long_cloud);
+  EXPECT_LT(peak_ratio, 1.3) << peak_short << " -> " << peak_long;
+  // A few dozen bytes per raw point at most, while building.
+  EXPECT_LT(static_cast<double>(peak_long) / raw_long, 20.0);
+  EXPECT_EQ(LineCloudBytes(long_cloud), long_cloud.points.capacity() * sizeof(PosedPoint));
+}
+
+TEST(LineCloudBuilder, RejectsOverlappingOrUnsortedLines) {
+  EXPECT_THROW(LineCloudBuilder({Line(0, 0.0, 2.0), Line(1, 1.5, 3.0)}, Hover, Rigid3d(),
+                                LineCloudOptions()),
+               Error);
+  EXPECT_THROW(LineCloudBuilder({Line(0, 2.0, 1.0)}, Hover, Rigid3d(), LineCloudOptions()), Error);
+  LineCloudOptions bad;
+  bad.voxel_size_m = -1.0;
+  EXPECT_THROW(LineCloudBuilder({Line(0, 0.0, 1.0)}, Hover, Rigid3d(), bad), Error);
+}
+
+}  // namespace
+}  // namespace boresight
