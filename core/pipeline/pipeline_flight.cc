@@ -12,7 +12,6 @@
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
-#include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -26,27 +25,6 @@ double SecondsSince(Clock::time_point t) {
 
 auto TimeOf(const Flight& flight) {
   return [&flight](std::size_t i) { return flight.points[i].time_gps_sow; };
-}
-
-void AddInput(const std::string& role, const std::string& path, std::vector<InputFile>* inputs) {
-  if (path.empty()) return;
-  InputFile f;
-  f.role = role;
-  f.path = path;
-  std::error_code ec;
-  f.size_bytes = std::filesystem::file_size(path, ec);
-  if (ec) return;
-  f.sha256 = Sha256OfFile(path);
-  inputs->push_back(f);
-}
-
-std::vector<InputFile> InputsOf(const FlightManifest& manifest) {
-  std::vector<InputFile> inputs;
-  AddInput("manifest", manifest.manifest_path, &inputs);
-  AddInput("lidar", manifest.lidar.path, &inputs);
-  AddInput("trajectory", manifest.trajectory.path, &inputs);
-  AddInput("calibration_xml", manifest.lidar.calibration_xml, &inputs);
-  return inputs;
 }
 
 // Forwards everything to the caller's observer (which may be null) and splits the process's
@@ -211,7 +189,7 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
                                  const ManualAssociations& manual, CalibrationObserver* observer) {
   options.Check();
   StageMemoryObserver memory(observer);
-  std::vector<InputFile> inputs = InputsOf(flight.manifest);
+  std::vector<InputFile> inputs = FlightInputs(flight);
   std::vector<StageTiming> timings;
 
   memory.Start("segment lines");
@@ -253,7 +231,7 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
   auto t0 = Clock::now();
   const Flight flight = LoadFlightWithoutPoints(manifest_path, load, &memory);
   timings.push_back({"read trajectory", SecondsSince(t0)});
-  std::vector<InputFile> inputs = InputsOf(flight.manifest);
+  std::vector<InputFile> inputs = FlightInputs(flight);
 
   memory.Start("segment lines");
   t0 = Clock::now();
