@@ -246,6 +246,7 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
         {{"role", f.role}, {"path", f.path}, {"size_bytes", f.size_bytes}, {"sha256", f.sha256}});
   }
   for (const StageTiming& t : result.timings) j["timings_s"][t.stage] = t.seconds;
+  for (const StageTiming& t : result.timings) j["peak_rss_bytes"][t.stage] = t.peak_rss_bytes;
   for (const std::string& key : PipelineOptionKeys())
     j["options"][key] = GetPipelineOption(result.options, key);
   return j.dump(2) + "\n";

@@ -80,14 +80,52 @@ class VoxelIndex {
 
 }  // namespace
 
+// Kept points are stored in chunks of kChunkSize (the first one grows by doubling), so a
+// growing line never copies its points nor holds twice their size.
+constexpr int kChunkBits = 16;
+constexpr std::size_t kChunkSize = std::size_t{1} << kChunkBits;
+constexpr std::size_t kChunkMask = kChunkSize - 1;
+
 struct LineCloudBuilder::LineState {
-  LineCloud cloud;
+  struct Chunk {
+    std::vector<PosedPoint> points;
+    std::vector<double> times;  // exact time of each point, s
+    void Release() {
+      std::vector<PosedPoint>().swap(points);
+      std::vector<double>().swap(times);
+    }
+  };
+
+  LineCloud cloud;  // the line and its raw count; Finish() fills the points
   VoxelIndex voxels;
-  std::vector<double> times;         // exact time of each kept point, s
+  std::vector<Chunk> chunks;
+  std::size_t kept = 0;
   std::vector<std::uint64_t> order;  // arrival rank of each kept point, once out of order
   bool in_order = true;              // every point so far came at or after the previous one
   double last_time = -std::numeric_limits<double>::infinity();
   std::uint64_t arrivals = 0;  // points posed so far
+
+  PosedPoint& point(std::size_t i) { return chunks[i >> kChunkBits].points[i & kChunkMask]; }
+  double& time(std::size_t i) { return chunks[i >> kChunkBits].times[i & kChunkMask]; }
+  void Append(const PosedPoint& q, double t) {
+    if ((kept & kChunkMask) == 0) {
+      chunks.emplace_back();
+      if (kept > 0) {
+        chunks.back().points.reserve(kChunkSize);
+        chunks.back().times.reserve(kChunkSize);
+      }
+    }
+    chunks.back().points.push_back(q);
+    chunks.back().times.push_back(t);
+    ++kept;
+  }
+  std::size_t Bytes() const {
+    std::size_t bytes = voxels.Bytes() + order.capacity() * sizeof(std::uint64_t);
+    for (const Chunk& c : chunks) {
+      bytes += c.points.capacity() * sizeof(PosedPoint) + c.times.capacity() * sizeof(double);
+    }
+    return bytes;
+  }
 };
 
 LineCloudBuilder::LineCloudBuilder(std::vector<FlightLine> lines, PoseAtTime local_from_body_at,
@@ -150,7 +188,7 @@ void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
     // From now on ranks and times decide (see the class comment); the points so far came in
     // order, so their ranks are their indices (all below any later arrival).
     state.in_order = false;
-    state.order.resize(cloud.points.size());
+    state.order.resize(state.kept);
     for (std::size_t i = 0; i < state.order.size(); ++i) state.order[i] = i;
   }
   state.last_time = std::max(state.last_time, t);
@@ -165,69 +203,67 @@ void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
   q.laser_id = p.laser_id;
   if (options_.voxel_size_m > 0) {
     const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
-    const auto [index, inserted] = state.voxels.Insert(
-        VoxelKey(x, 1.0 / options_.voxel_size_m), static_cast<std::uint32_t>(cloud.points.size()));
+    const auto [index, inserted] = state.voxels.Insert(VoxelKey(x, 1.0 / options_.voxel_size_m),
+                                                       static_cast<std::uint32_t>(state.kept));
     if (!inserted) {
       // In order, the voxel's point is never later than this one.
-      if (state.in_order || !(t < state.times[*index])) return;
-      cloud.points[*index] = q;
-      state.times[*index] = t;
+      if (state.in_order || !(t < state.time(*index))) return;
+      state.point(*index) = q;
+      state.time(*index) = t;
       state.order[*index] = rank;
       return;
     }
   }
-  cloud.points.push_back(q);
-  state.times.push_back(t);
+  state.Append(q, t);
   if (!state.in_order) state.order.push_back(rank);
 }
 
 std::size_t LineCloudBuilder::kept_points() const {
   std::size_t n = 0;
-  for (const auto& state : lines_) n += state->cloud.points.size();
+  for (const auto& state : lines_) n += state->kept;
   return n;
 }
 
 std::size_t LineCloudBuilder::BytesUsed() const {
   std::size_t bytes = 0;
-  for (const auto& state : lines_) {
-    bytes += LineCloudBytes(state->cloud) + state->voxels.Bytes() +
-             state->times.capacity() * sizeof(double) +
-             state->order.capacity() * sizeof(std::uint64_t);
-  }
+  for (const auto& state : lines_) bytes += state->Bytes();
   return bytes;
 }
 
 std::vector<LineCloud> LineCloudBuilder::Finish() {
   std::vector<LineCloud> clouds;
   clouds.reserve(lines_.size());
-  for (auto& state : lines_) {
-    state->voxels.Clear();
-    LineCloud cloud = std::move(state->cloud);
-    if (!state->in_order) {
-      std::vector<std::uint32_t> by_time(cloud.points.size());
-      for (std::size_t i = 0; i < by_time.size(); ++i) by_time[i] = static_cast<std::uint32_t>(i);
-      const auto& times = state->times;
-      const auto& order = state->order;
+  for (auto& state_ptr : lines_) {
+    LineState& state = *state_ptr;
+    state.voxels.Clear();
+    const std::size_t n = state.kept;
+    // Time order: the arrival order when the points came in order, else sorted by (time, rank).
+    std::vector<std::uint32_t> by_time;
+    if (!state.in_order) {
+      by_time.resize(n);
+      for (std::size_t i = 0; i < n; ++i) by_time[i] = static_cast<std::uint32_t>(i);
       std::sort(by_time.begin(), by_time.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return times[a] < times[b] || (times[a] == times[b] && order[a] < order[b]);
+        const double ta = state.time(a), tb = state.time(b);
+        return ta < tb || (ta == tb && state.order[a] < state.order[b]);
       });
-      std::vector<PosedPoint> sorted;
-      sorted.reserve(by_time.size());
-      for (std::uint32_t i : by_time) sorted.push_back(cloud.points[i]);
-      cloud.points.swap(sorted);
+      std::vector<std::uint64_t>().swap(state.order);
     }
-    state.reset();
-    if (options_.max_points > 0 && cloud.points.size() > options_.max_points) {
-      // Even thinning in time order keeps the coverage.
-      std::vector<PosedPoint> kept;
-      kept.reserve(options_.max_points);
-      const double step = static_cast<double>(cloud.points.size()) / options_.max_points;
-      for (std::size_t k = 0; k < options_.max_points; ++k) {
-        kept.push_back(cloud.points[static_cast<std::size_t>(k * step)]);
+    // Even thinning in time order to options.max_points keeps the coverage.
+    const bool thin = options_.max_points > 0 && n > options_.max_points;
+    const std::size_t m = thin ? options_.max_points : n;
+    const double step = thin ? static_cast<double>(n) / options_.max_points : 1.0;
+    LineCloud cloud = std::move(state.cloud);
+    cloud.points.reserve(m);
+    std::size_t released = 0;  // chunks before this one are freed (in-order only)
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t sorted = thin ? static_cast<std::size_t>(k * step) : k;
+      const std::size_t i = state.in_order ? sorted : by_time[sorted];
+      cloud.points.push_back(state.point(i));
+      for (; state.in_order && released < (i >> kChunkBits); ++released) {
+        state.chunks[released].Release();
       }
-      cloud.points.swap(kept);
     }
-    cloud.points.shrink_to_fit();
+    state_ptr.reset();
     cloud.line.point_count = cloud.raw_point_count;
     clouds.push_back(std::move(cloud));
   }

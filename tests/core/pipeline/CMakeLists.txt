@@ -4,3 +4,5 @@ boresight_add_test(test_calibration_io SOURCES calibration_io_test.cc
   DEPS boresight_pipeline nlohmann_json::nlohmann_json LABELS core TIMEOUT 60)
 boresight_add_test(test_pipeline_end_to_end SOURCES end_to_end_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core TIMEOUT 180)
+boresight_add_test(test_pipeline_streaming SOURCES streaming_test.cc
+  DEPS boresight_pipeline boresight_sim LABELS core TIMEOUT 120)
