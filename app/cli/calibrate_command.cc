@@ -143,6 +143,20 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       run_peak = std::max(run_peak, t.peak_rss_bytes);
     }
     std::printf(" run %.0f MiB\n", run_peak / 1048576.0);
+    const LineCloudSummary& clouds = result.line_clouds;
+    std::printf("line clouds: %llu of %llu points kept, %.0f MiB",
+                static_cast<unsigned long long>(clouds.kept_points),
+                static_cast<unsigned long long>(clouds.raw_points), clouds.bytes / 1048576.0);
+    if (clouds.build_peak_bytes > 0) {
+      std::printf("; %.0f MiB at most while reading", clouds.build_peak_bytes / 1048576.0);
+    }
+    std::printf("\n");
+    if (clouds.late_points > 0) {
+      std::fprintf(stderr,
+                   "boresight calibrate: warning: %llu LiDAR points came more than %.0f s out of "
+                   "time order, after their line was finished, and were not used\n",
+                   static_cast<unsigned long long>(clouds.late_points), kStreamLineFinishLagS);
+    }
     std::cout << "wrote " << args->out << (args->report.empty() ? "" : " and " + args->report)
               << "\n";
     *exit_code = 0;

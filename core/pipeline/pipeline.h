@@ -207,6 +207,15 @@ struct StageTiming {
   std::uint64_t peak_rss_bytes = 0;
 };
 
+// What the line clouds kept (RunCalibration, CalibrateFlightFile).
+struct LineCloudSummary {
+  std::uint64_t raw_points = 0;        // LiDAR points inside the lines' time spans
+  std::uint64_t kept_points = 0;       // in the clouds: one per voxel, at most max_points per line
+  std::uint64_t bytes = 0;             // heap bytes of the clouds' points
+  std::uint64_t build_peak_bytes = 0;  // streaming: most the builder held while reading, bytes
+  std::uint64_t late_points = 0;       // streaming: dropped, came after their line was finished
+};
+
 struct CalibrationResult {
   bool usable = false;  // a calibration worth writing
   std::string message;  // why not, or the solver's verdict
@@ -219,6 +228,7 @@ struct CalibrationResult {
   std::vector<LinePairSeparation> line_pairs;
   std::vector<InputFile> inputs;
   std::vector<StageTiming> timings;
+  LineCloudSummary line_clouds;
   PipelineOptions options;
   std::string software_version;
 
@@ -249,10 +259,14 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
 // memory grows with the kept voxels, not with the raw points. Same results as LoadFlight +
 // RunCalibration with the same options (the same clouds, point counts and extrinsics), except
 // that OnLines comes after the LiDAR is read and load.max_points must be 0 (the point budget
-// needs the whole flight in memory; Error otherwise). Throws Error for bad files (as
+// needs the whole flight in memory; Error otherwise). A line is finished (thinned, its build
+// state freed) once the reader's batches are kStreamLineFinishLagS past its end; points that
+// come even later for it are dropped and counted in result.line_clouds.late_points (0 for
+// recordings in time order). Throws Error for bad files (as
 // LoadFlight) and Cancelled when the observer asks (polled at least every LiDAR batch).
 // Timings: "read trajectory", "segment lines", "build line clouds" (reading the LiDAR), then
 // RunCalibrationOnClouds's stages.
+constexpr double kStreamLineFinishLagS = 10.0;  // s
 CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
                                       const PipelineOptions& options, const LoadFlightOptions& load,
                                       const ManualAssociations& manual = {},

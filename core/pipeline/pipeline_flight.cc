@@ -103,9 +103,9 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
                                  const SegmentationResult& segmentation,
                                  const std::vector<FlightLine>& lines,
                                  const std::function<std::vector<LineCloud>()>& build_clouds,
-                                 std::vector<StageTiming>* timings, std::vector<InputFile> inputs,
-                                 const PipelineOptions& options, const ManualAssociations& manual,
-                                 StageMemoryObserver* observer) {
+                                 std::vector<StageTiming>* timings, LineCloudSummary* summary,
+                                 std::vector<InputFile> inputs, const PipelineOptions& options,
+                                 const ManualAssociations& manual, StageMemoryObserver* observer) {
   CalibrationResult result;
   if (lines.size() < 2) {
     observer->End();
@@ -120,10 +120,17 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
                      "least two are needed. Trajectory: " +
                      std::to_string(segmentation.record_count) + " records";
     result.timings = *timings;
+    result.line_clouds = *summary;
     observer->FillPeaks(&result.timings);
     return result;
   }
   const std::vector<LineCloud> clouds = build_clouds();
+  summary->raw_points = summary->kept_points = summary->bytes = 0;
+  for (const LineCloud& c : clouds) {
+    summary->raw_points += c.raw_point_count;
+    summary->kept_points += c.points.size();
+    summary->bytes += LineCloudBytes(c);
+  }
   observer->Start("detect planes");  // includes splitting the clouds by beam
   result =
       RunCalibrationOnClouds(clouds, manifest.initial_body_from_lidar, options, manual, observer);
@@ -132,6 +139,7 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
   result.inputs = std::move(inputs);
   result.flight_name = manifest.name;
   result.timings.insert(result.timings.begin(), timings->begin(), timings->end());
+  result.line_clouds = *summary;
   observer->FillPeaks(&result.timings);
   return result;
 }
@@ -202,6 +210,7 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
   }
   timings.push_back({"segment lines", SecondsSince(t0)});
   memory.OnLines(lines);
+  LineCloudSummary summary;
   return CalibrateLines(
       flight.manifest, segmentation, lines,
       [&]() {
@@ -211,7 +220,7 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
         timings.push_back({"build line clouds", SecondsSince(t1)});
         return clouds;
       },
-      &timings, std::move(inputs), options, manual, &memory);
+      &timings, &summary, std::move(inputs), options, manual, &memory);
 }
 
 CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
@@ -247,12 +256,21 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
   LineCloudBuilder builder(
       segmentation.lines, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
       flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
+  LineCloudSummary summary;
   StreamFlightPoints(
       flight.manifest, flight.trajectory, load,
-      [&builder](const LidarPoints& points) {
+      [&](const LidarPoints& points) {
         builder.Add(points.data(), points.data() + points.size());
+        summary.build_peak_bytes =
+            std::max<std::uint64_t>(summary.build_peak_bytes, builder.BytesUsed());
+        const auto earliest = std::min_element(points.begin(), points.end(),
+                                               [](const LidarPoint& a, const LidarPoint& b) {
+                                                 return a.time_gps_sow < b.time_gps_sow;
+                                               });
+        builder.FinishLinesBefore(earliest->time_gps_sow - kStreamLineFinishLagS);
       },
       &memory);
+  summary.late_points = builder.late_points();
   std::vector<LineCloud> all_clouds = builder.Finish();
   std::vector<LineCloud> clouds;  // of the lines with points, as RunCalibration keeps them
   std::vector<FlightLine> lines;
@@ -267,7 +285,7 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
   memory.OnLines(lines);
   return CalibrateLines(
       flight.manifest, segmentation, lines, [&clouds]() { return std::move(clouds); }, &timings,
-      std::move(inputs), options, manual, &memory);
+      &summary, std::move(inputs), options, manual, &memory);
 }
 
 }  // namespace boresight

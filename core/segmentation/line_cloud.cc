@@ -131,32 +131,34 @@ struct LineCloudBuilder::LineState {
 LineCloudBuilder::LineCloudBuilder(std::vector<FlightLine> lines, PoseAtTime local_from_body_at,
                                    const Rigid3d& initial_body_from_lidar,
                                    const LineCloudOptions& options)
-    : local_from_body_at_(std::move(local_from_body_at)),
+    : lines_(std::move(lines)),
+      local_from_body_at_(std::move(local_from_body_at)),
       initial_body_from_lidar_(initial_body_from_lidar),
       options_(options) {
   options_.Check();
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    Require(lines[i].begin_time_gps_sow <= lines[i].end_time_gps_sow,
-            "line clouds: flight line " + std::to_string(lines[i].id) + " ends before it begins");
-    Require(i == 0 || lines[i].begin_time_gps_sow > lines[i - 1].end_time_gps_sow,
+  for (std::size_t i = 0; i < lines_.size(); ++i) {
+    Require(lines_[i].begin_time_gps_sow <= lines_[i].end_time_gps_sow,
+            "line clouds: flight line " + std::to_string(lines_[i].id) + " ends before it begins");
+    Require(i == 0 || lines_[i].begin_time_gps_sow > lines_[i - 1].end_time_gps_sow,
             "line clouds: flight lines must be in time order without overlaps (line " +
-                std::to_string(lines[i].id) + ")");
+                std::to_string(lines_[i].id) + ")");
     auto state = std::make_unique<LineState>();
-    state->cloud.line = lines[i];
-    begin_times_.push_back(lines[i].begin_time_gps_sow);
-    lines_.push_back(std::move(state));
+    state->cloud.line = lines_[i];
+    begin_times_.push_back(lines_[i].begin_time_gps_sow);
+    states_.push_back(std::move(state));
   }
+  finished_.resize(lines_.size());
 }
 
 LineCloudBuilder::~LineCloudBuilder() = default;
 
 int LineCloudBuilder::LineOf(double t) {
   if (lines_.empty()) return -1;
-  if (lines_[last_line_]->cloud.line.Contains(t)) return last_line_;
+  if (lines_[last_line_].Contains(t)) return last_line_;
   const auto it = std::upper_bound(begin_times_.begin(), begin_times_.end(), t);
   if (it == begin_times_.begin()) return -1;
   const int k = static_cast<int>(it - begin_times_.begin()) - 1;
-  if (!lines_[k]->cloud.line.Contains(t)) return -1;
+  if (!lines_[k].Contains(t)) return -1;
   last_line_ = k;
   return k;
 }
@@ -168,11 +170,23 @@ void LineCloudBuilder::Add(const LidarPoint& point) {
     ++points_outside_lines_;
     return;
   }
-  AddToLine(*lines_[line], point);
+  if (states_[line] == nullptr) {
+    ++late_points_;
+    return;
+  }
+  AddToLine(*states_[line], point);
 }
 
 void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   for (const LidarPoint* p = begin; p != end; ++p) Add(*p);
+}
+
+void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
+  for (std::size_t i = 0; i < lines_.size() && lines_[i].end_time_gps_sow < time_gps_sow; ++i) {
+    if (states_[i] == nullptr) continue;
+    finished_[i] = FinishLine(*states_[i]);
+    states_[i].reset();
+  }
 }
 
 void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
@@ -220,54 +234,68 @@ void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
 
 std::size_t LineCloudBuilder::kept_points() const {
   std::size_t n = 0;
-  for (const auto& state : lines_) n += state->kept;
+  for (std::size_t i = 0; i < lines_.size(); ++i) {
+    n += states_[i] != nullptr ? states_[i]->kept : finished_[i].points.size();
+  }
   return n;
 }
 
 std::size_t LineCloudBuilder::BytesUsed() const {
   std::size_t bytes = 0;
-  for (const auto& state : lines_) bytes += state->Bytes();
+  for (std::size_t i = 0; i < lines_.size(); ++i) {
+    bytes += states_[i] != nullptr ? states_[i]->Bytes() : LineCloudBytes(finished_[i]);
+  }
   return bytes;
+}
+
+LineCloud LineCloudBuilder::FinishLine(LineState& state) const {
+  state.voxels.Clear();
+  const std::size_t n = state.kept;
+  // Time order: the arrival order when the points came in order, else sorted by (time, rank).
+  std::vector<std::uint32_t> by_time;
+  if (!state.in_order) {
+    by_time.resize(n);
+    for (std::size_t i = 0; i < n; ++i) by_time[i] = static_cast<std::uint32_t>(i);
+    std::sort(by_time.begin(), by_time.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const double ta = state.time(a), tb = state.time(b);
+      return ta < tb || (ta == tb && state.order[a] < state.order[b]);
+    });
+    std::vector<std::uint64_t>().swap(state.order);
+  }
+  // Even thinning in time order to options.max_points keeps the coverage.
+  const bool thin = options_.max_points > 0 && n > options_.max_points;
+  const std::size_t m = thin ? options_.max_points : n;
+  const double step = thin ? static_cast<double>(n) / options_.max_points : 1.0;
+  LineCloud cloud = std::move(state.cloud);
+  cloud.points.reserve(m);
+  std::size_t released = 0;  // chunks before this one are freed (in-order only)
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::size_t sorted = thin ? static_cast<std::size_t>(k * step) : k;
+    const std::size_t i = state.in_order ? sorted : by_time[sorted];
+    cloud.points.push_back(state.point(i));
+    for (; state.in_order && released < (i >> kChunkBits); ++released) {
+      state.chunks[released].Release();
+    }
+  }
+  for (auto& chunk : state.chunks) chunk.Release();
+  cloud.line.point_count = cloud.raw_point_count;
+  return cloud;
 }
 
 std::vector<LineCloud> LineCloudBuilder::Finish() {
   std::vector<LineCloud> clouds;
   clouds.reserve(lines_.size());
-  for (auto& state_ptr : lines_) {
-    LineState& state = *state_ptr;
-    state.voxels.Clear();
-    const std::size_t n = state.kept;
-    // Time order: the arrival order when the points came in order, else sorted by (time, rank).
-    std::vector<std::uint32_t> by_time;
-    if (!state.in_order) {
-      by_time.resize(n);
-      for (std::size_t i = 0; i < n; ++i) by_time[i] = static_cast<std::uint32_t>(i);
-      std::sort(by_time.begin(), by_time.end(), [&](std::uint32_t a, std::uint32_t b) {
-        const double ta = state.time(a), tb = state.time(b);
-        return ta < tb || (ta == tb && state.order[a] < state.order[b]);
-      });
-      std::vector<std::uint64_t>().swap(state.order);
+  for (std::size_t i = 0; i < lines_.size(); ++i) {
+    if (states_[i] != nullptr) {
+      clouds.push_back(FinishLine(*states_[i]));
+      states_[i].reset();
+    } else {
+      clouds.push_back(std::move(finished_[i]));
     }
-    // Even thinning in time order to options.max_points keeps the coverage.
-    const bool thin = options_.max_points > 0 && n > options_.max_points;
-    const std::size_t m = thin ? options_.max_points : n;
-    const double step = thin ? static_cast<double>(n) / options_.max_points : 1.0;
-    LineCloud cloud = std::move(state.cloud);
-    cloud.points.reserve(m);
-    std::size_t released = 0;  // chunks before this one are freed (in-order only)
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::size_t sorted = thin ? static_cast<std::size_t>(k * step) : k;
-      const std::size_t i = state.in_order ? sorted : by_time[sorted];
-      cloud.points.push_back(state.point(i));
-      for (; state.in_order && released < (i >> kChunkBits); ++released) {
-        state.chunks[released].Release();
-      }
-    }
-    state_ptr.reset();
-    cloud.line.point_count = cloud.raw_point_count;
-    clouds.push_back(std::move(cloud));
   }
   lines_.clear();
+  states_.clear();
+  finished_.clear();
   begin_times_.clear();
   last_line_ = 0;
   return clouds;

@@ -75,9 +75,17 @@ class LineCloudBuilder {
   void Add(const LidarPoint& point);
   void Add(const LidarPoint* begin, const LidarPoint* end);
 
+  // Finishes now the lines that end before `time_gps_sow`: their clouds are made as Finish()
+  // makes them (thinned) and their build state is freed, so a long flight holds one line's
+  // unthinned points at a time. A point that comes later for a finished line is dropped and
+  // counted (late_points()); the streamed recording must be in time order up to the lag the
+  // caller leaves between the points it has seen and `time_gps_sow`.
+  void FinishLinesBefore(double time_gps_sow);
+
   std::uint64_t points_added() const { return points_added_; }
   std::uint64_t points_outside_lines() const { return points_outside_lines_; }
-  std::size_t kept_points() const;  // over all lines, so far
+  std::uint64_t late_points() const { return late_points_; }  // for lines finished early
+  std::size_t kept_points() const;                            // over all lines, so far
   // Heap bytes held now: the kept points and the voxel indices (with their spare capacity).
   std::size_t BytesUsed() const;
 
@@ -90,15 +98,19 @@ class LineCloudBuilder {
   struct LineState;
   void AddToLine(LineState& state, const LidarPoint& point);
   int LineOf(double time_gps_sow);
+  LineCloud FinishLine(LineState& state) const;
 
-  std::vector<std::unique_ptr<LineState>> lines_;
-  std::vector<double> begin_times_;  // per line, for routing
+  std::vector<FlightLine> lines_;                   // for routing
+  std::vector<std::unique_ptr<LineState>> states_;  // per line; null once finished
+  std::vector<LineCloud> finished_;                 // per line, once finished early
+  std::vector<double> begin_times_;                 // per line, for routing
   PoseAtTime local_from_body_at_;
   Rigid3d initial_body_from_lidar_;
   LineCloudOptions options_;
   int last_line_ = 0;  // routing hint
   std::uint64_t points_added_ = 0;
   std::uint64_t points_outside_lines_ = 0;
+  std::uint64_t late_points_ = 0;
 };
 
 // Heap bytes of a cloud's points (capacity), bytes.

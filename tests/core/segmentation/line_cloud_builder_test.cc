@@ -149,6 +149,35 @@ TEST(LineCloudBuilder, MemoryGrowsWithKeptVoxelsNotWithRawPoints) {
   EXPECT_EQ(LineCloudBytes(long_cloud), long_cloud.points.capacity() * sizeof(PosedPoint));
 }
 
+TEST(LineCloudBuilder, LinesFinishedEarlyAreTheSameAndLatePointsAreCounted) {
+  const std::vector<FlightLine> lines = {Line(0, 0.5, 2.0), Line(1, 3.0, 4.5)};
+  const LidarPoints points = GroundHits(0.0, 5.0, 20000.0, 4);
+  LineCloudOptions options;
+  options.max_points = 3000;
+  LineCloudBuilder all_at_end(lines, Hover, Rigid3d(), options);
+  all_at_end.Add(points.data(), points.data() + points.size());
+  const std::vector<LineCloud> expected = all_at_end.Finish();
+
+  LineCloudBuilder early(lines, Hover, Rigid3d(), options);
+  std::size_t bytes_before = 0, bytes_after = 0;
+  for (std::size_t b = 0; b < points.size(); b += 1000) {
+    early.Add(points.data() + b, points.data() + std::min(points.size(), b + 1000));
+    if (points[b].time_gps_sow > 2.5 && bytes_before == 0) {
+      bytes_before = early.BytesUsed();
+      early.FinishLinesBefore(2.5);  // line 0 only
+      bytes_after = early.BytesUsed();
+    }
+  }
+  EXPECT_LT(bytes_after, bytes_before);  // the voxel index and the unthinned points are gone
+  EXPECT_EQ(early.late_points(), 0u);
+  LidarPoint late = points[20000];  // t = 1.0: line 0, already finished
+  early.Add(late);
+  EXPECT_EQ(early.late_points(), 1u);
+  const std::vector<LineCloud> clouds = early.Finish();
+  ASSERT_EQ(clouds.size(), 2u);
+  for (std::size_t l = 0; l < 2; ++l) ExpectSameCloud(clouds[l], expected[l]);
+}
+
 TEST(LineCloudBuilder, RejectsOverlappingOrUnsortedLines) {
   EXPECT_THROW(LineCloudBuilder({Line(0, 0.0, 2.0), Line(1, 1.5, 3.0)}, Hover, Rigid3d(),
                                 LineCloudOptions()),
