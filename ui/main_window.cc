@@ -225,6 +225,7 @@ void MainWindow::ConnectModel() {
                              model_->reference_extrinsics());
   });
   connect(model_, &FlightSessionModel::calibrationStarted, this, [this] {
+    calibration_running_ = true;
     convergence_chart_->Clear();
     tabs_->setCurrentWidget(convergence_chart_);
   });
@@ -286,10 +287,16 @@ void MainWindow::OnJobChanged() {
   cancel_action_->setEnabled(busy);
   cancel_button_->setVisible(busy);
   progress_bar_->setVisible(busy);
-  export_action_->setEnabled(model_->result() != nullptr && model_->result()->usable);
-  report_action_->setEnabled(model_->result() != nullptr);
+  const bool full_result = model_->result() != nullptr && !model_->result_is_summary();
+  export_action_->setEnabled(full_result && model_->result()->usable);
+  report_action_->setEnabled(full_result);
   save_session_action_->setEnabled(has_flight);
   tuning_panel_->SetBusy(busy);
+  if (!busy && calibration_running_) {
+    // Finished, cancelled or failed: the chart shows the run of the result in effect.
+    calibration_running_ = false;
+    ShowRestoredConvergence();
+  }
   switch (model_->job()) {
     case FlightSessionModel::Job::kNone:
       if (has_flight) {
@@ -322,12 +329,25 @@ void MainWindow::OnFlightLoaded() {
   } else {
     results_panel_->Clear();
   }
-  convergence_chart_->Clear();
+  ShowRestoredConvergence();
   shown_extrinsics_->setCurrentIndex(0);
   shown_extrinsics_->setEnabled(model_->result() != nullptr);
   if (model_->manifest_path() != model_->DemoManifestPath())
     AddRecentFlight(model_->manifest_path());
   OnJobChanged();
+}
+
+void MainWindow::ShowRestoredConvergence() {
+  convergence_chart_->Clear();
+  const CalibrationResult* result = model_->result();
+  if (result == nullptr) return;
+  if (model_->solver_trace() != nullptr) {
+    for (const SolverTraceEntry& e : *model_->solver_trace()) {
+      convergence_chart_->AddSolverIteration(e.outer_iteration, e.iteration);
+    }
+  }
+  for (const OuterIteration& round : result->history) convergence_chart_->AddOuterIteration(round);
+  convergence_chart_->FlushNow();
 }
 
 void MainWindow::OnCalibrationFinished() {
@@ -489,6 +509,11 @@ void MainWindow::ExportReportDialog() {
 void MainWindow::WriteReport(const QString& path) {
   const CalibrationResult* result = model_->result();
   if (result == nullptr) throw Error("there is no calibration to report: run one first");
+  if (model_->result_is_summary()) {
+    throw Error(
+        "this result was restored from a session file of an earlier version, which kept only a "
+        "summary; run the calibration again (Calibration > Run calibration), then export");
+  }
   std::vector<ReportFigure> figures;
   const int shown = shown_extrinsics_->currentIndex();
   const ColorMode mode = cloud_view_->color_mode();

@@ -72,6 +72,9 @@ class MainWindow : public QMainWindow {
   void OnJobChanged();
   void OnFlightLoaded();
   void OnCalibrationFinished();
+  // The convergence chart of the current result (its solver trace and rounds), e.g. after
+  // reopening a session or when a run was cancelled or failed.
+  void ShowRestoredConvergence();
   void ShowMessage(const QString& title, const QString& text, bool error);
   void AddRecentFlight(const QString& path);
   void RebuildRecentMenu();
@@ -103,6 +106,7 @@ class MainWindow : public QMainWindow {
   QPushButton* cancel_button_ = nullptr;
   QString last_message_;
   bool show_message_boxes_ = true;
+  bool calibration_running_ = false;
 };
 
 }  // namespace boresight::ui

@@ -21,6 +21,7 @@
 #include <memory>
 
 #include "core/pipeline/calibration_io.h"
+#include "core/util/atomic_file.h"
 #include "core/util/error.h"
 #include "tests/ui/gui_test_support.h"
 #include "ui/charts/convergence_chart.h"
@@ -56,6 +57,9 @@ PipelineOptions TestOptions() {
 }
 
 bool Idle(const FlightSessionModel* model) { return !model->busy(); }
+
+// The calibration YAML keeps 12 significant digits.
+double YamlTolerance(double value) { return 1e-11 * std::max(1.0, std::abs(value)); }
 
 // A screenshot of the real window from the X server (the VTK child window is not painted by
 // Qt, so QWidget::grab would miss it).
@@ -107,14 +111,15 @@ class StudioTest : public ::testing::Test {
 
   // Runs a calibration to its end; false (with the message shown to the user) when it failed
   // or timed out.
-  ::testing::AssertionResult RunCalibrationToEnd() {
+  ::testing::AssertionResult RunCalibrationToEnd(int timeout_ms = 120000) {
     bool finished = false;
     QObject guard;  // disconnects the lambda when this scope ends
     QObject::connect(model(), &FlightSessionModel::calibrationFinished, &guard,
                      [&] { finished = true; });
     model()->RunCalibration();
-    if (!WaitUntil([&] { return Idle(model()); }, 120000)) {
-      return ::testing::AssertionFailure() << "the calibration did not end within 120 s";
+    if (!WaitUntil([&] { return Idle(model()); }, timeout_ms)) {
+      return ::testing::AssertionFailure()
+             << "the calibration did not end within " << timeout_ms / 1000 << " s";
     }
     if (!finished) {
       return ::testing::AssertionFailure()
@@ -226,6 +231,21 @@ TEST_F(StudioTest, ClickingALineInTheChartSelectsItInThe3DView) {
 }
 
 TEST_F(StudioTest, ManualDecisionsChangeTheAssociation) {
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  // Default options: planes per beam group, as the calibration's first round finds them.
+  ASSERT_TRUE(model()->planes()->beam_split);
+  ASSERT_FALSE(model()->association().groups.empty()) << window_->last_message().toStdString();
+  // Manual decisions name planes of whole lines (so does the calibration then): the first one
+  // re-detects per whole line instead of applying to a beam group's plane.
+  model()->SelectPlane(model()->PlaneOfRef(model()->association().groups.front().members.front()));
+  window_->plane_panel()->ExcludeSelectedPlane();
+  EXPECT_TRUE(model()->manual().empty());
+  EXPECT_TRUE(window_->last_message().contains("whole flight lines"))
+      << window_->last_message().toStdString();
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  ASSERT_FALSE(model()->planes()->beam_split);
+  EXPECT_EQ(model()->planes()->beam_groups, 1);
+
   ASSERT_FALSE(model()->association().groups.empty()) << window_->last_message().toStdString();
   const PlaneGroup group = model()->association().groups.front();
   const int plane = model()->PlaneOfRef(group.members.front());
@@ -236,9 +256,17 @@ TEST_F(StudioTest, ManualDecisionsChangeTheAssociation) {
   EXPECT_EQ(model()->manual().excluded.size(), 1u);
   const auto& dropped = model()->association().dropped;
   EXPECT_NE(std::find(dropped.begin(), dropped.end(), group.members.front()), dropped.end());
+  // The same decision as the core's association with the same thresholds.
+  const AssociationResult core = AssociatePlanes(
+      model()->planes()->planes, model()->planes()->association_options, model()->manual());
+  EXPECT_EQ(core.groups.size(), model()->association().groups.size());
+
+  // Without manual decisions, back to beam groups.
   model()->ClearManualAssociations();
   EXPECT_TRUE(model()->manual().empty());
-  EXPECT_GE(model()->GroupOfPlane(plane), 0);
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  EXPECT_TRUE(model()->planes()->beam_split);
+  EXPECT_FALSE(model()->association().groups.empty());
 }
 
 TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
@@ -274,6 +302,82 @@ TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
     EXPECT_FALSE(panel->CellText(i, ResultsPanel::kVerdict).isEmpty());
   }
   std::printf("%s\n", result->BriefReport().c_str());
+}
+
+// "Detect planes" finds what the calibration's first round finds: the core's DetectRoundPlanes
+// (per beam group, first-round thresholds), mapped back to the flight lines for display.
+TEST_F(StudioTest, DetectPlanesIsTheCalibrationsFirstRound) {
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  ASSERT_TRUE(model()->manual().empty());
+  const PlaneSet* app = model()->planes();
+  if (app == nullptr || !app->beam_split) {
+    model()->RequestDetection();
+    ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+    app = model()->planes();
+  }
+  ASSERT_NE(app, nullptr);
+  const std::vector<LineCloud>& clouds = *model()->flight()->clouds;
+  const RoundPlanes core = DetectRoundPlanes(clouds, app->extrinsics, model()->options(), 0);
+  ASSERT_TRUE(core.beam_split);
+  EXPECT_TRUE(app->beam_split);
+  EXPECT_EQ(app->beam_groups, model()->options().beam_groups);
+  EXPECT_DOUBLE_EQ(
+      app->detection.distance_threshold_m,
+      model()->options().planes.distance_threshold_m * model()->options().initial_detection_factor);
+  EXPECT_EQ(app->flight_line_of, core.split.flight_line_of);
+  ASSERT_EQ(app->planes.size(), core.planes.size());
+  ASSERT_FALSE(core.planes.empty());
+  for (std::size_t p = 0; p < core.planes.size(); ++p) {
+    EXPECT_EQ(app->planes[p].line_id, core.planes[p].line_id) << p;
+    EXPECT_EQ(app->planes[p].plane_index, core.planes[p].plane_index) << p;
+    EXPECT_EQ(app->planes[p].point_indices, core.planes[p].point_indices) << p;
+    EXPECT_LT((app->planes[p].normal_in_local - core.planes[p].normal_in_local).norm(), 1e-12);
+    EXPECT_DOUBLE_EQ(app->planes[p].offset_m, core.planes[p].offset_m) << p;
+  }
+  ASSERT_EQ(model()->association().groups.size(), core.association.groups.size());
+  for (std::size_t g = 0; g < core.association.groups.size(); ++g) {
+    EXPECT_EQ(model()->association().groups[g].members, core.association.groups[g].members) << g;
+  }
+  // Sub-cloud points map back to their flight line's cloud (the 3D view marks those).
+  const BeamSplit& split = core.split;
+  for (std::size_t c = 0; c < split.clouds.size(); c += 3) {
+    const LineCloud* line = nullptr;
+    for (const LineCloud& l : clouds) {
+      if (l.line.id == split.flight_line_of[c]) line = &l;
+    }
+    ASSERT_NE(line, nullptr);
+    for (std::size_t i = 0; i < split.clouds[c].points.size(); i += 101) {
+      const PosedPoint& a = split.clouds[c].points[i];
+      const PosedPoint& b = line->points.at(app->source_index[c][i]);
+      EXPECT_EQ(a.point_in_lidar_m, b.point_in_lidar_m);
+      EXPECT_EQ(a.laser_id, b.laser_id);
+    }
+  }
+  int marked = 0;
+  for (int id : model()->display_cloud().plane_id) marked += id >= 0 ? 1 : 0;
+  EXPECT_GT(marked, 1000);
+  // A picked plane names its flight line, not the sub-cloud.
+  model()->SelectPlane(0);
+  EXPECT_EQ(model()->selected_line(), core.FlightLineOf(core.planes[0].line_id));
+  model()->SelectPlane(-1);
+  model()->SelectLine(-1);
+
+  // The run's first round detected and associated the same (same extrinsics and options).
+  if (model()->result() == nullptr) {
+    ASSERT_TRUE(RunCalibrationToEnd());
+  }
+  const CalibrationResult* result = model()->result();
+  ASSERT_FALSE(result->history.empty());
+  for (int i = 0; i < 6; ++i) ASSERT_EQ(result->initial[i], model()->extrinsics()[i]) << i;
+  EXPECT_EQ(result->history.front().planes_detected, core.planes.size());
+  EXPECT_EQ(result->history.front().groups, core.association.groups.size());
+  // The app's provenance record is the core's.
+  const std::vector<InputFile> inputs = FlightInputs(*model()->flight()->flight);
+  ASSERT_EQ(model()->flight()->inputs.size(), inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    EXPECT_EQ(model()->flight()->inputs[i].role, inputs[i].role);
+    EXPECT_EQ(model()->flight()->inputs[i].sha256, inputs[i].sha256);
+  }
 }
 
 TEST_F(StudioTest, CancelStopsARunWithinASecond) {
@@ -342,10 +446,27 @@ TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
   EXPECT_GE(text.count("<img"), 4);
 }
 
-TEST_F(StudioTest, SessionSavesAndReopens) {
+// Save, reopen in a new window: everything of the last result comes back, so exports work at
+// once and give the same files, and the panels and the chart show the same.
+TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   if (model()->result() == nullptr) {
     ASSERT_TRUE(RunCalibrationToEnd());
   }
+  const std::shared_ptr<const CalibrationResult> original = model()->shared_result();
+  ASSERT_NE(model()->solver_trace(), nullptr);
+  const std::size_t trace_size = model()->solver_trace()->size();
+  const int chart_points = window_->convergence_chart()->plotted_cost_points();
+  const int chart_rounds = window_->convergence_chart()->plotted_rounds();
+  EXPECT_EQ(chart_points, static_cast<int>(trace_size));
+  EXPECT_GT(chart_rounds, 0);
+  QStringList cells;
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < ResultsPanel::kColumnCount; ++c) {
+      cells << window_->results_panel()->CellText(i, c);
+    }
+  }
+  const QString details = window_->results_panel()->details_text();
+
   // Distinct values to find again.
   PipelineOptions options = model()->options();
   options.planes.distance_threshold_m = 0.081;
@@ -353,25 +474,38 @@ TEST_F(StudioTest, SessionSavesAndReopens) {
   Extrinsics extrinsics = model()->extrinsics();
   extrinsics.z_m += 0.03;
   model()->SetExtrinsics(extrinsics);
-  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
-  model()->RequestDetection();
-  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  ASSERT_TRUE(model()->planes()->beam_split);
   ASSERT_FALSE(model()->planes()->planes.empty());
-  const int plane = 0;
-  model()->ExcludePlane(plane);
-  const PlaneRef excluded = model()->RefOfPlane(plane);
-  const Extrinsics estimate = model()->result()->estimate;
+  model()->ExcludePlane(0);  // on beam groups: re-detects per whole line first (new values)
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  ASSERT_FALSE(model()->planes()->beam_split);
+  model()->ExcludePlane(0);
+  ASSERT_EQ(model()->manual().excluded.size(), 1u);
+  const PlaneRef excluded = model()->RefOfPlane(0);
 
   const QString path = WorkPath("saved.bsession.json");
   model()->SaveSession(path);
   const SessionFile file = ReadSessionFile(path);
   EXPECT_EQ(file.manifest_path, model()->manifest_path());
+  EXPECT_FALSE(file.result_is_summary);
+  // The file holds the whole result: the core's own report of it is the same, byte for byte.
+  ASSERT_NE(file.result, nullptr);
+  if (original->usable) {
+    EXPECT_EQ(CalibrationReportJson(*file.result), CalibrationReportJson(*original));
+    EXPECT_EQ(CalibrationToYaml(*file.result), CalibrationToYaml(*original));
+  }
+  EXPECT_EQ(file.result->BriefReport(), original->BriefReport());
+  ASSERT_NE(file.trace, nullptr);
+  EXPECT_EQ(file.trace->size(), trace_size);
+  // Writing it again gives the same file.
+  EXPECT_EQ(SessionToJson(file), ReadWholeFile(path.toStdString()));
 
   // Reopen in a fresh window, as a user would after a restart.
   MainWindow reopened;
   reopened.SetShowMessageBoxes(false);
   reopened.model()->SetDemoSimulation(SmallDemo(), "test-demo");
   reopened.model()->SetOptions(TestOptions());
+  reopened.resize(1270, 980);
   reopened.show();
   reopened.OpenPath(path);
   FlightSessionModel* m = reopened.model();
@@ -383,14 +517,128 @@ TEST_F(StudioTest, SessionSavesAndReopens) {
   EXPECT_NEAR(m->extrinsics().z_m, extrinsics.z_m, 1e-12);
   ASSERT_EQ(m->manual().excluded.size(), 1u);
   EXPECT_EQ(m->manual().excluded.front(), excluded);
+  EXPECT_FALSE(m->planes()->beam_split);  // manual decisions: whole lines
   const int reopened_plane = m->PlaneOfRef(excluded);
   EXPECT_GE(reopened_plane, 0);
   EXPECT_EQ(m->GroupOfPlane(reopened_plane), -1);
   ASSERT_NE(m->result(), nullptr);
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(m->result()->estimate[i], estimate[i], 1e-9);
-  EXPECT_EQ(reopened.results_panel()->CellText(0, ResultsPanel::kEstimate),
-            FormatParameter(0, estimate[0]));
-  model()->ClearManualAssociations();
+  EXPECT_FALSE(m->result_is_summary());
+
+  // The results panel and the convergence chart show the same as before saving.
+  QStringList reopened_cells;
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < ResultsPanel::kColumnCount; ++c) {
+      reopened_cells << reopened.results_panel()->CellText(i, c);
+    }
+  }
+  EXPECT_EQ(reopened_cells, cells);
+  EXPECT_EQ(reopened.results_panel()->details_text(), details);
+  EXPECT_EQ(reopened.convergence_chart()->plotted_cost_points(), chart_points);
+  EXPECT_EQ(reopened.convergence_chart()->plotted_rounds(), chart_rounds);
+
+  // Export at once, without a new run; the core reader finds every value of the run.
+  const QString yaml = WorkPath("reopened_calibration.yaml");
+  QFile::remove(yaml);
+  if (original->usable) {
+    m->ExportCalibration(yaml);
+    const CalibrationFile read = ReadCalibrationYaml(yaml.toStdString());
+    const std::array<double, 6> sigma = original->solve.Sigma();
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(read.body_from_lidar[i], original->estimate[i],
+                  YamlTolerance(original->estimate[i]))
+          << i;
+      EXPECT_NEAR(read.initial_body_from_lidar[i], original->initial[i],
+                  YamlTolerance(original->initial[i]))
+          << i;
+      if (std::isfinite(sigma[i])) {
+        EXPECT_NEAR(read.sigma[i], sigma[i], YamlTolerance(sigma[i])) << i;
+      } else {
+        EXPECT_FALSE(std::isfinite(read.sigma[i])) << i;
+      }
+      EXPECT_EQ(read.determined[i], original->solve.observability.parameters[i].determined) << i;
+      EXPECT_EQ(read.fixed[i], original->options.solver.fixed[i]) << i;
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_NEAR(read.correlation(i, j), original->solve.correlation(i, j),
+                    YamlTolerance(original->solve.correlation(i, j)))
+            << i << "," << j;
+      }
+    }
+    EXPECT_EQ(read.flight_name, original->flight_name);
+    EXPECT_EQ(read.software_version, original->software_version);
+    EXPECT_EQ(PipelineOptionsToYaml(read.options), PipelineOptionsToYaml(original->options));
+    ASSERT_EQ(read.inputs.size(), original->inputs.size());
+    for (std::size_t i = 0; i < read.inputs.size(); ++i) {
+      EXPECT_EQ(read.inputs[i].sha256, original->inputs[i].sha256);
+      EXPECT_EQ(read.inputs[i].size_bytes, original->inputs[i].size_bytes);
+    }
+    EXPECT_EQ(ReadWholeFile(yaml.toStdString()), CalibrationToYaml(*original));
+  } else {
+    EXPECT_THROW(m->ExportCalibration(yaml), Error);
+  }
+  const QString report = WorkPath("reopened_report.html");
+  reopened.WriteReport(report);
+  EXPECT_TRUE(QFile::exists(report));
+  model()->ResetExtrinsics();
+  model()->SetOptions(TestOptions());
+  model()->ClearManualAssociations();  // detects again, per beam group, with these
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  EXPECT_TRUE(model()->planes()->beam_split);
+}
+
+// A session of the previous schema (version 1: a summary of the result) still opens; it says
+// that exports need a new run and is not rewritten as if it were a full result.
+TEST(SessionFileTest, VersionOneSummaryStillOpens) {
+  const std::string v1 = R"({"format": "boresight-session", "version": 1,
+    "manifest": "/flights/demo/flight.yaml",
+    "options": {"planes.distance_threshold_m": "0.07"},
+    "initial_extrinsics": {"roll_deg": 90, "pitch_deg": 0, "yaw_deg": 90,
+                           "x_m": 0.05, "y_m": 0.02, "z_m": 0.12},
+    "manual_associations": {"groups": [], "excluded": [{"line": 2, "plane": 0}], "splits": []},
+    "last_result": {"usable": true, "message": "converged",
+      "initial": {"roll_deg": 90, "pitch_deg": 0, "yaw_deg": 90, "x_m": 0.05, "y_m": 0.02,
+                  "z_m": 0.12},
+      "estimate": {"roll_deg": 90.1, "pitch_deg": 0.2, "yaw_deg": 90.3, "x_m": 0.06,
+                   "y_m": 0.03, "z_m": 0.1},
+      "sigma": {"roll_deg": 0.004, "pitch_deg": 0.003, "yaw_deg": 0.006, "x_m": 0.002,
+                "y_m": 0.001, "z_m": -1},
+      "determined": {"roll_deg": true, "pitch_deg": true, "yaw_deg": true, "x_m": true,
+                     "y_m": true, "z_m": false},
+      "advice": {"roll_deg": "", "pitch_deg": "", "yaw_deg": "", "x_m": "", "y_m": "",
+                 "z_m": "fly a second height"},
+      "rms_before_m": 0.05, "rms_after_m": 0.02, "sigma0_m": 0.02, "points": 1234,
+      "groups": 12}})";
+  const SessionFile session = SessionFromJson(v1, "old.bsession.json");
+  EXPECT_TRUE(session.result_is_summary);
+  ASSERT_NE(session.result, nullptr);
+  EXPECT_DOUBLE_EQ(session.result->estimate.yaw_deg, 90.3);
+  EXPECT_FALSE(std::isfinite(session.result->solve.Sigma()[5]));
+  EXPECT_FALSE(session.result->solve.observability.parameters[5].determined);
+  EXPECT_EQ(session.manual.excluded.size(), 1u);
+  EXPECT_EQ(session.trace, nullptr);
+  // Saved again, it keeps the settings but not the summary as a result.
+  const SessionFile again = SessionFromJson(SessionToJson(session), "again.bsession.json");
+  EXPECT_EQ(again.result, nullptr);
+  EXPECT_DOUBLE_EQ(again.initial.z_m, 0.12);
+
+  // Newer versions and broken full results are refused with the file and key named.
+  try {
+    SessionFromJson(R"({"format": "boresight-session", "version": 99, "manifest": "x"})",
+                    "new.bsession.json");
+    ADD_FAILURE() << "version 99 was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("new.bsession.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("99"), std::string::npos) << e.what();
+  }
+  try {
+    SessionFromJson(R"({"format": "boresight-session", "version": 2, "manifest": "x",
+      "options": {}, "initial_extrinsics": {"roll_deg": 0, "pitch_deg": 0, "yaw_deg": 0,
+      "x_m": 0, "y_m": 0, "z_m": 0}, "last_result": {"usable": true}})",
+                    "cut.bsession.json");
+    ADD_FAILURE() << "a cut result was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.bsession.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("last_result.message"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(StudioTest, BadFilesGiveMessagesNotCrashes) {
@@ -425,8 +673,24 @@ TEST_F(StudioTest, BadFilesGiveMessagesNotCrashes) {
 
 // PNGs of the main states for CI artifacts (in the test's working folder), each checked not
 // to be blank.
+// With BORESIGHT_README_SCREENSHOTS set in the environment, planes and calibration use the
+// default pipeline options, as a user's run would (the README's captures; 30-60 s more).
 TEST_F(StudioTest, ScreenshotsOfTheMainStatesAreNotBlank) {
-  ASSERT_TRUE(RunCalibrationToEnd());  // a full convergence chart
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  if (qEnvironmentVariableIsSet("BORESIGHT_README_SCREENSHOTS")) {
+    model()->SetOptions(PipelineOptions());
+    model()->ResetExtrinsics();
+    model()->RequestDetection();
+    ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+    ASSERT_TRUE(RunCalibrationToEnd(600000));
+    std::printf("%s\n", model()->result()->BriefReport().c_str());
+    for (const StageTiming& t : model()->result()->timings) {
+      std::printf("  %s: %.1f s\n", t.stage.c_str(), t.seconds);
+    }
+  } else if (model()->result() == nullptr) {
+    ASSERT_TRUE(RunCalibrationToEnd());  // a full convergence chart
+  }
+  ASSERT_GT(window_->convergence_chart()->plotted_cost_points(), 0);
   struct State {
     const char* file;
     std::function<void()> enter;

@@ -24,6 +24,7 @@ void RegisterMetaTypes() {
   qRegisterMetaType<std::shared_ptr<const LoadedFlight>>();
   qRegisterMetaType<std::shared_ptr<const PlaneSet>>();
   qRegisterMetaType<std::shared_ptr<const CalibrationResult>>();
+  qRegisterMetaType<std::shared_ptr<const SolverTrace>>();
   qRegisterMetaType<SolverIteration>();
   qRegisterMetaType<OuterIteration>();
   qRegisterMetaType<LoadRequest>();
@@ -173,6 +174,9 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
   association_ = AssociationResult();
   manual_ = ManualAssociations();
   result_.reset();
+  trace_.reset();
+  result_is_summary_ = false;
+  whole_lines_ = false;
   selected_line_ = selected_plane_ = -1;
   picked_planes_.clear();
   extrinsics_ = flight_->manifest_extrinsics;
@@ -182,6 +186,8 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
     extrinsics_ = session->initial;
     manual_ = session->manual;
     result_ = session->result;
+    trace_ = session->trace;
+    result_is_summary_ = session->result_is_summary;
   }
   FinishJob();
   RebuildDisplay(/*reset_camera=*/true);
@@ -191,6 +197,12 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
   emit planesChanged();
   emit selectionChanged();
   if (result_) emit calibrationFinished();
+  if (result_ && result_is_summary_) {
+    emit notice(
+        tr("This session was saved by an earlier boresight-studio, which kept only a summary "
+           "of the last calibration: the results panel shows it, but exporting the "
+           "calibration or a report needs a new run (Calibration > Run calibration)."));
+  }
   RequestDetection();
 }
 
@@ -298,8 +310,12 @@ void FlightSessionModel::RefreshPlaneAttributes() {
   }
   for (std::size_t p = 0; p < planes_->planes.size(); ++p) {
     const DetectedPlane& plane = planes_->planes[p];
-    const auto it = cloud_of_line.find(plane.line_id);
+    const auto it = cloud_of_line.find(planes_->FlightLineOf(plane.line_id));
     if (it == cloud_of_line.end()) continue;
+    // Per beam group: the plane's indices are into its sub-cloud.
+    const std::vector<std::uint32_t>* source =
+        planes_->beam_split ? &planes_->source_index.at(static_cast<std::size_t>(plane.line_id))
+                            : nullptr;
     const std::size_t c = it->second;
     const std::size_t stride = display_stride_[c];
     const std::size_t begin = display_line_begin_[c];
@@ -308,6 +324,7 @@ void FlightSessionModel::RefreshPlaneAttributes() {
     // Plane points may be a sparse subset of the cloud (voxel downsampling before RANSAC): each
     // marks the displayed point that stands for its stretch of `stride` cloud points.
     for (std::uint32_t index : plane.point_indices) {
+      if (source != nullptr) index = (*source)[index];
       const std::size_t d = begin + index / stride;
       if (d >= end) continue;
       display_.plane_id[d] = static_cast<int>(p);
@@ -372,7 +389,7 @@ void FlightSessionModel::SelectPlane(int plane, bool add) {
     picked_planes_ = {plane};
   }
   selected_plane_ = plane;
-  if (plane >= 0) selected_line_ = planes_->planes[plane].line_id;
+  if (plane >= 0) selected_line_ = planes_->FlightLineOf(planes_->planes[plane].line_id);
   emit selectionChanged();
 }
 
@@ -426,6 +443,7 @@ void FlightSessionModel::RequestDetection() {
   request.extrinsics = extrinsics_;
   request.options = options_;
   request.manual = manual_;
+  request.whole_lines = whole_lines_;
   request.job = StartJob(Job::kDetecting);
   QMetaObject::invokeMethod(worker_, "Detect", Qt::QueuedConnection,
                             Q_ARG(boresight::ui::DetectRequest, request));
@@ -461,7 +479,8 @@ void FlightSessionModel::OnDetected(int job, std::shared_ptr<const PlaneSet> pla
 void FlightSessionModel::Reassociate() {
   if (!planes_) return;
   try {
-    association_ = AssociatePlanes(planes_->planes, options_.association, manual_);
+    // With the thresholds the detection's round uses (the calibration's first round).
+    association_ = AssociatePlanes(planes_->planes, planes_->association_options, manual_);
   } catch (const Error& e) {
     emit errorOccurred(tr("Manual association"),
                        tr("%1\nThe last change was undone.").arg(QString::fromUtf8(e.what())));
@@ -472,8 +491,23 @@ void FlightSessionModel::Reassociate() {
   emit displayChanged(false);
 }
 
+bool FlightSessionModel::EnsureWholeLinePlanes() {
+  if (!planes_ || !planes_->beam_split) return true;
+  whole_lines_ = true;
+  selected_plane_ = -1;
+  picked_planes_.clear();
+  emit selectionChanged();
+  emit notice(
+      tr("Manual plane decisions name planes of whole flight lines: once there are any, the "
+         "calibration detects planes per whole line instead of per beam group. The planes are "
+         "being detected again per whole line; pick them again when that has finished."));
+  RequestDetection();
+  return false;
+}
+
 void FlightSessionModel::AddPlaneToGroup(int plane, int group) {
   if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return;
+  if (!EnsureWholeLinePlanes()) return;
   const PlaneRef ref = RefOfPlane(plane);
   const ManualAssociations before = manual_;
   // Leave any manual group it was in, and any exclusion.
@@ -503,6 +537,7 @@ void FlightSessionModel::AddPlaneToGroup(int plane, int group) {
 
 void FlightSessionModel::GroupPlanes(const std::vector<int>& planes) {
   if (!planes_ || planes.size() < 2) return;
+  if (!EnsureWholeLinePlanes()) return;
   std::vector<PlaneRef> refs;
   for (int p : planes) {
     if (p >= 0 && p < static_cast<int>(planes_->planes.size())) refs.push_back(RefOfPlane(p));
@@ -522,6 +557,7 @@ void FlightSessionModel::GroupPlanes(const std::vector<int>& planes) {
 }
 
 void FlightSessionModel::SplitGroup(int group) {
+  if (!EnsureWholeLinePlanes()) return;
   for (const PlaneGroup& g : association_.groups) {
     if (g.id != group) continue;
     // Remove manual groups holding these planes, and keep them apart from now on.
@@ -542,6 +578,7 @@ void FlightSessionModel::SplitGroup(int group) {
 
 void FlightSessionModel::ExcludePlane(int plane) {
   if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return;
+  if (!EnsureWholeLinePlanes()) return;
   const PlaneRef ref = RefOfPlane(plane);
   for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
   manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
@@ -555,6 +592,12 @@ void FlightSessionModel::ExcludePlane(int plane) {
 
 void FlightSessionModel::ClearManualAssociations() {
   manual_ = ManualAssociations();
+  if (whole_lines_ || (planes_ && !planes_->beam_split && options_.beam_groups > 1)) {
+    // Without manual decisions the calibration detects per beam group again: show that.
+    whole_lines_ = false;
+    RequestDetection();
+    return;
+  }
   Reassociate();
 }
 
@@ -591,6 +634,7 @@ void FlightSessionModel::RunCalibration() {
   request.manual = manual_;
   request.flight_name = flight_->name;
   request.inputs = flight_->inputs;
+  request.load_timings = flight_->timings;
   for (const LineCloud& c : *flight_->clouds) request.lines.push_back(c.line);
   request.job = StartJob(Job::kCalibrating);
   emit calibrationStarted();
@@ -598,10 +642,13 @@ void FlightSessionModel::RunCalibration() {
                             Q_ARG(boresight::ui::CalibrateRequest, request));
 }
 
-void FlightSessionModel::OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result) {
+void FlightSessionModel::OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result,
+                                      std::shared_ptr<const SolverTrace> trace) {
   OnWorkerStopped(job);
   if (!IsCurrent(job)) return;
   result_ = std::move(result);
+  trace_ = std::move(trace);
+  result_is_summary_ = false;
   FinishJob();
   emit calibrationFinished();
   if (!result_->usable) {
@@ -644,6 +691,8 @@ void FlightSessionModel::SaveSession(const QString& path) const {
   session.initial = extrinsics_;
   session.manual = manual_;
   session.result = result_;
+  session.trace = trace_;
+  session.result_is_summary = result_is_summary_;
   WriteSessionFile(path, session);
 }
 
@@ -683,10 +732,10 @@ void FlightSessionModel::ExportCalibration(const QString& path) const {
     throw Error("the last calibration is not usable, so no calibration file is written: " +
                 result_->message);
   }
-  if (result_->solve.iterations.empty() && result_->history.empty()) {
+  if (result_is_summary_) {
     throw Error(
-        "this result was restored from a session file and lacks the detail the "
-        "calibration file needs; run the calibration again, then export");
+        "this result was restored from a session file of an earlier version, which kept only a "
+        "summary; run the calibration again (Calibration > Run calibration), then export");
   }
   WriteCalibrationYaml(*result_, path.toStdString());
 }

@@ -79,6 +79,10 @@ class FlightSessionModel : public QObject {
   const ManualAssociations& manual() const { return manual_; }
   const CalibrationResult* result() const { return result_.get(); }
   std::shared_ptr<const CalibrationResult> shared_result() const { return result_; }
+  // Every solver iteration of the run that gave result() (null when unknown).
+  const SolverTrace* solver_trace() const { return trace_.get(); }
+  // The result came from a version 1 session file: a summary, nothing to export from.
+  bool result_is_summary() const { return result_is_summary_; }
 
   // --- display -----------------------------------------------------------------------------
   void SetMaxDisplayPoints(std::size_t max_points);
@@ -104,8 +108,12 @@ class FlightSessionModel : public QObject {
   PlaneRef RefOfPlane(int plane) const;
   int PlaneOfRef(const PlaneRef& ref) const;  // -1 when absent
 
+  // Detects and associates planes as the calibration's first round does (DetectRoundPlanes):
+  // per (line, beam group) without manual decisions, per whole line with them.
   void RequestDetection();
-  // Manual decisions (applied at once to the association, saved with the session).
+  // Manual decisions (applied at once to the association, saved with the session). They name
+  // planes of whole lines: on planes detected per beam group, the first decision re-detects
+  // per whole line instead (with a notice) and is not applied.
   void AddPlaneToGroup(int plane, int group);  // group -1: start a new manual group
   void GroupPlanes(const std::vector<int>& planes);
   void SplitGroup(int group);
@@ -150,7 +158,10 @@ class FlightSessionModel : public QObject {
   bool IsCurrent(int job) const { return job == job_id_ && job_ != Job::kNone; }
   void OnLoaded(int job, std::shared_ptr<const LoadedFlight> flight);
   void OnDetected(int job, std::shared_ptr<const PlaneSet> planes);
-  void OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result);
+  void OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result,
+                    std::shared_ptr<const SolverTrace> trace);
+  // True when the planes are per whole line; else starts a whole-line detection.
+  bool EnsureWholeLinePlanes();
   void OnFailed(int job, const QString& what, const QString& message);
   void OnCancelled(int job, const QString& what);
   void OnWorkerStopped(int job);
@@ -180,6 +191,9 @@ class FlightSessionModel : public QObject {
   AssociationResult association_;  // of planes_, with manual_ applied
   ManualAssociations manual_;
   std::shared_ptr<const CalibrationResult> result_;
+  std::shared_ptr<const SolverTrace> trace_;
+  bool result_is_summary_ = false;
+  bool whole_lines_ = false;  // detect per whole line (the user is picking planes)
   std::unique_ptr<SessionFile> pending_session_;
 
   std::size_t max_display_points_ = 300000;

@@ -2,7 +2,7 @@
 // The session file (.bsession.json): everything needed to come back to a calibration.
 //
 //   {
-//     "format": "boresight-session", "version": 1,
+//     "format": "boresight-session", "version": 2,
 //     "manifest": "/abs/path/flight.yaml",          flight manifest the session works on
 //     "options": { "planes.distance_threshold_m": "0.07", ... },
 //                                                  every PipelineOptionKeys() key, as text
@@ -12,12 +12,21 @@
 //        "groups":   [ [ {"line": 0, "plane": 3}, {"line": 1, "plane": 2} ], ... ],
 //        "excluded": [ {"line": 2, "plane": 0} ],
 //        "splits":   [ [ {"line": 0, "plane": 1}, {"line": 1, "plane": 4} ] ] },
-//     "last_result": { "usable": true, "message": "...",
-//                      "initial": {six values}, "estimate": {six values},
-//                      "sigma": {six values}, "determined": {six booleans},
-//                      "advice": {six sentences}, "rms_before_m": 0.03, "rms_after_m": 0.01,
-//                      "sigma0_m": 0.01, "points": 1234, "groups": 12 }   (optional)
+//     "last_result": {                             optional: the whole CalibrationResult
+//        "usable", "message", "flight_name", "software_version", "initial", "estimate",
+//        "solve": { every SolverResult field: iterations of the last round, planes,
+//                   covariance and correlation (6 rows of 6), observability, residuals },
+//        "history": [ OuterIteration ... ], "lines": [ FlightLine ... ],
+//        "line_pairs": [...], "inputs": [...], "timings": [...],
+//        "options": { the run's options, as "options" above } },
+//     "solver_trace": [ {"round": 0, "iteration": {SolverIteration}}, ... ]
+//                                                  every solver iteration of the last run
 //   }
+//
+// Numbers that JSON cannot hold are strings: "inf", "-inf", "nan". Doubles are written in
+// their shortest exact form, so a reopened result exports the same files as the run did.
+// Version 1 files (a summary of the last result only) still open; `result_is_summary` then
+// tells the caller that exports need a new run.
 //
 // Plane references are (flight line, plane index) as the detection numbers them; detection is
 // deterministic, so they hold for the same options and extrinsics. Written atomically.
@@ -27,15 +36,20 @@
 #include <string>
 
 #include "core/pipeline/pipeline.h"
+#include "ui/model/session_types.h"
 
 namespace boresight::ui {
+
+constexpr int kSessionVersion = 2;
 
 struct SessionFile {
   QString manifest_path;
   PipelineOptions options;
   Extrinsics initial;
   ManualAssociations manual;
-  std::shared_ptr<const CalibrationResult> result;  // null when none; a summary on reading
+  std::shared_ptr<const CalibrationResult> result;  // null when none
+  std::shared_ptr<const SolverTrace> trace;         // null when none
+  bool result_is_summary = false;  // read from a version 1 file: no detail to export from
 };
 
 std::string SessionToJson(const SessionFile& session);

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <QMetaType>
 #include <QString>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,20 +36,45 @@ struct LoadedFlight {
   SegmentationResult segmentation;
   std::shared_ptr<const std::vector<LineCloud>> clouds;
   TrajectorySamples trajectory;
-  std::vector<InputFile> inputs;  // the flight's files with their checksums
-  std::size_t raw_points = 0;     // LiDAR points in the flight
-  double seconds = 0.0;           // wall time of the load, s
+  std::vector<InputFile> inputs;     // the flight's files with their checksums (FlightInputs)
+  std::vector<StageTiming> timings;  // segmentation and line clouds, s
+  std::size_t raw_points = 0;        // LiDAR points in the flight
+  double seconds = 0.0;              // wall time of the load, s
 };
 
-// Planes detected with some extrinsics and associated across lines.
+// Planes detected with some extrinsics and associated across lines, as the calibration's
+// first round finds them (DetectRoundPlanes): per (line, beam group) unless manual decisions
+// exist, with the first round's scaled thresholds.
 struct PlaneSet {
   Extrinsics extrinsics;  // the extrinsics the lines were georeferenced with
+  // Per beam group (planes' line_id is then a sub-cloud id) or per whole line.
+  bool beam_split = false;
+  int beam_groups = 1;
+  std::vector<int> flight_line_of;  // per sub-cloud id: its flight line (beam_split only)
+  std::vector<int> beam_group_of;   // per sub-cloud id: its beam group (beam_split only)
+  // Per sub-cloud, per point: its index in the flight line's cloud (beam_split only).
+  std::vector<std::vector<std::uint32_t>> source_index;
+  PlaneDetectionOptions detection;         // as used (first-round scaled thresholds)
+  AssociationOptions association_options;  // as used
   std::vector<PlaneDetectionResult> detections;
   std::vector<DetectedPlane> planes;  // AllPlanes(detections)
   AssociationResult association;
   std::string note;  // set when the manual associations could not be applied
   double seconds = 0.0;
+
+  // The flight line a plane's line_id belongs to.
+  int FlightLineOf(int cloud_id) const {
+    return beam_split ? flight_line_of.at(static_cast<std::size_t>(cloud_id)) : cloud_id;
+  }
 };
+
+// Every solver iteration of a run in order, with its outer round (CalibrationResult keeps the
+// last round's only); the convergence chart is drawn from it.
+struct SolverTraceEntry {
+  int outer_iteration = 0;
+  SolverIteration iteration;
+};
+using SolverTrace = std::vector<SolverTraceEntry>;
 
 }  // namespace boresight::ui
 
@@ -57,3 +83,4 @@ Q_DECLARE_METATYPE(std::shared_ptr<const boresight::ui::PlaneSet>)
 Q_DECLARE_METATYPE(boresight::SolverIteration)
 Q_DECLARE_METATYPE(boresight::OuterIteration)
 Q_DECLARE_METATYPE(std::shared_ptr<const boresight::CalibrationResult>)
+Q_DECLARE_METATYPE(std::shared_ptr<const boresight::ui::SolverTrace>)

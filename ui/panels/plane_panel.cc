@@ -81,10 +81,21 @@ void PlanePanel::Refresh() {
     return;
   }
   const AssociationResult& association = model_->association();
-  summary_->setText(tr("%1 planes in %2 lines, %3 association groups, %4 planes in no group; "
-                       "%5 manual groups, %6 excluded, %7 splits.")
+  std::set<int> flight_lines;
+  for (const PlaneDetectionResult& d : planes->detections) {
+    flight_lines.insert(planes->FlightLineOf(d.line_id));
+  }
+  const QString how = planes->beam_split
+                          ? tr("detected per beam group (%1 groups of adjacent beams per line)")
+                                .arg(planes->beam_groups)
+                          : tr("detected per whole line");
+  summary_->setText(tr("%1 planes in %2 lines, %3 as the calibration's first round "
+                       "(distance threshold %4 cm); %5 association groups, %6 planes in no "
+                       "group; %7 manual groups, %8 excluded, %9 splits.")
                         .arg(planes->planes.size())
-                        .arg(planes->detections.size())
+                        .arg(flight_lines.size())
+                        .arg(how)
+                        .arg(planes->detection.distance_threshold_m * 100, 0, 'f', 1)
                         .arg(association.groups.size())
                         .arg(association.dropped.size())
                         .arg(model_->manual().groups.size())
@@ -101,7 +112,7 @@ void PlanePanel::Refresh() {
       const int p = model_->PlaneOfRef(ref);
       if (p < 0) continue;
       const DetectedPlane& plane = planes->planes[p];
-      lines.insert(ref.line_id);
+      lines.insert(planes->FlightLineOf(ref.line_id));
       points += plane.point_indices.size();
       // Normals may point either way: align to the first before averaging.
       const double sign = normal.dot(plane.normal_in_local) < 0 ? -1.0 : 1.0;
@@ -138,9 +149,14 @@ void PlanePanel::RefreshSelection() {
   if (planes != nullptr && plane >= 0) {
     const DetectedPlane& p = planes->planes[plane];
     const int group = model_->GroupOfPlane(plane);
-    selection_->setText(tr("Picked: plane %1 of line %2, %3 points, RMS %4 cm, %5.")
+    const QString where =
+        planes->beam_split ? tr("line %1, beam group %2")
+                                 .arg(planes->FlightLineOf(p.line_id))
+                                 .arg(planes->beam_group_of.at(static_cast<std::size_t>(p.line_id)))
+                           : tr("line %1").arg(p.line_id);
+    selection_->setText(tr("Picked: plane %1 of %2, %3 points, RMS %4 cm, %5.")
                             .arg(p.plane_index)
-                            .arg(p.line_id)
+                            .arg(where)
                             .arg(p.point_indices.size())
                             .arg(p.rms_m * 100, 0, 'f', 2)
                             .arg(group >= 0 ? tr("in group %1").arg(group) : tr("in no group")));

@@ -155,4 +155,6 @@ QString ResultsPanel::CellText(int row, int column) const {
 
 QString ResultsPanel::summary_text() const { return headline_->text(); }
 
+QString ResultsPanel::details_text() const { return details_->toPlainText(); }
+
 }  // namespace boresight::ui

@@ -24,6 +24,7 @@ class ResultsPanel : public QWidget {
   // Text of a table cell (tests): row = parameter roll..z, column = kColumn*.
   QString CellText(int row, int column) const;
   QString summary_text() const;
+  QString details_text() const;  // the quality figures and advice, as plain text
 
   enum Column { kName, kInitial, kEstimate, kSigma, kChange, kVerdict, kColumnCount };
 

@@ -31,11 +31,13 @@ class SignalProgress : public CalibrationObserver {
   }
   bool IsCancelRequested() const override { return cancel_->load(); }
   void OnSolverIteration(int outer_iteration, const SolverIteration& iteration) override {
+    trace_.push_back({outer_iteration, iteration});
     emit worker_->solverIteration(job_, outer_iteration, iteration);
   }
   void OnOuterIteration(const OuterIteration& iteration) override {
     emit worker_->outerIteration(job_, iteration);
   }
+  SolverTrace TakeTrace() { return std::move(trace_); }
 
  private:
   SessionWorker* worker_;
@@ -43,6 +45,7 @@ class SignalProgress : public CalibrationObserver {
   int job_;
   QElapsedTimer timer_;
   std::string last_stage_;
+  SolverTrace trace_;
 };
 
 double Seconds(std::chrono::steady_clock::time_point start) {
@@ -64,17 +67,6 @@ TrajectorySamples SampleTrajectory(const Trajectory& trajectory) {
     out.position_local_m.push_back(trajectory.position_in_local_m(i));
   }
   return out;
-}
-
-// The same provenance record the CLI writes into the calibration file.
-void AddInput(const std::string& role, const std::string& path, std::vector<InputFile>* inputs) {
-  if (path.empty() || !QFileInfo::exists(QString::fromStdString(path))) return;
-  InputFile file;
-  file.role = role;
-  file.path = path;
-  file.size_bytes = static_cast<std::uint64_t>(QFileInfo(QString::fromStdString(path)).size());
-  file.sha256 = Sha256OfFile(path);
-  inputs->push_back(file);
 }
 
 }  // namespace
@@ -105,7 +97,9 @@ void SessionWorker::Load(const LoadRequest& request) {
     flight_data->raw_points = flight->points.size();
     flight_data->trajectory = SampleTrajectory(flight->trajectory);
     sink.Update("segmenting flight lines", -1.0);
+    auto stage_start = std::chrono::steady_clock::now();
     flight_data->segmentation = SegmentFlight(*flight, request.options.segmentation);
+    flight_data->timings.push_back({"segment lines", Seconds(stage_start)});
     if (flight_data->segmentation.lines.empty()) {
       throw Error("no flight line found in " + request.manifest_path.toStdString() +
                   ": the trajectory has no stretch of steady heading and height. Check the "
@@ -125,13 +119,12 @@ void SessionWorker::Load(const LoadRequest& request) {
                   "Check the LiDAR time offset in the manifest, or relax the segmentation "
                   "options.");
     }
+    stage_start = std::chrono::steady_clock::now();
     flight_data->clouds = std::make_shared<const std::vector<LineCloud>>(
         BuildLineClouds(*flight, lines, request.options.line_cloud, &sink));
+    flight_data->timings.push_back({"build line clouds", Seconds(stage_start)});
     sink.Update("checksums of the input files", -1.0);
-    AddInput("manifest", flight->manifest.manifest_path, &flight_data->inputs);
-    AddInput("lidar", flight->manifest.lidar.path, &flight_data->inputs);
-    AddInput("trajectory", flight->manifest.trajectory.path, &flight_data->inputs);
-    AddInput("calibration_xml", flight->manifest.lidar.calibration_xml, &flight_data->inputs);
+    flight_data->inputs = FlightInputs(*flight);
     flight_data->flight = flight;
     flight_data->seconds = Seconds(start);
     emit loaded(request.job, flight_data);
@@ -148,24 +141,38 @@ void SessionWorker::Detect(const DetectRequest& request) {
   SignalProgress sink(this, &cancel_, request.job);
   const auto start = std::chrono::steady_clock::now();
   try {
-    request.options.planes.Check();
-    request.options.association.Check();
+    request.options.Check();
+    // As the calibration's first round (manual decisions name planes of whole lines).
+    PipelineOptions options = request.options;
+    if (request.whole_lines) options.beam_groups = 1;
+    RoundPlanes round;
+    std::string note;
+    try {
+      round =
+          DetectRoundPlanes(*request.clouds, request.extrinsics, options, 0, request.manual, &sink);
+    } catch (const Error& e) {
+      if (request.manual.empty()) throw;
+      // Manual references to planes that no longer exist (other options or extrinsics): keep
+      // the automatic association, still per whole line where the user picks planes, and tell
+      // the user.
+      options.beam_groups = 1;
+      round = DetectRoundPlanes(*request.clouds, request.extrinsics, options, 0, {}, &sink);
+      note = std::string("Your manual plane associations were not applied: ") + e.what() +
+             ". Clear them (Planes > Clear manual decisions) or pick the planes again.";
+    }
     auto set = std::make_shared<PlaneSet>();
     set->extrinsics = request.extrinsics;
-    set->detections =
-        DetectPlanesInLines(*request.clouds, request.extrinsics, request.options.planes, &sink);
-    set->planes = AllPlanes(set->detections);
-    sink.Update("associating planes", -1.0);
-    ManualAssociations manual = request.manual;
-    try {
-      set->association = AssociatePlanes(set->planes, request.options.association, manual);
-    } catch (const Error& e) {
-      // Manual references to planes that no longer exist (other options or extrinsics): keep
-      // the automatic association and tell the user.
-      set->association = AssociatePlanes(set->planes, request.options.association, {});
-      set->note = std::string("Your manual plane associations were not applied: ") + e.what() +
-                  ". Clear them (Planes > Clear manual associations) or pick the planes again.";
-    }
+    set->beam_split = round.beam_split;
+    set->beam_groups = round.beam_split ? options.beam_groups : 1;
+    set->flight_line_of = std::move(round.split.flight_line_of);
+    set->beam_group_of = std::move(round.split.beam_group_of);
+    set->source_index = std::move(round.split.source_index);
+    set->detection = round.detection;
+    set->association_options = round.association_options;
+    set->detections = std::move(round.detections);
+    set->planes = std::move(round.planes);
+    set->association = std::move(round.association);
+    set->note = note;
     set->seconds = Seconds(start);
     emit detected(request.job, set);
   } catch (const Cancelled&) {
@@ -184,11 +191,14 @@ void SessionWorker::Calibrate(const CalibrateRequest& request) {
     if (result->flight_name.empty()) result->flight_name = request.flight_name;
     if (result->lines.empty()) result->lines = request.lines;
     if (result->inputs.empty()) result->inputs = request.inputs;
+    // As the CLI's RunCalibration: the stages before the clouds (done when loading) first.
+    result->timings.insert(result->timings.begin(), request.load_timings.begin(),
+                           request.load_timings.end());
     if (sink.IsCancelRequested() && result->solve.cancelled) {
       emit cancelled(request.job, tr("Calibration"));
       return;
     }
-    emit calibrated(request.job, result);
+    emit calibrated(request.job, result, std::make_shared<const SolverTrace>(sink.TakeTrace()));
   } catch (const Cancelled&) {
     emit cancelled(request.job, tr("Calibration"));
   } catch (const std::exception& e) {

@@ -34,6 +34,7 @@ struct DetectRequest {
   Extrinsics extrinsics;
   PipelineOptions options;
   ManualAssociations manual;
+  bool whole_lines = false;  // detect per whole line even without manual decisions
 };
 
 struct CalibrateRequest {
@@ -43,8 +44,9 @@ struct CalibrateRequest {
   PipelineOptions options;
   ManualAssociations manual;
   std::string flight_name;
-  std::vector<FlightLine> lines;  // recorded in the result
-  std::vector<InputFile> inputs;  // the flight's files with their checksums
+  std::vector<FlightLine> lines;          // recorded in the result
+  std::vector<InputFile> inputs;          // the flight's files with their checksums
+  std::vector<StageTiming> load_timings;  // segmentation and line clouds, done when loading
 };
 
 class SessionWorker : public QObject {
@@ -66,7 +68,9 @@ class SessionWorker : public QObject {
   void detected(int job, std::shared_ptr<const boresight::ui::PlaneSet> planes);
   void solverIteration(int job, int outer_iteration, const boresight::SolverIteration& iteration);
   void outerIteration(int job, const boresight::OuterIteration& iteration);
-  void calibrated(int job, std::shared_ptr<const boresight::CalibrationResult> result);
+  // `trace`: every solver iteration of every round.
+  void calibrated(int job, std::shared_ptr<const boresight::CalibrationResult> result,
+                  std::shared_ptr<const boresight::ui::SolverTrace> trace);
   void cancelled(int job, const QString& what);
   // `what` names the job; `message` says what went wrong and what to do.
   void failed(int job, const QString& what, const QString& message);
