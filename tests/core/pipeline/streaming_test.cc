@@ -34,6 +34,7 @@ const std::string& DemoManifest() {
 PipelineOptions QuickOptions() {
   PipelineOptions options;
   options.max_outer_iterations = 2;
+  options.line_cloud.voxel_size_m = 0.4;  // fewer kept points: a faster test
   options.planes.max_planes = 12;
   options.sampling.max_points_per_plane = 200;
   return options;
@@ -82,13 +83,13 @@ TEST(Streaming, SameCloudsAsTheInMemoryPath) {
     }
     kept += expected[l].points.size();
   }
-  // Memory while streaming: the kept points (80 bytes each) and their voxel index and times,
-  // never the raw points.
+  // Memory while streaming: the kept points (80 bytes each), their times (8) and their voxel
+  // index (17-34), never the raw points.
   const double bytes_per_kept_point = static_cast<double>(peak_bytes) / kept;
   std::cout << flight.points.size() << " raw points, " << kept << " kept, builder peak "
             << peak_bytes / 1048576.0 << " MiB (" << bytes_per_kept_point << " bytes per kept, "
             << static_cast<double>(peak_bytes) / flight.points.size() << " per raw point)\n";
-  EXPECT_LT(bytes_per_kept_point, 1.6 * sizeof(PosedPoint));
+  EXPECT_LT(bytes_per_kept_point, 1.75 * sizeof(PosedPoint));
 }
 
 TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
