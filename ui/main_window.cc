@@ -97,9 +97,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   tabs_->addTab(results_panel_, tr("Results"));
   splitter->addWidget(view_box);
   splitter->addWidget(tabs_);
-  splitter->setStretchFactor(0, 3);
-  splitter->setStretchFactor(1, 2);
-  splitter->setSizes({700, 480});
+  // The tabs get about half: their tables and chart legends need the width.
+  splitter->setStretchFactor(0, 1);
+  splitter->setStretchFactor(1, 1);
+  splitter->setSizes({520, 520});
   setCentralWidget(splitter);
 
   // Left: the tuning panel.

@@ -296,9 +296,9 @@ TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
   ResultsPanel* panel = window_->results_panel();
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(panel->CellText(i, ResultsPanel::kEstimate).toStdString(),
-              FormatParameter(i, result->estimate[i]).toStdString());
+              FormatValue(i, result->estimate[i]).toStdString());
     EXPECT_EQ(panel->CellText(i, ResultsPanel::kInitial).toStdString(),
-              FormatParameter(i, result->initial[i]).toStdString());
+              FormatValue(i, result->initial[i]).toStdString());
     EXPECT_FALSE(panel->CellText(i, ResultsPanel::kVerdict).isEmpty());
   }
   std::printf("%s\n", result->BriefReport().c_str());
@@ -444,6 +444,12 @@ TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
   const QByteArray text = html.readAll();
   EXPECT_TRUE(text.contains("data:image/png;base64,"));
   EXPECT_GE(text.count("<img"), 4);
+  // What the calibration file records is in the report too: rounds, lines, inputs, times.
+  EXPECT_TRUE(text.contains("<h2>Rounds</h2>"));
+  EXPECT_TRUE(text.contains("<h2>Flight lines</h2>"));
+  ASSERT_FALSE(result->inputs.empty());
+  EXPECT_TRUE(text.contains(QByteArray::fromStdString(result->inputs.front().sha256)));
+  EXPECT_TRUE(text.contains("<h2>Run time</h2>"));
 }
 
 // Save, reopen in a new window: everything of the last result comes back, so exports work at

@@ -130,9 +130,9 @@ void PlanePanel::Refresh() {
     groups_->setItem(row, kPoints, new QTableWidgetItem(QString::number(points)));
     groups_->setItem(row, kNormal,
                      new QTableWidgetItem(QStringLiteral("%1, %2, %3")
-                                              .arg(normal.x(), 0, 'f', 3)
-                                              .arg(normal.y(), 0, 'f', 3)
-                                              .arg(normal.z(), 0, 'f', 3)));
+                                              .arg(normal.x(), 0, 'f', 2)
+                                              .arg(normal.y(), 0, 'f', 2)
+                                              .arg(normal.z(), 0, 'f', 2)));
     const double rms = points > 0 ? std::sqrt(rms2 / points) : 0.0;
     groups_->setItem(row, kRms,
                      new QTableWidgetItem(QStringLiteral("%1 cm").arg(rms * 100, 0, 'f', 2)));

@@ -12,6 +12,13 @@ namespace boresight::ui {
 namespace {
 
 const char* kNames[6] = {"roll", "pitch", "yaw", "lever x", "lever y", "lever z"};
+const char* kRowNames[6] = {"roll (deg)",  "pitch (deg)", "yaw (deg)",
+                            "lever x (m)", "lever y (m)", "lever z (m)"};
+
+QString TableSigma(int i, double sigma) {
+  if (!std::isfinite(sigma)) return QStringLiteral("∞");
+  return QStringLiteral("± ") + FormatValue(i, sigma);
+}
 
 QString Sigma(int i, double sigma) {
   if (!std::isfinite(sigma)) return QStringLiteral("∞");
@@ -28,6 +35,8 @@ QString FormatParameter(int i, double value) {
   return i < 3 ? QStringLiteral("%1 deg").arg(value, 0, 'f', 4)
                : QStringLiteral("%1 m").arg(value, 0, 'f', 4);
 }
+
+QString FormatValue(int /*i*/, double value) { return QString::number(value, 'f', 4); }
 
 QString ResultTableHtml(const CalibrationResult& result) {
   const std::array<double, 6> sigma = result.solve.Sigma();
@@ -98,12 +107,12 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent) {
   layout->addWidget(headline_);
   table_ = new QTableWidget(6, kColumnCount, this);
   table_->setHorizontalHeaderLabels(
-      {tr("parameter"), tr("initial"), tr("calibrated"), tr("1σ"), tr("change"), tr("verdict")});
+      {tr("parameter"), tr("initial"), tr("calibrated"), tr("1σ"), tr("change"), tr("determined")});
   table_->verticalHeader()->setVisible(false);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
-  for (int i = 0; i < 6; ++i) table_->setItem(i, kName, new QTableWidgetItem(tr(kNames[i])));
+  for (int i = 0; i < 6; ++i) table_->setItem(i, kName, new QTableWidgetItem(tr(kRowNames[i])));
   layout->addWidget(table_, 2);
   details_ = new QTextBrowser(this);
   layout->addWidget(details_, 3);
@@ -118,33 +127,42 @@ void ResultsPanel::Clear() {
 }
 
 void ResultsPanel::SetResult(const CalibrationResult& result) {
-  headline_->setText(
-      result.usable ? tr("Calibration usable. %1").arg(QString::fromStdString(result.message))
-                    : tr("Calibration NOT usable: %1").arg(QString::fromStdString(result.message)));
+  // The solver's own report is in the details; the headline says what the user needs.
+  QStringList undetermined;
+  for (int i = 0; i < 6; ++i) {
+    if (!result.solve.observability.parameters[i].determined) undetermined << tr(kNames[i]);
+  }
+  if (result.usable) {
+    headline_->setText(
+        undetermined.isEmpty()
+            ? tr("Calibration usable: all six parameters determined.")
+            : tr("Calibration usable: %1 of 6 parameters determined; %2 NOT determined by this "
+                 "flight (see the advice below).")
+                  .arg(6 - undetermined.size())
+                  .arg(undetermined.join(", ")));
+  } else {
+    headline_->setText(
+        tr("Calibration NOT usable: %1").arg(QString::fromStdString(result.message)));
+  }
   const std::array<double, 6> sigma = result.solve.Sigma();
   for (int i = 0; i < 6; ++i) {
     const ParameterVerdict& v = result.solve.observability.parameters[i];
-    table_->setItem(i, kInitial, new QTableWidgetItem(FormatParameter(i, result.initial[i])));
-    table_->setItem(i, kEstimate, new QTableWidgetItem(FormatParameter(i, result.estimate[i])));
-    table_->setItem(i, kSigma, new QTableWidgetItem(Sigma(i, sigma[i])));
-    table_->setItem(
-        i, kChange,
-        new QTableWidgetItem(FormatParameter(i, result.estimate[i] - result.initial[i])));
-    auto* verdict = new QTableWidgetItem(Verdict(v));
+    table_->setItem(i, kInitial, new QTableWidgetItem(FormatValue(i, result.initial[i])));
+    auto* estimate = new QTableWidgetItem(FormatValue(i, result.estimate[i]));
+    QFont bold = estimate->font();
+    bold.setBold(true);
+    estimate->setFont(bold);
+    table_->setItem(i, kEstimate, estimate);
+    table_->setItem(i, kSigma, new QTableWidgetItem(TableSigma(i, sigma[i])));
+    table_->setItem(i, kChange,
+                    new QTableWidgetItem(FormatValue(i, result.estimate[i] - result.initial[i])));
+    auto* verdict = new QTableWidgetItem(v.determined ? tr("yes") : tr("NO"));
     verdict->setToolTip(QString::fromStdString(v.advice));
     verdict->setForeground(v.determined ? QColor(30, 130, 50) : QColor(200, 60, 40));
     table_->setItem(i, kVerdict, verdict);
   }
-  QString html = QualityHtml(result);
-  QString advice;
-  for (int i = 0; i < 6; ++i) {
-    const ParameterVerdict& v = result.solve.observability.parameters[i];
-    if (!v.advice.empty()) {
-      advice += QStringLiteral("<li><b>%1</b>: %2</li>")
-                    .arg(tr(kNames[i]), QString::fromStdString(v.advice).toHtmlEscaped());
-    }
-  }
-  if (!advice.isEmpty()) html += QStringLiteral("<p>Advice:</p><ul>%1</ul>").arg(advice);
+  // The quality figures end with the advice for every parameter not determined.
+  const QString html = QualityHtml(result);
   details_->setHtml(html);
 }
 

@@ -39,5 +39,7 @@ QString ResultTableHtml(const CalibrationResult& result);
 QString QualityHtml(const CalibrationResult& result);
 // "0.123 deg" / "0.0456 m" with the right number of decimals for parameter i.
 QString FormatParameter(int i, double value);
+// The number alone, as the results table shows it (the unit is in the row's name).
+QString FormatValue(int i, double value);
 
 }  // namespace boresight::ui

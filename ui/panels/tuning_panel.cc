@@ -23,7 +23,7 @@ const SacMethod kMethods[] = {SacMethod::kRansac,  SacMethod::kLmeds, SacMethod:
 TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
 
-  auto* detection = new QGroupBox(tr("Plane detection (per flight line)"), this);
+  auto* detection = new QGroupBox(tr("Plane detection"), this);
   auto* detection_layout = new QVBoxLayout(detection);
   auto* method_row = new QHBoxLayout();
   auto* method_label = new QLabel(tr("Estimator"), detection);
@@ -37,12 +37,19 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   iterations_ = new SliderSpin(tr("Iterations"), "", 10, 5000, 0, detection);
   min_points_ = new SliderSpin(tr("Minimum points"), "", 5, 2000, 0, detection);
   voxel_size_ = new SliderSpin(tr("Voxel size"), "m", 0.0, 1.0, 2, detection);
-  for (SliderSpin* s : {distance_threshold_, iterations_, min_points_, voxel_size_}) {
+  beam_groups_ = new SliderSpin(tr("Beam groups"), "", 1, 16, 0, detection);
+  beam_groups_->setToolTip(
+      tr("The first round detects planes per group of adjacent beams of each line, so that "
+         "wrong extrinsics do not blur them. 1 = whole lines."));
+  for (SliderSpin* s : {distance_threshold_, iterations_, min_points_, voxel_size_, beam_groups_}) {
     detection_layout->addWidget(s);
     connect(s, &SliderSpin::valueChanged, this, &TuningPanel::optionsEdited);
   }
   connect(method_, qOverload<int>(&QComboBox::currentIndexChanged), this,
           &TuningPanel::optionsEdited);
+  first_round_ = new QLabel(detection);
+  first_round_->setWordWrap(true);
+  detection_layout->addWidget(first_round_);
   layout->addWidget(detection);
 
   auto* association = new QGroupBox(tr("Association across lines"), this);
@@ -105,6 +112,15 @@ void TuningPanel::SetValues(const PipelineOptions& options, const Extrinsics& in
   iterations_->SetValueSilently(options.planes.max_iterations);
   min_points_->SetValueSilently(options.planes.min_points);
   voxel_size_->SetValueSilently(options.planes.voxel_size_m);
+  beam_groups_->SetValueSilently(options.beam_groups);
+  first_round_->setText(
+      tr("Detect planes shows the calibration's first round: distance threshold ×%1, "
+         "association thresholds ×%2%3.")
+          .arg(options.initial_detection_factor, 0, 'g', 3)
+          .arg(options.initial_association_factor, 0, 'g', 3)
+          .arg(options.beam_groups > 1
+                   ? tr(", per beam group while there are no manual plane decisions")
+                   : QString()));
   normal_angle_->SetValueSilently(options.association.max_normal_angle_deg);
   plane_distance_->SetValueSilently(options.association.max_distance_m);
   extent_margin_->SetValueSilently(options.association.extent_margin_m);
@@ -121,6 +137,7 @@ void TuningPanel::ApplyTo(PipelineOptions* options) const {
   options->planes.max_iterations = static_cast<int>(iterations_->value());
   options->planes.min_points = static_cast<int>(min_points_->value());
   options->planes.voxel_size_m = voxel_size_->value();
+  options->beam_groups = static_cast<int>(beam_groups_->value());
   options->association.max_normal_angle_deg = normal_angle_->value();
   options->association.max_distance_m = plane_distance_->value();
   options->association.extent_margin_m = extent_margin_->value();

@@ -26,7 +26,7 @@ class TuningPanel : public QWidget {
   // Shows `options` and `initial`; the extrinsic sliders span `reference` +- 5 deg / 0.5 m.
   void SetValues(const PipelineOptions& options, const Extrinsics& initial,
                  const Extrinsics& reference);
-  // Writes the panel's detection and association fields into `options`.
+  // Writes the panel's detection and association fields (and beam groups) into `options`.
   void ApplyTo(PipelineOptions* options) const;
   Extrinsics extrinsics() const;
   bool auto_detect() const;
@@ -53,6 +53,8 @@ class TuningPanel : public QWidget {
   SliderSpin* iterations_ = nullptr;
   SliderSpin* min_points_ = nullptr;
   SliderSpin* voxel_size_ = nullptr;
+  SliderSpin* beam_groups_ = nullptr;
+  QLabel* first_round_ = nullptr;
   SliderSpin* normal_angle_ = nullptr;
   SliderSpin* plane_distance_ = nullptr;
   SliderSpin* extent_margin_ = nullptr;

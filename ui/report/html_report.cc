@@ -19,6 +19,75 @@ QString PngDataUri(const QImage& image) {
   return QStringLiteral("data:image/png;base64,") + QString::fromLatin1(bytes.toBase64());
 }
 
+QString Cell(const QString& text) { return QStringLiteral("<td>%1</td>").arg(text); }
+QString Cell(double value, int decimals) { return Cell(QString::number(value, 'f', decimals)); }
+QString Cell(std::size_t value) { return Cell(QString::number(static_cast<qulonglong>(value))); }
+
+// Rounds, flight lines, input files and run times: what the calibration file records too.
+QString DetailHtml(const CalibrationResult& result) {
+  QString html;
+  if (!result.history.empty()) {
+    html += QStringLiteral(
+        "<h2>Rounds</h2><table border='1' cellspacing='0' cellpadding='3'><tr><th>round</th>"
+        "<th>planes detected</th><th>groups</th><th>points</th><th>solver iterations</th>"
+        "<th>cost (m&sup2;)</th><th>residual RMS</th><th>median</th><th>max angle change</th>"
+        "<th>max lever change</th></tr>");
+    for (const OuterIteration& h : result.history) {
+      html += QStringLiteral("<tr>") + Cell(static_cast<std::size_t>(h.index + 1)) +
+              Cell(h.planes_detected) + Cell(h.groups) + Cell(h.points_used) +
+              Cell(static_cast<std::size_t>(h.solver_iterations)) +
+              Cell(QString::number(h.cost, 'g', 6)) +
+              Cell(QStringLiteral("%1 cm").arg(h.residuals.rms_m * 100, 0, 'f', 2)) +
+              Cell(QStringLiteral("%1 cm").arg(h.residuals.median_m * 100, 0, 'f', 2)) +
+              Cell(QStringLiteral("%1 deg").arg(h.max_angle_change_deg, 0, 'f', 5)) +
+              Cell(QStringLiteral("%1 mm").arg(h.max_lever_change_m * 1000, 0, 'f', 2)) +
+              QStringLiteral("</tr>");
+    }
+    html += QStringLiteral("</table>");
+  }
+  if (!result.lines.empty()) {
+    html += QStringLiteral(
+        "<h2>Flight lines</h2><table border='1' cellspacing='0' cellpadding='3'><tr>"
+        "<th>line</th><th>duration</th><th>heading</th><th>height</th><th>length</th>"
+        "<th>LiDAR points</th></tr>");
+    for (const FlightLine& l : result.lines) {
+      html += QStringLiteral("<tr>") + Cell(static_cast<std::size_t>(l.id)) +
+              Cell(QStringLiteral("%1 s").arg(l.DurationS(), 0, 'f', 1)) +
+              Cell(QStringLiteral("%1 deg").arg(l.heading_deg, 0, 'f', 1)) +
+              Cell(QStringLiteral("%1 m").arg(l.height_m, 0, 'f', 1)) +
+              Cell(QStringLiteral("%1 m").arg(l.length_m, 0, 'f', 0)) + Cell(l.point_count) +
+              QStringLiteral("</tr>");
+    }
+    html += QStringLiteral("</table>");
+  }
+  if (!result.inputs.empty()) {
+    html += QStringLiteral(
+        "<h2>Input files</h2><table border='1' cellspacing='0' cellpadding='3'><tr>"
+        "<th>role</th><th>path</th><th>bytes</th><th>SHA-256</th></tr>");
+    for (const InputFile& f : result.inputs) {
+      html += QStringLiteral("<tr>") + Cell(QString::fromStdString(f.role).toHtmlEscaped()) +
+              Cell(QStringLiteral("<code>%1</code>")
+                       .arg(QString::fromStdString(f.path).toHtmlEscaped())) +
+              Cell(static_cast<std::size_t>(f.size_bytes)) +
+              Cell(QStringLiteral("<code>%1</code>").arg(QString::fromStdString(f.sha256))) +
+              QStringLiteral("</tr>");
+    }
+    html += QStringLiteral("</table>");
+  }
+  if (!result.timings.empty()) {
+    html += QStringLiteral("<h2>Run time</h2><ul>");
+    double total = 0.0;
+    for (const StageTiming& t : result.timings) {
+      html += QStringLiteral("<li>%1: %2 s</li>")
+                  .arg(QString::fromStdString(t.stage).toHtmlEscaped())
+                  .arg(t.seconds, 0, 'f', 1);
+      total += t.seconds;
+    }
+    html += QStringLiteral("<li>total: %1 s</li></ul>").arg(total, 0, 'f', 1);
+  }
+  return html;
+}
+
 }  // namespace
 
 QString BuildHtmlReport(const CalibrationResult& result, const QString& manifest_path,
@@ -41,6 +110,7 @@ QString BuildHtmlReport(const CalibrationResult& result, const QString& manifest
               .arg(result.usable ? QStringLiteral("usable") : QStringLiteral("NOT usable"));
   html += ResultTableHtml(result);
   html += QStringLiteral("<h2>Quality</h2>") + QualityHtml(result);
+  html += DetailHtml(result);
   for (const ReportFigure& figure : figures) {
     if (figure.image.isNull()) continue;
     html += QStringLiteral("<h2>%1</h2><img alt='%1' src='%2'>")

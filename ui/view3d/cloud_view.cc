@@ -305,8 +305,10 @@ void CloudView::Recolor() {
 
 void CloudView::UpdateStatus() {
   const QLocale locale;
-  status_->setText(tr("%1 of %2 points drawn · colour by %3 · drag: rotate, wheel: zoom, "
-                      "shift-drag: pan, R: reset view")
+  status_->setToolTip(
+      tr("Drag: rotate, wheel: zoom, shift-drag: pan, R: reset the view; "
+         "click: pick a plane or line, ctrl-click: pick more planes."));
+  status_->setText(tr("%1 of %2 points · colour by %3 · R resets the view")
                        .arg(locale.toString(static_cast<qulonglong>(cloud_.points_m.size())),
                             locale.toString(static_cast<qulonglong>(cloud_.total_points)),
                             QString::fromUtf8(ToString(color_mode_))));
