@@ -20,8 +20,8 @@ PlanePanel::PlanePanel(FlightSessionModel* model, QWidget* parent)
   summary_->setWordWrap(true);
   layout->addWidget(summary_);
   groups_ = new QTableWidget(0, kColumnCount, this);
-  groups_->setHorizontalHeaderLabels({tr("group"), tr("lines"), tr("planes"), tr("points"),
-                                      tr("normal (E, N, U)"), tr("RMS"), tr("manual")});
+  groups_->setHorizontalHeaderLabels(
+      {tr("group"), tr("lines"), tr("planes"), tr("points"), tr("normal (E, N, U)"), tr("RMS")});
   groups_->verticalHeader()->setVisible(false);
   groups_->setSelectionBehavior(QAbstractItemView::SelectRows);
   groups_->setSelectionMode(QAbstractItemView::SingleSelection);
@@ -122,7 +122,7 @@ void PlanePanel::Refresh() {
     if (normal.norm() > 0) normal.normalize();
     QStringList line_names;
     for (int l : lines) line_names << QString::number(l);
-    auto* id = new QTableWidgetItem(QString::number(g.id));
+    auto* id = new QTableWidgetItem(g.manual ? tr("%1 (manual)").arg(g.id) : QString::number(g.id));
     id->setData(Qt::UserRole, g.id);
     groups_->setItem(row, kGroup, id);
     groups_->setItem(row, kLines, new QTableWidgetItem(line_names.join(", ")));
@@ -136,7 +136,6 @@ void PlanePanel::Refresh() {
     const double rms = points > 0 ? std::sqrt(rms2 / points) : 0.0;
     groups_->setItem(row, kRms,
                      new QTableWidgetItem(QStringLiteral("%1 cm").arg(rms * 100, 0, 'f', 2)));
-    groups_->setItem(row, kManual, new QTableWidgetItem(g.manual ? tr("yes") : QString()));
     if (g.id == keep) groups_->selectRow(row);
     ++row;
   }

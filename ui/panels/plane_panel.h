@@ -23,7 +23,8 @@ class PlanePanel : public QWidget {
   int selected_group() const;  // group id of the selected row, -1 when none
   void SelectGroupRow(int row);
 
-  enum Column { kGroup, kLines, kPlanes, kPoints, kNormal, kRms, kManual, kColumnCount };
+  // A manual group shows "(manual)" after its number.
+  enum Column { kGroup, kLines, kPlanes, kPoints, kNormal, kRms, kColumnCount };
 
  public slots:
   void AddSelectedPlaneToGroup();
