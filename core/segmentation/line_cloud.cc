@@ -339,9 +339,9 @@ void GeoreferenceLine(const LineCloud& cloud, const Rigid3d& body_from_lidar,
   const Eigen::Vector3d t = body_from_lidar.translation;
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const PosedPoint& p = cloud.points[i];
-    (*points_in_local_m)[i] =
-        p.local_from_body_rotation * (r * p.point_in_lidar_m.cast<double>() + t) +
-        p.local_from_body_translation_m;
+    (*points_in_local_m)[i] = p.local_from_body_rotation.toRotationMatrix() *
+                                  (r * p.point_in_lidar_m.cast<double>() + t) +
+                              p.local_from_body_translation_m.vector();
   }
 }
 
@@ -355,9 +355,9 @@ void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from
   const Eigen::Vector3d t = body_from_lidar.translation;
   for (std::size_t i = 0; i < cloud.points.size(); i += stride) {
     const PosedPoint& p = cloud.points[i];
-    const Eigen::Vector3d x =
-        p.local_from_body_rotation * (r * p.point_in_lidar_m.cast<double>() + t) +
-        p.local_from_body_translation_m - origin_in_local_m;
+    const Eigen::Vector3d x = p.local_from_body_rotation.toRotationMatrix() *
+                                  (r * p.point_in_lidar_m.cast<double>() + t) +
+                              p.local_from_body_translation_m.vector() - origin_in_local_m;
     points_m->push_back(x.cast<float>());
   }
 }

@@ -24,10 +24,58 @@
 
 namespace boresight {
 
-// One raw LiDAR return with the INS pose at its time (80 bytes).
+// local_from_body's rotation stored as a single-precision unit quaternion (16 bytes). Read
+// back in double and renormalised: the rotation is within ~1e-7 rad (2e-5 m at 100 m range)
+// of the one stored.
+class CompactRotation {
+ public:
+  CompactRotation() = default;
+  CompactRotation(const Eigen::Quaterniond& q) { *this = q; }  // NOLINT: implicit by design
+  CompactRotation& operator=(const Eigen::Quaterniond& q) {
+    const Eigen::Quaterniond n = q.normalized();
+    wxyz_[0] = static_cast<float>(n.w());
+    wxyz_[1] = static_cast<float>(n.x());
+    wxyz_[2] = static_cast<float>(n.y());
+    wxyz_[3] = static_cast<float>(n.z());
+    return *this;
+  }
+  Eigen::Quaterniond quaternion() const {
+    return Eigen::Quaterniond(wxyz_[0], wxyz_[1], wxyz_[2], wxyz_[3]).normalized();
+  }
+  Eigen::Matrix3d toRotationMatrix() const { return quaternion().toRotationMatrix(); }
+  bool operator==(const CompactRotation& o) const {
+    return wxyz_[0] == o.wxyz_[0] && wxyz_[1] == o.wxyz_[1] && wxyz_[2] == o.wxyz_[2] &&
+           wxyz_[3] == o.wxyz_[3];
+  }
+
+ private:
+  float wxyz_[4] = {1.0f, 0.0f, 0.0f, 0.0f};
+};
+
+// local_from_body's translation (the INS position in the flight's local frame) stored in
+// single precision (12 bytes); converts to and from Eigen::Vector3d. Resolution: 0.06 mm at
+// 1 km from the local origin (the flight's centre), 1 mm at 16 km.
+class CompactTranslation {
+ public:
+  CompactTranslation() = default;
+  CompactTranslation(const Eigen::Vector3d& t) { *this = t; }  // NOLINT: implicit by design
+  CompactTranslation& operator=(const Eigen::Vector3d& t) {
+    xyz_ = t.cast<float>();
+    return *this;
+  }
+  Eigen::Vector3d vector() const { return xyz_.cast<double>(); }
+  operator Eigen::Vector3d() const { return vector(); }  // NOLINT: implicit by design
+  bool operator==(const CompactTranslation& o) const { return xyz_ == o.xyz_; }
+
+ private:
+  Eigen::Vector3f xyz_ = Eigen::Vector3f::Zero();
+};
+
+// One raw LiDAR return with the INS pose at its time (48 bytes: a line cloud holds millions).
+// All georeferencing arithmetic is in double; only the storage is single precision.
 struct PosedPoint {
-  Eigen::Quaterniond local_from_body_rotation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d local_from_body_translation_m = Eigen::Vector3d::Zero();
+  CompactRotation local_from_body_rotation;
+  CompactTranslation local_from_body_translation_m;
   Eigen::Vector3f point_in_lidar_m = Eigen::Vector3f::Zero();
   float time_since_line_start_s = 0.0f;  // s after FlightLine::begin_time_gps_sow
   std::uint8_t intensity = 0;
@@ -134,8 +182,9 @@ void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from
                                 std::vector<Eigen::Vector3f>* points_m);
 // One point.
 inline Eigen::Vector3d GeoreferencePoint(const PosedPoint& p, const Rigid3d& body_from_lidar) {
-  return p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m.cast<double>()) +
-         p.local_from_body_translation_m;
+  return p.local_from_body_rotation.toRotationMatrix() *
+             (body_from_lidar * p.point_in_lidar_m.cast<double>()) +
+         p.local_from_body_translation_m.vector();
 }
 
 }  // namespace boresight

@@ -77,19 +77,19 @@ TEST(Streaming, SameCloudsAsTheInMemoryPath) {
       const PosedPoint& a = streamed[l].points[i];
       const PosedPoint& b = expected[l].points[i];
       ASSERT_EQ(a.point_in_lidar_m, b.point_in_lidar_m) << "line " << l << " point " << i;
-      ASSERT_EQ(a.local_from_body_rotation.coeffs(), b.local_from_body_rotation.coeffs());
+      ASSERT_EQ(a.local_from_body_rotation, b.local_from_body_rotation);
       ASSERT_EQ(a.local_from_body_translation_m, b.local_from_body_translation_m);
       ASSERT_EQ(a.time_since_line_start_s, b.time_since_line_start_s);
     }
     kept += expected[l].points.size();
   }
-  // Memory while streaming: the kept points (80 bytes each), their times (8) and their voxel
-  // index (17-34), never the raw points.
+  // Memory while streaming: the kept points, their times (8 bytes each), their voxel index
+  // (17-34) and the unfilled part of the last chunk; never the raw points.
   const double bytes_per_kept_point = static_cast<double>(peak_bytes) / kept;
   std::cout << flight.points.size() << " raw points, " << kept << " kept, builder peak "
             << peak_bytes / 1048576.0 << " MiB (" << bytes_per_kept_point << " bytes per kept, "
             << static_cast<double>(peak_bytes) / flight.points.size() << " per raw point)\n";
-  EXPECT_LT(bytes_per_kept_point, 1.75 * sizeof(PosedPoint));
+  EXPECT_LT(bytes_per_kept_point, sizeof(PosedPoint) + 64.0);
 }
 
 TEST(Streaming, SameCalibrationAsTheInMemoryPath) {

@@ -57,7 +57,7 @@ void ExpectSameCloud(const LineCloud& a, const LineCloud& b) {
     const PosedPoint& p = a.points[i];
     const PosedPoint& q = b.points[i];
     ASSERT_EQ(p.point_in_lidar_m, q.point_in_lidar_m) << "line " << a.line.id << " point " << i;
-    ASSERT_EQ(p.local_from_body_rotation.coeffs(), q.local_from_body_rotation.coeffs());
+    ASSERT_EQ(p.local_from_body_rotation, q.local_from_body_rotation);
     ASSERT_EQ(p.local_from_body_translation_m, q.local_from_body_translation_m);
     ASSERT_EQ(p.time_since_line_start_s, q.time_since_line_start_s);
     ASSERT_EQ(p.intensity, q.intensity);
