@@ -2,7 +2,8 @@
 // The calibration engine: from a loaded flight to calibrated extrinsics with honest
 // uncertainty. Each stage is a plain function with an options struct (units, Check()) and a
 // result struct, so the desktop app can run, inspect and redo stages one by one; RunCalibration
-// runs them all (the CLI uses it).
+// runs them all on a loaded flight (the desktop app), CalibrateFlightFile on a flight's files,
+// streaming the LiDAR so that memory does not grow with the recording (the CLI).
 //
 //   LoadFlight (core/flight)                       -> Flight
 //   SegmentFlight            steady lines          -> SegmentationResult
@@ -12,6 +13,7 @@
 //   AssociatePlanes (core/planes/plane_association.h), manual decisions take precedence
 //   SolveCalibration         Ceres bundle adjustment of extrinsics + planes -> SolverResult
 //   RunCalibration           all of it, outer iterations of georeference/detect/associate/solve
+//   CalibrateFlightFile      the same from the manifest: trajectory, lines, one LiDAR pass
 //   Export: core/pipeline/calibration_io.h
 //
 // Threading: every function here is reentrant; nothing keeps references to its arguments
