@@ -529,6 +529,9 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   EXPECT_EQ(m->GroupOfPlane(reopened_plane), -1);
   ASSERT_NE(m->result(), nullptr);
   EXPECT_FALSE(m->result_is_summary());
+  EXPECT_TRUE(ChangedInputs(m->result()->inputs, m->flight()->inputs).empty());
+  EXPECT_FALSE(reopened.last_message().contains("files changed"))
+      << reopened.last_message().toStdString();
 
   // The results panel and the convergence chart show the same as before saving.
   QStringList reopened_cells;
@@ -589,6 +592,19 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   model()->ClearManualAssociations();  // detects again, per beam group, with these
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   EXPECT_TRUE(model()->planes()->beam_split);
+}
+
+TEST(SessionFileTest, ChangedInputsNamesTheFilesThatDiffer) {
+  const std::vector<InputFile> recorded = {{"manifest", "/f/flight.yaml", 100, "aa"},
+                                           {"lidar", "/f/lidar.pcap", 5000, "bb"},
+                                           {"trajectory", "/f/sbet.out", 800, "cc"}};
+  EXPECT_TRUE(ChangedInputs(recorded, recorded).empty());
+  std::vector<InputFile> current = recorded;
+  current[1].sha256 = "bx";  // same size, other content
+  current[2].size_bytes = 801;
+  EXPECT_EQ(ChangedInputs(recorded, current), (std::vector<std::string>{"lidar", "trajectory"}));
+  current.erase(current.begin());  // the manifest is gone
+  EXPECT_EQ(ChangedInputs(recorded, current).front(), "manifest");
 }
 
 // A session of the previous schema (version 1: a summary of the result) still opens; it says

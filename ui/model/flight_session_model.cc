@@ -197,6 +197,17 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
   emit planesChanged();
   emit selectionChanged();
   if (result_) emit calibrationFinished();
+  if (result_ && !result_is_summary_) {
+    const std::vector<std::string> changed = ChangedInputs(result_->inputs, flight_->inputs);
+    if (!changed.empty()) {
+      QStringList roles;
+      for (const std::string& role : changed) roles << QString::fromStdString(role);
+      emit notice(tr("The flight's files changed since the saved calibration was computed (%1 "
+                     "differ in size or SHA-256): the result shown is of other data. Run the "
+                     "calibration again before exporting it.")
+                      .arg(roles.join(", ")));
+    }
+  }
   if (result_ && result_is_summary_) {
     emit notice(
         tr("This session was saved by an earlier boresight-studio, which kept only a summary "

@@ -5,6 +5,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -470,6 +471,19 @@ std::vector<PlaneRef> ReadRefs(const QJsonValue& v, const std::string& source) {
 }
 
 }  // namespace
+
+std::vector<std::string> ChangedInputs(const std::vector<InputFile>& recorded,
+                                       const std::vector<InputFile>& current) {
+  std::vector<std::string> changed;
+  for (const InputFile& r : recorded) {
+    const auto it = std::find_if(current.begin(), current.end(),
+                                 [&](const InputFile& c) { return c.role == r.role; });
+    if (it == current.end() || it->size_bytes != r.size_bytes || it->sha256 != r.sha256) {
+      changed.push_back(r.role);
+    }
+  }
+  return changed;
+}
 
 std::string SessionToJson(const SessionFile& session) {
   QJsonObject root;

@@ -34,6 +34,7 @@
 #include <QString>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/pipeline/pipeline.h"
 #include "ui/model/session_types.h"
@@ -51,6 +52,12 @@ struct SessionFile {
   std::shared_ptr<const SolverTrace> trace;         // null when none
   bool result_is_summary = false;  // read from a version 1 file: no detail to export from
 };
+
+// Roles ("lidar", "trajectory", ...) of the files in `recorded` (a result's inputs) whose size
+// or SHA-256 differ from `current`, or that `current` lacks: the result was computed from
+// other data than the flight now open.
+std::vector<std::string> ChangedInputs(const std::vector<InputFile>& recorded,
+                                       const std::vector<InputFile>& current);
 
 std::string SessionToJson(const SessionFile& session);
 // Throws Error naming `source` and the problem.
