@@ -7,7 +7,6 @@
 #include <cmath>
 #include <exception>
 
-#include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
 namespace boresight::ui {
