@@ -527,7 +527,7 @@ void MainWindow::WriteReport(const QString& path) {
       {tr("Cloud with the calibrated extrinsics"), cloud_view_->vtk_widget()->GrabFramebuffer()});
   cloud_view_->SetColorMode(mode);
   ShowCalibratedCloud(shown == 1);
-  figures.push_back({tr("Flight lines"), heading_chart_->grab().toImage()});
+  figures.push_back({tr("Heading and height over time"), heading_chart_->grab().toImage()});
   convergence_chart_->FlushNow();
   figures.push_back({tr("Convergence"), convergence_chart_->cost_view()->grab().toImage()});
   figures.push_back(
