@@ -129,7 +129,9 @@ BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups);
 // (options.beam_group_rounds) and `manual` is empty, else per whole line; in round 0 with the
 // detection and association thresholds scaled by options.initial_detection_factor and
 // initial_association_factor. Then associated across groups and lines, `manual` first
-// (manual references name planes of whole lines; an unknown reference throws Error).
+// (manual references name planes of whole lines; an unknown reference throws Error; after
+// round 0 the controller first maps them to the new planes, TranslateManualAssociations).
+// Throws Error on bad options, Cancelled when `progress` asks to stop.
 struct RoundPlanes {
   bool beam_split = false;  // planes refer to split.clouds (else to the whole-line clouds)
   BeamSplit split;
