@@ -167,15 +167,17 @@ std::string AdviceFor(int i, const ParameterVerdict& v) {
       s << "add a same-heading pair with a large lateral offset over vertical facades";
       break;
     case 3:
-      s << "fly the opposite pair again at a second, clearly different height, or fix x to "
-           "your measured value";
+      s << "fly the opposite pair again at a second, clearly different height and speed (the "
+           "UAV's pitch must differ between the pairs), or fix x to your measured value";
       break;
     case 4:
       s << "add a perpendicular crossing set over sloped roofs and facades, or fix y to your "
            "measured value";
       break;
     default:
-      s << "fly the opposite pair again at a second height, or fix z to your measured value";
+      s << "z only shows where the UAV's tilt changes, so fly another opposite pair at a clearly "
+           "different speed (pitch differing by 10 deg or more from the first pair), or fix z to "
+           "your measured value or give it as a prior";
       break;
   }
   s << ".";
@@ -215,6 +217,8 @@ void SolverOptions::Check() const {
   Require(max_sigma_lever_m > 0, "solver.max_sigma_lever_m must be > 0");
   Require(max_correlation > 0 && max_correlation <= 1, "solver.max_correlation must be in (0, 1]");
   Require(point_sigma_m > 0, "solver.point_sigma_m must be > 0");
+  Require(outlier_rejection_sigma >= 0 && outlier_floor_m >= 0,
+          "solver.outlier_rejection_sigma and solver.outlier_floor_m must be >= 0");
   Require(ins_sigma_roll_pitch_deg >= 0 && ins_sigma_heading_deg >= 0,
           "solver.ins_sigma_*_deg must be >= 0");
   Require(stabilizing_sigma_deg >= 0 && stabilizing_sigma_m >= 0,
@@ -365,11 +369,93 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
   return report;
 }
 
+namespace {
+SolverResult SolveOnce(const std::vector<SolverPoint>& points,
+                       const std::vector<Eigen::Vector4d>& initial_planes,
+                       const Extrinsics& initial, const SolverOptions& options,
+                       const SolverIterationCallback& callback);
+}  // namespace
+
+constexpr int kOutlierPasses = 3;  // solves after the first, at most
+
+double PointToPlaneDistance(const SolverPoint& p, const Rigid3d& body_from_lidar,
+                            const Eigen::Vector4d& plane) {
+  const Eigen::Vector3d x = p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m) +
+                            p.local_from_body_translation_m;
+  return plane.head<3>().dot(x) - plane(3);
+}
+
 SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
                              const std::vector<Eigen::Vector4d>& initial_planes,
                              const Extrinsics& initial, const SolverOptions& options,
                              const SolverIterationCallback& callback) {
   options.Check();
+  SolverResult result = SolveOnce(points, initial_planes, initial, options, callback);
+  if (options.outlier_rejection_sigma <= 0) return result;
+  // Points beyond k robust sigmas of the latest solve (wrongly associated pieces, edges) are
+  // left out and the solve repeated from its result, a few times, re-admitting points that
+  // fit again; never a group's last points.
+  SolverOptions again = options;
+  if (!again.has_stabilizing_center) {
+    again.has_stabilizing_center = true;
+    again.stabilizing_center = initial;
+  }
+  std::vector<SolverIteration> iterations = result.iterations;
+  const double initial_cost = result.initial_cost;
+  const ResidualStatistics residuals_before = result.residuals_before;
+  std::vector<char> kept_before(points.size(), 1);
+  for (int pass = 0; pass < kOutlierPasses; ++pass) {
+    if (result.cancelled || !std::isfinite(result.final_cost)) break;
+    const Rigid3d body_from_lidar = result.estimate.ToBodyFromLidar();
+    std::vector<double> abs_r(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      abs_r[i] = std::abs(
+          PointToPlaneDistance(points[i], body_from_lidar, result.planes[points[i].group]));
+    std::vector<double> sorted = abs_r;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double limit =
+        std::max(options.outlier_rejection_sigma * 1.4826 * sorted[sorted.size() / 2],
+                 options.outlier_floor_m);
+    std::vector<int> kept_per_group(initial_planes.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      kept_per_group[points[i].group] += abs_r[i] <= limit;
+    std::vector<char> keep(points.size(), 0);
+    std::vector<SolverPoint> kept;
+    kept.reserve(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      keep[i] = abs_r[i] <= limit || kept_per_group[points[i].group] < 3;
+      if (keep[i]) kept.push_back(points[i]);
+    }
+    if (keep == kept_before) break;
+    kept_before = keep;
+    const int offset = iterations.empty() ? 0 : iterations.back().iteration + 1;
+    const SolverIterationCallback renumbered = [&](const SolverIteration& it) {
+      if (!callback) return true;
+      SolverIteration shifted = it;
+      shifted.iteration += offset;
+      return callback(shifted);
+    };
+    SolverResult next = SolveOnce(kept, result.planes, result.estimate, again, renumbered);
+    for (SolverIteration& it : next.iterations) {
+      it.iteration += offset;
+      iterations.push_back(it);
+    }
+    result = std::move(next);
+    result.outliers_rejected = points.size() - kept.size();
+    result.outlier_limit_m = limit;
+  }
+  result.iterations = std::move(iterations);
+  result.initial = initial;
+  result.initial_cost = initial_cost;
+  result.residuals_before = residuals_before;
+  return result;
+}
+
+namespace {
+SolverResult SolveOnce(const std::vector<SolverPoint>& points,
+                       const std::vector<Eigen::Vector4d>& initial_planes,
+                       const Extrinsics& initial, const SolverOptions& options,
+                       const SolverIterationCallback& callback) {
   const int group_count = static_cast<int>(initial_planes.size());
   Require(!points.empty(), "solver: no points on associated planes");
   Require(group_count > 0, "solver: no plane groups");
@@ -639,5 +725,7 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
   return result;
 }
+
+}  // namespace
 
 }  // namespace boresight

@@ -4,7 +4,9 @@
 //   p_local_i = local_from_body_i * (body_from_lidar(roll, pitch, yaw, x, y, z) * p_lidar_i)
 // Unknowns: the six extrinsics (deg, m; any of them can be held fixed) and, per plane group g,
 // a unit normal n_g (ceres::SphereManifold<3>) and an offset d_g. Ceres Levenberg-Marquardt
-// with the plane blocks eliminated by the Schur complement.
+// with the plane blocks eliminated by the Schur complement. Then up to three more solves, each
+// from the last one's result, leave out points far from their plane (outlier_rejection_sigma):
+// pieces of another surface in a group, edges; the reported iterations run on across them.
 //
 // Uncertainty (CovarianceOptions below): the normal matrix of the extrinsics with the planes
 // marginalised (Schur complement) gives the formal covariance, scaled by the a-posteriori
@@ -59,6 +61,11 @@ struct SolverOptions {
   double max_sigma_lever_m = 0.03;     // larger 1 sigma: lever arm "not determined", m
   double max_correlation = 0.98;       // |correlation| above which the pair is weak
   double point_sigma_m = 0.02;         // expected point noise; weights the priors, m
+  // After a first solve, points farther from their plane than this many robust sigmas
+  // (1.4826 x median |residual|), and than outlier_floor_m, are dropped and the solve is
+  // repeated from its result (pieces of other surfaces in a group, edges); 0 = off.
+  double outlier_rejection_sigma = 4.0;
+  double outlier_floor_m = 0.03;  // never drop points closer to their plane than this, m
   // A weak prior on every free parameter at its initial value keeps directions the data do
   // not determine from wandering (negligible where the data determine them); 0 = off.
   double stabilizing_sigma_deg = 5.0;  // deg
@@ -126,9 +133,11 @@ struct SolverResult {
   std::vector<SolverIteration> iterations;
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  double sigma0_m = 0.0;  // a-posteriori residual standard deviation, m
-  std::size_t point_count = 0;
+  double sigma0_m = 0.0;        // a-posteriori residual standard deviation, m
+  std::size_t point_count = 0;  // points in the (last) solve
   std::size_t group_count = 0;
+  std::size_t outliers_rejected = 0;    // points left out of the last solve
+  double outlier_limit_m = 0.0;         // |residual| above which they were left out, m
   ResidualStatistics residuals_before;  // plain point-to-plane distances at the start
   ResidualStatistics residuals_after;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // deg, m
@@ -139,6 +148,10 @@ struct SolverResult {
   bool IsSolutionUsable() const { return usable; }
   std::string BriefReport() const;
 };
+
+// Signed distance of a point to a plane (normal, offset; local frame) with `body_from_lidar`, m.
+double PointToPlaneDistance(const SolverPoint& point, const Rigid3d& body_from_lidar,
+                            const Eigen::Vector4d& plane);
 
 // Initial plane parameters per group (normal, offset); `points` hold the group of each point.
 // Throws Error on inconsistent input or bad options; Cancelled is never thrown (see callback).

@@ -107,6 +107,8 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
   out << YAML::Key << "qa" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "rounds" << YAML::Value << result.history.size();
   out << YAML::Key << "points" << YAML::Value << result.solve.point_count;
+  out << YAML::Key << "outliers_left_out" << YAML::Value << result.solve.outliers_rejected;
+  out << YAML::Key << "outlier_limit_m" << YAML::Value << result.solve.outlier_limit_m;
   out << YAML::Key << "planes" << YAML::Value << result.solve.group_count;
   out << YAML::Key << "lines" << YAML::Value << result.lines.size();
   out << YAML::Key << "sigma0_m" << YAML::Value << result.solve.sigma0_m;
@@ -198,6 +200,8 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
   j["initial_body_from_lidar"] = SixJson(result.initial);
   j["qa"] = {{"rounds", result.history.size()},
              {"points", result.solve.point_count},
+             {"outliers_left_out", result.solve.outliers_rejected},
+             {"outlier_limit_m", Number(result.solve.outlier_limit_m)},
              {"planes", result.solve.group_count},
              {"lines", result.lines.size()},
              {"sigma0_m", Number(result.solve.sigma0_m)},

@@ -16,7 +16,8 @@
 //   correlation: 6 rows of 6 numbers, order roll, pitch, yaw, x, y, z
 //   observability: {condition_number, advice: [sentences for undetermined parameters]}
 //   initial_body_from_lidar: {six keys}
-//   qa: {rounds, points, planes, lines, sigma0_m, residuals_before/after_m: {rms, q0..q4}}
+//   qa: {rounds, points, outliers_left_out, outlier_limit_m, planes, lines, sigma0_m,
+//        residuals_before/after_m: {rms, q0..q4}}
 //   history: [{round, cost, solver_iterations, planes_detected, groups, points,
 //              residual_rms_m, residual_median_m, roll_deg .. z_m}]
 //   line_pairs: [{line_a, line_b, shared_groups, separation_before_m, separation_after_m}]

@@ -228,8 +228,9 @@ std::string CalibrationResult::BriefReport() const {
     return s.str();
   }
   s << "calibrated body_from_lidar (" << history.size() << " rounds, " << solve.point_count
-    << " points on " << solve.group_count << " planes in " << lines.size() << " lines; residual "
-    << "rms " << std::setprecision(1) << solve.residuals_after.rms_m * 1000 << " mm):\n";
+    << " points on " << solve.group_count << " planes in " << lines.size() << " lines, "
+    << solve.outliers_rejected << " far from their plane left out; residual rms "
+    << std::setprecision(1) << solve.residuals_after.rms_m * 1000 << " mm):\n";
   const auto sigma = solve.Sigma();
   for (int i = 0; i < 6; ++i) {
     s.precision(i < 3 ? 4 : 4);

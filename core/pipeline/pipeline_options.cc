@@ -165,6 +165,10 @@ const std::vector<Field>& Fields() {
         DoubleField("solver.max_sigma_lever_m", &P::solver, &SolverOptions::max_sigma_lever_m));
     f.push_back(DoubleField("solver.max_correlation", &P::solver, &SolverOptions::max_correlation));
     f.push_back(DoubleField("solver.point_sigma_m", &P::solver, &SolverOptions::point_sigma_m));
+    f.push_back(DoubleField("solver.outlier_rejection_sigma", &P::solver,
+                            &SolverOptions::outlier_rejection_sigma));
+    f.push_back(
+        DoubleField("solver.outlier_floor_m", &P::solver, &SolverOptions::outlier_floor_m));
     f.push_back(DoubleField("solver.stabilizing_sigma_deg", &P::solver,
                             &SolverOptions::stabilizing_sigma_deg));
     f.push_back(

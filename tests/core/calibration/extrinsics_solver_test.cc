@@ -87,6 +87,77 @@ TEST(ExtrinsicsSolver, RecoversTruthWithHonestSigmaOnSeveralSeeds) {
   }
 }
 
+// 3 % of the points moved 0.2-1 m along their ray (another surface behind the plane, as in a
+// wrong association or at an edge): the repeated solve drops them.
+TEST(ExtrinsicsSolver, RejectsWronglyAssociatedPoints) {
+  const auto spec = RichSpec(1);
+  const auto flight = MakeSyntheticFlight(spec);
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+  MakeInput(spec, flight, 40, &points, &planes);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  // Moved points far from their plane (with the true extrinsics) must go; those that a grazing
+  // ray left near it may stay.
+  const Rigid3d truth = spec.truth.ToBodyFromLidar();
+  std::size_t corrupted = 0, far = 0;
+  for (SolverPoint& p : points) {
+    if (u(rng) < 0.03) {
+      p.point_in_lidar_m *= 1.0 + (0.2 + 0.8 * u(rng)) / p.point_in_lidar_m.norm();
+      ++corrupted;
+      const auto& s = spec.surfaces[p.group];
+      const Eigen::Vector4d plane(s.Normal().x(), s.Normal().y(), s.Normal().z(), s.Offset());
+      if (std::abs(PointToPlaneDistance(p, truth, plane)) > 0.15) ++far;
+    }
+  }
+  ASSERT_GT(far, 100u);
+  SolverOptions options;
+  const Extrinsics start = Perturbed(spec.truth, 2.0, 0.15);
+  const SolverResult clean = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(clean.usable) << clean.BriefReport();
+  // Almost every corrupted point is far from its (wrong) plane: all of them go, few others.
+  EXPECT_GE(clean.outliers_rejected, far);
+  EXPECT_LE(clean.outliers_rejected, corrupted + points.size() / 100);
+  EXPECT_EQ(clean.point_count, points.size() - clean.outliers_rejected);
+  EXPECT_GT(clean.outlier_limit_m, 0.0);
+  options.outlier_rejection_sigma = 0.0;
+  const SolverResult kept = SolveExtrinsics(points, planes, start, options);
+  EXPECT_EQ(kept.outliers_rejected, 0u);
+  const auto sigma = clean.Sigma();
+  double error_clean = 0, error_kept = 0;
+  for (int i = 0; i < 6; ++i) {
+    const double scale = i < 3 ? 0.005 : 0.01;  // deg, m
+    const double e = std::abs(clean.estimate[i] - spec.truth[i]);
+    if (clean.observability.parameters[i].determined) {
+      EXPECT_LT(e, scale) << Extrinsics::ParameterName(i);
+    }
+    EXPECT_LE(e, 3.0 * sigma[i]) << Extrinsics::ParameterName(i) << "\n" << clean.BriefReport();
+    if (!clean.observability.parameters[i].determined) continue;
+    error_clean = std::max(error_clean, e / scale);
+    error_kept = std::max(error_kept, std::abs(kept.estimate[i] - spec.truth[i]) / scale);
+  }
+  EXPECT_LT(clean.sigma0_m, 0.5 * kept.sigma0_m);  // the residual scale is the clean one
+  EXPECT_LT(clean.sigma0_m, 0.012);
+  std::cout << "worst error / tolerance: with rejection " << error_clean << ", without "
+            << error_kept << "; sigma0 " << clean.sigma0_m << " vs " << kept.sigma0_m << " m\n";
+  // Iterations of both solves are reported, numbered on.
+  ASSERT_GT(clean.iterations.size(), 1u);
+  for (std::size_t k = 1; k < clean.iterations.size(); ++k)
+    EXPECT_GT(clean.iterations[k].iteration, clean.iterations[k - 1].iteration);
+}
+
+TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
+  const auto spec = RichSpec(2);
+  const auto flight = MakeSyntheticFlight(spec);
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+  MakeInput(spec, flight, 40, &points, &planes);
+  const SolverResult result =
+      SolveExtrinsics(points, planes, Perturbed(spec.truth, 1.0, 0.05), SolverOptions{});
+  ASSERT_TRUE(result.usable) << result.BriefReport();
+  EXPECT_LT(result.outliers_rejected, points.size() / 200);  // Gaussian noise: < 0.5 %
+}
+
 TEST(ExtrinsicsSolver, FixedParameterStaysAtItsValue) {
   const auto spec = RichSpec(4);
   const auto flight = MakeSyntheticFlight(spec);
