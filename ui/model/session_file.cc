@@ -88,6 +88,8 @@ QJsonObject SolveJson(const SolverResult& s) {
   o["sigma0_m"] = Num(s.sigma0_m);
   o["point_count"] = Count(s.point_count);
   o["group_count"] = Count(s.group_count);
+  o["outliers_rejected"] = Count(s.outliers_rejected);
+  o["outlier_limit_m"] = Num(s.outlier_limit_m);
   o["residuals_before"] = StatsJson(s.residuals_before);
   o["residuals_after"] = StatsJson(s.residuals_after);
   o["covariance"] = Rows(s.covariance);
@@ -194,6 +196,7 @@ class Reader {
   [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
     throw Error(FileErrorMessage(source_, Path(key) + " " + problem));
   }
+  bool Has(const char* key) const { return object_.contains(QLatin1String(key)); }
   QJsonValue Value(const char* key) const {
     const QJsonValue v = object_.value(QLatin1String(key));
     if (v.isUndefined()) Fail(key, "is missing");
@@ -329,6 +332,9 @@ SolverResult ReadSolve(const Reader& o) {
   s.sigma0_m = o.Double("sigma0_m");
   s.point_count = o.Size("point_count");
   s.group_count = o.Size("group_count");
+  // Added after the first version 2 files: optional.
+  if (o.Has("outliers_rejected")) s.outliers_rejected = o.Size("outliers_rejected");
+  if (o.Has("outlier_limit_m")) s.outlier_limit_m = o.Double("outlier_limit_m");
   s.residuals_before = o.Stats("residuals_before");
   s.residuals_after = o.Stats("residuals_after");
   o.ReadMatrix("covariance", &s.covariance);

@@ -71,6 +71,13 @@ QString QualityHtml(const CalibrationResult& result) {
               .arg(s.sigma0_m * 100, 0, 'f', 2)
               .arg(static_cast<qulonglong>(s.point_count))
               .arg(static_cast<qulonglong>(s.group_count));
+  if (s.outliers_rejected > 0) {
+    html += QStringLiteral(
+                "<li>%1 points farther than %2 cm from their plane left out (other surfaces, "
+                "edges)</li>")
+                .arg(static_cast<qulonglong>(s.outliers_rejected))
+                .arg(s.outlier_limit_m * 100, 0, 'f', 1);
+  }
   html += QStringLiteral(
               "<li>%1 outer rounds, %2 solver iterations in the last; condition "
               "number %3</li>")
