@@ -86,10 +86,13 @@ FlightPath::FlightPath(const std::vector<FlightLineSpec>& lines, const FlightPat
     const Vector2d d = line.end_en_m - line.start_en_m;
     Require(d.norm() >= 1.0, "flight path: line " + std::to_string(i) + " is shorter than 1 m");
     Require(std::isfinite(line.roll_offset_deg) && std::isfinite(line.pitch_offset_deg) &&
+                std::isfinite(line.heading_offset_deg) &&
+                std::abs(line.heading_offset_deg) <= 180.0 &&
                 std::abs(options.roll_deg + line.roll_offset_deg) < 45.0 &&
                 std::abs(options.pitch_deg + line.pitch_offset_deg) < 45.0,
             "flight path: line " + std::to_string(i) +
-                ": roll and pitch (path value plus offset) must be within 45 deg");
+                ": roll and pitch (path value plus offset) must be within 45 deg, the heading "
+                "offset within 180 deg");
     const double roll = DegToRad(options.roll_deg + line.roll_offset_deg);
     const double pitch = DegToRad(options.pitch_deg + line.pitch_offset_deg);
     const double course = Angle(d);
@@ -98,8 +101,9 @@ FlightPath::FlightPath(const std::vector<FlightLineSpec>& lines, const FlightPat
       AddConnector(prev.end_en_m, Angle(prev.end_en_m - prev.start_en_m), line.start_en_m, course,
                    prev, line);
     }
+    const double yaw = DegToRad(line.heading_offset_deg);
     heights_.push_back(HeightPiece{total_length_m_, total_length_m_ + d.norm(), line.height_m,
-                                   line.height_m, roll, roll, pitch, pitch});
+                                   line.height_m, roll, roll, pitch, pitch, yaw, yaw});
     Segment seg;
     seg.s0 = total_length_m_;
     seg.length = d.norm();
@@ -135,7 +139,9 @@ void FlightPath::AddConnector(const Vector2d& p0, double course0, const Vector2d
                                  DegToRad(options_.roll_deg + from.roll_offset_deg),
                                  DegToRad(options_.roll_deg + to.roll_offset_deg),
                                  DegToRad(options_.pitch_deg + from.pitch_offset_deg),
-                                 DegToRad(options_.pitch_deg + to.pitch_offset_deg)});
+                                 DegToRad(options_.pitch_deg + to.pitch_offset_deg),
+                                 DegToRad(from.heading_offset_deg),
+                                 DegToRad(to.heading_offset_deg)});
   const int piece = static_cast<int>(heights_.size()) - 1;
   auto add_arc = [&](const Vector2d& start, double course, double turn, double angle) {
     if (angle * r < 1e-9) return;
@@ -210,22 +216,22 @@ void FlightPath::EvaluateHeight(const HeightPiece& piece, double s, double* h, d
   *d2h_ds2 = dh * (6.0 - 12.0 * u) / (span * span);
 }
 
-void FlightPath::EvaluateAttitude(const HeightPiece& piece, double s, double* roll_rad,
-                                  double* pitch_rad, double* droll_ds, double* dpitch_ds) {
+FlightPath::Attitude FlightPath::EvaluateAttitude(const HeightPiece& piece, double s) {
   const double span = piece.s1 - piece.s0;
-  if (span <= 0.0 || (piece.roll0_rad == piece.roll1_rad && piece.pitch0_rad == piece.pitch1_rad)) {
-    *roll_rad = piece.roll0_rad;
-    *pitch_rad = piece.pitch0_rad;
-    *droll_ds = 0.0;
-    *dpitch_ds = 0.0;
-    return;
+  double blend = 0.0, dblend_ds = 0.0;
+  if (span > 0.0) {
+    const double u = std::clamp((s - piece.s0) / span, 0.0, 1.0);
+    blend = u * u * (3.0 - 2.0 * u);
+    dblend_ds = 6.0 * u * (1.0 - u) / span;
   }
-  const double u = std::clamp((s - piece.s0) / span, 0.0, 1.0);
-  const double blend = u * u * (3.0 - 2.0 * u), dblend_ds = 6.0 * u * (1.0 - u) / span;
-  *roll_rad = piece.roll0_rad + (piece.roll1_rad - piece.roll0_rad) * blend;
-  *pitch_rad = piece.pitch0_rad + (piece.pitch1_rad - piece.pitch0_rad) * blend;
-  *droll_ds = (piece.roll1_rad - piece.roll0_rad) * dblend_ds;
-  *dpitch_ds = (piece.pitch1_rad - piece.pitch0_rad) * dblend_ds;
+  Attitude a;
+  a.roll_rad = piece.roll0_rad + (piece.roll1_rad - piece.roll0_rad) * blend;
+  a.pitch_rad = piece.pitch0_rad + (piece.pitch1_rad - piece.pitch0_rad) * blend;
+  a.yaw_offset_rad = piece.yaw0_rad + (piece.yaw1_rad - piece.yaw0_rad) * blend;
+  a.droll_ds = (piece.roll1_rad - piece.roll0_rad) * dblend_ds;
+  a.dpitch_ds = (piece.pitch1_rad - piece.pitch0_rad) * dblend_ds;
+  a.dyaw_offset_ds = (piece.yaw1_rad - piece.yaw0_rad) * dblend_ds;
+  return a;
 }
 
 void FlightPath::EvaluatePose(double time_s, Eigen::Vector3d* position_local_m,
@@ -235,10 +241,10 @@ void FlightPath::EvaluatePose(double time_s, Eigen::Vector3d* position_local_m,
   double h, dh, d2h;
   EvaluateHeight(heights_[p.height_piece], s, &h, &dh, &d2h);
   *position_local_m = Eigen::Vector3d(p.position.x(), p.position.y(), h);
-  double roll, pitch, droll, dpitch;
-  EvaluateAttitude(heights_[p.height_piece], s, &roll, &pitch, &droll, &dpitch);
-  const double heading = 0.5 * kPi - p.course_rad;
-  *local_from_body = EnuFromNedRotation() * RotationZ(heading) * RotationY(pitch) * RotationX(roll);
+  const Attitude a = EvaluateAttitude(heights_[p.height_piece], s);
+  const double heading = 0.5 * kPi - p.course_rad + a.yaw_offset_rad;
+  *local_from_body =
+      EnuFromNedRotation() * RotationZ(heading) * RotationY(a.pitch_rad) * RotationX(a.roll_rad);
 }
 
 TruePose FlightPath::Evaluate(double time_s) const {
@@ -257,14 +263,15 @@ TruePose FlightPath::Evaluate(double time_s) const {
   // Centripetal acceleration v * course_rate towards the left normal (signed), plus vertical.
   const Vector2d lateral = v * p.course_rate_radps * LeftNormal(p.course_rad);
   pose.acceleration_local_mps2 = Eigen::Vector3d(lateral.x(), lateral.y(), v * v * d2h);
-  pose.heading_local_rad = WrapAngleRad(0.5 * kPi - p.course_rad);
-  double roll, pitch, droll_ds, dpitch_ds;
-  EvaluateAttitude(heights_[p.height_piece], s, &roll, &pitch, &droll_ds, &dpitch_ds);
+  const Attitude a = EvaluateAttitude(heights_[p.height_piece], s);
+  const double roll = a.roll_rad, pitch = a.pitch_rad;
+  pose.heading_local_rad = WrapAngleRad(0.5 * kPi - p.course_rad + a.yaw_offset_rad);
+  pose.heading_offset_rad = a.yaw_offset_rad;
   pose.local_from_body =
       EnuFromNedRotation() * RotationZ(pose.heading_local_rad) * RotationY(pitch) * RotationX(roll);
   // Z-Y-X Euler kinematics: body rates from the heading, pitch and roll rates.
-  const double heading_rate = -p.course_rate_radps;
-  const double roll_rate = v * droll_ds, pitch_rate = v * dpitch_ds;
+  const double heading_rate = -p.course_rate_radps + v * a.dyaw_offset_ds;
+  const double roll_rate = v * a.droll_ds, pitch_rate = v * a.dpitch_ds;
   const double sr = std::sin(roll), cr = std::cos(roll);
   const double sp = std::sin(pitch), cp = std::cos(pitch);
   pose.angular_rate_body_radps =

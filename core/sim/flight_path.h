@@ -23,6 +23,9 @@ struct FlightLineSpec {
   double height_m = 30.0;                                // local up (above the ground), m
   double roll_offset_deg = 0.0;   // added to FlightPathOptions::roll_deg on this line, deg
   double pitch_offset_deg = 0.0;  // added to FlightPathOptions::pitch_deg on this line, deg
+  // Body heading minus the direction of travel on this line, deg (180 = flown tail first, as
+  // a multirotor can; then a positive pitch offset is what leaning into the travel looks like).
+  double heading_offset_deg = 0.0;
 };
 
 struct FlightPathOptions {
@@ -40,8 +43,9 @@ struct TruePose {
   Eigen::Vector3d acceleration_local_mps2 = Eigen::Vector3d::Zero();  // kinematic (no gravity)
   Eigen::Matrix3d local_from_body = Eigen::Matrix3d::Identity();
   Eigen::Vector3d angular_rate_body_radps = Eigen::Vector3d::Zero();  // w.r.t. the local frame
-  double heading_local_rad = 0.0;                                     // clockwise from local north
-  int line_index = -1;  // index of the line being flown, -1 in a turn
+  double heading_local_rad = 0.0;   // of the body, clockwise from local north
+  double heading_offset_rad = 0.0;  // body heading minus the direction of travel
+  int line_index = -1;              // index of the line being flown, -1 in a turn
 };
 
 struct LineInterval {
@@ -83,6 +87,7 @@ class FlightPath {
   struct HeightPiece {
     double s0, s1, h0, h1;
     double roll0_rad, roll1_rad, pitch0_rad, pitch1_rad;
+    double yaw0_rad = 0.0, yaw1_rad = 0.0;  // body heading minus course (heading_offset_deg)
   };
   struct Planar {
     Eigen::Vector2d position;
@@ -95,8 +100,11 @@ class FlightPath {
   void EvaluateHeight(const HeightPiece& piece, double s, double* h, double* dh_ds,
                       double* d2h_ds2) const;
   // Roll and pitch (rad) at arc length s and their derivatives along the path (rad/m).
-  static void EvaluateAttitude(const HeightPiece& piece, double s, double* roll_rad,
-                               double* pitch_rad, double* droll_ds, double* dpitch_ds);
+  struct Attitude {
+    double roll_rad, pitch_rad, yaw_offset_rad;
+    double droll_ds, dpitch_ds, dyaw_offset_ds;  // per metre along the path
+  };
+  static Attitude EvaluateAttitude(const HeightPiece& piece, double s);
   void AddConnector(const Eigen::Vector2d& p0, double course0, const Eigen::Vector2d& p1,
                     double course1, const FlightLineSpec& from, const FlightLineSpec& to);
 

@@ -125,6 +125,9 @@ const std::vector<KnobDef>& KnobTable() {
            BORESIGHT_FIELD(upper_pitch_offset_deg)),
       Real("cross_roll_offset_deg", "extra UAV roll on C1 (+) and C2 (-) in a crosswind, deg",
            BORESIGHT_FIELD(cross_roll_offset_deg)),
+      Real("lateral_heading_offset_deg",
+           "body heading minus travel on the offset line D1 (180 = tail first), deg",
+           BORESIGHT_FIELD(lateral_heading_offset_deg)),
       Real("uav_roll_deg", "UAV roll held during the flight, deg", BORESIGHT_FIELD(path.roll_deg)),
       Real("uav_pitch_deg", "UAV pitch held during the flight (+ nose up), deg",
            BORESIGHT_FIELD(path.pitch_deg)),
@@ -223,6 +226,21 @@ FlightLineSpec Line(const Vector2d& from, const Vector2d& to, double height_m,
   return line;
 }
 
+// The same lean into the travel (path pitch plus `pitch_offset_deg`, nose down when < 0) with
+// the nose turned `heading_offset_deg` clockwise from the travel: lean forward by L is pitch
+// -L, lean right is roll +L, and the travel lies at -heading_offset from the nose.
+FlightLineSpec TurnedLine(const Vector2d& from, const Vector2d& to, double height_m,
+                          double path_pitch_deg, double pitch_offset_deg,
+                          double heading_offset_deg) {
+  const double lean = -(path_pitch_deg + pitch_offset_deg);
+  const double h = DegToRad(heading_offset_deg);
+  FlightLineSpec line = Line(from, to, height_m);
+  line.heading_offset_deg = heading_offset_deg;
+  line.pitch_offset_deg = -lean * std::cos(h) - path_pitch_deg;
+  line.roll_offset_deg = -lean * std::sin(h);
+  return line;
+}
+
 }  // namespace
 
 void SimulationOptions::Check() const {
@@ -236,6 +254,8 @@ void SimulationOptions::Check() const {
   Require(height_m > 2.0 && height_m < 1000.0, "simulation: height_m must be in (2, 1000) m");
   Require(height_m + height_step_m > 2.0, "simulation: height_m + height_step_m must be > 2 m");
   path.Check();
+  Require(std::abs(lateral_heading_offset_deg) <= 180.0,
+          "simulation: lateral_heading_offset_deg must be within 180 deg");
   Require(std::abs(path.pitch_deg + upper_pitch_offset_deg) < 45.0 &&
               std::abs(path.roll_deg) + std::abs(cross_roll_offset_deg) < 45.0,
           "simulation: UAV pitch and roll with the per-line offsets must be within 45 deg");
@@ -297,7 +317,10 @@ SimulationOptions ScenarioOptions(const std::string& name) {
     // the plane offsets), so the lines differ in attitude as a real multirotor's do: -3 deg
     // (cruise) at the first height, -9 deg at the second (flown faster, as at about 10 m/s
     // against 5 m/s; the simulated ground speed stays one value), -6 deg at the middle one, and
-    // +/-3 deg of crosswind roll on the perpendicular lines.
+    // +/-3 deg of crosswind roll on the perpendicular lines. With the nose always ahead, z's
+    // along-track effect (sin pitch) still follows x's (cos pitch) on every line, so
+    // recommended flies its offset line D1 tail first (leaning into the travel: pitch +6 deg),
+    // which a multirotor does as easily; measured: z's 1 sigma 19.7 -> 8.0 mm at scale 1.
     o.scene = "urban";
     o.path.roll_deg = 0.0;
     o.path.pitch_deg = -3.0;
@@ -314,6 +337,7 @@ SimulationOptions ScenarioOptions(const std::string& name) {
       o.height_m = 40.0;
       o.height_step_m = 30.0;
       o.lateral_offset_m = 60.0;
+      o.lateral_heading_offset_deg = 180.0;
       o.path.speed_mps = 6.0;
       o.path.turn_radius_m = 12.0;
       o.truth_body_from_lidar = MakeExtrinsics(91.3, -1.8, 88.6, 0.12, -0.04, 0.21);
@@ -388,7 +412,8 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
   // Opposite pairs are flown 2 r apart so that each reversal is a plain half circle; the
   // changes of height happen on the longer transits (climbs stay gentle).
   //   recommended: A1/A2 opposite pair at h1, C1/C2 perpendicular pair at h3, B1/B2 opposite
-  //                pair at h2, D1 same heading as A1 and B1 with a large lateral offset (h3);
+  //                pair at h2, D1 travelling as A1 and B1 with a large lateral offset (h3),
+  //                flown with the nose turned by lateral_heading_offset_deg (tail first);
   //   demo:        A1/A2 opposite pair at h1, C1 perpendicular at h3, D1 at h2 opposite to A1
   //                and with the heading of A2, laterally offset.
   // Attitude: lines at h2 add upper_pitch_offset_deg to the UAV pitch, lines at h3 half of it;
@@ -404,7 +429,8 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
     lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3, dp3, -dr));  // C2
     lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2, dp2));       // B1
     lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2, dp2));       // B2
-    lines.push_back(Line(d - half * u, d + half * u, h3, dp3));  // D1, heading u
+    lines.push_back(TurnedLine(d - half * u, d + half * u, h3, o.path.pitch_deg, dp3,
+                               o.lateral_heading_offset_deg));  // D1, travel u
   } else {
     lines.push_back(Line(d + half * u, d - half * u, h2, dp2));  // D1, heading -u
   }

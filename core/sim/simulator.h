@@ -58,6 +58,11 @@ struct SimulationOptions {
   double upper_pitch_offset_deg = 0.0;
   // Roll of the perpendicular (C) lines in a crosswind, deg: + on C1, - on C2.
   double cross_roll_offset_deg = 0.0;
+  // Body heading minus the direction of travel on the laterally offset line D1, deg; 180 flies
+  // it tail first, leaning into the travel (pitch up by the lean). The only attitude change
+  // that separates the lever arm's z from x: with the nose always ahead, z's along-track
+  // effect sin(pitch) follows x's cos(pitch) on every line.
+  double lateral_heading_offset_deg = 0.0;
 
   // Sensor (VLP-16).
   double spin_rate_hz = 10.0;              // rotation rate, Hz (5..20)

@@ -26,6 +26,7 @@ class FlightPathScenarioTest : public ::testing::TestWithParam<std::string> {};
 TEST_P(FlightPathScenarioTest, MotionIsContinuousAndSelfConsistent) {
   const SimulationOptions options = ScenarioOptions(GetParam());
   const FlightPath path = BuildFlightPath(options);
+  const std::vector<FlightLineSpec> path_lines = BuildFlightLines(options);
   const double v = options.path.speed_mps;
   const double dt = 1e-3;
   double max_velocity_error = 0, max_accel_error = 0, max_rate_error = 0, max_heading_error = 0;
@@ -46,10 +47,15 @@ TEST_P(FlightPathScenarioTest, MotionIsContinuousAndSelfConsistent) {
           (after.velocity_local_mps - before.velocity_local_mps) / (2 * dt);
       max_accel_error = std::max(max_accel_error, (fd_accel - p.acceleration_local_mps2).norm());
     }
-    // Heading follows the direction of travel; the body x axis points along track.
+    // Heading follows the direction of travel, turned by the line's heading offset.
     const double course = std::atan2(p.velocity_local_mps.x(), p.velocity_local_mps.y());
     max_heading_error =
-        std::max(max_heading_error, std::abs(WrapAngleRad(course - p.heading_local_rad)));
+        std::max(max_heading_error,
+                 std::abs(WrapAngleRad(course + p.heading_offset_rad - p.heading_local_rad)));
+    if (p.line_index >= 0) {
+      EXPECT_NEAR(p.heading_offset_rad, DegToRad(path_lines[p.line_index].heading_offset_deg),
+                  1e-12);
+    }
     // Body angular rate matches the attitude's derivative (also while roll and pitch blend
     // between lines; skipped only at the rate jumps where arcs meet straights).
     if ((after.angular_rate_body_radps - before.angular_rate_body_radps).norm() < 1e-3) {
@@ -171,7 +177,9 @@ TEST(FlightPathTest, SurveyScenariosVaryTheAttitudeBetweenLines) {
   EXPECT_NEAR(rec[5].y(), -9.0, 1e-9);
   EXPECT_NEAR(rec[2].x(), 3.0, 1e-9);
   EXPECT_NEAR(rec[3].x(), -3.0, 1e-9);
-  EXPECT_NEAR(rec[6].y(), -6.0, 1e-9);
+  // D1 is flown tail first: the nose points against the travel and leans into it (pitch up).
+  EXPECT_NEAR(rec[6].y(), 6.0, 1e-9);
+  EXPECT_NEAR(rec[6].x(), 0.0, 1e-9);
   // demo: A1 A2 C1 D1.
   const auto demo = MidLineRollPitchDeg(BuildFlightPath(ScenarioOptions("demo")));
   ASSERT_EQ(demo.size(), 4u);
@@ -183,6 +191,33 @@ TEST(FlightPathTest, SurveyScenariosVaryTheAttitudeBetweenLines) {
   for (const auto& v : MidLineRollPitchDeg(BuildFlightPath(ScenarioOptions("thesis")))) {
     EXPECT_NEAR(v.y(), 10.0, 1e-9);
   }
+}
+
+TEST(FlightPathTest, TailFirstLineTurnsTheNoseAndKeepsTheTrack) {
+  const SimulationOptions options = ScenarioOptions("recommended");
+  ASSERT_EQ(options.lateral_heading_offset_deg, 180.0);
+  const FlightPath path = BuildFlightPath(options);
+  const LineInterval d1 = path.line_intervals().back();
+  const TruePose mid = path.Evaluate(0.5 * (d1.start_s + d1.end_s));
+  const Eigen::Vector3d forward_in_local = mid.local_from_body * Eigen::Vector3d::UnitX();
+  const Eigen::Vector2d travel = mid.velocity_local_mps.head<2>().normalized();
+  // The body's forward axis points against the travel, tilted up by the 6 deg lean.
+  EXPECT_NEAR(forward_in_local.head<2>().normalized().dot(travel), -1.0, 1e-9);
+  EXPECT_NEAR(RadToDeg(std::asin(forward_in_local.z())), 6.0, 1e-9);
+  // The same track as without the turned nose.
+  SimulationOptions nose_ahead = options;
+  nose_ahead.lateral_heading_offset_deg = 0.0;
+  const TruePose ahead = BuildFlightPath(nose_ahead).Evaluate(0.5 * (d1.start_s + d1.end_s));
+  EXPECT_LT((ahead.position_local_m - mid.position_local_m).norm(), 1e-9);
+  EXPECT_NEAR(RadToDeg(std::asin((ahead.local_from_body * Eigen::Vector3d::UnitX()).z())), -6.0,
+              1e-9);
+  // A sideways (90 deg) nose leans by rolling: travel is to the body's left, roll -6 deg.
+  nose_ahead.lateral_heading_offset_deg = 90.0;
+  const auto rp = MidLineRollPitchDeg(BuildFlightPath(nose_ahead));
+  EXPECT_NEAR(rp.back().x(), -6.0, 1e-9);
+  EXPECT_NEAR(rp.back().y(), 0.0, 1e-9);
+  nose_ahead.lateral_heading_offset_deg = 200.0;
+  EXPECT_THROW(nose_ahead.Check(), Error);
 }
 
 TEST(FlightPathTest, BadInputIsRejected) {
