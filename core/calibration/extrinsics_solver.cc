@@ -168,16 +168,18 @@ std::string AdviceFor(int i, const ParameterVerdict& v) {
       break;
     case 3:
       s << "fly the opposite pair again at a second, clearly different height and speed (the "
-           "UAV's pitch must differ between the pairs), or fix x to your measured value";
+           "UAV's pitch must differ between the pairs) and one line tail first, or fix x to "
+           "your measured value";
       break;
     case 4:
       s << "add a perpendicular crossing set over sloped roofs and facades, or fix y to your "
            "measured value";
       break;
     default:
-      s << "z only shows where the UAV's tilt changes, so fly another opposite pair at a clearly "
-           "different speed (pitch differing by 10 deg or more from the first pair), or fix z to "
-           "your measured value or give it as a prior";
+      s << "z only shows where the UAV's tilt changes against its heading, so fly one line "
+           "tail first (nose against the travel) over vertical facades, or another opposite "
+           "pair at a clearly different speed, or fix z to your measured value or give it as a "
+           "prior";
       break;
   }
   s << ".";
