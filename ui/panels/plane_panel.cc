@@ -85,10 +85,13 @@ void PlanePanel::Refresh() {
   for (const PlaneDetectionResult& d : planes->detections) {
     flight_lines.insert(planes->FlightLineOf(d.line_id));
   }
-  const QString how = planes->beam_split
-                          ? tr("detected per beam group (%1 groups of adjacent beams per line)")
-                                .arg(planes->beam_groups)
-                          : tr("detected per whole line");
+  const QString how =
+      planes->beam_split ? tr("detected per beam group (%1 groups of adjacent beams per line)")
+                               .arg(planes->beam_groups)
+      : model_->manual().empty() && model_->options().beam_groups > 1
+          ? tr("detected per whole line for picking manual decisions (Clear manual decisions "
+               "goes back to beam groups)")
+          : tr("detected per whole line");
   summary_->setText(tr("%1 planes in %2 lines, %3 as the calibration's first round "
                        "(distance threshold %4 cm); %5 association groups, %6 planes in no "
                        "group; %7 manual groups, %8 excluded, %9 splits.")
