@@ -319,8 +319,9 @@ SimulationOptions ScenarioOptions(const std::string& name) {
     // against 5 m/s; the simulated ground speed stays one value), -6 deg at the middle one, and
     // +/-3 deg of crosswind roll on the perpendicular lines. With the nose always ahead, z's
     // along-track effect (sin pitch) still follows x's (cos pitch) on every line, so
-    // recommended flies its offset line D1 tail first (leaning into the travel: pitch +6 deg),
-    // which a multirotor does as easily; measured: z's 1 sigma 19.7 -> 8.0 mm at scale 1.
+    // both fly their offset line D1 tail first (leaning into the travel: pitch up), which a
+    // multirotor does as easily; measured, seed 1: z's 1 sigma 19.7 -> 8.0 mm on recommended
+    // (scale 1), 28.9 -> 16.8 mm on demo.
     o.scene = "urban";
     o.path.roll_deg = 0.0;
     o.path.pitch_deg = -3.0;
@@ -352,6 +353,7 @@ SimulationOptions ScenarioOptions(const std::string& name) {
       o.height_m = 35.0;
       o.height_step_m = 25.0;
       o.lateral_offset_m = 50.0;
+      o.lateral_heading_offset_deg = 180.0;
       o.path.speed_mps = 10.0;
       o.path.turn_radius_m = 10.0;
       o.truth_body_from_lidar = MakeExtrinsics(88.8, 1.4, 91.1, 0.08, 0.05, 0.15);
@@ -414,8 +416,8 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
   //   recommended: A1/A2 opposite pair at h1, C1/C2 perpendicular pair at h3, B1/B2 opposite
   //                pair at h2, D1 travelling as A1 and B1 with a large lateral offset (h3),
   //                flown with the nose turned by lateral_heading_offset_deg (tail first);
-  //   demo:        A1/A2 opposite pair at h1, C1 perpendicular at h3, D1 at h2 opposite to A1
-  //                and with the heading of A2, laterally offset.
+  //   demo:        A1/A2 opposite pair at h1, C1 perpendicular at h3, D1 at h2 travelling as
+  //                A2, laterally offset, its nose turned by lateral_heading_offset_deg.
   // Attitude: lines at h2 add upper_pitch_offset_deg to the UAV pitch, lines at h3 half of it;
   // C1/C2 add +/- cross_roll_offset_deg of roll.
   const bool full = o.pattern == "recommended";
@@ -432,7 +434,8 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
     lines.push_back(TurnedLine(d - half * u, d + half * u, h3, o.path.pitch_deg, dp3,
                                o.lateral_heading_offset_deg));  // D1, travel u
   } else {
-    lines.push_back(Line(d + half * u, d - half * u, h2, dp2));  // D1, heading -u
+    lines.push_back(TurnedLine(d + half * u, d - half * u, h2, o.path.pitch_deg, dp2,
+                               o.lateral_heading_offset_deg));  // D1, travel -u
   }
   return lines;
 }

@@ -185,7 +185,7 @@ TEST(FlightPathTest, SurveyScenariosVaryTheAttitudeBetweenLines) {
   ASSERT_EQ(demo.size(), 4u);
   EXPECT_NEAR(demo[0].y(), -3.0, 1e-9);
   EXPECT_NEAR(demo[2].x(), 3.0, 1e-9);
-  EXPECT_NEAR(demo[3].y(), -9.0, 1e-9);
+  EXPECT_NEAR(demo[3].y(), 9.0, 1e-9);  // tail first too
   EXPECT_GE(std::abs(demo[3].y() - demo[0].y()), 5.0);
   // The thesis pattern keeps one attitude.
   for (const auto& v : MidLineRollPitchDeg(BuildFlightPath(ScenarioOptions("thesis")))) {
