@@ -29,10 +29,11 @@ class StderrProgress : public ProgressSink {
   std::chrono::steady_clock::time_point last_print_;
 };
 
-std::string KnobList() {
+// Every knob with its value in `options` and its meaning.
+std::string KnobList(const SimulationOptions& options) {
   std::string text;
-  for (const SimulationKnob& knob : SimulationKnobs(ScenarioOptions("demo"))) {
-    text += "  " + knob.name + " — " + knob.help + "\n";
+  for (const SimulationKnob& knob : SimulationKnobs(options)) {
+    text += "  " + knob.name + " = " + knob.value + " — " + knob.help + "\n";
   }
   return text;
 }
@@ -61,11 +62,18 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--scale", args->scale,
                   "Multiplies the line lengths: shorter/longer flight, fewer/more points");
   sub->add_option("--set", args->sets, "Set a knob, key=value (repeatable); see --list-knobs");
-  sub->add_flag("--list-knobs", args->list_knobs, "List the knobs --set accepts, then exit");
+  sub->add_flag("--list-knobs", args->list_knobs,
+                "List the knobs --set accepts with the values of --scenario (default demo), then "
+                "exit");
   sub->callback([args, exit_code] {
     try {
       if (args->list_knobs) {
-        std::cout << "Knobs for --set (key=value):\n" << KnobList();
+        const std::string scenario = args->scenario.empty() ? "demo" : args->scenario;
+        SimulationOptions options = ScenarioOptions(scenario);
+        if (args->seed >= 0) options.seed = static_cast<std::uint64_t>(args->seed);
+        std::cout << "Knobs for --set (key=value), with the values of scenario " << scenario
+                  << ":\n"
+                  << KnobList(options);
         *exit_code = 0;
         return;
       }
