@@ -12,22 +12,24 @@
 namespace boresight {
 namespace {
 
-using testing::MakeSyntheticFlight;
 using testing::RichSpec;
 
 // Solver input with the true association: every `stride`-th point, plane parameters from
 // the true surfaces, slightly perturbed.
-void MakeInput(const testing::SyntheticFlightSpec& spec, const testing::SyntheticFlight& flight,
-               int stride, std::vector<SolverPoint>* points, std::vector<Eigen::Vector4d>* planes) {
+struct SolverInputs {
+  std::vector<SolverPoint> points;
+  std::vector<Eigen::Vector4d> planes;
+};
+SolverInputs InputFor(const testing::SyntheticFlightSpec& spec, int stride) {
+  const testing::SyntheticFlight flight = testing::MakeSyntheticFlight(spec);
+  SolverInputs in;
   std::mt19937 rng(7);
   std::normal_distribution<double> small(0.0, 0.01);
-  planes->clear();
   for (const auto& r : spec.surfaces) {
     Eigen::Vector3d n = r.Normal() + Eigen::Vector3d(small(rng), small(rng), small(rng));
     n.normalize();
-    planes->push_back(Eigen::Vector4d(n.x(), n.y(), n.z(), n.dot(r.corner) + 0.1));
+    in.planes.push_back(Eigen::Vector4d(n.x(), n.y(), n.z(), n.dot(r.corner) + 0.1));
   }
-  points->clear();
   for (std::size_t l = 0; l < flight.clouds.size(); ++l) {
     const auto& cloud = flight.clouds[l];
     for (std::size_t i = 0; i < cloud.points.size(); i += stride) {
@@ -39,9 +41,10 @@ void MakeInput(const testing::SyntheticFlightSpec& spec, const testing::Syntheti
       sp.group = flight.surface_of_point[l][i];
       sp.line_id = cloud.line.id;
       sp.time_s = p.time_since_line_start_s + 100.0 * l;
-      points->push_back(sp);
+      in.points.push_back(sp);
     }
   }
+  return in;
 }
 
 Extrinsics Perturbed(const Extrinsics& truth, double angle_deg, double lever_m) {
@@ -58,10 +61,7 @@ Extrinsics Perturbed(const Extrinsics& truth, double angle_deg, double lever_m) 
 TEST(ExtrinsicsSolver, RecoversTruthWithHonestSigmaOnSeveralSeeds) {
   for (unsigned seed : {1u, 2u, 3u}) {
     const auto spec = RichSpec(seed);
-    const auto flight = MakeSyntheticFlight(spec);
-    std::vector<SolverPoint> points;
-    std::vector<Eigen::Vector4d> planes;
-    MakeInput(spec, flight, 40, &points, &planes);
+    auto [points, planes] = InputFor(spec, 40);
     ASSERT_GT(points.size(), 5000u);
     SolverOptions options;
     const SolverResult result =
@@ -91,10 +91,7 @@ TEST(ExtrinsicsSolver, RecoversTruthWithHonestSigmaOnSeveralSeeds) {
 // wrong association or at an edge): the repeated solve drops them.
 TEST(ExtrinsicsSolver, RejectsWronglyAssociatedPoints) {
   const auto spec = RichSpec(1);
-  const auto flight = MakeSyntheticFlight(spec);
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-  MakeInput(spec, flight, 40, &points, &planes);
+  auto [points, planes] = InputFor(spec, 40);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0, 1);
   // Moved points far from their plane (with the true extrinsics) must go; those that a grazing
@@ -148,10 +145,7 @@ TEST(ExtrinsicsSolver, RejectsWronglyAssociatedPoints) {
 
 TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
   const auto spec = RichSpec(2);
-  const auto flight = MakeSyntheticFlight(spec);
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-  MakeInput(spec, flight, 40, &points, &planes);
+  auto [points, planes] = InputFor(spec, 40);
   const SolverResult result =
       SolveExtrinsics(points, planes, Perturbed(spec.truth, 1.0, 0.05), SolverOptions{});
   ASSERT_TRUE(result.usable) << result.BriefReport();
@@ -160,10 +154,7 @@ TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
 
 TEST(ExtrinsicsSolver, FixedParameterStaysAtItsValue) {
   const auto spec = RichSpec(4);
-  const auto flight = MakeSyntheticFlight(spec);
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-  MakeInput(spec, flight, 60, &points, &planes);
+  auto [points, planes] = InputFor(spec, 60);
   SolverOptions options;
   options.fixed[5] = true;  // z
   Extrinsics initial = Perturbed(spec.truth, 1.0, 0.1);
@@ -179,10 +170,7 @@ TEST(ExtrinsicsSolver, UndeterminedLeverArmIsReported) {
   // Ground only: a horizontal plane says nothing about the horizontal lever arm.
   auto spec = RichSpec(5);
   spec.surfaces.resize(1);
-  const auto flight = MakeSyntheticFlight(spec);
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-  MakeInput(spec, flight, 40, &points, &planes);
+  auto [points, planes] = InputFor(spec, 40);
   SolverOptions options;
   const SolverResult result = SolveExtrinsics(points, planes, spec.truth, options);
   EXPECT_FALSE(result.observability.parameters[3].determined);
@@ -194,10 +182,7 @@ TEST(ExtrinsicsSolver, UndeterminedLeverArmIsReported) {
 TEST(ExtrinsicsSolver, PriorPullsUndeterminedComponent) {
   auto spec = RichSpec(6);
   spec.surfaces.resize(1);
-  const auto flight = MakeSyntheticFlight(spec);
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-  MakeInput(spec, flight, 40, &points, &planes);
+  auto [points, planes] = InputFor(spec, 40);
   SolverOptions options;
   options.lever_arm_prior[0] = {true, 0.33, 0.005};
   const SolverResult result = SolveExtrinsics(points, planes, spec.truth, options);
@@ -207,10 +192,7 @@ TEST(ExtrinsicsSolver, PriorPullsUndeterminedComponent) {
 
 TEST(ExtrinsicsSolver, CallbackCanStopTheSolve) {
   const auto spec = RichSpec(7);
-  const auto flight = MakeSyntheticFlight(spec);
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-  MakeInput(spec, flight, 60, &points, &planes);
+  auto [points, planes] = InputFor(spec, 60);
   int calls = 0;
   const SolverResult result =
       SolveExtrinsics(points, planes, Perturbed(spec.truth, 3.0, 0.2), SolverOptions(),
