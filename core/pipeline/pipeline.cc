@@ -43,8 +43,9 @@ std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPl
   return index;
 }
 
-// Separations between flight lines; `flight_line_of` maps cloud ids to flight lines (empty:
-// cloud ids are flight lines). Pairs within one flight line are not reported.
+// Separations between flight lines; `flight_line_of` maps plane line ids to the flight lines
+// whose clouds their point indices index (empty: line ids are flight lines). Pairs within one
+// flight line are not reported.
 std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,
                                             const std::vector<DetectedPlane>& planes,
                                             const AssociationResult& association,
@@ -66,7 +67,7 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
     // Per flight line: the points of all its clouds, georeferenced before and after.
     std::map<int, std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>> points;
     for (auto& [line, idx] : by_line) {
-      const LineCloud& cloud = CloudOfLine(clouds, line);
+      const LineCloud& cloud = CloudOfLine(clouds, flight_line(line));
       auto& xy = points[flight_line(line)];
       for (std::uint32_t i : idx) {
         xy.first.push_back(GeoreferencePoint(cloud.points[i], b));
@@ -101,16 +102,12 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
   return out;
 }
 
-}  // namespace
-
-std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineCloud>& clouds,
-                                                      const Extrinsics& extrinsics,
-                                                      const PlaneDetectionOptions& options,
-                                                      ProgressSink* progress) {
-  options.Check();
-  std::vector<PlaneDetectionResult> out(clouds.size());
-  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  // Lines are independent: up to `threads` at a time, results in line order (deterministic).
+// Runs detect(k, &scratch) for k in [0, count), up to 4 at a time, results in order
+// (deterministic); each thread reuses one scratch vector of georeferenced points.
+template <typename Detect>
+std::vector<PlaneDetectionResult> DetectInParallel(std::size_t count, ProgressSink* progress,
+                                                   const Detect& detect) {
+  std::vector<PlaneDetectionResult> out(count);
   const std::size_t threads =
       std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), 4));
   std::atomic<std::size_t> next{0};
@@ -118,18 +115,17 @@ std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineClou
   std::exception_ptr error;
   auto work = [&]() {
     std::vector<Eigen::Vector3d> points;
-    for (std::size_t l = next++; l < clouds.size(); l = next++) {
+    for (std::size_t l = next++; l < count; l = next++) {
       try {
         if (progress != nullptr) {
           if (progress->IsCancelRequested()) throw Cancelled{};
-          progress->Update("detecting planes", static_cast<double>(l) / clouds.size());
+          progress->Update("detecting planes", static_cast<double>(l) / count);
         }
-        GeoreferenceLine(clouds[l], body_from_lidar, &points);
-        out[l] = DetectPlanes(points, clouds[l].line.id, options, progress);
+        out[l] = detect(l, &points);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
-        next = clouds.size();
+        next = count;
       }
     }
   };
@@ -141,6 +137,57 @@ std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineClou
   return out;
 }
 
+// GeoreferenceLine on the points `indices` of `cloud` (the same arithmetic, so the same bits).
+void GeoreferenceSubset(const LineCloud& cloud, const std::vector<std::uint32_t>& indices,
+                        const Rigid3d& body_from_lidar,
+                        std::vector<Eigen::Vector3d>* points_in_local_m) {
+  points_in_local_m->resize(indices.size());
+  const Eigen::Matrix3d r = body_from_lidar.rotation;
+  const Eigen::Vector3d t = body_from_lidar.translation;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const PosedPoint& p = cloud.points[indices[k]];
+    (*points_in_local_m)[k] = p.local_from_body_rotation.toRotationMatrix() *
+                                  (r * p.point_in_lidar_m.cast<double>() + t) +
+                              p.local_from_body_translation_m.vector();
+  }
+}
+
+}  // namespace
+
+std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineCloud>& clouds,
+                                                      const Extrinsics& extrinsics,
+                                                      const PlaneDetectionOptions& options,
+                                                      ProgressSink* progress) {
+  options.Check();
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  return DetectInParallel(clouds.size(), progress,
+                          [&](std::size_t l, std::vector<Eigen::Vector3d>* points) {
+                            GeoreferenceLine(clouds[l], body_from_lidar, points);
+                            return DetectPlanes(*points, clouds[l].line.id, options, progress);
+                          });
+}
+
+std::vector<PlaneDetectionResult> DetectPlanesInBeamGroups(const std::vector<LineCloud>& clouds,
+                                                           const BeamSplit& split,
+                                                           const Extrinsics& extrinsics,
+                                                           const PlaneDetectionOptions& options,
+                                                           ProgressSink* progress) {
+  options.Check();
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  return DetectInParallel(
+      split.size(), progress, [&](std::size_t k, std::vector<Eigen::Vector3d>* points) {
+        const int id = static_cast<int>(k);
+        const std::vector<std::uint32_t> indices = split.PointIndices(clouds, id);
+        GeoreferenceSubset(clouds[split.cloud_of[k]], indices, body_from_lidar, points);
+        PlaneDetectionResult result = DetectPlanes(*points, id, options, progress);
+        // From the sub-cloud's points to the flight line's (ascending stays ascending).
+        for (DetectedPlane& plane : result.planes) {
+          for (std::uint32_t& i : plane.point_indices) i = indices[i];
+        }
+        return result;
+      });
+}
+
 std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& detections) {
   std::vector<DetectedPlane> all;
   for (const auto& d : detections) all.insert(all.end(), d.planes.begin(), d.planes.end());
@@ -150,8 +197,16 @@ std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& de
 SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const std::vector<DetectedPlane>& planes,
                             const AssociationResult& association, const Extrinsics& extrinsics,
-                            const SamplingOptions& options) {
+                            const SamplingOptions& options,
+                            const std::vector<int>& flight_line_of) {
   options.Check();
+  auto flight_line = [&](int id) {
+    if (flight_line_of.empty()) return id;
+    if (id < 0 || id >= static_cast<int>(flight_line_of.size())) {
+      throw Error("plane of line " + std::to_string(id) + " has no flight line");
+    }
+    return flight_line_of[static_cast<std::size_t>(id)];
+  };
   SolverInput input;
   const auto index = PlaneIndex(planes);
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
@@ -162,7 +217,8 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
       auto it = index.find(r);
       if (it == index.end()) throw Error("association names a plane that was not detected");
       const DetectedPlane& plane = *it->second;
-      const LineCloud& cloud = CloudOfLine(clouds, r.line_id);
+      const int line = flight_line(r.line_id);
+      const LineCloud& cloud = CloudOfLine(clouds, line);
       std::vector<std::uint32_t> chosen;
       if (options.min_point_spacing_m > 0) {
         std::unordered_set<std::uint64_t> occupied;
@@ -192,7 +248,7 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
         sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
         sp.local_from_body_translation_m = p.local_from_body_translation_m;
         sp.group = group;
-        sp.line_id = r.line_id;
+        sp.line_id = line;
         sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
         input.points.push_back(sp);
         x.push_back(GeoreferencePoint(p, body_from_lidar));
@@ -212,12 +268,73 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
                               const std::vector<DetectedPlane>& planes,
                               const AssociationResult& association, const Extrinsics& initial,
                               const SamplingOptions& sampling, const SolverOptions& options,
-                              const SolverIterationCallback& callback) {
+                              const SolverIterationCallback& callback,
+                              const std::vector<int>& flight_line_of) {
   if (association.groups.empty()) {
     throw Error("no plane was seen in two or more flight lines: nothing to calibrate on");
   }
-  const SolverInput input = MakeSolverInput(clouds, planes, association, initial, sampling);
+  const SolverInput input =
+      MakeSolverInput(clouds, planes, association, initial, sampling, flight_line_of);
   return SolveExtrinsics(input.points, input.initial_planes, initial, options, callback);
+}
+
+namespace {
+
+// One round's planes, for DetectRoundPlanes and the controller alike. `split_allowed`: the run
+// has no manual decisions (they name planes of whole lines). With `previous` (a later round of
+// a run with manual decisions), `*manual` names the previous round's planes and is first
+// translated to the new ones (and left translated).
+RoundPlanes FindRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
+                            const PipelineOptions& options, int round, bool split_allowed,
+                            ManualAssociations* manual, const std::vector<DetectedPlane>* previous,
+                            ProgressSink* progress) {
+  Stopwatch detect_watch;
+  RoundPlanes out;
+  out.beam_split = split_allowed && options.beam_groups > 1 &&
+                   (options.beam_group_rounds == 0 || round < options.beam_group_rounds);
+  out.detection = options.planes;
+  out.association_options = options.association;
+  if (round == 0) {
+    out.detection.distance_threshold_m *= options.initial_detection_factor;
+    out.detection.max_rms_m *= options.initial_detection_factor;
+    out.association_options.max_normal_angle_deg = std::min(
+        45.0, out.association_options.max_normal_angle_deg * options.initial_association_factor);
+    out.association_options.max_distance_m *= options.initial_association_factor;
+    out.association_options.extent_margin_m *= options.initial_association_factor;
+  }
+  if (out.beam_split) {
+    out.split = SplitByBeam(clouds, options.beam_groups);
+    out.detections =
+        DetectPlanesInBeamGroups(clouds, out.split, extrinsics, out.detection, progress);
+    if (options.split_groups_count_flight_lines) {
+      out.association_flight_line_of = out.split.flight_line_of;
+    }
+  } else {
+    out.detections = DetectPlanesInLines(clouds, extrinsics, out.detection, progress);
+  }
+  out.planes = AllPlanes(out.detections);
+  out.detect_seconds = detect_watch.Seconds();
+  Stopwatch associate_watch;
+  if (previous != nullptr && !manual->empty()) {
+    *manual = TranslateManualAssociations(*manual, *previous, out.planes);
+  }
+  if (progress != nullptr) progress->Update("associating planes", -1);
+  out.association =
+      AssociatePlanes(out.planes, out.association_options, *manual, out.association_flight_line_of);
+  out.associate_seconds = associate_watch.Seconds();
+  return out;
+}
+
+}  // namespace
+
+RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
+                              const PipelineOptions& options, int round,
+                              const ManualAssociations& manual, ProgressSink* progress) {
+  options.Check();
+  if (round < 0) throw Error("round must be 0 or more, got " + std::to_string(round));
+  ManualAssociations given = manual;
+  return FindRoundPlanes(clouds, extrinsics, options, round, manual.empty(), &given, nullptr,
+                         progress);
 }
 
 std::string CalibrationResult::BriefReport() const {
@@ -261,46 +378,18 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     return result;
   }
   Extrinsics current = initial;
-  std::vector<DetectedPlane> previous_planes;
   ManualAssociations current_manual = manual;
-  std::vector<DetectedPlane> last_planes;
-  AssociationResult last_association;
+  RoundPlanes last;  // the planes of the last solved round
   double detect_s = 0, associate_s = 0, solve_s = 0;
-  const bool split_allowed = options.beam_groups > 1 && manual.empty();
-  BeamSplit split;
-  if (split_allowed) split = SplitByBeam(clouds, options.beam_groups);
-  const std::vector<int> no_map;
-  const std::vector<LineCloud>* last_clouds = &clouds;
-  const std::vector<int>* last_map = &no_map;
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
-    const bool split_round =
-        split_allowed && (options.beam_group_rounds == 0 || round < options.beam_group_rounds);
-    const std::vector<LineCloud>& round_clouds = split_round ? split.clouds : clouds;
-    const std::vector<int>& round_map = split_round ? split.flight_line_of : no_map;
-    Stopwatch detect_watch;
-    PlaneDetectionOptions detection_options = options.planes;
-    if (round == 0) {
-      detection_options.distance_threshold_m *= options.initial_detection_factor;
-      detection_options.max_rms_m *= options.initial_detection_factor;
-    }
-    const auto detections = DetectPlanesInLines(round_clouds, current, detection_options, observer);
-    std::vector<DetectedPlane> planes = AllPlanes(detections);
-    detect_s += detect_watch.Seconds();
-    Stopwatch associate_watch;
-    if (round > 0 && !current_manual.empty()) {
-      current_manual = TranslateManualAssociations(current_manual, previous_planes, planes);
-    }
-    AssociationOptions association_options = options.association;
-    if (round == 0) {
-      association_options.max_normal_angle_deg = std::min(
-          45.0, association_options.max_normal_angle_deg * options.initial_association_factor);
-      association_options.max_distance_m *= options.initial_association_factor;
-      association_options.extent_margin_m *= options.initial_association_factor;
-    }
-    if (observer != nullptr) observer->Update("associating planes", -1);
-    AssociationResult association = AssociatePlanes(planes, association_options, current_manual);
-    associate_s += associate_watch.Seconds();
+    RoundPlanes found =
+        FindRoundPlanes(clouds, current, options, round, manual.empty(), &current_manual,
+                        round > 0 ? &last.planes : nullptr, observer);
+    detect_s += found.detect_seconds;
+    associate_s += found.associate_seconds;
+    const std::vector<DetectedPlane>& planes = found.planes;
+    const AssociationResult& association = found.association;
     if (association.groups.empty()) {
       if (round == 0) {
         result.message = "no plane was seen in two or more flight lines (" +
@@ -323,11 +412,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
       solver_options.has_stabilizing_center = true;
       solver_options.stabilizing_center = initial;
     }
-    SolverInput input =
-        MakeSolverInput(round_clouds, planes, association, current, options.sampling);
-    for (SolverPoint& p : input.points) {
-      if (!round_map.empty()) p.line_id = round_map.at(static_cast<std::size_t>(p.line_id));
-    }
+    const SolverInput input = MakeSolverInput(clouds, planes, association, current,
+                                              options.sampling, found.FlightLineMap());
     SolverResult solve =
         SolveExtrinsics(input.points, input.initial_planes, current, solver_options, callback);
     solve_s += solve_watch.Seconds();
@@ -369,11 +455,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     if (observer != nullptr) observer->OnOuterIteration(outer);
     current = solve.estimate;
     result.solve = std::move(solve);
-    previous_planes = planes;
-    last_planes = std::move(planes);
-    last_association = std::move(association);
-    last_clouds = &round_clouds;
-    last_map = &round_map;
+    last = std::move(found);
+    last.detections.clear();  // the planes are kept in last.planes
     if (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&
                          outer.max_lever_change_m < options.outer_tolerance_m)) {
       break;
@@ -408,7 +491,7 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
   }
   Stopwatch report_watch;
   result.line_pairs =
-      Separations(*last_clouds, last_planes, last_association, initial, current, *last_map);
+      Separations(clouds, last.planes, last.association, initial, current, last.FlightLineMap());
   result.timings.push_back({"detect planes", detect_s});
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});

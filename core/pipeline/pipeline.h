@@ -73,6 +73,11 @@ struct PipelineOptions {
   // manual associations are given (they name planes of whole lines).
   int beam_groups = 4;
   int beam_group_rounds = 1;  // rounds (from the first) that split by beam; 0 = all rounds
+  // Rounds that split by beam: a plane group must hold planes of
+  // association.min_lines_per_group distinct flight lines ("a plane seen in one line is
+  // dropped"; beam groups of one flight line may still be linked). false = sub-clouds count
+  // as lines, so beam groups of a single flight line can make a group.
+  bool split_groups_count_flight_lines = true;
 
   void Check() const;
 };
@@ -111,38 +116,67 @@ std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineClou
 std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& detections);
 
 // Clouds split by beam: each line's points in `groups` sets of adjacent elevation angles
-// (VLP-16 table for laser ids < 16, else contiguous id ranges). Sub-clouds get new ids
-// 0, 1, ...; empty groups get no cloud.
+// (VLP-16 table for laser ids < 16, else contiguous id ranges). The split only describes the
+// sub-clouds, it copies no point: sub-cloud ids 0, 1, ... name (flight line, beam group) pairs
+// in line order, then group order; empty groups get no id. Planes detected per sub-cloud
+// (DetectPlanesInBeamGroups) have the sub-cloud id as line_id and point indices into the whole
+// flight line's cloud, so MakeSolverInput and the reports read the whole-line clouds, given
+// flight_line_of.
 struct BeamSplit {
-  std::vector<LineCloud> clouds;
-  std::vector<int> flight_line_of;  // per sub-cloud id: the flight line it came from
-  std::vector<int> beam_group_of;   // per sub-cloud id: its beam group, 0 .. groups-1
-  // Per sub-cloud, per point: the point's index in its flight line's cloud.
-  std::vector<std::vector<std::uint32_t>> source_index;
+  int groups = 1;
+  std::vector<int> group_of_laser;       // per laser id: its beam group, 0 .. groups-1
+  std::vector<int> flight_line_of;       // per sub-cloud id: its flight line (LineCloud line.id)
+  std::vector<int> beam_group_of;        // per sub-cloud id: its beam group, 0 .. groups-1
+  std::vector<std::size_t> cloud_of;     // per sub-cloud id: its flight line's index in `clouds`
+  std::vector<std::size_t> point_count;  // per sub-cloud id: its number of points
+
+  std::size_t size() const { return flight_line_of.size(); }
+  // The indices (ascending) of sub-cloud `id`'s points in its flight line's cloud; `clouds`
+  // must be those that were split. Throws Error for an unknown id.
+  std::vector<std::uint32_t> PointIndices(const std::vector<LineCloud>& clouds, int id) const;
 };
 BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups);
 
-// The planes of one outer round of RunCalibrationOnClouds, found the same way, so that a
-// caller can step through the stages (the desktop app's "Detect planes"): with `extrinsics`
-// the round's starting estimate (the initial extrinsics in round 0), planes are detected per
-// (line, beam group) when options.beam_groups > 1, the round splits by beam
-// (options.beam_group_rounds) and `manual` is empty, else per whole line; in round 0 with the
-// detection and association thresholds scaled by options.initial_detection_factor and
-// initial_association_factor. Then associated across groups and lines, `manual` first
-// (manual references name planes of whole lines; an unknown reference throws Error; after
-// round 0 the controller first maps them to the new planes, TranslateManualAssociations).
-// Throws Error on bad options, Cancelled when `progress` asks to stop.
+// DetectPlanesInLines on the sub-clouds of `split` (made from `clouds`), without copying them:
+// each worker gathers and georeferences one sub-cloud's points at a time. Result k is
+// sub-cloud k's; its planes' line_id is the sub-cloud id and their point_indices (ascending)
+// index the flight line's cloud. Same planes as detecting in copied sub-clouds.
+std::vector<PlaneDetectionResult> DetectPlanesInBeamGroups(const std::vector<LineCloud>& clouds,
+                                                           const BeamSplit& split,
+                                                           const Extrinsics& extrinsics,
+                                                           const PlaneDetectionOptions& options,
+                                                           ProgressSink* progress = nullptr);
+
+// The planes of one outer round of RunCalibrationOnClouds, found by the same code (the
+// controller calls it each round), so that a caller can step through the stages (the desktop
+// app's "Detect planes"): with `extrinsics` the round's starting estimate (the initial
+// extrinsics in round 0), planes are detected per (line, beam group) when
+// options.beam_groups > 1, the round splits by beam (options.beam_group_rounds) and `manual`
+// is empty, else per whole line; in round 0 with the detection and association thresholds
+// scaled by options.initial_detection_factor and initial_association_factor. Then associated
+// across groups and lines, `manual` first (manual references name planes of whole lines; an
+// unknown reference throws Error; after round 0 the controller first maps them to the new
+// planes, TranslateManualAssociations). In a split round a group needs planes of
+// association.min_lines_per_group distinct flight lines unless
+// options.split_groups_count_flight_lines is false (then beam groups of one flight line may
+// make a group). Throws Error on bad options, Cancelled when `progress` asks to stop.
 struct RoundPlanes {
-  bool beam_split = false;  // planes refer to split.clouds (else to the whole-line clouds)
-  BeamSplit split;
+  bool beam_split = false;  // planes' line_id are split sub-cloud ids (else flight lines)
+  BeamSplit split;          // the split (beam_split only); point indices are the whole lines'
   PlaneDetectionOptions detection;  // the options the planes were detected with
   AssociationOptions association_options;
-  std::vector<PlaneDetectionResult> detections;  // per cloud detected in
+  // Per plane line_id: the flight line association counts (empty: line ids are counted).
+  std::vector<int> association_flight_line_of;
+  std::vector<PlaneDetectionResult> detections;  // per cloud (sub-cloud) detected in
   std::vector<DetectedPlane> planes;             // AllPlanes(detections)
   AssociationResult association;
+  double detect_seconds = 0.0;     // wall time of the detection, s
+  double associate_seconds = 0.0;  // wall time of the association, s
 
   // The flight line of a plane's line_id (a sub-cloud id when beam_split).
   int FlightLineOf(int cloud_id) const;
+  // Per plane line_id, its flight line, as MakeSolverInput takes it (empty: identity).
+  const std::vector<int>& FlightLineMap() const;
 };
 RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
                               const PipelineOptions& options, int round = 0,
@@ -151,6 +185,9 @@ RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrin
 
 // Solver input from the associated planes: sampled points with their poses, and initial plane
 // parameters per group (fitted to the group's points georeferenced with `extrinsics`).
+// `flight_line_of`: per plane line_id, the flight line whose cloud its point_indices index
+// (RoundPlanes::FlightLineMap() of split planes); empty = line ids are flight lines. The
+// points' SolverPoint::line_id is the flight line.
 struct SolverInput {
   std::vector<SolverPoint> points;
   std::vector<Eigen::Vector4d> initial_planes;  // per group: normal, offset
@@ -158,15 +195,17 @@ struct SolverInput {
 SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const std::vector<DetectedPlane>& planes,
                             const AssociationResult& association, const Extrinsics& extrinsics,
-                            const SamplingOptions& options);
+                            const SamplingOptions& options,
+                            const std::vector<int>& flight_line_of = {});
 
-// One solve from `initial` (MakeSolverInput + SolveExtrinsics). Throws Error when there are
-// no associated planes.
+// One solve from `initial` (MakeSolverInput + SolveExtrinsics; `flight_line_of` as there).
+// Throws Error when there are no associated planes.
 SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
                               const std::vector<DetectedPlane>& planes,
                               const AssociationResult& association, const Extrinsics& initial,
                               const SamplingOptions& sampling, const SolverOptions& options,
-                              const SolverIterationCallback& callback = nullptr);
+                              const SolverIterationCallback& callback = nullptr,
+                              const std::vector<int>& flight_line_of = {});
 
 // --- the controller ------------------------------------------------------------------------
 struct OuterIteration {

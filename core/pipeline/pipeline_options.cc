@@ -215,6 +215,14 @@ const std::vector<Field>& Fields() {
                  [](P& o, const std::string& v) {
                    o.beam_group_rounds = static_cast<int>(ParseInt("beam_group_rounds", v));
                  }});
+    f.push_back({"split_groups_count_flight_lines",
+                 [](const P& o) {
+                   return std::string(o.split_groups_count_flight_lines ? "true" : "false");
+                 },
+                 [](P& o, const std::string& v) {
+                   o.split_groups_count_flight_lines =
+                       ParseBool("split_groups_count_flight_lines", v);
+                 }});
     return f;
   }();
   return fields;

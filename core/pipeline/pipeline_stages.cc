@@ -1,5 +1,6 @@
-// Stages the desktop app calls one by one: the beam split and one round's planes as
-// RunCalibrationOnClouds finds them, and the provenance of a flight's files.
+// The beam split (a description of sub-clouds, no copies), and the provenance of a flight's
+// files. One round's planes (DetectRoundPlanes) are found in pipeline.cc, beside the controller
+// that uses the same code.
 #include <algorithm>
 #include <filesystem>
 
@@ -41,7 +42,9 @@ BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups) {
   for (const LineCloud& c : clouds)
     for (const PosedPoint& p : c.points) max_laser = std::max<int>(max_laser, p.laser_id);
   const int lasers = max_laser + 1;
-  std::vector<int> group_of_laser(lasers, 0);
+  BeamSplit split;
+  split.groups = groups;
+  split.group_of_laser.assign(lasers, 0);
   if (lasers <= 16) {
     std::vector<int> order(lasers);
     for (int i = 0; i < lasers; ++i) order[i] = i;
@@ -49,34 +52,48 @@ BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups) {
       return DefaultVerticalAngleDeg(VelodyneModel::kVlp16, a) <
              DefaultVerticalAngleDeg(VelodyneModel::kVlp16, b);
     });
-    for (int rank = 0; rank < lasers; ++rank) group_of_laser[order[rank]] = rank * groups / lasers;
+    for (int rank = 0; rank < lasers; ++rank) {
+      split.group_of_laser[order[rank]] = rank * groups / lasers;
+    }
   } else {
-    for (int i = 0; i < lasers; ++i) group_of_laser[i] = i * groups / lasers;
+    for (int i = 0; i < lasers; ++i) split.group_of_laser[i] = i * groups / lasers;
   }
-  BeamSplit split;
-  for (const LineCloud& c : clouds) {
-    std::vector<LineCloud> parts(groups);
-    std::vector<std::vector<std::uint32_t>> sources(groups);
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    std::vector<std::size_t> count(groups, 0);
+    for (const PosedPoint& p : clouds[c].points) ++count[split.group_of_laser[p.laser_id]];
     for (int g = 0; g < groups; ++g) {
-      parts[g].line = c.line;
-      parts[g].raw_point_count = 0;
-    }
-    for (std::size_t i = 0; i < c.points.size(); ++i) {
-      const int g = group_of_laser[c.points[i].laser_id];
-      parts[g].points.push_back(c.points[i]);
-      sources[g].push_back(static_cast<std::uint32_t>(i));
-    }
-    for (int g = 0; g < groups; ++g) {
-      if (parts[g].points.empty()) continue;
-      parts[g].line.id = static_cast<int>(split.clouds.size());
-      parts[g].raw_point_count = parts[g].points.size();
-      split.flight_line_of.push_back(c.line.id);
+      if (count[g] == 0) continue;
+      split.flight_line_of.push_back(clouds[c].line.id);
       split.beam_group_of.push_back(g);
-      split.source_index.push_back(std::move(sources[g]));
-      split.clouds.push_back(std::move(parts[g]));
+      split.cloud_of.push_back(c);
+      split.point_count.push_back(count[g]);
     }
   }
   return split;
+}
+
+std::vector<std::uint32_t> BeamSplit::PointIndices(const std::vector<LineCloud>& clouds,
+                                                   int id) const {
+  if (id < 0 || id >= static_cast<int>(size())) {
+    throw Error("no beam-group cloud " + std::to_string(id));
+  }
+  const std::size_t k = static_cast<std::size_t>(id);
+  if (cloud_of[k] >= clouds.size() || clouds[cloud_of[k]].line.id != flight_line_of[k]) {
+    throw Error("beam-group cloud " + std::to_string(id) + ": the clouds are not those split");
+  }
+  const std::vector<PosedPoint>& points = clouds[cloud_of[k]].points;
+  std::vector<std::uint32_t> indices;
+  indices.reserve(point_count[k]);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::size_t laser = points[i].laser_id;
+    if (laser < group_of_laser.size() && group_of_laser[laser] == beam_group_of[k]) {
+      indices.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  if (indices.size() != point_count[k]) {
+    throw Error("beam-group cloud " + std::to_string(id) + ": the clouds are not those split");
+  }
+  return indices;
 }
 
 int RoundPlanes::FlightLineOf(int cloud_id) const {
@@ -87,33 +104,9 @@ int RoundPlanes::FlightLineOf(int cloud_id) const {
   return split.flight_line_of[static_cast<std::size_t>(cloud_id)];
 }
 
-RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
-                              const PipelineOptions& options, int round,
-                              const ManualAssociations& manual, ProgressSink* progress) {
-  options.Check();
-  if (round < 0) throw Error("round must be 0 or more, got " + std::to_string(round));
-  RoundPlanes out;
-  // As RunCalibrationOnClouds: split by beam only without manual decisions (they name planes
-  // of whole lines) and in the rounds that split.
-  out.beam_split = options.beam_groups > 1 && manual.empty() &&
-                   (options.beam_group_rounds == 0 || round < options.beam_group_rounds);
-  if (out.beam_split) out.split = SplitByBeam(clouds, options.beam_groups);
-  out.detection = options.planes;
-  out.association_options = options.association;
-  if (round == 0) {
-    out.detection.distance_threshold_m *= options.initial_detection_factor;
-    out.detection.max_rms_m *= options.initial_detection_factor;
-    out.association_options.max_normal_angle_deg = std::min(
-        45.0, out.association_options.max_normal_angle_deg * options.initial_association_factor);
-    out.association_options.max_distance_m *= options.initial_association_factor;
-    out.association_options.extent_margin_m *= options.initial_association_factor;
-  }
-  out.detections = DetectPlanesInLines(out.beam_split ? out.split.clouds : clouds, extrinsics,
-                                       out.detection, progress);
-  out.planes = AllPlanes(out.detections);
-  if (progress != nullptr) progress->Update("associating planes", -1);
-  out.association = AssociatePlanes(out.planes, out.association_options, manual);
-  return out;
+const std::vector<int>& RoundPlanes::FlightLineMap() const {
+  static const std::vector<int> kIdentity;
+  return beam_split ? split.flight_line_of : kIdentity;
 }
 
 }  // namespace boresight

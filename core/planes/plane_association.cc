@@ -50,6 +50,15 @@ int PlaneGroup::LineCount() const {
   return static_cast<int>(lines.size());
 }
 
+int PlaneGroup::FlightLineCount(const std::vector<int>& flight_line_of) const {
+  if (flight_line_of.empty()) return LineCount();
+  std::set<int> lines;
+  for (const PlaneRef& m : members) {
+    lines.insert(flight_line_of.at(static_cast<std::size_t>(m.line_id)));
+  }
+  return static_cast<int>(lines.size());
+}
+
 std::string AssociationResult::BriefReport() const {
   std::ostringstream s;
   s << groups.size() << " plane groups, " << dropped.size() << " planes dropped\n";
@@ -73,8 +82,16 @@ double PlaneSeparationM(const DetectedPlane& a, const DetectedPlane& b) {
 
 AssociationResult AssociatePlanes(const std::vector<DetectedPlane>& planes,
                                   const AssociationOptions& options,
-                                  const ManualAssociations& manual) {
+                                  const ManualAssociations& manual,
+                                  const std::vector<int>& flight_line_of) {
   options.Check();
+  for (const DetectedPlane& p : planes) {
+    if (!flight_line_of.empty() &&
+        (p.line_id < 0 || p.line_id >= static_cast<int>(flight_line_of.size()))) {
+      throw Error("plane association: line " + std::to_string(p.line_id) + " has no flight line (" +
+                  std::to_string(flight_line_of.size()) + " known)");
+    }
+  }
   std::map<PlaneRef, std::size_t> index;
   for (std::size_t i = 0; i < planes.size(); ++i) {
     index[{planes[i].line_id, planes[i].plane_index}] = i;
@@ -182,7 +199,7 @@ AssociationResult AssociatePlanes(const std::vector<DetectedPlane>& planes,
       g.manual = g.manual || in_manual[i];
     }
     std::sort(g.members.begin(), g.members.end());
-    if (g.LineCount() >= options.min_lines_per_group) {
+    if (g.FlightLineCount(flight_line_of) >= options.min_lines_per_group) {
       groups.push_back(std::move(g));
     } else {
       for (const PlaneRef& r : g.members) result.dropped.push_back(r);

@@ -5,6 +5,11 @@
 // origin), with overlapping extents. Mutual best matches between every pair of lines are
 // joined into groups; a plane seen in only one line is dropped. Manual associations from the
 // user take precedence.
+//
+// "Lines" are the planes' line_id, which may name parts of flight lines (the pipeline detects
+// per beam group of a flight line in its first rounds). Given which flight line each line_id
+// belongs to, matching still links planes of different parts of one flight line, but a group
+// survives only with planes of min_lines_per_group distinct FLIGHT lines.
 
 #include <string>
 #include <vector>
@@ -17,7 +22,7 @@ struct AssociationOptions {
   double max_normal_angle_deg = 3.0;  // between the normals of two planes, deg
   double max_distance_m = 0.5;        // mean centroid-to-other-plane distance, m
   double extent_margin_m = 2.0;       // bounding boxes must overlap when grown by this, m
-  int min_lines_per_group = 2;        // groups seen in fewer lines are dropped
+  int min_lines_per_group = 2;        // groups seen in fewer (flight) lines are dropped
 
   void Check() const;
 };
@@ -47,20 +52,25 @@ struct PlaneGroup {
   int id = 0;                     // 0, 1, ...
   std::vector<PlaneRef> members;  // sorted
   bool manual = false;            // formed from a manual group
-  int LineCount() const;          // distinct lines among the members
+  int LineCount() const;          // distinct line ids among the members
+  // Distinct flight lines among the members; `flight_line_of` per line_id (empty: identity).
+  int FlightLineCount(const std::vector<int>& flight_line_of) const;
 };
 
 struct AssociationResult {
   std::vector<PlaneGroup> groups;
-  std::vector<PlaneRef> dropped;  // planes in no group (seen in one line only, or excluded)
+  std::vector<PlaneRef> dropped;  // planes in no group (seen in one flight line only, or excluded)
   std::string BriefReport() const;
 };
 
-// `planes`: all detected planes of all lines. Throws Error if a manual reference names a plane
-// that does not exist.
+// `planes`: all detected planes of all lines. `flight_line_of`: per line_id (0 ..), the flight
+// line it is part of; empty = every line_id is a flight line of its own. Throws Error if a
+// manual reference names a plane that does not exist, or a line_id is not in a non-empty
+// `flight_line_of`.
 AssociationResult AssociatePlanes(const std::vector<DetectedPlane>& planes,
                                   const AssociationOptions& options,
-                                  const ManualAssociations& manual = {});
+                                  const ManualAssociations& manual = {},
+                                  const std::vector<int>& flight_line_of = {});
 
 // Angle between plane normals, ignoring their signs, deg.
 double NormalAngleDeg(const DetectedPlane& a, const DetectedPlane& b);

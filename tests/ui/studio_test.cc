@@ -338,19 +338,20 @@ TEST_F(StudioTest, DetectPlanesIsTheCalibrationsFirstRound) {
   for (std::size_t g = 0; g < core.association.groups.size(); ++g) {
     EXPECT_EQ(model()->association().groups[g].members, core.association.groups[g].members) << g;
   }
-  // Sub-cloud points map back to their flight line's cloud (the 3D view marks those).
+  // Plane points index their flight line's cloud (the 3D view marks those), each in the
+  // plane's beam group.
   const BeamSplit& split = core.split;
-  for (std::size_t c = 0; c < split.clouds.size(); c += 3) {
-    const LineCloud* line = nullptr;
-    for (const LineCloud& l : clouds) {
-      if (l.line.id == split.flight_line_of[c]) line = &l;
-    }
-    ASSERT_NE(line, nullptr);
-    for (std::size_t i = 0; i < split.clouds[c].points.size(); i += 101) {
-      const PosedPoint& a = split.clouds[c].points[i];
-      const PosedPoint& b = line->points.at(app->source_index[c][i]);
-      EXPECT_EQ(a.point_in_lidar_m, b.point_in_lidar_m);
-      EXPECT_EQ(a.laser_id, b.laser_id);
+  EXPECT_EQ(app->beam_group_of, split.beam_group_of);
+  EXPECT_EQ(app->association_flight_line_of, core.association_flight_line_of);
+  for (std::size_t p = 0; p < app->planes.size(); p += 3) {
+    const DetectedPlane& plane = app->planes[p];
+    const std::size_t id = static_cast<std::size_t>(plane.line_id);
+    ASSERT_LT(id, split.size());
+    const LineCloud& line = clouds.at(split.cloud_of[id]);
+    ASSERT_EQ(line.line.id, app->FlightLineOf(plane.line_id));
+    for (std::size_t k = 0; k < plane.point_indices.size(); k += 17) {
+      const PosedPoint& point = line.points.at(plane.point_indices[k]);
+      EXPECT_EQ(split.group_of_laser.at(point.laser_id), app->beam_group_of[id]);
     }
   }
   int marked = 0;

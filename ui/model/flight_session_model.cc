@@ -323,10 +323,6 @@ void FlightSessionModel::RefreshPlaneAttributes() {
     const DetectedPlane& plane = planes_->planes[p];
     const auto it = cloud_of_line.find(planes_->FlightLineOf(plane.line_id));
     if (it == cloud_of_line.end()) continue;
-    // Per beam group: the plane's indices are into its sub-cloud.
-    const std::vector<std::uint32_t>* source =
-        planes_->beam_split ? &planes_->source_index.at(static_cast<std::size_t>(plane.line_id))
-                            : nullptr;
     const std::size_t c = it->second;
     const std::size_t stride = display_stride_[c];
     const std::size_t begin = display_line_begin_[c];
@@ -335,7 +331,6 @@ void FlightSessionModel::RefreshPlaneAttributes() {
     // Plane points may be a sparse subset of the cloud (voxel downsampling before RANSAC): each
     // marks the displayed point that stands for its stretch of `stride` cloud points.
     for (std::uint32_t index : plane.point_indices) {
-      if (source != nullptr) index = (*source)[index];
       const std::size_t d = begin + index / stride;
       if (d >= end) continue;
       display_.plane_id[d] = static_cast<int>(p);
@@ -491,7 +486,8 @@ void FlightSessionModel::Reassociate() {
   if (!planes_) return;
   try {
     // With the thresholds the detection's round uses (the calibration's first round).
-    association_ = AssociatePlanes(planes_->planes, planes_->association_options, manual_);
+    association_ = AssociatePlanes(planes_->planes, planes_->association_options, manual_,
+                                   planes_->association_flight_line_of);
   } catch (const Error& e) {
     emit errorOccurred(tr("Manual association"),
                        tr("%1\nThe last change was undone.").arg(QString::fromUtf8(e.what())));

@@ -47,13 +47,15 @@ struct LoadedFlight {
 // exist, with the first round's scaled thresholds.
 struct PlaneSet {
   Extrinsics extrinsics;  // the extrinsics the lines were georeferenced with
-  // Per beam group (planes' line_id is then a sub-cloud id) or per whole line.
+  // Per beam group (planes' line_id is then a sub-cloud id) or per whole line. Either way the
+  // planes' point_indices index the whole flight line's cloud.
   bool beam_split = false;
   int beam_groups = 1;
   std::vector<int> flight_line_of;  // per sub-cloud id: its flight line (beam_split only)
   std::vector<int> beam_group_of;   // per sub-cloud id: its beam group (beam_split only)
-  // Per sub-cloud, per point: its index in the flight line's cloud (beam_split only).
-  std::vector<std::vector<std::uint32_t>> source_index;
+  // Per plane line_id: the flight line the association counts (empty: line ids are counted),
+  // as RoundPlanes::association_flight_line_of.
+  std::vector<int> association_flight_line_of;
   PlaneDetectionOptions detection;         // as used (first-round scaled thresholds)
   AssociationOptions association_options;  // as used
   std::vector<PlaneDetectionResult> detections;

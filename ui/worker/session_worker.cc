@@ -165,7 +165,7 @@ void SessionWorker::Detect(const DetectRequest& request) {
     set->beam_groups = round.beam_split ? options.beam_groups : 1;
     set->flight_line_of = std::move(round.split.flight_line_of);
     set->beam_group_of = std::move(round.split.beam_group_of);
-    set->source_index = std::move(round.split.source_index);
+    set->association_flight_line_of = std::move(round.association_flight_line_of);
     set->detection = round.detection;
     set->association_options = round.association_options;
     set->detections = std::move(round.detections);

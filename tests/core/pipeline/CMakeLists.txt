@@ -6,3 +6,5 @@ boresight_add_test(test_pipeline_end_to_end SOURCES end_to_end_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core TIMEOUT 180)
 boresight_add_test(test_pipeline_streaming SOURCES streaming_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core TIMEOUT 120)
+boresight_add_test(test_beam_split SOURCES beam_split_test.cc
+  DEPS boresight_pipeline LABELS core TIMEOUT 120)

@@ -136,5 +136,39 @@ TEST(PlaneAssociation, TranslatesManualReferencesToRedetectedPlanes) {
   EXPECT_EQ(t.excluded[0].plane_index, 100 + static_cast<int>(renumbered.size()) - 1);
 }
 
+// Line ids 0 and 1 are two beam groups of flight line 0; line id 2 is flight line 1, which
+// sees one of the planes only.
+TEST(PlaneAssociation, AGroupNeedsPlanesOfTwoFlightLines) {
+  PlaneDetectionOptions options;
+  std::vector<DetectedPlane> planes = TwoLines();
+  const std::vector<DetectedPlane> third =
+      DetectPlanes(MakeScene(5, Eigen::Vector3d(-0.03, 0.04, 0.0)), 2, options).planes;
+  ASSERT_FALSE(third.empty());
+  // Without a flight line of their own, beam groups of one flight line make groups.
+  const AssociationResult by_line_id = AssociatePlanes(planes, AssociationOptions());
+  ASSERT_EQ(by_line_id.groups.size(), 4u) << by_line_id.BriefReport();
+  const std::vector<int> one_flight_line = {0, 0};
+  const AssociationResult alone =
+      AssociatePlanes(planes, AssociationOptions(), {}, one_flight_line);
+  EXPECT_TRUE(alone.groups.empty()) << alone.BriefReport();
+  EXPECT_EQ(alone.dropped.size(), planes.size());
+
+  planes.push_back(third.front());
+  const std::vector<int> flight_line_of = {0, 0, 1};
+  const AssociationResult r = AssociatePlanes(planes, AssociationOptions(), {}, flight_line_of);
+  ASSERT_EQ(r.groups.size(), 1u) << r.BriefReport();
+  const PlaneGroup& g = r.groups[0];
+  // The two beam groups' planes are linked, and the other flight line's plane joins them.
+  ASSERT_EQ(g.members.size(), 3u) << r.BriefReport();
+  EXPECT_EQ(g.members[0].line_id, 0);
+  EXPECT_EQ(g.members[1].line_id, 1);
+  EXPECT_EQ(g.members[2].line_id, 2);
+  EXPECT_EQ(g.LineCount(), 3);
+  EXPECT_EQ(g.FlightLineCount(flight_line_of), 2);
+  EXPECT_EQ(r.dropped.size(), planes.size() - 3);
+  // A plane whose line id has no flight line is a caller's mistake, reported.
+  EXPECT_THROW(AssociatePlanes(planes, AssociationOptions(), {}, one_flight_line), Error);
+}
+
 }  // namespace
 }  // namespace boresight
