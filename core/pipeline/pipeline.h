@@ -10,6 +10,8 @@
 //   BuildLineClouds          posed, voxel-thinned  -> std::vector<LineCloud>
 //   GeoreferenceLine[ForDisplay] (core/segmentation/line_cloud.h): fast, for a slider
 //   DetectPlanesInLines      PCL sample consensus  -> std::vector<PlaneDetectionResult>
+//   DetectPlanesInBeamGroups the same per (line, beam group) of a BeamSplit (first rounds)
+//   DetectRoundPlanes        one outer round's planes, detected and associated
 //   AssociatePlanes (core/planes/plane_association.h), manual decisions take precedence
 //   SolveCalibration         Ceres bundle adjustment of extrinsics + planes -> SolverResult
 //   RunCalibration           all of it, outer iterations of georeference/detect/associate/solve

@@ -19,6 +19,7 @@
 #include <QTest>
 #include <cmath>
 #include <memory>
+#include <set>
 
 #include "core/pipeline/calibration_io.h"
 #include "core/util/atomic_file.h"
@@ -343,6 +344,14 @@ TEST_F(StudioTest, DetectPlanesIsTheCalibrationsFirstRound) {
   const BeamSplit& split = core.split;
   EXPECT_EQ(app->beam_group_of, split.beam_group_of);
   EXPECT_EQ(app->association_flight_line_of, core.association_flight_line_of);
+  // Every group holds planes of two flight lines or more (beam groups of one line are not
+  // enough).
+  ASSERT_TRUE(model()->options().split_groups_count_flight_lines);
+  for (const PlaneGroup& g : model()->association().groups) {
+    std::set<int> flight_lines;
+    for (const PlaneRef& m : g.members) flight_lines.insert(app->FlightLineOf(m.line_id));
+    EXPECT_GE(flight_lines.size(), 2u) << g.id;
+  }
   for (std::size_t p = 0; p < app->planes.size(); p += 3) {
     const DetectedPlane& plane = app->planes[p];
     const std::size_t id = static_cast<std::size_t>(plane.line_id);
