@@ -372,6 +372,15 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
 }
 
 namespace {
+// Of a symmetric positive semi-definite 3x3 matrix; directions below 1e-12 of the largest
+// singular value count as empty.
+Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d inv = svd.singularValues();
+  for (int k = 0; k < 3; ++k) inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+}
+
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
                        const Extrinsics& initial, const SolverOptions& options,
@@ -592,6 +601,17 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
   };
   std::map<std::tuple<int, int, long>, ClusterScore> clusters;
+  // Per (plane group, line): its share of the normal matrix and of the gradient, for the
+  // jackknife below.
+  struct PlaneLineBlock {
+    int group = 0;
+    Eigen::Matrix<double, 6, 6> h_ee = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 3> h_ep = Eigen::Matrix<double, 6, 3>::Zero();
+    Eigen::Matrix3d h_pp = Eigen::Matrix3d::Zero();
+    Eigen::Matrix<double, 6, 1> b_e = Eigen::Matrix<double, 6, 1>::Zero();
+    Eigen::Vector3d b_p = Eigen::Vector3d::Zero();
+  };
+  std::map<std::pair<int, int>, PlaneLineBlock> plane_lines;
   double weighted_sum2 = 0.0;
   double weight_sum = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -619,6 +639,15 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     c.group = g;
     c.e += w * r * je;
     c.p += w * r * jp;
+    if (options.jackknife) {
+      PlaneLineBlock& b = plane_lines[{g, points[i].line_id}];
+      b.group = g;
+      b.h_ee += w * je * je.transpose();
+      b.h_ep += w * je * jp.transpose();
+      b.h_pp += w * jp * jp.transpose();
+      b.b_e += w * r * je;
+      b.b_p += w * r * jp;
+    }
   }
   int free_count = 0;
   for (int k = 0; k < 6; ++k) free_count += options.fixed[k] ? 0 : 1;
@@ -633,11 +662,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   Eigen::Matrix<double, 6, 6> schur = h_ee;
   std::vector<Eigen::Matrix3d> h_pp_inv(group_count);
   for (int g = 0; g < group_count; ++g) {
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(h_pp[g], Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Vector3d inv = svd.singularValues();
-    for (int k = 0; k < 3; ++k)
-      inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
-    h_pp_inv[g] = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+    h_pp_inv[g] = PseudoInverse3(h_pp[g]);
     schur -= h_ep[g] * h_pp_inv[g] * h_ep[g].transpose();
   }
   schur = 0.5 * (schur + schur.transpose()).eval();
@@ -687,10 +712,50 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   const double cluster_count = static_cast<double>(clusters.size());
   if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
+  // Delete-one-(plane, line) jackknife: the step of the extrinsics when one line's points of
+  // one plane are left out (one Newton step from the solution with that plane re-fitted to
+  // the rest), Var = (C - 1) / C * sum (d - mean)(d - mean)^T over the C blocks. Unlike the
+  // sandwich it sees the error a plane's own fit hides when the plane is seen in few lines.
+  Eigen::Matrix<double, 6, 6> jackknife = Eigen::Matrix<double, 6, 6>::Zero();
+  if (options.jackknife && plane_lines.size() > 1) {
+    std::vector<int> known;  // free and determined parameters
+    for (int k = 0; k < 6; ++k) {
+      if (!options.fixed[k] && !singular[k]) known.push_back(k);
+    }
+    const int m = static_cast<int>(known.size());
+    std::vector<Eigen::Matrix<double, 6, 1>> steps;
+    steps.reserve(plane_lines.size());
+    for (const auto& [key, b] : plane_lines) {
+      const int g = b.group;
+      const Eigen::Matrix<double, 6, 3> ep = h_ep[g] - b.h_ep;
+      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp[g] - b.h_pp);
+      const Eigen::Matrix<double, 6, 6> s_without = schur +
+                                                    h_ep[g] * h_pp_inv[g] * h_ep[g].transpose() -
+                                                    b.h_ee - ep * pp_inv * ep.transpose();
+      const Eigen::Matrix<double, 6, 1> rhs = b.b_e - ep * pp_inv * b.b_p;
+      Eigen::MatrixXd s(m, m);
+      Eigen::VectorXd r(m);
+      for (int a = 0; a < m; ++a) {
+        r(a) = rhs(known[a]);
+        for (int c = 0; c < m; ++c) s(a, c) = s_without(known[a], known[c]);
+      }
+      Eigen::Matrix<double, 6, 1> step = Eigen::Matrix<double, 6, 1>::Zero();
+      if (m > 0) {
+        const Eigen::VectorXd x = s.ldlt().solve(r);
+        for (int a = 0; a < m; ++a) step(known[a]) = x(a);
+      }
+      steps.push_back(step);
+    }
+    Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const auto& d : steps) mean += d;
+    mean /= static_cast<double>(steps.size());
+    for (const auto& d : steps) jackknife += (d - mean) * (d - mean).transpose();
+    jackknife *= (static_cast<double>(steps.size()) - 1.0) / static_cast<double>(steps.size());
+  }
   Eigen::Matrix<double, 6, 1> inflate = Eigen::Matrix<double, 6, 1>::Ones();
   for (int k = 0; k < 6; ++k) {
-    if (formal(k, k) > 0 && sandwich(k, k) > formal(k, k))
-      inflate(k) = std::sqrt(sandwich(k, k) / formal(k, k));
+    const double robust = std::max(sandwich(k, k), jackknife(k, k));
+    if (formal(k, k) > 0 && robust > formal(k, k)) inflate(k) = std::sqrt(robust / formal(k, k));
   }
   result.covariance = inflate.asDiagonal() * formal * inflate.asDiagonal();
   {

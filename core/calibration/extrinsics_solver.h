@@ -11,9 +11,10 @@
 // Uncertainty (CovarianceOptions below): the normal matrix of the extrinsics with the planes
 // marginalised (Schur complement) gives the formal covariance, scaled by the a-posteriori
 // residual variance. Points of one plane in one line are not independent (INS errors move
-// them together), so the reported covariance is the larger of the formal one and a
-// cluster-robust (sandwich) one with one cluster per (plane group, line) and per line segment
-// of `cluster_duration_s`.
+// them together), and a plane seen in few lines absorbs part of its lines' errors, so each
+// parameter's variance is the largest of the formal one, a cluster-robust (sandwich) one with
+// one cluster per (plane group, line) and per line segment of `cluster_duration_s`, and a
+// delete-one-(plane group, line) jackknife (`jackknife`).
 
 #include <Eigen/Core>
 #include <array>
@@ -57,6 +58,7 @@ struct SolverOptions {
   double parameter_tolerance = 1e-10;  // relative step to stop
   int num_threads = 1;                 // Ceres threads (1 keeps results bit-identical)
   double cluster_duration_s = 2.0;     // covariance clusters split a line this often, s
+  bool jackknife = true;               // covariance also from leaving out one line of a plane
   double max_sigma_angle_deg = 0.02;   // larger 1 sigma: angle "not determined", deg
   double max_sigma_lever_m = 0.03;     // larger 1 sigma: lever arm "not determined", m
   double max_correlation = 0.98;       // |correlation| above which the pair is weak

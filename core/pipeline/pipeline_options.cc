@@ -159,6 +159,11 @@ const std::vector<Field>& Fields() {
     f.push_back(IntField("solver.num_threads", &P::solver, &SolverOptions::num_threads));
     f.push_back(
         DoubleField("solver.cluster_duration_s", &P::solver, &SolverOptions::cluster_duration_s));
+    f.push_back({"solver.jackknife",
+                 [](const P& o) { return std::string(o.solver.jackknife ? "true" : "false"); },
+                 [](P& o, const std::string& v) {
+                   o.solver.jackknife = ParseBool("solver.jackknife", v);
+                 }});
     f.push_back(
         DoubleField("solver.max_sigma_angle_deg", &P::solver, &SolverOptions::max_sigma_angle_deg));
     f.push_back(

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <random>
 
 #include "core/util/error.h"
@@ -141,6 +142,57 @@ TEST(ExtrinsicsSolver, RejectsWronglyAssociatedPoints) {
   ASSERT_GT(clean.iterations.size(), 1u);
   for (std::size_t k = 1; k < clean.iterations.size(); ++k)
     EXPECT_GT(clean.iterations[k].iteration, clean.iterations[k - 1].iteration);
+}
+
+// An error common to the points of one plane in one line (an INS error while the plane was in
+// view, a plane's drawing slightly off): neither the formal covariance nor the 2-s cluster
+// sandwich sees it, the delete-one-(plane, line) jackknife does.
+TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
+  const auto spec = RichSpec(3);
+  const SolverInputs clean = InputFor(spec, 60);
+  std::vector<double> z_jackknife, z_without;
+  for (unsigned draw = 1; draw <= 8; ++draw) {
+    std::mt19937 rng(100 + draw);
+    std::normal_distribution<double> offset(0.0, 0.01);  // m, per axis
+    std::map<std::pair<int, int>, Eigen::Vector3d> shift;
+    std::vector<SolverPoint> points = clean.points;
+    for (SolverPoint& p : points) {
+      auto it = shift.find({p.group, p.line_id});
+      if (it == shift.end())
+        it = shift.emplace(std::make_pair(p.group, p.line_id),
+                           Eigen::Vector3d(offset(rng), offset(rng), offset(rng)))
+                 .first;
+      p.local_from_body_translation_m += it->second;
+    }
+    SolverOptions options;
+    options.ins_sigma_roll_pitch_deg = 0.0;  // only the data's own spread
+    options.ins_sigma_heading_deg = 0.0;
+    const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+    const SolverResult with = SolveExtrinsics(points, clean.planes, start, options);
+    options.jackknife = false;
+    const SolverResult without = SolveExtrinsics(points, clean.planes, start, options);
+    ASSERT_TRUE(with.usable && without.usable) << with.BriefReport();
+    const auto sigma_with = with.Sigma(), sigma_without = without.Sigma();
+    for (int i = 0; i < 6; ++i) {
+      if (!with.observability.parameters[i].determined) continue;
+      // Both solves end at the same estimate; only the reported sigma differs.
+      EXPECT_NEAR(with.estimate[i], without.estimate[i], 1e-9);
+      const double error = with.estimate[i] - spec.truth[i];
+      z_jackknife.push_back(error / sigma_with[i]);
+      z_without.push_back(error / sigma_without[i]);
+    }
+  }
+  auto rms = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return std::sqrt(s / static_cast<double>(v.size()));
+  };
+  ASSERT_GE(z_jackknife.size(), 30u);
+  std::cout << "rms error/sigma over " << z_jackknife.size() << " parameter estimates: "
+            << rms(z_jackknife) << " with the jackknife, " << rms(z_without) << " without\n";
+  EXPECT_LT(rms(z_jackknife), 1.5);  // honest: errors of about one sigma
+  EXPECT_GT(rms(z_jackknife), 0.4);  // and not absurdly cautious
+  EXPECT_GT(rms(z_without), 1.5 * rms(z_jackknife));
 }
 
 TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
