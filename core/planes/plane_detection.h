@@ -22,7 +22,7 @@ SacMethod SacMethodFromString(const std::string& name);
 struct PlaneDetectionOptions {
   SacMethod method = SacMethod::kRansac;  // PCL sample consensus estimator
   double distance_threshold_m = 0.07;     // inlier distance to the model plane, m (thesis 7 cm)
-  int max_iterations = 200;               // sample consensus iterations per extracted plane
+  int max_iterations = 500;               // sample consensus iterations per extracted plane
   int min_points = 30;                    // smaller planes (after splitting) are dropped
   int max_planes = 40;                    // per line
   double voxel_size_m = 0.4;              // extra voxel downsampling before RANSAC, m; 0 = off

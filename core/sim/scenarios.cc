@@ -128,6 +128,10 @@ const std::vector<KnobDef>& KnobTable() {
       Real("lateral_heading_offset_deg",
            "body heading minus travel on the offset line D1 (180 = tail first), deg",
            BORESIGHT_FIELD(lateral_heading_offset_deg)),
+      Real("upper_return_heading_offset_deg",
+           "body heading minus travel on the return B2 at the second height (180 = tail first, "
+           "recommended only), deg",
+           BORESIGHT_FIELD(upper_return_heading_offset_deg)),
       Real("uav_roll_deg", "UAV roll held during the flight, deg", BORESIGHT_FIELD(path.roll_deg)),
       Real("uav_pitch_deg", "UAV pitch held during the flight (+ nose up), deg",
            BORESIGHT_FIELD(path.pitch_deg)),
@@ -256,6 +260,8 @@ void SimulationOptions::Check() const {
   path.Check();
   Require(std::abs(lateral_heading_offset_deg) <= 180.0,
           "simulation: lateral_heading_offset_deg must be within 180 deg");
+  Require(std::abs(upper_return_heading_offset_deg) <= 180.0,
+          "simulation: upper_return_heading_offset_deg must be within 180 deg");
   Require(std::abs(path.pitch_deg + upper_pitch_offset_deg) < 45.0 &&
               std::abs(path.roll_deg) + std::abs(cross_roll_offset_deg) < 45.0,
           "simulation: UAV pitch and roll with the per-line offsets must be within 45 deg");
@@ -430,7 +436,8 @@ std::vector<FlightLineSpec> BuildFlightLines(const SimulationOptions& o) {
   if (full) {
     lines.push_back(Line(c + half * n - r * u, c - half * n - r * u, h3, dp3, -dr));  // C2
     lines.push_back(Line(c - half * u - r * n, c + half * u - r * n, h2, dp2));       // B1
-    lines.push_back(Line(c + half * u + r * n, c - half * u + r * n, h2, dp2));       // B2
+    lines.push_back(TurnedLine(c + half * u + r * n, c - half * u + r * n, h2, o.path.pitch_deg,
+                               dp2, o.upper_return_heading_offset_deg));  // B2
     lines.push_back(TurnedLine(d - half * u, d + half * u, h3, o.path.pitch_deg, dp3,
                                o.lateral_heading_offset_deg));  // D1, travel u
   } else {

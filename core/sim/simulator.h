@@ -63,6 +63,10 @@ struct SimulationOptions {
   // that separates the lever arm's z from x: with the nose always ahead, z's along-track
   // effect sin(pitch) follows x's cos(pitch) on every line.
   double lateral_heading_offset_deg = 0.0;
+  // The same on the return B2 at the second height (recommended only): 180 flies the faster
+  // pair out and back without turning the nose, so that B1 and B2 share x's along-track
+  // effect and differ in z's by 2 sin(pitch).
+  double upper_return_heading_offset_deg = 0.0;
 
   // Sensor (VLP-16).
   double spin_rate_hz = 10.0;              // rotation rate, Hz (5..20)

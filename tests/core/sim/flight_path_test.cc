@@ -220,6 +220,30 @@ TEST(FlightPathTest, TailFirstLineTurnsTheNoseAndKeepsTheTrack) {
   EXPECT_THROW(nose_ahead.Check(), Error);
 }
 
+TEST(FlightPathTest, UpperReturnCanBeFlownTailFirst) {
+  SimulationOptions options = ScenarioOptions("recommended");
+  ASSERT_EQ(options.upper_return_heading_offset_deg, 0.0);  // nose ahead by default
+  const auto ahead = MidLineRollPitchDeg(BuildFlightPath(options));
+  options.upper_return_heading_offset_deg = 180.0;
+  const FlightPath path = BuildFlightPath(options);
+  const auto turned = MidLineRollPitchDeg(path);
+  ASSERT_EQ(turned.size(), 7u);
+  // B2 (the sixth line) leans into its travel with the nose behind: pitch +9 instead of -9.
+  EXPECT_NEAR(ahead[5].y(), -9.0, 1e-9);
+  EXPECT_NEAR(turned[5].y(), 9.0, 1e-9);
+  const LineInterval b2 = path.line_intervals()[5];
+  const TruePose mid = path.Evaluate(0.5 * (b2.start_s + b2.end_s));
+  const Eigen::Vector3d forward = mid.local_from_body * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(forward.head<2>().normalized().dot(mid.velocity_local_mps.head<2>().normalized()),
+              -1.0, 1e-9);
+  // The other lines keep their attitude.
+  for (std::size_t i = 0; i < turned.size(); ++i) {
+    if (i != 5) EXPECT_LT((turned[i] - ahead[i]).norm(), 1e-9) << i;
+  }
+  options.upper_return_heading_offset_deg = -181.0;
+  EXPECT_THROW(options.Check(), Error);
+}
+
 TEST(FlightPathTest, BadInputIsRejected) {
   FlightPathOptions options;
   // A 30 m climb within one half-circle turn is too steep.
