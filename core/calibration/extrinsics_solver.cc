@@ -215,6 +215,7 @@ void SolverOptions::Check() const {
   Require(parameter_tolerance > 0, "solver.parameter_tolerance must be > 0");
   Require(num_threads >= 1, "solver.num_threads must be >= 1");
   Require(cluster_duration_s > 0, "solver.cluster_duration_s must be > 0");
+  Require(jackknife_min_blocks >= 2, "solver.jackknife_min_blocks must be >= 2");
   Require(max_sigma_angle_deg > 0, "solver.max_sigma_angle_deg must be > 0");
   Require(max_sigma_lever_m > 0, "solver.max_sigma_lever_m must be > 0");
   Require(max_correlation > 0 && max_correlation <= 1, "solver.max_correlation must be in (0, 1]");
@@ -717,7 +718,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   // the rest), Var = (C - 1) / C * sum (d - mean)(d - mean)^T over the C blocks. Unlike the
   // sandwich it sees the error a plane's own fit hides when the plane is seen in few lines.
   Eigen::Matrix<double, 6, 6> jackknife = Eigen::Matrix<double, 6, 6>::Zero();
-  if (options.jackknife && plane_lines.size() > 1) {
+  if (options.jackknife &&
+      plane_lines.size() >= static_cast<std::size_t>(options.jackknife_min_blocks)) {
     std::vector<int> known;  // free and determined parameters
     for (int k = 0; k < 6; ++k) {
       if (!options.fixed[k] && !singular[k]) known.push_back(k);

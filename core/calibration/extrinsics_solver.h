@@ -14,7 +14,7 @@
 // them together), and a plane seen in few lines absorbs part of its lines' errors, so each
 // parameter's variance is the largest of the formal one, a cluster-robust (sandwich) one with
 // one cluster per (plane group, line) and per line segment of `cluster_duration_s`, and a
-// delete-one-(plane group, line) jackknife (`jackknife`).
+// delete-one-(plane group, line) jackknife (`jackknife`, with enough blocks).
 
 #include <Eigen/Core>
 #include <array>
@@ -59,6 +59,10 @@ struct SolverOptions {
   int num_threads = 1;                 // Ceres threads (1 keeps results bit-identical)
   double cluster_duration_s = 2.0;     // covariance clusters split a line this often, s
   bool jackknife = true;               // covariance also from leaving out one line of a plane
+  // ... when there are at least this many (plane group, line) blocks: with fewer (the thesis
+  // flight has 3 planes in 2 lines) leaving one out removes a large share of the data and the
+  // jackknife is far too cautious.
+  int jackknife_min_blocks = 20;
   double max_sigma_angle_deg = 0.02;   // larger 1 sigma: angle "not determined", deg
   double max_sigma_lever_m = 0.03;     // larger 1 sigma: lever arm "not determined", m
   double max_correlation = 0.98;       // |correlation| above which the pair is weak

@@ -164,6 +164,8 @@ const std::vector<Field>& Fields() {
                  [](P& o, const std::string& v) {
                    o.solver.jackknife = ParseBool("solver.jackknife", v);
                  }});
+    f.push_back(IntField("solver.jackknife_min_blocks", &P::solver,
+                         &SolverOptions::jackknife_min_blocks));
     f.push_back(
         DoubleField("solver.max_sigma_angle_deg", &P::solver, &SolverOptions::max_sigma_angle_deg));
     f.push_back(

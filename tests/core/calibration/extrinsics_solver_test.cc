@@ -173,6 +173,13 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
     const SolverResult without = SolveExtrinsics(points, clean.planes, start, options);
     ASSERT_TRUE(with.usable && without.usable) << with.BriefReport();
     const auto sigma_with = with.Sigma(), sigma_without = without.Sigma();
+    if (draw == 1) {
+      // With fewer (plane, line) blocks than jackknife_min_blocks it is not used.
+      options.jackknife = true;
+      options.jackknife_min_blocks = 1000;
+      const auto sigma_few = SolveExtrinsics(points, clean.planes, start, options).Sigma();
+      for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(sigma_few[i], sigma_without[i]) << i;
+    }
     for (int i = 0; i < 6; ++i) {
       if (!with.observability.parameters[i].determined) continue;
       // Both solves end at the same estimate; only the reported sigma differs.
