@@ -378,7 +378,8 @@ namespace {
 Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Vector3d inv = svd.singularValues();
-  for (int k = 0; k < 3; ++k) inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
+  for (int k = 0; k < 3; ++k)
+    inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 

@@ -164,8 +164,8 @@ const std::vector<Field>& Fields() {
                  [](P& o, const std::string& v) {
                    o.solver.jackknife = ParseBool("solver.jackknife", v);
                  }});
-    f.push_back(IntField("solver.jackknife_min_blocks", &P::solver,
-                         &SolverOptions::jackknife_min_blocks));
+    f.push_back(
+        IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
     f.push_back(
         DoubleField("solver.max_sigma_angle_deg", &P::solver, &SolverOptions::max_sigma_angle_deg));
     f.push_back(
@@ -174,8 +174,7 @@ const std::vector<Field>& Fields() {
     f.push_back(DoubleField("solver.point_sigma_m", &P::solver, &SolverOptions::point_sigma_m));
     f.push_back(DoubleField("solver.outlier_rejection_sigma", &P::solver,
                             &SolverOptions::outlier_rejection_sigma));
-    f.push_back(
-        DoubleField("solver.outlier_floor_m", &P::solver, &SolverOptions::outlier_floor_m));
+    f.push_back(DoubleField("solver.outlier_floor_m", &P::solver, &SolverOptions::outlier_floor_m));
     f.push_back(DoubleField("solver.stabilizing_sigma_deg", &P::solver,
                             &SolverOptions::stabilizing_sigma_deg));
     f.push_back(

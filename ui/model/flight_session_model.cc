@@ -38,7 +38,7 @@ void RegisterMetaTypes() {
 FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   RegisterMetaTypes();
   demo_simulation_ = ScenarioOptions("demo");
-  // Point budget of a loaded flight (24 bytes each): the built-in demo (4.3 M returns) loads
+  // Point budget of a loaded flight (24 bytes each): the built-in demo (5.9 M returns) loads
   // whole, so that the app calibrates on the same data as `boresight calibrate`.
   load_options_.max_points = 8000000;
   thread_ = new QThread(this);

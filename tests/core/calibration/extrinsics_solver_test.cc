@@ -159,8 +159,9 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
     for (SolverPoint& p : points) {
       auto it = shift.find({p.group, p.line_id});
       if (it == shift.end())
-        it = shift.emplace(std::make_pair(p.group, p.line_id),
-                           Eigen::Vector3d(offset(rng), offset(rng), offset(rng)))
+        it = shift
+                 .emplace(std::make_pair(p.group, p.line_id),
+                          Eigen::Vector3d(offset(rng), offset(rng), offset(rng)))
                  .first;
       p.local_from_body_translation_m += it->second;
     }
@@ -195,8 +196,9 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
     return std::sqrt(s / static_cast<double>(v.size()));
   };
   ASSERT_GE(z_jackknife.size(), 30u);
-  std::cout << "rms error/sigma over " << z_jackknife.size() << " parameter estimates: "
-            << rms(z_jackknife) << " with the jackknife, " << rms(z_without) << " without\n";
+  std::cout << "rms error/sigma over " << z_jackknife.size()
+            << " parameter estimates: " << rms(z_jackknife) << " with the jackknife, "
+            << rms(z_without) << " without\n";
   EXPECT_LT(rms(z_jackknife), 1.5);  // honest: errors of about one sigma
   EXPECT_GT(rms(z_jackknife), 0.4);  // and not absurdly cautious
   EXPECT_GT(rms(z_without), 1.5 * rms(z_jackknife));
