@@ -58,9 +58,12 @@ struct PipelineOptions {
   double outer_tolerance_deg = 2e-4;  // stop when no angle changed more than this, deg
   double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
   // ... or (from the second round on, with residuals below 3x the detection threshold) no
-  // parameter changed more than this fraction of its 1-sigma: re-detecting planes moves the
-  // solution by a fraction of its uncertainty, so more rounds would only add time. 0 = off.
-  double outer_tolerance_sigma = 0.5;
+  // parameter changed more than this multiple of its 1-sigma. Re-detecting planes finds a
+  // different plane set each round and moves the solution by about its 1-sigma, so once the
+  // rounds agree to that, more of them only add time and a random walk (measured on
+  // recommended seeds 3, 7 and 9: 0.5 ran to 6 rounds and 1.5-1.6 cm, 0.009 deg off; 1.5 stops
+  // after 4-5 rounds within 1 cm and 0.0024 deg). 0 = off.
+  double outer_tolerance_sigma = 1.5;
   // First round only: association thresholds are multiplied by this, since planes seen with
   // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
   double initial_association_factor = 4.0;
