@@ -2,7 +2,7 @@
 #
 # Layout (dependencies point one way only):
 #   core/   Qt-free, VTK-free library, one target per layer:
-#           util -> geometry -> io -> sim / segmentation -> planes -> calibration -> pipeline
+#           util -> geometry -> nav -> lidar -> flight -> sim / segmentation -> planes -> calibration -> pipeline
 #   ui/     the only code that uses Qt 6 and VTK (built when BORESIGHT_BUILD_GUI=ON)
 #   app/    the executables: boresight (CLI) and boresight-studio (desktop)
 #   tests/  GoogleTest suites mirroring the source tree, registered with CTest
@@ -33,9 +33,9 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(BoresightDependencies)
 include(BoresightTargets)
 
-# Where the real third-party recordings live (tests read them, never modify them).
-set(BORESIGHT_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/real"
-    CACHE PATH "Folder holding the real sample recordings")
+# The real third-party recordings the tests read (copies inside the repository, each folder
+# with its SOURCE.txt and upstream licence; tests never modify them).
+set(BORESIGHT_REAL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tests/data/real")
 
 add_subdirectory(core)
 if(BORESIGHT_BUILD_GUI)

@@ -13,7 +13,7 @@ function(boresight_add_benchmark name)
   target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
   target_link_libraries(${name} PRIVATE boresight_bench_support ${ARG_DEPS})
   target_compile_definitions(${name} PRIVATE
-    BORESIGHT_SHARED_DATA_DIR="${BORESIGHT_SHARED_DATA_DIR}")
+    BORESIGHT_REAL_DATA_DIR="${BORESIGHT_REAL_DATA_DIR}")
 endfunction()
 
 boresight_add_benchmark(boresight_bench_lidar SOURCES lidar_decode_benchmark.cc

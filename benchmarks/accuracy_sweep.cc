@@ -241,6 +241,25 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
        << (fixed ? "fixed" : Fixed(ratio, 2)) << " | "
        << (fixed ? "fixed" : (verdict.determined ? "yes" : "no")) << " |\n";
   }
+  // The LiDAR time offset: truth is what the manifest should have said.
+  const double truth_offset_s = -sim_options.clock_offset_s;
+  const double offset_error_s = result.lidar_time_offset_s - truth_offset_s;
+  double offset_ratio = 0.0;
+  {
+    const ParameterVerdict& verdict = result.solve.observability.parameters[kTimeOffsetIndex];
+    const bool held = !result.solve.time_offset_estimated;
+    const double sigma = held ? 0.0 : verdict.sigma;
+    offset_ratio = sigma > 0.0 ? std::abs(offset_error_s) / sigma : INFINITY;
+    if (!held && std::isfinite(offset_ratio))
+      max_error_over_sigma = std::max(max_error_over_sigma, offset_ratio);
+    if (!held && !verdict.determined) undetermined += (undetermined.empty() ? "" : " ") + std::string("time_offset_s");
+    md << "| time_offset_ms | " << Fixed(truth_offset_s * 1000.0, 3) << " | "
+       << Fixed(result.initial_lidar_time_offset_s * 1000.0, 3) << " | "
+       << Fixed(result.lidar_time_offset_s * 1000.0, 3) << " | "
+       << Fixed(offset_error_s * 1000.0, 3) << " | " << Fixed(sigma * 1000.0, 3) << " | "
+       << (held ? "held" : Fixed(offset_ratio, 2)) << " | "
+       << (held ? "held" : (verdict.determined ? "yes" : "no")) << " |\n";
+  }
   const double rotation_error_deg = RadToDeg(RotationAngleBetween(
       estimate.ToBodyFromLidar().rotation, truth_e.ToBodyFromLidar().rotation));
   const double lever_error_norm_m = std::hypot(
@@ -263,7 +282,8 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   std::ostringstream row;
   row << "| " << scenario << " | " << seed << " | " << (result.usable ? "yes" : "no") << " | "
       << Fixed(rotation_error_deg, 4) << " | " << Fixed(max_angle_error_deg, 4) << " | "
-      << Fixed(max_lever_error_m * 100.0, 2) << " | " << Fixed(max_error_over_sigma, 2) << " | "
+      << Fixed(max_lever_error_m * 100.0, 2) << " | " << Fixed(offset_error_s * 1000.0, 3)
+      << " | " << Fixed(max_error_over_sigma, 2) << " | "
       << (undetermined.empty() ? "-" : undetermined) << " | " << Fixed(total_s, 1) << " | "
       << Fixed(rss_after_calibrate, 0) << " |";
   return {md.str(), row.str()};
@@ -302,7 +322,7 @@ pid_t StartJob(const SweepOptions& sweep, const Job& job) {
     }
     std::replace(what.begin(), what.end(), '\n', ' ');
     payload = "| " + job.scenario + " | " + std::to_string(job.seed) +
-              " | error | | | | | | | |\n### " + job.scenario + ", seed " +
+              " | error | | | | | | | | |\n### " + job.scenario + ", seed " +
               std::to_string(job.seed) + "\n\nfailed: " + what + "\n\n";
     code = 3;
   }
@@ -331,7 +351,7 @@ RunReport FinishJob(const Job& job, int status) {
                                 : "exited with code " + std::to_string(WEXITSTATUS(status));
     return {"### " + job.scenario + ", seed " + std::to_string(job.seed) + "\n\ncrashed: " + why +
                 "\n\n",
-            "| " + job.scenario + " | " + std::to_string(job.seed) + " | crashed | | | | | | | |"};
+            "| " + job.scenario + " | " + std::to_string(job.seed) + " | crashed | | | | | | | | |"};
   }
   return {payload.substr(newline + 1), payload.substr(0, newline)};
 }
@@ -476,8 +496,9 @@ int Main(int argc, char** argv) {
     std::ostringstream summary;
     summary << "## Summary\n\n"
             << "| scenario | seed | usable | rotation error deg | max angle error deg | max lever "
-               "error cm | max error/σ | not determined | wall s | peak RSS MiB |\n"
-            << "|---|---:|---|---:|---:|---:|---:|---|---:|---:|\n";
+               "error cm | time offset error ms | max error/σ | not determined | wall s | peak RSS "
+               "MiB |\n"
+            << "|---|---:|---|---:|---:|---:|---:|---:|---|---:|---:|\n";
     for (const RunReport& r : reports) summary << r.summary_row << "\n";
     summary << "\n";
     std::cout << summary.str() << std::flush;

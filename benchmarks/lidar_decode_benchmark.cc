@@ -4,7 +4,7 @@
 //
 //   boresight_bench_lidar [--capture=path.pcap ...] [Google Benchmark flags]
 //
-// Without --capture, the real sample captures under BORESIGHT_SHARED_DATA_DIR are used.
+// Without --capture, the real sample captures under BORESIGHT_REAL_DATA_DIR are used.
 
 #include <benchmark/benchmark.h>
 
@@ -126,7 +126,7 @@ bool ParseArgs(int argc, char** argv) {
     }
   }
   if (g_captures.empty()) {
-    const std::string data = BORESIGHT_SHARED_DATA_DIR;
+    const std::string data = BORESIGHT_REAL_DATA_DIR;
     g_captures = {data + "/veloview-testing/vlp-16-test-90deg-1-50-frames.pcap",
                   data + "/veloview-testing/monterey-first-100-packets.pcap",
                   data + "/mrpt-velodyne/sample_velodyne_vlp16_gps.pcap"};

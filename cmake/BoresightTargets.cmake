@@ -16,7 +16,7 @@ endfunction()
 
 # boresight_add_test(NAME SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s] [XVFB])
 #   A GoogleTest executable registered with CTest. Tests find the real sample data
-#   through BORESIGHT_SHARED_DATA_DIR and scratch space through the working directory.
+#   through BORESIGHT_REAL_DATA_DIR and scratch space through the working directory.
 #   XVFB: the test needs a display and runs under xvfb-run.
 function(boresight_add_test name)
   cmake_parse_arguments(ARG "XVFB" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
@@ -24,7 +24,7 @@ function(boresight_add_test name)
   target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gmock GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
-    BORESIGHT_SHARED_DATA_DIR="${BORESIGHT_SHARED_DATA_DIR}"
+    BORESIGHT_REAL_DATA_DIR="${BORESIGHT_REAL_DATA_DIR}"
     BORESIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BORESIGHT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(NOT ARG_TIMEOUT)

@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # Shared set-up for scripts/demo and scripts/test (and .ci/run):
 #   1. installs the Debian packages of packaging/debian-packages.txt that are missing,
-#   2. configures the build folder (default: build/) and builds everything.
-# Environment: BORESIGHT_BUILD_DIR (build folder), BORESIGHT_GUI=OFF (skip the desktop app),
-#              BORESIGHT_JOBS (parallel build jobs; default: number of cores).
+#   2. configures the build folder (default: build/) and builds the given targets (default:
+#      everything).
+# Usage: scripts/setup.sh [TARGET ...]
+# Environment: BORESIGHT_BUILD_DIR (build folder), BORESIGHT_GUI=OFF (configure without the
+#              desktop app; only when set, so scripts/demo and scripts/test share one
+#              configuration and never undo each other's), BORESIGHT_JOBS (parallel build jobs;
+#              default: number of cores).
 set -euo pipefail
 
 repo_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BORESIGHT_BUILD_DIR:-$repo_dir/build}"
-gui="${BORESIGHT_GUI:-ON}"
+gui="${BORESIGHT_GUI:-}"
 jobs="${BORESIGHT_JOBS:-$(nproc)}"
 
 required_packages() {
@@ -42,10 +46,20 @@ install_missing_packages() {
 }
 
 configure_and_build() {
-  cmake -S "$repo_dir" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-    -DBORESIGHT_BUILD_GUI="$gui"
-  cmake --build "$build_dir" -j "$jobs"
+  local args=(-S "$repo_dir" -B "$build_dir")
+  if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+    args+=(-G Ninja -DCMAKE_BUILD_TYPE=Release)
+  fi
+  # The GUI option is passed only when asked for: an existing build keeps its configuration.
+  if [ -n "$gui" ]; then
+    args+=(-DBORESIGHT_BUILD_GUI="$gui")
+  fi
+  cmake "${args[@]}" >/dev/null
+  local targets=()
+  local t
+  for t in "$@"; do targets+=(--target "$t"); done
+  cmake --build "$build_dir" -j "$jobs" "${targets[@]}"
 }
 
 install_missing_packages
-configure_and_build
+configure_and_build "$@"

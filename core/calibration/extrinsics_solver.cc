@@ -20,8 +20,14 @@ namespace boresight {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / kPi;
+constexpr int kP = kSolverParameterCount;
+using ParamBy3 = Eigen::Matrix<double, kP, 3>;
 
 bool IsAngle(int i) { return i < 3; }
+bool IsTime(int i) { return i == kTimeOffsetIndex; }
+// Solver units (rad, m, s) per reported unit (deg, m, s).
+double ToSolverUnits(int i) { return IsAngle(i) ? 1.0 / kDegPerRad : 1.0; }
+const char* UnitOf(int i) { return IsAngle(i) ? " deg" : IsTime(i) ? " s" : " m"; }
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -47,28 +53,36 @@ void RotationFromRpy(const T* rpy, T* r) {
   r[8] = cp * cr;
 }
 
-// Residual n . (R_lb (R_bl p + lever) + t) - d, rewritten as
-// (R_lb^T n) . (R_bl p + lever) + n . t - d.
+// Residual n . (R_lb (I + dt [w]x) q + t + dt v) - d with q = R_bl p + lever and dt the time
+// offset correction minus the one the pose was taken at, rewritten as
+// (R_lb^T n) . (q + dt w x q) + n . t + dt n . v - d.
 struct PointToPlaneResidual {
   PointToPlaneResidual(const SolverPoint& point)
       : p(point.point_in_lidar_m),
         r_lb(point.local_from_body_rotation),
-        t(point.local_from_body_translation_m) {}
+        t(point.local_from_body_translation_m),
+        v(point.velocity_local_mps),
+        w(point.angular_rate_body_radps),
+        posed_dt(point.posed_time_offset_s) {}
 
   template <typename T>
-  bool operator()(const T* extrinsics, const T* plane, T* residual) const {
+  bool operator()(const T* params, const T* plane, T* residual) const {
     const T* normal = plane;
     T r[9];
-    RotationFromRpy(extrinsics, r);
+    RotationFromRpy(params, r);
     T q[3];
     for (int i = 0; i < 3; ++i) {
-      q[i] = r[3 * i] * p.x() + r[3 * i + 1] * p.y() + r[3 * i + 2] * p.z() + extrinsics[3 + i];
+      q[i] = r[3 * i] * p.x() + r[3 * i + 1] * p.y() + r[3 * i + 2] * p.z() + params[3 + i];
     }
+    const T dt = params[kTimeOffsetIndex] - T(posed_dt);
+    const T moved[3] = {q[0] + dt * (w.y() * q[2] - w.z() * q[1]),
+                        q[1] + dt * (w.z() * q[0] - w.x() * q[2]),
+                        q[2] + dt * (w.x() * q[1] - w.y() * q[0])};
     T value = -plane[3];
     for (int i = 0; i < 3; ++i) {
       // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
       const T m = r_lb(0, i) * normal[0] + r_lb(1, i) * normal[1] + r_lb(2, i) * normal[2];
-      value += m * q[i] + normal[i] * t(i);
+      value += m * moved[i] + normal[i] * (t(i) + dt * v(i));
     }
     residual[0] = value;
     return true;
@@ -77,15 +91,20 @@ struct PointToPlaneResidual {
   Eigen::Vector3d p;
   Eigen::Matrix3d r_lb;
   Eigen::Vector3d t;
+  Eigen::Vector3d v;
+  Eigen::Vector3d w;
+  double posed_dt;
 };
 
-struct LeverPriorResidual {
-  int component;  // 0..5 (roll..z); values in the solver's units (rad, m)
-  double value_m;
-  double weight;  // 1/m
+// A prior value on one solver parameter (a lever-arm prior, the time offset's, or a weak
+// stabilizing prior on any parameter), in the solver's units.
+struct ParameterPriorResidual {
+  int component;  // 0 .. kP-1 (roll .. time offset)
+  double value;   // rad, m or s
+  double weight;  // point_sigma / prior_sigma, per solver unit
   template <typename T>
   bool operator()(const T* extrinsics, T* residual) const {
-    residual[0] = (extrinsics[component] - T(value_m)) * T(weight);
+    residual[0] = (extrinsics[component] - T(value)) * T(weight);
     return true;
   }
 };
@@ -105,6 +124,7 @@ class CallbackAdapter : public ceres::IterationCallback {
     it.step_successful = s.step_is_successful;
     for (int i = 0; i < 6; ++i)
       it.estimate[i] = IsAngle(i) ? extrinsics_[i] * kDegPerRad : extrinsics_[i];
+    it.time_offset_s = extrinsics_[kTimeOffsetIndex];
     log_->push_back(it);
     if (*callback_ && !(*callback_)(it)) {
       *cancelled_ = true;
@@ -141,15 +161,15 @@ double RobustWeight(RobustLoss loss, double scale, double r) {
   return 1.0;
 }
 
-const char* kParameterWords[6] = {"roll",        "pitch",       "yaw",
-                                  "lever arm x", "lever arm y", "lever arm z"};
+const char* kParameterWords[kP] = {"roll",        "pitch",       "yaw",        "lever arm x",
+                                   "lever arm y", "lever arm z", "time offset"};
 
 std::string AdviceFor(int i, const ParameterVerdict& v) {
   std::ostringstream s;
   s.precision(3);
   s << kParameterWords[i] << " is not determined by this flight (";
   if (std::isfinite(v.sigma)) {
-    s << "1 sigma " << v.sigma << (IsAngle(i) ? " deg" : " m");
+    s << "1 sigma " << v.sigma << UnitOf(i);
   } else {
     s << "no information at all";
   }
@@ -175,6 +195,13 @@ std::string AdviceFor(int i, const ParameterVerdict& v) {
       s << "add a perpendicular crossing set over sloped roofs and facades, or fix y to your "
            "measured value";
       break;
+    case kTimeOffsetIndex:
+      s << "the LiDAR time offset moves every point along the travel, as lever arm x does on "
+           "lines flown nose first at one speed; it only separates through speed changes, "
+           "turns and attitude rates, so fly one line tail first or an opposite pair at a "
+           "clearly different speed, or fix it (solver.fixed.time_offset_s) or give it as a "
+           "prior (solver.prior.time_offset_s) from a measured latency";
+      break;
     default:
       s << "z only shows where the UAV's tilt changes against its heading, so fly one line "
            "tail first (nose against the travel) over vertical facades, or another opposite "
@@ -187,6 +214,17 @@ std::string AdviceFor(int i, const ParameterVerdict& v) {
 }
 
 }  // namespace
+
+const char* SolverParameterName(int i) {
+  return i == kTimeOffsetIndex ? "time_offset_s" : Extrinsics::ParameterName(i);
+}
+
+std::array<bool, kP> SolverOptions::AllFixed() const {
+  std::array<bool, kP> all;
+  for (int i = 0; i < 6; ++i) all[i] = fixed[i];
+  all[kTimeOffsetIndex] = fix_time_offset;
+  return all;
+}
 
 const char* ToString(RobustLoss loss) {
   switch (loss) {
@@ -232,6 +270,15 @@ void SolverOptions::Check() const {
             std::string("solver.prior.") + Extrinsics::ParameterName(3 + i) +
                 ": sigma_m must be > 0 and the value finite");
   }
+  const LeverArmPrior& t = time_offset_prior;
+  Require(!t.enabled || (t.sigma_m > 0 && std::isfinite(t.sigma_m) && std::isfinite(t.value_m)),
+          "solver.prior.time_offset_s: sigma_s must be > 0 and the value finite");
+  Require(time_offset_range_s > 0 && std::isfinite(time_offset_range_s),
+          "solver.time_offset_range_s must be > 0");
+  Require(max_sigma_time_offset_s > 0 && std::isfinite(max_sigma_time_offset_s),
+          "solver.max_sigma_time_offset_s must be > 0");
+  Require(std::isfinite(stabilizing_time_offset_s),
+          "solver.stabilizing_time_offset_s must be finite");
 }
 
 ResidualStatistics ResidualStatistics::Of(std::vector<double> residuals_m) {
@@ -260,10 +307,10 @@ ResidualStatistics ResidualStatistics::Of(std::vector<double> residuals_m) {
   return s;
 }
 
-std::array<double, 6> SolverResult::Sigma() const {
-  std::array<double, 6> s;
-  for (int i = 0; i < 6; ++i) s[i] = std::sqrt(std::max(0.0, covariance(i, i)));
-  for (int i = 0; i < 6; ++i) {
+std::array<double, kP> SolverResult::Sigma() const {
+  std::array<double, kP> s;
+  for (int i = 0; i < kP; ++i) s[i] = std::sqrt(std::max(0.0, covariance(i, i)));
+  for (int i = 0; i < kP; ++i) {
     if (!std::isfinite(covariance(i, i))) s[i] = std::numeric_limits<double>::infinity();
   }
   return s;
@@ -277,9 +324,10 @@ std::string SolverResult::BriefReport() const {
     << point_count << " points on " << group_count << " planes, cost " << initial_cost << " -> "
     << final_cost << ", sigma0 " << sigma0_m * 1000 << " mm\n";
   const auto sigma = Sigma();
-  for (int i = 0; i < 6; ++i) {
-    s.precision(IsAngle(i) ? 5 : 4);
-    s << "  " << Extrinsics::ParameterName(i) << " = " << estimate[i] << " +- " << sigma[i]
+  for (int i = 0; i < kP; ++i) {
+    s.precision(IsAngle(i) ? 5 : IsTime(i) ? 6 : 4);
+    s << "  " << SolverParameterName(i) << " = " << (IsTime(i) ? time_offset_s : estimate[i])
+      << " +- " << sigma[i]
       << (observability.parameters[i].determined ? "" : "  (not determined)") << "\n";
   }
   if (!message.empty()) s << "  " << message << "\n";
@@ -288,20 +336,20 @@ std::string SolverResult::BriefReport() const {
 
 std::string ObservabilityReport::Summary() const {
   std::string out;
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kP; ++i) {
     if (!parameters[i].determined && !parameters[i].advice.empty())
       out += parameters[i].advice + "\n";
   }
   return out.empty() ? "all free parameters are determined by this flight\n" : out;
 }
 
-ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& normal,
-                                         const Eigen::Matrix<double, 6, 6>& covariance,
-                                         const std::array<bool, 6>& fixed,
+ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
+                                         const ParameterMatrix& covariance,
+                                         const std::array<bool, kP>& fixed,
                                          const SolverOptions& options) {
   ObservabilityReport report;
   std::vector<int> free;
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kP; ++i) {
     if (!fixed[i]) free.push_back(i);
   }
   const int n = static_cast<int>(free.size());
@@ -322,7 +370,7 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
         report.normal_eigenvectors(free[b], free[a]) = eig.eigenvectors()(b, a);
     }
   }
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kP; ++i) {
     ParameterVerdict& v = report.parameters[i];
     if (fixed[i]) {
       v.determined = true;
@@ -336,7 +384,7 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
                                ? std::sqrt(var * normal(i, i))
                                : std::numeric_limits<double>::infinity();
     double best = 0.0;
-    for (int j = 0; j < 6; ++j) {
+    for (int j = 0; j < kP; ++j) {
       if (j == i || fixed[j]) continue;
       const double c = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
       if (std::isfinite(c) && std::abs(c) > std::abs(best)) {
@@ -345,17 +393,19 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
       }
     }
     v.correlation = best;
-    const double limit = IsAngle(i) ? options.max_sigma_angle_deg : options.max_sigma_lever_m;
+    const double limit = IsAngle(i)  ? options.max_sigma_angle_deg
+                         : IsTime(i) ? options.max_sigma_time_offset_s
+                                     : options.max_sigma_lever_m;
     v.determined = std::isfinite(v.sigma) && v.sigma <= limit;
   }
   // A parameter tied (|correlation| > max_correlation) to an undetermined one is only known
   // through whatever holds that one (a prior, the initial value): not determined either.
-  std::array<bool, 6> determined_by_sigma;
-  for (int i = 0; i < 6; ++i) determined_by_sigma[i] = report.parameters[i].determined;
-  for (int i = 0; i < 6; ++i) {
+  std::array<bool, kP> determined_by_sigma;
+  for (int i = 0; i < kP; ++i) determined_by_sigma[i] = report.parameters[i].determined;
+  for (int i = 0; i < kP; ++i) {
     ParameterVerdict& v = report.parameters[i];
     if (fixed[i] || !v.determined) continue;
-    for (int j = 0; j < 6; ++j) {
+    for (int j = 0; j < kP; ++j) {
       if (j == i || fixed[j] || determined_by_sigma[j]) continue;
       const double c = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
       if (std::isfinite(c) && std::abs(c) > options.max_correlation) {
@@ -365,7 +415,7 @@ ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& norm
       }
     }
   }
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kP; ++i) {
     ParameterVerdict& v = report.parameters[i];
     if (!fixed[i] && !v.determined) v.advice = AdviceFor(i, v);
   }
@@ -385,25 +435,31 @@ Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
 
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
-                       const Extrinsics& initial, const SolverOptions& options,
-                       const SolverIterationCallback& callback);
+                       const Extrinsics& initial, double initial_time_offset_s,
+                       const SolverOptions& options, const SolverIterationCallback& callback);
 }  // namespace
 
 constexpr int kOutlierPasses = 3;  // solves after the first, at most
 
 double PointToPlaneDistance(const SolverPoint& p, const Rigid3d& body_from_lidar,
-                            const Eigen::Vector4d& plane) {
-  const Eigen::Vector3d x = p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m) +
-                            p.local_from_body_translation_m;
+                            const Eigen::Vector4d& plane, double time_offset_s) {
+  const double dt = time_offset_s - p.posed_time_offset_s;
+  const Eigen::Vector3d q = body_from_lidar * p.point_in_lidar_m;
+  const Eigen::Vector3d x =
+      p.local_from_body_rotation * (q + dt * p.angular_rate_body_radps.cross(q)) +
+      p.local_from_body_translation_m + dt * p.velocity_local_mps;
   return plane.head<3>().dot(x) - plane(3);
 }
 
 SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
                              const std::vector<Eigen::Vector4d>& initial_planes,
                              const Extrinsics& initial, const SolverOptions& options,
-                             const SolverIterationCallback& callback) {
+                             const SolverIterationCallback& callback,
+                             double initial_time_offset_s) {
   options.Check();
-  SolverResult result = SolveOnce(points, initial_planes, initial, options, callback);
+  Require(std::isfinite(initial_time_offset_s), "solver: the initial time offset must be finite");
+  SolverResult result =
+      SolveOnce(points, initial_planes, initial, initial_time_offset_s, options, callback);
   if (options.outlier_rejection_sigma <= 0) return result;
   // Points beyond k robust sigmas of the latest solve (wrongly associated pieces, edges) are
   // left out and the solve repeated from its result, a few times, re-admitting points that
@@ -422,8 +478,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     const Rigid3d body_from_lidar = result.estimate.ToBodyFromLidar();
     std::vector<double> abs_r(points.size());
     for (std::size_t i = 0; i < points.size(); ++i)
-      abs_r[i] = std::abs(
-          PointToPlaneDistance(points[i], body_from_lidar, result.planes[points[i].group]));
+      abs_r[i] = std::abs(PointToPlaneDistance(points[i], body_from_lidar,
+                                               result.planes[points[i].group], result.time_offset_s));
     std::vector<double> sorted = abs_r;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double limit =
@@ -448,7 +504,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
       shifted.iteration += offset;
       return callback(shifted);
     };
-    SolverResult next = SolveOnce(kept, result.planes, result.estimate, again, renumbered);
+    SolverResult next = SolveOnce(kept, result.planes, result.estimate, result.time_offset_s,
+                                  again, renumbered);
     for (SolverIteration& it : next.iterations) {
       it.iteration += offset;
       iterations.push_back(it);
@@ -459,6 +516,7 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   }
   result.iterations = std::move(iterations);
   result.initial = initial;
+  result.initial_time_offset_s = initial_time_offset_s;
   result.initial_cost = initial_cost;
   result.residuals_before = residuals_before;
   return result;
@@ -467,8 +525,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
 namespace {
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
-                       const Extrinsics& initial, const SolverOptions& options,
-                       const SolverIterationCallback& callback) {
+                       const Extrinsics& initial, double initial_time_offset_s,
+                       const SolverOptions& options, const SolverIterationCallback& callback) {
   const int group_count = static_cast<int>(initial_planes.size());
   Require(!points.empty(), "solver: no points on associated planes");
   Require(group_count > 0, "solver: no plane groups");
@@ -478,11 +536,25 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
 
   SolverResult result;
   result.initial = initial;
+  result.initial_time_offset_s = initial_time_offset_s;
   result.point_count = points.size();
   result.group_count = group_count;
+  // The time offset is held when asked, or when no point moves with it (clouds without a
+  // trajectory, a hovering platform).
+  std::array<bool, kP> fixed = options.AllFixed();
+  bool any_motion = false;
+  for (const SolverPoint& p : points) {
+    if (p.velocity_local_mps.squaredNorm() > 0 || p.angular_rate_body_radps.squaredNorm() > 0) {
+      any_motion = true;
+      break;
+    }
+  }
+  if (!any_motion) fixed[kTimeOffsetIndex] = true;
+  result.time_offset_estimated = !fixed[kTimeOffsetIndex];
 
-  double extrinsics[6];
+  double extrinsics[kP];  // solver units: rad, m, s
   for (int i = 0; i < 6; ++i) extrinsics[i] = IsAngle(i) ? DegToRad(initial[i]) : initial[i];
+  extrinsics[kTimeOffsetIndex] = initial_time_offset_s;
   std::vector<Eigen::Vector4d> planes(group_count);  // normal (unit), offset
   for (int g = 0; g < group_count; ++g) {
     Require(initial_planes[g].head<3>().norm() > 0.5, "solver: initial plane without a normal");
@@ -497,7 +569,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   cost_functions.reserve(points.size());
   for (const SolverPoint& p : points) {
     auto* cost =
-        new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, 6, 4>(new PointToPlaneResidual(p));
+        new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(new PointToPlaneResidual(p));
     cost_functions.push_back(cost);
     ceres::LossFunction* loss = nullptr;
     const double s = options.loss_scale_m;
@@ -511,35 +583,45 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     problem.SetManifold(planes[g].data(), new PlaneManifold(ceres::SphereManifold<3>(),
                                                             ceres::EuclideanManifold<1>()));
   }
-  std::vector<LeverPriorResidual> priors;
+  std::vector<ParameterPriorResidual> priors;
   for (int i = 0; i < 3; ++i) {
     const LeverArmPrior& prior = options.lever_arm_prior[i];
-    if (!prior.enabled || options.fixed[3 + i]) continue;
+    if (!prior.enabled || fixed[3 + i]) continue;
     priors.push_back({3 + i, prior.value_m, options.point_sigma_m / prior.sigma_m});
   }
-  for (int i = 0; i < 6; ++i) {
-    const double sigma =
-        i < 3 ? DegToRad(options.stabilizing_sigma_deg) : options.stabilizing_sigma_m;
-    if (options.fixed[i] || sigma <= 0) continue;
-    if (i >= 3 && options.lever_arm_prior[i - 3].enabled) continue;
-    const double center = !options.has_stabilizing_center ? extrinsics[i]
-                          : i < 3                         ? DegToRad(options.stabilizing_center[i])
-                                                          : options.stabilizing_center[i];
+  const LeverArmPrior& time_prior = options.time_offset_prior;
+  if (time_prior.enabled && !fixed[kTimeOffsetIndex]) {
+    priors.push_back(
+        {kTimeOffsetIndex, time_prior.value_m, options.point_sigma_m / time_prior.sigma_m});
+  }
+  for (int i = 0; i < kP; ++i) {
+    // The time offset's stabilizing prior: its search range as 1 sigma, at the manifest's value.
+    const double sigma = IsAngle(i)  ? DegToRad(options.stabilizing_sigma_deg)
+                         : IsTime(i) ? options.time_offset_range_s
+                                     : options.stabilizing_sigma_m;
+    if (fixed[i] || sigma <= 0) continue;
+    if (i >= 3 && i < 6 && options.lever_arm_prior[i - 3].enabled) continue;
+    if (IsTime(i) && time_prior.enabled) continue;
+    const double center = IsTime(i)                         ? options.stabilizing_time_offset_s
+                          : !options.has_stabilizing_center ? extrinsics[i]
+                          : IsAngle(i) ? DegToRad(options.stabilizing_center[i])
+                                       : options.stabilizing_center[i];
     priors.push_back({i, center, options.point_sigma_m / sigma});
   }
-  for (const LeverPriorResidual& prior : priors) {
+  for (const ParameterPriorResidual& prior : priors) {
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<LeverPriorResidual, 1, 6>(new LeverPriorResidual(prior)),
+        new ceres::AutoDiffCostFunction<ParameterPriorResidual, 1, kP>(
+            new ParameterPriorResidual(prior)),
         nullptr, extrinsics);
   }
   std::vector<int> fixed_indices;
-  for (int i = 0; i < 6; ++i) {
-    if (options.fixed[i]) fixed_indices.push_back(i);
+  for (int i = 0; i < kP; ++i) {
+    if (fixed[i]) fixed_indices.push_back(i);
   }
-  if (fixed_indices.size() == 6) {
+  if (fixed_indices.size() == static_cast<std::size_t>(kP)) {
     problem.SetParameterBlockConstant(extrinsics);
   } else if (!fixed_indices.empty()) {
-    problem.SetManifold(extrinsics, new ceres::SubsetManifold(6, fixed_indices));
+    problem.SetManifold(extrinsics, new ceres::SubsetManifold(kP, fixed_indices));
   }
 
   // Plain residuals before.
@@ -578,6 +660,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   result.final_cost = summary.final_cost;
   for (int i = 0; i < 6; ++i)
     result.estimate[i] = IsAngle(i) ? extrinsics[i] * kDegPerRad : extrinsics[i];
+  result.time_offset_s = extrinsics[kTimeOffsetIndex];
   result.planes.resize(group_count);
   for (int g = 0; g < group_count; ++g) result.planes[g] = planes[g];
   result.message = summary.BriefReport();
@@ -592,14 +675,14 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
 
   // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
   // Jacobians in deg (angles) and m; plane tangent space: 2 normal directions + offset.
-  Eigen::Matrix<double, 6, 6> h_ee = Eigen::Matrix<double, 6, 6>::Zero();
-  std::vector<Eigen::Matrix<double, 6, 3>> h_ep(group_count, Eigen::Matrix<double, 6, 3>::Zero());
+  ParameterMatrix h_ee = ParameterMatrix::Zero();
+  std::vector<ParamBy3> h_ep(group_count, ParamBy3::Zero());
   std::vector<Eigen::Matrix3d> h_pp(group_count, Eigen::Matrix3d::Zero());
   std::vector<Eigen::Vector3d> b1(group_count), b2(group_count);
   for (int g = 0; g < group_count; ++g) TangentBasis(planes[g].head<3>(), &b1[g], &b2[g]);
   struct ClusterScore {
     int group;
-    Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
+    ParameterVector e = ParameterVector::Zero();
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
   };
   std::map<std::tuple<int, int, long>, ClusterScore> clusters;
@@ -607,10 +690,10 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   // jackknife below.
   struct PlaneLineBlock {
     int group = 0;
-    Eigen::Matrix<double, 6, 6> h_ee = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 3> h_ep = Eigen::Matrix<double, 6, 3>::Zero();
+    ParameterMatrix h_ee = ParameterMatrix::Zero();
+    ParamBy3 h_ep = ParamBy3::Zero();
     Eigen::Matrix3d h_pp = Eigen::Matrix3d::Zero();
-    Eigen::Matrix<double, 6, 1> b_e = Eigen::Matrix<double, 6, 1>::Zero();
+    ParameterVector b_e = ParameterVector::Zero();
     Eigen::Vector3d b_p = Eigen::Vector3d::Zero();
   };
   std::map<std::pair<int, int>, PlaneLineBlock> plane_lines;
@@ -620,13 +703,13 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     const int g = points[i].group;
     const double* params[2] = {extrinsics, planes[g].data()};
     double r;
-    double j_e[6], j_plane[4];
+    double j_e[kP], j_plane[4];
     double* jac[2] = {j_e, j_plane};
     cost_functions[i]->Evaluate(params, &r, jac);
-    Eigen::Matrix<double, 6, 1> je;
-    for (int k = 0; k < 6; ++k) je(k) = IsAngle(k) ? j_e[k] / kDegPerRad : j_e[k];
-    for (int k = 0; k < 6; ++k) {
-      if (options.fixed[k]) je(k) = 0.0;
+    ParameterVector je;
+    for (int k = 0; k < kP; ++k) je(k) = j_e[k] * ToSolverUnits(k);
+    for (int k = 0; k < kP; ++k) {
+      if (fixed[k]) je(k) = 0.0;
     }
     const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
     const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
@@ -652,16 +735,16 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
   }
   int free_count = 0;
-  for (int k = 0; k < 6; ++k) free_count += options.fixed[k] ? 0 : 1;
+  for (int k = 0; k < kP; ++k) free_count += fixed[k] ? 0 : 1;
   const double dof = static_cast<double>(points.size()) - free_count - 3.0 * group_count;
   result.sigma0_m =
       dof > 0 ? std::sqrt(weighted_sum2 / dof) : std::numeric_limits<double>::quiet_NaN();
-  for (const LeverPriorResidual& p : priors) {
+  for (const ParameterPriorResidual& p : priors) {
     // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).
-    const double unit = p.component < 3 ? kDegPerRad : 1.0;  // weight per deg for angles
-    h_ee(p.component, p.component) += p.weight * p.weight / (unit * unit);
+    const double unit = ToSolverUnits(p.component);  // the weight per deg for angles
+    h_ee(p.component, p.component) += p.weight * p.weight * unit * unit;
   }
-  Eigen::Matrix<double, 6, 6> schur = h_ee;
+  ParameterMatrix schur = h_ee;
   std::vector<Eigen::Matrix3d> h_pp_inv(group_count);
   for (int g = 0; g < group_count; ++g) {
     h_pp_inv[g] = PseudoInverse3(h_pp[g]);
@@ -671,12 +754,13 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
 
   // Inverse over the free parameters; directions without information get infinite variance.
   std::vector<int> free;
-  for (int k = 0; k < 6; ++k) {
-    if (!options.fixed[k]) free.push_back(k);
+  for (int k = 0; k < kP; ++k) {
+    if (!fixed[k]) free.push_back(k);
   }
   const int n = static_cast<int>(free.size());
-  Eigen::Matrix<double, 6, 6> schur_inv = Eigen::Matrix<double, 6, 6>::Zero();
-  std::array<bool, 6> singular = {false, false, false, false, false, false};
+  ParameterMatrix schur_inv = ParameterMatrix::Zero();
+  std::array<bool, kP> singular;
+  singular.fill(false);
   if (n > 0) {
     Eigen::MatrixXd s(n, n);
     for (int a = 0; a < n; ++a)
@@ -704,11 +788,11 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
   }
   const double sigma0_sq = std::isfinite(result.sigma0_m) ? result.sigma0_m * result.sigma0_m : 0.0;
-  Eigen::Matrix<double, 6, 6> formal = sigma0_sq * schur_inv;
+  ParameterMatrix formal = sigma0_sq * schur_inv;
   // Cluster-robust (sandwich) covariance of the extrinsics.
-  Eigen::Matrix<double, 6, 6> sandwich = Eigen::Matrix<double, 6, 6>::Zero();
+  ParameterMatrix sandwich = ParameterMatrix::Zero();
   for (const auto& [key, c] : clusters) {
-    const Eigen::Matrix<double, 6, 1> u =
+    const ParameterVector u =
         schur_inv * (c.e - h_ep[c.group] * h_pp_inv[c.group] * c.p);
     sandwich += u * u.transpose();
   }
@@ -718,45 +802,45 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   // one plane are left out (one Newton step from the solution with that plane re-fitted to
   // the rest), Var = (C - 1) / C * sum (d - mean)(d - mean)^T over the C blocks. Unlike the
   // sandwich it sees the error a plane's own fit hides when the plane is seen in few lines.
-  Eigen::Matrix<double, 6, 6> jackknife = Eigen::Matrix<double, 6, 6>::Zero();
+  ParameterMatrix jackknife = ParameterMatrix::Zero();
   if (options.jackknife &&
       plane_lines.size() >= static_cast<std::size_t>(options.jackknife_min_blocks)) {
     std::vector<int> known;  // free and determined parameters
-    for (int k = 0; k < 6; ++k) {
-      if (!options.fixed[k] && !singular[k]) known.push_back(k);
+    for (int k = 0; k < kP; ++k) {
+      if (!fixed[k] && !singular[k]) known.push_back(k);
     }
     const int m = static_cast<int>(known.size());
-    std::vector<Eigen::Matrix<double, 6, 1>> steps;
+    std::vector<ParameterVector> steps;
     steps.reserve(plane_lines.size());
     for (const auto& [key, b] : plane_lines) {
       const int g = b.group;
-      const Eigen::Matrix<double, 6, 3> ep = h_ep[g] - b.h_ep;
+      const ParamBy3 ep = h_ep[g] - b.h_ep;
       const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp[g] - b.h_pp);
-      const Eigen::Matrix<double, 6, 6> s_without = schur +
+      const ParameterMatrix s_without = schur +
                                                     h_ep[g] * h_pp_inv[g] * h_ep[g].transpose() -
                                                     b.h_ee - ep * pp_inv * ep.transpose();
-      const Eigen::Matrix<double, 6, 1> rhs = b.b_e - ep * pp_inv * b.b_p;
+      const ParameterVector rhs = b.b_e - ep * pp_inv * b.b_p;
       Eigen::MatrixXd s(m, m);
       Eigen::VectorXd r(m);
       for (int a = 0; a < m; ++a) {
         r(a) = rhs(known[a]);
         for (int c = 0; c < m; ++c) s(a, c) = s_without(known[a], known[c]);
       }
-      Eigen::Matrix<double, 6, 1> step = Eigen::Matrix<double, 6, 1>::Zero();
+      ParameterVector step = ParameterVector::Zero();
       if (m > 0) {
         const Eigen::VectorXd x = s.ldlt().solve(r);
         for (int a = 0; a < m; ++a) step(known[a]) = x(a);
       }
       steps.push_back(step);
     }
-    Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();
+    ParameterVector mean = ParameterVector::Zero();
     for (const auto& d : steps) mean += d;
     mean /= static_cast<double>(steps.size());
     for (const auto& d : steps) jackknife += (d - mean) * (d - mean).transpose();
     jackknife *= (static_cast<double>(steps.size()) - 1.0) / static_cast<double>(steps.size());
   }
-  Eigen::Matrix<double, 6, 1> inflate = Eigen::Matrix<double, 6, 1>::Ones();
-  for (int k = 0; k < 6; ++k) {
+  ParameterVector inflate = ParameterVector::Ones();
+  for (int k = 0; k < kP; ++k) {
     const double robust = std::max(sandwich(k, k), jackknife(k, k));
     if (formal(k, k) > 0 && robust > formal(k, k)) inflate(k) = std::sqrt(robust / formal(k, k));
   }
@@ -768,29 +852,30 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     const double ins[3] = {options.ins_sigma_roll_pitch_deg, options.ins_sigma_roll_pitch_deg,
                            options.ins_sigma_heading_deg};
     for (int k = 0; k < 3; ++k) {
-      if (!options.fixed[k]) result.covariance(k, k) += ins[k] * ins[k] / n_lines;
+      if (!fixed[k]) result.covariance(k, k) += ins[k] * ins[k] / n_lines;
     }
   }
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < kP; ++k) {
     if (singular[k]) {
       result.covariance.row(k).setConstant(std::numeric_limits<double>::infinity());
       result.covariance.col(k).setConstant(std::numeric_limits<double>::infinity());
     }
   }
   result.correlation.setIdentity();
-  for (int a = 0; a < 6; ++a) {
-    for (int b = 0; b < 6; ++b) {
-      if (a == b || options.fixed[a] || options.fixed[b] || singular[a] || singular[b]) continue;
+  for (int a = 0; a < kP; ++a) {
+    for (int b = 0; b < kP; ++b) {
+      if (a == b || fixed[a] || fixed[b] || singular[a] || singular[b]) continue;
       const double den = std::sqrt(result.covariance(a, a) * result.covariance(b, b));
       result.correlation(a, b) = den > 0 ? result.covariance(a, b) / den : 0.0;
     }
   }
-  result.observability = AnalyzeObservability(schur / std::max(sigma0_sq, 1e-30), result.covariance,
-                                              options.fixed, options);
+  result.observability =
+      AnalyzeObservability(schur / std::max(sigma0_sq, 1e-30), result.covariance, fixed, options);
   result.usable = !cancelled && std::isfinite(result.sigma0_m);
   for (int k = 0; k < 6; ++k) {
     if (!std::isfinite(result.estimate[k])) result.usable = false;
   }
+  if (!std::isfinite(result.time_offset_s)) result.usable = false;
   if (cancelled)
     result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
   return result;

@@ -1,14 +1,18 @@
 #pragma once
-// Joint least squares of the extrinsics and the associated planes (a small bundle adjustment):
-//   minimise  sum_i rho( (n_g . p_local_i - d_g)^2 )  [+ lever-arm priors]
-//   p_local_i = local_from_body_i * (body_from_lidar(roll, pitch, yaw, x, y, z) * p_lidar_i)
-// Unknowns: the six extrinsics (deg, m; any of them can be held fixed) and, per plane group g,
-// a unit normal n_g (ceres::SphereManifold<3>) and an offset d_g. Ceres Levenberg-Marquardt
+// Joint least squares of the extrinsics, the LiDAR time offset and the associated planes (a
+// small bundle adjustment):
+//   minimise  sum_i rho( (n_g . p_local_i - d_g)^2 )  [+ priors]
+//   p_local_i = local_from_body(t_i + dt) * (body_from_lidar(roll, pitch, yaw, x, y, z) * p_lidar_i)
+// with local_from_body(t_i + dt) to first order in dt from the point's pose and the body's
+// motion at t_i (velocity, angular rate): dt = time_offset - the offset the point was posed at.
+// Unknowns: the six extrinsics (deg, m), the time offset correction (s; any of the seven can
+// be held fixed) and, per plane group g, a unit normal n_g (ceres::SphereManifold<3>) and an
+// offset d_g. Ceres Levenberg-Marquardt
 // with the plane blocks eliminated by the Schur complement. Then up to three more solves, each
 // from the last one's result, leave out points far from their plane (outlier_rejection_sigma):
 // pieces of another surface in a group, edges; the reported iterations run on across them.
 //
-// Uncertainty (CovarianceOptions below): the normal matrix of the extrinsics with the planes
+// Uncertainty (the covariance options of SolverOptions): the normal matrix of the extrinsics with the planes
 // marginalised (Schur complement) gives the formal covariance, scaled by the a-posteriori
 // residual variance. Points of one plane in one line are not independent (INS errors move
 // them together), and a plane seen in few lines absorbs part of its lines' errors, so each
@@ -27,6 +31,14 @@
 
 namespace boresight {
 
+// The solver's parameters, in this order: roll, pitch, yaw (deg), lever arm x, y, z (m),
+// LiDAR time offset correction (s). Covariances and verdicts use these units.
+constexpr int kSolverParameterCount = 7;
+constexpr int kTimeOffsetIndex = 6;
+using ParameterVector = Eigen::Matrix<double, kSolverParameterCount, 1>;
+using ParameterMatrix = Eigen::Matrix<double, kSolverParameterCount, kSolverParameterCount>;
+const char* SolverParameterName(int i);  // Extrinsics::ParameterName, then "time_offset_s"
+
 enum class RobustLoss { kNone, kHuber, kCauchy };
 const char* ToString(RobustLoss loss);                     // "none", "huber", "cauchy"
 RobustLoss RobustLossFromString(const std::string& name);  // case-insensitive; throws Error
@@ -36,6 +48,11 @@ struct SolverPoint {
   Eigen::Vector3d point_in_lidar_m = Eigen::Vector3d::Zero();
   Eigen::Matrix3d local_from_body_rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d local_from_body_translation_m = Eigen::Vector3d::Zero();
+  // The body's motion at the point's time (Trajectory::MotionAt): local frame velocity, m/s,
+  // and body frame angular rate, rad/s. Zero: the time offset has no effect on this point.
+  Eigen::Vector3d velocity_local_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_rate_body_radps = Eigen::Vector3d::Zero();
+  double posed_time_offset_s = 0.0;  // time offset correction the pose above was taken at, s
   int group = 0;        // plane group index, 0 .. group_count-1
   int line_id = 0;      // flight line
   double time_s = 0.0;  // time within the flight (any origin), s; for clustering
@@ -53,6 +70,14 @@ struct SolverOptions {
   double loss_scale_m = 0.05;            // where the robust loss starts to bend, m
   std::array<bool, 6> fixed = {false, false, false, false, false, false};  // roll..z held fixed
   std::array<LeverArmPrior, 3> lever_arm_prior;                            // x, y, z
+  // The LiDAR time offset correction dt (s; LiDAR time + manifest offset + dt = trajectory
+  // time). Estimated unless fixed (or no point moves with it); a prior like the lever arm's
+  // (value_m and sigma_m in seconds here); `time_offset_range_s` bounds the search: a larger
+  // estimate is a gross timing error, not a latency (the pipeline stops with an error).
+  bool fix_time_offset = false;
+  LeverArmPrior time_offset_prior;
+  double time_offset_range_s = 0.05;     // s
+  double max_sigma_time_offset_s = 0.002;  // larger 1 sigma: "not determined", s
   int max_iterations = 50;             // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;   // relative cost change to stop
   double parameter_tolerance = 1e-10;  // relative step to stop
@@ -80,6 +105,7 @@ struct SolverOptions {
   // the flight's initial extrinsics so that outer rounds do not move it.
   bool has_stabilizing_center = false;
   Extrinsics stabilizing_center;
+  double stabilizing_time_offset_s = 0.0;  // the time offset's stabilizing centre, s (range as sigma)
   // INS attitude accuracy. Its error is common to all points of a line, so it does not average
   // away with points: sigma_angle^2 += ins_sigma^2 / lines (roll, pitch: roll/pitch sigma;
   // yaw: heading sigma). 0 = off.
@@ -87,6 +113,8 @@ struct SolverOptions {
   double ins_sigma_heading_deg = 0.01;      // deg, 1 sigma
 
   void Check() const;
+  // fixed, then fix_time_offset: per solver parameter.
+  std::array<bool, kSolverParameterCount> AllFixed() const;
 };
 
 // Per solver iteration (what a live convergence chart needs).
@@ -98,6 +126,7 @@ struct SolverIteration {
   double step_norm = 0.0;
   bool step_successful = false;
   Extrinsics estimate;  // the parameters after this iteration
+  double time_offset_s = 0.0;  // the time offset correction after this iteration, s
 };
 
 // Called from the solver's thread after every iteration. Return false to stop the solve
@@ -114,9 +143,9 @@ struct ParameterVerdict {
 };
 
 struct ObservabilityReport {
-  std::array<ParameterVerdict, 6> parameters;  // roll, pitch, yaw, x, y, z
-  Eigen::Matrix<double, 6, 1> normal_eigenvalues = Eigen::Matrix<double, 6, 1>::Zero();
-  Eigen::Matrix<double, 6, 6> normal_eigenvectors = Eigen::Matrix<double, 6, 6>::Zero();
+  std::array<ParameterVerdict, kSolverParameterCount> parameters;  // roll .. z, time offset
+  ParameterVector normal_eigenvalues = ParameterVector::Zero();
+  ParameterMatrix normal_eigenvectors = ParameterMatrix::Zero();
   double condition_number = 0.0;  // of the scaled normal matrix of the free parameters
   std::string Summary() const;    // one line per undetermined parameter, or "all determined"
 };
@@ -135,6 +164,9 @@ struct SolverResult {
   std::string message;  // Ceres' brief report, or why it is not usable
   Extrinsics initial;
   Extrinsics estimate;
+  double initial_time_offset_s = 0.0;  // time offset correction, s
+  double time_offset_s = 0.0;          // estimated correction, s
+  bool time_offset_estimated = false;  // free, and some point moves with it
   std::vector<Eigen::Vector4d> planes;  // per group: normal (x, y, z), offset
   std::vector<SolverIteration> iterations;
   double initial_cost = 0.0;
@@ -146,31 +178,34 @@ struct SolverResult {
   double outlier_limit_m = 0.0;         // |residual| above which they were left out, m
   ResidualStatistics residuals_before;  // plain point-to-plane distances at the start
   ResidualStatistics residuals_after;
-  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // deg, m
-  Eigen::Matrix<double, 6, 6> correlation = Eigen::Matrix<double, 6, 6>::Identity();
+  ParameterMatrix covariance = ParameterMatrix::Zero();  // deg, m, s
+  ParameterMatrix correlation = ParameterMatrix::Identity();
   ObservabilityReport observability;
 
-  std::array<double, 6> Sigma() const;  // sqrt of the covariance diagonal
+  std::array<double, kSolverParameterCount> Sigma() const;  // sqrt of the covariance diagonal
   bool IsSolutionUsable() const { return usable; }
   std::string BriefReport() const;
 };
 
-// Signed distance of a point to a plane (normal, offset; local frame) with `body_from_lidar`, m.
+// Signed distance of a point to a plane (normal, offset; local frame) with `body_from_lidar`
+// and the time offset correction `time_offset_s` (first order from the point's motion), m.
 double PointToPlaneDistance(const SolverPoint& point, const Rigid3d& body_from_lidar,
-                            const Eigen::Vector4d& plane);
+                            const Eigen::Vector4d& plane, double time_offset_s);
 
 // Initial plane parameters per group (normal, offset); `points` hold the group of each point.
+// `initial_time_offset_s`: the correction to start from (s).
 // Throws Error on inconsistent input or bad options; Cancelled is never thrown (see callback).
 SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
                              const std::vector<Eigen::Vector4d>& initial_planes,
                              const Extrinsics& initial, const SolverOptions& options,
-                             const SolverIterationCallback& callback = nullptr);
+                             const SolverIterationCallback& callback = nullptr,
+                             double initial_time_offset_s = 0.0);
 
 // Verdict per parameter from the Schur-complement normal matrix (free parameters only;
-// deg and m) and the covariance. Exposed for tests.
-ObservabilityReport AnalyzeObservability(const Eigen::Matrix<double, 6, 6>& normal,
-                                         const Eigen::Matrix<double, 6, 6>& covariance,
-                                         const std::array<bool, 6>& fixed,
+// deg, m and s) and the covariance. Exposed for tests.
+ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
+                                         const ParameterMatrix& covariance,
+                                         const std::array<bool, kSolverParameterCount>& fixed,
                                          const SolverOptions& options);
 
 }  // namespace boresight

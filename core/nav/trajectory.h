@@ -92,6 +92,19 @@ class Trajectory {
   // finite.
   Rigid3d LocalFromBodyAt(double time_gps_sow) const;
 
+  // The body's motion at `time_gps_sow`: what moves a point when its time shifts by dt,
+  //   local_from_body(t + dt) ~ (R (I + dt [angular_rate_body]x), p + dt velocity_local).
+  // From the records' velocities and angular rates (linear between records) when the source
+  // has them; else (all zero in the file) from differences of the poses 0.05 s apart.
+  // Throws Error as LocalFromBodyAt does.
+  struct Motion {
+    Eigen::Vector3d velocity_local_mps = Eigen::Vector3d::Zero();     // local frame, m/s
+    Eigen::Vector3d angular_rate_body_radps = Eigen::Vector3d::Zero();  // body frame, rad/s
+  };
+  Motion MotionAt(double time_gps_sow) const;
+  // True when the records carry velocities or angular rates (MotionAt interpolates them).
+  bool has_recorded_motion() const { return has_recorded_motion_; }
+
   // Index k of the interval [time(k), time(k+1)] holding t (k <= size() - 2); gaps are not
   // checked. Throws Error for times outside the span.
   std::size_t IntervalAt(double time_gps_sow) const;
@@ -130,6 +143,8 @@ class Trajectory {
   Rigid3d Interpolate(std::size_t k, double time_gps_sow) const;
 
   std::vector<NavRecord> records_;
+  std::vector<Eigen::Vector3d> velocity_local_mps_;  // per record, local frame
+  bool has_recorded_motion_ = false;
   std::string source_name_;
   TrajectoryOptions options_;
   std::vector<std::pair<double, double>> gaps_;

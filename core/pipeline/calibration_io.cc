@@ -60,11 +60,30 @@ void RequireUsable(const CalibrationResult& result) {
 
 }  // namespace
 
+TimeOffsetSummary TimeOffsetOf(const CalibrationResult& result) {
+  TimeOffsetSummary t;
+  t.lidar_time_offset_s = result.lidar_time_offset_s;
+  t.initial_lidar_time_offset_s = result.initial_lidar_time_offset_s;
+  t.fixed = !result.solve.time_offset_estimated;
+  if (t.fixed) {
+    t.sigma_s = 0.0;
+    t.determined = true;
+    t.correlation_with_x = 0.0;
+    return t;
+  }
+  t.sigma_s = result.solve.Sigma()[kTimeOffsetIndex];
+  t.determined = result.solve.observability.parameters[kTimeOffsetIndex].determined;
+  t.correlation_with_x = result.solve.correlation(kTimeOffsetIndex, 3);
+  return t;
+}
+
 std::string CalibrationToYaml(const CalibrationResult& result) {
   RequireUsable(result);
-  const auto sigma = result.solve.Sigma();
+  const auto sigma7 = result.solve.Sigma();
+  std::array<double, 6> sigma;
   std::array<bool, 6> determined, fixed;
   for (int i = 0; i < 6; ++i) {
+    sigma[i] = sigma7[i];
     determined[i] = result.solve.observability.parameters[i].determined;
     fixed[i] = result.options.solver.fixed[i];
   }
@@ -87,6 +106,16 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
   EmitSix(out, determined);
   out << YAML::Key << "fixed" << YAML::Value;
   EmitSix(out, fixed);
+  out << YAML::EndMap;
+  const TimeOffsetSummary time = TimeOffsetOf(result);
+  out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "lidar_time_offset_s" << YAML::Value << time.lidar_time_offset_s;
+  out << YAML::Key << "sigma_s" << YAML::Value << time.sigma_s;
+  out << YAML::Key << "determined" << YAML::Value << time.determined;
+  out << YAML::Key << "fixed" << YAML::Value << time.fixed;
+  out << YAML::Key << "initial_lidar_time_offset_s" << YAML::Value
+      << time.initial_lidar_time_offset_s;
+  out << YAML::Key << "correlation_with_x_m" << YAML::Value << time.correlation_with_x;
   out << YAML::EndMap;
   out << YAML::Key << "correlation" << YAML::Value << YAML::BeginSeq;
   for (int r = 0; r < 6; ++r) {
@@ -127,6 +156,7 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
         << YAML::Key << "residual_median_m" << YAML::Value << h.residuals.median_m;
     for (int i = 0; i < 6; ++i)
       out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << h.estimate[i];
+    out << YAML::Key << "lidar_time_offset_s" << YAML::Value << h.lidar_time_offset_s;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -184,7 +214,7 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     j["observability"]["parameters"][Extrinsics::ParameterName(i)] = {
         {"variance_inflation", Number(v.variance_inflation)},
         {"most_correlated_with", v.most_correlated_with >= 0
-                                     ? json(Extrinsics::ParameterName(v.most_correlated_with))
+                                     ? json(SolverParameterName(v.most_correlated_with))
                                      : json()},
         {"correlation", Number(v.correlation)},
         {"advice", v.advice}};
@@ -192,6 +222,17 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
         result.solve.observability.normal_eigenvalues(i));
   }
   j["observability"]["condition_number"] = Number(result.solve.observability.condition_number);
+  {
+    const TimeOffsetSummary time = TimeOffsetOf(result);
+    const auto& v = result.solve.observability.parameters[kTimeOffsetIndex];
+    j["time"] = {{"lidar_time_offset_s", time.lidar_time_offset_s},
+                 {"sigma_s", Number(time.sigma_s)},
+                 {"determined", time.determined},
+                 {"fixed", time.fixed},
+                 {"initial_lidar_time_offset_s", time.initial_lidar_time_offset_s},
+                 {"correlation_with_x_m", Number(time.correlation_with_x)},
+                 {"advice", v.advice}};
+  }
   for (int r = 0; r < 6; ++r) {
     json row = json::array();
     for (int c = 0; c < 6; ++c) row.push_back(Number(result.solve.correlation(r, c)));
@@ -218,6 +259,7 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     e["residuals_m"] = StatsJson(h.residuals);
     e["max_angle_change_deg"] = h.max_angle_change_deg;
     e["max_lever_change_m"] = h.max_lever_change_m;
+    e["lidar_time_offset_s"] = h.lidar_time_offset_s;
     j["history"].push_back(e);
   }
   for (const SolverIteration& it : result.solve.iterations) {
@@ -305,6 +347,17 @@ CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string&
     file.sigma[i] = number(sigma, k);
     file.determined[i] = flag(determined, k);
     if (b["fixed"]) file.fixed[i] = flag(b["fixed"], k);
+  }
+  if (root["time"]) {  // absent in files written before the time offset was estimated
+    const YAML::Node t = root["time"];
+    file.time.lidar_time_offset_s = number(t, "lidar_time_offset_s");
+    file.time.sigma_s = number(t, "sigma_s");
+    file.time.determined = flag(t, "determined");
+    file.time.fixed = flag(t, "fixed");
+    if (t["initial_lidar_time_offset_s"])
+      file.time.initial_lidar_time_offset_s = number(t, "initial_lidar_time_offset_s");
+    if (t["correlation_with_x_m"])
+      file.time.correlation_with_x = number(t, "correlation_with_x_m");
   }
   const YAML::Node corr = need(root, "correlation");
   if (!corr.IsSequence() || corr.size() != 6)

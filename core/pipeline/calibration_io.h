@@ -13,20 +13,23 @@
 //     sigma:      {same six keys}: 1 sigma (deg, m); .inf when not determined, 0 when fixed
 //     determined: {same six keys}: true/false
 //     fixed:      {same six keys}: true/false (held at the initial value)
+//   time:         the LiDAR time offset (LiDAR time + offset = trajectory time)
+//     lidar_time_offset_s: s; sigma_s: 1 sigma, s (0 when fixed); determined, fixed: true/false
+//     initial_lidar_time_offset_s: the manifest's, s; correlation_with_x_m: with lever arm x
 //   correlation: 6 rows of 6 numbers, order roll, pitch, yaw, x, y, z
 //   observability: {condition_number, advice: [sentences for undetermined parameters]}
 //   initial_body_from_lidar: {six keys}
 //   qa: {rounds, points, outliers_left_out, outlier_limit_m, planes, lines, sigma0_m,
 //        residuals_before/after_m: {rms, q0..q4}}
 //   history: [{round, cost, solver_iterations, planes_detected, groups, points,
-//              residual_rms_m, residual_median_m, roll_deg .. z_m}]
+//              residual_rms_m, residual_median_m, roll_deg .. z_m, lidar_time_offset_s}]
 //   line_pairs: [{line_a, line_b, shared_groups, separation_before_m, separation_after_m}]
 //   lines: [{id, begin_time_gps_sow, end_time_gps_sow, heading_deg, height_m, point_count}]
 //   inputs: [{role, path, size_bytes, sha256}]
 //   options: the PipelineOptions used (PipelineOptionsToYaml)
 //
-// report.json carries the same plus every solver iteration of every round and per-plane
-// detail, for plots.
+// report.json carries the same (JSON keys as above, `time` with the advice) plus the last
+// round's solver iterations, stage timings and peak memory, for plots.
 
 #include <Eigen/Core>
 #include <array>
@@ -47,6 +50,19 @@ std::string CalibrationReportJson(const CalibrationResult& result);
 void WriteCalibrationReportJson(const CalibrationResult& result, const std::string& path);
 
 // What a calibration.yaml holds (the reader used by the desktop app and the tests).
+// The LiDAR time offset as the calibration file states it (key `time:`): LiDAR time +
+// lidar_time_offset_s = trajectory time. `fixed`: held at the manifest's value (asked for, or
+// the flight has no motion to estimate it from); sigma_s is then 0.
+struct TimeOffsetSummary {
+  double lidar_time_offset_s = 0.0;          // s
+  double sigma_s = 0.0;                      // 1 sigma, s (infinity: no information)
+  bool determined = true;
+  bool fixed = true;
+  double initial_lidar_time_offset_s = 0.0;  // the manifest's, s
+  double correlation_with_x = 0.0;           // with lever arm x, the parameter it trades with
+};
+TimeOffsetSummary TimeOffsetOf(const CalibrationResult& result);
+
 struct CalibrationFile {
   int schema_version = kCalibrationSchemaVersion;
   std::string software_version;
@@ -57,6 +73,7 @@ struct CalibrationFile {
   std::array<bool, 6> fixed = {false, false, false, false, false, false};
   Eigen::Matrix<double, 6, 6> correlation = Eigen::Matrix<double, 6, 6>::Identity();
   Extrinsics initial_body_from_lidar;
+  TimeOffsetSummary time;
   std::vector<InputFile> inputs;
   PipelineOptions options;
 };

@@ -30,6 +30,29 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// Time offset change below which the rounds have converged (with the angle and lever limits).
+constexpr double kOuterToleranceTimeS = 2e-5;
+
+// What an estimated time offset correction beyond the search range most likely means.
+std::string GrossTimeOffsetMessage(double correction_s, double range_s) {
+  std::ostringstream s;
+  s << "the LiDAR time offset came out " << correction_s * 1000.0
+    << " ms from time.lidar_time_offset_s, beyond the search range of +-" << range_s * 1000.0
+    << " ms (solver.time_offset_range_s): that is not a latency but a timing error. ";
+  const double whole = std::round(correction_s);
+  if (std::abs(correction_s) >= 0.5 && std::abs(correction_s - whole) < 0.1) {
+    s << "It is close to a whole number of seconds: check time.leap_seconds (GPS - UTC, 18 s "
+         "since 2017) and whether the LiDAR stamps UTC or GPS time. ";
+  } else if (std::abs(correction_s) >= 1800) {
+    s << "It is close to an hour or more: check the date and hour the $GPRMC sentences give "
+         "the LiDAR's 'microseconds past the hour'. ";
+  } else {
+    s << "Check the LiDAR's time synchronisation (PPS, NMEA) and set time.lidar_time_offset_s "
+         "to the measured offset. ";
+  }
+  return s.str();
+}
+
 const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id) {
   for (const LineCloud& c : clouds) {
     if (c.line.id == line_id) return c;
@@ -250,6 +273,14 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
         sp.group = group;
         sp.line_id = line;
         sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
+        if (cloud.trajectory != nullptr) {
+          const double t = std::clamp(cloud.PoseTimeOf(p), cloud.trajectory->start_time(),
+                                      cloud.trajectory->end_time());
+          const Trajectory::Motion motion = cloud.trajectory->MotionAt(t);
+          sp.velocity_local_mps = motion.velocity_local_mps;
+          sp.angular_rate_body_radps = motion.angular_rate_body_radps;
+          sp.posed_time_offset_s = cloud.time_offset_correction_s;
+        }
         input.points.push_back(sp);
         x.push_back(GeoreferencePoint(p, body_from_lidar));
       }
@@ -275,7 +306,8 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
   }
   const SolverInput input =
       MakeSolverInput(clouds, planes, association, initial, sampling, flight_line_of);
-  return SolveExtrinsics(input.points, input.initial_planes, initial, options, callback);
+  const double posed = clouds.empty() ? 0.0 : clouds.front().time_offset_correction_s;
+  return SolveExtrinsics(input.points, input.initial_planes, initial, options, callback, posed);
 }
 
 namespace {
@@ -355,11 +387,20 @@ std::string CalibrationResult::BriefReport() const {
       << "   (initial " << initial[i] << ")"
       << (solve.observability.parameters[i].determined ? "" : "  NOT DETERMINED") << "\n";
   }
+  s.precision(5);
+  s << "  lidar_time_offset_s: " << lidar_time_offset_s;
+  if (solve.time_offset_estimated) {
+    s << " +- " << sigma[kTimeOffsetIndex] << "   (initial " << initial_lidar_time_offset_s << ")"
+      << (solve.observability.parameters[kTimeOffsetIndex].determined ? "" : "  NOT DETERMINED");
+  } else {
+    s << "   (held)";
+  }
+  s << "\n";
   s << solve.observability.Summary();
   return s.str();
 }
 
-CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
+CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
                                          const Extrinsics& initial, const PipelineOptions& options,
                                          const ManualAssociations& manual,
                                          CalibrationObserver* observer) {
@@ -368,6 +409,17 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
   result.options = options;
   result.initial = initial;
   result.estimate = initial;
+  const double manifest_offset_s = clouds.empty() ? 0.0 : clouds.front().lidar_time_offset_s;
+  for (const LineCloud& c : clouds) {
+    Require(c.lidar_time_offset_s == manifest_offset_s,
+            "the line clouds were made with different LiDAR time offsets");
+  }
+  result.initial_lidar_time_offset_s = result.lidar_time_offset_s = manifest_offset_s;
+  // Poses the clouds at a time offset correction (the same for all).
+  auto re_pose = [&clouds](double correction_s) {
+    for (LineCloud& c : clouds) RePoseLineCloud(&c, correction_s);
+  };
+  re_pose(0.0);
   result.software_version = VersionString();
   for (const LineCloud& c : clouds) result.lines.push_back(c.line);
   std::size_t usable_lines = 0;
@@ -378,11 +430,13 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     return result;
   }
   Extrinsics current = initial;
+  double current_dt = 0.0;  // time offset correction, s
   ManualAssociations current_manual = manual;
   RoundPlanes last;  // the planes of the last solved round
   double detect_s = 0, associate_s = 0, solve_s = 0;
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
+    re_pose(current_dt);
     RoundPlanes found =
         FindRoundPlanes(clouds, current, options, round, manual.empty(), &current_manual,
                         round > 0 ? &last.planes : nullptr, observer);
@@ -414,8 +468,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     }
     const SolverInput input = MakeSolverInput(clouds, planes, association, current,
                                               options.sampling, found.FlightLineMap());
-    SolverResult solve =
-        SolveExtrinsics(input.points, input.initial_planes, current, solver_options, callback);
+    SolverResult solve = SolveExtrinsics(input.points, input.initial_planes, current,
+                                         solver_options, callback, current_dt);
     solve_s += solve_watch.Seconds();
     if (solve.cancelled) throw Cancelled{};
     if (!std::isfinite(solve.final_cost)) {
@@ -433,6 +487,11 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
           within_sigma = false;
         }
       }
+      const double dt_change = std::abs(solve.time_offset_s - current_dt);
+      if (solve.time_offset_estimated &&
+          !(dt_change <= options.outer_tolerance_sigma * sigma[kTimeOffsetIndex])) {
+        within_sigma = false;
+      }
     }
     OuterIteration outer;
     outer.index = round;
@@ -443,6 +502,8 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     outer.groups = association.groups.size();
     outer.points_used = solve.point_count;
     outer.residuals = solve.residuals_after;
+    outer.lidar_time_offset_s = manifest_offset_s + solve.time_offset_s;
+    outer.time_offset_change_s = std::abs(solve.time_offset_s - current_dt);
     for (int i = 0; i < 6; ++i) {
       const double change = std::abs(solve.estimate[i] - current[i]);
       if (i < 3) {
@@ -454,15 +515,18 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     result.history.push_back(outer);
     if (observer != nullptr) observer->OnOuterIteration(outer);
     current = solve.estimate;
+    current_dt = solve.time_offset_s;
     result.solve = std::move(solve);
     last = std::move(found);
     last.detections.clear();  // the planes are kept in last.planes
     if (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&
-                         outer.max_lever_change_m < options.outer_tolerance_m)) {
+                         outer.max_lever_change_m < options.outer_tolerance_m &&
+                         outer.time_offset_change_s < kOuterToleranceTimeS)) {
       break;
     }
   }
   result.estimate = current;
+  result.lidar_time_offset_s = manifest_offset_s + current_dt;
   result.usable = result.solve.usable;
   result.message = result.usable ? result.solve.message : "solver failed: " + result.solve.message;
   // A solve whose angles are far from determined (1 sigma > 10x the limit), or that lands far
@@ -480,6 +544,10 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     const double lever = std::sqrt(current.x_m * current.x_m + current.y_m * current.y_m +
                                    current.z_m * current.z_m);
     if (lever > 10.0) why += "the lever arm came out " + std::to_string(lever) + " m long. ";
+    if (result.solve.time_offset_estimated &&
+        !(std::abs(current_dt) <= options.solver.time_offset_range_s)) {
+      why += GrossTimeOffsetMessage(current_dt, options.solver.time_offset_range_s) + " ";
+    }
     if (result.solve.residuals_after.rms_m > 3.0 * options.planes.distance_threshold_m) {
       why += "the point-to-plane residuals stay large (rms " +
              std::to_string(result.solve.residuals_after.rms_m) + " m). ";
@@ -490,8 +558,16 @@ CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
     }
   }
   Stopwatch report_watch;
+  // Before: the initial extrinsics at the manifest's time offset; after: the calibrated ones at
+  // the calibrated offset (the clouds are posed at it now).
+  const std::vector<LinePairSeparation> after =
+      Separations(clouds, last.planes, last.association, current, current, last.FlightLineMap());
+  re_pose(0.0);
   result.line_pairs =
-      Separations(clouds, last.planes, last.association, initial, current, last.FlightLineMap());
+      Separations(clouds, last.planes, last.association, initial, initial, last.FlightLineMap());
+  for (std::size_t k = 0; k < result.line_pairs.size() && k < after.size(); ++k) {
+    result.line_pairs[k].mean_after_m = after[k].mean_after_m;
+  }
   result.timings.push_back({"detect planes", detect_s});
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});

@@ -106,7 +106,12 @@ PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text,
 SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions& options);
 
 // The posed, voxel-thinned cloud of each line (voxel grid laid out with the manifest's
-// initial extrinsics). Lines without points get an empty cloud.
+// initial extrinsics), each holding the flight's trajectory (AttachTrajectory). Lines without
+// points get an empty cloud.
+// Gives every cloud one shared copy of `trajectory` (the source of its poses) and the
+// manifest's time offset, so that the time offset can be estimated and the points re-posed.
+void AttachTrajectory(const Trajectory& trajectory, double lidar_time_offset_s,
+                      std::vector<LineCloud>* clouds);
 std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<FlightLine>& lines,
                                        const LineCloudOptions& options,
                                        ProgressSink* progress = nullptr);
@@ -188,8 +193,9 @@ RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrin
                               const ManualAssociations& manual = {},
                               ProgressSink* progress = nullptr);
 
-// Solver input from the associated planes: sampled points with their poses, and initial plane
-// parameters per group (fitted to the group's points georeferenced with `extrinsics`).
+// Solver input from the associated planes: sampled points with their poses (and the body's
+// motion, for clouds with a trajectory), and initial plane parameters per group (fitted to the
+// group's points georeferenced with `extrinsics`).
 // `flight_line_of`: per plane line_id, the flight line whose cloud its point_indices index
 // (RoundPlanes::FlightLineMap() of split planes); empty = line ids are flight lines. The
 // points' SolverPoint::line_id is the flight line.
@@ -216,6 +222,7 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
 struct OuterIteration {
   int index = 0;
   Extrinsics estimate;  // after this round's solve
+  double lidar_time_offset_s = 0.0;  // after this round's solve (manifest's + correction), s
   double cost = 0.0;    // final cost of this round's solve, m^2
   int solver_iterations = 0;
   std::size_t planes_detected = 0;
@@ -224,6 +231,7 @@ struct OuterIteration {
   ResidualStatistics residuals;       // point-to-plane, after this round's solve
   double max_angle_change_deg = 0.0;  // vs the previous round
   double max_lever_change_m = 0.0;
+  double time_offset_change_s = 0.0;
 };
 
 // Separation of the associated planes of two lines (the misfit wrong extrinsics cause).
@@ -270,6 +278,10 @@ struct CalibrationResult {
   std::string flight_name;
   Extrinsics initial;
   Extrinsics estimate;
+  // LiDAR time + this = trajectory time, s: the manifest's value and the calibrated one
+  // (solve.time_offset_s is the correction; its 1 sigma and verdict are the solve's 7th).
+  double initial_lidar_time_offset_s = 0.0;
+  double lidar_time_offset_s = 0.0;
   SolverResult solve;  // the last round's solve (sigma, correlation, observability)
   std::vector<OuterIteration> history;
   std::vector<FlightLine> lines;
@@ -328,7 +340,9 @@ std::uint64_t PeakRssBytes();
 bool ResetPeakRss();
 
 // The same on data already in memory (used by RunCalibration and by tests with synthetic data).
-CalibrationResult RunCalibrationOnClouds(const std::vector<LineCloud>& clouds,
+// The clouds are taken by value: when the time offset is estimated, each round re-poses them
+// at the latest estimate (RePoseLineCloud); move them in when they are not needed afterwards.
+CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
                                          const Extrinsics& initial, const PipelineOptions& options,
                                          const ManualAssociations& manual = {},
                                          CalibrationObserver* observer = nullptr);

@@ -124,7 +124,7 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
     observer->FillPeaks(&result.timings);
     return result;
   }
-  const std::vector<LineCloud> clouds = build_clouds();
+  std::vector<LineCloud> clouds = build_clouds();
   summary->raw_points = summary->kept_points = summary->bytes = 0;
   for (const LineCloud& c : clouds) {
     summary->raw_points += c.raw_point_count;
@@ -132,8 +132,8 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
     summary->bytes += LineCloudBytes(c);
   }
   observer->Start("detect planes");  // includes splitting the clouds by beam
-  result =
-      RunCalibrationOnClouds(clouds, manifest.initial_body_from_lidar, options, manual, observer);
+  result = RunCalibrationOnClouds(std::move(clouds), manifest.initial_body_from_lidar, options,
+                                  manual, observer);
   observer->End();
   result.lines = lines;
   result.inputs = std::move(inputs);
@@ -173,6 +173,16 @@ SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions
   return result;
 }
 
+void AttachTrajectory(const Trajectory& trajectory, double lidar_time_offset_s,
+                      std::vector<LineCloud>* clouds) {
+  const auto shared = std::make_shared<const Trajectory>(trajectory);
+  for (LineCloud& c : *clouds) {
+    c.trajectory = shared;
+    c.lidar_time_offset_s = lidar_time_offset_s;
+    c.time_offset_correction_s = 0.0;
+  }
+}
+
 std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<FlightLine>& lines,
                                        const LineCloudOptions& options, ProgressSink* progress) {
   options.Check();
@@ -190,6 +200,7 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
     clouds.push_back(BuildLineCloud(lines[l], base + range.begin, base + range.end, pose, initial,
                                     options, progress));
   }
+  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds);
   return clouds;
 }
 
@@ -281,6 +292,7 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
     clouds.push_back(std::move(all_clouds[i]));
   }
   all_clouds.clear();
+  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds);
   timings.push_back({"build line clouds", SecondsSince(t0)});
   memory.OnLines(lines);
   return CalibrateLines(

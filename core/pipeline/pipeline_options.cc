@@ -151,6 +151,36 @@ const std::vector<Field>& Fields() {
                      o.solver.lever_arm_prior[i].sigma_m = ParseDouble(base + ".sigma_m", v);
                    }});
     }
+    f.push_back({"solver.fixed.time_offset_s",
+                 [](const P& o) { return std::string(o.solver.fix_time_offset ? "true" : "false"); },
+                 [](P& o, const std::string& v) {
+                   o.solver.fix_time_offset = ParseBool("solver.fixed.time_offset_s", v);
+                 }});
+    f.push_back({"solver.prior.time_offset_s.enabled",
+                 [](const P& o) {
+                   return std::string(o.solver.time_offset_prior.enabled ? "true" : "false");
+                 },
+                 [](P& o, const std::string& v) {
+                   o.solver.time_offset_prior.enabled =
+                       ParseBool("solver.prior.time_offset_s.enabled", v);
+                 }});
+    // The prior's value is a correction to the manifest's time.lidar_time_offset_s, s.
+    f.push_back({"solver.prior.time_offset_s.value_s",
+                 [](const P& o) { return FormatDouble(o.solver.time_offset_prior.value_m); },
+                 [](P& o, const std::string& v) {
+                   o.solver.time_offset_prior.value_m =
+                       ParseDouble("solver.prior.time_offset_s.value_s", v);
+                 }});
+    f.push_back({"solver.prior.time_offset_s.sigma_s",
+                 [](const P& o) { return FormatDouble(o.solver.time_offset_prior.sigma_m); },
+                 [](P& o, const std::string& v) {
+                   o.solver.time_offset_prior.sigma_m =
+                       ParseDouble("solver.prior.time_offset_s.sigma_s", v);
+                 }});
+    f.push_back(
+        DoubleField("solver.time_offset_range_s", &P::solver, &SolverOptions::time_offset_range_s));
+    f.push_back(DoubleField("solver.max_sigma_time_offset_s", &P::solver,
+                            &SolverOptions::max_sigma_time_offset_s));
     f.push_back(IntField("solver.max_iterations", &P::solver, &SolverOptions::max_iterations));
     f.push_back(
         DoubleField("solver.function_tolerance", &P::solver, &SolverOptions::function_tolerance));

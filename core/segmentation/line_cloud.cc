@@ -301,6 +301,22 @@ std::vector<LineCloud> LineCloudBuilder::Finish() {
   return clouds;
 }
 
+void RePoseLineCloud(LineCloud* cloud, double correction_s) {
+  if (cloud->trajectory == nullptr || correction_s == cloud->time_offset_correction_s) return;
+  Require(std::isfinite(correction_s), "time offset correction must be finite");
+  const Trajectory& trajectory = *cloud->trajectory;
+  Trajectory::Cursor cursor(trajectory);
+  const double first = trajectory.start_time(), last = trajectory.end_time();
+  const double begin = cloud->line.begin_time_gps_sow + correction_s;
+  for (PosedPoint& p : cloud->points) {
+    const double t = std::clamp(begin + p.time_since_line_start_s, first, last);
+    const Rigid3d pose = cursor.LocalFromBodyAt(t);
+    p.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+    p.local_from_body_translation_m = pose.translation;
+  }
+  cloud->time_offset_correction_s = correction_s;
+}
+
 std::size_t LineCloudBytes(const LineCloud& cloud) {
   return cloud.points.capacity() * sizeof(PosedPoint);
 }

@@ -19,6 +19,7 @@
 
 #include "core/geometry/pose.h"
 #include "core/lidar/lidar_point.h"
+#include "core/nav/trajectory.h"
 #include "core/segmentation/flight_lines.h"
 #include "core/util/progress.h"
 
@@ -95,7 +96,27 @@ struct LineCloud {
   FlightLine line;                  // the line these points belong to
   std::vector<PosedPoint> points;   // in time order
   std::size_t raw_point_count = 0;  // raw returns inside the line's time span
+  // Where the poses come from, so that they can be taken again at another LiDAR time offset
+  // (RePoseLineCloud) and the body's motion read at each point (null: clouds made without a
+  // trajectory; the time offset then cannot be estimated).
+  std::shared_ptr<const Trajectory> trajectory;
+  // The manifest's time.lidar_time_offset_s, already in the points' times, s.
+  double lidar_time_offset_s = 0.0;
+  // The further correction the poses are taken at (pose time = point time + this), s.
+  double time_offset_correction_s = 0.0;
+
+  // The point's time on the trajectory's base as it is posed now, GPS seconds of week.
+  double PoseTimeOf(const PosedPoint& p) const {
+    return line.begin_time_gps_sow + p.time_since_line_start_s + time_offset_correction_s;
+  }
 };
+
+// Takes every point's pose again from cloud->trajectory at its time + `correction_s` (clamped
+// to the trajectory's span) and sets time_offset_correction_s. No-op when the correction is
+// the current one or the cloud has no trajectory. Point times are stored in single precision
+// (a few microseconds), so a re-posed cloud differs from one built at that offset by less than
+// 0.1 mm.
+void RePoseLineCloud(LineCloud* cloud, double correction_s);
 
 // Returns local_from_body at a GPS time (seconds of week). Called with non-decreasing times,
 // so implementations may keep a sequential cursor. Must throw Error outside its time span.

@@ -156,6 +156,17 @@ const std::vector<KnobDef>& KnobTable() {
            BORESIGHT_FIELD(ins_correlation_time_s)),
       Real("line_bias_sigma_m", "per-line constant INS position bias sigma per axis (0 = off), m",
            BORESIGHT_FIELD(line_bias_sigma_m)),
+      Real("ins_drift_sigma_horizontal_m",
+           "wandering INS position error per horizontal axis (Gauss-Markov; 0 = off), m",
+           BORESIGHT_FIELD(ins_drift_sigma_horizontal_m)),
+      Real("ins_drift_sigma_vertical_m", "wandering INS height error (0 = off), m",
+           BORESIGHT_FIELD(ins_drift_sigma_vertical_m)),
+      Real("ins_drift_sigma_roll_pitch_deg", "wandering INS roll and pitch error (0 = off), deg",
+           BORESIGHT_FIELD(ins_drift_sigma_roll_pitch_deg)),
+      Real("ins_drift_sigma_heading_deg", "wandering INS heading error (0 = off), deg",
+           BORESIGHT_FIELD(ins_drift_sigma_heading_deg)),
+      Real("ins_drift_correlation_time_s", "correlation time of the wandering INS errors, s",
+           BORESIGHT_FIELD(ins_drift_correlation_time_s)),
       Real("clock_offset_s", "LiDAR clock minus GPS time (0 = off), s",
            BORESIGHT_FIELD(clock_offset_s)),
       Real("latitude_deg", "local origin latitude, deg", BORESIGHT_FIELD(latitude_deg)),
@@ -277,6 +288,11 @@ void SimulationOptions::Check() const {
               ins_sigma_roll_pitch_deg >= 0 && ins_sigma_heading_deg >= 0 && line_bias_sigma_m >= 0,
           "simulation: INS noise sigmas must be >= 0");
   Require(std::abs(clock_offset_s) <= 10.0, "simulation: |clock_offset_s| must be <= 10 s");
+  Require(ins_drift_sigma_horizontal_m >= 0 && ins_drift_sigma_vertical_m >= 0 &&
+              ins_drift_sigma_roll_pitch_deg >= 0 && ins_drift_sigma_heading_deg >= 0,
+          "simulation: INS drift sigmas must be >= 0");
+  Require(ins_drift_correlation_time_s > 0 && std::isfinite(ins_drift_correlation_time_s),
+          "simulation: ins_drift_correlation_time_s must be > 0");
   Require(std::abs(latitude_deg) <= 85.0, "simulation: |latitude_deg| must be <= 85");
   Require(std::abs(longitude_deg) <= 180.0, "simulation: |longitude_deg| must be <= 180");
   Require(leap_seconds >= 0 && leap_seconds <= 100, "simulation: leap_seconds in [0, 100]");
@@ -286,7 +302,7 @@ void SimulationOptions::Check() const {
 }
 
 std::vector<std::string> ScenarioNames() {
-  return {"thesis", "thesis-two-heights", "recommended", "demo"};
+  return {"thesis", "thesis-two-heights", "recommended", "realistic", "demo"};
 }
 
 SimulationOptions ScenarioOptions(const std::string& name) {
@@ -311,6 +327,17 @@ SimulationOptions ScenarioOptions(const std::string& name) {
     o.truth_body_from_lidar = MakeExtrinsics(5.0, 77.0, 95.0, 0.05, 0.10, 0.30);
     o.initial_body_from_lidar = MakeExtrinsics(0.0, 75.0, 90.0, 0.0, 0.0, 0.36);
     return o;
+  }
+  if (name == "realistic") {
+    SimulationOptions r = ScenarioOptions("recommended");
+    r.scenario = name;
+    r.clock_offset_s = -0.005;
+    r.ins_drift_sigma_horizontal_m = 0.025;
+    r.ins_drift_sigma_vertical_m = 0.03;
+    r.ins_drift_sigma_roll_pitch_deg = 0.004;
+    r.ins_drift_sigma_heading_deg = 0.008;
+    r.ins_drift_correlation_time_s = 60.0;
+    return r;
   }
   if (name == "recommended" || name == "demo") {
     // The VLP-16 lies on its side with its spin axis along the body's forward axis

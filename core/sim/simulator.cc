@@ -27,6 +27,7 @@ constexpr double kKnotsPerMps = 3600.0 / 1852.0;
 constexpr std::uint64_t kRangeNoiseStream = 1;
 constexpr std::uint64_t kInsNoiseStream = 2;
 constexpr std::uint64_t kLineBiasStream = 3;
+constexpr std::uint64_t kInsDriftStream = 4;
 
 // Civil date of a day count since 1970-01-01 (H. Hinnant's algorithm).
 void CivilFromDays(std::int64_t z, int* year, int* month, int* day) {
@@ -400,6 +401,22 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
                             sigma_heading};
   double noise[6];
   for (int k = 0; k < 6; ++k) noise[k] = ins_rng.Gaussian(sigmas[k]);
+  // The wandering errors: their own stream, so that the white noise stays what it was.
+  SimRandom drift_rng(options.seed, kInsDriftStream);
+  const double drift_phi = std::exp(-1.0 / (rate * options.ins_drift_correlation_time_s));
+  const double drift_innovation = std::sqrt(1.0 - drift_phi * drift_phi);
+  const double drift_sigmas[6] = {options.ins_drift_sigma_horizontal_m,
+                                  options.ins_drift_sigma_horizontal_m,
+                                  options.ins_drift_sigma_vertical_m,
+                                  DegToRad(options.ins_drift_sigma_roll_pitch_deg),
+                                  DegToRad(options.ins_drift_sigma_roll_pitch_deg),
+                                  DegToRad(options.ins_drift_sigma_heading_deg)};
+  bool drift_on = false;
+  for (double s : drift_sigmas) drift_on = drift_on || s > 0;
+  double drift[6] = {0, 0, 0, 0, 0, 0};
+  if (drift_on) {
+    for (int k = 0; k < 6; ++k) drift[k] = drift_rng.Gaussian(drift_sigmas[k]);
+  }
   for (std::int64_t i = first; i <= last; ++i) {
     const double sow = static_cast<double>(i) / rate;
     const double t = sow - base.start_gps_sow;
@@ -410,16 +427,21 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
         noise[k] = phi * noise[k] + innovation * ins_rng.Gaussian(sigmas[k]);
       }
     }
-    p += Eigen::Vector3d(noise[0], noise[1], noise[2]);
+    if (drift_on && i > first) {
+      for (int k = 0; k < 6; ++k) {
+        drift[k] = drift_phi * drift[k] + drift_innovation * drift_rng.Gaussian(drift_sigmas[k]);
+      }
+    }
+    p += Eigen::Vector3d(noise[0] + drift[0], noise[1] + drift[1], noise[2] + drift[2]);
     NavRecord r;
     r.time_gps_sow = sow;
     r.position = frame.GeodeticFromLocal(p);
     const Eigen::Matrix3d nav_from_local =
         frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad).transpose();
     const Eigen::Vector3d rph = RollPitchYawFromRotation(nav_from_local * pose.local_from_body);
-    r.roll_rad = rph[0] + noise[3];
-    r.pitch_rad = rph[1] + noise[4];
-    r.heading_rad = WrapAngleRad(rph[2] + noise[5]);
+    r.roll_rad = rph[0] + noise[3] + drift[3];
+    r.pitch_rad = rph[1] + noise[4] + drift[4];
+    r.heading_rad = WrapAngleRad(rph[2] + noise[5] + drift[5]);
     r.wander_rad = 0.0;
     r.velocity_ned_mps = nav_from_local * pose.velocity_local_mps;
     r.acceleration_body_mps2 = pose.local_from_body.transpose() * pose.acceleration_local_mps2;

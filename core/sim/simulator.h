@@ -84,6 +84,13 @@ struct SimulationOptions {
   double ins_sigma_heading_deg = 0.01;      // white noise on heading, deg
   double ins_correlation_time_s = 0.0;      // 0: white noise; > 0: Gauss-Markov time constant, s
   double line_bias_sigma_m = 0.0;           // per-line constant position bias sigma (each axis), m
+  // Slowly wandering INS errors on top of the white noise (a post-processed GNSS/INS): a
+  // first-order Gauss-Markov process per axis with these sigmas and correlation time.
+  double ins_drift_sigma_horizontal_m = 0.0;     // per horizontal axis, m
+  double ins_drift_sigma_vertical_m = 0.0;       // height, m
+  double ins_drift_sigma_roll_pitch_deg = 0.0;   // roll and pitch, deg
+  double ins_drift_sigma_heading_deg = 0.0;      // heading, deg
+  double ins_drift_correlation_time_s = 60.0;    // s
   double clock_offset_s = 0.0;              // LiDAR clock minus GPS time, s
 
   // Place and time.
@@ -116,6 +123,11 @@ struct SimulationOptions {
 //                       side, spin axis along the body's forward axis (nominal roll 90, pitch 0,
 //                       yaw 90: the scan sweeps across the track): truth 91.3, -1.8, 88.6 / 0.12,
 //                       -0.04, 0.21; initial 90, 0, 90 / 0.10, 0.00, 0.18.
+//   realistic           recommended with a real flight's timing and INS errors: the LiDAR
+//                       clock 5 ms behind GPS time (correct time.lidar_time_offset_s: +0.005,
+//                       not known to the manifest) and INS errors wandering by 2.5 cm
+//                       horizontally, 3 cm vertically, 0.004 deg roll/pitch and 0.008 deg
+//                       heading with a 60 s correlation time, on top of the white noise.
 //   demo                urban 120 m block; A1/A2 opposite pair at 35 m, C1 perpendicular at
 //                       47.5 m, D1 with A2's heading 50 m to the side at 60 m; 90 m lines at
 //                       10 m/s, 10 m turns; UAV pitch -3 on A1/A2, -6 and roll +3 on C1, -9

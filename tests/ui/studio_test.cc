@@ -561,7 +561,7 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   if (original->usable) {
     m->ExportCalibration(yaml);
     const CalibrationFile read = ReadCalibrationYaml(yaml.toStdString());
-    const std::array<double, 6> sigma = original->solve.Sigma();
+    const auto sigma = original->solve.Sigma();
     for (int i = 0; i < 6; ++i) {
       EXPECT_NEAR(read.body_from_lidar[i], original->estimate[i],
                   YamlTolerance(original->estimate[i]))

@@ -11,9 +11,25 @@ namespace boresight::ui {
 
 namespace {
 
-const char* kNames[6] = {"roll", "pitch", "yaw", "lever x", "lever y", "lever z"};
-const char* kRowNames[6] = {"roll (deg)",  "pitch (deg)", "yaw (deg)",
-                            "lever x (m)", "lever y (m)", "lever z (m)"};
+// Rows: the six extrinsics, then the LiDAR time offset (shown in ms).
+constexpr int kRows = kSolverParameterCount;
+const char* kNames[kRows] = {"roll",    "pitch",   "yaw",        "lever x",
+                             "lever y", "lever z", "time offset"};
+const char* kRowNames[kRows] = {"roll (deg)",  "pitch (deg)", "yaw (deg)",       "lever x (m)",
+                                "lever y (m)", "lever z (m)", "time offset (ms)"};
+
+// Row i's initial and calibrated values, in the row's unit.
+double InitialOf(const CalibrationResult& r, int i) {
+  return i == kTimeOffsetIndex ? r.initial_lidar_time_offset_s * 1000.0 : r.initial[i];
+}
+double EstimateOf(const CalibrationResult& r, int i) {
+  return i == kTimeOffsetIndex ? r.lidar_time_offset_s * 1000.0 : r.estimate[i];
+}
+double SigmaOf(const CalibrationResult& r, int i) {
+  if (i == kTimeOffsetIndex && !r.solve.time_offset_estimated) return 0.0;
+  const double s = r.solve.Sigma()[i];
+  return i == kTimeOffsetIndex ? s * 1000.0 : s;
+}
 
 QString TableSigma(int i, double sigma) {
   if (!std::isfinite(sigma)) return QStringLiteral("∞");
@@ -32,24 +48,28 @@ QString Verdict(const ParameterVerdict& v) {
 }  // namespace
 
 QString FormatParameter(int i, double value) {
+  if (i == kTimeOffsetIndex) return QStringLiteral("%1 ms").arg(value, 0, 'f', 3);
   return i < 3 ? QStringLiteral("%1 deg").arg(value, 0, 'f', 4)
                : QStringLiteral("%1 m").arg(value, 0, 'f', 4);
 }
 
-QString FormatValue(int /*i*/, double value) { return QString::number(value, 'f', 4); }
+QString FormatValue(int i, double value) {
+  return QString::number(value, 'f', i == kTimeOffsetIndex ? 3 : 4);
+}
 
 QString ResultTableHtml(const CalibrationResult& result) {
-  const std::array<double, 6> sigma = result.solve.Sigma();
   QString html = QStringLiteral(
       "<table border='1' cellspacing='0' cellpadding='4'><tr><th>parameter</th><th>initial</th>"
       "<th>calibrated</th><th>1&sigma;</th><th>verdict</th><th>advice</th></tr>");
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kRows; ++i) {
     const ParameterVerdict& v = result.solve.observability.parameters[i];
+    const bool held = i == kTimeOffsetIndex && !result.solve.time_offset_estimated;
     html += QStringLiteral(
                 "<tr><td>%1</td><td>%2</td><td><b>%3</b></td><td>%4</td><td>%5</td>"
                 "<td>%6</td></tr>")
-                .arg(QString::fromLatin1(kNames[i]), FormatParameter(i, result.initial[i]),
-                     FormatParameter(i, result.estimate[i]), Sigma(i, sigma[i]), Verdict(v),
+                .arg(QString::fromLatin1(kNames[i]), FormatParameter(i, InitialOf(result, i)),
+                     FormatParameter(i, EstimateOf(result, i)), Sigma(i, SigmaOf(result, i)),
+                     held ? QObject::tr("held") : Verdict(v),
                      QString::fromStdString(v.advice).toHtmlEscaped());
   }
   html += QStringLiteral("</table>");
@@ -112,14 +132,15 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent) {
   headline_ = new QLabel(tr("No calibration yet: open a flight, then press Run."), this);
   headline_->setWordWrap(true);
   layout->addWidget(headline_);
-  table_ = new QTableWidget(6, kColumnCount, this);
+  table_ = new QTableWidget(kRows, kColumnCount, this);
   table_->setHorizontalHeaderLabels(
       {tr("parameter"), tr("initial"), tr("calibrated"), tr("1σ"), tr("change"), tr("determined")});
   table_->verticalHeader()->setVisible(false);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
-  for (int i = 0; i < 6; ++i) table_->setItem(i, kName, new QTableWidgetItem(tr(kRowNames[i])));
+  for (int i = 0; i < kRows; ++i)
+    table_->setItem(i, kName, new QTableWidgetItem(tr(kRowNames[i])));
   layout->addWidget(table_, 2);
   details_ = new QTextBrowser(this);
   layout->addWidget(details_, 3);
@@ -127,7 +148,7 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent) {
 
 void ResultsPanel::Clear() {
   headline_->setText(tr("No calibration yet: open a flight, then press Run."));
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kRows; ++i) {
     for (int c = kInitial; c < kColumnCount; ++c) table_->setItem(i, c, new QTableWidgetItem());
   }
   details_->clear();
@@ -136,34 +157,38 @@ void ResultsPanel::Clear() {
 void ResultsPanel::SetResult(const CalibrationResult& result) {
   // The solver's own report is in the details; the headline says what the user needs.
   QStringList undetermined;
-  for (int i = 0; i < 6; ++i) {
+  const int rows = result.solve.time_offset_estimated ? kRows : 6;
+  for (int i = 0; i < rows; ++i) {
     if (!result.solve.observability.parameters[i].determined) undetermined << tr(kNames[i]);
   }
   if (result.usable) {
     headline_->setText(
         undetermined.isEmpty()
-            ? tr("Calibration usable: all six parameters determined.")
-            : tr("Calibration usable: %1 of 6 parameters determined; %2 NOT determined by this "
-                 "flight (see the advice below).")
-                  .arg(6 - undetermined.size())
+            ? (rows == kRows
+                   ? tr("Calibration usable: all six parameters and the time offset determined.")
+                   : tr("Calibration usable: all six parameters determined."))
+            : tr("Calibration usable: %1 of %2 parameters determined; %3 NOT determined by "
+                 "this flight (see the advice below).")
+                  .arg(rows - undetermined.size())
+                  .arg(rows)
                   .arg(undetermined.join(", ")));
   } else {
     headline_->setText(
         tr("Calibration NOT usable: %1").arg(QString::fromStdString(result.message)));
   }
-  const std::array<double, 6> sigma = result.solve.Sigma();
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < kRows; ++i) {
     const ParameterVerdict& v = result.solve.observability.parameters[i];
-    table_->setItem(i, kInitial, new QTableWidgetItem(FormatValue(i, result.initial[i])));
-    auto* estimate = new QTableWidgetItem(FormatValue(i, result.estimate[i]));
+    const bool held = i == kTimeOffsetIndex && !result.solve.time_offset_estimated;
+    table_->setItem(i, kInitial, new QTableWidgetItem(FormatValue(i, InitialOf(result, i))));
+    auto* estimate = new QTableWidgetItem(FormatValue(i, EstimateOf(result, i)));
     QFont bold = estimate->font();
     bold.setBold(true);
     estimate->setFont(bold);
     table_->setItem(i, kEstimate, estimate);
-    table_->setItem(i, kSigma, new QTableWidgetItem(TableSigma(i, sigma[i])));
-    table_->setItem(i, kChange,
-                    new QTableWidgetItem(FormatValue(i, result.estimate[i] - result.initial[i])));
-    auto* verdict = new QTableWidgetItem(v.determined ? tr("yes") : tr("NO"));
+    table_->setItem(i, kSigma, new QTableWidgetItem(TableSigma(i, SigmaOf(result, i))));
+    table_->setItem(i, kChange, new QTableWidgetItem(FormatValue(
+                                    i, EstimateOf(result, i) - InitialOf(result, i))));
+    auto* verdict = new QTableWidgetItem(held ? tr("held") : v.determined ? tr("yes") : tr("NO"));
     verdict->setToolTip(QString::fromStdString(v.advice));
     verdict->setForeground(v.determined ? QColor(30, 130, 50) : QColor(200, 60, 40));
     table_->setItem(i, kVerdict, verdict);

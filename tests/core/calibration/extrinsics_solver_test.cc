@@ -105,7 +105,7 @@ TEST(ExtrinsicsSolver, RejectsWronglyAssociatedPoints) {
       ++corrupted;
       const auto& s = spec.surfaces[p.group];
       const Eigen::Vector4d plane(s.Normal().x(), s.Normal().y(), s.Normal().z(), s.Offset());
-      if (std::abs(PointToPlaneDistance(p, truth, plane)) > 0.15) ++far;
+      if (std::abs(PointToPlaneDistance(p, truth, plane, 0.0)) > 0.15) ++far;
     }
   }
   ASSERT_GT(far, 100u);

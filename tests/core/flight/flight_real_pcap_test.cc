@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 const std::string kPcap =
-    std::string(BORESIGHT_SHARED_DATA_DIR) + "/mrpt-velodyne/sample_velodyne_vlp16_gps.pcap";
+    std::string(BORESIGHT_REAL_DATA_DIR) + "/mrpt-velodyne/sample_velodyne_vlp16_gps.pcap";
 
 TEST(FlightRealPcapTest, LoadsAManifestWithARealCapture) {
   LidarReaderOptions reader_options;

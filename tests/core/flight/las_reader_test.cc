@@ -23,7 +23,7 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-const std::string kLeeward = std::string(BORESIGHT_SHARED_DATA_DIR) + "/leeward-aerial/";
+const std::string kLeeward = std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/";
 
 std::string ErrorOf(const std::string& path) {
   try {

@@ -16,7 +16,7 @@ namespace boresight {
 namespace {
 
 std::string Data(const std::string& relative) {
-  const std::string path = std::string(BORESIGHT_SHARED_DATA_DIR) + "/" + relative;
+  const std::string path = std::string(BORESIGHT_REAL_DATA_DIR) + "/" + relative;
   EXPECT_TRUE(std::ifstream(path).good()) << "missing sample data " << path;
   return path;
 }

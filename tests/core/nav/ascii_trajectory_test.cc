@@ -35,7 +35,7 @@ std::string WriteText(const std::string& name, const std::string& text) {
 // resolution) reads back to the same trajectory.
 TEST(AsciiTrajectoryTest, ReadsAnExportOfARealTrajectory) {
   const std::vector<NavRecord> sbet =
-      ReadSbet(std::string(BORESIGHT_SHARED_DATA_DIR) + "/leeward-aerial/sbet.out");
+      ReadSbet(std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out");
   {
     std::FILE* f = std::fopen("leeward.txt", "w");
     std::fprintf(f, "Project: leeward, exported\n# a comment\n\n");
@@ -86,7 +86,7 @@ TEST(AsciiTrajectoryTest, ColumnsAreFoundByNameInAnyOrder) {
 // sweep name: no geodetic position, so it is refused with a clear message.
 TEST(AsciiTrajectoryTest, RejectsRelativePoseMatrixFiles) {
   const std::string path =
-      std::string(BORESIGHT_SHARED_DATA_DIR) + "/pjlab-lidar2imu/NovAtel-pose-lidar-time.txt";
+      std::string(BORESIGHT_REAL_DATA_DIR) + "/pjlab-lidar2imu/NovAtel-pose-lidar-time.txt";
   EXPECT_THAT(ErrorOf(path), AllOf(HasSubstr("NovAtel-pose-lidar-time.txt"),
                                    HasSubstr("no header line naming the columns")));
 }

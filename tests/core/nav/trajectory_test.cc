@@ -242,7 +242,7 @@ TEST(TrajectoryTest, IntervalSearchWithIrregularTimes) {
 // On the real 200 Hz SBET: the motion of the interpolated positions agrees with the
 // recorded velocity rotated into the local frame.
 TEST(TrajectoryTest, LeewardVelocityConsistency) {
-  const std::string path = std::string(BORESIGHT_SHARED_DATA_DIR) + "/leeward-aerial/sbet.out";
+  const std::string path = std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out";
   const Trajectory trajectory(ReadSbet(path), path);
   EXPECT_EQ(trajectory.size(), 200u);
   for (std::size_t i = 10; i < 190; i += 20) {
