@@ -12,6 +12,15 @@
 // from the last one's result, leave out points far from their plane (outlier_rejection_sigma):
 // pieces of another surface in a group, edges; the reported iterations run on across them.
 //
+// INS trajectory errors (SolverOptions::trajectory_*): the INS position is corrected by a
+// smooth function of time, c(t), linear between knots every trajectory_knot_spacing_s over
+// the points' time span, with a first-order Gauss-Markov prior (sigma per axis, correlation
+// time): c(t_0) ~ N(0, s^2), c(t_k) - phi c(t_k-1) ~ N(0, s^2 (1 - phi^2)), phi =
+// exp(-spacing / tau). A slowly wandering INS error is then read as what it is instead of as
+// boresight; a constant shift per line, which is what a lever arm does on one line, is only
+// allowed as far as the prior allows, and the extrinsics' covariance includes what the
+// correction leaves uncertain (the knots are marginalised like the planes).
+//
 // Uncertainty (the covariance options of SolverOptions): the normal matrix of the extrinsics with the planes
 // marginalised (Schur complement) gives the formal covariance, scaled by the a-posteriori
 // residual variance. Points of one plane in one line are not independent (INS errors move
@@ -78,6 +87,13 @@ struct SolverOptions {
   LeverArmPrior time_offset_prior;
   double time_offset_range_s = 0.05;     // s
   double max_sigma_time_offset_s = 0.002;  // larger 1 sigma: "not determined", s
+  // The trajectory correction (see the top of this file). Sigma and correlation time: a
+  // post-processed GNSS/INS (a few centimetres, wandering over a minute). Off by default: on
+  // the `realistic` simulation it let the lever arm wander by metres (see the README status).
+  bool trajectory_correction = false;
+  double trajectory_sigma_m = 0.03;               // per axis, 1 sigma, m
+  double trajectory_correlation_time_s = 60.0;    // s
+  double trajectory_knot_spacing_s = 10.0;        // s
   int max_iterations = 50;             // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;   // relative cost change to stop
   double parameter_tolerance = 1e-10;  // relative step to stop
@@ -157,6 +173,22 @@ struct ResidualStatistics {
   static ResidualStatistics Of(std::vector<double> residuals_m);
 };
 
+// The estimated INS position correction c(t) (local frame, m): at its knots, and its summary
+// over each flight line.
+struct TrajectoryCorrection {
+  std::vector<double> knot_times_s;           // the points' time base (SolverPoint::time_s)
+  std::vector<Eigen::Vector3d> knot_offsets_m;  // c at each knot, m
+  std::vector<double> knot_sigma_m;           // largest per-axis 1 sigma at each knot, m
+  struct Line {
+    int line_id = 0;
+    Eigen::Vector3d mean_m = Eigen::Vector3d::Zero();  // mean of c over the line's points, m
+    double max_m = 0.0;    // largest |c| at the line's points, m
+    double sigma_m = 0.0;  // largest knot 1 sigma within the line, m
+  };
+  std::vector<Line> lines;
+  bool empty() const { return knot_times_s.empty(); }
+};
+
 struct SolverResult {
   bool converged = false;  // Ceres reported convergence
   bool cancelled = false;
@@ -168,6 +200,7 @@ struct SolverResult {
   double time_offset_s = 0.0;          // estimated correction, s
   bool time_offset_estimated = false;  // free, and some point moves with it
   std::vector<Eigen::Vector4d> planes;  // per group: normal (x, y, z), offset
+  TrajectoryCorrection trajectory;      // empty when off
   std::vector<SolverIteration> iterations;
   double initial_cost = 0.0;
   double final_cost = 0.0;

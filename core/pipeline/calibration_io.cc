@@ -145,6 +145,14 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
   EmitStats(out, result.solve.residuals_before);
   out << YAML::Key << "residuals_after_m" << YAML::Value;
   EmitStats(out, result.solve.residuals_after);
+  out << YAML::Key << "trajectory_correction" << YAML::Value << YAML::BeginSeq;
+  for (const TrajectoryCorrection::Line& l : result.solve.trajectory.lines) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "line" << YAML::Value << l.line_id
+        << YAML::Key << "mean_m" << YAML::Value << YAML::Flow << YAML::BeginSeq << l.mean_m.x()
+        << l.mean_m.y() << l.mean_m.z() << YAML::EndSeq << YAML::Key << "max_m" << YAML::Value
+        << l.max_m << YAML::Key << "sigma_m" << YAML::Value << l.sigma_m << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
   out << YAML::EndMap;
   out << YAML::Key << "history" << YAML::Value << YAML::BeginSeq;
   for (const OuterIteration& h : result.history) {
@@ -248,6 +256,20 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
              {"sigma0_m", Number(result.solve.sigma0_m)},
              {"residuals_before_m", StatsJson(result.solve.residuals_before)},
              {"residuals_after_m", StatsJson(result.solve.residuals_after)}};
+  {
+    const TrajectoryCorrection& t = result.solve.trajectory;
+    json tc = {{"knot_times_s", t.knot_times_s}, {"knot_sigma_m", t.knot_sigma_m}};
+    tc["knot_offsets_m"] = json::array();
+    for (const Eigen::Vector3d& c : t.knot_offsets_m) tc["knot_offsets_m"].push_back({c.x(), c.y(), c.z()});
+    tc["lines"] = json::array();
+    for (const TrajectoryCorrection::Line& l : t.lines) {
+      tc["lines"].push_back({{"line", l.line_id},
+                             {"mean_m", {l.mean_m.x(), l.mean_m.y(), l.mean_m.z()}},
+                             {"max_m", l.max_m},
+                             {"sigma_m", Number(l.sigma_m)}});
+    }
+    j["trajectory_correction"] = tc;
+  }
   for (const OuterIteration& h : result.history) {
     json e = SixJson(h.estimate);
     e["round"] = h.index;

@@ -20,7 +20,8 @@
 //   observability: {condition_number, advice: [sentences for undetermined parameters]}
 //   initial_body_from_lidar: {six keys}
 //   qa: {rounds, points, outliers_left_out, outlier_limit_m, planes, lines, sigma0_m,
-//        residuals_before/after_m: {rms, q0..q4}}
+//        residuals_before/after_m: {rms, q0..q4},
+//        trajectory_correction: [{line, mean_m: [e, n, u], max_m, sigma_m}] (local frame)}
 //   history: [{round, cost, solver_iterations, planes_detected, groups, points,
 //              residual_rms_m, residual_median_m, roll_deg .. z_m, lidar_time_offset_s}]
 //   line_pairs: [{line_a, line_b, shared_groups, separation_before_m, separation_after_m}]
@@ -28,7 +29,8 @@
 //   inputs: [{role, path, size_bytes, sha256}]
 //   options: the PipelineOptions used (PipelineOptionsToYaml)
 //
-// report.json carries the same (JSON keys as above, `time` with the advice) plus the last
+// report.json carries the same (JSON keys as above, `time` with the advice, and
+// trajectory_correction: {knot_times_s, knot_offsets_m, knot_sigma_m, lines}) plus the last
 // round's solver iterations, stage timings and peak memory, for plots.
 
 #include <Eigen/Core>

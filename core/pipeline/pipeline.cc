@@ -217,6 +217,85 @@ std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& de
   return all;
 }
 
+namespace {
+
+// One point of `cloud` for the solver, with the body's motion at its time when the cloud has
+// a trajectory.
+SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group, int line) {
+  SolverPoint sp;
+  sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
+  sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
+  sp.local_from_body_translation_m = p.local_from_body_translation_m;
+  sp.group = group;
+  sp.line_id = line;
+  sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
+  if (cloud.trajectory != nullptr) {
+    const double t = std::clamp(cloud.PoseTimeOf(p), cloud.trajectory->start_time(),
+                                cloud.trajectory->end_time());
+    const Trajectory::Motion motion = cloud.trajectory->MotionAt(t);
+    sp.velocity_local_mps = motion.velocity_local_mps;
+    sp.angular_rate_body_radps = motion.angular_rate_body_radps;
+    sp.posed_time_offset_s = cloud.time_offset_correction_s;
+  }
+  return sp;
+}
+
+}  // namespace
+
+std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                          const SamplingOptions& options, double max_distance_m,
+                          SolverInput* input) {
+  options.Check();
+  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
+  constexpr double kBoxMarginM = 0.2;
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  const std::size_t groups = input->initial_planes.size();
+  std::vector<Eigen::AlignedBox3d> box(groups);
+  for (const SolverPoint& p : input->points) {
+    box[static_cast<std::size_t>(p.group)].extend(
+        p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m) +
+        p.local_from_body_translation_m);
+  }
+  for (Eigen::AlignedBox3d& b : box) {
+    if (b.isEmpty()) continue;
+    b.min().array() -= kBoxMarginM;
+    b.max().array() += kBoxMarginM;
+  }
+  std::size_t added = 0;
+  std::vector<std::vector<std::uint32_t>> on_plane(groups);
+  for (const LineCloud& turn : turns) {
+    for (auto& v : on_plane) v.clear();
+    for (std::size_t i = 0; i < turn.points.size(); ++i) {
+      const Eigen::Vector3d x = GeoreferencePoint(turn.points[i], body_from_lidar);
+      int best = -1;
+      double best_distance = max_distance_m;
+      for (std::size_t g = 0; g < groups; ++g) {
+        if (!box[g].contains(x)) continue;
+        const Eigen::Vector4d& plane = input->initial_planes[g];
+        const double d = std::abs(plane.head<3>().dot(x) - plane(3));
+        if (d < best_distance) {
+          best_distance = d;
+          best = static_cast<int>(g);
+        }
+      }
+      if (best >= 0) on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+    }
+    for (std::size_t g = 0; g < groups; ++g) {
+      const std::vector<std::uint32_t>& chosen = on_plane[g];
+      const std::size_t limit = options.max_points_per_plane > 0
+                                    ? static_cast<std::size_t>(options.max_points_per_plane)
+                                    : chosen.size();
+      const double step = chosen.size() > limit ? static_cast<double>(chosen.size()) / limit : 1.0;
+      for (double k = 0; static_cast<std::size_t>(k) < chosen.size(); k += step) {
+        const PosedPoint& p = turn.points[chosen[static_cast<std::size_t>(k)]];
+        input->points.push_back(ToSolverPoint(turn, p, static_cast<int>(g), turn.line.id));
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
 SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const std::vector<DetectedPlane>& planes,
                             const AssociationResult& association, const Extrinsics& extrinsics,
@@ -266,22 +345,7 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
       const double step = chosen.size() > limit ? static_cast<double>(chosen.size()) / limit : 1.0;
       for (double k = 0; static_cast<std::size_t>(k) < chosen.size(); k += step) {
         const PosedPoint& p = cloud.points[chosen[static_cast<std::size_t>(k)]];
-        SolverPoint sp;
-        sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
-        sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
-        sp.local_from_body_translation_m = p.local_from_body_translation_m;
-        sp.group = group;
-        sp.line_id = line;
-        sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
-        if (cloud.trajectory != nullptr) {
-          const double t = std::clamp(cloud.PoseTimeOf(p), cloud.trajectory->start_time(),
-                                      cloud.trajectory->end_time());
-          const Trajectory::Motion motion = cloud.trajectory->MotionAt(t);
-          sp.velocity_local_mps = motion.velocity_local_mps;
-          sp.angular_rate_body_radps = motion.angular_rate_body_radps;
-          sp.posed_time_offset_s = cloud.time_offset_correction_s;
-        }
-        input.points.push_back(sp);
+        input.points.push_back(ToSolverPoint(cloud, p, group, line));
         x.push_back(GeoreferencePoint(p, body_from_lidar));
       }
     }
@@ -396,6 +460,16 @@ std::string CalibrationResult::BriefReport() const {
     s << "   (held)";
   }
   s << "\n";
+  if (!solve.trajectory.lines.empty()) {
+    s << "  INS position correction per line (mean e/n/u, largest, 1 sigma; mm):";
+    s.precision(0);
+    for (const TrajectoryCorrection::Line& l : solve.trajectory.lines) {
+      s << "\n    line " << l.line_id << ": " << l.mean_m.x() * 1000 << " / "
+        << l.mean_m.y() * 1000 << " / " << l.mean_m.z() * 1000 << ", " << l.max_m * 1000
+        << ", " << l.sigma_m * 1000;
+    }
+    s << "\n";
+  }
   s << solve.observability.Summary();
   return s.str();
 }
@@ -403,7 +477,8 @@ std::string CalibrationResult::BriefReport() const {
 CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
                                          const Extrinsics& initial, const PipelineOptions& options,
                                          const ManualAssociations& manual,
-                                         CalibrationObserver* observer) {
+                                         CalibrationObserver* observer,
+                                         std::vector<LineCloud> turn_clouds) {
   options.Check();
   CalibrationResult result;
   result.options = options;
@@ -416,8 +491,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
   }
   result.initial_lidar_time_offset_s = result.lidar_time_offset_s = manifest_offset_s;
   // Poses the clouds at a time offset correction (the same for all).
-  auto re_pose = [&clouds](double correction_s) {
+  auto re_pose = [&clouds, &turn_clouds](double correction_s) {
     for (LineCloud& c : clouds) RePoseLineCloud(&c, correction_s);
+    for (LineCloud& c : turn_clouds) RePoseLineCloud(&c, correction_s);
   };
   re_pose(0.0);
   result.software_version = VersionString();
@@ -466,8 +542,23 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
       solver_options.has_stabilizing_center = true;
       solver_options.stabilizing_center = initial;
     }
-    const SolverInput input = MakeSolverInput(clouds, planes, association, current,
-                                              options.sampling, found.FlightLineMap());
+    if (round == 0) {
+      // The first round's planes come from wide thresholds and extrinsics degrees off: it
+      // solves the six extrinsics alone (as far as they go), the later rounds add the time
+      // offset and the trajectory correction, whose centimetre effects need good planes.
+      solver_options.fix_time_offset = true;
+      solver_options.trajectory_correction = false;
+    }
+    SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
+                                        found.FlightLineMap());
+    // From the second round on, the turns' points on the planes join (SamplingOptions).
+    const std::size_t turn_points =
+        round == 0 ? 0
+                   : AddTurnPoints(turn_clouds, current, options.sampling,
+                                   options.sampling.turn_max_distance_m > 0
+                                       ? options.sampling.turn_max_distance_m
+                                       : options.planes.distance_threshold_m,
+                                   &input);
     SolverResult solve = SolveExtrinsics(input.points, input.initial_planes, current,
                                          solver_options, callback, current_dt);
     solve_s += solve_watch.Seconds();
@@ -501,6 +592,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     outer.planes_detected = planes.size();
     outer.groups = association.groups.size();
     outer.points_used = solve.point_count;
+    outer.turn_points_used = turn_points;
     outer.residuals = solve.residuals_after;
     outer.lidar_time_offset_s = manifest_offset_s + solve.time_offset_s;
     outer.time_offset_change_s = std::abs(solve.time_offset_s - current_dt);

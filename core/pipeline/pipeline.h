@@ -43,6 +43,14 @@ struct LoadFlightOptions;  // core/flight/flight.h
 struct SamplingOptions {
   int max_points_per_plane = 400;    // per detected plane (one line), evenly spread; 0 = all
   double min_point_spacing_m = 0.0;  // extra voxel grid on a plane's points, m; 0 = off
+  // Points of the turns between lines (at most turn_max_duration_s long) that lie on the
+  // planes found in the lines (within turn_max_distance_m of a group's plane, inside its
+  // points' bounding box + 0.2 m; 0: planes.distance_threshold_m), up to max_points_per_plane
+  // per (plane group, turn), join the solve from the second round on. Banking and turning,
+  // they carry most of what separates the time offset and lever arm z from x.
+  bool turn_points = true;
+  double turn_max_duration_s = 30.0;  // s
+  double turn_max_distance_m = 0.0;   // m
 
   void Check() const;
 };
@@ -112,6 +120,7 @@ SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions
 // manifest's time offset, so that the time offset can be estimated and the points re-posed.
 void AttachTrajectory(const Trajectory& trajectory, double lidar_time_offset_s,
                       std::vector<LineCloud>* clouds);
+// Also builds turn clouds: pass TurnsBetween(...) as `lines`.
 std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<FlightLine>& lines,
                                        const LineCloudOptions& options,
                                        ProgressSink* progress = nullptr);
@@ -208,6 +217,12 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const AssociationResult& association, const Extrinsics& extrinsics,
                             const SamplingOptions& options,
                             const std::vector<int>& flight_line_of = {});
+// Adds the points of `turns` that lie on the groups' planes (SamplingOptions::turn_points;
+// `max_distance_m` > 0), georeferenced with `extrinsics`; each point's line_id is its turn's.
+// Returns how many were added.
+std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                          const SamplingOptions& options, double max_distance_m,
+                          SolverInput* input);
 
 // One solve from `initial` (MakeSolverInput + SolveExtrinsics; `flight_line_of` as there).
 // Throws Error when there are no associated planes.
@@ -228,6 +243,7 @@ struct OuterIteration {
   std::size_t planes_detected = 0;
   std::size_t groups = 0;
   std::size_t points_used = 0;
+  std::size_t turn_points_used = 0;  // of points_used, from the turns
   ResidualStatistics residuals;       // point-to-plane, after this round's solve
   double max_angle_change_deg = 0.0;  // vs the previous round
   double max_lever_change_m = 0.0;
@@ -342,9 +358,12 @@ bool ResetPeakRss();
 // The same on data already in memory (used by RunCalibration and by tests with synthetic data).
 // The clouds are taken by value: when the time offset is estimated, each round re-poses them
 // at the latest estimate (RePoseLineCloud); move them in when they are not needed afterwards.
+// `turn_clouds`: the clouds of the turns between the lines (TurnsBetween), for
+// SamplingOptions::turn_points.
 CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
                                          const Extrinsics& initial, const PipelineOptions& options,
                                          const ManualAssociations& manual = {},
-                                         CalibrationObserver* observer = nullptr);
+                                         CalibrationObserver* observer = nullptr,
+                                         std::vector<LineCloud> turn_clouds = {});
 
 }  // namespace boresight

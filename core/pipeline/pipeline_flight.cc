@@ -99,10 +99,16 @@ class StageMemoryObserver : public CalibrationObserver {
 // verdict for too few lines, else `build_clouds` (the clouds of `lines`, in their order) and
 // RunCalibrationOnClouds. `timings` (the stages so far, and any `build_clouds` adds) come first
 // in the result's timings.
+// The clouds of the lines and of the turns between them.
+struct FlightClouds {
+  std::vector<LineCloud> lines;
+  std::vector<LineCloud> turns;
+};
+
 CalibrationResult CalibrateLines(const FlightManifest& manifest,
                                  const SegmentationResult& segmentation,
                                  const std::vector<FlightLine>& lines,
-                                 const std::function<std::vector<LineCloud>()>& build_clouds,
+                                 const std::function<FlightClouds()>& build_clouds,
                                  std::vector<StageTiming>* timings, LineCloudSummary* summary,
                                  std::vector<InputFile> inputs, const PipelineOptions& options,
                                  const ManualAssociations& manual, StageMemoryObserver* observer) {
@@ -124,7 +130,8 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
     observer->FillPeaks(&result.timings);
     return result;
   }
-  std::vector<LineCloud> clouds = build_clouds();
+  FlightClouds built = build_clouds();
+  std::vector<LineCloud>& clouds = built.lines;
   summary->raw_points = summary->kept_points = summary->bytes = 0;
   for (const LineCloud& c : clouds) {
     summary->raw_points += c.raw_point_count;
@@ -133,7 +140,7 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
   }
   observer->Start("detect planes");  // includes splitting the clouds by beam
   result = RunCalibrationOnClouds(std::move(clouds), manifest.initial_body_from_lidar, options,
-                                  manual, observer);
+                                  manual, observer, std::move(built.turns));
   observer->End();
   result.lines = lines;
   result.inputs = std::move(inputs);
@@ -227,7 +234,13 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
       [&]() {
         memory.Start("build line clouds");
         const auto t1 = Clock::now();
-        std::vector<LineCloud> clouds = BuildLineClouds(flight, lines, options.line_cloud, &memory);
+        FlightClouds clouds;
+        clouds.lines = BuildLineClouds(flight, lines, options.line_cloud, &memory);
+        if (options.sampling.turn_points) {
+          clouds.turns =
+              BuildLineClouds(flight, TurnsBetween(lines, options.sampling.turn_max_duration_s),
+                              options.line_cloud, &memory);
+        }
         timings.push_back({"build line clouds", SecondsSince(t1)});
         return clouds;
       },
@@ -264,8 +277,18 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
   memory.Start("build line clouds");
   t0 = Clock::now();
   Trajectory::Cursor cursor(flight.trajectory);
+  // The lines and the turns between them, in time order, built in the same pass.
+  std::vector<FlightLine> spans = segmentation.lines;
+  if (options.sampling.turn_points) {
+    const std::vector<FlightLine> turns =
+        TurnsBetween(segmentation.lines, options.sampling.turn_max_duration_s);
+    spans.insert(spans.end(), turns.begin(), turns.end());
+    std::sort(spans.begin(), spans.end(), [](const FlightLine& a, const FlightLine& b) {
+      return a.begin_time_gps_sow < b.begin_time_gps_sow;
+    });
+  }
   LineCloudBuilder builder(
-      segmentation.lines, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
+      spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
       flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
   LineCloudSummary summary;
   StreamFlightPoints(
@@ -283,16 +306,22 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
       &memory);
   summary.late_points = builder.late_points();
   std::vector<LineCloud> all_clouds = builder.Finish();
-  std::vector<LineCloud> clouds;  // of the lines with points, as RunCalibration keeps them
+  FlightClouds clouds;  // of the lines with points, as RunCalibration keeps them
   std::vector<FlightLine> lines;
   for (std::size_t i = 0; i < all_clouds.size(); ++i) {
-    segmentation.lines[i].point_count = all_clouds[i].raw_point_count;
+    if (IsTurnId(all_clouds[i].line.id)) {
+      if (!all_clouds[i].points.empty()) clouds.turns.push_back(std::move(all_clouds[i]));
+      continue;
+    }
+    FlightLine& line = segmentation.lines[static_cast<std::size_t>(all_clouds[i].line.id)];
+    line.point_count = all_clouds[i].raw_point_count;
     if (all_clouds[i].raw_point_count == 0) continue;
-    lines.push_back(segmentation.lines[i]);
-    clouds.push_back(std::move(all_clouds[i]));
+    lines.push_back(line);
+    clouds.lines.push_back(std::move(all_clouds[i]));
   }
   all_clouds.clear();
-  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds);
+  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds.lines);
+  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds.turns);
   timings.push_back({"build line clouds", SecondsSince(t0)});
   memory.OnLines(lines);
   return CalibrateLines(

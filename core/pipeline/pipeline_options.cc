@@ -122,6 +122,15 @@ const std::vector<Field>& Fields() {
                          &SamplingOptions::max_points_per_plane));
     f.push_back(DoubleField("sampling.min_point_spacing_m", &P::sampling,
                             &SamplingOptions::min_point_spacing_m));
+    f.push_back({"sampling.turn_points",
+                 [](const P& o) { return std::string(o.sampling.turn_points ? "true" : "false"); },
+                 [](P& o, const std::string& v) {
+                   o.sampling.turn_points = ParseBool("sampling.turn_points", v);
+                 }});
+    f.push_back(DoubleField("sampling.turn_max_duration_s", &P::sampling,
+                            &SamplingOptions::turn_max_duration_s));
+    f.push_back(DoubleField("sampling.turn_max_distance_m", &P::sampling,
+                            &SamplingOptions::turn_max_distance_m));
     f.push_back({"solver.loss", [](const P& o) { return std::string(ToString(o.solver.loss)); },
                  [](P& o, const std::string& v) { o.solver.loss = RobustLossFromString(v); }});
     f.push_back(DoubleField("solver.loss_scale_m", &P::solver, &SolverOptions::loss_scale_m));
@@ -181,6 +190,19 @@ const std::vector<Field>& Fields() {
         DoubleField("solver.time_offset_range_s", &P::solver, &SolverOptions::time_offset_range_s));
     f.push_back(DoubleField("solver.max_sigma_time_offset_s", &P::solver,
                             &SolverOptions::max_sigma_time_offset_s));
+    f.push_back({"solver.trajectory_correction",
+                 [](const P& o) {
+                   return std::string(o.solver.trajectory_correction ? "true" : "false");
+                 },
+                 [](P& o, const std::string& v) {
+                   o.solver.trajectory_correction = ParseBool("solver.trajectory_correction", v);
+                 }});
+    f.push_back(
+        DoubleField("solver.trajectory_sigma_m", &P::solver, &SolverOptions::trajectory_sigma_m));
+    f.push_back(DoubleField("solver.trajectory_correlation_time_s", &P::solver,
+                            &SolverOptions::trajectory_correlation_time_s));
+    f.push_back(DoubleField("solver.trajectory_knot_spacing_s", &P::solver,
+                            &SolverOptions::trajectory_knot_spacing_s));
     f.push_back(IntField("solver.max_iterations", &P::solver, &SolverOptions::max_iterations));
     f.push_back(
         DoubleField("solver.function_tolerance", &P::solver, &SolverOptions::function_tolerance));
@@ -276,6 +298,8 @@ const Field& FindField(const std::string& key) {
 void SamplingOptions::Check() const {
   Require(max_points_per_plane >= 0, "sampling.max_points_per_plane must be >= 0");
   Require(min_point_spacing_m >= 0, "sampling.min_point_spacing_m must be >= 0");
+  Require(turn_max_duration_s >= 0 && turn_max_distance_m >= 0,
+          "sampling.turn_max_duration_s and sampling.turn_max_distance_m must be >= 0");
 }
 
 void PipelineOptions::Check() const {

@@ -141,4 +141,20 @@ SegmentationResult SegmentFlightLines(const std::vector<NavRecord>& records,
   return result;
 }
 
+std::vector<FlightLine> TurnsBetween(const std::vector<FlightLine>& lines, double max_duration_s) {
+  std::vector<FlightLine> turns;
+  constexpr double kEdgeS = 1e-6;  // keeps the spans apart from the lines'
+  for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+    const double begin = lines[i].end_time_gps_sow + kEdgeS;
+    const double end = lines[i + 1].begin_time_gps_sow - kEdgeS;
+    if (!(end > begin) || end - begin > max_duration_s) continue;
+    FlightLine turn;
+    turn.id = kTurnIdBase + static_cast<int>(turns.size());
+    turn.begin_time_gps_sow = begin;
+    turn.end_time_gps_sow = end;
+    turns.push_back(turn);
+  }
+  return turns;
+}
+
 }  // namespace boresight

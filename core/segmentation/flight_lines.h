@@ -55,6 +55,13 @@ SegmentationResult SegmentFlightLines(const std::vector<NavRecord>& records,
 template <typename TimeAt>
 void CountPointsPerLine(std::size_t point_count, TimeAt time_at, std::vector<FlightLine>* lines);
 
+// The turns and transits between consecutive lines (at most `max_duration_s` long), as
+// FlightLines with ids kTurnIdBase + k (heading, height and speed left 0), spans strictly
+// between the lines' so that lines and turns can be built into clouds together.
+constexpr int kTurnIdBase = 1000;
+std::vector<FlightLine> TurnsBetween(const std::vector<FlightLine>& lines, double max_duration_s);
+inline bool IsTurnId(int id) { return id >= kTurnIdBase; }
+
 // Index range [begin, end) of the time-sorted points inside a line's time span.
 struct IndexRange {
   std::size_t begin = 0;

@@ -64,7 +64,8 @@ QJsonObject IterationJson(const SolverIteration& it) {
   return QJsonObject{{"iteration", it.iteration},          {"cost", Num(it.cost)},
                      {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
                      {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
-                     {"estimate", SixValues(it.estimate)}};
+                     {"estimate", SixValues(it.estimate)},
+                     {"time_offset_s", Num(it.time_offset_s)}};
 }
 
 QJsonObject SolveJson(const SolverResult& s) {
@@ -75,6 +76,9 @@ QJsonObject SolveJson(const SolverResult& s) {
   o["message"] = QString::fromStdString(s.message);
   o["initial"] = SixValues(s.initial);
   o["estimate"] = SixValues(s.estimate);
+  o["initial_time_offset_s"] = Num(s.initial_time_offset_s);
+  o["time_offset_s"] = Num(s.time_offset_s);
+  o["time_offset_estimated"] = s.time_offset_estimated;
   QJsonArray planes;
   for (const Eigen::Vector4d& p : s.planes) {
     planes.append(QJsonArray{Num(p[0]), Num(p[1]), Num(p[2]), Num(p[3])});
@@ -120,6 +124,8 @@ QJsonObject ResultJson(const CalibrationResult& r) {
   o["software_version"] = QString::fromStdString(r.software_version);
   o["initial"] = SixValues(r.initial);
   o["estimate"] = SixValues(r.estimate);
+  o["initial_lidar_time_offset_s"] = Num(r.initial_lidar_time_offset_s);
+  o["lidar_time_offset_s"] = Num(r.lidar_time_offset_s);
   o["solve"] = SolveJson(r.solve);
   QJsonArray history;
   for (const OuterIteration& h : r.history) {
@@ -132,7 +138,10 @@ QJsonObject ResultJson(const CalibrationResult& r) {
                                {"points_used", Count(h.points_used)},
                                {"residuals", StatsJson(h.residuals)},
                                {"max_angle_change_deg", Num(h.max_angle_change_deg)},
-                               {"max_lever_change_m", Num(h.max_lever_change_m)}});
+                               {"max_lever_change_m", Num(h.max_lever_change_m)},
+                               {"lidar_time_offset_s", Num(h.lidar_time_offset_s)},
+                               {"time_offset_change_s", Num(h.time_offset_change_s)},
+                               {"turn_points_used", Count(h.turn_points_used)}});
   }
   o["history"] = history;
   QJsonArray lines;
@@ -254,13 +263,17 @@ class Reader {
   template <typename M>
   void ReadMatrix(const char* key, M* m) const {
     const QJsonArray rows = Array(key);
-    if (rows.size() != m->rows()) Fail(key, "needs " + std::to_string(m->rows()) + " rows");
-    for (int r = 0; r < m->rows(); ++r) {
+    // Files written before the time offset was estimated hold the six extrinsics' leading
+    // block of the solver's matrices.
+    const int n = rows.size() == 6 && m->rows() == kSolverParameterCount ? 6 : m->rows();
+    const int cols = m->cols() == kSolverParameterCount ? n : m->cols();
+    if (rows.size() != n) Fail(key, "needs " + std::to_string(m->rows()) + " rows");
+    for (int r = 0; r < n; ++r) {
       const QJsonArray row = rows[r].toArray();
-      if (row.size() != m->cols()) {
-        Fail(key, "row " + std::to_string(r) + " needs " + std::to_string(m->cols()) + " numbers");
+      if (row.size() != cols) {
+        Fail(key, "row " + std::to_string(r) + " needs " + std::to_string(cols) + " numbers");
       }
-      for (int c = 0; c < m->cols(); ++c) (*m)(r, c) = DoubleOf(row[c], key);
+      for (int c = 0; c < cols; ++c) (*m)(r, c) = DoubleOf(row[c], key);
     }
   }
   ResidualStatistics Stats(const char* key) const {
@@ -305,6 +318,7 @@ SolverIteration ReadIteration(const Reader& o) {
   it.step_norm = o.Double("step_norm");
   it.step_successful = o.Bool("step_successful");
   it.estimate = o.Six("estimate");
+  if (o.Has("time_offset_s")) it.time_offset_s = o.Double("time_offset_s");
   return it;
 }
 
@@ -316,6 +330,12 @@ SolverResult ReadSolve(const Reader& o) {
   s.message = o.String("message");
   s.initial = o.Six("initial");
   s.estimate = o.Six("estimate");
+  // Added with the time offset: optional.
+  if (o.Has("time_offset_s")) {
+    s.initial_time_offset_s = o.Double("initial_time_offset_s");
+    s.time_offset_s = o.Double("time_offset_s");
+    s.time_offset_estimated = o.Bool("time_offset_estimated");
+  }
   const QJsonArray planes = o.Array("planes");
   for (int i = 0; i < planes.size(); ++i) {
     const QJsonArray p = planes[i].toArray();
@@ -341,8 +361,10 @@ SolverResult ReadSolve(const Reader& o) {
   o.ReadMatrix("correlation", &s.correlation);
   const Reader obs = o.Object("observability");
   const QJsonArray parameters = obs.Array("parameters");
-  if (parameters.size() != 6) obs.Fail("parameters", "needs 6 items");
-  for (int i = 0; i < 6; ++i) {
+  if (parameters.size() != 6 && parameters.size() != kSolverParameterCount) {
+    obs.Fail("parameters", "needs " + std::to_string(kSolverParameterCount) + " items");
+  }
+  for (int i = 0; i < parameters.size(); ++i) {
     const Reader p = obs.Item(parameters, "parameters", i);
     ParameterVerdict& v = s.observability.parameters[i];
     v.determined = p.Bool("determined");
@@ -366,6 +388,10 @@ std::shared_ptr<CalibrationResult> ReadResult(const Reader& o) {
   r->software_version = o.String("software_version");
   r->initial = o.Six("initial");
   r->estimate = o.Six("estimate");
+  if (o.Has("lidar_time_offset_s")) {
+    r->initial_lidar_time_offset_s = o.Double("initial_lidar_time_offset_s");
+    r->lidar_time_offset_s = o.Double("lidar_time_offset_s");
+  }
   r->solve = ReadSolve(o.Object("solve"));
   const QJsonArray history = o.Array("history");
   for (int i = 0; i < history.size(); ++i) {
@@ -381,6 +407,11 @@ std::shared_ptr<CalibrationResult> ReadResult(const Reader& o) {
     outer.residuals = h.Stats("residuals");
     outer.max_angle_change_deg = h.Double("max_angle_change_deg");
     outer.max_lever_change_m = h.Double("max_lever_change_m");
+    if (h.Has("lidar_time_offset_s")) {
+      outer.lidar_time_offset_s = h.Double("lidar_time_offset_s");
+      outer.time_offset_change_s = h.Double("time_offset_change_s");
+      outer.turn_points_used = h.Size("turn_points_used");
+    }
     r->history.push_back(outer);
   }
   const QJsonArray lines = o.Array("lines");

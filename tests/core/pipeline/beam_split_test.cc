@@ -228,6 +228,8 @@ TEST(BeamSplit, FirstRoundIsBitIdenticalToCopiedSubClouds) {
     SolverOptions solver = options.solver;
     solver.has_stabilizing_center = true;
     solver.stabilizing_center = start;
+    solver.fix_time_offset = true;  // as the controller's first round
+    solver.trajectory_correction = false;
     const SolverResult expected =
         SolveExtrinsics(expected_input.points, expected_input.initial_planes, start, solver);
     const CalibrationResult result = RunCalibrationOnClouds(clouds, start, options);

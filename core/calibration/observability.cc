@@ -1,0 +1,162 @@
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+#include "core/calibration/extrinsics_solver.h"
+#include "core/calibration/solver_problem.h"
+
+// The verdict per parameter: determined or not, and what to fly when not.
+namespace boresight {
+namespace {
+
+using detail::IsAngle;
+using detail::IsTime;
+using detail::UnitOf;
+constexpr int kP = kSolverParameterCount;
+
+const char* kParameterWords[kP] = {"roll",        "pitch",       "yaw",        "lever arm x",
+                                   "lever arm y", "lever arm z", "time offset"};
+
+std::string AdviceFor(int i, const ParameterVerdict& v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << kParameterWords[i] << " is not determined by this flight (";
+  if (std::isfinite(v.sigma)) {
+    s << "1 sigma " << v.sigma << UnitOf(i);
+  } else {
+    s << "no information at all";
+  }
+  if (v.most_correlated_with >= 0 && std::abs(v.correlation) > 0.5) {
+    s << ", correlated " << std::abs(v.correlation) << " with "
+      << kParameterWords[v.most_correlated_with];
+  }
+  s << "): ";
+  switch (i) {
+    case 0:
+    case 1:
+      s << "fly opposite line pairs over sloped roofs and vertical facades";
+      break;
+    case 2:
+      s << "add a same-heading pair with a large lateral offset over vertical facades";
+      break;
+    case 3:
+      s << "fly the opposite pair again at a second, clearly different height and speed (the "
+           "UAV's pitch must differ between the pairs) and one line tail first, or fix x to "
+           "your measured value";
+      break;
+    case 4:
+      s << "add a perpendicular crossing set over sloped roofs and facades, or fix y to your "
+           "measured value";
+      break;
+    case kTimeOffsetIndex:
+      s << "the LiDAR time offset moves every point along the travel, as lever arm x does on "
+           "lines flown nose first at one speed; it only separates through speed changes, "
+           "turns and attitude rates, so fly one line tail first or an opposite pair at a "
+           "clearly different speed, or fix it (solver.fixed.time_offset_s) or give it as a "
+           "prior (solver.prior.time_offset_s) from a measured latency";
+      break;
+    default:
+      s << "z only shows where the UAV's tilt changes against its heading, so fly one line "
+           "tail first (nose against the travel) over vertical facades, or another opposite "
+           "pair at a clearly different speed, or fix z to your measured value or give it as a "
+           "prior";
+      break;
+  }
+  s << ".";
+  return s.str();
+}
+
+
+}  // namespace
+
+std::string ObservabilityReport::Summary() const {
+  std::string out;
+  for (int i = 0; i < kP; ++i) {
+    if (!parameters[i].determined && !parameters[i].advice.empty())
+      out += parameters[i].advice + "\n";
+  }
+  return out.empty() ? "all free parameters are determined by this flight\n" : out;
+}
+
+ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
+                                         const ParameterMatrix& covariance,
+                                         const std::array<bool, kP>& fixed,
+                                         const SolverOptions& options) {
+  ObservabilityReport report;
+  std::vector<int> free;
+  for (int i = 0; i < kP; ++i) {
+    if (!fixed[i]) free.push_back(i);
+  }
+  const int n = static_cast<int>(free.size());
+  if (n > 0) {
+    Eigen::MatrixXd s(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
+    Eigen::VectorXd d(n);
+    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+    const Eigen::MatrixXd scaled = d.asDiagonal() * s * d.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+    const Eigen::VectorXd ev = eig.eigenvalues();
+    report.condition_number =
+        ev(0) > 0 ? ev(n - 1) / ev(0) : std::numeric_limits<double>::infinity();
+    for (int a = 0; a < n; ++a) {
+      report.normal_eigenvalues(free[a]) = ev(a);
+      for (int b = 0; b < n; ++b)
+        report.normal_eigenvectors(free[b], free[a]) = eig.eigenvectors()(b, a);
+    }
+  }
+  for (int i = 0; i < kP; ++i) {
+    ParameterVerdict& v = report.parameters[i];
+    if (fixed[i]) {
+      v.determined = true;
+      v.sigma = 0.0;
+      continue;
+    }
+    const double var = covariance(i, i);
+    v.sigma = std::isfinite(var) ? std::sqrt(std::max(0.0, var))
+                                 : std::numeric_limits<double>::infinity();
+    v.variance_inflation = normal(i, i) > 0 && std::isfinite(var) && var > 0
+                               ? std::sqrt(var * normal(i, i))
+                               : std::numeric_limits<double>::infinity();
+    double best = 0.0;
+    for (int j = 0; j < kP; ++j) {
+      if (j == i || fixed[j]) continue;
+      const double c = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
+      if (std::isfinite(c) && std::abs(c) > std::abs(best)) {
+        best = c;
+        v.most_correlated_with = j;
+      }
+    }
+    v.correlation = best;
+    const double limit = IsAngle(i)  ? options.max_sigma_angle_deg
+                         : IsTime(i) ? options.max_sigma_time_offset_s
+                                     : options.max_sigma_lever_m;
+    v.determined = std::isfinite(v.sigma) && v.sigma <= limit;
+  }
+  // A parameter tied (|correlation| > max_correlation) to an undetermined one is only known
+  // through whatever holds that one (a prior, the initial value): not determined either.
+  std::array<bool, kP> determined_by_sigma;
+  for (int i = 0; i < kP; ++i) determined_by_sigma[i] = report.parameters[i].determined;
+  for (int i = 0; i < kP; ++i) {
+    ParameterVerdict& v = report.parameters[i];
+    if (fixed[i] || !v.determined) continue;
+    for (int j = 0; j < kP; ++j) {
+      if (j == i || fixed[j] || determined_by_sigma[j]) continue;
+      const double c = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
+      if (std::isfinite(c) && std::abs(c) > options.max_correlation) {
+        v.determined = false;
+        v.most_correlated_with = j;
+        v.correlation = c;
+      }
+    }
+  }
+  for (int i = 0; i < kP; ++i) {
+    ParameterVerdict& v = report.parameters[i];
+    if (!fixed[i] && !v.determined) v.advice = AdviceFor(i, v);
+  }
+  return report;
+}
+}  // namespace boresight

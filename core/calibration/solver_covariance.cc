@@ -1,0 +1,184 @@
+#include "core/calibration/solver_covariance.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+
+namespace boresight::detail {
+
+Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d inv = svd.singularValues();
+  for (int k = 0; k < 3; ++k)
+    inv(k) = inv(k) > 1e-12 * svd.singularValues()(0) ? 1.0 / inv(k) : 0.0;
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+}
+
+CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
+                                             const CovarianceSettings& settings)
+    : n_(global_count),
+      settings_(settings),
+      h_ee_(Eigen::MatrixXd::Zero(global_count, global_count)),
+      h_ep_(group_count, Eigen::MatrixXd::Zero(global_count, 3)),
+      h_pp_(group_count, Eigen::Matrix3d::Zero()) {}
+
+void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vector3d& jp,
+                                     double r, double w, int g, int line, double time_s) {
+  const std::size_t m = global.index.size();
+  for (std::size_t a = 0; a < m; ++a) {
+    const int ia = global.index[a];
+    const double va = w * global.value[a];
+    for (std::size_t b = 0; b < m; ++b) h_ee_(ia, global.index[b]) += va * global.value[b];
+    h_ep_[g].row(ia) += va * jp.transpose();
+  }
+  h_pp_[g] += w * jp * jp.transpose();
+  weighted_sum2_ += w * r * r;
+  const long slot = static_cast<long>(std::floor(time_s / settings_.cluster_duration_s));
+  ClusterScore& c = clusters_[{g, line, slot}];
+  if (c.e.size() == 0) c.e = Eigen::VectorXd::Zero(n_);
+  c.group = g;
+  for (std::size_t a = 0; a < m; ++a) c.e(global.index[a]) += w * r * global.value[a];
+  c.p += w * r * jp;
+  if (settings_.jackknife) {
+    PlaneLineBlock& b = blocks_[{g, line}];
+    if (b.h_ee.size() == 0) {
+      b.h_ee = Eigen::MatrixXd::Zero(n_, n_);
+      b.h_ep = Eigen::MatrixXd::Zero(n_, 3);
+      b.b_e = Eigen::VectorXd::Zero(n_);
+    }
+    b.group = g;
+    for (std::size_t a = 0; a < m; ++a) {
+      const int ia = global.index[a];
+      const double va = w * global.value[a];
+      for (std::size_t k = 0; k < m; ++k) b.h_ee(ia, global.index[k]) += va * global.value[k];
+      b.h_ep.row(ia) += va * jp.transpose();
+      b.b_e(ia) += va * r;
+    }
+    b.h_pp += w * jp * jp.transpose();
+    b.b_p += w * r * jp;
+  }
+}
+
+void CovarianceAccumulator::AddInformation(int i, int j, double value) { h_ee_(i, j) += value; }
+
+CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bool>& fixed,
+                                                            double dof) const {
+  const int group_count = static_cast<int>(h_pp_.size());
+  Result out;
+  out.sigma0_m =
+      dof > 0 ? std::sqrt(weighted_sum2_ / dof) : std::numeric_limits<double>::quiet_NaN();
+  Eigen::MatrixXd schur = h_ee_;
+  std::vector<Eigen::Matrix3d> h_pp_inv(group_count);
+  for (int g = 0; g < group_count; ++g) {
+    h_pp_inv[g] = PseudoInverse3(h_pp_[g]);
+    schur -= h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose();
+  }
+  schur = 0.5 * (schur + schur.transpose()).eval();
+  for (int k = 0; k < n_; ++k) {
+    if (fixed[k]) {
+      schur.row(k).setZero();
+      schur.col(k).setZero();
+    }
+  }
+
+  // Inverse over the free parameters; directions without information get infinite variance.
+  std::vector<int> free;
+  for (int k = 0; k < n_; ++k) {
+    if (!fixed[k]) free.push_back(k);
+  }
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd schur_inv = Eigen::MatrixXd::Zero(n_, n_);
+  out.singular.assign(n_, false);
+  if (n > 0) {
+    Eigen::MatrixXd s(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) s(a, b) = schur(free[a], free[b]);
+    Eigen::VectorXd d(n);
+    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
+    Eigen::VectorXd inv(n);
+    for (int a = 0; a < n; ++a) {
+      if (eig.eigenvalues()(a) > 1e-10 && d(a) > 0) {
+        inv(a) = 1.0 / eig.eigenvalues()(a);
+      } else {
+        inv(a) = 0.0;
+        for (int b = 0; b < n; ++b) {
+          if (std::abs(eig.eigenvectors()(b, a)) > 0.1) out.singular[free[b]] = true;
+        }
+      }
+    }
+    for (int a = 0; a < n; ++a) {
+      if (d(a) == 0) out.singular[free[a]] = true;
+    }
+    const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
+                                  eig.eigenvectors().transpose() * d.asDiagonal();
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
+  }
+  const double sigma0_sq = std::isfinite(out.sigma0_m) ? out.sigma0_m * out.sigma0_m : 0.0;
+  const Eigen::MatrixXd formal = sigma0_sq * schur_inv;
+
+  // Cluster-robust (sandwich) covariance.
+  Eigen::MatrixXd sandwich = Eigen::MatrixXd::Zero(n_, n_);
+  for (const auto& [key, c] : clusters_) {
+    const Eigen::VectorXd u =
+        schur_inv * (c.e - h_ep_[c.group] * (h_pp_inv[c.group] * c.p));
+    sandwich += u * u.transpose();
+  }
+  const double cluster_count = static_cast<double>(clusters_.size());
+  if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
+
+  // Delete-one-(plane, line) jackknife: the step of the parameters when one line's points of
+  // one plane are left out (one Newton step from the solution with that plane re-fitted to
+  // the rest), Var = (C - 1) / C * sum (d - mean)(d - mean)^T over the C blocks. Unlike the
+  // sandwich it sees the error a plane's own fit hides when the plane is seen in few lines.
+  Eigen::MatrixXd jackknife = Eigen::MatrixXd::Zero(n_, n_);
+  if (settings_.jackknife &&
+      blocks_.size() >= static_cast<std::size_t>(settings_.jackknife_min_blocks)) {
+    std::vector<int> known;  // free and determined parameters
+    for (int k = 0; k < n_; ++k) {
+      if (!fixed[k] && !out.singular[k]) known.push_back(k);
+    }
+    const int m = static_cast<int>(known.size());
+    std::vector<Eigen::VectorXd> steps;
+    steps.reserve(blocks_.size());
+    for (const auto& [key, b] : blocks_) {
+      const int g = b.group;
+      const Eigen::MatrixXd ep = h_ep_[g] - b.h_ep;
+      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b.h_pp);
+      const Eigen::VectorXd rhs = b.b_e - ep * (pp_inv * b.b_p);
+      Eigen::MatrixXd s(m, m);
+      Eigen::VectorXd r(m);
+      // schur without the block: schur + h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T
+      const Eigen::MatrixXd back = h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b.h_ee -
+                                   ep * pp_inv * ep.transpose();
+      for (int a = 0; a < m; ++a) {
+        r(a) = rhs(known[a]);
+        for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]) + back(known[a], known[c]);
+      }
+      Eigen::VectorXd step = Eigen::VectorXd::Zero(n_);
+      if (m > 0) {
+        const Eigen::VectorXd x = s.ldlt().solve(r);
+        for (int a = 0; a < m; ++a) step(known[a]) = x(a);
+      }
+      steps.push_back(step);
+    }
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(n_);
+    for (const auto& d : steps) mean += d;
+    mean /= static_cast<double>(steps.size());
+    for (const auto& d : steps) jackknife += (d - mean) * (d - mean).transpose();
+    jackknife *= (static_cast<double>(steps.size()) - 1.0) / static_cast<double>(steps.size());
+  }
+  Eigen::VectorXd inflate = Eigen::VectorXd::Ones(n_);
+  for (int k = 0; k < n_; ++k) {
+    const double robust = std::max(sandwich(k, k), jackknife(k, k));
+    if (formal(k, k) > 0 && robust > formal(k, k)) inflate(k) = std::sqrt(robust / formal(k, k));
+  }
+  out.covariance = inflate.asDiagonal() * formal * inflate.asDiagonal();
+  out.schur = schur;
+  return out;
+}
+
+}  // namespace boresight::detail

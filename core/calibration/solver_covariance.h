@@ -1,0 +1,89 @@
+#pragma once
+// The uncertainty of the solver's global parameters (the extrinsics, the time offset and the
+// trajectory correction knots) with the planes marginalised, from the Jacobians at the
+// solution (internal to the calibration layer; see extrinsics_solver.h for the method):
+//   formal     sigma0^2 (Schur complement of the IRLS normal matrix)^-1
+//   sandwich   cluster-robust, one cluster per (plane group, line, cluster_duration_s slot)
+//   jackknife  delete-one-(plane group, line), one Newton step from the solution
+// Each parameter's variance is the largest of the three (the formal correlations kept).
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <map>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace boresight::detail {
+
+struct CovarianceSettings {
+  double cluster_duration_s = 2.0;
+  bool jackknife = true;
+  int jackknife_min_blocks = 20;
+};
+
+// Global parameters touched by one residual: their indices and Jacobian entries (reported
+// units: deg, m, s).
+struct SparseRow {
+  std::vector<int> index;
+  std::vector<double> value;
+  void Clear() {
+    index.clear();
+    value.clear();
+  }
+  void Push(int i, double v) {
+    index.push_back(i);
+    value.push_back(v);
+  }
+};
+
+class CovarianceAccumulator {
+ public:
+  CovarianceAccumulator(int global_count, int group_count, const CovarianceSettings& settings);
+
+  // One point's residual r (m) with robust weight w, its global row and its plane Jacobian in
+  // the plane's tangent space (two normal directions, offset).
+  void AddPoint(const SparseRow& global, const Eigen::Vector3d& plane, double r, double w,
+                int group, int line, double time_s);
+  // A prior's information on parameter pairs (reported units): h(i, j) += value.
+  void AddInformation(int i, int j, double value);
+
+  struct Result {
+    Eigen::MatrixXd schur;       // global normal matrix with the planes marginalised
+    Eigen::MatrixXd covariance;  // the reported one (largest of the three, per parameter)
+    std::vector<bool> singular;  // free parameters without information
+    double sigma0_m = 0.0;       // a-posteriori residual sigma
+  };
+  // `fixed`: per global parameter; `dof`: points minus unknowns.
+  Result Finish(const std::vector<bool>& fixed, double dof) const;
+
+ private:
+  struct ClusterScore {
+    int group = 0;
+    Eigen::VectorXd e;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  };
+  struct PlaneLineBlock {
+    int group = 0;
+    Eigen::MatrixXd h_ee;
+    Eigen::MatrixXd h_ep;
+    Eigen::Matrix3d h_pp = Eigen::Matrix3d::Zero();
+    Eigen::VectorXd b_e;
+    Eigen::Vector3d b_p = Eigen::Vector3d::Zero();
+  };
+
+  int n_;
+  CovarianceSettings settings_;
+  Eigen::MatrixXd h_ee_;
+  std::vector<Eigen::MatrixXd> h_ep_;  // per group, n x 3
+  std::vector<Eigen::Matrix3d> h_pp_;
+  std::map<std::tuple<int, int, long>, ClusterScore> clusters_;
+  std::map<std::pair<int, int>, PlaneLineBlock> blocks_;
+  double weighted_sum2_ = 0.0;
+};
+
+// Of a symmetric positive semi-definite 3x3 matrix; directions below 1e-12 of the largest
+// singular value count as empty.
+Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m);
+
+}  // namespace boresight::detail

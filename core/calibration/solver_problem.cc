@@ -1,0 +1,570 @@
+#include "core/calibration/solver_problem.h"
+
+#include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
+#include <ceres/sphere_manifold.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include "core/calibration/solver_covariance.h"
+#include "core/util/error.h"
+
+namespace boresight::detail {
+namespace {
+
+constexpr int kP = kSolverParameterCount;
+
+// R = Rz(yaw) Ry(pitch) Rx(roll), angles in radians, row-major 3x3 into r.
+template <typename T>
+void RotationFromRpy(const T* rpy, T* r) {
+  using std::cos;
+  using std::sin;
+  const T cr = cos(rpy[0]), sr = sin(rpy[0]);
+  const T cp = cos(rpy[1]), sp = sin(rpy[1]);
+  const T cy = cos(rpy[2]), sy = sin(rpy[2]);
+  r[0] = cy * cp;
+  r[1] = cy * sp * sr - sy * cr;
+  r[2] = cy * sp * cr + sy * sr;
+  r[3] = sy * cp;
+  r[4] = sy * sp * sr + cy * cr;
+  r[5] = sy * sp * cr - cy * sr;
+  r[6] = -sp;
+  r[7] = cp * sr;
+  r[8] = cp * cr;
+}
+
+// Residual n . (R_lb (I + dt [w]x) q + t + dt v) - d with q = R_bl p + lever and dt the time
+// offset correction minus the one the pose was taken at, rewritten as
+// (R_lb^T n) . (q + dt w x q) + n . t + dt n . v - d.
+
+struct PointToPlaneResidual {
+  PointToPlaneResidual(const SolverPoint& point)
+      : p(point.point_in_lidar_m),
+        r_lb(point.local_from_body_rotation),
+        t(point.local_from_body_translation_m),
+        v(point.velocity_local_mps),
+        w(point.angular_rate_body_radps),
+        posed_dt(point.posed_time_offset_s) {}
+
+  template <typename T>
+  bool operator()(const T* params, const T* plane, T* residual) const {
+    const T* normal = plane;
+    T r[9];
+    RotationFromRpy(params, r);
+    T q[3];
+    for (int i = 0; i < 3; ++i) {
+      q[i] = r[3 * i] * p.x() + r[3 * i + 1] * p.y() + r[3 * i + 2] * p.z() + params[3 + i];
+    }
+    const T dt = params[kTimeOffsetIndex] - T(posed_dt);
+    const T moved[3] = {q[0] + dt * (w.y() * q[2] - w.z() * q[1]),
+                        q[1] + dt * (w.z() * q[0] - w.x() * q[2]),
+                        q[2] + dt * (w.x() * q[1] - w.y() * q[0])};
+    T value = -plane[3];
+    for (int i = 0; i < 3; ++i) {
+      // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
+      const T m = r_lb(0, i) * normal[0] + r_lb(1, i) * normal[1] + r_lb(2, i) * normal[2];
+      value += m * moved[i] + normal[i] * (t(i) + dt * v(i));
+    }
+    residual[0] = value;
+    return true;
+  }
+
+  Eigen::Vector3d p;
+  Eigen::Matrix3d r_lb;
+  Eigen::Vector3d t;
+  Eigen::Vector3d v;
+  Eigen::Vector3d w;
+  double posed_dt;
+};
+
+// A prior value on one solver parameter (a lever-arm prior, the time offset's, or a weak
+// stabilizing prior on any parameter), in the solver's units.
+struct ParameterPriorResidual {
+  int component;  // 0 .. kP-1 (roll .. time offset)
+  double value;   // rad, m or s
+  double weight;  // point_sigma / prior_sigma, per solver unit
+  template <typename T>
+  bool operator()(const T* extrinsics, T* residual) const {
+    residual[0] = (extrinsics[component] - T(value)) * T(weight);
+    return true;
+  }
+};
+
+class CallbackAdapter : public ceres::IterationCallback {
+ public:
+  CallbackAdapter(const double* extrinsics, const SolverIterationCallback* callback,
+                  std::vector<SolverIteration>* log, bool* cancelled)
+      : extrinsics_(extrinsics), callback_(callback), log_(log), cancelled_(cancelled) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    SolverIteration it;
+    it.iteration = s.iteration;
+    it.cost = s.cost;
+    it.cost_change = s.cost_change;
+    it.gradient_norm = s.gradient_norm;
+    it.step_norm = s.step_norm;
+    it.step_successful = s.step_is_successful;
+    for (int i = 0; i < 6; ++i)
+      it.estimate[i] = IsAngle(i) ? extrinsics_[i] * kDegPerRad : extrinsics_[i];
+    it.time_offset_s = extrinsics_[kTimeOffsetIndex];
+    log_->push_back(it);
+    if (*callback_ && !(*callback_)(it)) {
+      *cancelled_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const double* extrinsics_;
+  const SolverIterationCallback* callback_;
+  std::vector<SolverIteration>* log_;
+  bool* cancelled_;
+};
+
+// Two unit vectors completing n to an orthonormal basis.
+
+void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
+  const Eigen::Vector3d a =
+      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  *b1 = n.cross(a).normalized();
+  *b2 = n.cross(*b1);
+}
+
+double RobustWeight(RobustLoss loss, double scale, double r) {
+  const double a = std::abs(r);
+  switch (loss) {
+    case RobustLoss::kNone:
+      return 1.0;
+    case RobustLoss::kHuber:
+      return a <= scale ? 1.0 : scale / a;
+    case RobustLoss::kCauchy:
+      return 1.0 / (1.0 + (r / scale) * (r / scale));
+  }
+  return 1.0;
+}
+
+
+// Point-to-plane residual with the trajectory correction at the point's time added to its
+// position: the point's knots k, k+1 and its fraction u between them.
+struct CorrectedPointToPlaneResidual {
+  CorrectedPointToPlaneResidual(const SolverPoint& point, double fraction)
+      : base(point), u(fraction) {}
+  template <typename T>
+  bool operator()(const T* params, const T* plane, const T* knot0, const T* knot1,
+                  T* residual) const {
+    base(params, plane, residual);
+    for (int i = 0; i < 3; ++i) {
+      residual[0] += plane[i] * ((1.0 - u) * knot0[i] + u * knot1[i]);
+    }
+    return true;
+  }
+  PointToPlaneResidual base;
+  double u;
+};
+
+// The first knot's prior: weight * c_0.
+struct KnotPriorResidual {
+  double weight;
+  template <typename T>
+  bool operator()(const T* knot, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * knot[i];
+    return true;
+  }
+};
+
+// The Gauss-Markov step between knots: weight * (c_k - phi c_k-1).
+struct KnotStepResidual {
+  double phi;
+  double weight;
+  template <typename T>
+  bool operator()(const T* previous, const T* knot, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * (knot[i] - T(phi) * previous[i]);
+    return true;
+  }
+};
+
+// The knots of the trajectory correction over the points' time span, and their prior.
+class TrajectoryKnots {
+ public:
+  struct Position {
+    int knot = 0;          // the point lies between knot and knot + 1
+    double fraction = 0.0;  // 0 at knot, 1 at knot + 1
+  };
+  TrajectoryKnots(const std::vector<SolverPoint>& points, const SolverOptions& options) {
+    if (!options.trajectory_correction || points.empty()) return;
+    double first = points.front().time_s, last = first;
+    for (const SolverPoint& p : points) {
+      first = std::min(first, p.time_s);
+      last = std::max(last, p.time_s);
+    }
+    if (!(last > first)) return;
+    const int intervals = std::max(
+        1, static_cast<int>(std::ceil((last - first) / options.trajectory_knot_spacing_s)));
+    first_ = first;
+    spacing_ = (last - first) / intervals;
+    for (int k = 0; k <= intervals; ++k) times_.push_back(first + k * spacing_);
+    phi_ = std::exp(-spacing_ / options.trajectory_correlation_time_s);
+    first_weight_ = options.point_sigma_m / options.trajectory_sigma_m;
+    step_weight_ =
+        options.point_sigma_m / (options.trajectory_sigma_m * std::sqrt(1.0 - phi_ * phi_));
+  }
+  int count() const { return static_cast<int>(times_.size()); }
+  const std::vector<double>& times() const { return times_; }
+  double phi() const { return phi_; }
+  double first_weight() const { return first_weight_; }
+  double step_weight() const { return step_weight_; }
+  Position PositionOf(double time_s) const {
+    Position p;
+    const double x = (time_s - first_) / spacing_;
+    p.knot = std::clamp(static_cast<int>(std::floor(x)), 0, count() - 2);
+    p.fraction = std::clamp(x - p.knot, 0.0, 1.0);
+    return p;
+  }
+
+ private:
+  std::vector<double> times_;
+  double first_ = 0.0;
+  double spacing_ = 1.0;
+  double phi_ = 0.0;
+  double first_weight_ = 0.0;
+  double step_weight_ = 0.0;
+};
+
+}  // namespace
+
+SolverResult SolveOnce(const std::vector<SolverPoint>& points,
+                       const std::vector<Eigen::Vector4d>& initial_planes,
+                       const Extrinsics& initial, double initial_time_offset_s,
+                       const SolverOptions& options, const SolverIterationCallback& callback) {
+  const int group_count = static_cast<int>(initial_planes.size());
+  Require(!points.empty(), "solver: no points on associated planes");
+  Require(group_count > 0, "solver: no plane groups");
+  for (const SolverPoint& p : points) {
+    Require(p.group >= 0 && p.group < group_count, "solver: point with a bad plane group index");
+  }
+
+  SolverResult result;
+  result.initial = initial;
+  result.initial_time_offset_s = initial_time_offset_s;
+  result.point_count = points.size();
+  result.group_count = group_count;
+  // The time offset is held when asked, or when no point moves with it (clouds without a
+  // trajectory, a hovering platform).
+  std::array<bool, kP> fixed = options.AllFixed();
+  bool any_motion = false;
+  for (const SolverPoint& p : points) {
+    if (p.velocity_local_mps.squaredNorm() > 0 || p.angular_rate_body_radps.squaredNorm() > 0) {
+      any_motion = true;
+      break;
+    }
+  }
+  if (!any_motion) fixed[kTimeOffsetIndex] = true;
+  result.time_offset_estimated = !fixed[kTimeOffsetIndex];
+
+  double extrinsics[kP];  // solver units: rad, m, s
+  for (int i = 0; i < 6; ++i) extrinsics[i] = IsAngle(i) ? DegToRad(initial[i]) : initial[i];
+  extrinsics[kTimeOffsetIndex] = initial_time_offset_s;
+  std::vector<Eigen::Vector4d> planes(group_count);  // normal (unit), offset
+  for (int g = 0; g < group_count; ++g) {
+    Require(initial_planes[g].head<3>().norm() > 0.5, "solver: initial plane without a normal");
+    planes[g].head<3>() = initial_planes[g].head<3>().normalized();
+    planes[g](3) = initial_planes[g](3) / initial_planes[g].head<3>().norm();
+  }
+
+  // The trajectory correction's knots (TrajectoryKnots), or none.
+  const TrajectoryKnots knots(points, options);
+  const int knot_count = knots.count();
+  std::vector<Eigen::Vector3d> knot_values(knot_count, Eigen::Vector3d::Zero());
+
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  std::vector<ceres::CostFunction*> cost_functions;
+  cost_functions.reserve(points.size());
+  std::vector<TrajectoryKnots::Position> positions(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const SolverPoint& p = points[i];
+    ceres::LossFunction* loss = nullptr;
+    const double s = options.loss_scale_m;
+    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(s);
+    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(s);
+    if (knot_count > 0) {
+      positions[i] = knots.PositionOf(p.time_s);
+      auto* cost = new ceres::AutoDiffCostFunction<CorrectedPointToPlaneResidual, 1, kP, 4, 3, 3>(
+          new CorrectedPointToPlaneResidual(p, positions[i].fraction));
+      cost_functions.push_back(cost);
+      problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
+                               knot_values[positions[i].knot].data(),
+                               knot_values[positions[i].knot + 1].data());
+    } else {
+      auto* cost = new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(
+          new PointToPlaneResidual(p));
+      cost_functions.push_back(cost);
+      problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
+    }
+  }
+  // The Gauss-Markov prior of the knots, in units of the point noise.
+  for (int k = 0; k < knot_count; ++k) {
+    if (k == 0) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
+                                   new KnotPriorResidual{knots.first_weight()}),
+                               nullptr, knot_values[0].data());
+    } else {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
+                                   new KnotStepResidual{knots.phi(), knots.step_weight()}),
+                               nullptr, knot_values[k - 1].data(), knot_values[k].data());
+    }
+  }
+  using PlaneManifold =
+      ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
+  for (int g = 0; g < group_count; ++g) {
+    problem.SetManifold(planes[g].data(), new PlaneManifold(ceres::SphereManifold<3>(),
+                                                            ceres::EuclideanManifold<1>()));
+  }
+  std::vector<ParameterPriorResidual> priors;
+  for (int i = 0; i < 3; ++i) {
+    const LeverArmPrior& prior = options.lever_arm_prior[i];
+    if (!prior.enabled || fixed[3 + i]) continue;
+    priors.push_back({3 + i, prior.value_m, options.point_sigma_m / prior.sigma_m});
+  }
+  const LeverArmPrior& time_prior = options.time_offset_prior;
+  if (time_prior.enabled && !fixed[kTimeOffsetIndex]) {
+    priors.push_back(
+        {kTimeOffsetIndex, time_prior.value_m, options.point_sigma_m / time_prior.sigma_m});
+  }
+  for (int i = 0; i < kP; ++i) {
+    // The time offset's stabilizing prior: its search range as 1 sigma, at the manifest's value.
+    const double sigma = IsAngle(i)  ? DegToRad(options.stabilizing_sigma_deg)
+                         : IsTime(i) ? options.time_offset_range_s
+                                     : options.stabilizing_sigma_m;
+    if (fixed[i] || sigma <= 0) continue;
+    if (i >= 3 && i < 6 && options.lever_arm_prior[i - 3].enabled) continue;
+    if (IsTime(i) && time_prior.enabled) continue;
+    const double center = IsTime(i)                         ? options.stabilizing_time_offset_s
+                          : !options.has_stabilizing_center ? extrinsics[i]
+                          : IsAngle(i) ? DegToRad(options.stabilizing_center[i])
+                                       : options.stabilizing_center[i];
+    priors.push_back({i, center, options.point_sigma_m / sigma});
+  }
+  for (const ParameterPriorResidual& prior : priors) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ParameterPriorResidual, 1, kP>(
+            new ParameterPriorResidual(prior)),
+        nullptr, extrinsics);
+  }
+  std::vector<int> fixed_indices;
+  for (int i = 0; i < kP; ++i) {
+    if (fixed[i]) fixed_indices.push_back(i);
+  }
+  if (fixed_indices.size() == static_cast<std::size_t>(kP)) {
+    problem.SetParameterBlockConstant(extrinsics);
+  } else if (!fixed_indices.empty()) {
+    problem.SetManifold(extrinsics, new ceres::SubsetManifold(kP, fixed_indices));
+  }
+
+  // Plain residuals before.
+  auto params_of = [&](std::size_t i, const double** params) {
+    params[0] = extrinsics;
+    params[1] = planes[points[i].group].data();
+    if (knot_count > 0) {
+      params[2] = knot_values[positions[i].knot].data();
+      params[3] = knot_values[positions[i].knot + 1].data();
+    }
+  };
+  auto residuals_now = [&]() {
+    std::vector<double> r(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double* params[4];
+      params_of(i, params);
+      cost_functions[i]->Evaluate(params, &r[i], nullptr);
+    }
+    return r;
+  };
+  result.residuals_before = ResidualStatistics::Of(residuals_now());
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  for (int g = 0; g < group_count; ++g) ordering->AddElementToGroup(planes[g].data(), 0);
+  ordering->AddElementToGroup(extrinsics, 1);
+  for (int k = 0; k < knot_count; ++k) ordering->AddElementToGroup(knot_values[k].data(), 1);
+  solver_options.linear_solver_ordering.reset(ordering);
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.gradient_tolerance = 1e-14;
+  solver_options.num_threads = options.num_threads;
+  solver_options.update_state_every_iteration = true;
+  solver_options.logging_type = ceres::SILENT;
+  bool cancelled = false;
+  CallbackAdapter adapter(extrinsics, &callback, &result.iterations, &cancelled);
+  solver_options.callbacks.push_back(&adapter);
+
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  result.cancelled = cancelled;
+  result.converged = summary.termination_type == ceres::CONVERGENCE && !cancelled;
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  for (int i = 0; i < 6; ++i)
+    result.estimate[i] = IsAngle(i) ? extrinsics[i] * kDegPerRad : extrinsics[i];
+  result.time_offset_s = extrinsics[kTimeOffsetIndex];
+  result.planes.resize(group_count);
+  for (int g = 0; g < group_count; ++g) result.planes[g] = planes[g];
+  result.message = summary.BriefReport();
+  if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) {
+    result.usable = false;
+    result.message = "solver failed: " + summary.message;
+    result.covariance.setConstant(std::numeric_limits<double>::infinity());
+    return result;
+  }
+  if (knot_count > 0) {
+    result.trajectory.knot_times_s = knots.times();
+    result.trajectory.knot_offsets_m = knot_values;
+  }
+  const std::vector<double> residuals = residuals_now();
+  result.residuals_after = ResidualStatistics::Of(residuals);
+
+
+  // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
+  // Global parameters: the kP solver parameters (deg, m, s), then 3 per knot (m). Plane
+  // tangent space: 2 normal directions + offset.
+  const int global_count = kP + 3 * knot_count;
+  CovarianceSettings settings;
+  settings.cluster_duration_s = options.cluster_duration_s;
+  settings.jackknife = options.jackknife;
+  settings.jackknife_min_blocks = options.jackknife_min_blocks;
+  CovarianceAccumulator accumulator(global_count, group_count, settings);
+  std::vector<Eigen::Vector3d> b1(group_count), b2(group_count);
+  for (int g = 0; g < group_count; ++g) TangentBasis(planes[g].head<3>(), &b1[g], &b2[g]);
+  SparseRow row;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const int g = points[i].group;
+    const double* params[4];
+    params_of(i, params);
+    double r;
+    double j_e[kP], j_plane[4], j_k0[3], j_k1[3];
+    double* jac[4] = {j_e, j_plane, j_k0, j_k1};
+    cost_functions[i]->Evaluate(params, &r, jac);
+    row.Clear();
+    for (int k = 0; k < kP; ++k) {
+      if (!fixed[k]) row.Push(k, j_e[k] * ToSolverUnits(k));
+    }
+    if (knot_count > 0) {
+      const int base = kP + 3 * positions[i].knot;
+      for (int a = 0; a < 3; ++a) row.Push(base + a, j_k0[a]);
+      for (int a = 0; a < 3; ++a) row.Push(base + 3 + a, j_k1[a]);
+    }
+    const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
+    const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
+    const double w = RobustWeight(options.loss, options.loss_scale_m, r);
+    accumulator.AddPoint(row, jp, r, w, g, points[i].line_id, points[i].time_s);
+  }
+  for (const ParameterPriorResidual& p : priors) {
+    // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).
+    const double unit = ToSolverUnits(p.component);  // the weight per deg for angles
+    accumulator.AddInformation(p.component, p.component, p.weight * p.weight * unit * unit);
+  }
+  for (int k = 0; k < knot_count; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      const int i = kP + 3 * k + a;
+      if (k == 0) {
+        accumulator.AddInformation(i, i, knots.first_weight() * knots.first_weight());
+        continue;
+      }
+      const int j = i - 3;  // the previous knot, same axis: w (c_k - phi c_k-1)
+      const double w2 = knots.step_weight() * knots.step_weight();
+      accumulator.AddInformation(i, i, w2);
+      accumulator.AddInformation(j, j, w2 * knots.phi() * knots.phi());
+      accumulator.AddInformation(i, j, -w2 * knots.phi());
+      accumulator.AddInformation(j, i, -w2 * knots.phi());
+    }
+  }
+  std::vector<bool> global_fixed(global_count, false);
+  int free_count = 0;
+  for (int k = 0; k < kP; ++k) {
+    global_fixed[k] = fixed[k];
+    free_count += fixed[k] ? 0 : 1;
+  }
+  const double dof = static_cast<double>(points.size()) - free_count - 3.0 * group_count;
+  const CovarianceAccumulator::Result cov = accumulator.Finish(global_fixed, dof);
+  result.sigma0_m = cov.sigma0_m;
+  const double sigma0_sq = std::isfinite(result.sigma0_m) ? result.sigma0_m * result.sigma0_m : 0.0;
+  result.covariance = cov.covariance.topLeftCorner<kP, kP>();
+  // The knots' uncertainty and the correction per line.
+  if (knot_count > 0) {
+    result.trajectory.knot_sigma_m.resize(knot_count);
+    for (int k = 0; k < knot_count; ++k) {
+      double s = 0.0;
+      for (int a = 0; a < 3; ++a) s = std::max(s, cov.covariance(kP + 3 * k + a, kP + 3 * k + a));
+      result.trajectory.knot_sigma_m[k] = std::sqrt(s);
+    }
+    std::map<int, std::pair<TrajectoryCorrection::Line, std::size_t>> lines;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const TrajectoryKnots::Position& at = positions[i];
+      const Eigen::Vector3d c = (1.0 - at.fraction) * knot_values[at.knot] +
+                                at.fraction * knot_values[at.knot + 1];
+      auto& [line, n] = lines[points[i].line_id];
+      line.line_id = points[i].line_id;
+      line.mean_m += c;
+      line.max_m = std::max(line.max_m, c.norm());
+      line.sigma_m = std::max({line.sigma_m, result.trajectory.knot_sigma_m[at.knot],
+                               result.trajectory.knot_sigma_m[at.knot + 1]});
+      ++n;
+    }
+    for (auto& [id, entry] : lines) {
+      entry.first.mean_m /= static_cast<double>(entry.second);
+      result.trajectory.lines.push_back(entry.first);
+    }
+  }
+  {
+    std::set<int> lines;
+    for (const SolverPoint& p : points) lines.insert(p.line_id);
+    const double n_lines = static_cast<double>(std::max<std::size_t>(1, lines.size()));
+    const double ins[3] = {options.ins_sigma_roll_pitch_deg, options.ins_sigma_roll_pitch_deg,
+                           options.ins_sigma_heading_deg};
+    for (int k = 0; k < 3; ++k) {
+      if (!fixed[k]) result.covariance(k, k) += ins[k] * ins[k] / n_lines;
+    }
+  }
+  for (int k = 0; k < kP; ++k) {
+    if (cov.singular[k]) {
+      result.covariance.row(k).setConstant(std::numeric_limits<double>::infinity());
+      result.covariance.col(k).setConstant(std::numeric_limits<double>::infinity());
+    }
+  }
+  result.correlation.setIdentity();
+  for (int a = 0; a < kP; ++a) {
+    for (int b = 0; b < kP; ++b) {
+      if (a == b || fixed[a] || fixed[b] || cov.singular[a] || cov.singular[b]) continue;
+      const double den = std::sqrt(result.covariance(a, a) * result.covariance(b, b));
+      result.correlation(a, b) = den > 0 ? result.covariance(a, b) / den : 0.0;
+    }
+  }
+  // The solver parameters' information with the knots marginalised as well.
+  ParameterMatrix normal = cov.schur.topLeftCorner<kP, kP>();
+  if (knot_count > 0) {
+    const Eigen::MatrixXd s_gc = cov.schur.topRightCorner(kP, 3 * knot_count);
+    const Eigen::MatrixXd s_cc = cov.schur.bottomRightCorner(3 * knot_count, 3 * knot_count);
+    normal -= s_gc * s_cc.ldlt().solve(s_gc.transpose());
+  }
+  result.observability =
+      AnalyzeObservability(normal / std::max(sigma0_sq, 1e-30), result.covariance, fixed, options);
+  result.usable = !cancelled && std::isfinite(result.sigma0_m);
+  for (int k = 0; k < 6; ++k) {
+    if (!std::isfinite(result.estimate[k])) result.usable = false;
+  }
+  if (!std::isfinite(result.time_offset_s)) result.usable = false;
+  if (cancelled)
+    result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
+  return result;
+}
+
+}  // namespace boresight::detail

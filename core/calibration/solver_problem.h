@@ -1,0 +1,25 @@
+#pragma once
+// One solve of the bundle adjustment (internal to the calibration layer): the Ceres problem of
+// the extrinsics, the time offset, the trajectory correction knots and the planes, solved from
+// the given start, then its covariance (solver_covariance.h) and observability. The outlier
+// passes around it are SolveExtrinsics' (extrinsics_solver.h).
+
+#include <vector>
+
+#include "core/calibration/extrinsics_solver.h"
+
+namespace boresight::detail {
+
+constexpr double kDegPerRad = 180.0 / kPi;
+inline bool IsAngle(int i) { return i < 3; }
+inline bool IsTime(int i) { return i == kTimeOffsetIndex; }
+// Solver units (rad, m, s) per reported unit (deg, m, s).
+inline double ToSolverUnits(int i) { return IsAngle(i) ? 1.0 / kDegPerRad : 1.0; }
+inline const char* UnitOf(int i) { return IsAngle(i) ? " deg" : IsTime(i) ? " s" : " m"; }
+
+SolverResult SolveOnce(const std::vector<SolverPoint>& points,
+                       const std::vector<Eigen::Vector4d>& initial_planes,
+                       const Extrinsics& initial, double initial_time_offset_s,
+                       const SolverOptions& options, const SolverIterationCallback& callback);
+
+}  // namespace boresight::detail
