@@ -177,6 +177,12 @@ void GeoreferenceSubset(const LineCloud& cloud, const std::vector<std::uint32_t>
 
 }  // namespace
 
+void HoldForFirstRound(SolverOptions* options) {
+  for (int i = 3; i < 6; ++i) options->fixed[i] = true;
+  options->fix_time_offset = true;
+  options->trajectory_correction = false;
+}
+
 std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineCloud>& clouds,
                                                       const Extrinsics& extrinsics,
                                                       const PlaneDetectionOptions& options,
@@ -543,11 +549,12 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
       solver_options.stabilizing_center = initial;
     }
     if (round == 0) {
-      // The first round's planes come from wide thresholds and extrinsics degrees off: it
-      // solves the six extrinsics alone (as far as they go), the later rounds add the time
-      // offset and the trajectory correction, whose centimetre effects need good planes.
-      solver_options.fix_time_offset = true;
-      solver_options.trajectory_correction = false;
+      // The first round's planes come from wide thresholds and angles degrees off (a degree
+      // moves a point 50 m away by almost a metre): it solves the angles alone; the later
+      // rounds add the lever arm, the time offset and the trajectory correction, whose
+      // centimetre effects need good planes (solving them here let lever arm z run to 1.7 m
+      // on `realistic`, seed 1, and the next round start from there).
+      HoldForFirstRound(&solver_options);
     }
     SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                         found.FlightLineMap());

@@ -197,6 +197,11 @@ struct RoundPlanes {
   // Per plane line_id, its flight line, as MakeSolverInput takes it (empty: identity).
   const std::vector<int>& FlightLineMap() const;
 };
+// What the controller's first round holds fixed whatever the options: the lever arm, the time
+// offset and the trajectory correction (its planes come from wide thresholds and angles
+// degrees off; the later rounds solve everything).
+void HoldForFirstRound(SolverOptions* options);
+
 RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
                               const PipelineOptions& options, int round = 0,
                               const ManualAssociations& manual = {},

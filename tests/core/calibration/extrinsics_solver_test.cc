@@ -278,3 +278,96 @@ TEST(ExtrinsicsSolver, BadInputThrows) {
 
 }  // namespace
 }  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// The points posed as a LiDAR clock `offset_s` late would pose them: each point's pose is the
+// one `offset_s` before its true time (straight, level lines at constant speed, so the pose
+// moves by -velocity * offset), and each point carries the body's velocity.
+void PoseWithClockOffset(const testing::SyntheticFlightSpec& spec, double offset_s,
+                         std::vector<SolverPoint>* points) {
+  for (SolverPoint& p : *points) {
+    const testing::LineSpec& line = spec.lines.at(static_cast<std::size_t>(p.line_id));
+    const Eigen::Vector3d velocity =
+        line.speed_mps *
+        Eigen::Vector3d(std::sin(DegToRad(line.heading_deg)), std::cos(DegToRad(line.heading_deg)), 0);
+    p.velocity_local_mps = velocity;
+    p.local_from_body_translation_m -= velocity * offset_s;
+  }
+}
+
+// Lines at two speeds: the time offset moves points by speed * offset, lever arm x by the
+// same on every line, so the two separate.
+TEST(ExtrinsicsSolverTimeOffset, RecoversALatencyFromLinesAtTwoSpeeds) {
+  auto spec = RichSpec(1);
+  spec.lines[2].speed_mps = 12.0;
+  spec.lines[3].speed_mps = 12.0;
+  auto [points, planes] = InputFor(spec, 40);
+  const double latency_s = 0.006;
+  PoseWithClockOffset(spec, latency_s, &points);
+  SolverOptions options;
+  const SolverResult result =
+      SolveExtrinsics(points, planes, Perturbed(spec.truth, 1.0, 0.05), options);
+  ASSERT_TRUE(result.usable) << result.BriefReport();
+  ASSERT_TRUE(result.time_offset_estimated);
+  const double sigma = result.Sigma()[kTimeOffsetIndex];
+  EXPECT_NEAR(result.time_offset_s, latency_s, 3.0 * sigma) << result.BriefReport();
+  EXPECT_NEAR(result.time_offset_s, latency_s, 0.0005) << result.BriefReport();
+  EXPECT_TRUE(result.observability.parameters[kTimeOffsetIndex].determined);
+  EXPECT_NEAR(result.estimate.x_m, spec.truth.x_m, 0.01) << result.BriefReport();
+}
+
+// Every line at one speed, nose first: the time offset and lever arm x move the points alike,
+// so the pair is reported not determined instead of a confident number.
+TEST(ExtrinsicsSolverTimeOffset, OneSpeedCannotSeparateItFromLeverArmX) {
+  const auto spec = RichSpec(1);
+  auto [points, planes] = InputFor(spec, 40);
+  PoseWithClockOffset(spec, 0.006, &points);
+  SolverOptions options;
+  const SolverResult result =
+      SolveExtrinsics(points, planes, Perturbed(spec.truth, 1.0, 0.05), options);
+  ASSERT_TRUE(result.usable) << result.BriefReport();
+  const ParameterVerdict& time = result.observability.parameters[kTimeOffsetIndex];
+  const ParameterVerdict& x = result.observability.parameters[3];
+  EXPECT_FALSE(time.determined) << result.BriefReport();
+  EXPECT_FALSE(x.determined) << result.BriefReport();
+  EXPECT_NE(time.advice.find("time offset"), std::string::npos);
+  EXPECT_GT(std::abs(result.correlation(kTimeOffsetIndex, 3)), 0.9);
+}
+
+// Fixed, or without any motion in the points, the time offset stays where it started.
+TEST(ExtrinsicsSolverTimeOffset, HeldWhenFixedOrWithoutMotion) {
+  const auto spec = RichSpec(1);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  const SolverResult still = SolveExtrinsics(points, planes, spec.truth, options, nullptr, 0.002);
+  EXPECT_FALSE(still.time_offset_estimated);
+  EXPECT_EQ(still.time_offset_s, 0.002);
+  PoseWithClockOffset(spec, 0.0, &points);
+  options.fix_time_offset = true;
+  const SolverResult fixed = SolveExtrinsics(points, planes, spec.truth, options, nullptr, 0.001);
+  EXPECT_FALSE(fixed.time_offset_estimated);
+  EXPECT_EQ(fixed.time_offset_s, 0.001);
+}
+
+TEST(ExtrinsicsSolverTimeOffset, BadOptionsAreRefusedWithTheirKey) {
+  SolverOptions options;
+  options.time_offset_prior.enabled = true;
+  options.time_offset_prior.sigma_m = 0.0;
+  EXPECT_THROW(options.Check(), Error);
+  options = SolverOptions();
+  options.trajectory_correlation_time_s = 0.0;
+  try {
+    options.Check();
+    ADD_FAILURE() << "a correlation time of 0 was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("trajectory_correlation_time_s"), std::string::npos);
+  }
+  options = SolverOptions();
+  options.time_offset_range_s = -1.0;
+  EXPECT_THROW(options.Check(), Error);
+}
+
+}  // namespace
+}  // namespace boresight

@@ -261,3 +261,38 @@ TEST(TrajectoryTest, LeewardVelocityConsistency) {
 
 }  // namespace
 }  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// North at 5 m/s, heading turning at 10 deg/s: the motion comes from the records' velocities
+// and rates when they have them, else from differences of the poses; both agree.
+TEST(TrajectoryMotionTest, VelocityAndRateFromRecordsOrFromPoses) {
+  std::vector<NavRecord> with, without;
+  for (int i = 0; i <= 400; ++i) {
+    const double t = 100.0 + i * 0.005;
+    NavRecord r = Record(t, 0.0, 0.0, 10.0 * (t - 100.0), 5.0 * (t - 100.0));
+    without.push_back(r);
+    r.velocity_ned_mps = Eigen::Vector3d(5.0, 0.0, 0.0);
+    r.angular_rate_body_radps = Eigen::Vector3d(0.0, 0.0, DegToRad(10.0));
+    with.push_back(r);
+  }
+  const Trajectory recorded(with, "with.out", LocalTangentFrame(kOrigin));
+  const Trajectory derived(without, "without.out", LocalTangentFrame(kOrigin));
+  EXPECT_TRUE(recorded.has_recorded_motion());
+  EXPECT_FALSE(derived.has_recorded_motion());
+  for (const Trajectory* t : {&recorded, &derived}) {
+    const Trajectory::Motion m = t->MotionAt(101.0);
+    // Local frame: east, north, up.
+    EXPECT_NEAR(m.velocity_local_mps.x(), 0.0, 1e-3);
+    EXPECT_NEAR(m.velocity_local_mps.y(), 5.0, 1e-3);
+    EXPECT_NEAR(m.velocity_local_mps.z(), 0.0, 1e-3);
+    // Body z is down: turning clockwise seen from above is +z.
+    EXPECT_NEAR(m.angular_rate_body_radps.z(), DegToRad(10.0), 1e-4);
+    EXPECT_NEAR(m.angular_rate_body_radps.head<2>().norm(), 0.0, 1e-4);
+  }
+  EXPECT_THROW(recorded.MotionAt(99.0), Error);
+}
+
+}  // namespace
+}  // namespace boresight

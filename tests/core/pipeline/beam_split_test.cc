@@ -228,8 +228,7 @@ TEST(BeamSplit, FirstRoundIsBitIdenticalToCopiedSubClouds) {
     SolverOptions solver = options.solver;
     solver.has_stabilizing_center = true;
     solver.stabilizing_center = start;
-    solver.fix_time_offset = true;  // as the controller's first round
-    solver.trajectory_correction = false;
+    HoldForFirstRound(&solver);  // as the controller's first round
     const SolverResult expected =
         SolveExtrinsics(expected_input.points, expected_input.initial_planes, start, solver);
     const CalibrationResult result = RunCalibrationOnClouds(clouds, start, options);
