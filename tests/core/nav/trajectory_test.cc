@@ -283,9 +283,10 @@ TEST(TrajectoryMotionTest, VelocityAndRateFromRecordsOrFromPoses) {
   EXPECT_FALSE(derived.has_recorded_motion());
   for (const Trajectory* t : {&recorded, &derived}) {
     const Trajectory::Motion m = t->MotionAt(101.0);
-    // Local frame: east, north, up.
+    // Local frame: east, north, up (Record() places the north offset on a 6370 km sphere,
+    // 0.1 % from the ellipsoid's meridian radius here).
     EXPECT_NEAR(m.velocity_local_mps.x(), 0.0, 1e-3);
-    EXPECT_NEAR(m.velocity_local_mps.y(), 5.0, 1e-3);
+    EXPECT_NEAR(m.velocity_local_mps.y(), 5.0, 1e-2);
     EXPECT_NEAR(m.velocity_local_mps.z(), 0.0, 1e-3);
     // Body z is down: turning clockwise seen from above is +z.
     EXPECT_NEAR(m.angular_rate_body_radps.z(), DegToRad(10.0), 1e-4);
