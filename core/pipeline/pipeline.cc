@@ -30,6 +30,9 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// The previous round's largest angle change up to which the turns' points join, deg.
+constexpr double kTurnPointsMaxAngleChangeDeg = 0.05;
+
 // Time offset change below which the rounds have converged (with the angle and lever limits).
 constexpr double kOuterToleranceTimeS = 2e-5;
 
@@ -558,10 +561,14 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     }
     SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                         found.FlightLineMap());
-    // From the second round on, the turns' points on the planes join (SamplingOptions).
+    // The turns' points on the planes join once the angles have settled (SamplingOptions):
+    // a tenth of a degree still moves a point 50 m away by 9 cm, so the turns would be matched
+    // to the planes wrongly.
+    const bool angles_settled =
+        round > 0 && result.history.back().max_angle_change_deg <= kTurnPointsMaxAngleChangeDeg;
     const std::size_t turn_points =
-        round == 0 ? 0
-                   : AddTurnPoints(turn_clouds, current, options.sampling,
+        !angles_settled ? 0
+                        : AddTurnPoints(turn_clouds, current, options.sampling,
                                    options.sampling.turn_max_distance_m > 0
                                        ? options.sampling.turn_max_distance_m
                                        : options.planes.distance_threshold_m,
@@ -618,9 +625,14 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     result.solve = std::move(solve);
     last = std::move(found);
     last.detections.clear();  // the planes are kept in last.planes
-    if (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&
-                         outer.max_lever_change_m < options.outer_tolerance_m &&
-                         outer.time_offset_change_s < kOuterToleranceTimeS)) {
+    // A round without the turns' points, when there are some, is not the last one.
+    const bool turns_pending = options.sampling.turn_points && !turn_clouds.empty() &&
+                               turn_points == 0 &&
+                               round + 1 < options.max_outer_iterations;
+    if (!turns_pending &&
+        (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&
+                          outer.max_lever_change_m < options.outer_tolerance_m &&
+                          outer.time_offset_change_s < kOuterToleranceTimeS))) {
       break;
     }
   }
