@@ -30,8 +30,9 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-// The previous round's largest angle change up to which the turns' points join, deg.
-constexpr double kTurnPointsMaxAngleChangeDeg = 0.05;
+// The previous round's largest angle change up to which the time offset, the trajectory
+// correction and the turns' points join, deg.
+constexpr double kSettledMaxAngleChangeDeg = 0.05;
 
 // Time offset change below which the rounds have converged (with the angle and lever limits).
 constexpr double kOuterToleranceTimeS = 2e-5;
@@ -546,7 +547,17 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
       observer->OnSolverIteration(round, it);
       return !observer->IsCancelRequested();
     };
+    // The time offset, the trajectory correction and the turns' points join once the angles
+    // have settled: a tenth of a degree still moves a point 50 m away by 9 cm, which the time
+    // offset would absorb (it ran to 0.9 s on `realistic` seed 1) and which would match the
+    // turns' points to the planes wrongly.
+    const bool angles_settled =
+        round > 0 && result.history.back().max_angle_change_deg <= kSettledMaxAngleChangeDeg;
     SolverOptions solver_options = options.solver;
+    if (!angles_settled) {
+      solver_options.fix_time_offset = true;
+      solver_options.trajectory_correction = false;
+    }
     if (!solver_options.has_stabilizing_center) {
       solver_options.has_stabilizing_center = true;
       solver_options.stabilizing_center = initial;
@@ -561,11 +572,6 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     }
     SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                         found.FlightLineMap());
-    // The turns' points on the planes join once the angles have settled (SamplingOptions):
-    // a tenth of a degree still moves a point 50 m away by 9 cm, so the turns would be matched
-    // to the planes wrongly.
-    const bool angles_settled =
-        round > 0 && result.history.back().max_angle_change_deg <= kTurnPointsMaxAngleChangeDeg;
     const std::size_t turn_points =
         !angles_settled ? 0
                         : AddTurnPoints(turn_clouds, current, options.sampling,
@@ -625,9 +631,13 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     result.solve = std::move(solve);
     last = std::move(found);
     last.detections.clear();  // the planes are kept in last.planes
-    // A round without the turns' points, when there are some, is not the last one.
-    const bool turns_pending = options.sampling.turn_points && !turn_clouds.empty() &&
-                               turn_points == 0 &&
+    // A round that held back the time offset or the turns' points, when there are some, is
+    // not the last one.
+    const bool time_estimable = !options.solver.fix_time_offset && !clouds.empty() &&
+                                clouds.front().trajectory != nullptr;
+    const bool turns_pending = !angles_settled &&
+                               ((options.sampling.turn_points && !turn_clouds.empty()) ||
+                                time_estimable) &&
                                round + 1 < options.max_outer_iterations;
     if (!turns_pending &&
         (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&

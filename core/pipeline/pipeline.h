@@ -47,7 +47,8 @@ struct SamplingOptions {
   // planes found in the lines (within turn_max_distance_m of a group's plane, inside its
   // points' bounding box + 0.2 m; 0: planes.distance_threshold_m), up to max_points_per_plane
   // per (plane group, turn), join the solve once a round moved no angle by more than 0.05 deg
-  // (the planes are then where the turns' points are). Banking and turning,
+  // (as the time offset does: the planes are then where the turns' points are). Banking and
+  // turning,
   // they carry most of what separates the time offset and lever arm z from x.
   bool turn_points = true;
   double turn_max_duration_s = 30.0;  // s
