@@ -84,8 +84,6 @@ void SolverOptions::Check() const {
           "solver.time_offset_range_s must be > 0");
   Require(max_sigma_time_offset_s > 0 && std::isfinite(max_sigma_time_offset_s),
           "solver.max_sigma_time_offset_s must be > 0");
-  Require(std::isfinite(stabilizing_time_offset_s),
-          "solver.stabilizing_time_offset_s must be finite");
   Require(trajectory_sigma_m > 0 && std::isfinite(trajectory_sigma_m),
           "solver.trajectory_sigma_m must be > 0 (the INS position accuracy, m)");
   Require(trajectory_correlation_time_s > 0 && std::isfinite(trajectory_correlation_time_s),

@@ -121,7 +121,6 @@ struct SolverOptions {
   // the flight's initial extrinsics so that outer rounds do not move it.
   bool has_stabilizing_center = false;
   Extrinsics stabilizing_center;
-  double stabilizing_time_offset_s = 0.0;  // the time offset's stabilizing centre, s (range as sigma)
   // INS attitude accuracy. Its error is common to all points of a line, so it does not average
   // away with points: sigma_angle^2 += ins_sigma^2 / lines (roll, pitch: roll/pitch sigma;
   // yaw: heading sigma). 0 = off.

@@ -347,7 +347,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     if (fixed[i] || sigma <= 0) continue;
     if (i >= 3 && i < 6 && options.lever_arm_prior[i - 3].enabled) continue;
     if (IsTime(i) && time_prior.enabled) continue;
-    const double center = IsTime(i)                         ? options.stabilizing_time_offset_s
+    const double center = IsTime(i)                         ? 0.0  // the manifest's offset
                           : !options.has_stabilizing_center ? extrinsics[i]
                           : IsAngle(i) ? DegToRad(options.stabilizing_center[i])
                                        : options.stabilizing_center[i];

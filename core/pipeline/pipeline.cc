@@ -14,11 +14,33 @@
 #include <unordered_set>
 
 #include "core/lidar/velodyne_packet.h"
+#include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
 #include "core/util/version.h"
 
 namespace boresight {
+
+namespace detail {
+
+const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id) {
+  for (const LineCloud& c : clouds) {
+    if (c.line.id == line_id) return c;
+  }
+  throw Error("no cloud for flight line " + std::to_string(line_id));
+}
+
+std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPlane>& planes) {
+  std::map<PlaneRef, const DetectedPlane*> index;
+  for (const DetectedPlane& p : planes) index[{p.line_id, p.plane_index}] = &p;
+  return index;
+}
+
+}  // namespace detail
+
 namespace {
+
+using detail::CloudOfLine;
+using detail::PlaneIndex;
 
 class Stopwatch {
  public:
@@ -55,19 +77,6 @@ std::string GrossTimeOffsetMessage(double correction_s, double range_s) {
          "to the measured offset. ";
   }
   return s.str();
-}
-
-const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id) {
-  for (const LineCloud& c : clouds) {
-    if (c.line.id == line_id) return c;
-  }
-  throw Error("no cloud for flight line " + std::to_string(line_id));
-}
-
-std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPlane>& planes) {
-  std::map<PlaneRef, const DetectedPlane*> index;
-  for (const DetectedPlane& p : planes) index[{p.line_id, p.plane_index}] = &p;
-  return index;
 }
 
 // Separations between flight lines; `flight_line_of` maps plane line ids to the flight lines
@@ -229,163 +238,6 @@ std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& de
 
 namespace {
 
-// One point of `cloud` for the solver, with the body's motion at its time when the cloud has
-// a trajectory.
-SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group, int line) {
-  SolverPoint sp;
-  sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
-  sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
-  sp.local_from_body_translation_m = p.local_from_body_translation_m;
-  sp.group = group;
-  sp.line_id = line;
-  sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
-  if (cloud.trajectory != nullptr) {
-    const double t = std::clamp(cloud.PoseTimeOf(p), cloud.trajectory->start_time(),
-                                cloud.trajectory->end_time());
-    const Trajectory::Motion motion = cloud.trajectory->MotionAt(t);
-    sp.velocity_local_mps = motion.velocity_local_mps;
-    sp.angular_rate_body_radps = motion.angular_rate_body_radps;
-    sp.posed_time_offset_s = cloud.time_offset_correction_s;
-  }
-  return sp;
-}
-
-}  // namespace
-
-std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
-                          const SamplingOptions& options, double max_distance_m,
-                          SolverInput* input) {
-  options.Check();
-  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
-  constexpr double kBoxMarginM = 0.2;
-  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  const std::size_t groups = input->initial_planes.size();
-  std::vector<Eigen::AlignedBox3d> box(groups);
-  for (const SolverPoint& p : input->points) {
-    box[static_cast<std::size_t>(p.group)].extend(
-        p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m) +
-        p.local_from_body_translation_m);
-  }
-  for (Eigen::AlignedBox3d& b : box) {
-    if (b.isEmpty()) continue;
-    b.min().array() -= kBoxMarginM;
-    b.max().array() += kBoxMarginM;
-  }
-  std::size_t added = 0;
-  std::vector<std::vector<std::uint32_t>> on_plane(groups);
-  for (const LineCloud& turn : turns) {
-    for (auto& v : on_plane) v.clear();
-    for (std::size_t i = 0; i < turn.points.size(); ++i) {
-      const Eigen::Vector3d x = GeoreferencePoint(turn.points[i], body_from_lidar);
-      int best = -1;
-      double best_distance = max_distance_m;
-      for (std::size_t g = 0; g < groups; ++g) {
-        if (!box[g].contains(x)) continue;
-        const Eigen::Vector4d& plane = input->initial_planes[g];
-        const double d = std::abs(plane.head<3>().dot(x) - plane(3));
-        if (d < best_distance) {
-          best_distance = d;
-          best = static_cast<int>(g);
-        }
-      }
-      if (best >= 0) on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
-    }
-    for (std::size_t g = 0; g < groups; ++g) {
-      const std::vector<std::uint32_t>& chosen = on_plane[g];
-      const std::size_t limit = options.max_points_per_plane > 0
-                                    ? static_cast<std::size_t>(options.max_points_per_plane)
-                                    : chosen.size();
-      const double step = chosen.size() > limit ? static_cast<double>(chosen.size()) / limit : 1.0;
-      for (double k = 0; static_cast<std::size_t>(k) < chosen.size(); k += step) {
-        const PosedPoint& p = turn.points[chosen[static_cast<std::size_t>(k)]];
-        input->points.push_back(ToSolverPoint(turn, p, static_cast<int>(g), turn.line.id));
-        ++added;
-      }
-    }
-  }
-  return added;
-}
-
-SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
-                            const std::vector<DetectedPlane>& planes,
-                            const AssociationResult& association, const Extrinsics& extrinsics,
-                            const SamplingOptions& options,
-                            const std::vector<int>& flight_line_of) {
-  options.Check();
-  auto flight_line = [&](int id) {
-    if (flight_line_of.empty()) return id;
-    if (id < 0 || id >= static_cast<int>(flight_line_of.size())) {
-      throw Error("plane of line " + std::to_string(id) + " has no flight line");
-    }
-    return flight_line_of[static_cast<std::size_t>(id)];
-  };
-  SolverInput input;
-  const auto index = PlaneIndex(planes);
-  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  for (const PlaneGroup& g : association.groups) {
-    const int group = static_cast<int>(input.initial_planes.size());
-    std::vector<Eigen::Vector3d> x;
-    for (const PlaneRef& r : g.members) {
-      auto it = index.find(r);
-      if (it == index.end()) throw Error("association names a plane that was not detected");
-      const DetectedPlane& plane = *it->second;
-      const int line = flight_line(r.line_id);
-      const LineCloud& cloud = CloudOfLine(clouds, line);
-      std::vector<std::uint32_t> chosen;
-      if (options.min_point_spacing_m > 0) {
-        std::unordered_set<std::uint64_t> occupied;
-        const double inv = 1.0 / options.min_point_spacing_m;
-        for (std::uint32_t i : plane.point_indices) {
-          const Eigen::Vector3d p =
-              GeoreferencePoint(cloud.points[i], body_from_lidar) - plane.centroid_in_local_m;
-          auto axis = [&](double v) {
-            return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
-                                              (1 << 20)) &
-                   0x1FFFFF;
-          };
-          if (occupied.insert(axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42).second)
-            chosen.push_back(i);
-        }
-      } else {
-        chosen = plane.point_indices;
-      }
-      const std::size_t limit = options.max_points_per_plane > 0
-                                    ? static_cast<std::size_t>(options.max_points_per_plane)
-                                    : chosen.size();
-      const double step = chosen.size() > limit ? static_cast<double>(chosen.size()) / limit : 1.0;
-      for (double k = 0; static_cast<std::size_t>(k) < chosen.size(); k += step) {
-        const PosedPoint& p = cloud.points[chosen[static_cast<std::size_t>(k)]];
-        input.points.push_back(ToSolverPoint(cloud, p, group, line));
-        x.push_back(GeoreferencePoint(p, body_from_lidar));
-      }
-    }
-    std::vector<std::uint32_t> all(x.size());
-    for (std::size_t k = 0; k < x.size(); ++k) all[k] = static_cast<std::uint32_t>(k);
-    DetectedPlane fit;
-    FitPlane(x, all, &fit);
-    input.initial_planes.push_back(Eigen::Vector4d(fit.normal_in_local.x(), fit.normal_in_local.y(),
-                                                   fit.normal_in_local.z(), fit.offset_m));
-  }
-  return input;
-}
-
-SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
-                              const std::vector<DetectedPlane>& planes,
-                              const AssociationResult& association, const Extrinsics& initial,
-                              const SamplingOptions& sampling, const SolverOptions& options,
-                              const SolverIterationCallback& callback,
-                              const std::vector<int>& flight_line_of) {
-  if (association.groups.empty()) {
-    throw Error("no plane was seen in two or more flight lines: nothing to calibrate on");
-  }
-  const SolverInput input =
-      MakeSolverInput(clouds, planes, association, initial, sampling, flight_line_of);
-  const double posed = clouds.empty() ? 0.0 : clouds.front().time_offset_correction_s;
-  return SolveExtrinsics(input.points, input.initial_planes, initial, options, callback, posed);
-}
-
-namespace {
-
 // One round's planes, for DetectRoundPlanes and the controller alike. `split_allowed`: the run
 // has no manual decisions (they name planes of whole lines). With `previous` (a later round of
 // a run with manual decisions), `*manual` names the previous round's planes and is first
@@ -474,9 +326,8 @@ std::string CalibrationResult::BriefReport() const {
     s << "  INS position correction per line (mean e/n/u, largest, 1 sigma; mm):";
     s.precision(0);
     for (const TrajectoryCorrection::Line& l : solve.trajectory.lines) {
-      s << "\n    line " << l.line_id << ": " << l.mean_m.x() * 1000 << " / "
-        << l.mean_m.y() * 1000 << " / " << l.mean_m.z() * 1000 << ", " << l.max_m * 1000
-        << ", " << l.sigma_m * 1000;
+      s << "\n    line " << l.line_id << ": " << l.mean_m.x() * 1000 << " / " << l.mean_m.y() * 1000
+        << " / " << l.mean_m.z() * 1000 << ", " << l.max_m * 1000 << ", " << l.sigma_m * 1000;
     }
     s << "\n";
   }
@@ -484,8 +335,8 @@ std::string CalibrationResult::BriefReport() const {
   return s.str();
 }
 
-CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
-                                         const Extrinsics& initial, const PipelineOptions& options,
+CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Extrinsics& initial,
+                                         const PipelineOptions& options,
                                          const ManualAssociations& manual,
                                          CalibrationObserver* observer,
                                          std::vector<LineCloud> turn_clouds) {
@@ -572,13 +423,13 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     }
     SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                         found.FlightLineMap());
-    const std::size_t turn_points =
-        !angles_settled ? 0
-                        : AddTurnPoints(turn_clouds, current, options.sampling,
-                                   options.sampling.turn_max_distance_m > 0
-                                       ? options.sampling.turn_max_distance_m
-                                       : options.planes.distance_threshold_m,
-                                   &input);
+    const std::size_t turn_points = !angles_settled
+                                        ? 0
+                                        : AddTurnPoints(turn_clouds, current, options.sampling,
+                                                        options.sampling.turn_max_distance_m > 0
+                                                            ? options.sampling.turn_max_distance_m
+                                                            : options.planes.distance_threshold_m,
+                                                        &input);
     SolverResult solve = SolveExtrinsics(input.points, input.initial_planes, current,
                                          solver_options, callback, current_dt);
     solve_s += solve_watch.Seconds();
@@ -633,12 +484,12 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
     last.detections.clear();  // the planes are kept in last.planes
     // A round that held back the time offset or the turns' points, when there are some, is
     // not the last one.
-    const bool time_estimable = !options.solver.fix_time_offset && !clouds.empty() &&
-                                clouds.front().trajectory != nullptr;
-    const bool turns_pending = !angles_settled &&
-                               ((options.sampling.turn_points && !turn_clouds.empty()) ||
-                                time_estimable) &&
-                               round + 1 < options.max_outer_iterations;
+    const bool time_estimable =
+        !options.solver.fix_time_offset && !clouds.empty() && clouds.front().trajectory != nullptr;
+    const bool turns_pending =
+        !angles_settled &&
+        ((options.sampling.turn_points && !turn_clouds.empty()) || time_estimable) &&
+        round + 1 < options.max_outer_iterations;
     if (!turns_pending &&
         (within_sigma || (outer.max_angle_change_deg < options.outer_tolerance_deg &&
                           outer.max_lever_change_m < options.outer_tolerance_m &&

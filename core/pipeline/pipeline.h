@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -115,17 +116,18 @@ PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text,
 // Lines of the flight's trajectory, with the LiDAR points inside each counted.
 SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions& options);
 
+// Gives every cloud `trajectory` (the source of its poses, shared) and the manifest's time
+// offset, so that the time offset can be estimated and the points re-posed.
+void AttachTrajectory(const std::shared_ptr<const Trajectory>& trajectory,
+                      double lidar_time_offset_s, std::vector<LineCloud>* clouds);
 // The posed, voxel-thinned cloud of each line (voxel grid laid out with the manifest's
-// initial extrinsics), each holding the flight's trajectory (AttachTrajectory). Lines without
-// points get an empty cloud.
-// Gives every cloud one shared copy of `trajectory` (the source of its poses) and the
-// manifest's time offset, so that the time offset can be estimated and the points re-posed.
-void AttachTrajectory(const Trajectory& trajectory, double lidar_time_offset_s,
-                      std::vector<LineCloud>* clouds);
-// Also builds turn clouds: pass TurnsBetween(...) as `lines`.
+// initial extrinsics; turn clouds with TurnsBetween(...) as `lines`), each holding the
+// flight's trajectory (AttachTrajectory: `trajectory`, or a copy of the flight's when null).
+// Lines without points get an empty cloud.
 std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<FlightLine>& lines,
                                        const LineCloudOptions& options,
-                                       ProgressSink* progress = nullptr);
+                                       ProgressSink* progress = nullptr,
+                                       std::shared_ptr<const Trajectory> trajectory = nullptr);
 
 // Georeferences every line with `extrinsics` and detects its planes, several lines at a time
 // (`progress` is then called from several threads).
@@ -243,14 +245,14 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
 // --- the controller ------------------------------------------------------------------------
 struct OuterIteration {
   int index = 0;
-  Extrinsics estimate;  // after this round's solve
+  Extrinsics estimate;               // after this round's solve
   double lidar_time_offset_s = 0.0;  // after this round's solve (manifest's + correction), s
-  double cost = 0.0;    // final cost of this round's solve, m^2
+  double cost = 0.0;                 // final cost of this round's solve, m^2
   int solver_iterations = 0;
   std::size_t planes_detected = 0;
   std::size_t groups = 0;
   std::size_t points_used = 0;
-  std::size_t turn_points_used = 0;  // of points_used, from the turns
+  std::size_t turn_points_used = 0;   // of points_used, from the turns
   ResidualStatistics residuals;       // point-to-plane, after this round's solve
   double max_angle_change_deg = 0.0;  // vs the previous round
   double max_lever_change_m = 0.0;
@@ -367,8 +369,8 @@ bool ResetPeakRss();
 // at the latest estimate (RePoseLineCloud); move them in when they are not needed afterwards.
 // `turn_clouds`: the clouds of the turns between the lines (TurnsBetween), for
 // SamplingOptions::turn_points.
-CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds,
-                                         const Extrinsics& initial, const PipelineOptions& options,
+CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Extrinsics& initial,
+                                         const PipelineOptions& options,
                                          const ManualAssociations& manual = {},
                                          CalibrationObserver* observer = nullptr,
                                          std::vector<LineCloud> turn_clouds = {});

@@ -180,18 +180,18 @@ SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions
   return result;
 }
 
-void AttachTrajectory(const Trajectory& trajectory, double lidar_time_offset_s,
-                      std::vector<LineCloud>* clouds) {
-  const auto shared = std::make_shared<const Trajectory>(trajectory);
+void AttachTrajectory(const std::shared_ptr<const Trajectory>& trajectory,
+                      double lidar_time_offset_s, std::vector<LineCloud>* clouds) {
   for (LineCloud& c : *clouds) {
-    c.trajectory = shared;
+    c.trajectory = trajectory;
     c.lidar_time_offset_s = lidar_time_offset_s;
     c.time_offset_correction_s = 0.0;
   }
 }
 
 std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<FlightLine>& lines,
-                                       const LineCloudOptions& options, ProgressSink* progress) {
+                                       const LineCloudOptions& options, ProgressSink* progress,
+                                       std::shared_ptr<const Trajectory> trajectory) {
   options.Check();
   std::vector<LineCloud> clouds;
   const Rigid3d initial = flight.manifest.initial_body_from_lidar.ToBodyFromLidar();
@@ -207,7 +207,8 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
     clouds.push_back(BuildLineCloud(lines[l], base + range.begin, base + range.end, pose, initial,
                                     options, progress));
   }
-  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds);
+  if (trajectory == nullptr) trajectory = std::make_shared<const Trajectory>(flight.trajectory);
+  AttachTrajectory(trajectory, flight.manifest.lidar_time_offset_s, &clouds);
   return clouds;
 }
 
@@ -235,11 +236,12 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
         memory.Start("build line clouds");
         const auto t1 = Clock::now();
         FlightClouds clouds;
-        clouds.lines = BuildLineClouds(flight, lines, options.line_cloud, &memory);
+        const auto trajectory = std::make_shared<const Trajectory>(flight.trajectory);
+        clouds.lines = BuildLineClouds(flight, lines, options.line_cloud, &memory, trajectory);
         if (options.sampling.turn_points) {
           clouds.turns =
               BuildLineClouds(flight, TurnsBetween(lines, options.sampling.turn_max_duration_s),
-                              options.line_cloud, &memory);
+                              options.line_cloud, &memory, trajectory);
         }
         timings.push_back({"build line clouds", SecondsSince(t1)});
         return clouds;
@@ -320,8 +322,9 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
     clouds.lines.push_back(std::move(all_clouds[i]));
   }
   all_clouds.clear();
-  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds.lines);
-  AttachTrajectory(flight.trajectory, flight.manifest.lidar_time_offset_s, &clouds.turns);
+  const auto trajectory = std::make_shared<const Trajectory>(flight.trajectory);
+  AttachTrajectory(trajectory, flight.manifest.lidar_time_offset_s, &clouds.lines);
+  AttachTrajectory(trajectory, flight.manifest.lidar_time_offset_s, &clouds.turns);
   timings.push_back({"build line clouds", SecondsSince(t0)});
   memory.OnLines(lines);
   return CalibrateLines(

@@ -2,7 +2,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <functional>
 #include <sstream>
 
 #include "core/pipeline/pipeline.h"
@@ -56,6 +55,38 @@ Field DoubleField(const std::string& key, T PipelineOptions::*section, double T:
       key, [=](const PipelineOptions& o) { return FormatDouble(o.*section.*member); },
       [=](PipelineOptions& o, const std::string& v) { o.*section.*member = ParseDouble(key, v); }};
 }
+template <typename T>
+Field BoolField(const std::string& key, T PipelineOptions::*section, bool T::*member) {
+  return {
+      key,
+      [=](const PipelineOptions& o) { return std::string(o.*section.*member ? "true" : "false"); },
+      [=](PipelineOptions& o, const std::string& v) { o.*section.*member = ParseBool(key, v); }};
+}
+
+// "<base>.enabled", "<base>.value_<unit>", "<base>.sigma_<unit>" of the prior `prior_of`
+// picks (a generic lambda, called on const and non-const options).
+template <typename PriorOf>
+void AddPriorFields(const std::string& base, const std::string& unit, PriorOf prior_of,
+                    std::vector<Field>* f) {
+  const PriorOf& get = prior_of;
+  const std::string enabled = base + ".enabled", value = base + ".value_" + unit,
+                    sigma = base + ".sigma_" + unit;
+  f->push_back(
+      {enabled,
+       [get](const PipelineOptions& o) { return std::string(get(o).enabled ? "true" : "false"); },
+       [prior_of, enabled](PipelineOptions& o, const std::string& v) {
+         prior_of(o).enabled = ParseBool(enabled, v);
+       }});
+  f->push_back({value, [get](const PipelineOptions& o) { return FormatDouble(get(o).value_m); },
+                [prior_of, value](PipelineOptions& o, const std::string& v) {
+                  prior_of(o).value_m = ParseDouble(value, v);
+                }});
+  f->push_back({sigma, [get](const PipelineOptions& o) { return FormatDouble(get(o).sigma_m); },
+                [prior_of, sigma](PipelineOptions& o, const std::string& v) {
+                  prior_of(o).sigma_m = ParseDouble(sigma, v);
+                }});
+}
+
 template <typename T, typename I>
 Field IntField(const std::string& key, T PipelineOptions::*section, I T::*member) {
   return {key, [=](const PipelineOptions& o) { return std::to_string(o.*section.*member); },
@@ -122,11 +153,7 @@ const std::vector<Field>& Fields() {
                          &SamplingOptions::max_points_per_plane));
     f.push_back(DoubleField("sampling.min_point_spacing_m", &P::sampling,
                             &SamplingOptions::min_point_spacing_m));
-    f.push_back({"sampling.turn_points",
-                 [](const P& o) { return std::string(o.sampling.turn_points ? "true" : "false"); },
-                 [](P& o, const std::string& v) {
-                   o.sampling.turn_points = ParseBool("sampling.turn_points", v);
-                 }});
+    f.push_back(BoolField("sampling.turn_points", &P::sampling, &SamplingOptions::turn_points));
     f.push_back(DoubleField("sampling.turn_max_duration_s", &P::sampling,
                             &SamplingOptions::turn_max_duration_s));
     f.push_back(DoubleField("sampling.turn_max_distance_m", &P::sampling,
@@ -141,62 +168,22 @@ const std::vector<Field>& Fields() {
            [i, key](P& o, const std::string& v) { o.solver.fixed[i] = ParseBool(key, v); }});
     }
     for (int i = 0; i < 3; ++i) {
-      const std::string base = std::string("solver.prior.") + Extrinsics::ParameterName(3 + i);
-      f.push_back({base + ".enabled",
-                   [i](const P& o) {
-                     return std::string(o.solver.lever_arm_prior[i].enabled ? "true" : "false");
-                   },
-                   [i, base](P& o, const std::string& v) {
-                     o.solver.lever_arm_prior[i].enabled = ParseBool(base + ".enabled", v);
-                   }});
-      f.push_back({base + ".value_m",
-                   [i](const P& o) { return FormatDouble(o.solver.lever_arm_prior[i].value_m); },
-                   [i, base](P& o, const std::string& v) {
-                     o.solver.lever_arm_prior[i].value_m = ParseDouble(base + ".value_m", v);
-                   }});
-      f.push_back({base + ".sigma_m",
-                   [i](const P& o) { return FormatDouble(o.solver.lever_arm_prior[i].sigma_m); },
-                   [i, base](P& o, const std::string& v) {
-                     o.solver.lever_arm_prior[i].sigma_m = ParseDouble(base + ".sigma_m", v);
-                   }});
+      AddPriorFields(
+          std::string("solver.prior.") + Extrinsics::ParameterName(3 + i),
+          "m", [i](auto& o) -> auto& { return o.solver.lever_arm_prior[i]; }, &f);
     }
-    f.push_back({"solver.fixed.time_offset_s",
-                 [](const P& o) { return std::string(o.solver.fix_time_offset ? "true" : "false"); },
-                 [](P& o, const std::string& v) {
-                   o.solver.fix_time_offset = ParseBool("solver.fixed.time_offset_s", v);
-                 }});
-    f.push_back({"solver.prior.time_offset_s.enabled",
-                 [](const P& o) {
-                   return std::string(o.solver.time_offset_prior.enabled ? "true" : "false");
-                 },
-                 [](P& o, const std::string& v) {
-                   o.solver.time_offset_prior.enabled =
-                       ParseBool("solver.prior.time_offset_s.enabled", v);
-                 }});
+    f.push_back(
+        BoolField("solver.fixed.time_offset_s", &P::solver, &SolverOptions::fix_time_offset));
     // The prior's value is a correction to the manifest's time.lidar_time_offset_s, s.
-    f.push_back({"solver.prior.time_offset_s.value_s",
-                 [](const P& o) { return FormatDouble(o.solver.time_offset_prior.value_m); },
-                 [](P& o, const std::string& v) {
-                   o.solver.time_offset_prior.value_m =
-                       ParseDouble("solver.prior.time_offset_s.value_s", v);
-                 }});
-    f.push_back({"solver.prior.time_offset_s.sigma_s",
-                 [](const P& o) { return FormatDouble(o.solver.time_offset_prior.sigma_m); },
-                 [](P& o, const std::string& v) {
-                   o.solver.time_offset_prior.sigma_m =
-                       ParseDouble("solver.prior.time_offset_s.sigma_s", v);
-                 }});
+    AddPriorFields(
+        "solver.prior.time_offset_s", "s",
+        [](auto& o) -> auto& { return o.solver.time_offset_prior; }, &f);
     f.push_back(
         DoubleField("solver.time_offset_range_s", &P::solver, &SolverOptions::time_offset_range_s));
     f.push_back(DoubleField("solver.max_sigma_time_offset_s", &P::solver,
                             &SolverOptions::max_sigma_time_offset_s));
-    f.push_back({"solver.trajectory_correction",
-                 [](const P& o) {
-                   return std::string(o.solver.trajectory_correction ? "true" : "false");
-                 },
-                 [](P& o, const std::string& v) {
-                   o.solver.trajectory_correction = ParseBool("solver.trajectory_correction", v);
-                 }});
+    f.push_back(BoolField("solver.trajectory_correction", &P::solver,
+                          &SolverOptions::trajectory_correction));
     f.push_back(
         DoubleField("solver.trajectory_sigma_m", &P::solver, &SolverOptions::trajectory_sigma_m));
     f.push_back(DoubleField("solver.trajectory_correlation_time_s", &P::solver,
@@ -211,11 +198,7 @@ const std::vector<Field>& Fields() {
     f.push_back(IntField("solver.num_threads", &P::solver, &SolverOptions::num_threads));
     f.push_back(
         DoubleField("solver.cluster_duration_s", &P::solver, &SolverOptions::cluster_duration_s));
-    f.push_back({"solver.jackknife",
-                 [](const P& o) { return std::string(o.solver.jackknife ? "true" : "false"); },
-                 [](P& o, const std::string& v) {
-                   o.solver.jackknife = ParseBool("solver.jackknife", v);
-                 }});
+    f.push_back(BoolField("solver.jackknife", &P::solver, &SolverOptions::jackknife));
     f.push_back(
         IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
     f.push_back(

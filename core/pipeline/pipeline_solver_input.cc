@@ -1,0 +1,176 @@
+// The solver's input from the associated planes: their points (and the turns' on them) with
+// poses and motion, and the initial plane parameters.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_set>
+
+#include "core/pipeline/pipeline_internal.h"
+#include "core/util/error.h"
+
+namespace boresight {
+
+using detail::CloudOfLine;
+using detail::PlaneIndex;
+
+namespace {
+
+// At most `max_points` (0 = all) of `indices`, evenly spread.
+std::vector<std::uint32_t> EvenlySpread(const std::vector<std::uint32_t>& indices, int max_points) {
+  const std::size_t limit = max_points > 0 ? static_cast<std::size_t>(max_points) : indices.size();
+  const double step = indices.size() > limit ? static_cast<double>(indices.size()) / limit : 1.0;
+  std::vector<std::uint32_t> out;
+  for (double k = 0; static_cast<std::size_t>(k) < indices.size(); k += step) {
+    out.push_back(indices[static_cast<std::size_t>(k)]);
+  }
+  return out;
+}
+
+// One point of `cloud` for the solver, with the body's motion at its time when the cloud has
+// a trajectory.
+SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group, int line) {
+  SolverPoint sp;
+  sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
+  sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
+  sp.local_from_body_translation_m = p.local_from_body_translation_m;
+  sp.group = group;
+  sp.line_id = line;
+  sp.time_s = cloud.line.begin_time_gps_sow + p.time_since_line_start_s;
+  if (cloud.trajectory != nullptr) {
+    const double t = std::clamp(cloud.PoseTimeOf(p), cloud.trajectory->start_time(),
+                                cloud.trajectory->end_time());
+    const Trajectory::Motion motion = cloud.trajectory->MotionAt(t);
+    sp.velocity_local_mps = motion.velocity_local_mps;
+    sp.angular_rate_body_radps = motion.angular_rate_body_radps;
+    sp.posed_time_offset_s = cloud.time_offset_correction_s;
+  }
+  return sp;
+}
+
+}  // namespace
+
+std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                          const SamplingOptions& options, double max_distance_m,
+                          SolverInput* input) {
+  options.Check();
+  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
+  constexpr double kBoxMarginM = 0.2;
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  const std::size_t groups = input->initial_planes.size();
+  std::vector<Eigen::AlignedBox3d> box(groups);
+  for (const SolverPoint& p : input->points) {
+    box[static_cast<std::size_t>(p.group)].extend(p.local_from_body_rotation *
+                                                      (body_from_lidar * p.point_in_lidar_m) +
+                                                  p.local_from_body_translation_m);
+  }
+  for (Eigen::AlignedBox3d& b : box) {
+    if (b.isEmpty()) continue;
+    b.min().array() -= kBoxMarginM;
+    b.max().array() += kBoxMarginM;
+  }
+  std::size_t added = 0;
+  std::vector<std::vector<std::uint32_t>> on_plane(groups);
+  for (const LineCloud& turn : turns) {
+    for (auto& v : on_plane) v.clear();
+    for (std::size_t i = 0; i < turn.points.size(); ++i) {
+      const Eigen::Vector3d x = GeoreferencePoint(turn.points[i], body_from_lidar);
+      int best = -1;
+      double best_distance = max_distance_m;
+      for (std::size_t g = 0; g < groups; ++g) {
+        if (!box[g].contains(x)) continue;
+        const Eigen::Vector4d& plane = input->initial_planes[g];
+        const double d = std::abs(plane.head<3>().dot(x) - plane(3));
+        if (d < best_distance) {
+          best_distance = d;
+          best = static_cast<int>(g);
+        }
+      }
+      if (best >= 0)
+        on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+    }
+    for (std::size_t g = 0; g < groups; ++g) {
+      for (std::uint32_t i : EvenlySpread(on_plane[g], options.max_points_per_plane)) {
+        input->points.push_back(
+            ToSolverPoint(turn, turn.points[i], static_cast<int>(g), turn.line.id));
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
+SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
+                            const std::vector<DetectedPlane>& planes,
+                            const AssociationResult& association, const Extrinsics& extrinsics,
+                            const SamplingOptions& options,
+                            const std::vector<int>& flight_line_of) {
+  options.Check();
+  auto flight_line = [&](int id) {
+    if (flight_line_of.empty()) return id;
+    if (id < 0 || id >= static_cast<int>(flight_line_of.size())) {
+      throw Error("plane of line " + std::to_string(id) + " has no flight line");
+    }
+    return flight_line_of[static_cast<std::size_t>(id)];
+  };
+  SolverInput input;
+  const auto index = PlaneIndex(planes);
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  for (const PlaneGroup& g : association.groups) {
+    const int group = static_cast<int>(input.initial_planes.size());
+    std::vector<Eigen::Vector3d> x;
+    for (const PlaneRef& r : g.members) {
+      auto it = index.find(r);
+      if (it == index.end()) throw Error("association names a plane that was not detected");
+      const DetectedPlane& plane = *it->second;
+      const int line = flight_line(r.line_id);
+      const LineCloud& cloud = CloudOfLine(clouds, line);
+      std::vector<std::uint32_t> chosen;
+      if (options.min_point_spacing_m > 0) {
+        std::unordered_set<std::uint64_t> occupied;
+        const double inv = 1.0 / options.min_point_spacing_m;
+        for (std::uint32_t i : plane.point_indices) {
+          const Eigen::Vector3d p =
+              GeoreferencePoint(cloud.points[i], body_from_lidar) - plane.centroid_in_local_m;
+          auto axis = [&](double v) {
+            return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
+                                              (1 << 20)) &
+                   0x1FFFFF;
+          };
+          if (occupied.insert(axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42).second)
+            chosen.push_back(i);
+        }
+      } else {
+        chosen = plane.point_indices;
+      }
+      for (std::uint32_t i : EvenlySpread(chosen, options.max_points_per_plane)) {
+        const PosedPoint& p = cloud.points[i];
+        input.points.push_back(ToSolverPoint(cloud, p, group, line));
+        x.push_back(GeoreferencePoint(p, body_from_lidar));
+      }
+    }
+    std::vector<std::uint32_t> all(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) all[k] = static_cast<std::uint32_t>(k);
+    DetectedPlane fit;
+    FitPlane(x, all, &fit);
+    input.initial_planes.push_back(Eigen::Vector4d(fit.normal_in_local.x(), fit.normal_in_local.y(),
+                                                   fit.normal_in_local.z(), fit.offset_m));
+  }
+  return input;
+}
+
+SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
+                              const std::vector<DetectedPlane>& planes,
+                              const AssociationResult& association, const Extrinsics& initial,
+                              const SamplingOptions& sampling, const SolverOptions& options,
+                              const SolverIterationCallback& callback,
+                              const std::vector<int>& flight_line_of) {
+  if (association.groups.empty()) {
+    throw Error("no plane was seen in two or more flight lines: nothing to calibrate on");
+  }
+  const SolverInput input =
+      MakeSolverInput(clouds, planes, association, initial, sampling, flight_line_of);
+  const double posed = clouds.empty() ? 0.0 : clouds.front().time_offset_correction_s;
+  return SolveExtrinsics(input.points, input.initial_planes, initial, options, callback, posed);
+}
+
+}  // namespace boresight
