@@ -2,13 +2,13 @@
 // Joint least squares of the extrinsics, the LiDAR time offset and the associated planes (a
 // small bundle adjustment):
 //   minimise  sum_i rho( (n_g . p_local_i - d_g)^2 )  [+ priors]
-//   p_local_i = local_from_body(t_i + dt) * (body_from_lidar(roll, pitch, yaw, x, y, z) * p_lidar_i)
+//   p_local_i = local_from_body(t_i + dt) * (body_from_lidar(roll..z) * p_lidar_i)
 // with local_from_body(t_i + dt) to first order in dt from the point's pose and the body's
 // motion at t_i (velocity, angular rate): dt = time_offset - the offset the point was posed at.
 // Unknowns: the six extrinsics (deg, m), the time offset correction (s; any of the seven can
 // be held fixed) and, per plane group g, a unit normal n_g (ceres::SphereManifold<3>) and an
-// offset d_g. Ceres Levenberg-Marquardt
-// with the plane blocks eliminated by the Schur complement. Then up to three more solves, each
+// offset d_g. Ceres Levenberg-Marquardt with the plane blocks eliminated by the Schur
+// complement. Then up to three more solves, each
 // from the last one's result, leave out points far from their plane (outlier_rejection_sigma):
 // pieces of another surface in a group, edges; the reported iterations run on across them.
 //
@@ -21,13 +21,14 @@
 // allowed as far as the prior allows, and the extrinsics' covariance includes what the
 // correction leaves uncertain (the knots are marginalised like the planes).
 //
-// Uncertainty (the covariance options of SolverOptions): the normal matrix of the extrinsics with the planes
-// marginalised (Schur complement) gives the formal covariance, scaled by the a-posteriori
-// residual variance. Points of one plane in one line are not independent (INS errors move
-// them together), and a plane seen in few lines absorbs part of its lines' errors, so each
-// parameter's variance is the largest of the formal one, a cluster-robust (sandwich) one with
-// one cluster per (plane group, line) and per line segment of `cluster_duration_s`, and a
-// delete-one-(plane group, line) jackknife (`jackknife`, with enough blocks).
+// Uncertainty (solver_covariance.h; the covariance options of SolverOptions): the normal
+// matrix of the extrinsics with the planes marginalised (Schur complement) gives the formal
+// covariance, scaled by the a-posteriori residual variance. Points of one plane in one line are not
+// independent (INS errors move them together), and a plane seen in few lines absorbs part of its
+// lines' errors, so each parameter's variance is the largest of the formal one, a cluster-robust
+// (sandwich) one with one cluster per (plane group, line) and per line segment of
+// `cluster_duration_s`, and a delete-one-(plane group, line) jackknife (`jackknife`, with enough
+// blocks).
 
 #include <Eigen/Core>
 #include <array>
@@ -62,9 +63,9 @@ struct SolverPoint {
   Eigen::Vector3d velocity_local_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d angular_rate_body_radps = Eigen::Vector3d::Zero();
   double posed_time_offset_s = 0.0;  // time offset correction the pose above was taken at, s
-  int group = 0;        // plane group index, 0 .. group_count-1
-  int line_id = 0;      // flight line
-  double time_s = 0.0;  // time within the flight (any origin), s; for clustering
+  int group = 0;                     // plane group index, 0 .. group_count-1
+  int line_id = 0;                   // flight line
+  double time_s = 0.0;               // time within the flight (any origin), s; for clustering
 };
 
 // A prior value +- sigma on one lever-arm component.
@@ -85,21 +86,21 @@ struct SolverOptions {
   // estimate is a gross timing error, not a latency (the pipeline stops with an error).
   bool fix_time_offset = false;
   LeverArmPrior time_offset_prior;
-  double time_offset_range_s = 0.05;     // s
+  double time_offset_range_s = 0.05;       // s
   double max_sigma_time_offset_s = 0.002;  // larger 1 sigma: "not determined", s
   // The trajectory correction (see the top of this file). Sigma and correlation time: a
   // post-processed GNSS/INS (a few centimetres, wandering over a minute). Off by default: on
   // the `realistic` simulation it let the lever arm wander by metres (see the README status).
   bool trajectory_correction = false;
-  double trajectory_sigma_m = 0.03;               // per axis, 1 sigma, m
-  double trajectory_correlation_time_s = 60.0;    // s
-  double trajectory_knot_spacing_s = 10.0;        // s
-  int max_iterations = 50;             // Levenberg-Marquardt iterations
-  double function_tolerance = 1e-10;   // relative cost change to stop
-  double parameter_tolerance = 1e-10;  // relative step to stop
-  int num_threads = 1;                 // Ceres threads (1 keeps results bit-identical)
-  double cluster_duration_s = 2.0;     // covariance clusters split a line this often, s
-  bool jackknife = true;               // covariance also from leaving out one line of a plane
+  double trajectory_sigma_m = 0.03;             // per axis, 1 sigma, m
+  double trajectory_correlation_time_s = 60.0;  // s
+  double trajectory_knot_spacing_s = 10.0;      // s
+  int max_iterations = 50;                      // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-10;            // relative cost change to stop
+  double parameter_tolerance = 1e-10;           // relative step to stop
+  int num_threads = 1;                          // Ceres threads (1 keeps results bit-identical)
+  double cluster_duration_s = 2.0;              // covariance clusters split a line this often, s
+  bool jackknife = true;  // covariance also from leaving out one line of a plane
   // ... when there are at least this many (plane group, line) blocks: with fewer (the thesis
   // flight has 3 planes in 2 lines) leaving one out removes a large share of the data and the
   // jackknife is far too cautious.
@@ -140,7 +141,7 @@ struct SolverIteration {
   double gradient_norm = 0.0;
   double step_norm = 0.0;
   bool step_successful = false;
-  Extrinsics estimate;  // the parameters after this iteration
+  Extrinsics estimate;         // the parameters after this iteration
   double time_offset_s = 0.0;  // the time offset correction after this iteration, s
 };
 
@@ -175,14 +176,14 @@ struct ResidualStatistics {
 // The estimated INS position correction c(t) (local frame, m): at its knots, and its summary
 // over each flight line.
 struct TrajectoryCorrection {
-  std::vector<double> knot_times_s;           // the points' time base (SolverPoint::time_s)
+  std::vector<double> knot_times_s;             // the points' time base (SolverPoint::time_s)
   std::vector<Eigen::Vector3d> knot_offsets_m;  // c at each knot, m
-  std::vector<double> knot_sigma_m;           // largest per-axis 1 sigma at each knot, m
+  std::vector<double> knot_sigma_m;             // largest per-axis 1 sigma at each knot, m
   struct Line {
     int line_id = 0;
     Eigen::Vector3d mean_m = Eigen::Vector3d::Zero();  // mean of c over the line's points, m
-    double max_m = 0.0;    // largest |c| at the line's points, m
-    double sigma_m = 0.0;  // largest knot 1 sigma within the line, m
+    double max_m = 0.0;                                // largest |c| at the line's points, m
+    double sigma_m = 0.0;                              // largest knot 1 sigma within the line, m
   };
   std::vector<Line> lines;
   bool empty() const { return knot_times_s.empty(); }
@@ -195,9 +196,9 @@ struct SolverResult {
   std::string message;  // Ceres' brief report, or why it is not usable
   Extrinsics initial;
   Extrinsics estimate;
-  double initial_time_offset_s = 0.0;  // time offset correction, s
-  double time_offset_s = 0.0;          // estimated correction, s
-  bool time_offset_estimated = false;  // free, and some point moves with it
+  double initial_time_offset_s = 0.0;   // time offset correction, s
+  double time_offset_s = 0.0;           // estimated correction, s
+  bool time_offset_estimated = false;   // free, and some point moves with it
   std::vector<Eigen::Vector4d> planes;  // per group: normal (x, y, z), offset
   TrajectoryCorrection trajectory;      // empty when off
   std::vector<SolverIteration> iterations;
