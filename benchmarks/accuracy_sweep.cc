@@ -252,7 +252,8 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
     offset_ratio = sigma > 0.0 ? std::abs(offset_error_s) / sigma : INFINITY;
     if (!held && std::isfinite(offset_ratio))
       max_error_over_sigma = std::max(max_error_over_sigma, offset_ratio);
-    if (!held && !verdict.determined) undetermined += (undetermined.empty() ? "" : " ") + std::string("time_offset_s");
+    if (!held && !verdict.determined)
+      undetermined += (undetermined.empty() ? "" : " ") + std::string("time_offset_s");
     md << "| time_offset_ms | " << Fixed(truth_offset_s * 1000.0, 3) << " | "
        << Fixed(result.initial_lidar_time_offset_s * 1000.0, 3) << " | "
        << Fixed(result.lidar_time_offset_s * 1000.0, 3) << " | "
@@ -282,10 +283,9 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   std::ostringstream row;
   row << "| " << scenario << " | " << seed << " | " << (result.usable ? "yes" : "no") << " | "
       << Fixed(rotation_error_deg, 4) << " | " << Fixed(max_angle_error_deg, 4) << " | "
-      << Fixed(max_lever_error_m * 100.0, 2) << " | " << Fixed(offset_error_s * 1000.0, 3)
-      << " | " << Fixed(max_error_over_sigma, 2) << " | "
-      << (undetermined.empty() ? "-" : undetermined) << " | " << Fixed(total_s, 1) << " | "
-      << Fixed(rss_after_calibrate, 0) << " |";
+      << Fixed(max_lever_error_m * 100.0, 2) << " | " << Fixed(offset_error_s * 1000.0, 3) << " | "
+      << Fixed(max_error_over_sigma, 2) << " | " << (undetermined.empty() ? "-" : undetermined)
+      << " | " << Fixed(total_s, 1) << " | " << Fixed(rss_after_calibrate, 0) << " |";
   return {md.str(), row.str()};
 }
 
@@ -349,9 +349,10 @@ RunReport FinishJob(const Job& job, int status) {
     const std::string why = WIFSIGNALED(status)
                                 ? "killed by signal " + std::to_string(WTERMSIG(status))
                                 : "exited with code " + std::to_string(WEXITSTATUS(status));
-    return {"### " + job.scenario + ", seed " + std::to_string(job.seed) + "\n\ncrashed: " + why +
-                "\n\n",
-            "| " + job.scenario + " | " + std::to_string(job.seed) + " | crashed | | | | | | | | |"};
+    return {
+        "### " + job.scenario + ", seed " + std::to_string(job.seed) + "\n\ncrashed: " + why +
+            "\n\n",
+        "| " + job.scenario + " | " + std::to_string(job.seed) + " | crashed | | | | | | | | |"};
   }
   return {payload.substr(newline + 1), payload.substr(0, newline)};
 }

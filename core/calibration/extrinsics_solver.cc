@@ -138,8 +138,8 @@ std::string SolverResult::BriefReport() const {
   for (int i = 0; i < kP; ++i) {
     s.precision(IsAngle(i) ? 5 : IsTime(i) ? 6 : 4);
     s << "  " << SolverParameterName(i) << " = " << (IsTime(i) ? time_offset_s : estimate[i])
-      << " +- " << sigma[i]
-      << (observability.parameters[i].determined ? "" : "  (not determined)") << "\n";
+      << " +- " << sigma[i] << (observability.parameters[i].determined ? "" : "  (not determined)")
+      << "\n";
   }
   if (!message.empty()) s << "  " << message << "\n";
   return s.str();
@@ -184,8 +184,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     const Rigid3d body_from_lidar = result.estimate.ToBodyFromLidar();
     std::vector<double> abs_r(points.size());
     for (std::size_t i = 0; i < points.size(); ++i)
-      abs_r[i] = std::abs(PointToPlaneDistance(points[i], body_from_lidar,
-                                               result.planes[points[i].group], result.time_offset_s));
+      abs_r[i] = std::abs(PointToPlaneDistance(
+          points[i], body_from_lidar, result.planes[points[i].group], result.time_offset_s));
     std::vector<double> sorted = abs_r;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double limit =
@@ -210,8 +210,8 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
       shifted.iteration += offset;
       return callback(shifted);
     };
-    SolverResult next = detail::SolveOnce(kept, result.planes, result.estimate, result.time_offset_s,
-                                  again, renumbered);
+    SolverResult next = detail::SolveOnce(kept, result.planes, result.estimate,
+                                          result.time_offset_s, again, renumbered);
     for (SolverIteration& it : next.iterations) {
       it.iteration += offset;
       iterations.push_back(it);

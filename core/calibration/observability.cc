@@ -1,9 +1,8 @@
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <vector>
-
-#include <Eigen/Eigenvalues>
 
 #include "core/calibration/extrinsics_solver.h"
 #include "core/calibration/solver_problem.h"
@@ -68,7 +67,6 @@ std::string AdviceFor(int i, const ParameterVerdict& v) {
   s << ".";
   return s.str();
 }
-
 
 }  // namespace
 

@@ -24,8 +24,8 @@ CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
       h_ep_(group_count, Eigen::MatrixXd::Zero(global_count, 3)),
       h_pp_(group_count, Eigen::Matrix3d::Zero()) {}
 
-void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vector3d& jp,
-                                     double r, double w, int g, int line, double time_s) {
+void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vector3d& jp, double r,
+                                     double w, int g, int line, double time_s) {
   const std::size_t m = global.index.size();
   for (std::size_t a = 0; a < m; ++a) {
     const int ia = global.index[a];
@@ -123,8 +123,7 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   // Cluster-robust (sandwich) covariance.
   Eigen::MatrixXd sandwich = Eigen::MatrixXd::Zero(n_, n_);
   for (const auto& [key, c] : clusters_) {
-    const Eigen::VectorXd u =
-        schur_inv * (c.e - h_ep_[c.group] * (h_pp_inv[c.group] * c.p));
+    const Eigen::VectorXd u = schur_inv * (c.e - h_ep_[c.group] * (h_pp_inv[c.group] * c.p));
     sandwich += u * u.transpose();
   }
   const double cluster_count = static_cast<double>(clusters_.size());
@@ -152,8 +151,8 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
       Eigen::MatrixXd s(m, m);
       Eigen::VectorXd r(m);
       // schur without the block: schur + h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T
-      const Eigen::MatrixXd back = h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b.h_ee -
-                                   ep * pp_inv * ep.transpose();
+      const Eigen::MatrixXd back =
+          h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b.h_ee - ep * pp_inv * ep.transpose();
       for (int a = 0; a < m; ++a) {
         r(a) = rhs(known[a]);
         for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]) + back(known[a], known[c]);

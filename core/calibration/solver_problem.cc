@@ -150,7 +150,6 @@ double RobustWeight(RobustLoss loss, double scale, double r) {
   return 1.0;
 }
 
-
 // Point-to-plane residual with the trajectory correction at the point's time added to its
 // position: the point's knots k, k+1 and its fraction u between them.
 struct CorrectedPointToPlaneResidual {
@@ -194,7 +193,7 @@ struct KnotStepResidual {
 class TrajectoryKnots {
  public:
   struct Position {
-    int knot = 0;          // the point lies between knot and knot + 1
+    int knot = 0;           // the point lies between knot and knot + 1
     double fraction = 0.0;  // 0 at knot, 1 at knot + 1
   };
   TrajectoryKnots(const std::vector<SolverPoint>& points, const SolverOptions& options) {
@@ -354,10 +353,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     priors.push_back({i, center, options.point_sigma_m / sigma});
   }
   for (const ParameterPriorResidual& prior : priors) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ParameterPriorResidual, 1, kP>(
-            new ParameterPriorResidual(prior)),
-        nullptr, extrinsics);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ParameterPriorResidual, 1, kP>(
+                                 new ParameterPriorResidual(prior)),
+                             nullptr, extrinsics);
   }
   std::vector<int> fixed_indices;
   for (int i = 0; i < kP; ++i) {
@@ -431,7 +429,6 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   const std::vector<double> residuals = residuals_now();
   result.residuals_after = ResidualStatistics::Of(residuals);
-
 
   // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
   // Global parameters: the kP solver parameters (deg, m, s), then 3 per knot (m). Plane
@@ -509,8 +506,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     std::map<int, std::pair<TrajectoryCorrection::Line, std::size_t>> lines;
     for (std::size_t i = 0; i < points.size(); ++i) {
       const TrajectoryKnots::Position& at = positions[i];
-      const Eigen::Vector3d c = (1.0 - at.fraction) * knot_values[at.knot] +
-                                at.fraction * knot_values[at.knot + 1];
+      const Eigen::Vector3d c =
+          (1.0 - at.fraction) * knot_values[at.knot] + at.fraction * knot_values[at.knot + 1];
       auto& [line, n] = lines[points[i].line_id];
       line.line_id = points[i].line_id;
       line.mean_m += c;

@@ -267,7 +267,8 @@ Trajectory::Motion Trajectory::MotionAt(double t) const {
   if (nodes_[k].gap_to_next && t != times_[k] && t != times_[k + 1]) ThrowInGap(k, t);
   if (has_recorded_motion_) {
     const double s = (t - times_[k]) * nodes_[k].inverse_dt;
-    m.velocity_local_mps = velocity_local_mps_[k] + s * (velocity_local_mps_[k + 1] - velocity_local_mps_[k]);
+    m.velocity_local_mps =
+        velocity_local_mps_[k] + s * (velocity_local_mps_[k + 1] - velocity_local_mps_[k]);
     const Eigen::Vector3d& wa = records_[k].angular_rate_body_radps;
     const Eigen::Vector3d& wb = records_[k + 1].angular_rate_body_radps;
     m.angular_rate_body_radps = wa + s * (wb - wa);

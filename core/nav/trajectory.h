@@ -98,7 +98,7 @@ class Trajectory {
   // has them; else (all zero in the file) from differences of the poses 0.05 s apart.
   // Throws Error as LocalFromBodyAt does.
   struct Motion {
-    Eigen::Vector3d velocity_local_mps = Eigen::Vector3d::Zero();     // local frame, m/s
+    Eigen::Vector3d velocity_local_mps = Eigen::Vector3d::Zero();       // local frame, m/s
     Eigen::Vector3d angular_rate_body_radps = Eigen::Vector3d::Zero();  // body frame, rad/s
   };
   Motion MotionAt(double time_gps_sow) const;

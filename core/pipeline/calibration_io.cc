@@ -221,9 +221,8 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     j["body_from_lidar"]["fixed"][Extrinsics::ParameterName(i)] = result.options.solver.fixed[i];
     j["observability"]["parameters"][Extrinsics::ParameterName(i)] = {
         {"variance_inflation", Number(v.variance_inflation)},
-        {"most_correlated_with", v.most_correlated_with >= 0
-                                     ? json(SolverParameterName(v.most_correlated_with))
-                                     : json()},
+        {"most_correlated_with",
+         v.most_correlated_with >= 0 ? json(SolverParameterName(v.most_correlated_with)) : json()},
         {"correlation", Number(v.correlation)},
         {"advice", v.advice}};
     j["observability"]["normal_eigenvalues"].push_back(
@@ -260,7 +259,8 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     const TrajectoryCorrection& t = result.solve.trajectory;
     json tc = {{"knot_times_s", t.knot_times_s}, {"knot_sigma_m", t.knot_sigma_m}};
     tc["knot_offsets_m"] = json::array();
-    for (const Eigen::Vector3d& c : t.knot_offsets_m) tc["knot_offsets_m"].push_back({c.x(), c.y(), c.z()});
+    for (const Eigen::Vector3d& c : t.knot_offsets_m)
+      tc["knot_offsets_m"].push_back({c.x(), c.y(), c.z()});
     tc["lines"] = json::array();
     for (const TrajectoryCorrection::Line& l : t.lines) {
       tc["lines"].push_back({{"line", l.line_id},
@@ -378,8 +378,7 @@ CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string&
     file.time.fixed = flag(t, "fixed");
     if (t["initial_lidar_time_offset_s"])
       file.time.initial_lidar_time_offset_s = number(t, "initial_lidar_time_offset_s");
-    if (t["correlation_with_x_m"])
-      file.time.correlation_with_x = number(t, "correlation_with_x_m");
+    if (t["correlation_with_x_m"]) file.time.correlation_with_x = number(t, "correlation_with_x_m");
   }
   const YAML::Node corr = need(root, "correlation");
   if (!corr.IsSequence() || corr.size() != 6)

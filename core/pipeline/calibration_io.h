@@ -56,8 +56,8 @@ void WriteCalibrationReportJson(const CalibrationResult& result, const std::stri
 // lidar_time_offset_s = trajectory time. `fixed`: held at the manifest's value (asked for, or
 // the flight has no motion to estimate it from); sigma_s is then 0.
 struct TimeOffsetSummary {
-  double lidar_time_offset_s = 0.0;          // s
-  double sigma_s = 0.0;                      // 1 sigma, s (infinity: no information)
+  double lidar_time_offset_s = 0.0;  // s
+  double sigma_s = 0.0;              // 1 sigma, s (infinity: no information)
   bool determined = true;
   bool fixed = true;
   double initial_lidar_time_offset_s = 0.0;  // the manifest's, s

@@ -86,12 +86,12 @@ struct SimulationOptions {
   double line_bias_sigma_m = 0.0;           // per-line constant position bias sigma (each axis), m
   // Slowly wandering INS errors on top of the white noise (a post-processed GNSS/INS): a
   // first-order Gauss-Markov process per axis with these sigmas and correlation time.
-  double ins_drift_sigma_horizontal_m = 0.0;     // per horizontal axis, m
-  double ins_drift_sigma_vertical_m = 0.0;       // height, m
-  double ins_drift_sigma_roll_pitch_deg = 0.0;   // roll and pitch, deg
-  double ins_drift_sigma_heading_deg = 0.0;      // heading, deg
-  double ins_drift_correlation_time_s = 60.0;    // s
-  double clock_offset_s = 0.0;              // LiDAR clock minus GPS time, s
+  double ins_drift_sigma_horizontal_m = 0.0;    // per horizontal axis, m
+  double ins_drift_sigma_vertical_m = 0.0;      // height, m
+  double ins_drift_sigma_roll_pitch_deg = 0.0;  // roll and pitch, deg
+  double ins_drift_sigma_heading_deg = 0.0;     // heading, deg
+  double ins_drift_correlation_time_s = 60.0;   // s
+  double clock_offset_s = 0.0;                  // LiDAR clock minus GPS time, s
 
   // Place and time.
   double latitude_deg = 41.1785;   // local origin (ground level), deg north

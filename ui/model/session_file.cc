@@ -61,11 +61,11 @@ QJsonObject StatsJson(const ResidualStatistics& s) {
 }
 
 QJsonObject IterationJson(const SolverIteration& it) {
-  return QJsonObject{{"iteration", it.iteration},          {"cost", Num(it.cost)},
-                     {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
-                     {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
-                     {"estimate", SixValues(it.estimate)},
-                     {"time_offset_s", Num(it.time_offset_s)}};
+  return QJsonObject{
+      {"iteration", it.iteration},          {"cost", Num(it.cost)},
+      {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
+      {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
+      {"estimate", SixValues(it.estimate)}, {"time_offset_s", Num(it.time_offset_s)}};
 }
 
 QJsonObject SolveJson(const SolverResult& s) {

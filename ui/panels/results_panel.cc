@@ -139,8 +139,7 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent) {
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
-  for (int i = 0; i < kRows; ++i)
-    table_->setItem(i, kName, new QTableWidgetItem(tr(kRowNames[i])));
+  for (int i = 0; i < kRows; ++i) table_->setItem(i, kName, new QTableWidgetItem(tr(kRowNames[i])));
   layout->addWidget(table_, 2);
   details_ = new QTextBrowser(this);
   layout->addWidget(details_, 3);
@@ -186,8 +185,9 @@ void ResultsPanel::SetResult(const CalibrationResult& result) {
     estimate->setFont(bold);
     table_->setItem(i, kEstimate, estimate);
     table_->setItem(i, kSigma, new QTableWidgetItem(TableSigma(i, SigmaOf(result, i))));
-    table_->setItem(i, kChange, new QTableWidgetItem(FormatValue(
-                                    i, EstimateOf(result, i) - InitialOf(result, i))));
+    table_->setItem(
+        i, kChange,
+        new QTableWidgetItem(FormatValue(i, EstimateOf(result, i) - InitialOf(result, i))));
     auto* verdict = new QTableWidgetItem(held ? tr("held") : v.determined ? tr("yes") : tr("NO"));
     verdict->setToolTip(QString::fromStdString(v.advice));
     verdict->setForeground(v.determined ? QColor(30, 130, 50) : QColor(200, 60, 40));

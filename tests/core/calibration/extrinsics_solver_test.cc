@@ -290,8 +290,8 @@ void PoseWithClockOffset(const testing::SyntheticFlightSpec& spec, double offset
   for (SolverPoint& p : *points) {
     const testing::LineSpec& line = spec.lines.at(static_cast<std::size_t>(p.line_id));
     const Eigen::Vector3d velocity =
-        line.speed_mps *
-        Eigen::Vector3d(std::sin(DegToRad(line.heading_deg)), std::cos(DegToRad(line.heading_deg)), 0);
+        line.speed_mps * Eigen::Vector3d(std::sin(DegToRad(line.heading_deg)),
+                                         std::cos(DegToRad(line.heading_deg)), 0);
     p.velocity_local_mps = velocity;
     p.local_from_body_translation_m -= velocity * offset_s;
   }
