@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -48,6 +49,10 @@ class ConsoleObserver : public CalibrationObserver {
                  it.solver_iterations, it.residuals.rms_m * 1000, it.estimate.roll_deg,
                  it.estimate.pitch_deg, it.estimate.yaw_deg, it.estimate.x_m, it.estimate.y_m,
                  it.estimate.z_m, it.lidar_time_offset_s * 1000);
+    if (std::isfinite(it.scanned_lidar_time_offset_s)) {
+      std::fprintf(stderr, "    (the time offset scan started this round's solve at %.3f ms)\n",
+                   it.scanned_lidar_time_offset_s * 1000);
+    }
   }
 
  private:

@@ -157,6 +157,57 @@ double PointToPlaneDistance(const SolverPoint& p, const Rigid3d& body_from_lidar
   return plane.head<3>().dot(x) - plane(3);
 }
 
+TimeOffsetScan ScanTimeOffset(const std::vector<SolverPoint>& points,
+                              const std::vector<Eigen::Vector4d>& planes,
+                              const Extrinsics& extrinsics, double centre_s, double range_s,
+                              double step_s, double gate_m) {
+  Require(std::isfinite(centre_s) && range_s > 0 && step_s > 0 && step_s <= range_s && gate_m > 0,
+          "time offset scan: needs a finite centre and positive range, step and gate");
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  // Each point's distance is linear in the correction: a + b (dt - centre).
+  std::vector<double> a(points.size()), b(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector4d& plane = planes.at(static_cast<std::size_t>(points[i].group));
+    a[i] = PointToPlaneDistance(points[i], body_from_lidar, plane, centre_s);
+    b[i] = PointToPlaneDistance(points[i], body_from_lidar, plane, centre_s + 1.0) - a[i];
+  }
+  const double gate2 = gate_m * gate_m;
+  auto evaluate = [&](double offset, std::size_t* on_plane) {
+    double cost = 0.0;
+    std::size_t on = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const double r = a[i] + b[i] * offset;
+      const double r2 = r * r;
+      on += r2 < gate2;
+      cost += std::min(r2, gate2);
+    }
+    if (on_plane != nullptr) *on_plane = on;
+    return cost;
+  };
+  const int half = static_cast<int>(std::floor(range_s / step_s));
+  std::vector<double> cost(2 * half + 1);
+  int best = half;
+  for (int k = -half; k <= half; ++k) {
+    cost[k + half] = evaluate(k * step_s, nullptr);
+    if (cost[k + half] < cost[best]) best = k + half;
+  }
+  double offset = (best - half) * step_s;
+  if (best > 0 && best < 2 * half) {
+    const double c0 = cost[best - 1], c1 = cost[best], c2 = cost[best + 1];
+    const double curvature = c0 - 2 * c1 + c2;
+    if (curvature > 0) offset += 0.5 * step_s * (c0 - c2) / curvature;
+  }
+  TimeOffsetScan scan;
+  scan.cost = evaluate(offset, &scan.points_on_plane);
+  if (scan.cost > cost[best]) {  // the parabola's vertex is worse than the grid point
+    offset = (best - half) * step_s;
+    scan.cost = evaluate(offset, &scan.points_on_plane);
+  }
+  scan.time_offset_s = centre_s + offset;
+  scan.cost_at_centre = evaluate(0.0, &scan.points_at_centre);
+  return scan;
+}
+
 SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
                              const std::vector<Eigen::Vector4d>& initial_planes,
                              const Extrinsics& initial, const SolverOptions& options,

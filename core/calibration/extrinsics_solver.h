@@ -225,6 +225,24 @@ struct SolverResult {
 double PointToPlaneDistance(const SolverPoint& point, const Rigid3d& body_from_lidar,
                             const Eigen::Vector4d& plane, double time_offset_s);
 
+// The time offset correction that puts the most points on their planes, searched on a grid
+// of `step_s` over [centre_s - range_s, centre_s + range_s] and refined by a parabola through
+// the best grid point and its neighbours: minimises sum_i min(r_i(dt)^2, gate_m^2) with r_i
+// the first-order distance of PointToPlaneDistance. Unlike the solve, points far from their
+// plane at the start still count once the offset brings them onto it, so the result does not
+// lean towards the offset the points were matched at. A start for the solve, not an estimate.
+struct TimeOffsetScan {
+  double time_offset_s = 0.0;        // the best correction, s
+  std::size_t points_on_plane = 0;   // points within gate_m at it
+  std::size_t points_at_centre = 0;  // ... at centre_s
+  double cost = 0.0;                 // the truncated cost at it, m^2
+  double cost_at_centre = 0.0;       // ... at centre_s, m^2
+};
+TimeOffsetScan ScanTimeOffset(const std::vector<SolverPoint>& points,
+                              const std::vector<Eigen::Vector4d>& planes,
+                              const Extrinsics& extrinsics, double centre_s, double range_s,
+                              double step_s, double gate_m);
+
 // Initial plane parameters per group (normal, offset); `points` hold the group of each point.
 // `initial_time_offset_s`: the correction to start from (s).
 // Throws Error on inconsistent input or bad options; Cancelled is never thrown (see callback).

@@ -117,6 +117,23 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
       << time.initial_lidar_time_offset_s;
   out << YAML::Key << "correlation_with_x_m" << YAML::Value << time.correlation_with_x;
   out << YAML::EndMap;
+  if (result.information_floor.computed) {
+    const InformationFloorEstimate& f = result.information_floor;
+    out << YAML::Key << "information_floor" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "sigma" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (int i = 0; i < kSolverParameterCount; ++i)
+      out << YAML::Key << SolverParameterName(i) << YAML::Value << f.sigma(i);
+    out << YAML::EndMap;
+    out << YAML::Key << "points" << YAML::Value << f.points;
+    out << YAML::Key << "records" << YAML::Value << f.records;
+    out << YAML::Key << "range_sigma_m" << YAML::Value << f.noise.range_sigma_m;
+    out << YAML::Key << "ins_sigma_horizontal_m" << YAML::Value << f.noise.ins_sigma_horizontal_m;
+    out << YAML::Key << "ins_sigma_vertical_m" << YAML::Value << f.noise.ins_sigma_vertical_m;
+    out << YAML::Key << "ins_sigma_roll_pitch_deg" << YAML::Value
+        << f.noise.ins_sigma_roll_pitch_deg;
+    out << YAML::Key << "ins_sigma_heading_deg" << YAML::Value << f.noise.ins_sigma_heading_deg;
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "correlation" << YAML::Value << YAML::BeginSeq;
   for (int r = 0; r < 6; ++r) {
     out << YAML::Flow << YAML::BeginSeq;
@@ -239,6 +256,20 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
                  {"initial_lidar_time_offset_s", time.initial_lidar_time_offset_s},
                  {"correlation_with_x_m", Number(time.correlation_with_x)},
                  {"advice", v.advice}};
+  }
+  if (result.information_floor.computed) {
+    const InformationFloorEstimate& f = result.information_floor;
+    json sigma_floor;
+    for (int i = 0; i < kSolverParameterCount; ++i)
+      sigma_floor[SolverParameterName(i)] = Number(f.sigma(i));
+    j["information_floor"] = {{"sigma", sigma_floor},
+                              {"points", f.points},
+                              {"records", f.records},
+                              {"range_sigma_m", f.noise.range_sigma_m},
+                              {"ins_sigma_horizontal_m", f.noise.ins_sigma_horizontal_m},
+                              {"ins_sigma_vertical_m", f.noise.ins_sigma_vertical_m},
+                              {"ins_sigma_roll_pitch_deg", f.noise.ins_sigma_roll_pitch_deg},
+                              {"ins_sigma_heading_deg", f.noise.ins_sigma_heading_deg}};
   }
   for (int r = 0; r < 6; ++r) {
     json row = json::array();

@@ -56,6 +56,14 @@ class Stopwatch {
 // correction and the turns' points join, deg.
 constexpr double kSettledMaxAngleChangeDeg = 0.05;
 
+// The time offset scan before a round's solve (ScanTimeOffset): its grid step, s; how much
+// more loosely than the solve it matches the turns' points to the planes (factor, floor m);
+// and how much lower its cost must be than at the current offset for the solve to start there.
+constexpr double kScanStepS = 5e-4;
+constexpr double kScanMatchGateFactor = 4.0;
+constexpr double kScanMatchGateMinM = 0.3;
+constexpr double kScanMinCostRatio = 0.99;
+
 // Time offset change below which the rounds have converged (with the angle and lever limits).
 constexpr double kOuterToleranceTimeS = 2e-5;
 
@@ -307,21 +315,40 @@ std::string CalibrationResult::BriefReport() const {
     << solve.outliers_rejected << " far from their plane left out; residual rms "
     << std::setprecision(1) << solve.residuals_after.rms_m * 1000 << " mm):\n";
   const auto sigma = solve.Sigma();
+  // The information floor beside a 1 sigma, at the sigma's precision.
+  auto floor_of = [&](int i, int precision) {
+    if (!information_floor.computed || std::isnan(information_floor.sigma(i))) return;
+    std::ostringstream f;
+    f.setf(std::ios::fixed);
+    f.precision(precision + 2);
+    f << "  [floor " << information_floor.sigma(i) << "]";
+    s << f.str();
+  };
   for (int i = 0; i < 6; ++i) {
-    s.precision(i < 3 ? 4 : 4);
-    s << "  " << Extrinsics::ParameterName(i) << ": " << estimate[i] << " +- " << sigma[i]
-      << "   (initial " << initial[i] << ")"
+    s.precision(4);
+    s << "  " << Extrinsics::ParameterName(i) << ": " << estimate[i] << " +- " << sigma[i];
+    floor_of(i, 4);
+    s << "   (initial " << initial[i] << ")"
       << (solve.observability.parameters[i].determined ? "" : "  NOT DETERMINED") << "\n";
   }
   s.precision(5);
   s << "  lidar_time_offset_s: " << lidar_time_offset_s;
   if (solve.time_offset_estimated) {
-    s << " +- " << sigma[kTimeOffsetIndex] << "   (initial " << initial_lidar_time_offset_s << ")"
+    s << " +- " << sigma[kTimeOffsetIndex];
+    floor_of(kTimeOffsetIndex, 5);
+    s << "   (initial " << initial_lidar_time_offset_s << ")"
       << (solve.observability.parameters[kTimeOffsetIndex].determined ? "" : "  NOT DETERMINED");
   } else {
     s << "   (held)";
   }
   s << "\n";
+  if (information_floor.computed) {
+    s << "  [floor]: the best 1 sigma this flight could give (Cramer-Rao bound from "
+      << information_floor.points << " points on the planes, range noise " << std::setprecision(1)
+      << information_floor.noise.range_sigma_m * 1000
+      << " mm, INS noise per record); far below the 1 sigma, the processing loses "
+         "information; close to it, only another flight does better.\n";
+  }
   if (!solve.trajectory.lines.empty()) {
     s << "  INS position correction per line (mean e/n/u, largest, 1 sigma; mm):";
     s.precision(0);
@@ -366,10 +393,14 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
                      "): nothing to compare planes across";
     return result;
   }
+  const double turn_gate_m = options.sampling.turn_max_distance_m > 0
+                                 ? options.sampling.turn_max_distance_m
+                                 : options.planes.distance_threshold_m;
   Extrinsics current = initial;
   double current_dt = 0.0;  // time offset correction, s
   ManualAssociations current_manual = manual;
-  RoundPlanes last;  // the planes of the last solved round
+  RoundPlanes last;        // the planes of the last solved round
+  SolverInput last_input;  // ... and its solve's input
   double detect_s = 0, associate_s = 0, solve_s = 0;
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
@@ -421,15 +452,36 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
       // on `realistic`, seed 1, and the next round start from there).
       HoldForFirstRound(&solver_options);
     }
+    const bool time_free = angles_settled && !solver_options.fix_time_offset && !clouds.empty() &&
+                           clouds.front().trajectory != nullptr;
+    double scanned_dt = std::numeric_limits<double>::quiet_NaN();
+    const double round_start_dt = current_dt;
+    if (time_free) {
+      // The turns' points are matched to the planes at the current offset, and a wrong offset
+      // moves them by decimetres (26 m/s at 50 m in a 30 deg/s turn: 13 cm for 5 ms): the
+      // points that fit are those that agree with it, and the solve would creep towards the
+      // truth over many rounds. A scan over the whole search range with points matched
+      // loosely starts it near the truth.
+      SolverInput loose = MakeSolverInput(clouds, planes, association, current, options.sampling,
+                                          found.FlightLineMap());
+      AddTurnPoints(turn_clouds, current, options.sampling,
+                    std::max(kScanMatchGateFactor * turn_gate_m, kScanMatchGateMinM), &loose);
+      const TimeOffsetScan scan =
+          ScanTimeOffset(loose.points, loose.initial_planes, current, current_dt,
+                         options.solver.time_offset_range_s, kScanStepS, turn_gate_m);
+      if (std::abs(scan.time_offset_s - current_dt) > kScanStepS &&
+          scan.cost < kScanMinCostRatio * scan.cost_at_centre) {
+        current_dt = scan.time_offset_s;
+        scanned_dt = current_dt;
+        re_pose(current_dt);
+      }
+    }
     SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                         found.FlightLineMap());
-    const std::size_t turn_points = !angles_settled
-                                        ? 0
-                                        : AddTurnPoints(turn_clouds, current, options.sampling,
-                                                        options.sampling.turn_max_distance_m > 0
-                                                            ? options.sampling.turn_max_distance_m
-                                                            : options.planes.distance_threshold_m,
-                                                        &input);
+    const std::size_t turn_points =
+        !angles_settled
+            ? 0
+            : AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input);
     SolverResult solve = SolveExtrinsics(input.points, input.initial_planes, current,
                                          solver_options, callback, current_dt);
     solve_s += solve_watch.Seconds();
@@ -449,7 +501,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
           within_sigma = false;
         }
       }
-      const double dt_change = std::abs(solve.time_offset_s - current_dt);
+      const double dt_change = std::abs(solve.time_offset_s - round_start_dt);
       if (solve.time_offset_estimated &&
           !(dt_change <= options.outer_tolerance_sigma * sigma[kTimeOffsetIndex])) {
         within_sigma = false;
@@ -466,7 +518,8 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     outer.turn_points_used = turn_points;
     outer.residuals = solve.residuals_after;
     outer.lidar_time_offset_s = manifest_offset_s + solve.time_offset_s;
-    outer.time_offset_change_s = std::abs(solve.time_offset_s - current_dt);
+    outer.time_offset_change_s = std::abs(solve.time_offset_s - round_start_dt);
+    outer.scanned_lidar_time_offset_s = manifest_offset_s + scanned_dt;
     for (int i = 0; i < 6; ++i) {
       const double change = std::abs(solve.estimate[i] - current[i]);
       if (i < 3) {
@@ -482,6 +535,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     result.solve = std::move(solve);
     last = std::move(found);
     last.detections.clear();  // the planes are kept in last.planes
+    last_input = std::move(input);
     // A round that held back the time offset or the turns' points, when there are some, is
     // not the last one.
     const bool time_estimable =
@@ -529,6 +583,18 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
       result.message = "the solve did not converge to a trustworthy calibration: " + why;
     }
   }
+  double floor_s = -1;
+  if (options.information_floor && !result.solve.planes.empty()) {
+    if (observer != nullptr) observer->Update("information floor", -1);
+    Stopwatch floor_watch;
+    std::array<bool, kSolverParameterCount> fixed = options.solver.AllFixed();
+    fixed[kTimeOffsetIndex] = !result.solve.time_offset_estimated;
+    result.information_floor = EstimateInformationFloor(
+        clouds, turn_clouds, last.planes, last.association, last.FlightLineMap(), last_input,
+        result.solve.planes, current, fixed, turn_gate_m, options.floor_noise);
+    floor_s = floor_watch.Seconds();
+    if (observer != nullptr) observer->Update("reporting", -1);
+  }
   Stopwatch report_watch;
   // Before: the initial extrinsics at the manifest's time offset; after: the calibrated ones at
   // the calibrated offset (the clouds are posed at it now).
@@ -543,6 +609,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   result.timings.push_back({"detect planes", detect_s});
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});
+  if (floor_s >= 0) result.timings.push_back({"information floor", floor_s});
   result.timings.push_back({"report", report_watch.Seconds()});
   return result;
 }

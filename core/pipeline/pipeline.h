@@ -23,11 +23,13 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
+#include "core/calibration/information_floor.h"
 #include "core/geometry/pose.h"
 #include "core/planes/plane_association.h"
 #include "core/planes/plane_detection.h"
@@ -65,7 +67,11 @@ struct PipelineOptions {
   AssociationOptions association;
   SamplingOptions sampling;
   SolverOptions solver;
-  int max_outer_iterations = 6;       // georeference -> detect -> associate -> solve rounds
+  // The noise the information floor assumes (InformationFloor); `information_floor` = false
+  // skips it.
+  bool information_floor = true;
+  FloorNoise floor_noise;
+  int max_outer_iterations = 8;       // georeference -> detect -> associate -> solve rounds
   double outer_tolerance_deg = 2e-4;  // stop when no angle changed more than this, deg
   double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
   // ... or (from the second round on, with residuals below 3x the detection threshold) no
@@ -242,6 +248,26 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
                               const SolverIterationCallback& callback = nullptr,
                               const std::vector<int>& flight_line_of = {});
 
+// The flight's information floor (InformationFloor) at `extrinsics` and the time offset
+// correction the clouds are posed at: every point of the associated planes in the lines and
+// every turn point within `turn_gate_m` of a group's plane (inside the group's extent, from
+// `input`, the solve's input), each with the INS record nearest its pose time. `planes`: the
+// solved planes per group. Not computed (computed = false) without a trajectory.
+struct InformationFloorEstimate {
+  bool computed = false;
+  ParameterVector sigma = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::size_t points = 0;   // points in it
+  std::size_t records = 0;  // INS records they were posed from
+  FloorNoise noise;
+};
+InformationFloorEstimate EstimateInformationFloor(
+    const std::vector<LineCloud>& clouds, const std::vector<LineCloud>& turn_clouds,
+    const std::vector<DetectedPlane>& detected, const AssociationResult& association,
+    const std::vector<int>& flight_line_of, const SolverInput& input,
+    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
+    const std::array<bool, kSolverParameterCount>& fixed, double turn_gate_m,
+    const FloorNoise& noise);
+
 // --- the controller ------------------------------------------------------------------------
 struct OuterIteration {
   int index = 0;
@@ -257,6 +283,9 @@ struct OuterIteration {
   double max_angle_change_deg = 0.0;  // vs the previous round
   double max_lever_change_m = 0.0;
   double time_offset_change_s = 0.0;
+  // The time offset the round's solve started from when a scan (ScanTimeOffset) moved it, as
+  // lidar_time_offset_s; NaN when no scan moved it.
+  double scanned_lidar_time_offset_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Separation of the associated planes of two lines (the misfit wrong extrinsics cause).
@@ -308,6 +337,7 @@ struct CalibrationResult {
   double initial_lidar_time_offset_s = 0.0;
   double lidar_time_offset_s = 0.0;
   SolverResult solve;  // the last round's solve (sigma, correlation, observability)
+  InformationFloorEstimate information_floor;  // the best 1 sigma this flight could give
   std::vector<OuterIteration> history;
   std::vector<FlightLine> lines;
   std::vector<LinePairSeparation> line_pairs;

@@ -43,6 +43,10 @@ class StageMemoryObserver : public CalibrationObserver {
       Start("associate");
     } else if (stage.rfind("solving", 0) == 0) {
       Start("solve");
+    } else if (stage.rfind("information floor", 0) == 0) {
+      Start("information floor");
+    } else if (stage.rfind("reporting", 0) == 0) {
+      Start("report");
     }
     if (inner_ != nullptr) inner_->Update(stage, fraction);
   }

@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the pipeline's source files (not part of its interface).
 
+#include <Eigen/Geometry>
+#include <cstdint>
 #include <map>
 #include <vector>
 
@@ -12,5 +14,18 @@ namespace boresight::detail {
 const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id);
 // The planes by (line id, plane index).
 std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPlane>& planes);
+
+// One point of `cloud` for the solver, with the body's motion at its time when the cloud has
+// a trajectory.
+SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group, int line);
+// Per group, the box of its points georeferenced with `extrinsics`, grown by 0.2 m.
+std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& points,
+                                            std::size_t group_count, const Extrinsics& extrinsics);
+// Per group, the indices of `cloud`'s points inside its box and within `max_distance_m` of
+// its plane (the nearest such plane when several), georeferenced with `extrinsics`.
+std::vector<std::vector<std::uint32_t>> PointsOnGroups(
+    const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
+    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
+    double max_distance_m);
 
 }  // namespace boresight::detail

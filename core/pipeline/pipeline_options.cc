@@ -218,6 +218,21 @@ const std::vector<Field>& Fields() {
                             &SolverOptions::ins_sigma_roll_pitch_deg));
     f.push_back(DoubleField("solver.ins_sigma_heading_deg", &P::solver,
                             &SolverOptions::ins_sigma_heading_deg));
+    f.push_back({"information_floor.enabled",
+                 [](const P& o) { return o.information_floor ? "true" : "false"; },
+                 [](P& o, const std::string& v) {
+                   o.information_floor = ParseBool("information_floor.enabled", v);
+                 }});
+    f.push_back(DoubleField("information_floor.range_sigma_m", &P::floor_noise,
+                            &FloorNoise::range_sigma_m));
+    f.push_back(DoubleField("information_floor.ins_sigma_horizontal_m", &P::floor_noise,
+                            &FloorNoise::ins_sigma_horizontal_m));
+    f.push_back(DoubleField("information_floor.ins_sigma_vertical_m", &P::floor_noise,
+                            &FloorNoise::ins_sigma_vertical_m));
+    f.push_back(DoubleField("information_floor.ins_sigma_roll_pitch_deg", &P::floor_noise,
+                            &FloorNoise::ins_sigma_roll_pitch_deg));
+    f.push_back(DoubleField("information_floor.ins_sigma_heading_deg", &P::floor_noise,
+                            &FloorNoise::ins_sigma_heading_deg));
     f.push_back({"max_outer_iterations",
                  [](const P& o) { return std::to_string(o.max_outer_iterations); },
                  [](P& o, const std::string& v) {
@@ -292,6 +307,7 @@ void PipelineOptions::Check() const {
   association.Check();
   sampling.Check();
   solver.Check();
+  floor_noise.Check();
   Require(max_outer_iterations >= 1, "max_outer_iterations must be >= 1");
   Require(outer_tolerance_deg > 0, "outer_tolerance_deg must be > 0");
   Require(outer_tolerance_m > 0, "outer_tolerance_m must be > 0");

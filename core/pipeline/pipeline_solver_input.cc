@@ -26,8 +26,10 @@ std::vector<std::uint32_t> EvenlySpread(const std::vector<std::uint32_t>& indice
   return out;
 }
 
-// One point of `cloud` for the solver, with the body's motion at its time when the cloud has
-// a trajectory.
+}  // namespace
+
+namespace detail {
+
 SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group, int line) {
   SolverPoint sp;
   sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
@@ -47,51 +49,66 @@ SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group
   return sp;
 }
 
-}  // namespace
-
-std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
-                          const SamplingOptions& options, double max_distance_m,
-                          SolverInput* input) {
-  options.Check();
-  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
+std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& points,
+                                            std::size_t group_count, const Extrinsics& extrinsics) {
   constexpr double kBoxMarginM = 0.2;
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  const std::size_t groups = input->initial_planes.size();
-  std::vector<Eigen::AlignedBox3d> box(groups);
-  for (const SolverPoint& p : input->points) {
-    box[static_cast<std::size_t>(p.group)].extend(p.local_from_body_rotation *
-                                                      (body_from_lidar * p.point_in_lidar_m) +
-                                                  p.local_from_body_translation_m);
+  std::vector<Eigen::AlignedBox3d> box(group_count);
+  for (const SolverPoint& p : points) {
+    box.at(static_cast<std::size_t>(p.group))
+        .extend(p.local_from_body_rotation * (body_from_lidar * p.point_in_lidar_m) +
+                p.local_from_body_translation_m);
   }
   for (Eigen::AlignedBox3d& b : box) {
     if (b.isEmpty()) continue;
     b.min().array() -= kBoxMarginM;
     b.max().array() += kBoxMarginM;
   }
-  std::size_t added = 0;
-  std::vector<std::vector<std::uint32_t>> on_plane(groups);
-  for (const LineCloud& turn : turns) {
-    for (auto& v : on_plane) v.clear();
-    for (std::size_t i = 0; i < turn.points.size(); ++i) {
-      const Eigen::Vector3d x = GeoreferencePoint(turn.points[i], body_from_lidar);
-      int best = -1;
-      double best_distance = max_distance_m;
-      for (std::size_t g = 0; g < groups; ++g) {
-        if (!box[g].contains(x)) continue;
-        const Eigen::Vector4d& plane = input->initial_planes[g];
-        const double d = std::abs(plane.head<3>().dot(x) - plane(3));
-        if (d < best_distance) {
-          best_distance = d;
-          best = static_cast<int>(g);
-        }
+  return box;
+}
+
+std::vector<std::vector<std::uint32_t>> PointsOnGroups(
+    const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
+    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
+    double max_distance_m) {
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  std::vector<std::vector<std::uint32_t>> on_plane(planes.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3d x = GeoreferencePoint(cloud.points[i], body_from_lidar);
+    int best = -1;
+    double best_distance = max_distance_m;
+    for (std::size_t g = 0; g < planes.size(); ++g) {
+      if (boxes[g].isEmpty() || !boxes[g].contains(x)) continue;
+      const double d = std::abs(planes[g].head<3>().dot(x) - planes[g](3));
+      if (d < best_distance) {
+        best_distance = d;
+        best = static_cast<int>(g);
       }
-      if (best >= 0)
-        on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
     }
+    if (best >= 0)
+      on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+  }
+  return on_plane;
+}
+
+}  // namespace detail
+
+std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                          const SamplingOptions& options, double max_distance_m,
+                          SolverInput* input) {
+  options.Check();
+  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
+  const std::size_t groups = input->initial_planes.size();
+  const std::vector<Eigen::AlignedBox3d> box =
+      detail::GroupBoxes(input->points, groups, extrinsics);
+  std::size_t added = 0;
+  for (const LineCloud& turn : turns) {
+    const std::vector<std::vector<std::uint32_t>> on_plane =
+        detail::PointsOnGroups(turn, box, input->initial_planes, extrinsics, max_distance_m);
     for (std::size_t g = 0; g < groups; ++g) {
       for (std::uint32_t i : EvenlySpread(on_plane[g], options.max_points_per_plane)) {
         input->points.push_back(
-            ToSolverPoint(turn, turn.points[i], static_cast<int>(g), turn.line.id));
+            detail::ToSolverPoint(turn, turn.points[i], static_cast<int>(g), turn.line.id));
         ++added;
       }
     }
@@ -144,7 +161,7 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
       }
       for (std::uint32_t i : EvenlySpread(chosen, options.max_points_per_plane)) {
         const PosedPoint& p = cloud.points[i];
-        input.points.push_back(ToSolverPoint(cloud, p, group, line));
+        input.points.push_back(detail::ToSolverPoint(cloud, p, group, line));
         x.push_back(GeoreferencePoint(p, body_from_lidar));
       }
     }

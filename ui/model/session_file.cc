@@ -127,6 +127,15 @@ QJsonObject ResultJson(const CalibrationResult& r) {
   o["initial_lidar_time_offset_s"] = Num(r.initial_lidar_time_offset_s);
   o["lidar_time_offset_s"] = Num(r.lidar_time_offset_s);
   o["solve"] = SolveJson(r.solve);
+  if (r.information_floor.computed) {
+    const InformationFloorEstimate& f = r.information_floor;
+    QJsonArray sigma;
+    for (int i = 0; i < kSolverParameterCount; ++i) sigma.append(Num(f.sigma(i)));
+    o["information_floor"] = QJsonObject{{"sigma", sigma},
+                                         {"points", Count(f.points)},
+                                         {"records", Count(f.records)},
+                                         {"range_sigma_m", Num(f.noise.range_sigma_m)}};
+  }
   QJsonArray history;
   for (const OuterIteration& h : r.history) {
     history.append(QJsonObject{{"index", h.index},
@@ -393,6 +402,19 @@ std::shared_ptr<CalibrationResult> ReadResult(const Reader& o) {
     r->lidar_time_offset_s = o.Double("lidar_time_offset_s");
   }
   r->solve = ReadSolve(o.Object("solve"));
+  if (o.Has("information_floor")) {
+    const Reader f = o.Object("information_floor");
+    const QJsonArray sigma = f.Array("sigma");
+    if (sigma.size() != kSolverParameterCount) {
+      f.Fail("sigma", "does not hold " + std::to_string(kSolverParameterCount) + " values");
+    }
+    r->information_floor.computed = true;
+    for (int i = 0; i < kSolverParameterCount; ++i)
+      r->information_floor.sigma(i) = DoubleOf(sigma[i], "information_floor.sigma");
+    r->information_floor.points = f.Size("points");
+    r->information_floor.records = f.Size("records");
+    r->information_floor.noise.range_sigma_m = f.Double("range_sigma_m");
+  }
   const QJsonArray history = o.Array("history");
   for (int i = 0; i < history.size(); ++i) {
     const Reader h = o.Item(history, "history", i);

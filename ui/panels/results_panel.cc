@@ -31,6 +31,21 @@ double SigmaOf(const CalibrationResult& r, int i) {
   return i == kTimeOffsetIndex ? s * 1000.0 : s;
 }
 
+// The information floor of row i (the best 1 sigma the flight could give), in the row's unit;
+// NaN when not computed or the parameter is fixed.
+double FloorOf(const CalibrationResult& r, int i) {
+  if (!r.information_floor.computed) return std::nan("");
+  if (i == kTimeOffsetIndex && !r.solve.time_offset_estimated) return std::nan("");
+  const double s = r.information_floor.sigma(i);
+  return i == kTimeOffsetIndex ? s * 1000.0 : s;
+}
+
+QString FloorText(int i, double floor) {
+  if (std::isnan(floor)) return QStringLiteral("–");
+  if (!std::isfinite(floor)) return QStringLiteral("∞");
+  return QString::number(floor, 'f', i == kTimeOffsetIndex ? 5 : 6);
+}
+
 QString TableSigma(int i, double sigma) {
   if (!std::isfinite(sigma)) return QStringLiteral("∞");
   return QStringLiteral("± ") + FormatValue(i, sigma);
@@ -60,16 +75,17 @@ QString FormatValue(int i, double value) {
 QString ResultTableHtml(const CalibrationResult& result) {
   QString html = QStringLiteral(
       "<table border='1' cellspacing='0' cellpadding='4'><tr><th>parameter</th><th>initial</th>"
-      "<th>calibrated</th><th>1&sigma;</th><th>verdict</th><th>advice</th></tr>");
+      "<th>calibrated</th><th>1&sigma;</th><th>floor 1&sigma;</th><th>verdict</th>"
+      "<th>advice</th></tr>");
   for (int i = 0; i < kRows; ++i) {
     const ParameterVerdict& v = result.solve.observability.parameters[i];
     const bool held = i == kTimeOffsetIndex && !result.solve.time_offset_estimated;
     html += QStringLiteral(
                 "<tr><td>%1</td><td>%2</td><td><b>%3</b></td><td>%4</td><td>%5</td>"
-                "<td>%6</td></tr>")
+                "<td>%6</td><td>%7</td></tr>")
                 .arg(QString::fromLatin1(kNames[i]), FormatParameter(i, InitialOf(result, i)),
                      FormatParameter(i, EstimateOf(result, i)), Sigma(i, SigmaOf(result, i)),
-                     held ? QObject::tr("held") : Verdict(v),
+                     FloorText(i, FloorOf(result, i)), held ? QObject::tr("held") : Verdict(v),
                      QString::fromStdString(v.advice).toHtmlEscaped());
   }
   html += QStringLiteral("</table>");
@@ -133,8 +149,12 @@ ResultsPanel::ResultsPanel(QWidget* parent) : QWidget(parent) {
   headline_->setWordWrap(true);
   layout->addWidget(headline_);
   table_ = new QTableWidget(kRows, kColumnCount, this);
-  table_->setHorizontalHeaderLabels(
-      {tr("parameter"), tr("initial"), tr("calibrated"), tr("1σ"), tr("change"), tr("determined")});
+  table_->setHorizontalHeaderLabels({tr("parameter"), tr("initial"), tr("calibrated"), tr("1σ"),
+                                     tr("floor 1σ"), tr("change"), tr("determined")});
+  table_->horizontalHeaderItem(kFloor)->setToolTip(
+      tr("The information floor: the best 1σ this flight could give (Cramér-Rao bound of all "
+         "points on the planes, with range and per-record INS noise). A 1σ far above it: the "
+         "processing loses information; close to it: only another flight does better."));
   table_->verticalHeader()->setVisible(false);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
@@ -185,6 +205,7 @@ void ResultsPanel::SetResult(const CalibrationResult& result) {
     estimate->setFont(bold);
     table_->setItem(i, kEstimate, estimate);
     table_->setItem(i, kSigma, new QTableWidgetItem(TableSigma(i, SigmaOf(result, i))));
+    table_->setItem(i, kFloor, new QTableWidgetItem(FloorText(i, FloorOf(result, i))));
     table_->setItem(
         i, kChange,
         new QTableWidgetItem(FormatValue(i, EstimateOf(result, i) - InitialOf(result, i))));

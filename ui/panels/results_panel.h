@@ -26,7 +26,7 @@ class ResultsPanel : public QWidget {
   QString summary_text() const;
   QString details_text() const;  // the quality figures and advice, as plain text
 
-  enum Column { kName, kInitial, kEstimate, kSigma, kChange, kVerdict, kColumnCount };
+  enum Column { kName, kInitial, kEstimate, kSigma, kFloor, kChange, kVerdict, kColumnCount };
 
  private:
   QLabel* headline_ = nullptr;

@@ -44,7 +44,14 @@ TEST(EndToEnd, ThesisScenarioReachesTheThesisAnglesOnSeveralSeeds) {
             << Extrinsics::ParameterName(i) << " seed " << seed;
       }
       EXPECT_LE(error, 3.0 * sigma[i]) << Extrinsics::ParameterName(i) << " seed " << seed;
+      // No processing beats the flight's information floor (all the planes' points).
+      if (result.solve.observability.parameters[i].determined) {
+        EXPECT_LE(result.information_floor.sigma(i), sigma[i])
+            << Extrinsics::ParameterName(i) << " seed " << seed;
+      }
     }
+    ASSERT_TRUE(result.information_floor.computed);
+    EXPECT_GT(result.information_floor.points, result.solve.point_count);
     // The files: written, read back, with the inputs' checksums.
     const std::string out = "thesis-" + std::to_string(seed) + "-calibration.yaml";
     WriteCalibrationYaml(result, out);

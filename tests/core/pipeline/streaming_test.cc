@@ -124,8 +124,12 @@ TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
   }
   const std::vector<std::string> expected_stages = {
       "read trajectory", "segment lines", "build line clouds", "detect planes", "associate",
-      "solve",           "report"};
+      "solve",           "information floor", "report"};
   EXPECT_EQ(stages, expected_stages);
+  // The information floor counts every point on the planes, the same in both paths.
+  ASSERT_TRUE(streamed.information_floor.computed);
+  EXPECT_GT(streamed.information_floor.points, streamed.solve.point_count);
+  EXPECT_EQ(streamed.information_floor.points, in_memory.information_floor.points);
   for (const StageTiming& t : in_memory.timings) EXPECT_GT(t.peak_rss_bytes, 0u) << t.stage;
 }
 

@@ -1,0 +1,107 @@
+// The flight's information floor from its clouds: every point on an associated plane, grouped
+// by the INS record it was posed from.
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "core/pipeline/pipeline_internal.h"
+#include "core/util/error.h"
+
+namespace boresight {
+
+namespace {
+
+// The index of the trajectory record nearest `time_s`.
+std::size_t NearestRecord(const Trajectory& trajectory, double time_s) {
+  const std::vector<NavRecord>& records = trajectory.records();
+  auto it = std::lower_bound(records.begin(), records.end(), time_s,
+                             [](const NavRecord& r, double t) { return r.time_gps_sow < t; });
+  if (it == records.end()) return records.size() - 1;
+  const std::size_t i = static_cast<std::size_t>(it - records.begin());
+  if (i > 0 && time_s - records[i - 1].time_gps_sow < it->time_gps_sow - time_s) return i - 1;
+  return i;
+}
+
+// Feeds one cloud's points (index, group) to the floor, record by record.
+void AddCloud(const LineCloud& cloud, std::vector<std::pair<std::uint32_t, int>> points,
+              InformationFloor* floor) {
+  if (points.empty()) return;
+  const Trajectory& trajectory = *cloud.trajectory;
+  std::vector<std::pair<std::size_t, std::size_t>> order;  // (record, position in points)
+  order.reserve(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    order.emplace_back(NearestRecord(trajectory, cloud.PoseTimeOf(cloud.points[points[k].first])),
+                       k);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<SolverPoint> record;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& [index, group] = points[order[k].second];
+    record.push_back(detail::ToSolverPoint(cloud, cloud.points[index], group, cloud.line.id));
+    if (k + 1 == order.size() || order[k + 1].first != order[k].first) {
+      floor->AddRecord(record);
+      record.clear();
+    }
+  }
+}
+
+}  // namespace
+
+InformationFloorEstimate EstimateInformationFloor(
+    const std::vector<LineCloud>& clouds, const std::vector<LineCloud>& turn_clouds,
+    const std::vector<DetectedPlane>& detected, const AssociationResult& association,
+    const std::vector<int>& flight_line_of, const SolverInput& input,
+    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
+    const std::array<bool, kSolverParameterCount>& fixed, double turn_gate_m,
+    const FloorNoise& noise) {
+  InformationFloorEstimate estimate;
+  estimate.noise = noise;
+  if (clouds.empty() || clouds.front().trajectory == nullptr || planes.empty()) return estimate;
+  Require(planes.size() == association.groups.size(),
+          "information floor: one solved plane per group is needed");
+  const std::vector<Eigen::AlignedBox3d> boxes =
+      detail::GroupBoxes(input.points, planes.size(), extrinsics);
+  std::vector<Eigen::Vector3d> centres;
+  for (std::size_t g = 0; g < planes.size(); ++g) {
+    const Eigen::Vector3d c = boxes[g].isEmpty() ? Eigen::Vector3d(Eigen::Vector3d::Zero())
+                                                 : Eigen::Vector3d(boxes[g].center());
+    const Eigen::Vector3d n = planes[g].head<3>();
+    centres.push_back(c - n * (n.dot(c) - planes[g](3)));
+  }
+  const double time_offset_s = clouds.front().time_offset_correction_s;
+  InformationFloor floor(planes, centres, extrinsics, time_offset_s, fixed, noise);
+  // The lines: each associated plane's inliers, in its flight line's cloud.
+  const auto index = detail::PlaneIndex(detected);
+  for (const LineCloud& cloud : clouds) {
+    if (cloud.trajectory == nullptr) continue;
+    std::vector<std::pair<std::uint32_t, int>> points;
+    for (std::size_t g = 0; g < association.groups.size(); ++g) {
+      for (const PlaneRef& r : association.groups[g].members) {
+        const int line = flight_line_of.empty() ? r.line_id : flight_line_of.at(r.line_id);
+        if (line != cloud.line.id) continue;
+        auto it = index.find(r);
+        if (it == index.end()) continue;
+        for (std::uint32_t i : it->second->point_indices)
+          points.emplace_back(i, static_cast<int>(g));
+      }
+    }
+    AddCloud(cloud, std::move(points), &floor);
+  }
+  // The turns: their points on the groups' planes.
+  for (const LineCloud& turn : turn_clouds) {
+    if (turn.trajectory == nullptr) continue;
+    const auto on_plane = detail::PointsOnGroups(turn, boxes, planes, extrinsics, turn_gate_m);
+    std::vector<std::pair<std::uint32_t, int>> points;
+    for (std::size_t g = 0; g < on_plane.size(); ++g) {
+      for (std::uint32_t i : on_plane[g]) points.emplace_back(i, static_cast<int>(g));
+    }
+    AddCloud(turn, std::move(points), &floor);
+  }
+  estimate.computed = true;
+  estimate.sigma = floor.Sigma();
+  estimate.points = floor.point_count();
+  estimate.records = floor.record_count();
+  return estimate;
+}
+
+}  // namespace boresight
