@@ -89,8 +89,10 @@ struct SolverOptions {
   double time_offset_range_s = 0.05;       // s
   double max_sigma_time_offset_s = 0.002;  // larger 1 sigma: "not determined", s
   // The trajectory correction (see the top of this file). Sigma and correlation time: a
-  // post-processed GNSS/INS (a few centimetres, wandering over a minute). Off by default: on
-  // the `realistic` simulation it let the lever arm wander by metres (see the README status).
+  // post-processed GNSS/INS (a few centimetres, wandering over a minute). Off here, on in
+  // PipelineOptions (a real flight's trajectory wanders); a flight manifest that states its
+  // trajectory's slow error (trajectory.position_error_*) sets these, and an error of 0 (a
+  // simulation's ideal INS) turns the correction off.
   bool trajectory_correction = false;
   double trajectory_sigma_m = 0.03;             // per axis, 1 sigma, m
   double trajectory_correlation_time_s = 60.0;  // s

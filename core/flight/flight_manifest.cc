@@ -197,7 +197,25 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     m.lidar.calibration_xml =
         p.ReadExistingPath(lidar, "calibration_xml", "lidar.calibration_xml", false);
 
-    const YAML::Node trajectory = p.Map(root, "trajectory", "trajectory", true, {"path", "format"});
+    const YAML::Node trajectory =
+        p.Map(root, "trajectory", "trajectory", true,
+              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s"});
+    p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
+           false, &m.trajectory.position_error_sigma_m);
+    if (trajectory["position_error_sigma_m"].IsDefined() &&
+        !(m.trajectory.position_error_sigma_m >= 0 && m.trajectory.position_error_sigma_m < 10)) {
+      p.Fail(ManifestParser::Line(trajectory["position_error_sigma_m"]),
+             "trajectory.position_error_sigma_m", "must be >= 0 and below 10 m");
+    }
+    p.Read(trajectory, "position_error_correlation_time_s",
+           "trajectory.position_error_correlation_time_s", "a number", false,
+           &m.trajectory.position_error_correlation_time_s);
+    if (trajectory["position_error_correlation_time_s"].IsDefined() &&
+        !(m.trajectory.position_error_correlation_time_s > 0 &&
+          std::isfinite(m.trajectory.position_error_correlation_time_s))) {
+      p.Fail(ManifestParser::Line(trajectory["position_error_correlation_time_s"]),
+             "trajectory.position_error_correlation_time_s", "must be a time > 0 s");
+    }
     m.trajectory.format = p.ReadString(trajectory, "format", "trajectory.format", true);
     p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,
                  TrajectoryFormats());
@@ -256,6 +274,14 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   out << YAML::Key << "path" << YAML::Value
       << PathForManifest(m.trajectory.path, source_folder, folder);
   out << YAML::Key << "format" << YAML::Value << m.trajectory.format;
+  if (m.trajectory.position_error_sigma_m >= 0) {
+    out << YAML::Key << "position_error_sigma_m" << YAML::Value
+        << m.trajectory.position_error_sigma_m;
+  }
+  if (m.trajectory.position_error_correlation_time_s > 0) {
+    out << YAML::Key << "position_error_correlation_time_s" << YAML::Value
+        << m.trajectory.position_error_correlation_time_s;
+  }
   out << YAML::EndMap;
   out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "leap_seconds" << YAML::Value << m.leap_seconds;

@@ -13,6 +13,9 @@
 //   trajectory:
 //     path: trajectory.out
 //     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())
+//     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
+//                                  # error, 1 sigma per axis (0: none, e.g. a simulation)
+//     position_error_correlation_time_s: 60  # optional: how long that error takes to change
 //   time:
 //     leap_seconds: 18             # GPS - UTC, s
 //     lidar_time_offset_s: 0.0     # added to LiDAR times to put them on the trajectory's base
@@ -48,6 +51,11 @@ struct LidarSource {
 struct TrajectorySource {
   std::string path;  // absolute after loading
   std::string format = "sbet";
+  // The trajectory's stated slow position error (the prior of the engine's trajectory
+  // correction, SolverOptions::trajectory_*): 1 sigma per axis, m, and correlation time, s.
+  // Negative: not stated (the options' values apply).
+  double position_error_sigma_m = -1.0;
+  double position_error_correlation_time_s = -1.0;
 };
 
 struct FlightManifest {

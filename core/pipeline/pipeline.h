@@ -61,6 +61,7 @@ struct SamplingOptions {
 };
 
 struct PipelineOptions {
+  PipelineOptions() { solver.trajectory_correction = true; }  // real trajectories wander
   SegmentationOptions segmentation;
   LineCloudOptions line_cloud;
   PlaneDetectionOptions planes;

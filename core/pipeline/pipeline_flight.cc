@@ -109,6 +109,21 @@ struct FlightClouds {
   std::vector<LineCloud> turns;
 };
 
+// The options with the trajectory's stated slow position error, when the manifest states it:
+// the trajectory correction's prior, and off for an error of 0 (solver.trajectory_correction
+// = false in the options turns it off whatever the manifest says).
+PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, PipelineOptions options) {
+  if (trajectory.position_error_sigma_m >= 0) {
+    options.solver.trajectory_correction =
+        options.solver.trajectory_correction && trajectory.position_error_sigma_m > 0;
+    if (trajectory.position_error_sigma_m > 0)
+      options.solver.trajectory_sigma_m = trajectory.position_error_sigma_m;
+  }
+  if (trajectory.position_error_correlation_time_s > 0)
+    options.solver.trajectory_correlation_time_s = trajectory.position_error_correlation_time_s;
+  return options;
+}
+
 CalibrationResult CalibrateLines(const FlightManifest& manifest,
                                  const SegmentationResult& segmentation,
                                  const std::vector<FlightLine>& lines,
@@ -143,8 +158,9 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
     summary->bytes += LineCloudBytes(c);
   }
   observer->Start("detect planes");  // includes splitting the clouds by beam
-  result = RunCalibrationOnClouds(std::move(clouds), manifest.initial_body_from_lidar, options,
-                                  manual, observer, std::move(built.turns));
+  result = RunCalibrationOnClouds(std::move(clouds), manifest.initial_body_from_lidar,
+                                  WithTrajectoryQuality(manifest.trajectory, options), manual,
+                                  observer, std::move(built.turns));
   observer->End();
   result.lines = lines;
   result.inputs = std::move(inputs);

@@ -463,6 +463,22 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
   manifest.lidar.return_mode = "strongest";
   manifest.trajectory.path = fs::absolute(summary.sbet_path).string();
   manifest.trajectory.format = "sbet";
+  // The simulated INS's slow position error, as a post-processing report would state it: 0
+  // for white noise alone.
+  const double slow_sigma_m =
+      std::max({options.ins_drift_sigma_horizontal_m, options.ins_drift_sigma_vertical_m,
+                options.line_bias_sigma_m,
+                options.ins_correlation_time_s > 0
+                    ? std::max(options.ins_sigma_horizontal_m, options.ins_sigma_vertical_m)
+                    : 0.0});
+  manifest.trajectory.position_error_sigma_m = slow_sigma_m;
+  if (slow_sigma_m > 0) {
+    manifest.trajectory.position_error_correlation_time_s =
+        options.ins_drift_sigma_horizontal_m > 0 || options.ins_drift_sigma_vertical_m > 0
+            ? options.ins_drift_correlation_time_s
+        : options.ins_correlation_time_s > 0 ? options.ins_correlation_time_s
+                                             : 1e6;  // a bias per line: constant
+  }
   manifest.leap_seconds = options.leap_seconds;
   manifest.lidar_time_offset_s = 0.0;  // the user does not know the LiDAR clock's offset
   manifest.initial_body_from_lidar = options.initial_body_from_lidar;

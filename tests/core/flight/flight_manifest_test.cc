@@ -190,6 +190,25 @@ TEST_F(FlightManifestTest, RejectsOtherSchemaVersionsValuesAndUnknownKeys) {
               AllOf(HasSubstr("key 'time.lidar_time_ofset_s'"), HasSubstr("unknown key")));
 }
 
+TEST_F(FlightManifestTest, TrajectoryErrorIsOptionalAndChecked) {
+  EXPECT_LT(LoadFlightManifest(Write(Valid())).trajectory.position_error_sigma_m, 0);  // unstated
+  const std::string stated = Replace(Valid(), "  format: sbet\n",
+                                     "  format: sbet\n  position_error_sigma_m: 0.025\n"
+                                     "  position_error_correlation_time_s: 90\n");
+  const FlightManifest m = LoadFlightManifest(Write(stated));
+  EXPECT_DOUBLE_EQ(m.trajectory.position_error_sigma_m, 0.025);
+  EXPECT_DOUBLE_EQ(m.trajectory.position_error_correlation_time_s, 90);
+  const std::string path = (folder_ / "saved.yaml").string();
+  SaveFlightManifest(m, path);
+  const FlightManifest back = LoadFlightManifest(path);
+  EXPECT_DOUBLE_EQ(back.trajectory.position_error_sigma_m, 0.025);
+  EXPECT_DOUBLE_EQ(back.trajectory.position_error_correlation_time_s, 90);
+  EXPECT_THAT(ErrorOf(Replace(stated, "sigma_m: 0.025", "sigma_m: -1")),
+              AllOf(HasSubstr("trajectory.position_error_sigma_m"), HasSubstr(">= 0")));
+  EXPECT_THAT(ErrorOf(Replace(stated, "time_s: 90", "time_s: 0")),
+              AllOf(HasSubstr("trajectory.position_error_correlation_time_s"), HasSubstr("> 0 s")));
+}
+
 TEST_F(FlightManifestTest, SyntaxErrorsAndMissingManifest) {
   EXPECT_THAT(ErrorOf("boresight_flight: 1\nlidar: {path: [\n"), HasSubstr("not valid YAML"));
   EXPECT_THAT(ErrorOf("- just\n- a list\n"), HasSubstr("not a flight manifest"));

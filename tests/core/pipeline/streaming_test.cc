@@ -123,13 +123,18 @@ TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
     EXPECT_GT(t.peak_rss_bytes, 0u) << t.stage;
   }
   const std::vector<std::string> expected_stages = {
-      "read trajectory", "segment lines", "build line clouds", "detect planes", "associate",
-      "solve",           "information floor", "report"};
+      "read trajectory", "segment lines", "build line clouds", "detect planes",
+      "associate",       "solve",         "information floor", "report"};
   EXPECT_EQ(stages, expected_stages);
   // The information floor counts every point on the planes, the same in both paths.
   ASSERT_TRUE(streamed.information_floor.computed);
   EXPECT_GT(streamed.information_floor.points, streamed.solve.point_count);
   EXPECT_EQ(streamed.information_floor.points, in_memory.information_floor.points);
+  // The simulated INS has white noise only and its manifest says so
+  // (trajectory.position_error_sigma_m: 0): no trajectory correction, though on by default.
+  EXPECT_TRUE(PipelineOptions().solver.trajectory_correction);
+  EXPECT_FALSE(streamed.options.solver.trajectory_correction);
+  EXPECT_FALSE(in_memory.options.solver.trajectory_correction);
   for (const StageTiming& t : in_memory.timings) EXPECT_GT(t.peak_rss_bytes, 0u) << t.stage;
 }
 
