@@ -17,6 +17,7 @@
 #include <QMimeData>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScreen>
 #include <QScrollArea>
 #include <QSettings>
 #include <QSplitter>
@@ -43,6 +44,12 @@ namespace boresight::ui {
 namespace {
 constexpr int kMaxRecent = 8;
 const char* kRecentKey = "recentFlights";
+// QSettings keys of the window's layout.
+const char* kWindowGroup = "window";
+const char* kGeometryKey = "geometry";
+const char* kStateKey = "state";
+const char* kSplitterKey = "splitter";
+const char* kTabKey = "tab";
 
 bool IsSessionPath(const QString& path) {
   return path.endsWith(QStringLiteral(".json"), Qt::CaseInsensitive);
@@ -56,6 +63,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   // Centre: the 3D view with its display controls, the tabs beside it.
   auto* splitter = new QSplitter(Qt::Horizontal, this);
+  splitter->setObjectName("viewTabsSplitter");
+  splitter_ = splitter;
   auto* view_box = new QWidget(splitter);
   auto* view_layout = new QVBoxLayout(view_box);
   view_layout->setContentsMargins(0, 0, 0, 0);
@@ -129,11 +138,40 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   BuildMenus();
   ConnectModel();
+  // Without a flight the panel shows the model's values (the defaults), not its sliders' ends.
+  tuning_panel_->SetValues(model_->options(), model_->extrinsics(), model_->reference_extrinsics());
   OnJobChanged();
-  resize(1440, 880);
+  RestoreWindowState();
 }
 
 MainWindow::~MainWindow() = default;
+
+QString MainWindow::status_text() const { return status_label_->text(); }
+
+void MainWindow::SaveWindowState() const {
+  QSettings settings;
+  settings.beginGroup(kWindowGroup);
+  settings.setValue(kGeometryKey, saveGeometry());
+  settings.setValue(kStateKey, saveState());
+  settings.setValue(kSplitterKey, splitter_->saveState());
+  settings.setValue(kTabKey, tabs_->currentIndex());
+}
+
+void MainWindow::RestoreWindowState() {
+  QSettings settings;
+  settings.beginGroup(kWindowGroup);
+  if (!settings.contains(kGeometryKey) ||
+      !restoreGeometry(settings.value(kGeometryKey).toByteArray())) {
+    // The first time: 1440x880, or less on a smaller screen.
+    QSize size(1440, 880);
+    if (screen() != nullptr) size = size.boundedTo(screen()->availableSize() * 0.95);
+    resize(size);
+  }
+  restoreState(settings.value(kStateKey).toByteArray());
+  splitter_->restoreState(settings.value(kSplitterKey).toByteArray());
+  const int tab = settings.value(kTabKey, 0).toInt();
+  if (tab >= 0 && tab < tabs_->count()) tabs_->setCurrentIndex(tab);
+}
 
 void MainWindow::BuildMenus() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
@@ -237,7 +275,16 @@ void MainWindow::ConnectModel() {
   connect(model_, &FlightSessionModel::calibrationFinished, this,
           &MainWindow::OnCalibrationFinished);
   connect(model_, &FlightSessionModel::errorOccurred, this,
-          [this](const QString& title, const QString& text) { ShowMessage(title, text, true); });
+          [this](const QString& title, const QString& text) {
+            // The status bar keeps what happened (not the failed job's last stage), and the
+            // panel the values in effect (the defaults when no flight opened).
+            if (!model_->busy()) {
+              status_label_->setText(tr("%1: %2").arg(title, text.section('\n', 0, 0)));
+              tuning_panel_->SetValues(model_->options(), model_->extrinsics(),
+                                       model_->reference_extrinsics());
+            }
+            ShowMessage(title, text, true);
+          });
   connect(model_, &FlightSessionModel::notice, this,
           [this](const QString& text) { ShowMessage(tr("Note"), text, false); });
   connect(model_, &FlightSessionModel::jobCancelled, this,
@@ -292,7 +339,7 @@ void MainWindow::OnJobChanged() {
   export_action_->setEnabled(full_result && model_->result()->usable);
   report_action_->setEnabled(full_result);
   save_session_action_->setEnabled(has_flight);
-  tuning_panel_->SetBusy(busy);
+  tuning_panel_->SetState(has_flight, busy);
   if (!busy && calibration_running_) {
     // Finished, cancelled or failed: the chart shows the run of the result in effect.
     calibration_running_ = false;
@@ -305,6 +352,8 @@ void MainWindow::OnJobChanged() {
                                    .arg(QString::fromStdString(model_->flight()->name))
                                    .arg(model_->flight()->segmentation.lines.size())
                                    .arg(model_->planes() ? model_->planes()->planes.size() : 0));
+      } else {
+        status_label_->setText(tr("No flight open: File > Open flight…, or Open demo flight."));
       }
       break;
     case FlightSessionModel::Job::kLoading:
@@ -454,6 +503,7 @@ void MainWindow::dropEvent(QDropEvent* event) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+  SaveWindowState();
   model_->Cancel();
   QMainWindow::closeEvent(event);
 }

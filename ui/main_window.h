@@ -6,6 +6,9 @@
 //            results (charts/, panels/)
 //   left   : tuning panel (options and initial extrinsics)
 //   bottom : status bar with the running job's progress and a Cancel button
+//
+// The window's geometry, its docks, the view/tabs splitter and the current tab are kept in
+// QSettings (group "window") when it closes and restored when the next one opens.
 
 #include <QMainWindow>
 #include <QStringList>
@@ -16,6 +19,7 @@ class QLabel;
 class QMenu;
 class QProgressBar;
 class QPushButton;
+class QSplitter;
 class QTabWidget;
 
 namespace boresight::ui {
@@ -55,6 +59,9 @@ class MainWindow : public QMainWindow {
   PlanePanel* plane_panel() const { return plane_panel_; }
   ResultsPanel* results_panel() const { return results_panel_; }
   QTabWidget* tabs() const { return tabs_; }
+  QSplitter* splitter() const { return splitter_; }
+  // What the status bar says, apart from passing notes (tests).
+  QString status_text() const;
   // The last error or notice shown to the user (tests).
   QString last_message() const { return last_message_; }
   QStringList RecentFlights() const;
@@ -68,6 +75,8 @@ class MainWindow : public QMainWindow {
 
  private:
   void BuildMenus();
+  void SaveWindowState() const;
+  void RestoreWindowState();
   void ConnectModel();
   void OnJobChanged();
   void OnFlightLoaded();
@@ -92,6 +101,7 @@ class MainWindow : public QMainWindow {
   PlanePanel* plane_panel_ = nullptr;
   ResultsPanel* results_panel_ = nullptr;
   QTabWidget* tabs_ = nullptr;
+  QSplitter* splitter_ = nullptr;
   QComboBox* color_mode_ = nullptr;
   QComboBox* shown_extrinsics_ = nullptr;
   QMenu* recent_menu_ = nullptr;

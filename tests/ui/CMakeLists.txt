@@ -21,3 +21,13 @@ set_tests_properties(boresight_studio_version_without_display PROPERTIES
                      PASS_REGULAR_EXPRESSION "boresight-studio ${PROJECT_VERSION}" LABELS gui
                      TIMEOUT 30)
 set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT 30)
+
+# The main window's state without a flight, and the heading chart on its own (no demo flight:
+# quick).
+boresight_add_test(boresight_ui_window_test
+  SOURCES gui_test_support.cc heading_chart_test.cc window_state_test.cc
+  DEPS boresight_ui Qt6::Test
+  LABELS gui
+  TIMEOUT 120
+  XVFB)
+set_target_properties(boresight_ui_window_test PROPERTIES AUTOMOC ON)

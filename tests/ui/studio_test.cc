@@ -198,7 +198,8 @@ TEST_F(StudioTest, ClickingALineInTheChartSelectsItInThe3DView) {
   Pump(100);
   const double start = model()->flight()->trajectory.start_time_gps_sow;
   const double mid_s = 0.5 * (line.begin_time_gps_sow + line.end_time_gps_sow) - start;
-  const QPointF at = chart->chart()->mapToPosition(QPointF(mid_s, 0.0));
+  const double mid_heading = 0.5 * (chart->heading_axis_min() + chart->heading_axis_max());
+  const QPointF at = chart->chart()->mapToPosition(QPointF(mid_s, mid_heading));
   QTest::mouseClick(chart->viewport(), Qt::LeftButton, {}, at.toPoint());
   EXPECT_EQ(model()->selected_line(), line.id);
   EXPECT_EQ(chart->selected_line(), line.id);

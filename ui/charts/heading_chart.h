@@ -1,10 +1,17 @@
 #pragma once
-// Heading and height over time, with the segmented flight lines as coloured bands and the
-// turns between them greyed. Clicking inside a band selects that line.
+// Heading and height over time, with the segmented flight lines as coloured bands (each
+// labelled with its line number at the top) and the turns between them greyed. Clicking
+// inside a band selects that line.
+//
+// The heading is drawn wrap-free: the ±180° seam of the data is moved to the heading the
+// flight spends least time at (WrapFreeHeadings), so a line flown at 180° is one flat stroke.
 
 #include <QChartView>
+#include <QList>
+#include <QPointF>
 #include <vector>
 
+class QGraphicsSimpleTextItem;
 class QValueAxis;
 class QLineSeries;
 
@@ -23,6 +30,13 @@ struct HeadingChartData {
   std::vector<LineSpan> lines;
 };
 
+// The headings (deg, any wrap) re-wrapped into one 360° window (seam_deg, seam_deg + 360]
+// whose seam is the direction the samples visit least (1° bins, smoothed over ±10°), shifted
+// by a multiple of 360° so that the window's centre lies in (-180, 180]. A flight that never
+// heads everywhere is then drawn without a single jump; returns the seam in `seam_deg`.
+std::vector<double> WrapFreeHeadings(const std::vector<double>& heading_deg,
+                                     double* seam_deg = nullptr);
+
 class HeadingChart : public QChartView {
   Q_OBJECT
 
@@ -33,6 +47,13 @@ class HeadingChart : public QChartView {
   void SetSelectedLine(int line_id);
   int selected_line() const { return selected_line_; }
   int series_point_count() const;  // heading samples drawn (tests)
+  // What is drawn (tests): the heading polylines (split only where a turn crosses the seam),
+  // the heading axis range (deg), the legend's visible labels and the bands' labels.
+  std::vector<QList<QPointF>> heading_segments() const;
+  double heading_axis_min() const;
+  double heading_axis_max() const;
+  QStringList legend_labels() const;
+  QStringList band_labels() const;
 
  signals:
   void lineClicked(int line_id);
@@ -42,13 +63,16 @@ class HeadingChart : public QChartView {
 
  private:
   void Rebuild();
+  void PlaceBandLabels();  // after every layout change of the plot area
 
   HeadingChartData data_;
   int selected_line_ = -1;
   QValueAxis* axis_time_ = nullptr;
   QValueAxis* axis_heading_ = nullptr;
   QValueAxis* axis_height_ = nullptr;
-  QLineSeries* heading_series_ = nullptr;
+  std::vector<QLineSeries*> heading_series_;  // one per stretch without a seam crossing
+  std::vector<QGraphicsSimpleTextItem*> band_labels_;
+  std::vector<LineSpan> labelled_spans_;  // per band label
 };
 
 }  // namespace boresight::ui

@@ -64,6 +64,7 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   layout->addWidget(association);
 
   auto* extrinsics = new QGroupBox(tr("Initial extrinsics (body_from_lidar)"), this);
+  extrinsics_box_ = extrinsics;
   auto* extrinsics_layout = new QVBoxLayout(extrinsics);
   const char* names[6] = {"Roll", "Pitch", "Yaw", "Lever x", "Lever y", "Lever z"};
   for (int i = 0; i < 6; ++i) {
@@ -157,6 +158,10 @@ void TuningPanel::SetGeoreferenceTime(double milliseconds, std::size_t points) {
                        .arg(milliseconds, 0, 'f', 1));
 }
 
-void TuningPanel::SetBusy(bool busy) { detect_button_->setEnabled(!busy); }
+void TuningPanel::SetState(bool has_flight, bool busy) {
+  detect_button_->setEnabled(has_flight && !busy);
+  extrinsics_box_->setEnabled(has_flight);
+  extrinsics_box_->setToolTip(has_flight ? QString() : tr("Open a flight to tune its extrinsics."));
+}
 
 }  // namespace boresight::ui

@@ -31,7 +31,9 @@ class TuningPanel : public QWidget {
   Extrinsics extrinsics() const;
   bool auto_detect() const;
   void SetGeoreferenceTime(double milliseconds, std::size_t points);
-  void SetBusy(bool busy);
+  // Detect planes needs an open flight and no running job; the extrinsics are those of an open
+  // flight (without one they show the defaults, greyed).
+  void SetState(bool has_flight, bool busy);
 
   SliderSpin* extrinsic_slider(int index) const { return extrinsic_sliders_[index]; }
   SliderSpin* distance_threshold_slider() const { return distance_threshold_; }
@@ -62,6 +64,7 @@ class TuningPanel : public QWidget {
   QCheckBox* auto_detect_ = nullptr;
   QPushButton* detect_button_ = nullptr;
   QLabel* timing_ = nullptr;
+  QWidget* extrinsics_box_ = nullptr;
 };
 
 }  // namespace boresight::ui
