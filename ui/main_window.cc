@@ -285,6 +285,10 @@ void MainWindow::ConnectModel() {
             }
             ShowMessage(title, text, true);
           });
+  connect(model_, &FlightSessionModel::statusMessage, this, [this](const QString& text) {
+    status_label_->setText(text);
+    statusBar()->showMessage(text, 6000);  // over the running job's stages for a while
+  });
   connect(model_, &FlightSessionModel::notice, this,
           [this](const QString& text) { ShowMessage(tr("Note"), text, false); });
   connect(model_, &FlightSessionModel::jobCancelled, this,

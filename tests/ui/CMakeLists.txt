@@ -3,7 +3,7 @@ boresight_add_test(boresight_ui_test
   SOURCES gui_test_support.cc main_window_test.cc studio_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
-  TIMEOUT 240
+  TIMEOUT 420
   XVFB)
 set_target_properties(boresight_ui_test PROPERTIES AUTOMOC ON)
 
@@ -22,10 +22,10 @@ set_tests_properties(boresight_studio_version_without_display PROPERTIES
                      TIMEOUT 30)
 set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT 30)
 
-# The main window's state without a flight, and the heading chart on its own (no demo flight:
-# quick).
+# The main window's state without a flight, the heading chart and plane matching on their own
+# (no demo flight: quick).
 boresight_add_test(boresight_ui_window_test
-  SOURCES gui_test_support.cc heading_chart_test.cc window_state_test.cc
+  SOURCES gui_test_support.cc heading_chart_test.cc plane_matching_test.cc window_state_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
   TIMEOUT 120

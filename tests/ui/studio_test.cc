@@ -232,36 +232,64 @@ TEST_F(StudioTest, ClickingALineInTheChartSelectsItInThe3DView) {
   model()->SelectLine(-1);
 }
 
-TEST_F(StudioTest, ManualDecisionsChangeTheAssociation) {
+// The first decision, taken on a beam group's plane (what Detect planes shows by default),
+// sticks: the planes are detected again per whole line (manual decisions name planes of whole
+// lines, as the calibration uses them) and the decision is applied to the whole-line plane
+// that covers the picked one; the next run is given it and its first round drops that plane.
+TEST_F(StudioTest, FirstManualDecisionSticksAndTheNextRunExcludesThePlane) {
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   // Default options: planes per beam group, as the calibration's first round finds them.
   ASSERT_TRUE(model()->planes()->beam_split);
   ASSERT_FALSE(model()->association().groups.empty()) << window_->last_message().toStdString();
-  // Manual decisions name planes of whole lines (so does the calibration then): the first one
-  // re-detects per whole line instead of applying to a beam group's plane.
-  model()->SelectPlane(model()->PlaneOfRef(model()->association().groups.front().members.front()));
+  const int picked = model()->PlaneOfRef(model()->association().groups.front().members.front());
+  ASSERT_GE(picked, 0);
+  model()->SelectPlane(picked);
+  const DetectedPlane beam_plane = model()->planes()->planes[picked];
+  const int flight_line = model()->planes()->FlightLineOf(beam_plane.line_id);
   window_->plane_panel()->ExcludeSelectedPlane();
-  EXPECT_TRUE(model()->manual().empty());
-  EXPECT_TRUE(window_->last_message().contains("whole flight lines"))
-      << window_->last_message().toStdString();
-  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  EXPECT_EQ(model()->pending_decision_count(), 1);
+  EXPECT_EQ(model()->job(), FlightSessionModel::Job::kDetecting);
+  // Run calibration at once, as a user would: it starts once the decision is applied, and is
+  // given it.
+  ASSERT_TRUE(RunCalibrationToEnd());
   ASSERT_FALSE(model()->planes()->beam_split);
   EXPECT_EQ(model()->planes()->beam_groups, 1);
-
-  ASSERT_FALSE(model()->association().groups.empty()) << window_->last_message().toStdString();
-  const PlaneGroup group = model()->association().groups.front();
-  const int plane = model()->PlaneOfRef(group.members.front());
-  ASSERT_GE(plane, 0);
-  model()->SelectPlane(plane);
-  window_->plane_panel()->ExcludeSelectedPlane();
-  EXPECT_EQ(model()->GroupOfPlane(plane), -1);
-  EXPECT_EQ(model()->manual().excluded.size(), 1u);
+  EXPECT_EQ(model()->pending_decision_count(), 0);
+  ASSERT_EQ(model()->manual().excluded.size(), 1u) << window_->last_message().toStdString();
+  EXPECT_TRUE(model()->manual().groups.empty());
+  EXPECT_EQ(model()->last_run_manual().excluded, model()->manual().excluded);
+  const PlaneRef excluded = model()->manual().excluded.front();
+  EXPECT_EQ(excluded.line_id, flight_line);
+  const int whole = model()->PlaneOfRef(excluded);
+  ASSERT_GE(whole, 0);
+  const DetectedPlane& whole_plane = model()->planes()->planes[whole];
+  // The same surface: parallel, and through the picked plane's centroid within the
+  // first round's (wide) distance threshold.
+  EXPECT_LT(NormalAngleDeg(whole_plane, beam_plane), 3.0);
+  EXPECT_LE(std::abs(whole_plane.SignedDistance(beam_plane.centroid_in_local_m)),
+            model()->planes()->detection.distance_threshold_m);
+  EXPECT_EQ(model()->GroupOfPlane(whole), -1);
   const auto& dropped = model()->association().dropped;
-  EXPECT_NE(std::find(dropped.begin(), dropped.end(), group.members.front()), dropped.end());
+  EXPECT_NE(std::find(dropped.begin(), dropped.end(), excluded), dropped.end());
+  EXPECT_EQ(model()->selected_plane(), whole);  // shown picked among the new planes
   // The same decision as the core's association with the same thresholds.
-  const AssociationResult core = AssociatePlanes(
-      model()->planes()->planes, model()->planes()->association_options, model()->manual());
+  const PlaneSet* planes = model()->planes();
+  const AssociationResult core =
+      AssociatePlanes(planes->planes, planes->association_options, model()->manual(),
+                      planes->association_flight_line_of);
   EXPECT_EQ(core.groups.size(), model()->association().groups.size());
+  const AssociationResult automatic = AssociatePlanes(planes->planes, planes->association_options,
+                                                      {}, planes->association_flight_line_of);
+
+  // The run's first round (whole lines, as here) ended with the groups shown here, without
+  // the plane.
+  const CalibrationResult* result = model()->result();
+  ASSERT_FALSE(result->history.empty());
+  std::printf("excluded plane %d of line %d: first round %zu planes, %zu groups (%zu without)\n",
+              excluded.plane_index, excluded.line_id, result->history.front().planes_detected,
+              result->history.front().groups, automatic.groups.size());
+  EXPECT_EQ(result->history.front().planes_detected, planes->planes.size());
+  EXPECT_EQ(result->history.front().groups, model()->association().groups.size());
 
   // Without manual decisions, back to beam groups.
   model()->ClearManualAssociations();
@@ -273,6 +301,7 @@ TEST_F(StudioTest, ManualDecisionsChangeTheAssociation) {
 
 TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
   ConvergenceChart* chart = window_->convergence_chart();
+  const int repaints_before = chart->repaint_count();  // of earlier runs
   int iterations_seen = 0;
   QObject guard;
   QObject::connect(model(), &FlightSessionModel::solverIteration, &guard,
@@ -292,7 +321,7 @@ TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
   for (const OuterIteration& round : result->history) solver_iterations += round.solver_iterations;
   EXPECT_EQ(iterations_seen, solver_iterations);
   // Repaints were throttled, not one per iteration.
-  EXPECT_LE(chart->repaint_count(), iterations_seen);
+  EXPECT_LE(chart->repaint_count() - repaints_before, iterations_seen);
 
   // The results panel shows exactly what the core returned.
   ResultsPanel* panel = window_->results_panel();
@@ -493,12 +522,11 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   model()->SetExtrinsics(extrinsics);
   ASSERT_TRUE(model()->planes()->beam_split);
   ASSERT_FALSE(model()->planes()->planes.empty());
-  model()->ExcludePlane(0);  // on beam groups: re-detects per whole line first (new values)
+  model()->ExcludePlane(0);  // on beam groups: applied once detected per whole line
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   ASSERT_FALSE(model()->planes()->beam_split);
-  model()->ExcludePlane(0);
-  ASSERT_EQ(model()->manual().excluded.size(), 1u);
-  const PlaneRef excluded = model()->RefOfPlane(0);
+  ASSERT_EQ(model()->manual().excluded.size(), 1u) << window_->last_message().toStdString();
+  const PlaneRef excluded = model()->manual().excluded.front();
 
   const QString path = WorkPath("saved.bsession.json");
   model()->SaveSession(path);

@@ -157,6 +157,7 @@ void FlightSessionModel::Cancel() {
   cancel_timer_.start();
   last_worker_stop_ms_ = -1.0;
   detection_pending_ = false;
+  run_after_detection_ = false;
   pending_session_.reset();
   FinishJob();
   emit jobCancelled(what);
@@ -179,6 +180,8 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
   trace_.reset();
   result_is_summary_ = false;
   whole_lines_ = false;
+  pending_decisions_.clear();
+  run_after_detection_ = false;
   selected_line_ = selected_plane_ = -1;
   picked_planes_.clear();
   extrinsics_ = flight_->manifest_extrinsics;
@@ -469,6 +472,7 @@ void FlightSessionModel::OnDetected(int job, std::shared_ptr<const PlaneSet> pla
   emit planesChanged();
   emit displayChanged(false);
   emit selectionChanged();
+  if (!planes_->beam_split && !pending_decisions_.empty()) ApplyPendingDecisions();
   if (!planes_->note.empty()) emit notice(QString::fromStdString(planes_->note));
   if (planes_->planes.empty()) {
     emit notice(
@@ -481,133 +485,13 @@ void FlightSessionModel::OnDetected(int job, std::shared_ptr<const PlaneSet> pla
            "association thresholds, or correct the initial extrinsics until opposite "
            "lines come together."));
   }
+  if (run_after_detection_ && pending_decisions_.empty()) {
+    run_after_detection_ = false;
+    detection_pending_ = false;  // the calibration detects its planes itself
+    RunCalibration();
+    return;
+  }
   if (detection_pending_) RequestDetection();
-}
-
-void FlightSessionModel::Reassociate() {
-  if (!planes_) return;
-  try {
-    // With the thresholds the detection's round uses (the calibration's first round).
-    association_ = AssociatePlanes(planes_->planes, planes_->association_options, manual_,
-                                   planes_->association_flight_line_of);
-  } catch (const Error& e) {
-    emit errorOccurred(tr("Manual association"),
-                       tr("%1\nThe last change was undone.").arg(QString::fromUtf8(e.what())));
-    return;
-  }
-  RefreshPlaneAttributes();
-  emit planesChanged();
-  emit displayChanged(false);
-}
-
-bool FlightSessionModel::EnsureWholeLinePlanes() {
-  if (!planes_ || !planes_->beam_split) return true;
-  whole_lines_ = true;
-  selected_plane_ = -1;
-  picked_planes_.clear();
-  emit selectionChanged();
-  emit notice(
-      tr("Manual plane decisions name planes of whole flight lines: once there are any, the "
-         "calibration detects planes per whole line instead of per beam group. The planes are "
-         "being detected again per whole line; pick them again when that has finished."));
-  RequestDetection();
-  return false;
-}
-
-void FlightSessionModel::AddPlaneToGroup(int plane, int group) {
-  if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return;
-  if (!EnsureWholeLinePlanes()) return;
-  const PlaneRef ref = RefOfPlane(plane);
-  const ManualAssociations before = manual_;
-  // Leave any manual group it was in, and any exclusion.
-  for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
-  manual_.excluded.erase(std::remove(manual_.excluded.begin(), manual_.excluded.end(), ref),
-                         manual_.excluded.end());
-  std::vector<PlaneRef> members;
-  for (const PlaneGroup& g : association_.groups) {
-    if (g.id == group) members = g.members;
-  }
-  members.push_back(ref);
-  std::sort(members.begin(), members.end());
-  members.erase(std::unique(members.begin(), members.end()), members.end());
-  // Fold the members' old manual groups into the new one.
-  std::vector<std::vector<PlaneRef>> kept;
-  for (auto& g : manual_.groups) {
-    const bool overlaps = std::any_of(g.begin(), g.end(), [&](const PlaneRef& r) {
-      return std::find(members.begin(), members.end(), r) != members.end();
-    });
-    if (!overlaps && g.size() >= 1) kept.push_back(g);
-  }
-  kept.push_back(members);
-  manual_.groups = kept;
-  Reassociate();
-  if (association_.groups.empty() && !before.empty()) manual_ = before;
-}
-
-void FlightSessionModel::GroupPlanes(const std::vector<int>& planes) {
-  if (!planes_ || planes.size() < 2) return;
-  if (!EnsureWholeLinePlanes()) return;
-  std::vector<PlaneRef> refs;
-  for (int p : planes) {
-    if (p >= 0 && p < static_cast<int>(planes_->planes.size())) refs.push_back(RefOfPlane(p));
-  }
-  std::sort(refs.begin(), refs.end());
-  for (auto& g : manual_.groups) {
-    g.erase(std::remove_if(
-                g.begin(), g.end(),
-                [&](const PlaneRef& r) { return std::binary_search(refs.begin(), refs.end(), r); }),
-            g.end());
-  }
-  manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
-                                      [](const auto& g) { return g.size() < 2; }),
-                       manual_.groups.end());
-  manual_.groups.push_back(refs);
-  Reassociate();
-}
-
-void FlightSessionModel::SplitGroup(int group) {
-  if (!EnsureWholeLinePlanes()) return;
-  for (const PlaneGroup& g : association_.groups) {
-    if (g.id != group) continue;
-    // Remove manual groups holding these planes, and keep them apart from now on.
-    manual_.groups.erase(
-        std::remove_if(manual_.groups.begin(), manual_.groups.end(),
-                       [&](const std::vector<PlaneRef>& mg) {
-                         return std::any_of(mg.begin(), mg.end(), [&](const PlaneRef& r) {
-                           return std::find(g.members.begin(), g.members.end(), r) !=
-                                  g.members.end();
-                         });
-                       }),
-        manual_.groups.end());
-    manual_.splits.push_back(g.members);
-    Reassociate();
-    return;
-  }
-}
-
-void FlightSessionModel::ExcludePlane(int plane) {
-  if (!planes_ || plane < 0 || plane >= static_cast<int>(planes_->planes.size())) return;
-  if (!EnsureWholeLinePlanes()) return;
-  const PlaneRef ref = RefOfPlane(plane);
-  for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
-  manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
-                                      [](const auto& g) { return g.size() < 2; }),
-                       manual_.groups.end());
-  if (std::find(manual_.excluded.begin(), manual_.excluded.end(), ref) == manual_.excluded.end()) {
-    manual_.excluded.push_back(ref);
-  }
-  Reassociate();
-}
-
-void FlightSessionModel::ClearManualAssociations() {
-  manual_ = ManualAssociations();
-  if (whole_lines_ || (planes_ && !planes_->beam_split && options_.beam_groups > 1)) {
-    // Without manual decisions the calibration detects per beam group again: show that.
-    whole_lines_ = false;
-    RequestDetection();
-    return;
-  }
-  Reassociate();
 }
 
 // --- calibration -----------------------------------------------------------------------------
@@ -616,6 +500,16 @@ void FlightSessionModel::RunCalibration() {
   if (!flight_) {
     emit errorOccurred(tr("Nothing to calibrate"),
                        tr("Open a flight first (File > Open, or File > Open demo)."));
+    return;
+  }
+  if (!pending_decisions_.empty()) {
+    // Manual decisions taken on beam-group planes: run once they are applied to the planes of
+    // whole lines, so that the run uses them.
+    run_after_detection_ = true;
+    emit statusMessage(
+        tr("The calibration starts once your plane decisions are applied to "
+           "the planes of whole lines…"));
+    if (!busy()) RequestDetection();
     return;
   }
   if (busy()) {
@@ -641,6 +535,7 @@ void FlightSessionModel::RunCalibration() {
   request.initial = extrinsics_;
   request.options = options_;  // copied: the panels may change options_ during the run
   request.manual = manual_;
+  last_run_manual_ = manual_;
   request.flight_name = flight_->name;
   request.inputs = flight_->inputs;
   request.load_timings = flight_->timings;
@@ -663,12 +558,14 @@ void FlightSessionModel::OnCalibrated(int job, std::shared_ptr<const Calibration
   if (!result_->usable) {
     emit errorOccurred(tr("Calibration not usable"), QString::fromStdString(result_->message));
   }
+  if (detection_pending_) RequestDetection();  // asked for during the run
 }
 
 void FlightSessionModel::OnFailed(int job, const QString& what, const QString& message) {
   OnWorkerStopped(job);
   if (!IsCurrent(job)) return;
   const Job failed_job = job_;
+  run_after_detection_ = false;
   FinishJob();
   pending_session_.reset();
   QString advice;

@@ -17,6 +17,7 @@
 #include "core/pipeline/pipeline.h"
 #include "core/sim/simulator.h"
 #include "ui/charts/heading_chart.h"
+#include "ui/model/plane_matching.h"
 #include "ui/model/session_types.h"
 #include "ui/view3d/cloud_view.h"
 
@@ -113,15 +114,21 @@ class FlightSessionModel : public QObject {
   void RequestDetection();
   // Manual decisions (applied at once to the association, saved with the session). They name
   // planes of whole lines: on planes detected per beam group, the first decision re-detects
-  // per whole line instead (with a notice) and is not applied.
+  // per whole line and is then applied to the whole-line planes that cover the picked ones
+  // (MatchPlane); a picked plane no whole-line plane covers is named in a notice.
   void AddPlaneToGroup(int plane, int group);  // group -1: start a new manual group
   void GroupPlanes(const std::vector<int>& planes);
   void SplitGroup(int group);
   void ExcludePlane(int plane);
   void ClearManualAssociations();
+  // Decisions waiting for the planes of whole lines (0 once they are applied).
+  int pending_decision_count() const { return static_cast<int>(pending_decisions_.size()); }
 
   // --- calibration -----------------------------------------------------------------------------
+  // Starts a run; with decisions still waiting for whole-line planes, once they are applied.
   void RunCalibration();
+  // The manual decisions the last started run was given.
+  const ManualAssociations& last_run_manual() const { return last_run_manual_; }
 
   // --- files --------------------------------------------------------------------------------
   // Throws Error with a message for the user.
@@ -150,6 +157,8 @@ class FlightSessionModel : public QObject {
   // A message that says what went wrong and what to do.
   void errorOccurred(const QString& title, const QString& message);
   void notice(const QString& message);
+  // What just happened, for the status bar (no box).
+  void statusMessage(const QString& message);
 
  private:
   // Makes `job` the current job and returns its number (requests carry it).
@@ -160,8 +169,16 @@ class FlightSessionModel : public QObject {
   void OnDetected(int job, std::shared_ptr<const PlaneSet> planes);
   void OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result,
                     std::shared_ptr<const SolverTrace> trace);
-  // True when the planes are per whole line; else starts a whole-line detection.
-  bool EnsureWholeLinePlanes();
+  // True when the planes are per whole line; else keeps `decision` for them and starts a
+  // whole-line detection.
+  bool EnsureWholeLinePlanes(PendingDecision decision);
+  PlaneFootprint FootprintOf(int plane) const;
+  std::vector<PlaneFootprint> FootprintsOfGroup(int group) const;
+  // The whole-line plane that covers `footprint` (index into planes_->planes), -1 if none.
+  int MatchFootprint(const PlaneFootprint& footprint) const;
+  // Applies pending_decisions_ to the (whole-line) planes just detected.
+  void ApplyPendingDecisions();
+  void SplitPlanes(const std::vector<PlaneRef>& members);
   void OnFailed(int job, const QString& what, const QString& message);
   void OnCancelled(int job, const QString& what);
   void OnWorkerStopped(int job);
@@ -194,6 +211,9 @@ class FlightSessionModel : public QObject {
   std::shared_ptr<const SolverTrace> trace_;
   bool result_is_summary_ = false;
   bool whole_lines_ = false;  // detect per whole line (the user is picking planes)
+  std::vector<PendingDecision> pending_decisions_;  // taken on beam-group planes
+  bool run_after_detection_ = false;                // RunCalibration once they are applied
+  ManualAssociations last_run_manual_;
   std::unique_ptr<SessionFile> pending_session_;
 
   std::size_t max_display_points_ = 300000;
