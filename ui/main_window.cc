@@ -276,9 +276,9 @@ void MainWindow::ConnectModel() {
           &MainWindow::OnCalibrationFinished);
   connect(model_, &FlightSessionModel::errorOccurred, this,
           [this](const QString& title, const QString& text) {
-            // The status bar keeps what happened (not the failed job's last stage), and the
-            // panel the values in effect (the defaults when no flight opened).
-            if (!model_->busy()) {
+            // Without a flight, the status bar keeps what happened (not the failed job's last
+            // stage), and the panel the values in effect (the defaults).
+            if (!model_->busy() && !model_->has_flight()) {
               status_label_->setText(tr("%1: %2").arg(title, text.section('\n', 0, 0)));
               tuning_panel_->SetValues(model_->options(), model_->extrinsics(),
                                        model_->reference_extrinsics());

@@ -43,8 +43,8 @@ TEST(WrapFreeHeadingsTest, MovesTheSeamToTheLeastVisitedHeading) {
   double seam = 0.0;
   const std::vector<double> drawn = WrapFreeHeadings(data.heading_deg, &seam);
   ASSERT_EQ(drawn.size(), data.heading_deg.size());
-  // The flight never heads west: the seam lies there (270° = -90°).
-  EXPECT_NEAR(std::remainder(seam - 270.0, 360.0), 0.0, 30.0) << seam;
+  // The flight never heads west: the seam lies there, at -90° (so east reads 90°).
+  EXPECT_NEAR(seam, -90.0, 30.0);
   for (std::size_t i = 0; i < drawn.size(); ++i) {
     // The same direction, only another multiple of 360°.
     EXPECT_NEAR(std::remainder(drawn[i] - data.heading_deg[i], 360.0), 0.0, 1e-9) << i;
@@ -60,6 +60,14 @@ TEST(WrapFreeHeadingsTest, MovesTheSeamToTheLeastVisitedHeading) {
   for (int i = 0; i < 360; ++i) circle.push_back(std::remainder(i + 0.5, 360.0));
   EXPECT_EQ(WrapFreeHeadings(circle, &seam).size(), circle.size());
   EXPECT_NEAR(seam, -180.0, 1e-9);
+  // A flight that never heads north (lines east and west, turns through south): the seam is
+  // north and the headings read 0..360.
+  std::vector<double> east_west;
+  for (int i = 0; i <= 180; ++i) east_west.push_back(std::remainder(90.0 + i, 360.0));
+  const std::vector<double> drawn_ew = WrapFreeHeadings(east_west, &seam);
+  EXPECT_NEAR(seam, 0.0, 30.0);
+  EXPECT_NEAR(drawn_ew.front(), 90.0, 1e-9);
+  EXPECT_NEAR(drawn_ew.back(), 270.0, 1e-9);
 }
 
 TEST(HeadingChartTest, LineAt180DegreesIsOneFlatStroke) {
@@ -69,6 +77,7 @@ TEST(HeadingChartTest, LineAt180DegreesIsOneFlatStroke) {
   chart.show();
   chart.SetData(NorthTurnSouth());
   Pump(100);
+  chart.grab().save("heading_chart_north_south.png");  // for a look (CI artifacts)
 
   const std::vector<QList<QPointF>> segments = chart.heading_segments();
   ASSERT_EQ(segments.size(), 1u) << "the heading was cut into pieces";
@@ -85,7 +94,7 @@ TEST(HeadingChartTest, LineAt180DegreesIsOneFlatStroke) {
     }
   }
   EXPECT_LT(south_max - south_min, 1.0);  // flat: 179.6 .. 180.4
-  // Every sample inside the axis, which is centred on the flight's headings.
+  // Every sample inside the axis, which spans the flight's headings.
   for (const QPointF& p : points) {
     EXPECT_GE(p.y(), chart.heading_axis_min());
     EXPECT_LE(p.y(), chart.heading_axis_max());

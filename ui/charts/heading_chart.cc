@@ -87,10 +87,10 @@ std::vector<double> WrapFreeHeadings(const std::vector<double>& heading_deg, dou
       seam = Wrap360(best_start + 0.5 * best_length);
     }
   }
-  // Window (low, low + 360] with its centre in (-180, 180].
-  double centre = Wrap360(seam + 180.0);
-  if (centre > 180.0) centre -= 360.0;
-  const double low = centre - 180.0;
+  // Window (low, low + 360] with low in [-270, 90): headings read as usual, in (-180, 180]
+  // when the seam is south, in (0, 360] when it is north.
+  const double seam_wrapped = Wrap360(seam);
+  const double low = seam_wrapped < 90.0 ? seam_wrapped : seam_wrapped - 360.0;
   if (seam_deg != nullptr) *seam_deg = low;
   std::vector<double> out;
   out.reserve(heading_deg.size());
@@ -112,6 +112,19 @@ HeadingChart::HeadingChart(QWidget* parent) : QChartView(parent) {
   chart->setMargins(QMargins(4, 4, 4, 4));
   setChart(chart);
   connect(chart, &QChart::plotAreaChanged, this, [this] { PlaceBandLabels(); });
+  // The axes are made once (replacing them on every rebuild left their old labels drawn).
+  axis_time_ = new QValueAxis();
+  axis_time_->setTitleText(tr("time since start (s)"));
+  axis_heading_ = new QValueAxis();
+  axis_heading_->setTitleText(tr("heading (deg)"));
+  axis_heading_->setTickType(QValueAxis::TicksDynamic);
+  axis_heading_->setTickAnchor(0.0);
+  axis_heading_->setLabelFormat(QStringLiteral("%.0f"));
+  axis_height_ = new QValueAxis();
+  axis_height_->setTitleText(tr("height (m)"));
+  chart->addAxis(axis_time_, Qt::AlignBottom);
+  chart->addAxis(axis_heading_, Qt::AlignLeft);
+  chart->addAxis(axis_height_, Qt::AlignRight);
   Rebuild();
 }
 
@@ -161,10 +174,6 @@ void HeadingChart::Rebuild() {
   QChart* c = chart();
   c->removeAllSeries();
   heading_series_.clear();
-  for (QAbstractAxis* axis : c->axes()) {
-    c->removeAxis(axis);
-    delete axis;
-  }
   for (QGraphicsSimpleTextItem* item : band_labels_) delete item;
   band_labels_.clear();
   labelled_spans_.clear();
@@ -177,20 +186,8 @@ void HeadingChart::Rebuild() {
     heading_min = 45.0 * std::floor((*lo - 5.0) / 45.0);
     heading_max = 45.0 * std::ceil((*hi + 5.0) / 45.0);
   }
-  axis_time_ = new QValueAxis();
-  axis_time_->setTitleText(tr("time since start (s)"));
-  axis_heading_ = new QValueAxis();
-  axis_heading_->setTitleText(tr("heading (deg)"));
   axis_heading_->setRange(heading_min, heading_max);
-  axis_heading_->setTickType(QValueAxis::TicksDynamic);
-  axis_heading_->setTickAnchor(0.0);
   axis_heading_->setTickInterval(heading_max - heading_min > 360.0 ? 90.0 : 45.0);
-  axis_heading_->setLabelFormat(QStringLiteral("%.0f"));
-  axis_height_ = new QValueAxis();
-  axis_height_->setTitleText(tr("height (m)"));
-  c->addAxis(axis_time_, Qt::AlignBottom);
-  c->addAxis(axis_heading_, Qt::AlignLeft);
-  c->addAxis(axis_height_, Qt::AlignRight);
 
   const double t0 = data_.time_s.empty() ? 0.0 : data_.time_s.front();
   const double t1 = data_.time_s.empty() ? 1.0 : data_.time_s.back();

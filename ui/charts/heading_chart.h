@@ -31,9 +31,9 @@ struct HeadingChartData {
 };
 
 // The headings (deg, any wrap) re-wrapped into one 360° window (seam_deg, seam_deg + 360]
-// whose seam is the direction the samples visit least (1° bins, smoothed over ±10°), shifted
-// by a multiple of 360° so that the window's centre lies in (-180, 180]. A flight that never
-// heads everywhere is then drawn without a single jump; returns the seam in `seam_deg`.
+// whose seam is the direction the samples visit least (1° bins, smoothed over ±10°), taken
+// in [-270, 90) (a south seam gives (-180, 180], a north one (0, 360]). Lines never sit on
+// the seam; only a turn through that direction crosses it. Returns the seam in `seam_deg`.
 std::vector<double> WrapFreeHeadings(const std::vector<double>& heading_deg,
                                      double* seam_deg = nullptr);
 
