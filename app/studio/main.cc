@@ -4,6 +4,7 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QCoreApplication>
+#include <QIcon>
 #include <QStringList>
 #include <cstdio>
 
@@ -73,6 +74,10 @@ int main(int argc, char** argv) {
   QCoreApplication::setOrganizationName(QStringLiteral("boresight"));
   QCoreApplication::setApplicationName(QStringLiteral("boresight-studio"));
   QCoreApplication::setApplicationVersion(QString::fromLatin1(boresight::VersionString()));
+  // The installed theme icon (hicolor "boresight"), else the copy built in.
+  QApplication::setWindowIcon(QIcon::fromTheme(QStringLiteral("boresight"),
+                                               QIcon(QStringLiteral(":/icons/boresight.png"))));
+  QGuiApplication::setDesktopFileName(QStringLiteral("boresight-studio"));
   boresight::ui::MainWindow window;
   window.show();
   window.OpenInitial(arguments.flight_path, arguments.demo);
