@@ -64,3 +64,30 @@ if(BORESIGHT_BUILD_GUI)
 endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 include(CPack)
+
+# The installed files as a desktop reads them, and the CLI's version (the studio's is in
+# tests/ui).
+if(BORESIGHT_BUILD_TESTS)
+  add_test(NAME boresight_cli_version COMMAND $<TARGET_FILE:boresight> --version)
+  set_tests_properties(boresight_cli_version PROPERTIES
+                       PASS_REGULAR_EXPRESSION "^boresight ${PROJECT_VERSION}" LABELS packaging
+                       TIMEOUT 30)
+  add_test(NAME boresight_man_pages_render
+           COMMAND sh -c "for p in \"$@\"; do man -l \"$p\" 2>&1 >/dev/null | grep . && exit 1; \
+man -l \"$p\" | grep -q SYNOPSIS || exit 1; done; exit 0" sh ${man_outputs})
+  set_tests_properties(boresight_man_pages_render PROPERTIES LABELS packaging TIMEOUT 30)
+  if(BORESIGHT_BUILD_GUI)
+    find_program(DESKTOP_FILE_VALIDATE desktop-file-validate)
+    if(DESKTOP_FILE_VALIDATE)
+      add_test(NAME boresight_desktop_entry_valid
+               COMMAND ${DESKTOP_FILE_VALIDATE}
+                       ${CMAKE_CURRENT_SOURCE_DIR}/desktop/boresight-studio.desktop)
+      set_tests_properties(boresight_desktop_entry_valid PROPERTIES LABELS packaging TIMEOUT 30)
+    endif()
+    add_test(NAME boresight_mime_types
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check-mime-types.sh
+                     ${CMAKE_CURRENT_SOURCE_DIR}/desktop/boresight-mime.xml)
+    set_tests_properties(boresight_mime_types PROPERTIES LABELS packaging TIMEOUT 60
+                         SKIP_RETURN_CODE 77)
+  endif()
+endif()
