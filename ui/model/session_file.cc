@@ -410,7 +410,7 @@ std::shared_ptr<CalibrationResult> ReadResult(const Reader& o) {
     }
     r->information_floor.computed = true;
     for (int i = 0; i < kSolverParameterCount; ++i)
-      r->information_floor.sigma(i) = DoubleOf(sigma[i], "information_floor.sigma");
+      r->information_floor.sigma(i) = f.DoubleOf(sigma[i], "sigma");
     r->information_floor.points = f.Size("points");
     r->information_floor.records = f.Size("records");
     r->information_floor.noise.range_sigma_m = f.Double("range_sigma_m");

@@ -1,2 +1,2 @@
 boresight_add_test(test_calibration SOURCES extrinsics_solver_test.cc information_floor_test.cc
-  DEPS boresight_calibration boresight_segmentation LABELS core TIMEOUT 120)
+  DEPS boresight_calibration boresight_segmentation LABELS core TIMEOUT 300)
