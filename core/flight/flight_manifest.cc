@@ -225,9 +225,8 @@ FlightManifest LoadFlightManifest(const std::string& path) {
       const std::string name = Extrinsics::ParameterName(i);
       const std::string key = "initial_body_from_lidar." + name;
       p.Read(extrinsics, name, key, "a number", false, &m.initial_body_from_lidar[i]);
-      if (!std::isfinite(m.initial_body_from_lidar[i])) {
-        p.Fail(ManifestParser::Line(extrinsics[name]), key, "must be finite");
-      }
+      const std::string problem = InitialExtrinsicProblem(i, m.initial_body_from_lidar[i]);
+      if (!problem.empty()) p.Fail(ManifestParser::Line(extrinsics[name]), key, problem);
     }
   } catch (const YAML::Exception& e) {
     throw Error(FileErrorMessage(path, "line " + std::to_string(e.mark.line + 1) + ": " + e.msg));

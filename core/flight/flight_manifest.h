@@ -20,7 +20,9 @@
 //
 // Required keys: boresight_flight, lidar.path, lidar.format, trajectory.path,
 // trajectory.format. The others default to the values above (extrinsics to 0). Unknown keys
-// are errors (a misspelt key must not be silently ignored).
+// are errors (a misspelt key must not be silently ignored). Numbers must be finite; initial
+// lever-arm components must lie within +-10 m and angles within +-360 deg
+// (InitialExtrinsicProblem, core/geometry/pose.h).
 
 #include <string>
 #include <vector>

@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <sstream>
 
 namespace boresight {
 
@@ -22,7 +23,6 @@ Eigen::Matrix3d RotationFromRollPitchYaw(double roll_rad, double pitch_rad, doub
 Eigen::Vector3d RollPitchYawFromRotation(const Eigen::Matrix3d& r) {
   // r = Rz(y) Ry(p) Rx(r): r(2,0) = -sin(p), r(2,1) = cos(p) sin(r), r(2,2) = cos(p) cos(r),
   // r(1,0) = sin(y) cos(p), r(0,0) = cos(y) cos(p).
-
 
   const double cos_pitch = std::hypot(r(2, 1), r(2, 2));
   double roll, yaw;
@@ -82,12 +82,18 @@ double Extrinsics::operator[](int i) const { return const_cast<Extrinsics&>(*thi
 double& Extrinsics::operator[](int i) {
   assert(i >= 0 && i < 6);
   switch (i) {
-    case 0: return roll_deg;
-    case 1: return pitch_deg;
-    case 2: return yaw_deg;
-    case 3: return x_m;
-    case 4: return y_m;
-    default: return z_m;
+    case 0:
+      return roll_deg;
+    case 1:
+      return pitch_deg;
+    case 2:
+      return yaw_deg;
+    case 3:
+      return x_m;
+    case 4:
+      return y_m;
+    default:
+      return z_m;
   }
 }
 
@@ -95,6 +101,19 @@ const char* Extrinsics::ParameterName(int i) {
   static const char* kNames[6] = {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m"};
   assert(i >= 0 && i < 6);
   return kNames[i];
+}
+
+std::string InitialExtrinsicProblem(int i, double value) {
+  std::ostringstream problem;
+  if (!std::isfinite(value)) {
+    problem << "must be finite, got " << value;
+  } else if (i < 3 && std::abs(value) > kMaxInitialAngleDeg) {
+    problem << value << " deg is outside +-" << kMaxInitialAngleDeg << " deg";
+  } else if (i >= 3 && std::abs(value) > kMaxInitialLeverArmM) {
+    problem << value << " m is beyond the +-" << kMaxInitialLeverArmM
+            << " m a lever arm on a survey drone can be (a typo?)";
+  }
+  return problem.str();
 }
 
 }  // namespace boresight

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 
 namespace boresight {
 
@@ -88,5 +89,13 @@ struct Extrinsics {
   double& operator[](int i);
   static const char* ParameterName(int i);  // "roll_deg", ..., "z_m"
 };
+
+// Sanity limits on initial extrinsics (a tape-measured UAV mounting): a lever-arm component
+// beyond 10 m or an angle outside +-360 deg is a typo (e.g. 1e6 for 0.1), not a mounting.
+constexpr double kMaxInitialLeverArmM = 10.0;
+constexpr double kMaxInitialAngleDeg = 360.0;
+// Empty when `value` is a plausible initial value of parameter i (Extrinsics order), else
+// what is wrong with it, e.g. "1e+06 m is beyond the +-10 m a lever arm can be".
+std::string InitialExtrinsicProblem(int i, double value);
 
 }  // namespace boresight

@@ -341,6 +341,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
                                          CalibrationObserver* observer,
                                          std::vector<LineCloud> turn_clouds) {
   options.Check();
+  CheckInitialExtrinsics(initial, "initial extrinsics");
   CalibrationResult result;
   result.options = options;
   result.initial = initial;

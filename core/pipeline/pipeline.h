@@ -331,6 +331,11 @@ class CalibrationObserver : public ProgressSink {
   virtual void OnLines(const std::vector<FlightLine>& lines) {}
 };
 
+// Throws Error("<source>: key 'initial_body_from_lidar.<name>': <problem>") for the first
+// initial value InitialExtrinsicProblem (core/geometry/pose.h) refuses. Every entry point
+// below checks its initial extrinsics with it before any work.
+void CheckInitialExtrinsics(const Extrinsics& initial, const std::string& source);
+
 // Runs every stage. Never throws for bad data: a flight with no usable lines or no associated
 // planes, or a failed solve, comes back with usable = false and a clear message. Throws Error
 // on bad options and Cancelled when the observer asks to stop (within about a second).

@@ -151,6 +151,11 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
   return result;
 }
 
+// What names the flight's initial values in errors: its manifest file, when it has one.
+std::string ManifestName(const Flight& flight) {
+  return flight.manifest.manifest_path.empty() ? "flight manifest" : flight.manifest.manifest_path;
+}
+
 }  // namespace
 
 std::uint64_t PeakRssBytes() {
@@ -174,6 +179,16 @@ bool ResetPeakRss() {
   return static_cast<bool>(clear_refs);
 }
 
+void CheckInitialExtrinsics(const Extrinsics& initial, const std::string& source) {
+  for (int i = 0; i < 6; ++i) {
+    const std::string problem = InitialExtrinsicProblem(i, initial[i]);
+    if (!problem.empty()) {
+      throw Error(source + ": key 'initial_body_from_lidar." + Extrinsics::ParameterName(i) +
+                  "': " + problem);
+    }
+  }
+}
+
 SegmentationResult SegmentFlight(const Flight& flight, const SegmentationOptions& options) {
   SegmentationResult result = SegmentFlightLines(flight.trajectory.records(), options);
   CountPointsPerLine(flight.points.size(), TimeOf(flight), &result.lines);
@@ -193,6 +208,7 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
                                        const LineCloudOptions& options, ProgressSink* progress,
                                        std::shared_ptr<const Trajectory> trajectory) {
   options.Check();
+  CheckInitialExtrinsics(flight.manifest.initial_body_from_lidar, ManifestName(flight));
   std::vector<LineCloud> clouds;
   const Rigid3d initial = flight.manifest.initial_body_from_lidar.ToBodyFromLidar();
   for (std::size_t l = 0; l < lines.size(); ++l) {
@@ -215,6 +231,7 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
 CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& options,
                                  const ManualAssociations& manual, CalibrationObserver* observer) {
   options.Check();
+  CheckInitialExtrinsics(flight.manifest.initial_body_from_lidar, ManifestName(flight));
   StageMemoryObserver memory(observer);
   std::vector<InputFile> inputs = FlightInputs(flight);
   std::vector<StageTiming> timings;

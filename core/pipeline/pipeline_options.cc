@@ -2,6 +2,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "core/pipeline/pipeline.h"
@@ -301,6 +302,15 @@ void PipelineOptions::Check() const {
   Require(initial_detection_factor >= 1, "initial_detection_factor must be >= 1");
   Require(beam_groups >= 1 && beam_groups <= 16, "beam_groups must be in 1..16");
   Require(beam_group_rounds >= 0, "beam_group_rounds must be >= 0");
+  // NaN passes no comparison but infinity passes many: every number must be finite.
+  for (const Field& f : Fields()) {
+    const std::string text = f.get(*this);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (end != text.c_str() && *end == '\0' && !std::isfinite(value)) {
+      throw Error("option " + f.key + " must be finite, got " + text);
+    }
+  }
 }
 
 std::vector<std::string> PipelineOptionKeys() {

@@ -1,4 +1,4 @@
-boresight_add_test(test_pipeline SOURCES pipeline_test.cc
+boresight_add_test(test_pipeline SOURCES pipeline_test.cc input_limits_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)
 boresight_add_test(test_calibration_io SOURCES calibration_io_test.cc
   DEPS boresight_pipeline nlohmann_json::nlohmann_json LABELS core TIMEOUT 60)
