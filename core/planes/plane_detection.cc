@@ -117,6 +117,7 @@ void PlaneDetectionOptions::Check() const {
   Require(min_extent_m >= 0, "planes.min_extent_m must be >= 0");
   Require(max_rms_m > 0, "planes.max_rms_m must be > 0");
   Require(stop_fraction >= 0 && stop_fraction < 1, "planes.stop_fraction must be in [0, 1)");
+  Require(max_failed_attempts >= 1, "planes.max_failed_attempts must be >= 1");
 }
 
 std::string PlaneDetectionResult::BriefReport() const {
@@ -215,15 +216,22 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
       options.min_points, static_cast<std::size_t>(options.stop_fraction * remaining.size()));
 
   int attempts = 0;
+  int failed_in_a_row = 0;
   const int max_attempts = 3 * options.max_planes;
   while (remaining.size() >= stop_below &&
-         static_cast<int>(result.planes.size()) < options.max_planes && attempts < max_attempts) {
+         static_cast<int>(result.planes.size()) < options.max_planes && attempts < max_attempts &&
+         failed_in_a_row < options.max_failed_attempts) {
     ++attempts;
     if (progress != nullptr) {
       if (progress->IsCancelRequested()) throw Cancelled{};
-      progress->Update("line " + std::to_string(line_id) + ": detecting planes",
-                       static_cast<double>(result.planes.size()) / options.max_planes);
+      // The furthest of the three ends in sight, so that the fraction moves with every fit.
+      const double fraction =
+          std::max({static_cast<double>(result.planes.size()) / options.max_planes,
+                    static_cast<double>(attempts - 1) / max_attempts,
+                    static_cast<double>(failed_in_a_row) / options.max_failed_attempts});
+      progress->Update("line " + std::to_string(line_id) + ": detecting planes", fraction);
     }
+    const std::size_t planes_before = result.planes.size();
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->resize(remaining.size());
     for (std::size_t k = 0; k < remaining.size(); ++k) {
@@ -294,6 +302,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
       if (!used[k]) next.push_back(remaining[k]);
     }
     remaining.swap(next);
+    failed_in_a_row = result.planes.size() > planes_before ? 0 : failed_in_a_row + 1;
   }
   return result;
 }

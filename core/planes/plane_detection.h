@@ -31,6 +31,9 @@ struct PlaneDetectionOptions {
   double max_rms_m = 0.05;                // planes with larger refit RMS are dropped, m
   std::uint32_t seed = 12345;             // random seed of the sample consensus
   double stop_fraction = 0.02;            // stop when fewer points than this fraction remain
+  // Stop after this many model fits in a row that give no plane: bounds the work on a cloud
+  // without planes (e.g. one smeared by wrong extrinsics), where every fit costs a full pass.
+  int max_failed_attempts = 12;
 
   void Check() const;
 };

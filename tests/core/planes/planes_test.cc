@@ -88,6 +88,40 @@ std::vector<DetectedPlane> TwoLines() {
   return a;
 }
 
+// Records the fractions DetectPlanes reports, one per model fit.
+class FractionRecorder : public ProgressSink {
+ public:
+  void Update(const std::string&, double fraction) override { fractions.push_back(fraction); }
+  std::vector<double> fractions;
+};
+
+TEST(PlaneDetection, FitsThatGiveNoPlaneEndTheLineEarlyWithMovingProgress) {
+  // 30 horizontal layers 10 m apart, each a grid of points 1 m apart: every fit finds a layer
+  // (400 inliers) whose points are all farther apart than the cluster tolerance, so no fit
+  // gives a plane. Without the limit the fits go on (22 here); with it, 12 in a row end it.
+  std::vector<Eigen::Vector3d> points;
+  for (int layer = 0; layer < 30; ++layer) {
+    for (int i = 0; i < 20; ++i) {
+      for (int j = 0; j < 20; ++j) points.emplace_back(i * 1.0, j * 1.0, layer * 10.0);
+    }
+  }
+  PlaneDetectionOptions options;
+  options.voxel_size_m = 0;
+  options.stop_fraction = 0;
+  ASSERT_EQ(options.max_failed_attempts, 12);
+  FractionRecorder progress;
+  const PlaneDetectionResult result = DetectPlanes(points, 0, options, &progress);
+  EXPECT_TRUE(result.planes.empty());
+  EXPECT_EQ(progress.fractions.size(), 12u);
+  for (std::size_t k = 1; k < progress.fractions.size(); ++k) {
+    EXPECT_GT(progress.fractions[k], progress.fractions[k - 1]) << "fit " << k;
+  }
+  options.max_failed_attempts = 100;
+  FractionRecorder unlimited;
+  DetectPlanes(points, 0, options, &unlimited);
+  EXPECT_GT(unlimited.fractions.size(), 12u);
+}
+
 TEST(PlaneAssociation, MatchesEachPlaneWithItsCounterpartOnly) {
   const auto planes = TwoLines();
   ASSERT_EQ(planes.size(), 8u);
