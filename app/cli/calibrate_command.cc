@@ -1,5 +1,8 @@
+#include <signal.h>
+
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -17,9 +20,48 @@
 namespace boresight::cli {
 namespace {
 
+// SIGINT, SIGTERM or SIGHUP received (0: none). The first one asks the run to stop (it stops
+// within about a second and writes nothing); a second one ends the process at once, removing
+// the temporary files of outputs being written.
+volatile std::sig_atomic_t g_interrupt = 0;
+
+extern "C" void OnInterrupt(int signal_number) {
+  if (g_interrupt != 0) {
+    RemoveStagedFilesFromSignalHandler();
+    std::signal(signal_number, SIG_DFL);
+    std::raise(signal_number);
+    return;
+  }
+  g_interrupt = signal_number;
+}
+
+void InstallInterruptHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnInterrupt;
+  sigemptyset(&action.sa_mask);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+}
+
+const char* SignalName(int signal_number) {
+  switch (signal_number) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+  }
+  return "a signal";
+}
+
 // Prints stage changes and round summaries to stderr, throttled.
 class ConsoleObserver : public CalibrationObserver {
  public:
+  bool IsCancelRequested() const override { return g_interrupt != 0; }
+  std::string stage() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_stage_;
+  }
   void Update(const std::string& stage, double fraction) override {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto now = std::chrono::steady_clock::now();
@@ -51,7 +93,7 @@ class ConsoleObserver : public CalibrationObserver {
   }
 
  private:
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::string last_stage_;
   std::chrono::steady_clock::time_point last_print_;
 };
@@ -103,22 +145,37 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       return;
     }
     const auto start = std::chrono::steady_clock::now();
+    InstallInterruptHandlers();
     ConsoleObserver observer;
+    // Interrupted: nothing is written and the previous outputs stay as they were.
+    auto interrupted = [&] {
+      std::fprintf(stderr,
+                   "boresight calibrate: stopped by %s (at: %s); nothing was written, %s%s left "
+                   "as it was.\n",
+                   SignalName(g_interrupt), observer.stage().c_str(), args->out.c_str(),
+                   args->report.empty() ? " is" : (" and " + args->report + " are").c_str());
+      *exit_code = 128 + g_interrupt;
+    };
     std::fprintf(stderr, "boresight calibrate: loading %s\n", args->manifest.c_str());
     LoadFlightOptions load;
     load.decimation = args->decimation;
     load.max_points = args->max_points;
     load.Check();
     CalibrationResult result;
-    if (load.max_points == 0) {
-      // Streaming: the LiDAR points are read once and only the lines' voxels are kept.
-      result = CalibrateFlightFile(args->manifest, options, load, {}, &observer);
-    } else {
-      // A point budget needs the whole flight in memory.
-      const Flight flight = LoadFlight(args->manifest, load, &observer);
-      std::fprintf(stderr, "  %zu points, %zu trajectory records\n", flight.points.size(),
-                   flight.trajectory.size());
-      result = RunCalibration(flight, options, {}, &observer);
+    try {
+      if (load.max_points == 0) {
+        // Streaming: the LiDAR points are read once and only the lines' voxels are kept.
+        result = CalibrateFlightFile(args->manifest, options, load, {}, &observer);
+      } else {
+        // A point budget needs the whole flight in memory.
+        const Flight flight = LoadFlight(args->manifest, load, &observer);
+        std::fprintf(stderr, "  %zu points, %zu trajectory records\n", flight.points.size(),
+                     flight.trajectory.size());
+        result = RunCalibration(flight, options, {}, &observer);
+      }
+    } catch (const Cancelled&) {
+      interrupted();
+      return;
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -128,8 +185,15 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       *exit_code = 4;
       return;
     }
-    WriteCalibrationYaml(result, args->out);
-    if (!args->report.empty()) WriteCalibrationReportJson(result, args->report);
+    // Both files are written beside their targets first and replace them together.
+    StagedOutputs outputs;
+    outputs.Stage(args->out, CalibrationToYaml(result));
+    if (!args->report.empty()) outputs.Stage(args->report, CalibrationReportJson(result));
+    if (g_interrupt != 0) {
+      interrupted();
+      return;  // `outputs` removes its temporary files
+    }
+    outputs.Commit();
     std::cout << result.BriefReport();
     std::cout << "stage times:";
     for (const StageTiming& t : result.timings)

@@ -1,8 +1,14 @@
-#include <fstream>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -15,8 +21,7 @@ using ::testing::HasSubstr;
 // Digests from FIPS 180-4 / NIST CSRC examples ("abc" and the 448-bit message) and the
 // empty-string digest.
 TEST(Sha256Test, MatchesPublishedDigests) {
-  EXPECT_EQ(Sha256OfBytes(""),
-            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(Sha256OfBytes(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(Sha256OfBytes("abc"),
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(Sha256OfBytes("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
@@ -40,6 +45,113 @@ TEST(AtomicFileTest, FailureNamesTheFileAndKeepsNothingHalfWritten) {
     EXPECT_THAT(e.what(), HasSubstr(path));
   }
   EXPECT_THROW(ReadWholeFile("does-not-exist.yaml"), Error);
+}
+
+// Names of the files in `folder`, sorted.
+std::vector<std::string> FilesIn(const std::string& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string FreshFolder(const std::string& name) {
+  std::filesystem::remove_all(name);
+  std::filesystem::create_directories(name);
+  return name;
+}
+
+TEST(StagedOutputsTest, CommitReplacesEveryFileAndLeavesNoTemporaryFile) {
+  const std::string folder = FreshFolder("staged_commit");
+  WriteFileAtomically(folder + "/a.yaml", "old a\n");
+  StagedOutputs outputs;
+  outputs.Stage(folder + "/a.yaml", "new a\n");
+  outputs.Stage(folder + "/b.json", "new b\n");
+  // Staged, not yet visible: the previous version is still in place.
+  EXPECT_EQ(ReadWholeFile(folder + "/a.yaml"), "old a\n");
+  EXPECT_EQ(FilesIn(folder).size(), 3u);  // a.yaml and two temporary files
+  outputs.Commit();
+  EXPECT_EQ(ReadWholeFile(folder + "/a.yaml"), "new a\n");
+  EXPECT_EQ(ReadWholeFile(folder + "/b.json"), "new b\n");
+  EXPECT_EQ(FilesIn(folder), (std::vector<std::string>{"a.yaml", "b.json"}));
+}
+
+TEST(StagedOutputsTest, AnUncommittedSetLeavesThePreviousFilesAsTheyWere) {
+  const std::string folder = FreshFolder("staged_discard");
+  WriteFileAtomically(folder + "/a.yaml", "old a\n");
+  {
+    StagedOutputs outputs;
+    outputs.Stage(folder + "/a.yaml", "new a\n");
+    outputs.Stage(folder + "/b.json", "new b\n");
+  }  // e.g. the run was interrupted before Commit
+  EXPECT_EQ(ReadWholeFile(folder + "/a.yaml"), "old a\n");
+  EXPECT_EQ(FilesIn(folder), (std::vector<std::string>{"a.yaml"}));
+}
+
+TEST(StagedOutputsTest, AFullDiskLeavesThePreviousFileAndNoPartialOne) {
+  // A file size limit makes write() fail (EFBIG) as a full disk does (ENOSPC), mid-file.
+  const std::string folder = FreshFolder("staged_full_disk");
+  WriteFileAtomically(folder + "/calibration.yaml", "previous calibration\n");
+  const std::string big(64 * 1024, 'x');
+  rlimit saved{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto saved_handler = signal(SIGXFSZ, SIG_IGN);
+  rlimit small = saved;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string message = "no error";
+  try {
+    StagedOutputs outputs;
+    outputs.Stage(folder + "/report.json", "small report\n");
+    outputs.Stage(folder + "/calibration.yaml", big);
+    outputs.Commit();
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &saved);
+  signal(SIGXFSZ, saved_handler);
+  EXPECT_THAT(message, HasSubstr(folder + "/calibration.yaml: cannot write: File too large"));
+  EXPECT_EQ(ReadWholeFile(folder + "/calibration.yaml"), "previous calibration\n");
+  EXPECT_EQ(FilesIn(folder), (std::vector<std::string>{"calibration.yaml"}));
+}
+
+TEST(StagedOutputsTest, AReadOnlyFolderIsNamedAndLeftAsItWas) {
+  if (::geteuid() == 0) {
+    // Root writes into folders without write permission; sysfs refuses new files even to root.
+    const std::string path = "/sys/boresight-calibration.yaml";
+    ASSERT_FALSE(std::filesystem::exists(path));
+    std::string message = "no error";
+    try {
+      WriteFileAtomically(path, "new\n");
+    } catch (const Error& e) {
+      message = e.what();
+    }
+    EXPECT_THAT(message, HasSubstr(path + ": cannot create: Permission denied"));
+    EXPECT_FALSE(std::filesystem::exists(path));
+    return;
+  }
+  const std::string folder = FreshFolder("staged_read_only");
+  WriteFileAtomically(folder + "/calibration.yaml", "previous calibration\n");
+  std::filesystem::permissions(
+      folder, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  std::string message = "no error";
+  try {
+    WriteFileAtomically(folder + "/calibration.yaml", "new\n");
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  std::filesystem::permissions(folder, std::filesystem::perms::owner_all);
+  EXPECT_THAT(message, HasSubstr(folder + "/calibration.yaml: cannot create: Permission denied"));
+  EXPECT_EQ(ReadWholeFile(folder + "/calibration.yaml"), "previous calibration\n");
+  EXPECT_EQ(FilesIn(folder), (std::vector<std::string>{"calibration.yaml"}));
+}
+
+TEST(StagedOutputsTest, TemporaryFilesAreHiddenBesideTheTarget) {
+  const std::string pid = std::to_string(::getpid());
+  EXPECT_EQ(TemporaryPathFor("out/calibration.yaml"), "out/.calibration.yaml.tmp-" + pid);
+  EXPECT_EQ(TemporaryPathFor("report.json"), ".report.json.tmp-" + pid);
 }
 
 }  // namespace
