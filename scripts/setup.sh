@@ -7,7 +7,7 @@
 # Environment: BORESIGHT_BUILD_DIR (build folder), BORESIGHT_GUI=OFF (configure without the
 #              desktop app; only when set, so scripts/demo and scripts/test share one
 #              configuration and never undo each other's), BORESIGHT_JOBS (parallel build jobs;
-#              default: number of cores).
+#              default: number of cores), BORESIGHT_SETUP_ONLY_PACKAGES=1 (step 1 only).
 set -euo pipefail
 
 repo_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -62,4 +62,6 @@ configure_and_build() {
 }
 
 install_missing_packages
+# scripts/fuzz and scripts/sanitize configure build folders of their own.
+if [ -n "${BORESIGHT_SETUP_ONLY_PACKAGES:-}" ]; then exit 0; fi
 configure_and_build "$@"

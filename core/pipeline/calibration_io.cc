@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -324,40 +325,21 @@ void WriteCalibrationReportJson(const CalibrationResult& result, const std::stri
   WriteFileAtomically(path, CalibrationReportJson(result));
 }
 
-CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw Error(FileErrorMessage(source, std::string("not valid YAML: ") + e.what()));
-  }
-  auto need = [&](const YAML::Node& node, const std::string& key) {
-    if (!node.IsMap() || !node[key])
-      throw Error(FileErrorMessage(source, "missing key '" + key + "'"));
-    return node[key];
-  };
-  auto number = [&](const YAML::Node& node, const std::string& key) {
-    const YAML::Node v = need(node, key);
-    try {
-      return v.as<double>();
-    } catch (const YAML::Exception&) {
-      throw Error(FileErrorMessage(source, "key '" + key + "' is not a number"));
-    }
-  };
-  auto flag = [&](const YAML::Node& node, const std::string& key) {
-    try {
-      return need(node, key).as<bool>();
-    } catch (const YAML::Exception&) {
-      throw Error(FileErrorMessage(source, "key '" + key + "' is not true/false"));
-    }
-  };
+namespace {
+
+// The keys of a calibration file, read with ParseCalibrationYaml's checked accessors.
+template <typename Need, typename Number, typename Flag>
+CalibrationFile CalibrationFileFromYaml(const YAML::Node& root, const std::string& source,
+                                        const Need& need, const Number& number, const Flag& flag) {
   CalibrationFile file;
-  if (!root.IsMap()) throw Error(FileErrorMessage(source, "not a calibration file (no mapping)"));
-  file.schema_version = static_cast<int>(number(root, "boresight_calibration"));
-  if (file.schema_version != kCalibrationSchemaVersion) {
-    throw Error(FileErrorMessage(source, "boresight_calibration: unsupported schema version " +
-                                             std::to_string(file.schema_version)));
+  const double version = number(root, "boresight_calibration");
+  if (version != kCalibrationSchemaVersion) {
+    std::ostringstream text;
+    text << version;
+    throw Error(FileErrorMessage(
+        source, "boresight_calibration: unsupported schema version " + text.str()));
   }
+  file.schema_version = kCalibrationSchemaVersion;
   if (root["software_version"]) file.software_version = root["software_version"].as<std::string>();
   if (root["flight"]) file.flight_name = root["flight"].as<std::string>();
   const YAML::Node b = need(root, "body_from_lidar");
@@ -386,7 +368,15 @@ CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string&
   for (int r = 0; r < 6; ++r) {
     if (!corr[r].IsSequence() || corr[r].size() != 6)
       throw Error(FileErrorMessage(source, "correlation must be 6 x 6"));
-    for (int c = 0; c < 6; ++c) file.correlation(r, c) = corr[r][c].as<double>();
+    for (int c = 0; c < 6; ++c) {
+      try {
+        file.correlation(r, c) = corr[r][c].as<double>();
+      } catch (const YAML::Exception&) {
+        throw Error(FileErrorMessage(source, "correlation: row " + std::to_string(r + 1) +
+                                                 ", column " + std::to_string(c + 1) +
+                                                 " is not a number"));
+      }
+    }
   }
   if (root["initial_body_from_lidar"]) {
     for (int i = 0; i < 6; ++i)
@@ -409,6 +399,45 @@ CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string&
     file.options = PipelineOptionsFromYaml(e.c_str(), source + ": options");
   }
   return file;
+}
+
+}  // namespace
+
+CalibrationFile ParseCalibrationYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(FileErrorMessage(source, std::string("not valid YAML: ") + e.what()));
+  }
+  auto need = [&](const YAML::Node& node, const std::string& key) {
+    if (!node.IsMap() || !node[key])
+      throw Error(FileErrorMessage(source, "missing key '" + key + "'"));
+    return node[key];
+  };
+  auto number = [&](const YAML::Node& node, const std::string& key) {
+    const YAML::Node v = need(node, key);
+    try {
+      return v.as<double>();
+    } catch (const YAML::Exception&) {
+      throw Error(FileErrorMessage(source, "key '" + key + "' is not a number"));
+    }
+  };
+  auto flag = [&](const YAML::Node& node, const std::string& key) {
+    try {
+      return need(node, key).as<bool>();
+    } catch (const YAML::Exception&) {
+      throw Error(FileErrorMessage(source, "key '" + key + "' is not true/false"));
+    }
+  };
+  if (!root.IsMap()) throw Error(FileErrorMessage(source, "not a calibration file (no mapping)"));
+  try {
+    return CalibrationFileFromYaml(root, source, need, number, flag);
+  } catch (const YAML::Exception& e) {
+    // A value of the wrong kind where the checks above do not look (e.g. a map for text).
+    throw Error(FileErrorMessage(
+        source, "line " + std::to_string(e.mark.line + 1) + ": unexpected value: " + e.msg));
+  }
 }
 
 CalibrationFile ReadCalibrationYaml(const std::string& path) {

@@ -376,7 +376,11 @@ PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text, const std:
       }
     }
   };
-  walk(root, "");
+  try {
+    walk(root, "");
+  } catch (const YAML::Exception& e) {  // e.g. a key that is itself a map or a list
+    throw Error(source + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
   return options;
 }
 

@@ -1,0 +1,1 @@
+line_cloud.voxel_size_m: 0.1
