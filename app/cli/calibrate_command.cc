@@ -149,11 +149,12 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     ConsoleObserver observer;
     // Interrupted: nothing is written and the previous outputs stay as they were.
     auto interrupted = [&] {
+      const std::string outputs =
+          args->report.empty() ? args->out + " is" : args->out + " and " + args->report + " are";
       std::fprintf(stderr,
-                   "boresight calibrate: stopped by %s (at: %s); nothing was written, %s%s left "
+                   "boresight calibrate: stopped by %s (at: %s); nothing was written, %s left "
                    "as it was.\n",
-                   SignalName(g_interrupt), observer.stage().c_str(), args->out.c_str(),
-                   args->report.empty() ? " is" : (" and " + args->report + " are").c_str());
+                   SignalName(g_interrupt), observer.stage().c_str(), outputs.c_str());
       *exit_code = 128 + g_interrupt;
     };
     std::fprintf(stderr, "boresight calibrate: loading %s\n", args->manifest.c_str());

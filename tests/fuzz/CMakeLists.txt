@@ -15,6 +15,16 @@ set(fuzz_deps_flight_manifest boresight_flight)
 set(fuzz_deps_options_yaml boresight_pipeline)
 set(fuzz_deps_calibration_yaml boresight_pipeline)
 
+# The session file's reader (ui/model/session_file.cc) needs Qt 6 Core only, not the GUI.
+find_package(Qt6 6.2 QUIET COMPONENTS Core)
+if(Qt6Core_FOUND)
+  list(APPEND BORESIGHT_FUZZ_TARGETS session_file)
+  add_library(boresight_fuzz_session STATIC ${PROJECT_SOURCE_DIR}/ui/model/session_file.cc)
+  target_include_directories(boresight_fuzz_session PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(boresight_fuzz_session PUBLIC boresight_pipeline Qt6::Core)
+  set(fuzz_deps_session_file boresight_fuzz_session)
+endif()
+
 set(fuzz_corpus_dir "${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 set(fuzz_regression_dir "${CMAKE_CURRENT_SOURCE_DIR}/regressions")
 
