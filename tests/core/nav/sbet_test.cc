@@ -26,7 +26,7 @@ const std::string kLeewardSbet =
 
 void WriteRaw(const std::string& path, const std::vector<double>& doubles, std::size_t extra = 0) {
   std::string bytes(doubles.size() * 8 + extra, '\0');
-  std::memcpy(bytes.data(), doubles.data(), doubles.size() * 8);
+  if (!doubles.empty()) std::memcpy(bytes.data(), doubles.data(), doubles.size() * 8);
   std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<long>(bytes.size()));
 }
 
