@@ -2,8 +2,11 @@
 # BORESIGHT_FUZZ). They apply to every target, libraries included, so the whole core is checked
 # and, for fuzzing, instrumented for coverage. UB reports abort (no recovery) so that tests and
 # the fuzzer fail on them.
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan Eigen would switch to its own aligned allocator
+# (it reads __SANITIZE_ADDRESS__), while the prebuilt PCL and Ceres allocate with malloc; an
+# Eigen vector filled by PCL and freed here would then be freed the wrong way.
 set(BORESIGHT_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer -g)
+    -fno-omit-frame-pointer -g -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
 
 if(BORESIGHT_SANITIZE AND BORESIGHT_FUZZ)
   message(FATAL_ERROR "BORESIGHT_SANITIZE and BORESIGHT_FUZZ need build folders of their own")

@@ -132,7 +132,7 @@ TEST(LasReaderTest, LeewardBodyFrameKnownAnswer) {
 
   // The same point from the ECEF file (PDAL's conversion) lands at the same body-frame
   // coordinates, to the file's 1 cm resolution.
-  const LasPoint& p_ecef = ReadLasPoints(kLeeward + "points_ecef.las").front();
+  const LasPoint p_ecef = ReadLasPoints(kLeeward + "points_ecef.las").front();
   ASSERT_EQ(p_ecef.gps_time, p.gps_time);
   const Eigen::Vector3d body_from_ecef_file =
       leeward_convention.LocalFromBodyAt(p.gps_time).Inverse() *
