@@ -1,0 +1,5 @@
+? [planes, seed]
+: 1
+planes:
+  ? {a: 1}
+  : 2
