@@ -21,8 +21,7 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-const std::string kLeewardSbet =
-    std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out";
+const std::string kLeewardSbet = std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out";
 
 void WriteRaw(const std::string& path, const std::vector<double>& doubles, std::size_t extra = 0) {
   std::string bytes(doubles.size() * 8 + extra, '\0');
