@@ -2,6 +2,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "core/pipeline/pipeline.h"
@@ -141,6 +142,8 @@ const std::vector<Field>& Fields() {
     f.push_back(IntField("planes.seed", &P::planes, &PlaneDetectionOptions::seed));
     f.push_back(
         DoubleField("planes.stop_fraction", &P::planes, &PlaneDetectionOptions::stop_fraction));
+    f.push_back(IntField("planes.max_failed_attempts", &P::planes,
+                         &PlaneDetectionOptions::max_failed_attempts));
     f.push_back(DoubleField("association.max_normal_angle_deg", &P::association,
                             &AssociationOptions::max_normal_angle_deg));
     f.push_back(DoubleField("association.max_distance_m", &P::association,
@@ -317,6 +320,15 @@ void PipelineOptions::Check() const {
   Require(initial_detection_factor >= 1, "initial_detection_factor must be >= 1");
   Require(beam_groups >= 1 && beam_groups <= 16, "beam_groups must be in 1..16");
   Require(beam_group_rounds >= 0, "beam_group_rounds must be >= 0");
+  // NaN passes no comparison but infinity passes many: every number must be finite.
+  for (const Field& f : Fields()) {
+    const std::string text = f.get(*this);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (end != text.c_str() && *end == '\0' && !std::isfinite(value)) {
+      throw Error("option " + f.key + " must be finite, got " + text);
+    }
+  }
 }
 
 std::vector<std::string> PipelineOptionKeys() {
@@ -380,7 +392,11 @@ PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text, const std:
       }
     }
   };
-  walk(root, "");
+  try {
+    walk(root, "");
+  } catch (const YAML::Exception& e) {  // e.g. a key that is itself a map or a list
+    throw Error(source + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
   return options;
 }
 

@@ -21,12 +21,11 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-const std::string kLeewardSbet =
-    std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out";
+const std::string kLeewardSbet = std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out";
 
 void WriteRaw(const std::string& path, const std::vector<double>& doubles, std::size_t extra = 0) {
   std::string bytes(doubles.size() * 8 + extra, '\0');
-  std::memcpy(bytes.data(), doubles.data(), doubles.size() * 8);
+  if (!doubles.empty()) std::memcpy(bytes.data(), doubles.data(), doubles.size() * 8);
   std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<long>(bytes.size()));
 }
 
