@@ -469,7 +469,8 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
                     std::max(kScanMatchGateFactor * turn_gate_m, kScanMatchGateMinM), &loose);
       const TimeOffsetScan scan =
           ScanTimeOffset(loose.points, loose.initial_planes, current, current_dt,
-                         options.solver.time_offset_range_s, kScanStepS, turn_gate_m);
+                         options.solver.time_offset_range_s,
+                         std::min(kScanStepS, options.solver.time_offset_range_s), turn_gate_m);
       if (std::abs(scan.time_offset_s - current_dt) > kScanStepS &&
           scan.cost < kScanMinCostRatio * scan.cost_at_centre) {
         current_dt = scan.time_offset_s;
