@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "core/calibration/solver_problem.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -20,13 +21,6 @@ constexpr int kP = kSolverParameterCount;
 // A beam hitting its plane at a grazing angle moves the point along the plane, not off it;
 // its weight is capped as if it met the plane at acos(0.1) = 84 deg.
 constexpr double kMinBeamIncidence = 0.1;
-
-void TangentPair(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
-  const Eigen::Vector3d a =
-      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  *b1 = n.cross(a).normalized();
-  *b2 = n.cross(*b1);
-}
 
 }  // namespace
 
@@ -59,7 +53,7 @@ InformationFloor::InformationFloor(const std::vector<Eigen::Vector4d>& planes,
           "information floor: one centre per plane is needed");
   for (const Eigen::Vector4d& p : planes_) {
     Eigen::Vector3d b1, b2;
-    TangentPair(p.head<3>().normalized(), &b1, &b2);
+    detail::TangentBasis(p.head<3>().normalized(), &b1, &b2);
     tangent1_.push_back(b1);
     tangent2_.push_back(b2);
   }

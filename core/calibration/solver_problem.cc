@@ -128,15 +128,6 @@ class CallbackAdapter : public ceres::IterationCallback {
   bool* cancelled_;
 };
 
-// Two unit vectors completing n to an orthonormal basis.
-
-void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
-  const Eigen::Vector3d a =
-      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  *b1 = n.cross(a).normalized();
-  *b2 = n.cross(*b1);
-}
-
 double RobustWeight(RobustLoss loss, double scale, double r) {
   const double a = std::abs(r);
   switch (loss) {
@@ -562,6 +553,13 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   if (cancelled)
     result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
   return result;
+}
+
+void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {
+  const Eigen::Vector3d a =
+      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  *b1 = n.cross(a).normalized();
+  *b2 = n.cross(*b1);
 }
 
 }  // namespace boresight::detail

@@ -17,6 +17,10 @@ inline bool IsTime(int i) { return i == kTimeOffsetIndex; }
 inline double ToSolverUnits(int i) { return IsAngle(i) ? 1.0 / kDegPerRad : 1.0; }
 inline const char* UnitOf(int i) { return IsAngle(i) ? " deg" : IsTime(i) ? " s" : " m"; }
 
+// Two unit vectors completing the unit normal n to an orthonormal basis (the planes' tangent
+// space in the solver and the information floor).
+void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2);
+
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
                        const Extrinsics& initial, double initial_time_offset_s,
