@@ -236,7 +236,8 @@ class Reader {
   }
   std::size_t Size(const char* key) const {
     const double d = Double(key);
-    if (d < 0 || d != std::floor(d)) Fail(key, "is not a count");
+    // 2^53: the largest count a JSON double holds exactly (and no cast overflows).
+    if (!(d >= 0 && d <= 9007199254740992.0) || d != std::floor(d)) Fail(key, "is not a count");
     return static_cast<std::size_t>(d);
   }
   bool Bool(const char* key) const {
@@ -510,8 +511,8 @@ std::shared_ptr<CalibrationResult> ReadSummaryResult(const QJsonObject& r,
   result->solve.residuals_before.rms_m = r.value("rms_before_m").toDouble();
   result->solve.residuals_after.rms_m = r.value("rms_after_m").toDouble();
   result->solve.sigma0_m = r.value("sigma0_m").toDouble();
-  result->solve.point_count = static_cast<std::size_t>(r.value("points").toDouble());
-  result->solve.group_count = static_cast<std::size_t>(r.value("groups").toDouble());
+  result->solve.point_count = r.contains("points") ? reader.Size("points") : 0;
+  result->solve.group_count = r.contains("groups") ? reader.Size("groups") : 0;
   return result;
 }
 
