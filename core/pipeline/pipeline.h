@@ -30,6 +30,7 @@
 
 #include "core/calibration/extrinsics_solver.h"
 #include "core/calibration/information_floor.h"
+#include "core/flight/flight.h"
 #include "core/geometry/pose.h"
 #include "core/planes/plane_association.h"
 #include "core/planes/plane_detection.h"
@@ -38,9 +39,6 @@
 #include "core/util/progress.h"
 
 namespace boresight {
-
-struct Flight;             // core/flight/flight.h
-struct LoadFlightOptions;  // core/flight/flight.h
 
 // Which points of the associated planes feed the solver.
 struct SamplingOptions {
@@ -392,6 +390,38 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
                                       const PipelineOptions& options, const LoadFlightOptions& load,
                                       const ManualAssociations& manual = {},
                                       CalibrationObserver* observer = nullptr);
+
+// The same in two steps, so that an application can show a flight, let the user tune and
+// decide on its planes, and calibrate exactly what the CLI calibrates: PrepareFlightFile
+// reads and streams the files once (CalibrateFlightFile's stages up to the line clouds),
+// CalibratePreparedFlight runs the rest on a copy. CalibrateFlightFile is the two in a row.
+struct PreparedFlight {
+  FlightManifest manifest;
+  std::shared_ptr<const Trajectory> trajectory;  // the flight's, shared by the clouds
+  SegmentationResult segmentation;               // every line found, with its point count
+  std::vector<FlightLine> lines;                 // the lines with points: one per cloud
+  std::vector<LineCloud> clouds;                 // of `lines`, in their order
+  std::vector<LineCloud> turn_clouds;            // of the turns between them (turn_points)
+  LineCloudSummary line_clouds;
+  FlightLoadStats load;  // the LiDAR pass
+  std::vector<InputFile> inputs;
+  std::vector<StageTiming> timings;  // "read trajectory", "segment lines", "build line clouds"
+};
+// Throws as CalibrateFlightFile does for bad options and files, Cancelled when asked. The
+// options used are segmentation, line_cloud and sampling (turn clouds).
+PreparedFlight PrepareFlightFile(const std::string& manifest_path, const PipelineOptions& options,
+                                 const LoadFlightOptions& load,
+                                 CalibrationObserver* observer = nullptr);
+// The calibration of a prepared flight from `initial` (its manifest's initial extrinsics for
+// the CLI's result); the clouds are copied. Never throws for bad data (as RunCalibration).
+CalibrationResult CalibratePreparedFlight(const PreparedFlight& flight, const Extrinsics& initial,
+                                          const PipelineOptions& options,
+                                          const ManualAssociations& manual = {},
+                                          CalibrationObserver* observer = nullptr);
+CalibrationResult CalibratePreparedFlight(PreparedFlight&& flight, const Extrinsics& initial,
+                                          const PipelineOptions& options,
+                                          const ManualAssociations& manual = {},
+                                          CalibrationObserver* observer = nullptr);
 
 // Peak resident memory of this process since the last ResetPeakRss() (or since it started),
 // bytes; 0 where /proc/self/status is not readable.

@@ -124,6 +124,16 @@ PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, Pipeli
   return options;
 }
 
+// The clouds' point counts and bytes in `summary` (its streaming fields are left alone).
+void SummariseClouds(const std::vector<LineCloud>& clouds, LineCloudSummary* summary) {
+  summary->raw_points = summary->kept_points = summary->bytes = 0;
+  for (const LineCloud& c : clouds) {
+    summary->raw_points += c.raw_point_count;
+    summary->kept_points += c.points.size();
+    summary->bytes += LineCloudBytes(c);
+  }
+}
+
 CalibrationResult CalibrateLines(const FlightManifest& manifest,
                                  const SegmentationResult& segmentation,
                                  const std::vector<FlightLine>& lines,
@@ -151,12 +161,7 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
   }
   FlightClouds built = build_clouds();
   std::vector<LineCloud>& clouds = built.lines;
-  summary->raw_points = summary->kept_points = summary->bytes = 0;
-  for (const LineCloud& c : clouds) {
-    summary->raw_points += c.raw_point_count;
-    summary->kept_points += c.points.size();
-    summary->bytes += LineCloudBytes(c);
-  }
+  SummariseClouds(clouds, summary);
   observer->Start("detect planes");  // includes splitting the clouds by beam
   result = RunCalibrationOnClouds(std::move(clouds), manifest.initial_body_from_lidar,
                                   WithTrajectoryQuality(manifest.trajectory, options), manual,
@@ -286,10 +291,8 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
       &timings, &summary, std::move(inputs), options, manual, &memory);
 }
 
-CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
-                                      const PipelineOptions& options, const LoadFlightOptions& load,
-                                      const ManualAssociations& manual,
-                                      CalibrationObserver* observer) {
+PreparedFlight PrepareFlightFile(const std::string& manifest_path, const PipelineOptions& options,
+                                 const LoadFlightOptions& load, CalibrationObserver* observer) {
   options.Check();
   load.Check();
   Require(load.max_points == 0,
@@ -297,30 +300,30 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
           "(LoadFlightOptions.max_points must be 0); use decimation, or LoadFlight + "
           "RunCalibration");
   StageMemoryObserver memory(observer);
-  std::vector<StageTiming> timings;
+  PreparedFlight out;
 
   memory.Start("read trajectory");
   auto t0 = Clock::now();
-  const Flight flight = LoadFlightWithoutPoints(manifest_path, load, &memory);
-  timings.push_back({"read trajectory", SecondsSince(t0)});
-  std::vector<InputFile> inputs = FlightInputs(flight);
+  Flight flight = LoadFlightWithoutPoints(manifest_path, load, &memory);
+  CheckInitialExtrinsics(flight.manifest.initial_body_from_lidar, ManifestName(flight));
+  out.timings.push_back({"read trajectory", SecondsSince(t0)});
+  out.inputs = FlightInputs(flight);
 
   memory.Start("segment lines");
   t0 = Clock::now();
   memory.Update("segmenting flight lines", -1);
-  SegmentationResult segmentation =
-      SegmentFlightLines(flight.trajectory.records(), options.segmentation);
-  timings.push_back({"segment lines", SecondsSince(t0)});
+  out.segmentation = SegmentFlightLines(flight.trajectory.records(), options.segmentation);
+  out.timings.push_back({"segment lines", SecondsSince(t0)});
 
   // One pass over the LiDAR recording builds every line's cloud.
   memory.Start("build line clouds");
   t0 = Clock::now();
   Trajectory::Cursor cursor(flight.trajectory);
   // The lines and the turns between them, in time order, built in the same pass.
-  std::vector<FlightLine> spans = segmentation.lines;
+  std::vector<FlightLine> spans = out.segmentation.lines;
   if (options.sampling.turn_points) {
     const std::vector<FlightLine> turns =
-        TurnsBetween(segmentation.lines, options.sampling.turn_max_duration_s);
+        TurnsBetween(out.segmentation.lines, options.sampling.turn_max_duration_s);
     spans.insert(spans.end(), turns.begin(), turns.end());
     std::sort(spans.begin(), spans.end(), [](const FlightLine& a, const FlightLine& b) {
       return a.begin_time_gps_sow < b.begin_time_gps_sow;
@@ -329,8 +332,8 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
   LineCloudBuilder builder(
       spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
       flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
-  LineCloudSummary summary;
-  StreamFlightPoints(
+  LineCloudSummary& summary = out.line_clouds;
+  out.load = StreamFlightPoints(
       flight.manifest, flight.trajectory, load,
       [&](const LidarPoints& points) {
         builder.Add(points.data(), points.data() + points.size());
@@ -345,28 +348,67 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
       &memory);
   summary.late_points = builder.late_points();
   std::vector<LineCloud> all_clouds = builder.Finish();
-  FlightClouds clouds;  // of the lines with points, as RunCalibration keeps them
-  std::vector<FlightLine> lines;
+  // The lines with points, as RunCalibration keeps them.
   for (std::size_t i = 0; i < all_clouds.size(); ++i) {
     if (IsTurnId(all_clouds[i].line.id)) {
-      if (!all_clouds[i].points.empty()) clouds.turns.push_back(std::move(all_clouds[i]));
+      if (!all_clouds[i].points.empty()) out.turn_clouds.push_back(std::move(all_clouds[i]));
       continue;
     }
-    FlightLine& line = segmentation.lines[static_cast<std::size_t>(all_clouds[i].line.id)];
+    FlightLine& line = out.segmentation.lines[static_cast<std::size_t>(all_clouds[i].line.id)];
     line.point_count = all_clouds[i].raw_point_count;
     if (all_clouds[i].raw_point_count == 0) continue;
-    lines.push_back(line);
-    clouds.lines.push_back(std::move(all_clouds[i]));
+    out.lines.push_back(line);
+    out.clouds.push_back(std::move(all_clouds[i]));
   }
   all_clouds.clear();
-  const auto trajectory = std::make_shared<const Trajectory>(flight.trajectory);
-  AttachTrajectory(trajectory, flight.manifest.lidar_time_offset_s, &clouds.lines);
-  AttachTrajectory(trajectory, flight.manifest.lidar_time_offset_s, &clouds.turns);
-  timings.push_back({"build line clouds", SecondsSince(t0)});
-  memory.OnLines(lines);
+  SummariseClouds(out.clouds, &summary);
+  out.trajectory = std::make_shared<const Trajectory>(std::move(flight.trajectory));
+  AttachTrajectory(out.trajectory, flight.manifest.lidar_time_offset_s, &out.clouds);
+  AttachTrajectory(out.trajectory, flight.manifest.lidar_time_offset_s, &out.turn_clouds);
+  out.manifest = std::move(flight.manifest);
+  out.timings.push_back({"build line clouds", SecondsSince(t0)});
+  memory.End();
+  memory.FillPeaks(&out.timings);
+  memory.OnLines(out.lines);
+  return out;
+}
+
+CalibrationResult CalibratePreparedFlight(const PreparedFlight& flight, const Extrinsics& initial,
+                                          const PipelineOptions& options,
+                                          const ManualAssociations& manual,
+                                          CalibrationObserver* observer) {
+  PreparedFlight copy = flight;
+  return CalibratePreparedFlight(std::move(copy), initial, options, manual, observer);
+}
+
+CalibrationResult CalibratePreparedFlight(PreparedFlight&& flight, const Extrinsics& initial,
+                                          const PipelineOptions& options,
+                                          const ManualAssociations& manual,
+                                          CalibrationObserver* observer) {
+  options.Check();
+  CheckInitialExtrinsics(initial, flight.manifest.manifest_path.empty()
+                                      ? std::string("initial extrinsics")
+                                      : flight.manifest.manifest_path);
+  StageMemoryObserver memory(observer);
+  FlightManifest manifest = flight.manifest;
+  manifest.initial_body_from_lidar = initial;
+  std::vector<StageTiming> timings = flight.timings;
+  LineCloudSummary summary = flight.line_clouds;
   return CalibrateLines(
-      flight.manifest, segmentation, lines, [&clouds]() { return std::move(clouds); }, &timings,
-      &summary, std::move(inputs), options, manual, &memory);
+      manifest, flight.segmentation, flight.lines,
+      [&flight]() {
+        return FlightClouds{std::move(flight.clouds), std::move(flight.turn_clouds)};
+      },
+      &timings, &summary, std::move(flight.inputs), options, manual, &memory);
+}
+
+CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
+                                      const PipelineOptions& options, const LoadFlightOptions& load,
+                                      const ManualAssociations& manual,
+                                      CalibrationObserver* observer) {
+  PreparedFlight flight = PrepareFlightFile(manifest_path, options, load, observer);
+  const Extrinsics initial = flight.manifest.initial_body_from_lidar;
+  return CalibratePreparedFlight(std::move(flight), initial, options, manual, observer);
 }
 
 }  // namespace boresight

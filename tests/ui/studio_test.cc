@@ -333,6 +333,29 @@ TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
     EXPECT_FALSE(panel->CellText(i, ResultsPanel::kVerdict).isEmpty());
   }
   std::printf("%s\n", result->BriefReport().c_str());
+
+  // The app calibrated what `boresight calibrate` calibrates: the core's engine on the whole
+  // recording (PrepareFlightFile + CalibratePreparedFlight, which CalibrateFlightFile chains),
+  // so the numbers, their sigma and the QA figures agree.
+  const PreparedFlight prepared = PrepareFlightFile(model()->flight()->manifest_path.toStdString(),
+                                                    model()->options(), LoadFlightOptions{});
+  EXPECT_EQ(prepared.load.points_kept, model()->flight()->raw_points);
+  const CalibrationResult cli = CalibratePreparedFlight(
+      prepared, result->initial, model()->options(), model()->last_run_manual());
+  ASSERT_EQ(cli.usable, result->usable);
+  ASSERT_EQ(cli.history.size(), result->history.size());
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(cli.estimate[i], result->estimate[i], 1e-9) << i;
+    EXPECT_NEAR(std::sqrt(cli.solve.covariance(i, i)), std::sqrt(result->solve.covariance(i, i)),
+                1e-9)
+        << i;
+  }
+  EXPECT_NEAR(cli.lidar_time_offset_s, result->lidar_time_offset_s, 1e-12);
+  ASSERT_EQ(cli.line_pairs.size(), result->line_pairs.size());
+  for (std::size_t k = 0; k < cli.line_pairs.size(); ++k) {
+    EXPECT_NEAR(cli.line_pairs[k].mean_before_m, result->line_pairs[k].mean_before_m, 1e-9) << k;
+    EXPECT_NEAR(cli.line_pairs[k].mean_after_m, result->line_pairs[k].mean_after_m, 1e-9) << k;
+  }
 }
 
 // "Detect planes" finds what the calibration's first round finds: the core's DetectRoundPlanes
@@ -412,7 +435,8 @@ TEST_F(StudioTest, DetectPlanesIsTheCalibrationsFirstRound) {
   EXPECT_EQ(result->history.front().planes_detected, core.planes.size());
   EXPECT_EQ(result->history.front().groups, core.association.groups.size());
   // The app's provenance record is the core's.
-  const std::vector<InputFile> inputs = FlightInputs(*model()->flight()->flight);
+  const std::vector<InputFile> inputs = FlightInputs(
+      LoadFlightWithoutPoints(model()->flight()->manifest_path.toStdString(), LoadFlightOptions{}));
   ASSERT_EQ(model()->flight()->inputs.size(), inputs.size());
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     EXPECT_EQ(model()->flight()->inputs[i].role, inputs[i].role);

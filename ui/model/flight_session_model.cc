@@ -38,9 +38,9 @@ void RegisterMetaTypes() {
 FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   RegisterMetaTypes();
   demo_simulation_ = ScenarioOptions("demo");
-  // Point budget of a loaded flight (24 bytes each): the built-in demo (5.9 M returns) loads
-  // whole, so that the app calibrates on the same data as `boresight calibrate`.
-  load_options_.max_points = 8000000;
+  // The flight is streamed into its line clouds as `boresight calibrate` does (no point
+  // budget), so the app calibrates on the same data.
+  load_options_.max_points = 0;
   thread_ = new QThread(this);
   thread_->setObjectName(QStringLiteral("boresight-worker"));
   worker_ = new SessionWorker();
@@ -531,15 +531,11 @@ void FlightSessionModel::RunCalibration() {
   }
   detect_timer_->stop();
   CalibrateRequest request;
-  request.clouds = flight_->clouds;
+  request.flight = flight_->prepared;
   request.initial = extrinsics_;
   request.options = options_;  // copied: the panels may change options_ during the run
   request.manual = manual_;
   last_run_manual_ = manual_;
-  request.flight_name = flight_->name;
-  request.inputs = flight_->inputs;
-  request.load_timings = flight_->timings;
-  for (const LineCloud& c : *flight_->clouds) request.lines.push_back(c.line);
   request.job = StartJob(Job::kCalibrating);
   emit calibrationStarted();
   QMetaObject::invokeMethod(worker_, "Calibrate", Qt::QueuedConnection,

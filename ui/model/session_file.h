@@ -2,7 +2,7 @@
 // The session file (.bsession.json): everything needed to come back to a calibration.
 //
 //   {
-//     "format": "boresight-session", "version": 2,
+//     "format": "boresight-session", "version": 3,
 //     "manifest": "/abs/path/flight.yaml",          flight manifest the session works on
 //     "options": { "planes.distance_threshold_m": "0.07", ... },
 //                                                  every PipelineOptionKeys() key, as text
@@ -12,21 +12,17 @@
 //        "groups":   [ [ {"line": 0, "plane": 3}, {"line": 1, "plane": 2} ], ... ],
 //        "excluded": [ {"line": 2, "plane": 0} ],
 //        "splits":   [ [ {"line": 0, "plane": 1}, {"line": 1, "plane": 4} ] ] },
-//     "last_result": {                             optional: the whole CalibrationResult
-//        "usable", "message", "flight_name", "software_version", "initial", "estimate",
-//        "solve": { every SolverResult field: iterations of the last round, planes,
-//                   covariance and correlation (6 rows of 6), observability, residuals },
-//        "history": [ OuterIteration ... ], "lines": [ FlightLine ... ],
-//        "line_pairs": [...], "inputs": [...], "timings": [...],
-//        "options": { the run's options, as "options" above } },
+//     "last_result": { the whole CalibrationResult in the core's lossless JSON form
+//                      (core/pipeline/result_json.h) }                         optional
 //     "solver_trace": [ {"round": 0, "iteration": {SolverIteration}}, ... ]
 //                                                  every solver iteration of the last run
 //   }
 //
 // Numbers that JSON cannot hold are strings: "inf", "-inf", "nan". Doubles are written in
 // their shortest exact form, so a reopened result exports the same files as the run did.
-// Version 1 files (a summary of the last result only) still open; `result_is_summary` then
-// tells the caller that exports need a new run.
+// Version 2 files (the result in the session's own former key names) still open through the
+// core reader; version 1 files (a summary of the last result only) too, `result_is_summary`
+// then telling the caller that exports need a new run.
 //
 // Plane references are (flight line, plane index) as the detection numbers them; detection is
 // deterministic, so they hold for the same options and extrinsics. Written atomically.
@@ -41,7 +37,7 @@
 
 namespace boresight::ui {
 
-constexpr int kSessionVersion = 2;
+constexpr int kSessionVersion = 3;
 
 struct SessionFile {
   QString manifest_path;

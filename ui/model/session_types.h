@@ -12,10 +12,6 @@
 
 #include "core/pipeline/pipeline.h"
 
-namespace boresight {
-struct Flight;
-}
-
 namespace boresight::ui {
 
 // The trajectory, thinned for display and charts.
@@ -27,18 +23,20 @@ struct TrajectorySamples {
   double start_time_gps_sow = 0.0;
 };
 
-// A flight loaded and cut into posed line clouds, ready for tuning.
+// A flight loaded and cut into posed line clouds, ready for tuning: the core's PreparedFlight,
+// the same clouds `boresight calibrate` builds from the whole recording, and what the views
+// show of it.
 struct LoadedFlight {
-  std::shared_ptr<const Flight> flight;
+  std::shared_ptr<const PreparedFlight> prepared;
   QString manifest_path;
   std::string name;
   Extrinsics manifest_extrinsics;  // the initial guess written in the manifest
   SegmentationResult segmentation;
-  std::shared_ptr<const std::vector<LineCloud>> clouds;
+  std::shared_ptr<const std::vector<LineCloud>> clouds;  // prepared->clouds
   TrajectorySamples trajectory;
   std::vector<InputFile> inputs;     // the flight's files with their checksums (FlightInputs)
   std::vector<StageTiming> timings;  // segmentation and line clouds, s
-  std::size_t raw_points = 0;        // LiDAR points in the flight
+  std::size_t raw_points = 0;        // LiDAR points read inside the trajectory's span
   double seconds = 0.0;              // wall time of the load, s
 };
 

@@ -88,43 +88,32 @@ void SessionWorker::Load(const LoadRequest& request) {
     }
     auto flight_data = std::make_shared<LoadedFlight>();
     flight_data->manifest_path = request.manifest_path;
-    auto flight = std::make_shared<Flight>(
-        LoadFlight(request.manifest_path.toStdString(), request.load, &sink));
+    // The CLI's stages up to the line clouds, streaming the whole recording once.
+    auto prepared = std::make_shared<const PreparedFlight>(PrepareFlightFile(
+        request.manifest_path.toStdString(), request.options, request.load, &sink));
     if (sink.IsCancelRequested()) throw Cancelled();
-    flight_data->name = flight->manifest.name;
-    flight_data->manifest_extrinsics = flight->manifest.initial_body_from_lidar;
-    flight_data->raw_points = flight->points.size();
-    flight_data->trajectory = SampleTrajectory(flight->trajectory);
-    sink.Update("segmenting flight lines", -1.0);
-    auto stage_start = std::chrono::steady_clock::now();
-    flight_data->segmentation = SegmentFlight(*flight, request.options.segmentation);
-    flight_data->timings.push_back({"segment lines", Seconds(stage_start)});
-    if (flight_data->segmentation.lines.empty()) {
+    if (prepared->segmentation.lines.empty()) {
       throw Error("no flight line found in " + request.manifest_path.toStdString() +
                   ": the trajectory has no stretch of steady heading and height. Check the "
                   "trajectory file, or relax the segmentation options.");
     }
-    // As the CLI's RunCalibration: only lines with points get a cloud.
-    std::vector<FlightLine> lines;
-    for (const FlightLine& line : flight_data->segmentation.lines) {
-      if (line.point_count > 0) lines.push_back(line);
+    if (prepared->lines.size() < 2) {
+      throw Error("only " + std::to_string(prepared->lines.size()) +
+                  " flight line(s) with LiDAR points in " + request.manifest_path.toStdString() +
+                  "; at least two are needed. Check the LiDAR time offset in the manifest, or "
+                  "relax the segmentation options.");
     }
-    if (lines.size() < 2) {
-      throw Error("only " + std::to_string(lines.size()) +
-                  " flight line(s) with LiDAR points "
-                  "in " +
-                  request.manifest_path.toStdString() +
-                  "; at least two are needed. "
-                  "Check the LiDAR time offset in the manifest, or relax the segmentation "
-                  "options.");
-    }
-    stage_start = std::chrono::steady_clock::now();
-    flight_data->clouds = std::make_shared<const std::vector<LineCloud>>(
-        BuildLineClouds(*flight, lines, request.options.line_cloud, &sink));
-    flight_data->timings.push_back({"build line clouds", Seconds(stage_start)});
-    sink.Update("checksums of the input files", -1.0);
-    flight_data->inputs = FlightInputs(*flight);
-    flight_data->flight = flight;
+    flight_data->name = prepared->manifest.name;
+    flight_data->manifest_extrinsics = prepared->manifest.initial_body_from_lidar;
+    flight_data->raw_points = prepared->load.points_kept;
+    flight_data->trajectory = SampleTrajectory(*prepared->trajectory);
+    flight_data->segmentation = prepared->segmentation;
+    flight_data->inputs = prepared->inputs;
+    flight_data->timings = prepared->timings;
+    // The clouds live in (and keep alive) the prepared flight.
+    flight_data->clouds =
+        std::shared_ptr<const std::vector<LineCloud>>(prepared, &prepared->clouds);
+    flight_data->prepared = std::move(prepared);
     flight_data->seconds = Seconds(start);
     emit loaded(request.job, flight_data);
   } catch (const Cancelled&) {
@@ -185,14 +174,8 @@ void SessionWorker::Calibrate(const CalibrateRequest& request) {
   cancel_.store(false);
   SignalProgress sink(this, &cancel_, request.job);
   try {
-    auto result = std::make_shared<CalibrationResult>(RunCalibrationOnClouds(
-        *request.clouds, request.initial, request.options, request.manual, &sink));
-    if (result->flight_name.empty()) result->flight_name = request.flight_name;
-    if (result->lines.empty()) result->lines = request.lines;
-    if (result->inputs.empty()) result->inputs = request.inputs;
-    // As the CLI's RunCalibration: the stages before the clouds (done when loading) first.
-    result->timings.insert(result->timings.begin(), request.load_timings.begin(),
-                           request.load_timings.end());
+    auto result = std::make_shared<CalibrationResult>(CalibratePreparedFlight(
+        *request.flight, request.initial, request.options, request.manual, &sink));
     if (sink.IsCancelRequested() && result->solve.cancelled) {
       emit cancelled(request.job, tr("Calibration"));
       return;

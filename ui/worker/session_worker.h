@@ -24,8 +24,8 @@ struct LoadRequest {
   QString manifest_path;
   bool simulate_if_missing = false;  // the demo: simulate into the manifest's folder first
   SimulationOptions simulation;      // used when simulating
-  LoadFlightOptions load;            // point budget and ranges of the reader
-  PipelineOptions options;           // segmentation and line cloud options are used
+  LoadFlightOptions load;            // decimation and ranges of the reader (no point budget)
+  PipelineOptions options;           // segmentation, line cloud and sampling options are used
 };
 
 struct DetectRequest {
@@ -37,16 +37,13 @@ struct DetectRequest {
   bool whole_lines = false;  // detect per whole line even without manual decisions
 };
 
+// CalibratePreparedFlight on the loaded flight: the CLI's calibration of the same manifest.
 struct CalibrateRequest {
   int job = 0;
-  std::shared_ptr<const std::vector<LineCloud>> clouds;
+  std::shared_ptr<const PreparedFlight> flight;
   Extrinsics initial;
   PipelineOptions options;
   ManualAssociations manual;
-  std::string flight_name;
-  std::vector<FlightLine> lines;          // recorded in the result
-  std::vector<InputFile> inputs;          // the flight's files with their checksums
-  std::vector<StageTiming> load_timings;  // segmentation and line clouds, done when loading
 };
 
 class SessionWorker : public QObject {

@@ -2,7 +2,7 @@
 # leaves them to the ordinary suite.
 boresight_add_test(test_pipeline SOURCES pipeline_test.cc input_limits_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)
-boresight_add_test(test_calibration_io SOURCES calibration_io_test.cc
+boresight_add_test(test_calibration_io SOURCES calibration_io_test.cc result_json_test.cc
   DEPS boresight_pipeline nlohmann_json::nlohmann_json LABELS core TIMEOUT 60)
 boresight_add_test(test_pipeline_end_to_end SOURCES end_to_end_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 180)

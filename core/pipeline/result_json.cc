@@ -1,0 +1,576 @@
+#include "core/pipeline/result_json.h"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "core/util/error.h"
+
+namespace boresight {
+
+namespace {
+
+using nlohmann::json;
+
+// --- writing ----------------------------------------------------------------------------------
+
+json Num(double v) {
+  if (std::isfinite(v)) return v;
+  if (std::isnan(v)) return "nan";
+  return v > 0 ? "inf" : "-inf";
+}
+
+json Six(const Extrinsics& e) {
+  json o = json::object();
+  for (int i = 0; i < 6; ++i) o[Extrinsics::ParameterName(i)] = Num(e[i]);
+  return o;
+}
+
+template <typename Matrix>
+json Rows(const Matrix& m) {
+  json rows = json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(Num(m(r, c)));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+json Stats(const ResidualStatistics& s) {
+  return {{"count", s.count},    {"rms_m", Num(s.rms_m)},       {"q0_m", Num(s.q0_m)},
+          {"q1_m", Num(s.q1_m)}, {"median_m", Num(s.median_m)}, {"q3_m", Num(s.q3_m)},
+          {"q4_m", Num(s.q4_m)}};
+}
+
+json Iteration(const SolverIteration& it) {
+  return {{"iteration", it.iteration},          {"cost", Num(it.cost)},
+          {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
+          {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
+          {"estimate", Six(it.estimate)},       {"time_offset_s", Num(it.time_offset_s)}};
+}
+
+json Trajectory(const TrajectoryCorrection& t) {
+  json o = {{"knot_times_s", json::array()},
+            {"knot_offsets_m", json::array()},
+            {"knot_sigma_m", json::array()},
+            {"lines", json::array()}};
+  for (double v : t.knot_times_s) o["knot_times_s"].push_back(Num(v));
+  for (const Eigen::Vector3d& c : t.knot_offsets_m)
+    o["knot_offsets_m"].push_back({Num(c.x()), Num(c.y()), Num(c.z())});
+  for (double v : t.knot_sigma_m) o["knot_sigma_m"].push_back(Num(v));
+  for (const TrajectoryCorrection::Line& l : t.lines) {
+    o["lines"].push_back({{"line", l.line_id},
+                          {"mean_m", {Num(l.mean_m.x()), Num(l.mean_m.y()), Num(l.mean_m.z())}},
+                          {"max_m", Num(l.max_m)},
+                          {"sigma_m", Num(l.sigma_m)}});
+  }
+  return o;
+}
+
+json Solve(const SolverResult& s) {
+  json o;
+  o["converged"] = s.converged;
+  o["cancelled"] = s.cancelled;
+  o["usable"] = s.usable;
+  o["message"] = s.message;
+  o["initial"] = Six(s.initial);
+  o["estimate"] = Six(s.estimate);
+  o["initial_time_offset_s"] = Num(s.initial_time_offset_s);
+  o["time_offset_s"] = Num(s.time_offset_s);
+  o["time_offset_estimated"] = s.time_offset_estimated;
+  o["planes"] = json::array();
+  for (const Eigen::Vector4d& p : s.planes)
+    o["planes"].push_back({Num(p[0]), Num(p[1]), Num(p[2]), Num(p[3])});
+  o["trajectory_correction"] = Trajectory(s.trajectory);
+  o["iterations"] = json::array();
+  for (const SolverIteration& it : s.iterations) o["iterations"].push_back(Iteration(it));
+  o["initial_cost"] = Num(s.initial_cost);
+  o["final_cost"] = Num(s.final_cost);
+  o["sigma0_m"] = Num(s.sigma0_m);
+  o["point_count"] = s.point_count;
+  o["group_count"] = s.group_count;
+  o["outliers_rejected"] = s.outliers_rejected;
+  o["outlier_limit_m"] = Num(s.outlier_limit_m);
+  o["residuals_before"] = Stats(s.residuals_before);
+  o["residuals_after"] = Stats(s.residuals_after);
+  o["covariance"] = Rows(s.covariance);
+  o["correlation"] = Rows(s.correlation);
+  json parameters = json::array();
+  for (const ParameterVerdict& v : s.observability.parameters) {
+    parameters.push_back({{"determined", v.determined},
+                          {"sigma", Num(v.sigma)},
+                          {"variance_inflation", Num(v.variance_inflation)},
+                          {"most_correlated_with", v.most_correlated_with},
+                          {"correlation", Num(v.correlation)},
+                          {"advice", v.advice}});
+  }
+  o["observability"] = {{"parameters", parameters},
+                        {"normal_eigenvalues", Rows(s.observability.normal_eigenvalues)},
+                        {"normal_eigenvectors", Rows(s.observability.normal_eigenvectors)},
+                        {"condition_number", Num(s.observability.condition_number)}};
+  return o;
+}
+
+// --- reading ----------------------------------------------------------------------------------
+
+// One JSON object with the path that leads to it, for messages. Keys may have a legacy name
+// (version 2 session files), tried when the current one is absent.
+class Reader {
+ public:
+  Reader(const json& object, const std::string& source, std::string path)
+      : object_(object), source_(source), path_(std::move(path)) {}
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
+    throw Error(FileErrorMessage(source_, "key '" + Path(key) + "' " + problem));
+  }
+  bool Has(const char* key, const char* legacy = nullptr) const {
+    return object_.contains(key) || (legacy != nullptr && object_.contains(legacy));
+  }
+  const json& Value(const char* key, const char* legacy = nullptr) const {
+    auto it = object_.find(key);
+    if (it == object_.end() && legacy != nullptr) it = object_.find(legacy);
+    if (it == object_.end()) Fail(key, "is missing");
+    return *it;
+  }
+  double DoubleOf(const json& v, const std::string& key) const {
+    if (v.is_number()) return v.get<double>();
+    if (v.is_string()) {
+      const std::string& s = v.get_ref<const std::string&>();
+      if (s == "inf") return std::numeric_limits<double>::infinity();
+      if (s == "-inf") return -std::numeric_limits<double>::infinity();
+      if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+    }
+    Fail(key, "is not a number");
+  }
+  double Double(const char* key, const char* legacy = nullptr) const {
+    return DoubleOf(Value(key, legacy), key);
+  }
+  int Int(const char* key, const char* legacy = nullptr) const {
+    const double d = Double(key, legacy);
+    if (!(std::abs(d) <= 2e9) || d != std::floor(d)) Fail(key, "is not an integer");
+    return static_cast<int>(d);
+  }
+  // A count: a non-negative integer, also as a decimal string (version 2 byte sizes).
+  std::uint64_t Count(const char* key, const char* legacy = nullptr) const {
+    const json& v = Value(key, legacy);
+    if (v.is_number_unsigned()) return v.get<std::uint64_t>();
+    if (v.is_number_integer() && v.get<std::int64_t>() >= 0) return v.get<std::uint64_t>();
+    if (v.is_number_float()) {
+      const double d = v.get<double>();
+      // 2^53: the largest count a double holds exactly (and no cast overflows).
+      if (d >= 0 && d <= 9007199254740992.0 && d == std::floor(d))
+        return static_cast<std::uint64_t>(d);
+    }
+    if (v.is_string()) {
+      const std::string& s = v.get_ref<const std::string&>();
+      std::uint64_t n = 0;
+      const auto [end, error] = std::from_chars(s.data(), s.data() + s.size(), n);
+      if (error == std::errc() && end == s.data() + s.size() && !s.empty()) return n;
+    }
+    Fail(key, "is not a count");
+  }
+  std::size_t Size(const char* key, const char* legacy = nullptr) const {
+    return static_cast<std::size_t>(Count(key, legacy));
+  }
+  bool Bool(const char* key, const char* legacy = nullptr) const {
+    const json& v = Value(key, legacy);
+    if (!v.is_boolean()) Fail(key, "is not true or false");
+    return v.get<bool>();
+  }
+  std::string String(const char* key, const char* legacy = nullptr) const {
+    const json& v = Value(key, legacy);
+    if (!v.is_string()) Fail(key, "is not a string");
+    return v.get<std::string>();
+  }
+  Reader Object(const char* key, const char* legacy = nullptr) const {
+    const json& v = Value(key, legacy);
+    if (!v.is_object()) Fail(key, "is not an object");
+    return Reader(v, source_, Path(key));
+  }
+  const json& Array(const char* key, const char* legacy = nullptr) const {
+    const json& v = Value(key, legacy);
+    if (!v.is_array()) Fail(key, "is not an array");
+    return v;
+  }
+  Reader Item(const json& array, const char* key, std::size_t i) const {
+    const std::string item = std::string(key) + "[" + std::to_string(i) + "]";
+    if (!array[i].is_object()) Fail(item, "is not an object");
+    return Reader(array[i], source_, Path(item));
+  }
+  Extrinsics SixOf(const char* key, const char* legacy = nullptr) const {
+    const Reader o = Object(key, legacy);
+    Extrinsics e;
+    for (int i = 0; i < 6; ++i) e[i] = o.Double(Extrinsics::ParameterName(i));
+    return e;
+  }
+  // `numbers` numbers, e.g. a plane or a 3-vector.
+  template <int N>
+  Eigen::Matrix<double, N, 1> Numbers(const json& v, const std::string& key) const {
+    if (!v.is_array() || v.size() != static_cast<std::size_t>(N))
+      Fail(key, "needs " + std::to_string(N) + " numbers");
+    Eigen::Matrix<double, N, 1> out;
+    for (int i = 0; i < N; ++i) out(i) = DoubleOf(v[static_cast<std::size_t>(i)], key);
+    return out;
+  }
+  std::vector<double> DoubleList(const char* key) const {
+    std::vector<double> out;
+    for (const json& v : Array(key)) out.push_back(DoubleOf(v, key));
+    return out;
+  }
+  // Rows of a solver matrix. Files written before the time offset was estimated hold the six
+  // extrinsics' leading block.
+  template <typename M>
+  void Matrix(const char* key, M* m) const {
+    const json& rows = Array(key);
+    const int n = rows.size() == 6 && m->rows() == kSolverParameterCount ? 6 : m->rows();
+    const int cols = m->cols() == kSolverParameterCount ? n : m->cols();
+    if (rows.size() != static_cast<std::size_t>(n))
+      Fail(key, "needs " + std::to_string(m->rows()) + " rows");
+    for (int r = 0; r < n; ++r) {
+      const json& row = rows[static_cast<std::size_t>(r)];
+      if (!row.is_array() || row.size() != static_cast<std::size_t>(cols))
+        Fail(key, "row " + std::to_string(r) + " needs " + std::to_string(cols) + " numbers");
+      for (int c = 0; c < cols; ++c) (*m)(r, c) = DoubleOf(row[static_cast<std::size_t>(c)], key);
+    }
+  }
+  ResidualStatistics Stats(const char* key, const char* legacy = nullptr) const {
+    const Reader o = Object(key, legacy);
+    ResidualStatistics s;
+    s.count = o.Size("count");
+    s.rms_m = o.Double("rms_m");
+    s.q0_m = o.Double("q0_m");
+    s.q1_m = o.Double("q1_m");
+    s.median_m = o.Double("median_m");
+    s.q3_m = o.Double("q3_m");
+    s.q4_m = o.Double("q4_m");
+    return s;
+  }
+  PipelineOptions Options(const char* key) const {
+    const Reader o = Object(key);
+    PipelineOptions options;
+    for (auto it = o.object_.begin(); it != o.object_.end(); ++it) {
+      if (!it.value().is_string()) o.Fail(it.key(), "is not text");
+      try {
+        SetPipelineOption(&options, it.key(), it.value().get<std::string>());
+      } catch (const Error& e) {
+        Fail(key, std::string("holds a bad option: ") + e.what());
+      }
+    }
+    return options;
+  }
+
+ private:
+  std::string Path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  const json& object_;
+  std::string source_;
+  std::string path_;
+};
+
+SolverIteration ReadIteration(const Reader& o) {
+  SolverIteration it;
+  it.iteration = o.Int("iteration");
+  it.cost = o.Double("cost");
+  it.cost_change = o.Double("cost_change");
+  it.gradient_norm = o.Double("gradient_norm");
+  it.step_norm = o.Double("step_norm");
+  it.step_successful = o.Bool("step_successful");
+  it.estimate = o.SixOf("estimate");
+  if (o.Has("time_offset_s")) it.time_offset_s = o.Double("time_offset_s");
+  return it;
+}
+
+TrajectoryCorrection ReadTrajectory(const Reader& o) {
+  TrajectoryCorrection t;
+  t.knot_times_s = o.DoubleList("knot_times_s");
+  t.knot_sigma_m = o.DoubleList("knot_sigma_m");
+  for (const json& c : o.Array("knot_offsets_m"))
+    t.knot_offsets_m.push_back(o.Numbers<3>(c, "knot_offsets_m"));
+  if (t.knot_offsets_m.size() != t.knot_times_s.size() ||
+      t.knot_sigma_m.size() != t.knot_times_s.size())
+    o.Fail("knot_offsets_m", "and knot_sigma_m need one entry per knot time");
+  const json& lines = o.Array("lines");
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const Reader l = o.Item(lines, "lines", i);
+    TrajectoryCorrection::Line line;
+    line.line_id = l.Int("line");
+    line.mean_m = l.Numbers<3>(l.Value("mean_m"), "mean_m");
+    line.max_m = l.Double("max_m");
+    line.sigma_m = l.Double("sigma_m");
+    t.lines.push_back(line);
+  }
+  return t;
+}
+
+SolverResult ReadSolve(const Reader& o) {
+  SolverResult s;
+  s.converged = o.Bool("converged");
+  s.cancelled = o.Bool("cancelled");
+  s.usable = o.Bool("usable");
+  s.message = o.String("message");
+  s.initial = o.SixOf("initial");
+  s.estimate = o.SixOf("estimate");
+  if (o.Has("time_offset_s")) {  // since the time offset is estimated
+    s.initial_time_offset_s = o.Double("initial_time_offset_s");
+    s.time_offset_s = o.Double("time_offset_s");
+    s.time_offset_estimated = o.Bool("time_offset_estimated");
+  }
+  for (const json& p : o.Array("planes")) s.planes.push_back(o.Numbers<4>(p, "planes"));
+  if (o.Has("trajectory_correction"))
+    s.trajectory = ReadTrajectory(o.Object("trajectory_correction"));
+  const json& iterations = o.Array("iterations");
+  for (std::size_t i = 0; i < iterations.size(); ++i)
+    s.iterations.push_back(ReadIteration(o.Item(iterations, "iterations", i)));
+  s.initial_cost = o.Double("initial_cost");
+  s.final_cost = o.Double("final_cost");
+  s.sigma0_m = o.Double("sigma0_m");
+  s.point_count = o.Size("point_count");
+  s.group_count = o.Size("group_count");
+  if (o.Has("outliers_rejected")) s.outliers_rejected = o.Size("outliers_rejected");
+  if (o.Has("outlier_limit_m")) s.outlier_limit_m = o.Double("outlier_limit_m");
+  s.residuals_before = o.Stats("residuals_before");
+  s.residuals_after = o.Stats("residuals_after");
+  o.Matrix("covariance", &s.covariance);
+  o.Matrix("correlation", &s.correlation);
+  const Reader obs = o.Object("observability");
+  const json& parameters = obs.Array("parameters");
+  if (parameters.size() != 6 && parameters.size() != kSolverParameterCount)
+    obs.Fail("parameters", "needs " + std::to_string(kSolverParameterCount) + " items");
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const Reader p = obs.Item(parameters, "parameters", i);
+    ParameterVerdict& v = s.observability.parameters[i];
+    v.determined = p.Bool("determined");
+    v.sigma = p.Double("sigma");
+    v.variance_inflation = p.Double("variance_inflation");
+    v.most_correlated_with = p.Int("most_correlated_with");
+    if (v.most_correlated_with < -1 || v.most_correlated_with >= kSolverParameterCount)
+      p.Fail("most_correlated_with", "is not a parameter index");
+    v.correlation = p.Double("correlation");
+    v.advice = p.String("advice");
+  }
+  obs.Matrix("normal_eigenvalues", &s.observability.normal_eigenvalues);
+  obs.Matrix("normal_eigenvectors", &s.observability.normal_eigenvectors);
+  s.observability.condition_number = obs.Double("condition_number");
+  return s;
+}
+
+InformationFloorEstimate ReadFloor(const Reader& f) {
+  InformationFloorEstimate floor;
+  floor.computed = true;
+  const json& sigma = f.Value("sigma");
+  if (sigma.is_array()) {  // version 2 sessions: the seven in parameter order
+    if (sigma.size() != kSolverParameterCount)
+      f.Fail("sigma", "needs " + std::to_string(kSolverParameterCount) + " numbers");
+    for (int i = 0; i < kSolverParameterCount; ++i)
+      floor.sigma(i) = f.DoubleOf(sigma[static_cast<std::size_t>(i)], "sigma");
+  } else {
+    const Reader s = f.Object("sigma");
+    for (int i = 0; i < kSolverParameterCount; ++i)
+      floor.sigma(i) = s.Double(SolverParameterName(i));
+  }
+  floor.points = f.Size("points");
+  floor.records = f.Size("records");
+  if (f.Has("noise")) {
+    const Reader n = f.Object("noise");
+    floor.noise.range_sigma_m = n.Double("range_sigma_m");
+    floor.noise.ins_sigma_horizontal_m = n.Double("ins_sigma_horizontal_m");
+    floor.noise.ins_sigma_vertical_m = n.Double("ins_sigma_vertical_m");
+    floor.noise.ins_sigma_roll_pitch_deg = n.Double("ins_sigma_roll_pitch_deg");
+    floor.noise.ins_sigma_heading_deg = n.Double("ins_sigma_heading_deg");
+  } else {
+    floor.noise.range_sigma_m = f.Double("range_sigma_m");
+  }
+  return floor;
+}
+
+}  // namespace
+
+std::string CalibrationResultToJson(const CalibrationResult& r) {
+  json o;
+  o["boresight_result"] = kResultJsonVersion;
+  o["usable"] = r.usable;
+  o["message"] = r.message;
+  o["flight"] = r.flight_name;
+  o["software_version"] = r.software_version;
+  o["initial_body_from_lidar"] = Six(r.initial);
+  o["body_from_lidar"] = Six(r.estimate);
+  o["initial_lidar_time_offset_s"] = Num(r.initial_lidar_time_offset_s);
+  o["lidar_time_offset_s"] = Num(r.lidar_time_offset_s);
+  o["solve"] = Solve(r.solve);
+  if (r.information_floor.computed) {
+    const InformationFloorEstimate& f = r.information_floor;
+    json sigma = json::object();
+    for (int i = 0; i < kSolverParameterCount; ++i) sigma[SolverParameterName(i)] = Num(f.sigma(i));
+    o["information_floor"] = {{"sigma", sigma},
+                              {"points", f.points},
+                              {"records", f.records},
+                              {"noise",
+                               {{"range_sigma_m", Num(f.noise.range_sigma_m)},
+                                {"ins_sigma_horizontal_m", Num(f.noise.ins_sigma_horizontal_m)},
+                                {"ins_sigma_vertical_m", Num(f.noise.ins_sigma_vertical_m)},
+                                {"ins_sigma_roll_pitch_deg", Num(f.noise.ins_sigma_roll_pitch_deg)},
+                                {"ins_sigma_heading_deg", Num(f.noise.ins_sigma_heading_deg)}}}};
+  }
+  o["history"] = json::array();
+  for (const OuterIteration& h : r.history) {
+    o["history"].push_back({{"round", h.index},
+                            {"body_from_lidar", Six(h.estimate)},
+                            {"lidar_time_offset_s", Num(h.lidar_time_offset_s)},
+                            {"cost", Num(h.cost)},
+                            {"solver_iterations", h.solver_iterations},
+                            {"planes_detected", h.planes_detected},
+                            {"groups", h.groups},
+                            {"points", h.points_used},
+                            {"turn_points", h.turn_points_used},
+                            {"residuals_m", Stats(h.residuals)},
+                            {"max_angle_change_deg", Num(h.max_angle_change_deg)},
+                            {"max_lever_change_m", Num(h.max_lever_change_m)},
+                            {"time_offset_change_s", Num(h.time_offset_change_s)},
+                            {"scanned_lidar_time_offset_s", Num(h.scanned_lidar_time_offset_s)}});
+  }
+  o["lines"] = json::array();
+  for (const FlightLine& l : r.lines) {
+    o["lines"].push_back({{"id", l.id},
+                          {"begin_time_gps_sow", Num(l.begin_time_gps_sow)},
+                          {"end_time_gps_sow", Num(l.end_time_gps_sow)},
+                          {"heading_deg", Num(l.heading_deg)},
+                          {"height_m", Num(l.height_m)},
+                          {"mean_speed_mps", Num(l.mean_speed_mps)},
+                          {"length_m", Num(l.length_m)},
+                          {"record_count", l.record_count},
+                          {"point_count", l.point_count}});
+  }
+  o["line_pairs"] = json::array();
+  for (const LinePairSeparation& p : r.line_pairs) {
+    o["line_pairs"].push_back({{"line_a", p.line_a},
+                               {"line_b", p.line_b},
+                               {"shared_groups", p.shared_groups},
+                               {"separation_before_m", Num(p.mean_before_m)},
+                               {"separation_after_m", Num(p.mean_after_m)}});
+  }
+  o["inputs"] = json::array();
+  for (const InputFile& f : r.inputs) {
+    o["inputs"].push_back(
+        {{"role", f.role}, {"path", f.path}, {"size_bytes", f.size_bytes}, {"sha256", f.sha256}});
+  }
+  o["timings"] = json::array();
+  for (const StageTiming& t : r.timings) {
+    o["timings"].push_back(
+        {{"stage", t.stage}, {"seconds", Num(t.seconds)}, {"peak_rss_bytes", t.peak_rss_bytes}});
+  }
+  const LineCloudSummary& c = r.line_clouds;
+  o["line_clouds"] = {{"raw_points", c.raw_points},
+                      {"kept_points", c.kept_points},
+                      {"bytes", c.bytes},
+                      {"build_peak_bytes", c.build_peak_bytes},
+                      {"late_points", c.late_points}};
+  o["options"] = json::object();
+  for (const std::string& key : PipelineOptionKeys())
+    o["options"][key] = GetPipelineOption(r.options, key);
+  return o.dump();
+}
+
+CalibrationResult CalibrationResultFromJson(const std::string& text, const std::string& source,
+                                            const std::string& key_path) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(FileErrorMessage(source, std::string("is not valid JSON: ") + e.what()));
+  }
+  if (!root.is_object()) throw Error(FileErrorMessage(source, "is not a JSON object"));
+  const Reader o(root, source, key_path);
+  if (o.Has("boresight_result") && o.Int("boresight_result") > kResultJsonVersion) {
+    o.Fail("boresight_result", "is a newer version than this boresight reads (" +
+                                   std::to_string(kResultJsonVersion) + "); update boresight");
+  }
+  CalibrationResult r;
+  r.usable = o.Bool("usable");
+  r.message = o.String("message");
+  r.flight_name = o.String("flight", "flight_name");
+  r.software_version = o.String("software_version");
+  r.initial = o.SixOf("initial_body_from_lidar", "initial");
+  r.estimate = o.SixOf("body_from_lidar", "estimate");
+  if (o.Has("lidar_time_offset_s")) {
+    r.initial_lidar_time_offset_s = o.Double("initial_lidar_time_offset_s");
+    r.lidar_time_offset_s = o.Double("lidar_time_offset_s");
+  }
+  r.solve = ReadSolve(o.Object("solve"));
+  if (o.Has("information_floor")) r.information_floor = ReadFloor(o.Object("information_floor"));
+  const json& history = o.Array("history");
+  for (std::size_t i = 0; i < history.size(); ++i) {
+    const Reader h = o.Item(history, "history", i);
+    OuterIteration outer;
+    outer.index = h.Int("round", "index");
+    outer.estimate = h.SixOf("body_from_lidar", "estimate");
+    outer.cost = h.Double("cost");
+    outer.solver_iterations = h.Int("solver_iterations");
+    outer.planes_detected = h.Size("planes_detected");
+    outer.groups = h.Size("groups");
+    outer.points_used = h.Size("points", "points_used");
+    outer.residuals = h.Stats("residuals_m", "residuals");
+    outer.max_angle_change_deg = h.Double("max_angle_change_deg");
+    outer.max_lever_change_m = h.Double("max_lever_change_m");
+    if (h.Has("lidar_time_offset_s")) {
+      outer.lidar_time_offset_s = h.Double("lidar_time_offset_s");
+      outer.time_offset_change_s = h.Double("time_offset_change_s");
+      outer.turn_points_used = h.Size("turn_points", "turn_points_used");
+    }
+    if (h.Has("scanned_lidar_time_offset_s"))
+      outer.scanned_lidar_time_offset_s = h.Double("scanned_lidar_time_offset_s");
+    r.history.push_back(outer);
+  }
+  const json& lines = o.Array("lines");
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const Reader l = o.Item(lines, "lines", i);
+    FlightLine line;
+    line.id = l.Int("id");
+    line.begin_time_gps_sow = l.Double("begin_time_gps_sow");
+    line.end_time_gps_sow = l.Double("end_time_gps_sow");
+    line.heading_deg = l.Double("heading_deg");
+    line.height_m = l.Double("height_m");
+    line.mean_speed_mps = l.Double("mean_speed_mps");
+    line.length_m = l.Double("length_m");
+    line.record_count = l.Size("record_count");
+    line.point_count = l.Size("point_count");
+    r.lines.push_back(line);
+  }
+  const json& pairs = o.Array("line_pairs");
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const Reader p = o.Item(pairs, "line_pairs", i);
+    LinePairSeparation s;
+    s.line_a = p.Int("line_a");
+    s.line_b = p.Int("line_b");
+    s.shared_groups = p.Int("shared_groups");
+    s.mean_before_m = p.Double("separation_before_m", "mean_before_m");
+    s.mean_after_m = p.Double("separation_after_m", "mean_after_m");
+    r.line_pairs.push_back(s);
+  }
+  const json& inputs = o.Array("inputs");
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const Reader f = o.Item(inputs, "inputs", i);
+    r.inputs.push_back(
+        {f.String("role"), f.String("path"), f.Count("size_bytes"), f.String("sha256")});
+  }
+  const json& timings = o.Array("timings");
+  for (std::size_t i = 0; i < timings.size(); ++i) {
+    const Reader t = o.Item(timings, "timings", i);
+    StageTiming timing{t.String("stage"), t.Double("seconds")};
+    if (t.Has("peak_rss_bytes")) timing.peak_rss_bytes = t.Count("peak_rss_bytes");
+    r.timings.push_back(timing);
+  }
+  if (o.Has("line_clouds")) {
+    const Reader c = o.Object("line_clouds");
+    r.line_clouds.raw_points = c.Count("raw_points");
+    r.line_clouds.kept_points = c.Count("kept_points");
+    r.line_clouds.bytes = c.Count("bytes");
+    r.line_clouds.build_peak_bytes = c.Count("build_peak_bytes");
+    r.line_clouds.late_points = c.Count("late_points");
+  }
+  r.options = o.Options("options");
+  return r;
+}
+
+}  // namespace boresight
