@@ -187,6 +187,7 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
+  out << YAML::Comment(kLinePairSeparationDefinition);
   out << YAML::Key << "line_pairs" << YAML::Value << YAML::BeginSeq;
   for (const LinePairSeparation& p : result.line_pairs) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "line_a" << YAML::Value << p.line_a
@@ -327,6 +328,7 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     e["step_successful"] = it.step_successful;
     j["last_round_iterations"].push_back(e);
   }
+  j["line_pairs_definition"] = kLinePairSeparationDefinition;
   for (const LinePairSeparation& p : result.line_pairs) {
     j["line_pairs"].push_back({{"line_a", p.line_a},
                                {"line_b", p.line_b},

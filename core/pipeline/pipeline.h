@@ -288,6 +288,14 @@ struct OuterIteration {
 };
 
 // Separation of the associated planes of two lines (the misfit wrong extrinsics cause).
+// What it measures, in the words the reports print (calibration.yaml, report.json, the app):
+constexpr const char* kLinePairSeparationDefinition =
+    "line-pair separation: for each plane seen by both lines (the last round's association), "
+    "a plane is fitted to each line's points of it, georeferenced with the initial (before) or "
+    "the calibrated (after) extrinsics and time offset; the separation is the mean distance of "
+    "each fit's centroid from the other fit, averaged over the planes the lines share, m. It "
+    "includes the point noise left on each fit and the trajectory's error between the lines, "
+    "so it does not reach 0.";
 struct LinePairSeparation {
   int line_a = 0;
   int line_b = 0;

@@ -133,7 +133,8 @@ QString QualityHtml(const CalibrationResult& result) {
                   .arg(p.mean_before_m * 100, 0, 'f', 2)
                   .arg(p.mean_after_m * 100, 0, 'f', 2);
     }
-    html += QStringLiteral("</table>");
+    html += QStringLiteral("</table><p><small>%1</small></p>")
+                .arg(QString::fromUtf8(kLinePairSeparationDefinition).toHtmlEscaped());
   }
   const std::string observability = s.observability.Summary();
   if (!observability.empty()) {
