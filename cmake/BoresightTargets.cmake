@@ -18,8 +18,12 @@ endfunction()
 #   A GoogleTest executable registered with CTest. Tests find the real sample data
 #   through BORESIGHT_REAL_DATA_DIR and scratch space through the working directory.
 #   XVFB: the test needs a display and runs under xvfb-run.
+# Each GoogleTest case is a CTest entry of its own ("<name>.<Suite>.<Case>", listed from the
+# executable when ctest runs, so every case runs in a fresh process and in any order). WHOLE:
+# one entry for the executable, for suites whose cases share an expensive fixture (a simulated
+# flight, a window); say why where it is used. XVFB: run under xvfb-run (GUI tests; whole).
 function(boresight_add_test name)
-  cmake_parse_arguments(ARG "XVFB" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "XVFB;WHOLE" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gmock GTest::gtest GTest::gtest_main)
@@ -40,8 +44,13 @@ function(boresight_add_test name)
     add_test(NAME ${name}
              COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:${name}>
              WORKING_DIRECTORY "${work_dir}")
-  else()
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  elseif(ARG_WHOLE)
     add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY "${work_dir}")
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} TEST_PREFIX "${name}." WORKING_DIRECTORY "${work_dir}"
+                         DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
   endif()
-  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()

@@ -56,6 +56,48 @@ nlohmann::json SixJson(const Extrinsics& e) {
   return j;
 }
 
+// qa.split_test: computed, the worst ratio and its parameter, per parameter the halves'
+// values, difference and ratio (.nan: not compared), the summary sentence.
+void EmitSplitTest(YAML::Emitter& out, const SplitTest& t) {
+  out << YAML::Key << "split_test" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "computed" << YAML::Value << t.computed;
+  if (t.computed) {
+    out << YAML::Key << "worst_ratio" << YAML::Value << t.worst_ratio;
+    out << YAML::Key << "worst_parameter" << YAML::Value
+        << (t.worst_parameter >= 0 ? SolverParameterName(t.worst_parameter) : "");
+    out << YAML::Key << "agrees" << YAML::Value << t.Agrees();
+    out << YAML::Key << "points" << YAML::Value << YAML::Flow << YAML::BeginSeq << t.points_first
+        << t.points_second << YAML::EndSeq;
+    out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+    for (int i = 0; i < kSolverParameterCount; ++i) {
+      out << YAML::Key << SolverParameterName(i) << YAML::Value << YAML::Flow << YAML::BeginMap
+          << YAML::Key << "first" << YAML::Value << t.first_half(i) << YAML::Key << "second"
+          << YAML::Value << t.second_half(i) << YAML::Key << "difference" << YAML::Value
+          << t.difference(i) << YAML::Key << "ratio" << YAML::Value << t.ratio(i) << YAML::EndMap;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::Key << "summary" << YAML::Value << t.Summary();
+  out << YAML::EndMap;
+}
+
+nlohmann::json SplitTestJson(const SplitTest& t) {
+  nlohmann::json j = {{"computed", t.computed}, {"summary", t.Summary()}};
+  if (!t.computed) return j;
+  j["worst_ratio"] = Number(t.worst_ratio);
+  j["worst_parameter"] =
+      t.worst_parameter >= 0 ? nlohmann::json(SolverParameterName(t.worst_parameter)) : nullptr;
+  j["agrees"] = t.Agrees();
+  j["points"] = {t.points_first, t.points_second};
+  for (int i = 0; i < kSolverParameterCount; ++i) {
+    j["parameters"][SolverParameterName(i)] = {{"first", Number(t.first_half(i))},
+                                               {"second", Number(t.second_half(i))},
+                                               {"difference", Number(t.difference(i))},
+                                               {"ratio", Number(t.ratio(i))}};
+  }
+  return j;
+}
+
 void RequireUsable(const CalibrationResult& result) {
   if (!result.usable) throw Error("no calibration to write: " + result.message);
 }
@@ -172,6 +214,7 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
         << l.max_m << YAML::Key << "sigma_m" << YAML::Value << l.sigma_m << YAML::EndMap;
   }
   out << YAML::EndSeq;
+  EmitSplitTest(out, result.split_test);
   out << YAML::EndMap;
   out << YAML::Key << "history" << YAML::Value << YAML::BeginSeq;
   for (const OuterIteration& h : result.history) {
@@ -288,7 +331,8 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
              {"lines", result.lines.size()},
              {"sigma0_m", Number(result.solve.sigma0_m)},
              {"residuals_before_m", StatsJson(result.solve.residuals_before)},
-             {"residuals_after_m", StatsJson(result.solve.residuals_after)}};
+             {"residuals_after_m", StatsJson(result.solve.residuals_after)},
+             {"split_test", SplitTestJson(result.split_test)}};
   {
     const TrajectoryCorrection& t = result.solve.trajectory;
     json tc = {{"knot_times_s", t.knot_times_s}, {"knot_sigma_m", t.knot_sigma_m}};
@@ -534,6 +578,7 @@ std::string CalibrationResult::BriefReport() const {
     }
     s << "\n";
   }
+  if (options.split_test) s << "  " << split_test.Summary() << "\n";
   s << solve.observability.Summary();
   return s.str();
 }

@@ -21,7 +21,9 @@
 //   initial_body_from_lidar: {six keys}
 //   qa: {rounds, points, outliers_left_out, outlier_limit_m, planes, lines, sigma0_m,
 //        residuals_before/after_m: {rms, q0..q4},
-//        trajectory_correction: [{line, mean_m: [e, n, u], max_m, sigma_m}] (local frame)}
+//        trajectory_correction: [{line, mean_m: [e, n, u], max_m, sigma_m}] (local frame),
+//        split_test: {computed, worst_ratio, worst_parameter, agrees, points: [first, second],
+//                     parameters: {seven keys: {first, second, difference, ratio}}, summary}}
 //   history: [{round, cost, solver_iterations, planes_detected, groups, points,
 //              residual_rms_m, residual_median_m, roll_deg .. z_m, lidar_time_offset_s}]
 //   line_pairs: [{line_a, line_b, shared_groups, separation_before_m, separation_after_m}]

@@ -341,8 +341,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   Extrinsics current = initial;
   double current_dt = 0.0;  // time offset correction, s
   ManualAssociations current_manual = manual;
-  RoundPlanes last;        // the planes of the last solved round
-  SolverInput last_input;  // ... and its solve's input
+  RoundPlanes last;                   // the planes of the last solved round
+  SolverInput last_input;             // ... and its solve's input
+  SolverOptions last_solver_options;  // ... and options
   double detect_s = 0, associate_s = 0, solve_s = 0;
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
@@ -479,6 +480,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     last = std::move(found);
     last.detections.clear();  // the planes are kept in last.planes
     last_input = std::move(input);
+    last_solver_options = solver_options;
     // A round that held back the time offset or the turns' points, when there are some, is
     // not the last one.
     const bool time_estimable =
@@ -538,6 +540,14 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     floor_s = floor_watch.Seconds();
     if (observer != nullptr) observer->Update("reporting", -1);
   }
+  double split_s = -1;
+  if (options.split_test && result.usable) {
+    if (observer != nullptr) observer->Update("split test (the lines' halves solved apart)", -1);
+    Stopwatch split_watch;
+    result.split_test = RunSplitTest(last_input.points, result.solve, last_solver_options);
+    split_s = split_watch.Seconds();
+    if (observer != nullptr) observer->Update("reporting", -1);
+  }
   Stopwatch report_watch;
   // Before: the initial extrinsics at the manifest's time offset; after: the calibrated ones at
   // the calibrated offset (the clouds are posed at it now).
@@ -553,6 +563,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});
   if (floor_s >= 0) result.timings.push_back({"information floor", floor_s});
+  if (split_s >= 0) result.timings.push_back({"split test", split_s});
   result.timings.push_back({"report", report_watch.Seconds()});
   return result;
 }

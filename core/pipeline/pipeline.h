@@ -70,6 +70,7 @@ struct PipelineOptions {
   // skips it.
   bool information_floor = true;
   FloorNoise floor_noise;
+  bool split_test = true;             // the repeatability check after the last round (SplitTest)
   int max_outer_iterations = 8;       // georeference -> detect -> associate -> solve rounds
   double outer_tolerance_deg = 2e-4;  // stop when no angle changed more than this, deg
   double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
@@ -304,6 +305,36 @@ struct LinePairSeparation {
   double mean_after_m = 0.0;   // with the calibrated extrinsics
 };
 
+// The repeatability check ("split test"): the last solve's points of each line (and turn) cut
+// at the line's median point time, the two halves solved apart from the calibrated values with
+// the same planes and options, and their difference against its 1 sigma,
+// sqrt(sigma_first^2 + sigma_second^2). Within about 3 sigma the flight repeats itself; more
+// says a half holds something the model does not (a trajectory jump, a moving object, a wrong
+// association).
+struct SplitTest {
+  bool computed = false;
+  std::string message;  // why it was not computed, or the solves' failure
+  ParameterVector first_half = ParameterVector::Zero();   // roll .. z, time offset correction
+  ParameterVector second_half = ParameterVector::Zero();  // deg, m, s
+  ParameterVector sigma_first = ParameterVector::Zero();  // 1 sigma of each half
+  ParameterVector sigma_second = ParameterVector::Zero();
+  ParameterVector difference = ParameterVector::Zero();  // first - second
+  // |difference| / its 1 sigma; NaN for parameters held fixed or not determined in a half.
+  ParameterVector ratio = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::size_t points_first = 0, points_second = 0;
+  int worst_parameter = -1;  // the largest ratio's parameter, -1 when none
+  double worst_ratio = std::numeric_limits<double>::quiet_NaN();
+  static constexpr double kAgreementLimit = 3.0;  // ratios above this are a warning
+  bool Agrees() const { return !(worst_ratio > kAgreementLimit); }
+  // One or two sentences for the reports: the largest difference against its sigma, and a
+  // warning when it is above kAgreementLimit.
+  std::string Summary() const;
+};
+// Runs the split test on a solve's input (see SplitTest); `solve` is its result, `options`
+// the options it was solved with. Never throws for bad data (computed = false, message says).
+SplitTest RunSplitTest(const std::vector<SolverPoint>& points, const SolverResult& solve,
+                       const SolverOptions& options);
+
 struct InputFile {
   std::string role;  // "manifest", "lidar", "trajectory", "calibration_xml"
   std::string path;
@@ -345,6 +376,7 @@ struct CalibrationResult {
   double lidar_time_offset_s = 0.0;
   SolverResult solve;  // the last round's solve (sigma, correlation, observability)
   InformationFloorEstimate information_floor;  // the best 1 sigma this flight could give
+  SplitTest split_test;                        // repeatability: the lines' halves solved apart
   std::vector<OuterIteration> history;
   std::vector<FlightLine> lines;
   std::vector<LinePairSeparation> line_pairs;

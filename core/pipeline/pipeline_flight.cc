@@ -45,6 +45,8 @@ class StageMemoryObserver : public CalibrationObserver {
       Start("solve");
     } else if (stage.rfind("information floor", 0) == 0) {
       Start("information floor");
+    } else if (stage.rfind("split test", 0) == 0) {
+      Start("split test");
     } else if (stage.rfind("reporting", 0) == 0) {
       Start("report");
     }

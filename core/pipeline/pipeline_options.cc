@@ -236,6 +236,8 @@ const std::vector<Field>& Fields() {
                             &FloorNoise::ins_sigma_roll_pitch_deg));
     f.push_back(DoubleField("information_floor.ins_sigma_heading_deg", &P::floor_noise,
                             &FloorNoise::ins_sigma_heading_deg));
+    f.push_back({"split_test", [](const P& o) { return o.split_test ? "true" : "false"; },
+                 [](P& o, const std::string& v) { o.split_test = ParseBool("split_test", v); }});
     f.push_back({"max_outer_iterations",
                  [](const P& o) { return std::to_string(o.max_outer_iterations); },
                  [](P& o, const std::string& v) {

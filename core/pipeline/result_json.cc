@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "core/util/error.h"
 
@@ -413,6 +414,24 @@ std::string CalibrationResultToJson(const CalibrationResult& r) {
                                 {"ins_sigma_roll_pitch_deg", Num(f.noise.ins_sigma_roll_pitch_deg)},
                                 {"ins_sigma_heading_deg", Num(f.noise.ins_sigma_heading_deg)}}}};
   }
+  {
+    const SplitTest& t = r.split_test;
+    json split = {{"computed", t.computed},
+                  {"message", t.message},
+                  {"points_first", t.points_first},
+                  {"points_second", t.points_second},
+                  {"worst_parameter", t.worst_parameter},
+                  {"worst_ratio", Num(t.worst_ratio)}};
+    const std::pair<const char*, const ParameterVector*> vectors[] = {
+        {"first_half", &t.first_half},   {"second_half", &t.second_half},
+        {"sigma_first", &t.sigma_first}, {"sigma_second", &t.sigma_second},
+        {"difference", &t.difference},   {"ratio", &t.ratio}};
+    for (const auto& [name, v] : vectors) {
+      split[name] = json::array();
+      for (int i = 0; i < kSolverParameterCount; ++i) split[name].push_back(Num((*v)(i)));
+    }
+    o["split_test"] = split;
+  }
   o["history"] = json::array();
   for (const OuterIteration& h : r.history) {
     o["history"].push_back({{"round", h.index},
@@ -499,6 +518,28 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
   }
   r.solve = ReadSolve(o.Object("solve"));
   if (o.Has("information_floor")) r.information_floor = ReadFloor(o.Object("information_floor"));
+  if (o.Has("split_test")) {
+    const Reader t = o.Object("split_test");
+    SplitTest& split = r.split_test;
+    split.computed = t.Bool("computed");
+    split.message = t.String("message");
+    split.points_first = t.Size("points_first");
+    split.points_second = t.Size("points_second");
+    split.worst_parameter = t.Int("worst_parameter");
+    if (split.worst_parameter < -1 || split.worst_parameter >= kSolverParameterCount)
+      t.Fail("worst_parameter", "is not a parameter index");
+    split.worst_ratio = t.Double("worst_ratio");
+    const std::pair<const char*, ParameterVector*> vectors[] = {
+        {"first_half", &split.first_half},   {"second_half", &split.second_half},
+        {"sigma_first", &split.sigma_first}, {"sigma_second", &split.sigma_second},
+        {"difference", &split.difference},   {"ratio", &split.ratio}};
+    for (const auto& [name, v] : vectors) {
+      const std::vector<double> values = t.DoubleList(name);
+      if (values.size() != kSolverParameterCount)
+        t.Fail(name, "needs " + std::to_string(kSolverParameterCount) + " numbers");
+      for (int i = 0; i < kSolverParameterCount; ++i) (*v)(i) = values[static_cast<std::size_t>(i)];
+    }
+  }
   const json& history = o.Array("history");
   for (std::size_t i = 0; i < history.size(); ++i) {
     const Reader h = o.Item(history, "history", i);

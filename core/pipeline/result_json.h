@@ -10,6 +10,9 @@
 //                covariance and correlation (7 rows of 7: roll .. z, time offset),
 //                observability {parameters [7], normal_eigenvalues, ...}, residuals },
 //     "information_floor": { sigma {7 keys}, points, records, noise {5 sigmas} }  (optional),
+//     "split_test": { computed, message, points_first/second, worst_parameter, worst_ratio,
+//                     first_half, second_half, sigma_first, sigma_second, difference, ratio
+//                     (7 numbers each) },
 //     "history": [ {round, body_from_lidar, cost, points, turn_points, residuals_m, ...} ],
 //     "lines": [ FlightLine ], "line_pairs": [ {line_a, line_b, shared_groups,
 //     separation_before_m, separation_after_m} ], "inputs": [...],

@@ -3,7 +3,8 @@ boresight_add_test(test_cli_input_limits SOURCES cli_input_limits_test.cc LABELS
 target_compile_definitions(test_cli_input_limits PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
 add_dependencies(test_cli_input_limits boresight)
 # sanitizer_slow: calibrates the demo flight four times; left to the ordinary suite.
-boresight_add_test(test_cli_interrupt SOURCES cli_interrupt_test.cc LABELS core sanitizer_slow
+# WHOLE: the cases share the simulated demo flight (SetUpTestSuite).
+boresight_add_test(test_cli_interrupt WHOLE SOURCES cli_interrupt_test.cc LABELS core sanitizer_slow
   TIMEOUT 600)
 target_compile_definitions(test_cli_interrupt PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
 add_dependencies(test_cli_interrupt boresight)

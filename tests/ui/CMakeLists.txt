@@ -3,7 +3,7 @@ boresight_add_test(boresight_ui_test
   SOURCES gui_test_support.cc main_window_test.cc studio_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
-  TIMEOUT 420
+  TIMEOUT 600
   XVFB)
 set_target_properties(boresight_ui_test PROPERTIES AUTOMOC ON)
 

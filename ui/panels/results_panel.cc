@@ -136,6 +136,11 @@ QString QualityHtml(const CalibrationResult& result) {
     html += QStringLiteral("</table><p><small>%1</small></p>")
                 .arg(QString::fromUtf8(kLinePairSeparationDefinition).toHtmlEscaped());
   }
+  if (result.options.split_test) {
+    html += QStringLiteral("<p%1>%2</p>")
+                .arg(result.split_test.Agrees() ? QString() : QStringLiteral(" style='color:#b00'"))
+                .arg(QString::fromStdString(result.split_test.Summary()).toHtmlEscaped());
+  }
   const std::string observability = s.observability.Summary();
   if (!observability.empty()) {
     html += QStringLiteral("<p>%1</p>")

@@ -6,7 +6,8 @@ boresight_add_test(test_calibration_io SOURCES calibration_io_test.cc result_jso
   DEPS boresight_pipeline nlohmann_json::nlohmann_json LABELS core TIMEOUT 60)
 boresight_add_test(test_pipeline_end_to_end SOURCES end_to_end_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 180)
-boresight_add_test(test_pipeline_streaming SOURCES streaming_test.cc
+# WHOLE: the cases share one simulated flight.
+boresight_add_test(test_pipeline_streaming WHOLE SOURCES streaming_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 120)
 boresight_add_test(test_beam_split SOURCES beam_split_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <set>
@@ -82,6 +83,64 @@ TEST(Pipeline, IsDeterministic) {
   const auto b = RunCalibrationOnClouds(flight.clouds, initial, FastOptions());
   ASSERT_TRUE(a.usable);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(a.estimate[i], b.estimate[i]);
+}
+
+// The repeatability check: a flight that repeats itself agrees within 3 sigma...
+TEST(Pipeline, SplitTestOfAConsistentFlightAgrees) {
+  const auto spec = Spec(11u);
+  const auto flight = MakeSyntheticFlight(spec);
+  Extrinsics initial = spec.truth;
+  initial.yaw_deg += 0.5;
+  const CalibrationResult result = RunCalibrationOnClouds(flight.clouds, initial, FastOptions());
+  ASSERT_TRUE(result.usable) << result.message;
+  const SplitTest& t = result.split_test;
+  ASSERT_TRUE(t.computed) << t.message;
+  EXPECT_GT(t.points_first, 1000u);
+  EXPECT_GT(t.points_second, 1000u);
+  ASSERT_GE(t.worst_parameter, 0);
+  for (int i = 0; i < 6; ++i) {
+    // Compared where both halves determine it (the angles always, on this flight).
+    const bool determined = result.solve.observability.parameters[i].determined;
+    if (i < 3) EXPECT_TRUE(std::isfinite(t.ratio(i))) << i;
+    if (!determined) EXPECT_TRUE(std::isnan(t.ratio(i))) << i;
+    EXPECT_DOUBLE_EQ(t.difference(i), t.first_half(i) - t.second_half(i));
+  }
+  EXPECT_LE(t.worst_ratio, SplitTest::kAgreementLimit) << t.Summary();
+  EXPECT_TRUE(t.Agrees());
+  EXPECT_EQ(t.Summary().find("WARNING"), std::string::npos) << t.Summary();
+  EXPECT_NE(result.BriefReport().find("repeatability"), std::string::npos);
+}
+
+// ... and one whose INS attitude jumps by 0.1 deg of roll halfway along every line does not.
+TEST(Pipeline, SplitTestWarnsWhenTheHalvesDisagree) {
+  const auto spec = Spec(11u);
+  auto flight = MakeSyntheticFlight(spec);
+  const Eigen::Quaterniond jump(Eigen::AngleAxisd(DegToRad(0.1), Eigen::Vector3d::UnitX()));
+  for (LineCloud& cloud : flight.clouds) {
+    const double half_s = 0.5 * cloud.line.DurationS();
+    for (PosedPoint& p : cloud.points) {
+      if (p.time_since_line_start_s >= half_s)
+        p.local_from_body_rotation = p.local_from_body_rotation.quaternion() * jump;
+    }
+  }
+  const CalibrationResult result = RunCalibrationOnClouds(flight.clouds, spec.truth, FastOptions());
+  ASSERT_TRUE(result.usable) << result.message;
+  const SplitTest& t = result.split_test;
+  ASSERT_TRUE(t.computed) << t.message;
+  EXPECT_GT(t.worst_ratio, SplitTest::kAgreementLimit) << t.Summary();
+  EXPECT_FALSE(t.Agrees());
+  // A roll about the body's x axis is, through the mounting, mostly a change of the angle
+  // about the LiDAR's matching axis: the largest angle difference is the jump.
+  const double largest = std::max({std::abs(t.difference(0)), std::abs(t.difference(1)),
+                                   std::abs(t.difference(2))});
+  EXPECT_NEAR(largest, 0.1, 0.03) << t.Summary();
+  EXPECT_NE(t.Summary().find("WARNING"), std::string::npos) << t.Summary();
+  // Off: not computed, not reported.
+  PipelineOptions off = FastOptions();
+  off.split_test = false;
+  const CalibrationResult plain = RunCalibrationOnClouds(flight.clouds, spec.truth, off);
+  EXPECT_FALSE(plain.split_test.computed);
+  EXPECT_EQ(plain.BriefReport().find("repeatability"), std::string::npos);
 }
 
 TEST(Pipeline, CancelStopsTheRun) {

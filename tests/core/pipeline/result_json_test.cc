@@ -119,6 +119,20 @@ CalibrationResult FullResult() {
   r.inputs = {{"lidar", "/data/a b/lidar.pcap", 59941272, "7daa5ab2"}};
   r.timings = {{"read trajectory", 0.0358, 219955200}, {"detect planes", 47.6, 873181184}};
   r.line_clouds = {5900000, 2000000, 48000000, 96000000, 7};
+  r.split_test.computed = true;
+  r.split_test.message = "";
+  r.split_test.points_first = 15000;
+  r.split_test.points_second = 15532;
+  for (int i = 0; i < kSolverParameterCount; ++i) {
+    r.split_test.first_half(i) = 0.1 * i + 1.0 / 9.0;
+    r.split_test.second_half(i) = 0.1 * i + 1.0 / 11.0;
+    r.split_test.sigma_first(i) = 1e-3 * (i + 1);
+    r.split_test.sigma_second(i) = 1.1e-3 * (i + 1);
+    r.split_test.difference(i) = r.split_test.first_half(i) - r.split_test.second_half(i);
+    r.split_test.ratio(i) = i == 6 ? kNaN : 1.0 + i / 7.0;
+  }
+  r.split_test.worst_parameter = 5;
+  r.split_test.worst_ratio = 1.0 + 5 / 7.0;
   r.options.planes.distance_threshold_m = 0.0625;
   r.options.solver.fixed[5] = true;
   r.options.max_outer_iterations = 3;
@@ -149,6 +163,10 @@ TEST(ResultJson, RoundTripIsLossless) {
   EXPECT_EQ(back.inputs.at(0).size_bytes, 59941272u);
   EXPECT_EQ(back.timings.at(1).peak_rss_bytes, 873181184u);
   EXPECT_EQ(back.line_clouds.late_points, 7u);
+  EXPECT_TRUE(back.split_test.computed);
+  EXPECT_EQ(back.split_test.worst_parameter, 5);
+  EXPECT_EQ(back.split_test.second_half(3), original.split_test.second_half(3));
+  EXPECT_TRUE(std::isnan(back.split_test.ratio(6)));
   EXPECT_EQ(back.options.planes.distance_threshold_m, 0.0625);
   EXPECT_TRUE(back.options.solver.fixed[5]);
   EXPECT_EQ(back.options.max_outer_iterations, 3);
