@@ -25,7 +25,7 @@ set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT
 # The main window's state without a flight, the heading chart and plane matching on their own
 # (no demo flight: quick).
 boresight_add_test(boresight_ui_window_test
-  SOURCES gui_test_support.cc heading_chart_test.cc plane_matching_test.cc window_state_test.cc
+  SOURCES gui_test_support.cc heading_chart_test.cc window_state_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
   TIMEOUT 120

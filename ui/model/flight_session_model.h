@@ -17,7 +17,7 @@
 #include "core/pipeline/pipeline.h"
 #include "core/sim/simulator.h"
 #include "ui/charts/heading_chart.h"
-#include "ui/model/plane_matching.h"
+#include "core/pipeline/manual_decisions.h"
 #include "ui/model/session_types.h"
 #include "ui/view3d/cloud_view.h"
 

@@ -150,29 +150,12 @@ void FlightSessionModel::AddPlaneToGroup(int plane, int group) {
           {PendingDecision::Kind::kAddToGroup, {FootprintOf(plane)}, FootprintsOfGroup(group)})) {
     return;
   }
-  const PlaneRef ref = RefOfPlane(plane);
   const ManualAssociations before = manual_;
-  // Leave any manual group it was in, and any exclusion.
-  for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
-  manual_.excluded.erase(std::remove(manual_.excluded.begin(), manual_.excluded.end(), ref),
-                         manual_.excluded.end());
   std::vector<PlaneRef> members;
   for (const PlaneGroup& g : association_.groups) {
     if (g.id == group) members = g.members;
   }
-  members.push_back(ref);
-  std::sort(members.begin(), members.end());
-  members.erase(std::unique(members.begin(), members.end()), members.end());
-  // Fold the members' old manual groups into the new one.
-  std::vector<std::vector<PlaneRef>> kept;
-  for (auto& g : manual_.groups) {
-    const bool overlaps = std::any_of(g.begin(), g.end(), [&](const PlaneRef& r) {
-      return std::find(members.begin(), members.end(), r) != members.end();
-    });
-    if (!overlaps && g.size() >= 1) kept.push_back(g);
-  }
-  kept.push_back(members);
-  manual_.groups = kept;
+  boresight::AddPlaneToGroup(&manual_, RefOfPlane(plane), members);
   Reassociate();
   if (association_.groups.empty() && !before.empty()) manual_ = before;
 }
@@ -190,17 +173,7 @@ void FlightSessionModel::GroupPlanes(const std::vector<int>& planes) {
   for (int p : planes) {
     if (p >= 0 && p < static_cast<int>(planes_->planes.size())) refs.push_back(RefOfPlane(p));
   }
-  std::sort(refs.begin(), refs.end());
-  for (auto& g : manual_.groups) {
-    g.erase(std::remove_if(
-                g.begin(), g.end(),
-                [&](const PlaneRef& r) { return std::binary_search(refs.begin(), refs.end(), r); }),
-            g.end());
-  }
-  manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
-                                      [](const auto& g) { return g.size() < 2; }),
-                       manual_.groups.end());
-  manual_.groups.push_back(refs);
+  boresight::GroupPlanes(&manual_, std::move(refs));
   Reassociate();
 }
 
@@ -218,18 +191,7 @@ void FlightSessionModel::SplitGroup(int group) {
 }
 
 void FlightSessionModel::SplitPlanes(const std::vector<PlaneRef>& members) {
-  // Remove manual groups holding these planes, and keep them apart from now on.
-  manual_.groups.erase(
-      std::remove_if(manual_.groups.begin(), manual_.groups.end(),
-                     [&](const std::vector<PlaneRef>& mg) {
-                       return std::any_of(mg.begin(), mg.end(), [&](const PlaneRef& r) {
-                         return std::find(members.begin(), members.end(), r) != members.end();
-                       });
-                     }),
-      manual_.groups.end());
-  std::vector<PlaneRef> sorted = members;
-  std::sort(sorted.begin(), sorted.end());
-  manual_.splits.push_back(sorted);
+  boresight::SplitPlanes(&manual_, members);
   Reassociate();
 }
 
@@ -238,14 +200,7 @@ void FlightSessionModel::ExcludePlane(int plane) {
   if (!EnsureWholeLinePlanes({PendingDecision::Kind::kExclude, {FootprintOf(plane)}, {}})) {
     return;
   }
-  const PlaneRef ref = RefOfPlane(plane);
-  for (auto& g : manual_.groups) g.erase(std::remove(g.begin(), g.end(), ref), g.end());
-  manual_.groups.erase(std::remove_if(manual_.groups.begin(), manual_.groups.end(),
-                                      [](const auto& g) { return g.size() < 2; }),
-                       manual_.groups.end());
-  if (std::find(manual_.excluded.begin(), manual_.excluded.end(), ref) == manual_.excluded.end()) {
-    manual_.excluded.push_back(ref);
-  }
+  boresight::ExcludePlane(&manual_, RefOfPlane(plane));
   Reassociate();
 }
 

@@ -1,6 +1,6 @@
 # sanitizer_slow: whole simulated flights end to end, minutes under ASan; scripts/sanitize
 # leaves them to the ordinary suite.
-boresight_add_test(test_pipeline SOURCES pipeline_test.cc input_limits_test.cc
+boresight_add_test(test_pipeline SOURCES pipeline_test.cc input_limits_test.cc manual_decisions_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)
 boresight_add_test(test_calibration_io SOURCES calibration_io_test.cc result_json_test.cc
   DEPS boresight_pipeline nlohmann_json::nlohmann_json LABELS core TIMEOUT 60)

@@ -1,6 +1,7 @@
 #pragma once
-// Carrying the user's plane decisions from one detection of a flight to another. Detect planes
-// shows the calibration's first round, per beam group of each line; manual decisions name
+// The user's manual plane decisions (the desktop app's Planes menu), display-free: editing a
+// ManualAssociations, and carrying decisions from one detection of a flight to another. Detect
+// planes shows the calibration's first round, per beam group of each line; manual decisions name
 // planes of whole lines. A decision taken on a beam group's plane is kept as a footprint of
 // that plane and applied, once the planes are detected per whole line, to the whole-line plane
 // that covers it (MatchPlane).
@@ -8,11 +9,29 @@
 #include <vector>
 
 #include "core/geometry/pose.h"
+#include "core/planes/plane_association.h"
 #include "core/planes/plane_detection.h"
 #include "core/segmentation/line_cloud.h"
 
-namespace boresight::ui {
+namespace boresight {
 
+// --- editing -------------------------------------------------------------------------------
+// Each keeps the decisions consistent: a plane is in at most one manual group, an excluded
+// plane in none, and groups of fewer than two planes are dropped.
+
+// `plane` joins the group whose members are `group_members` (the association's group it was
+// added to): it leaves its manual group and its exclusion, and the manual groups holding any
+// of the members fold into one with them.
+void AddPlaneToGroup(ManualAssociations* manual, const PlaneRef& plane,
+                     const std::vector<PlaneRef>& group_members);
+// `planes` (two or more) become one manual group, leaving the groups they were in.
+void GroupPlanes(ManualAssociations* manual, std::vector<PlaneRef> planes);
+// The members of a group are kept apart from now on (their manual groups are dropped).
+void SplitPlanes(ManualAssociations* manual, std::vector<PlaneRef> members);
+// `plane` leaves its manual group and is excluded from the association.
+void ExcludePlane(ManualAssociations* manual, const PlaneRef& plane);
+
+// --- carrying decisions across detections ----------------------------------------------------
 // One detected plane with what is needed to find it again: its flight line and its points
 // (point_indices into that line's cloud).
 struct PlaneFootprint {
@@ -47,4 +66,4 @@ int MatchPlane(const PlaneFootprint& footprint, const LineCloud& cloud,
                const Extrinsics& extrinsics, const std::vector<DetectedPlane>& candidates,
                const PlaneMatchOptions& options = {});
 
-}  // namespace boresight::ui
+}  // namespace boresight

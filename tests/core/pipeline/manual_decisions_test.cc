@@ -1,13 +1,15 @@
-// MatchPlane finds, among the planes of whole lines, the one that covers a beam group's plane
-// (the footprint of a user's decision), and none when no plane covers it.
+// The manual decisions: editing keeps them consistent; MatchPlane finds, among the planes of whole
+// lines, the one that covers a beam group's plane (the footprint of a user's decision), and none
+// when no plane covers it.
 
-#include "ui/model/plane_matching.h"
+#include "core/pipeline/manual_decisions.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
-namespace boresight::ui {
+namespace boresight {
 namespace {
 
 // A flat roof at z = 10 (x, y in [0, 10]) and a wall at x = 20 (y in [0, 10], z in [0, 8]),
@@ -87,5 +89,66 @@ TEST(PlaneMatchingTest, FindsTheWholeLinePlaneThatCoversTheFootprint) {
   EXPECT_EQ(MatchPlane(footprint, cloud, identity, corner), -1);
 }
 
+PlaneRef P(int line, int plane) { return PlaneRef{line, plane}; }
+
+TEST(ManualDecisions, AddingToAGroupFoldsTheMembersManualGroups) {
+  ManualAssociations m;
+  m.groups = {{P(0, 1), P(1, 1)}, {P(2, 5), P(3, 5)}, {P(4, 0), P(5, 0)}};
+  m.excluded = {P(2, 2)};
+  // Plane (2, 2) joins the group {(0, 1), (1, 1), (2, 5)}: it is no longer excluded, and the
+  // manual groups of (0, 1) and (2, 5) fold into the new one; the unrelated group stays.
+  AddPlaneToGroup(&m, P(2, 2), {P(0, 1), P(1, 1), P(2, 5)});
+  EXPECT_TRUE(m.excluded.empty());
+  ASSERT_EQ(m.groups.size(), 2u);
+  EXPECT_EQ(m.groups[0], (std::vector<PlaneRef>{P(4, 0), P(5, 0)}));
+  EXPECT_EQ(m.groups[1], (std::vector<PlaneRef>{P(0, 1), P(1, 1), P(2, 2), P(2, 5)}));
+}
+
+TEST(ManualDecisions, GroupingTakesPlanesOutOfTheirGroups) {
+  ManualAssociations m;
+  m.groups = {{P(0, 1), P(1, 1)}, {P(0, 2), P(1, 2), P(2, 2)}};
+  GroupPlanes(&m, {P(1, 1), P(2, 2), P(1, 1)});
+  // (0, 1) is left alone in its group, which is dropped; the duplicate is ignored.
+  ASSERT_EQ(m.groups.size(), 2u);
+  EXPECT_EQ(m.groups[0], (std::vector<PlaneRef>{P(0, 2), P(1, 2)}));
+  EXPECT_EQ(m.groups[1], (std::vector<PlaneRef>{P(1, 1), P(2, 2)}));
+  GroupPlanes(&m, {P(3, 3)});  // one plane is no group
+  EXPECT_EQ(m.groups.size(), 2u);
+}
+
+TEST(ManualDecisions, SplittingAndExcludingKeepTheDecisionsConsistent) {
+  ManualAssociations m;
+  m.groups = {{P(0, 1), P(1, 1)}, {P(0, 2), P(1, 2)}};
+  SplitPlanes(&m, {P(1, 1), P(0, 1)});
+  ASSERT_EQ(m.groups.size(), 1u);
+  EXPECT_EQ(m.groups[0], (std::vector<PlaneRef>{P(0, 2), P(1, 2)}));
+  ASSERT_EQ(m.splits.size(), 1u);
+  EXPECT_EQ(m.splits[0], (std::vector<PlaneRef>{P(0, 1), P(1, 1)}));
+  ExcludePlane(&m, P(1, 2));
+  ExcludePlane(&m, P(1, 2));      // twice is once
+  EXPECT_TRUE(m.groups.empty());  // (0, 2) alone: no group
+  EXPECT_EQ(m.excluded, (std::vector<PlaneRef>{P(1, 2)}));
+  // The association honours them: the excluded plane is dropped.
+  std::vector<DetectedPlane> planes(2);
+  for (int line = 0; line < 2; ++line) {
+    DetectedPlane& p = planes[static_cast<std::size_t>(line)];
+    p.line_id = line;
+    p.plane_index = 2;
+    p.normal_in_local = Eigen::Vector3d::UnitZ();
+    p.offset_m = 10.0;
+    p.centroid_in_local_m = Eigen::Vector3d(0, 0, 10);
+    p.min_in_local_m = Eigen::Vector3d(-5, -5, 10);
+    p.max_in_local_m = Eigen::Vector3d(5, 5, 10);
+    p.point_indices = {0, 1, 2};
+  }
+  // (Only the exclusion: the other references name planes this list does not hold.)
+  ManualAssociations exclusion;
+  exclusion.excluded = m.excluded;
+  EXPECT_EQ(AssociatePlanes(planes, AssociationOptions{}, {}).groups.size(), 1u);
+  const AssociationResult a = AssociatePlanes(planes, AssociationOptions{}, exclusion);
+  EXPECT_TRUE(a.groups.empty());
+  EXPECT_NE(std::find(a.dropped.begin(), a.dropped.end(), P(1, 2)), a.dropped.end());
+}
+
 }  // namespace
-}  // namespace boresight::ui
+}  // namespace boresight
