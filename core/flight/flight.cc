@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "core/nav/ascii_trajectory.h"
+#include "core/nav/pose_text.h"
 #include "core/nav/sbet.h"
 #include "core/util/error.h"
 
@@ -111,6 +112,25 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
   if (source.format == "novatel-ascii") {
     return Trajectory(ReadNovatelAscii(source.path), source.path, options);
   }
+  if (source.format == "pose-text" || source.format == "pose-3x4-text") {
+    if (!source.has_origin) {
+      throw Error(FileErrorMessage(source.path, "a " + source.format +
+                                                    " trajectory needs the geodetic origin of its "
+                                                    "local frame (trajectory.origin)"));
+    }
+    PoseTextOptions pose;
+    pose.three_by_four = source.format == "pose-3x4-text";
+    if (!ParseTimeSystem(source.time_system, &pose.time_system)) {
+      throw Error(FileErrorMessage(source.path, "unknown time system '" + source.time_system +
+                                                    "' (unix, gps-sow)"));
+    }
+    pose.utc_offset_h = source.utc_offset_h;
+    pose.leap_seconds = source.leap_seconds;
+    const LocalTangentFrame frame(Geodetic{DegToRad(source.origin_latitude_deg),
+                                           DegToRad(source.origin_longitude_deg),
+                                           source.origin_height_m});
+    return Trajectory(ReadPoseText(source.path, pose, frame), source.path, frame, options);
+  }
   throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
 }
 
@@ -124,6 +144,8 @@ LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,
   r.min_range_m = options.min_range_m;
   r.max_range_m = options.max_range_m;
   r.keep_second_returns = options.keep_second_returns;
+  r.time_field = manifest.lidar.time_field;
+  r.time_system = manifest.lidar.time_system;
   return r;
 }
 

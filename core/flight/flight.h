@@ -63,7 +63,8 @@ struct Flight {
   FlightLoadStats stats;
 };
 
-// Reads the manifest's trajectory (formats "sbet", "novatel-ascii"). Throws Error.
+// Reads the manifest's trajectory (TrajectoryFormats(); pose files in the local ENU frame at
+// their manifest origin, which becomes the trajectory's frame). Throws Error.
 Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOptions& options = {});
 // The trajectory options the load options imply.
 TrajectoryOptions TrajectoryOptionsFor(const LoadFlightOptions& options);

@@ -89,9 +89,11 @@ class ManifestParser {
     return value;
   }
 
-  // A path relative to the manifest's folder (or absolute) that must exist.
+  // A path relative to the manifest's folder (or absolute) that must exist (a file, or also a
+  // folder when allow_folder).
   std::string ReadExistingPath(const YAML::Node& parent, const std::string& name,
-                               const std::string& key, bool required) const {
+                               const std::string& key, bool required,
+                               bool allow_folder = false) const {
     const std::string text = ReadString(parent, name, key, required);
     if (text.empty()) {
       if (required) Fail(Line(parent[name]), key, "is empty (a file name is required)");
@@ -100,9 +102,10 @@ class ManifestParser {
     const fs::path resolved = fs::path(text).is_absolute() ? fs::path(text).lexically_normal()
                                                            : (folder_ / text).lexically_normal();
     std::error_code ec;
-    if (!fs::is_regular_file(resolved, ec)) {
+    if (!fs::is_regular_file(resolved, ec) && !(allow_folder && fs::is_directory(resolved, ec))) {
       Fail(Line(parent[name]), key,
-           "file '" + text + "' does not exist (looked for " + resolved.string() + ")");
+           std::string(allow_folder ? "file or folder '" : "file '") + text +
+               "' does not exist (looked for " + resolved.string() + ")");
     }
     return resolved.string();
   }
@@ -145,7 +148,8 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 }  // namespace
 
 const std::vector<std::string>& TrajectoryFormats() {
-  static const std::vector<std::string> formats = {"sbet", "novatel-ascii"};
+  static const std::vector<std::string> formats = {"sbet", "novatel-ascii", "pose-text",
+                                                   "pose-3x4-text"};
   return formats;
 }
 
@@ -186,20 +190,31 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     }
     m.name = p.ReadString(root, "name", "name", false);
 
-    const YAML::Node lidar = p.Map(root, "lidar", "lidar", true,
-                                   {"path", "format", "model", "calibration_xml", "return_mode"});
+    const YAML::Node lidar =
+        p.Map(root, "lidar", "lidar", true,
+              {"path", "format", "model", "calibration_xml", "return_mode", "time_field",
+               "time_system"});
     m.lidar.format = p.ReadString(lidar, "format", "lidar.format", true);
     m.lidar.model = p.ReadString(lidar, "model", "lidar.model", false, m.lidar.model);
     p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, LidarModels());
     m.lidar.return_mode =
         p.ReadString(lidar, "return_mode", "lidar.return_mode", false, m.lidar.return_mode);
-    m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true);
+    m.lidar.time_field =
+        p.ReadString(lidar, "time_field", "lidar.time_field", false, m.lidar.time_field);
+    if (m.lidar.time_field.empty()) m.lidar.time_field = "auto";
+    m.lidar.time_system =
+        p.ReadString(lidar, "time_system", "lidar.time_system", false, m.lidar.time_system);
+    p.CheckOneOf(lidar, "time_system", "lidar.time_system", m.lidar.time_system,
+                 {"unix", "gps-sow"});
+    m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true,
+                                      /*allow_folder=*/m.lidar.format == "pcd-sweeps");
     m.lidar.calibration_xml =
         p.ReadExistingPath(lidar, "calibration_xml", "lidar.calibration_xml", false);
 
     const YAML::Node trajectory =
         p.Map(root, "trajectory", "trajectory", true,
-              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s"});
+              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
+               "origin", "time_system", "utc_offset_h"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -220,6 +235,51 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,
                  TrajectoryFormats());
     m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true);
+    const bool pose_file =
+        m.trajectory.format == "pose-text" || m.trajectory.format == "pose-3x4-text";
+    const YAML::Node origin = p.Map(trajectory, "origin", "trajectory.origin", false,
+                                    {"latitude_deg", "longitude_deg", "height_m"});
+    if (origin.IsDefined() && !origin.IsNull()) {
+      if (!pose_file) {
+        p.Fail(ManifestParser::Line(origin), "trajectory.origin",
+               "is only for pose files (pose-text, pose-3x4-text): a " + m.trajectory.format +
+                   " trajectory is geodetic");
+      }
+      m.trajectory.has_origin = true;
+      p.Read(origin, "latitude_deg", "trajectory.origin.latitude_deg", "a number", true,
+             &m.trajectory.origin_latitude_deg);
+      p.Read(origin, "longitude_deg", "trajectory.origin.longitude_deg", "a number", true,
+             &m.trajectory.origin_longitude_deg);
+      p.Read(origin, "height_m", "trajectory.origin.height_m", "a number", true,
+             &m.trajectory.origin_height_m);
+      if (!(std::fabs(m.trajectory.origin_latitude_deg) <= 90.0)) {
+        p.Fail(ManifestParser::Line(origin["latitude_deg"]), "trajectory.origin.latitude_deg",
+               "must be within -90..90 deg");
+      }
+      if (!(std::fabs(m.trajectory.origin_longitude_deg) <= 360.0)) {
+        p.Fail(ManifestParser::Line(origin["longitude_deg"]), "trajectory.origin.longitude_deg",
+               "must be within -360..360 deg");
+      }
+      if (!(std::fabs(m.trajectory.origin_height_m) < 1.0e5)) {
+        p.Fail(ManifestParser::Line(origin["height_m"]), "trajectory.origin.height_m",
+               "must be an ellipsoidal height within +-100 km");
+      }
+    } else if (pose_file) {
+      p.Fail(ManifestParser::Line(trajectory), "trajectory.origin",
+             "is missing: a " + m.trajectory.format +
+                 " trajectory is in a local frame and needs its geodetic origin "
+                 "({latitude_deg, longitude_deg, height_m})");
+    }
+    m.trajectory.time_system = p.ReadString(trajectory, "time_system", "trajectory.time_system",
+                                            false, m.trajectory.time_system);
+    p.CheckOneOf(trajectory, "time_system", "trajectory.time_system", m.trajectory.time_system,
+                 {"unix", "gps-sow"});
+    p.Read(trajectory, "utc_offset_h", "trajectory.utc_offset_h", "a number", false,
+           &m.trajectory.utc_offset_h);
+    if (!(std::fabs(m.trajectory.utc_offset_h) <= 14.0)) {
+      p.Fail(ManifestParser::Line(trajectory["utc_offset_h"]), "trajectory.utc_offset_h",
+             "must be within -14..14 h");
+    }
 
     const YAML::Node time =
         p.Map(root, "time", "time", false, {"leap_seconds", "lidar_time_offset_s"});
@@ -229,6 +289,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
           ManifestParser::Line(time["leap_seconds"]), "time.leap_seconds",
           std::to_string(m.leap_seconds) + " is not a plausible GPS - UTC offset (18 since 2017)");
     }
+    m.trajectory.leap_seconds = m.leap_seconds;
     p.Read(time, "lidar_time_offset_s", "time.lidar_time_offset_s", "a number", false,
            &m.lidar_time_offset_s);
     if (!std::isfinite(m.lidar_time_offset_s)) {
@@ -268,6 +329,12 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   out << YAML::Key << "calibration_xml" << YAML::Value << YAML::DoubleQuoted
       << PathForManifest(m.lidar.calibration_xml, source_folder, folder);
   out << YAML::Key << "return_mode" << YAML::Value << m.lidar.return_mode;
+  if (m.lidar.time_field != "auto" && !m.lidar.time_field.empty()) {
+    out << YAML::Key << "time_field" << YAML::Value << m.lidar.time_field;
+  }
+  if (m.lidar.format != "velodyne-pcap" || m.lidar.time_system != "unix") {
+    out << YAML::Key << "time_system" << YAML::Value << m.lidar.time_system;
+  }
   out << YAML::EndMap;
   out << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "path" << YAML::Value
@@ -280,6 +347,17 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   if (m.trajectory.position_error_correlation_time_s > 0) {
     out << YAML::Key << "position_error_correlation_time_s" << YAML::Value
         << m.trajectory.position_error_correlation_time_s;
+  }
+  if (m.trajectory.has_origin) {
+    out << YAML::Key << "origin" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "latitude_deg" << YAML::Value << m.trajectory.origin_latitude_deg;
+    out << YAML::Key << "longitude_deg" << YAML::Value << m.trajectory.origin_longitude_deg;
+    out << YAML::Key << "height_m" << YAML::Value << m.trajectory.origin_height_m;
+    out << YAML::EndMap;
+    out << YAML::Key << "time_system" << YAML::Value << m.trajectory.time_system;
+    if (m.trajectory.utc_offset_h != 0.0) {
+      out << YAML::Key << "utc_offset_h" << YAML::Value << m.trajectory.utc_offset_h;
+    }
   }
   out << YAML::EndMap;
   out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;

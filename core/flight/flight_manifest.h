@@ -5,14 +5,25 @@
 //   boresight_flight: 1            # schema version (int); other values are rejected
 //   name: demo                     # free text
 //   lidar:
-//     path: lidar.pcap             # relative to the manifest's folder (absolute allowed)
-//     format: velodyne-pcap        # passed to OpenLidarReader (core/lidar/lidar_reader.h)
+//     path: lidar.pcap             # relative to the manifest's folder (absolute allowed); a
+//                                  # folder for pcd-sweeps
+//     format: velodyne-pcap        # velodyne-pcap | pcd-sweeps (OpenLidarReader,
+//                                  # core/lidar/lidar_reader.h)
 //     model: VLP-16                # VLP-16 | VLP-32C | HDL-32E
 //     calibration_xml: ""          # optional Velodyne XML, relative to the manifest
 //     return_mode: strongest       # informational
+//     time_field: auto             # point clouds: the per-point time field
+//                                  # (core/lidar/point_fields.h)
+//     time_system: unix            # point clouds' absolute times: unix | gps-sow
 //   trajectory:
 //     path: trajectory.out
-//     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())
+//     format: sbet                 # sbet | novatel-ascii | pose-text | pose-3x4-text
+//                                  # (TrajectoryFormats(); pose files: core/nav/pose_text.h)
+//     origin: {latitude_deg: 31.0, longitude_deg: 121.0, height_m: 10.0}
+//                                  # pose files: geodetic origin of their local ENU frame
+//                                  # (required for them, refused for the others)
+//     time_system: unix            # pose files' numeric times: unix | gps-sow
+//     utc_offset_h: 0              # pose files' clock-time stamps: local clock minus UTC, h
 //     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
 //                                  # error, 1 sigma per axis (0: none, e.g. a simulation)
 //     position_error_correlation_time_s: 60  # optional: how long that error takes to change
@@ -37,7 +48,8 @@ namespace boresight {
 constexpr int kFlightManifestSchemaVersion = 1;
 
 // Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
-// "sbet" (core/nav/sbet.h), "novatel-ascii" (core/nav/ascii_trajectory.h).
+// "sbet" (core/nav/sbet.h), "novatel-ascii" (core/nav/ascii_trajectory.h), "pose-text" and
+// "pose-3x4-text" (core/nav/pose_text.h).
 const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
 const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
@@ -48,6 +60,8 @@ struct LidarSource {
   std::string model = "VLP-16";
   std::string calibration_xml;            // absolute after loading; empty = built-in table
   std::string return_mode = "strongest";  // informational
+  std::string time_field = "auto";        // point clouds: per-point time field name or auto
+  std::string time_system = "unix";       // point clouds: unix | gps-sow
 };
 
 struct TrajectorySource {
@@ -58,6 +72,15 @@ struct TrajectorySource {
   // Negative: not stated (the options' values apply).
   double position_error_sigma_m = -1.0;
   double position_error_correlation_time_s = -1.0;
+  // Pose files (pose-text, pose-3x4-text): the geodetic origin of their local ENU frame, the
+  // time system of numeric times, the UTC offset of clock-time stamps.
+  bool has_origin = false;
+  double origin_latitude_deg = 0.0;
+  double origin_longitude_deg = 0.0;
+  double origin_height_m = 0.0;  // ellipsoidal
+  std::string time_system = "unix";
+  double utc_offset_h = 0.0;
+  int leap_seconds = 18;  // GPS - UTC, s: a copy of FlightManifest::leap_seconds
 };
 
 struct FlightManifest {

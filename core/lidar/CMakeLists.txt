@@ -1,6 +1,6 @@
-# Layer 'lidar': Velodyne pcap decoding and encoding, NMEA, GPS time.
+# Layer 'lidar': Velodyne pcap decoding and encoding, NMEA, GPS time, PCD sweeps.
 boresight_add_library(boresight_lidar
   SOURCES velodyne_packet.cc nmea.cc velodyne_writer.cc pcap_stream.cc velodyne_decoder.cc
-    lidar_reader.cc
+    lidar_reader.cc point_fields.cc pcd.cc pcd_sweeps.cc
   DEPS boresight_geometry boresight_util
   PRIVATE_DEPS PkgConfig::PCAP)

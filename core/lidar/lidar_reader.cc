@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "core/lidar/pcd_sweeps.h"
+#include "core/lidar/point_fields.h"
 #include "core/lidar/velodyne_decoder.h"
 #include "core/util/error.h"
 
@@ -88,16 +90,29 @@ std::string LidarReadStats::BriefReport() const {
   char span[96];
   std::snprintf(span, sizeof(span), "GPS seconds of week %.6f .. %.6f (%.3f s)", first_time_gps_sow,
                 last_time_gps_sow, last_time_gps_sow - first_time_gps_sow);
-  return (sensor_model.empty() ? std::string("LiDAR") : sensor_model) + ": " +
-         std::to_string(data_packets) + " data + " + std::to_string(position_packets) +
-         " position packets (" + std::to_string(other_packets) + " other skipped), " +
+  const std::string counts =
+      data_unit.empty() ? std::to_string(data_packets) + " data + " +
+                              std::to_string(position_packets) + " position packets (" +
+                              std::to_string(other_packets) + " other skipped)"
+                        : std::to_string(data_packets) + " " + data_unit;
+  return (sensor_model.empty() ? std::string("LiDAR") : sensor_model) + ": " + counts + ", " +
          std::to_string(points) + " points, " + std::to_string(bytes_read) + " bytes; " + span +
          "; time from " + time_source + (notes.empty() ? "" : "; " + notes);
 }
 
+const std::vector<std::string>& LidarFormats() {
+  static const std::vector<std::string> formats = {"velodyne-pcap", "pcd-sweeps"};
+  return formats;
+}
+
 void LidarReaderOptions::Check() const {
-  Require(format == "velodyne-pcap",
-          "lidar format: '" + format + "' is not supported (supported: velodyne-pcap)");
+  std::string supported;
+  for (const std::string& f : LidarFormats()) supported += (supported.empty() ? "" : ", ") + f;
+  Require(std::find(LidarFormats().begin(), LidarFormats().end(), format) != LidarFormats().end(),
+          "lidar format: '" + format + "' is not supported (supported: " + supported + ")");
+  TimeSystem system;
+  Require(ParseTimeSystem(time_system, &system),
+          "lidar time_system: '" + time_system + "' is not one of unix, gps-sow");
   VelodyneModel m;
   Require(model == "auto" || VelodyneModelFromString(model, &m),
           "lidar model: '" + model + "' is not one of auto, VLP-16, VLP-32C, HDL-32E");
@@ -110,6 +125,7 @@ void LidarReaderOptions::Check() const {
 std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options) {
   options.Check();
+  if (options.format == "pcd-sweeps") return OpenPcdSweepsReader(path, options);
   return std::make_unique<VelodynePcapLidarReader>(path, options);
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/lidar/lidar_point.h"
 
@@ -18,12 +19,16 @@ struct LidarReaderOptions {
   double min_range_m = 0.5;              // closer returns are dropped (hits on the airframe)
   double max_range_m = 200.0;
   bool keep_second_returns = false;      // dual-return captures: also keep the non-strongest
+  // Point clouds (pcd-sweeps): the per-point time field ("auto": by name and type,
+  // core/lidar/point_fields.h) and the time system of absolute times ("unix" | "gps-sow").
+  std::string time_field = "auto";
+  std::string time_system = "unix";
   void Check() const;                    // throws Error explaining a bad option
 };
 
 struct LidarReadStats {
   std::uint64_t bytes_read = 0;
-  std::uint64_t data_packets = 0;
+  std::uint64_t data_packets = 0;       // or sweeps / messages (data_unit)
   std::uint64_t position_packets = 0;
   std::uint64_t other_packets = 0;       // non-Velodyne traffic, skipped
   std::uint64_t points = 0;              // points returned so far
@@ -32,6 +37,7 @@ struct LidarReadStats {
   std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
   std::string sensor_model;              // as decoded, e.g. "VLP-16"
   std::string notes;                     // how the model and the time base were decided
+  std::string data_unit;                 // what data_packets counts when not Velodyne packets
   // One paragraph for logs and reports: model, packet counts, points, time span and source.
   std::string BriefReport() const;
 };
@@ -49,9 +55,13 @@ class LidarReader {
 };
 
 // Opens `path` with the reader for options.format. Throws Error for unknown formats and
-// unreadable files. Formats: "velodyne-pcap" (core/lidar/velodyne_decoder.h explains the model
-// detection and the GPS time; batches hold the points of up to 64 data packets; with
-// options.model the decoder only breaks ties the file cannot decide).
+// unreadable files. Formats:
+//  - "velodyne-pcap" (core/lidar/velodyne_decoder.h explains the model detection and the GPS
+//    time; batches hold the points of up to 64 data packets; with options.model the decoder
+//    only breaks ties the file cannot decide);
+//  - "pcd-sweeps": a folder of PCD files, one sweep each, read in file-name order (or one PCD
+//    file); one batch per sweep (core/lidar/pcd_sweeps.h).
+const std::vector<std::string>& LidarFormats();  // {"velodyne-pcap", "pcd-sweeps"}
 std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options);
 
