@@ -26,6 +26,45 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 
+# ROS 1 bags: Debian's librosbag-dev (rosbag_storage). Neither of its own descriptions works on
+# Debian 12: rosbag_storage.pc requires a pluginlib.pc that is not shipped, and its CMake
+# config pulls in ROS 2's pluginlib, whose ament tooling needs Python modules that are not
+# installed. So the headers and libraries are found here directly; rosbag/bag.h includes
+# pluginlib (ROS 2), which needs class_loader, rcpputils, rcutils and ament_index_cpp headers.
+# Optional: without it the "ros1-bag" formats say so when used.
+find_path(BORESIGHT_ROSBAG_INCLUDE_DIR rosbag/bag.h)
+find_library(BORESIGHT_ROSBAG_STORAGE_LIBRARY rosbag_storage)
+find_library(BORESIGHT_ROSCPP_SERIALIZATION_LIBRARY roscpp_serialization)
+find_library(BORESIGHT_ROSTIME_LIBRARY rostime)
+find_library(BORESIGHT_CPP_COMMON_LIBRARY cpp_common)
+find_library(BORESIGHT_CONSOLE_BRIDGE_LIBRARY console_bridge)
+set(BORESIGHT_ROSBAG_EXTRA_INCLUDE_DIRS)
+set(_rosbag_missing)
+foreach(_dir pluginlib class_loader rcpputils rcutils ament_index_cpp)
+  if(BORESIGHT_ROSBAG_INCLUDE_DIR AND EXISTS "${BORESIGHT_ROSBAG_INCLUDE_DIR}/${_dir}/${_dir}")
+    list(APPEND BORESIGHT_ROSBAG_EXTRA_INCLUDE_DIRS "${BORESIGHT_ROSBAG_INCLUDE_DIR}/${_dir}")
+  else()
+    list(APPEND _rosbag_missing ${_dir})
+  endif()
+endforeach()
+if(BORESIGHT_ROSBAG_INCLUDE_DIR AND BORESIGHT_ROSBAG_STORAGE_LIBRARY AND
+   BORESIGHT_ROSCPP_SERIALIZATION_LIBRARY AND BORESIGHT_ROSTIME_LIBRARY AND
+   BORESIGHT_CPP_COMMON_LIBRARY AND BORESIGHT_CONSOLE_BRIDGE_LIBRARY AND NOT _rosbag_missing)
+  set(BORESIGHT_HAVE_ROSBAG ON)
+  add_library(boresight_rosbag INTERFACE)
+  target_include_directories(boresight_rosbag SYSTEM INTERFACE ${BORESIGHT_ROSBAG_INCLUDE_DIR}
+                             ${BORESIGHT_ROSBAG_EXTRA_INCLUDE_DIRS})
+  target_link_libraries(boresight_rosbag INTERFACE ${BORESIGHT_ROSBAG_STORAGE_LIBRARY}
+                        ${BORESIGHT_ROSCPP_SERIALIZATION_LIBRARY} ${BORESIGHT_ROSTIME_LIBRARY}
+                        ${BORESIGHT_CPP_COMMON_LIBRARY} ${BORESIGHT_CONSOLE_BRIDGE_LIBRARY})
+  target_compile_definitions(boresight_rosbag INTERFACE BORESIGHT_HAVE_ROSBAG)
+  message(STATUS "ROS 1 bags: librosbag found")
+else()
+  set(BORESIGHT_HAVE_ROSBAG OFF)
+  message(STATUS "ROS 1 bags: librosbag-dev not found (or incomplete: ${_rosbag_missing}); "
+                 "bags are not supported by this build")
+endif()
+
 if(BORESIGHT_BUILD_GUI)
   find_package(Qt6 6.2 REQUIRED COMPONENTS Core Gui Widgets Charts Test)
   # Trap 1: VTK::mpi links MPI::MPI_C, which needs the C language and FindMPI first.

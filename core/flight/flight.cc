@@ -10,6 +10,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/lidar/ros_bag_readers.h"
 #include "core/nav/ascii_trajectory.h"
 #include "core/nav/pose_text.h"
 #include "core/nav/sbet.h"
@@ -112,7 +113,8 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
   if (source.format == "novatel-ascii") {
     return Trajectory(ReadNovatelAscii(source.path), source.path, options);
   }
-  if (source.format == "pose-text" || source.format == "pose-3x4-text") {
+  if (source.format == "pose-text" || source.format == "pose-3x4-text" ||
+      source.format == "ros1-bag") {
     if (!source.has_origin) {
       throw Error(FileErrorMessage(source.path, "a " + source.format +
                                                     " trajectory needs the geodetic origin of its "
@@ -129,7 +131,25 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
     const LocalTangentFrame frame(Geodetic{DegToRad(source.origin_latitude_deg),
                                            DegToRad(source.origin_longitude_deg),
                                            source.origin_height_m});
-    return Trajectory(ReadPoseText(source.path, pose, frame), source.path, frame, options);
+    if (source.format != "ros1-bag") {
+      return Trajectory(ReadPoseText(source.path, pose, frame), source.path, frame, options);
+    }
+    RosPoseOptions ros;
+    ros.topic = source.topic;
+    ros.parent_frame = source.parent_frame;
+    ros.child_frame = source.child_frame;
+    ros.time_system = pose.time_system;
+    ros.leap_seconds = source.leap_seconds;
+    ros.max_gap_s = options.max_gap_s;
+    std::string topic;
+    const std::vector<StampedPose> poses = ReadRosBagPoses(source.path, ros, &topic);
+    std::vector<NavRecord> records;
+    records.reserve(poses.size());
+    for (const StampedPose& p : poses) {
+      records.push_back(NavRecordFromLocalPose(p.time_gps_sow, p.local_from_body, frame));
+    }
+    DeriveMotionFromPoses(&records, frame);
+    return Trajectory(std::move(records), source.path + " (topic " + topic + ")", frame, options);
   }
   throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
 }
@@ -146,6 +166,7 @@ LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,
   r.keep_second_returns = options.keep_second_returns;
   r.time_field = manifest.lidar.time_field;
   r.time_system = manifest.lidar.time_system;
+  r.topic = manifest.lidar.topic;
   return r;
 }
 

@@ -149,7 +149,7 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 
 const std::vector<std::string>& TrajectoryFormats() {
   static const std::vector<std::string> formats = {"sbet", "novatel-ascii", "pose-text",
-                                                   "pose-3x4-text"};
+                                                   "pose-3x4-text", "ros1-bag"};
   return formats;
 }
 
@@ -193,7 +193,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     const YAML::Node lidar =
         p.Map(root, "lidar", "lidar", true,
               {"path", "format", "model", "calibration_xml", "return_mode", "time_field",
-               "time_system"});
+               "time_system", "topic"});
     m.lidar.format = p.ReadString(lidar, "format", "lidar.format", true);
     m.lidar.model = p.ReadString(lidar, "model", "lidar.model", false, m.lidar.model);
     p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, LidarModels());
@@ -206,6 +206,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
         p.ReadString(lidar, "time_system", "lidar.time_system", false, m.lidar.time_system);
     p.CheckOneOf(lidar, "time_system", "lidar.time_system", m.lidar.time_system,
                  {"unix", "gps-sow"});
+    m.lidar.topic = p.ReadString(lidar, "topic", "lidar.topic", false);
     m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true,
                                       /*allow_folder=*/m.lidar.format == "pcd-sweeps");
     m.lidar.calibration_xml =
@@ -214,7 +215,8 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     const YAML::Node trajectory =
         p.Map(root, "trajectory", "trajectory", true,
               {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
-               "origin", "time_system", "utc_offset_h"});
+               "origin", "time_system", "utc_offset_h", "topic", "parent_frame",
+               "child_frame"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -235,14 +237,21 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,
                  TrajectoryFormats());
     m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true);
-    const bool pose_file =
-        m.trajectory.format == "pose-text" || m.trajectory.format == "pose-3x4-text";
+    const bool pose_file = m.trajectory.format == "pose-text" ||
+                           m.trajectory.format == "pose-3x4-text" ||
+                           m.trajectory.format == "ros1-bag";
+    m.trajectory.topic = p.ReadString(trajectory, "topic", "trajectory.topic", false);
+    m.trajectory.parent_frame =
+        p.ReadString(trajectory, "parent_frame", "trajectory.parent_frame", false);
+    m.trajectory.child_frame =
+        p.ReadString(trajectory, "child_frame", "trajectory.child_frame", false);
     const YAML::Node origin = p.Map(trajectory, "origin", "trajectory.origin", false,
                                     {"latitude_deg", "longitude_deg", "height_m"});
     if (origin.IsDefined() && !origin.IsNull()) {
       if (!pose_file) {
         p.Fail(ManifestParser::Line(origin), "trajectory.origin",
-               "is only for pose files (pose-text, pose-3x4-text): a " + m.trajectory.format +
+               "is only for pose files and bags (pose-text, pose-3x4-text, ros1-bag): a " +
+                   m.trajectory.format +
                    " trajectory is geodetic");
       }
       m.trajectory.has_origin = true;
@@ -335,6 +344,7 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   if (m.lidar.format != "velodyne-pcap" || m.lidar.time_system != "unix") {
     out << YAML::Key << "time_system" << YAML::Value << m.lidar.time_system;
   }
+  if (!m.lidar.topic.empty()) out << YAML::Key << "topic" << YAML::Value << m.lidar.topic;
   out << YAML::EndMap;
   out << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "path" << YAML::Value
@@ -358,6 +368,13 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
     if (m.trajectory.utc_offset_h != 0.0) {
       out << YAML::Key << "utc_offset_h" << YAML::Value << m.trajectory.utc_offset_h;
     }
+  }
+  if (!m.trajectory.topic.empty()) {
+    out << YAML::Key << "topic" << YAML::Value << m.trajectory.topic;
+  }
+  if (!m.trajectory.parent_frame.empty()) {
+    out << YAML::Key << "parent_frame" << YAML::Value << m.trajectory.parent_frame;
+    out << YAML::Key << "child_frame" << YAML::Value << m.trajectory.child_frame;
   }
   out << YAML::EndMap;
   out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;

@@ -14,15 +14,21 @@
 //     return_mode: strongest       # informational
 //     time_field: auto             # point clouds: the per-point time field
 //                                  # (core/lidar/point_fields.h)
-//     time_system: unix            # point clouds' absolute times: unix | gps-sow
+//     time_system: unix            # point clouds' absolute times and ROS stamps: unix | gps-sow
+//     topic: /velodyne_packets     # ros1-bag: the LiDAR topic (default: the bag's only one)
 //   trajectory:
 //     path: trajectory.out
-//     format: sbet                 # sbet | novatel-ascii | pose-text | pose-3x4-text
-//                                  # (TrajectoryFormats(); pose files: core/nav/pose_text.h)
+//     format: sbet                 # sbet | novatel-ascii | pose-text | pose-3x4-text | ros1-bag
+//                                  # (TrajectoryFormats(); pose files: core/nav/pose_text.h;
+//                                  # bags: core/lidar/ros_bag_readers.h)
 //     origin: {latitude_deg: 31.0, longitude_deg: 121.0, height_m: 10.0}
-//                                  # pose files: geodetic origin of their local ENU frame
-//                                  # (required for them, refused for the others)
-//     time_system: unix            # pose files' numeric times: unix | gps-sow
+//                                  # pose files and bags: geodetic origin of their local ENU
+//                                  # frame (required for them, refused for the others)
+//     time_system: unix            # pose files' numeric times, bags' stamps: unix | gps-sow
+//     topic: /odom                 # ros1-bag: Odometry, PoseStamped or TF topic (default: the
+//                                  # only Odometry/PoseStamped topic; /tf with the frames)
+//     parent_frame: odom           # ros1-bag TF topics: the transform parent -> child that
+//     child_frame: base_link       # is the body's pose
 //     utc_offset_h: 0              # pose files' clock-time stamps: local clock minus UTC, h
 //     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
 //                                  # error, 1 sigma per axis (0: none, e.g. a simulation)
@@ -49,7 +55,7 @@ constexpr int kFlightManifestSchemaVersion = 1;
 
 // Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
 // "sbet" (core/nav/sbet.h), "novatel-ascii" (core/nav/ascii_trajectory.h), "pose-text" and
-// "pose-3x4-text" (core/nav/pose_text.h).
+// "pose-3x4-text" (core/nav/pose_text.h), "ros1-bag" (core/lidar/ros_bag_readers.h).
 const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
 const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
@@ -61,7 +67,8 @@ struct LidarSource {
   std::string calibration_xml;            // absolute after loading; empty = built-in table
   std::string return_mode = "strongest";  // informational
   std::string time_field = "auto";        // point clouds: per-point time field name or auto
-  std::string time_system = "unix";       // point clouds: unix | gps-sow
+  std::string time_system = "unix";       // point clouds and ROS stamps: unix | gps-sow
+  std::string topic;                      // ros1-bag: the LiDAR topic (empty: the only one)
 };
 
 struct TrajectorySource {
@@ -80,6 +87,11 @@ struct TrajectorySource {
   double origin_height_m = 0.0;  // ellipsoidal
   std::string time_system = "unix";
   double utc_offset_h = 0.0;
+  // ros1-bag: the trajectory topic (empty: the only Odometry / PoseStamped one), and for TF
+  // topics the transform's parent and child frames.
+  std::string topic;
+  std::string parent_frame;
+  std::string child_frame;
   int leap_seconds = 18;  // GPS - UTC, s: a copy of FlightManifest::leap_seconds
 };
 

@@ -5,6 +5,7 @@
 
 #include "core/lidar/pcd_sweeps.h"
 #include "core/lidar/point_fields.h"
+#include "core/lidar/ros_bag_readers.h"
 #include "core/lidar/velodyne_decoder.h"
 #include "core/util/error.h"
 
@@ -101,7 +102,7 @@ std::string LidarReadStats::BriefReport() const {
 }
 
 const std::vector<std::string>& LidarFormats() {
-  static const std::vector<std::string> formats = {"velodyne-pcap", "pcd-sweeps"};
+  static const std::vector<std::string> formats = {"velodyne-pcap", "pcd-sweeps", "ros1-bag"};
   return formats;
 }
 
@@ -126,6 +127,7 @@ std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options) {
   options.Check();
   if (options.format == "pcd-sweeps") return OpenPcdSweepsReader(path, options);
+  if (options.format == "ros1-bag") return OpenRosBagLidarReader(path, options);
   return std::make_unique<VelodynePcapLidarReader>(path, options);
 }
 

@@ -345,10 +345,32 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
                                  "product id " + Hex8(product) + " differs from the first " +
                                      "packet's " + Hex8(stats_.product_id)));
   }
+  const double record_time_unix_s = record.TimeUnixSeconds(stream_->nanosecond());
+  // Hour of this packet (see the header comment).
+  const double reference = have_nmea_reference_
+                               ? nmea_unix_s_ + (record_time_unix_s - nmea_record_time_s_)
+                               : record_time_unix_s;
+  DecodeVelodyneDataPacket(p, stats_.model, calibration_, options_, reference, path_,
+                           payload_offset, packet);
+  packet->file_offset = record.file_offset;
+  packet->record_time_unix_s = record_time_unix_s;
+  ++stats_.data_packets;
+  if (!packet->returns.empty()) {
+    if (stats_.points == 0) stats_.first_time_gps_sow = packet->returns.front().time_gps_sow;
+    stats_.last_time_gps_sow = packet->returns.back().time_gps_sow;
+  }
+  stats_.points += packet->returns.size();
+}
+
+void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
+                              const VelodyneCalibration& calibration,
+                              const VelodyneDecoderOptions& options, double reference_unix_s,
+                              const std::string& source, std::uint64_t payload_offset,
+                              VelodynePacket* packet) {
   const std::uint8_t mode_byte = p[kVelodyneReturnModeOffset];
   const bool dual = mode_byte == static_cast<std::uint8_t>(VelodyneReturnMode::kDual);
-  packet->file_offset = record.file_offset;
-  packet->record_time_unix_s = record.TimeUnixSeconds(stream_->nanosecond());
+  packet->file_offset = payload_offset;
+  packet->record_time_unix_s = reference_unix_s;
   packet->timestamp_us_past_hour = ReadU32Le(p + kVelodyneTimestampOffset);
   packet->return_mode = mode_byte == static_cast<std::uint8_t>(VelodyneReturnMode::kLast)
                             ? VelodyneReturnMode::kLast
@@ -357,7 +379,7 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
   packet->returns.clear();
   if (packet->timestamp_us_past_hour >= 3600u * 1000000u) {
     throw Error(FileErrorMessage(
-        path_, payload_offset + kVelodyneTimestampOffset,
+        source, payload_offset + kVelodyneTimestampOffset,
         "timestamp " + std::to_string(packet->timestamp_us_past_hour) + " us is past the hour"));
   }
   for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
@@ -366,17 +388,16 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
     if (flag != kVelodyneBlockFlag) {
       char buf[96];
       std::snprintf(buf, sizeof(buf), "data block %d has flag 0x%04x, expected 0xeeff", b, flag);
-      throw Error(FileErrorMessage(path_, payload_offset + b * kVelodyneBlockBytes, buf));
+      throw Error(FileErrorMessage(source, payload_offset + b * kVelodyneBlockBytes, buf));
     }
     const std::uint16_t az = ReadU16Le(block + 2);
     if (az > 36000) {  // sensors do send 36000 for 0
-      throw Error(FileErrorMessage(path_, payload_offset + b * kVelodyneBlockBytes + 2,
+      throw Error(FileErrorMessage(source, payload_offset + b * kVelodyneBlockBytes + 2,
                                    "data block " + std::to_string(b) + " azimuth " +
                                        std::to_string(az) + " is above 36000"));
     }
     packet->block_azimuth_centideg[b] = az;
   }
-  ++stats_.data_packets;
 
   // Azimuth advance per firing block: VeloView's rule, element 6 of the 11 sorted
   // block-to-block differences (robust to the wrap and, in dual mode, to the paired blocks).
@@ -388,10 +409,7 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
   std::sort(diffs.begin(), diffs.end());
   const int azimuth_diff = diffs[kVelodyneBlocksPerPacket / 2];
 
-  // Hour of this packet (see the header comment).
-  const double reference = have_nmea_reference_
-                               ? nmea_unix_s_ + (packet->record_time_unix_s - nmea_record_time_s_)
-                               : packet->record_time_unix_s;
+  const double reference = reference_unix_s;
   const double us = packet->timestamp_us_past_hour;
   const double hour_start = std::floor(reference / 3600.0) * 3600.0;
   double best_hour = hour_start;
@@ -401,9 +419,8 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
       best_hour = hour_start + shift;
     }
   }
-  const double hour_sow = GpsSecondsOfWeekFromUnix(best_hour, options_.leap_seconds);
+  const double hour_sow = GpsSecondsOfWeekFromUnix(best_hour, options.leap_seconds);
 
-  const VelodyneModel model = stats_.model;
   const double block_period = BlockPeriodUs(model);
   const int num_lasers = NumLasers(model);
   for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
@@ -418,7 +435,7 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
       const std::uint8_t reflectivity = block[4 + 3 * c + 2];
       const double t_offset = FiringTimeOffsetUs(model, dual, b, c);
       double adjustment = azimuth_diff * ((t_offset - block_t0) / block_period);
-      if (options_.round_azimuth_like_veloview) adjustment = std::round(adjustment);
+      if (options.round_azimuth_like_veloview) adjustment = std::round(adjustment);
       double az_centideg = block_az + adjustment;
       while (az_centideg >= 36000.0) az_centideg -= 36000.0;
       VelodyneReturn r;
@@ -427,10 +444,10 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
       if (t >= kSecondsPerWeek) t -= kSecondsPerWeek;
       r.time_gps_sow = t;
       r.azimuth_deg = static_cast<float>(az_centideg * 0.01);
-      const Eigen::Vector3d point = calibration_.PointInLidar(laser, az_centideg * 0.01, raw);
+      const Eigen::Vector3d point = calibration.PointInLidar(laser, az_centideg * 0.01, raw);
       r.point_in_lidar_m = point.cast<float>();
-      r.distance_m = static_cast<float>(raw * calibration_.distance_unit_m +
-                                        calibration_.lasers[laser].distance_m);
+      r.distance_m = static_cast<float>(raw * calibration.distance_unit_m +
+                                        calibration.lasers[laser].distance_m);
       r.intensity = reflectivity;
       r.laser_id = static_cast<std::uint8_t>(laser);
       r.block = static_cast<std::uint8_t>(b);
@@ -454,12 +471,8 @@ void VelodynePcapDecoder::DecodeData(const PcapRecord& record, const UdpDatagram
       packet->returns.push_back(r);
     }
   }
-  if (!packet->returns.empty()) {
-    if (stats_.points == 0) stats_.first_time_gps_sow = packet->returns.front().time_gps_sow;
-    stats_.last_time_gps_sow = packet->returns.back().time_gps_sow;
-  }
-  stats_.points += packet->returns.size();
 }
+
 
 // --- frames ---------------------------------------------------------------------------------
 

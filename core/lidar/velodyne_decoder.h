@@ -131,6 +131,17 @@ class VelodynePcapDecoder {
   double nmea_record_time_s_ = 0.0;  // pcap record time of its packet
 };
 
+// Decodes one 1206-byte data packet on its own (a ROS velodyne_msgs/VelodynePacket): the
+// model and calibration as the pcap decoder would use them; `reference_unix_s`, any UTC time
+// within +-30 min of the packet (its ROS stamp), places its "us past the hour". Throws Error
+// naming `source` and `payload_offset` + the offset in the packet for a bad packet.
+// packet->file_offset is payload_offset, record_time_unix_s the reference.
+void DecodeVelodyneDataPacket(const std::uint8_t* payload, VelodyneModel model,
+                              const VelodyneCalibration& calibration,
+                              const VelodyneDecoderOptions& options, double reference_unix_s,
+                              const std::string& source, std::uint64_t payload_offset,
+                              VelodynePacket* packet);
+
 // Splits the returns of a capture into frames (revolutions) as VeloView does: a new frame
 // starts at the first block whose azimuth is lower than the previous block's (the azimuth
 // wrap); the first frame starts with the file, the last ends with it (both usually partial).

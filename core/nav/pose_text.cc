@@ -173,21 +173,61 @@ std::vector<NavRecord> ReadPoseText(const std::string& path, const PoseTextOptio
       }
       local_from_body = q.normalized().toRotationMatrix();
     }
-    NavRecord r;
-    r.time_gps_sow = time_gps_sow;
-    r.position = frame.GeodeticFromLocal(position_local_m);
-    const Eigen::Matrix3d nav_from_body =
-        frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad)
-            .transpose() *
-        local_from_body;
-    const Eigen::Vector3d rpy = RollPitchYawFromRotation(nav_from_body);
-    r.roll_rad = rpy[0];
-    r.pitch_rad = rpy[1];
-    r.heading_rad = rpy[2];
-    records.push_back(r);
+    records.push_back(NavRecordFromLocalPose(
+        time_gps_sow, Rigid3d{local_from_body, position_local_m}, frame));
   }
   if (records.empty()) throw Error(FileErrorMessage(path, std::string("no poses (") + layout + ")"));
+  DeriveMotionFromPoses(&records, frame);
   return records;
+}
+
+NavRecord NavRecordFromLocalPose(double time_gps_sow, const Rigid3d& local_from_body,
+                                 const LocalTangentFrame& frame) {
+  NavRecord r;
+  r.time_gps_sow = time_gps_sow;
+  r.position = frame.GeodeticFromLocal(local_from_body.translation);
+  const Eigen::Matrix3d nav_from_body =
+      frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad).transpose() *
+      local_from_body.rotation;
+  const Eigen::Vector3d rpy = RollPitchYawFromRotation(nav_from_body);
+  r.roll_rad = rpy[0];
+  r.pitch_rad = rpy[1];
+  r.heading_rad = rpy[2];
+  return r;
+}
+
+void DeriveMotionFromPoses(std::vector<NavRecord>* records, const LocalTangentFrame& frame) {
+  const std::size_t n = records->size();
+  if (n < 2) return;
+  std::vector<Rigid3d> poses(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const NavRecord& r = (*records)[i];
+    poses[i] = frame.LocalFromBody(r.position, NavFromBodyRotation(r.roll_rad, r.pitch_rad,
+                                                                   r.heading_rad));
+  }
+  // Differences over +-0.25 s: at 200 Hz, neighbouring records' centimetre noise would make
+  // metres per second of velocity noise.
+  constexpr double kHalfWindowS = 0.25;
+  std::size_t a = 0, b = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = (*records)[i].time_gps_sow;
+    while ((*records)[a].time_gps_sow < t - kHalfWindowS) ++a;
+    while (b + 1 < n && (*records)[b + 1].time_gps_sow <= t + kHalfWindowS) ++b;
+    std::size_t from = a, to = b;
+    if (from == to) {  // sparse records: the neighbours
+      from = i == 0 ? 0 : i - 1;
+      to = i + 1 == n ? n - 1 : i + 1;
+    }
+    NavRecord& r = (*records)[i];
+    const double dt = (*records)[to].time_gps_sow - (*records)[from].time_gps_sow;
+    if (!(dt > 0.0)) continue;
+    const Eigen::Vector3d velocity_local = (poses[to].translation - poses[from].translation) / dt;
+    const Eigen::Matrix3d local_from_nav =
+        frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad);
+    r.velocity_ned_mps = local_from_nav.transpose() * velocity_local;
+    const Eigen::AngleAxisd delta(poses[from].rotation.transpose() * poses[to].rotation);
+    r.angular_rate_body_radps = delta.axis() * (delta.angle() / dt);
+  }
 }
 
 void WritePoseText(const std::string& path, const Trajectory& trajectory, TimeSystem time_system,

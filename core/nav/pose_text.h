@@ -14,7 +14,7 @@
 // week); clock times are options.utc_offset_h ahead of UTC. The body frame is the file's own
 // (the initial extrinsics are relative to it). The poses become NavRecords through the local
 // frame: position = the frame's geodetic point, attitude = the rotation from the NED frame there.
-// Velocities are left zero: the trajectory then derives motion from the poses.
+// Velocities and angular rates come from the poses (DeriveMotionFromPoses).
 //
 // Errors name the file, the line and the problem (too few values, not a number, a rotation
 // that is not orthonormal, a quaternion that is not of unit length, times that do not strictly
@@ -40,6 +40,16 @@ struct PoseTextOptions {
 // Reads the poses of `path`, their positions in `frame` (ENU at its origin). Throws Error.
 std::vector<NavRecord> ReadPoseText(const std::string& path, const PoseTextOptions& options,
                                     const LocalTangentFrame& frame);
+
+// The NavRecord of a pose in `frame` (ENU at its origin): position = the frame's geodetic
+// point, attitude = local_from_body seen from the NED frame there; velocities zero.
+NavRecord NavRecordFromLocalPose(double time_gps_sow, const Rigid3d& local_from_body,
+                                 const LocalTangentFrame& frame);
+
+// Fills each record's NED velocity and body angular rate from the poses 0.25 s either side
+// (the neighbours when the records are sparser): flight-line segmentation needs the speed, and
+// the time-offset solve the motion. `frame`: the local frame the poses were given in.
+void DeriveMotionFromPoses(std::vector<NavRecord>* records, const LocalTangentFrame& frame);
 
 // Writes `trajectory` as "pose-text" in its own local frame, times in `time_system` (Unix:
 // the GPS week `gps_week` and the leap seconds place them). Throws Error.
