@@ -109,6 +109,7 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
       stamps.clear();
     };
     while (pcap.Next(&record, kVelodyneDataPort)) {
+      if (record.data == nullptr) continue;  // not to the data port
       if (!ExtractUdp(pcap.link_type(), record.data, record.captured_bytes, &udp)) continue;
       if (udp.size != kVelodyneDataPacketBytes) continue;
       const std::int64_t ns = static_cast<std::int64_t>(record.time_s) * 1000000000 +

@@ -1,23 +1,29 @@
 // Round trips through the robotics formats: a simulated flight (pcap + SBET) rewritten as PCD
 // sweeps + pose text loads as the same flight (same points, times within float64's Unix-time
 // resolution, same coordinates, same poses) and calibrates to the same answer.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
 #include "core/sim/flight_export.h"
+#include "core/lidar/ros_bag.h"
 #include "core/sim/simulator.h"
+#include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
 namespace boresight {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
 
 // Unix seconds (~1.78e9) in float64 resolve 0.24 us; the export rounds once.
 constexpr double kUnixTimeToleranceS = 2.5e-7;
@@ -113,6 +119,80 @@ TEST(FormatsRoundTrip, PcdSweepsAndPoseTextLoadAndCalibrateAsThePcapFlight) {
   const Flight pcd_poses = LoadFlight(exact.manifest_path, LoadFlightOptions());
   ExpectSameFlight(pcap, pcd_poses, 1e-9);
   ExpectSameCalibration(from_pcap, RunCalibration(pcd_poses, PipelineOptions()), 2.0);
+}
+
+TEST(FormatsRoundTrip, RosBagsLoadAsThePcapFlight) {
+  if (!RosBagSupported()) GTEST_SKIP() << "built without librosbag";
+  const SimulatedFlight sim = Simulate("thesis", 5, 0.3);
+  const Flight pcap = LoadFlight(sim.manifest, LoadFlightOptions());
+  RosBagExportOptions options;
+  options.gps_week = sim.truth.gps_week;
+
+  // VelodyneScan + Odometry: the raw packets go through the same decoder, the ROS stamps give
+  // the same hour: the points are the pcap's to the bit.
+  options.velodyne_scan = true;
+  const FlightExportSummary scan = ExportFlightAsRosBag(sim.manifest, "roundtrip-bag-scan", options);
+  const Flight from_scan = LoadFlight(scan.manifest_path, LoadFlightOptions());
+  EXPECT_EQ(from_scan.manifest.lidar.topic, "/velodyne_packets");
+  EXPECT_EQ(from_scan.stats.lidar.sensor_model, "VLP-16");
+  EXPECT_EQ(from_scan.stats.lidar.data_packets, scan.sweeps);
+  ExpectSameFlight(pcap, from_scan, 0.0);
+
+  // PointCloud2 (Velodyne's float32 time after the header stamp) + TF: times to float32's
+  // resolution of 0.1 s (7.5 ns).
+  options.velodyne_scan = false;
+  options.tf = true;
+  const FlightExportSummary cloud = ExportFlightAsRosBag(sim.manifest, "roundtrip-bag-cloud", options);
+  const Flight from_cloud = LoadFlight(cloud.manifest_path, LoadFlightOptions());
+  EXPECT_EQ(from_cloud.manifest.trajectory.topic, "/tf");
+  EXPECT_EQ(cloud.points, pcap.stats.points_read);
+  ExpectSameFlight(pcap, from_cloud, 2e-8);
+
+  // Bad inputs name the file, the topic and the problem.
+  auto error_of = [](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  FlightManifest wrong_topic = from_cloud.manifest;
+  wrong_topic.lidar.topic = "/velodyne_points";
+  EXPECT_THAT(error_of([&] {
+                OpenLidarReader(wrong_topic.lidar.path,
+                                LidarReaderOptionsFor(wrong_topic, LoadFlightOptions()));
+              }),
+              AllOf(HasSubstr("flight.bag"), HasSubstr("no topic /velodyne_points"),
+                    HasSubstr("/points (sensor_msgs/PointCloud2)")));
+  FlightManifest wrong_type = from_cloud.manifest;
+  wrong_type.lidar.topic = "/tf";
+  EXPECT_THAT(error_of([&] {
+                OpenLidarReader(wrong_type.lidar.path,
+                                LidarReaderOptionsFor(wrong_type, LoadFlightOptions()));
+              }),
+              AllOf(HasSubstr("topic /tf is tf2_msgs/TFMessage, not a LiDAR")));
+  TrajectorySource wrong_frames = from_cloud.manifest.trajectory;
+  wrong_frames.child_frame = "imu";
+  EXPECT_THAT(error_of([&] { LoadTrajectory(wrong_frames); }),
+              AllOf(HasSubstr("flight.bag"), HasSubstr("topic /tf"),
+                    HasSubstr("no transform map -> imu"), HasSubstr("map -> base_link")));
+  // A trajectory with gaps: the pose stream thinned beyond max_trajectory_gap_s.
+  TrajectoryOptions strict;
+  strict.max_gap_s = 0.002;  // the SBET's 200 Hz records are 5 ms apart
+  EXPECT_THAT(error_of([&] { LoadTrajectory(from_cloud.manifest.trajectory, strict); }),
+              AllOf(HasSubstr("topic /tf"), HasSubstr("gaps longer than 0.002 s")));
+  // A truncated bag.
+  const std::string bytes = ReadWholeFile(cloud.lidar_path);
+  WriteFileAtomically("roundtrip-bag-cloud/cut.bag", bytes.substr(0, bytes.size() / 2));
+  LidarReaderOptions reader_options = LidarReaderOptionsFor(from_cloud.manifest, LoadFlightOptions());
+  EXPECT_THAT(error_of([&] {
+                auto reader = OpenLidarReader("roundtrip-bag-cloud/cut.bag", reader_options);
+                LidarPoints batch;
+                while (reader->ReadBatch(&batch)) {
+                }
+              }),
+              HasSubstr("cut.bag"));
 }
 
 TEST(FormatsRoundTrip, ExportRefusesItsSourceFolder) {
