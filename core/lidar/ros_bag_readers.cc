@@ -303,9 +303,13 @@ std::vector<StampedPose> ReadRosBagPoses(const std::string& path, const RosPoseO
   std::string wanted = options.topic;
   const bool tf_frames = !options.parent_frame.empty() || !options.child_frame.empty();
   if (wanted.empty() && tf_frames) wanted = "/tf";
+  // Without a topic or frames: the only Odometry / PoseStamped topic (TF needs the frames).
   const RosBagTopic& topic =
-      ChooseTopic(bag, wanted, {kOdometry, kPoseStamped, kTransformStamped, kTfMessage},
-                  "trajectory", "trajectory.topic");
+      wanted.empty() ? ChooseTopic(bag, wanted, {kOdometry, kPoseStamped}, "trajectory",
+                                   "trajectory.topic")
+                     : ChooseTopic(bag, wanted,
+                                   {kOdometry, kPoseStamped, kTransformStamped, kTfMessage},
+                                   "trajectory", "trajectory.topic");
   if (topic_used != nullptr) *topic_used = topic.topic;
   const bool is_tf = topic.type == kTfMessage || topic.type == kTransformStamped;
   auto fail = [&](const std::string& problem) {
