@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "core/sim/flight_export.h"
 #include "core/sim/simulator.h"
 #include "core/util/error.h"
 
@@ -52,6 +53,7 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
     double scale = 0.0;
     std::vector<std::string> sets;
     bool list_knobs = false;
+    std::vector<std::string> also;
   };
   auto args = std::make_shared<Args>();
   std::string names;
@@ -62,6 +64,11 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--scale", args->scale,
                   "Multiplies the line lengths: shorter/longer flight, fewer/more points");
   sub->add_option("--set", args->sets, "Set a knob, key=value (repeatable); see --list-knobs");
+  sub->add_option("--also", args->also,
+                  "Also write the flight in a robotics format, in --out/<format>/ with its own "
+                  "flight.yaml (repeatable): pcd-sweeps (PCD sweeps + pose text), ros1-bag "
+                  "(VelodyneScan + Odometry), ros1-bag-points (PointCloud2 + TF)")
+      ->check(CLI::IsMember({"pcd-sweeps", "ros1-bag", "ros1-bag-points"}));
   sub->add_flag("--list-knobs", args->list_knobs,
                 "List the knobs --set accepts with the values of --scenario (default demo), then "
                 "exit");
@@ -96,6 +103,25 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
       StderrProgress progress;
       const SimulationSummary summary = SimulateFlight(options, args->out_dir, &progress);
       std::cout << summary.BriefReport() << "\n";
+      const int gps_week = ReadSimulationTruth(summary.truth_path).gps_week;
+      for (const std::string& format : args->also) {
+        const std::string out = args->out_dir + "/" + format;
+        FlightExportSummary exported;
+        if (format == "pcd-sweeps") {
+          FlightExportOptions export_options;
+          export_options.gps_week = gps_week;
+          exported = ExportFlightAsPcdSweeps(summary.manifest_path, out, export_options, &progress);
+        } else {
+          RosBagExportOptions export_options;
+          export_options.gps_week = gps_week;
+          export_options.velodyne_scan = format == "ros1-bag";
+          export_options.tf = format == "ros1-bag-points";
+          exported = ExportFlightAsRosBag(summary.manifest_path, out, export_options, &progress);
+        }
+        std::cout << "  " << format << ": " << exported.manifest_path << " (" << exported.sweeps
+                  << (format == "ros1-bag" ? " scans" : " sweeps") << ", "
+                  << exported.trajectory_records << " poses)\n";
+      }
       *exit_code = 0;
     } catch (const Error& e) {
       std::cerr << "boresight simulate: error: " << e.what() << "\n";

@@ -1,0 +1,79 @@
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "app/cli/commands.h"
+#include "core/lidar/lidar_reader.h"
+#include "core/lidar/pcd.h"
+#include "core/lidar/ros_bag.h"
+#include "core/util/error.h"
+
+namespace boresight::cli {
+namespace {
+
+bool StartsWith(const std::string& path, const std::string& magic) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(magic.size(), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  return in && head == magic;
+}
+
+// A PCD file or a folder of them: the first file's fields, then every sweep's points and times.
+void DescribePcd(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::string first = path;
+  if (fs::is_directory(path)) {
+    first.clear();
+    for (const auto& entry : fs::directory_iterator(path)) {
+      if (entry.path().extension() == ".pcd" && (first.empty() || entry.path().string() < first)) {
+        first = entry.path().string();
+      }
+    }
+    if (first.empty()) throw Error(FileErrorMessage(path, "the folder holds no .pcd files"));
+  }
+  const PcdHeader header = ReadPcd(first).header;
+  std::cout << first << ": PCD " << header.version << ", " << ToString(header.data) << ", "
+            << header.points << " points, fields " << DescribeFields(header.fields) << "\n";
+  LidarReaderOptions options;
+  options.format = "pcd-sweeps";
+  options.min_range_m = 0.0;
+  options.max_range_m = 1e9;
+  std::unique_ptr<LidarReader> reader = OpenLidarReader(path, options);
+  LidarPoints batch;
+  while (reader->ReadBatch(&batch)) {
+  }
+  std::cout << reader->stats().BriefReport() << "\n";
+}
+
+}  // namespace
+
+void AddInfoCommand(CLI::App& app, int* exit_code) {
+  auto* sub = app.add_subcommand(
+      "info", "Describe a recording: a ROS 1 bag's topics, types, message counts and time spans; "
+              "a PCD file's or sweep folder's fields, points and time span");
+  auto path = std::make_shared<std::string>();
+  sub->add_option("FILE", *path, "A .bag file, a .pcd file or a folder of .pcd sweeps")
+      ->required();
+  sub->callback([path, exit_code] {
+    try {
+      if (StartsWith(*path, "#ROSBAG V")) {
+        const RosBagReader bag(*path);
+        std::cout << DescribeRosBag(bag);
+      } else if (std::filesystem::is_directory(*path) ||
+                 std::filesystem::path(*path).extension() == ".pcd") {
+        DescribePcd(*path);
+      } else {
+        throw Error(FileErrorMessage(*path, "neither a ROS 1 bag (#ROSBAG V2.0) nor a .pcd file "
+                                            "or folder"));
+      }
+      *exit_code = 0;
+    } catch (const Error& e) {
+      std::cerr << "boresight info: error: " << e.what() << "\n";
+      *exit_code = 1;
+    }
+  });
+}
+
+}  // namespace boresight::cli
