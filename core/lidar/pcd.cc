@@ -363,7 +363,11 @@ bool LzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* ou
       return false;
     }
     const std::size_t from = op - distance - 1;
-    for (std::size_t k = 0; k < length; ++k) out[op + k] = out[from + k];  // may overlap
+    if (distance + 1 >= length) {
+      std::memcpy(out + op, out + from, length);
+    } else {
+      for (std::size_t k = 0; k < length; ++k) out[op + k] = out[from + k];  // overlaps: repeats
+    }
     op += length;
   }
   if (op != out_size) {

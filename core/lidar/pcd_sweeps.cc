@@ -153,10 +153,11 @@ class PcdSweepsReader : public LidarReader {
       }
       batch->push_back(point);
     }
-    std::stable_sort(batch->begin() + static_cast<std::ptrdiff_t>(first), batch->end(),
-                     [](const LidarPoint& a, const LidarPoint& b) {
-                       return a.time_gps_sow < b.time_gps_sow;
-                     });
+    const auto by_time = [](const LidarPoint& a, const LidarPoint& b) {
+      return a.time_gps_sow < b.time_gps_sow;
+    };
+    const auto begin = batch->begin() + static_cast<std::ptrdiff_t>(first);
+    if (!std::is_sorted(begin, batch->end(), by_time)) std::stable_sort(begin, batch->end(), by_time);
   }
 
   // A Unix time before 1973 is a GPS second of week (or a relative time) and vice versa.

@@ -104,9 +104,12 @@ class RosBagLidarReader : public LidarReader {
       } catch (const RosDecodeError& e) {
         Fail(std::string("does not decode as ") + type_ + ": " + e.what());
       }
-      std::stable_sort(batch->begin(), batch->end(), [](const LidarPoint& a, const LidarPoint& b) {
+      const auto by_time = [](const LidarPoint& a, const LidarPoint& b) {
         return a.time_gps_sow < b.time_gps_sow;
-      });
+      };
+      if (!std::is_sorted(batch->begin(), batch->end(), by_time)) {
+        std::stable_sort(batch->begin(), batch->end(), by_time);
+      }
     }
     stats_.bytes_read = static_cast<std::uint64_t>(FractionRead() * bag_.file_bytes());
     if (!batch->empty()) {
