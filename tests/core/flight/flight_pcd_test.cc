@@ -174,5 +174,68 @@ TEST(FlightPcdTest, PoseFilesNeedAnOrigin) {
   }
 }
 
+TEST(FlightPcdTest, TheNewManifestKeysRoundTripAndAreChecked) {
+  const std::string folder = fs::absolute("new_keys").string();
+  fs::create_directories(folder);
+  std::ofstream(folder + "/flight.bag") << "stand-in";
+  FlightManifest m;
+  m.manifest_path = folder + "/flight.yaml";
+  m.lidar.path = folder + "/flight.bag";
+  m.lidar.format = "ros1-bag";
+  m.lidar.topic = "/points";
+  m.lidar.time_field = "t";
+  m.lidar.time_system = "gps-sow";
+  m.trajectory.path = folder + "/flight.bag";
+  m.trajectory.format = "ros1-bag";
+  m.trajectory.topic = "/tf";
+  m.trajectory.parent_frame = "map";
+  m.trajectory.child_frame = "base_link";
+  m.trajectory.has_origin = true;
+  m.trajectory.origin_latitude_deg = 41.1785;
+  m.trajectory.origin_longitude_deg = -8.6068;
+  m.trajectory.origin_height_m = 150.25;
+  m.trajectory.time_system = "unix";
+  m.trajectory.utc_offset_h = 1.0;
+  SaveFlightManifest(m, m.manifest_path);
+  const FlightManifest back = LoadFlightManifest(m.manifest_path);
+  EXPECT_EQ(back.lidar.topic, "/points");
+  EXPECT_EQ(back.lidar.time_field, "t");
+  EXPECT_EQ(back.lidar.time_system, "gps-sow");
+  EXPECT_EQ(back.trajectory.topic, "/tf");
+  EXPECT_EQ(back.trajectory.parent_frame, "map");
+  EXPECT_EQ(back.trajectory.child_frame, "base_link");
+  EXPECT_TRUE(back.trajectory.has_origin);
+  EXPECT_EQ(back.trajectory.origin_latitude_deg, 41.1785);
+  EXPECT_EQ(back.trajectory.origin_longitude_deg, -8.6068);
+  EXPECT_EQ(back.trajectory.origin_height_m, 150.25);
+  EXPECT_EQ(back.trajectory.utc_offset_h, 1.0);
+  EXPECT_EQ(back.trajectory.leap_seconds, back.leap_seconds);
+
+  auto error_of = [&](const std::string& text) -> std::string {
+    std::ofstream(folder + "/bad.yaml") << text;
+    try {
+      LoadFlightManifest(folder + "/bad.yaml");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string lidar = "boresight_flight: 1\nlidar: {path: flight.bag, format: ros1-bag";
+  EXPECT_THAT(error_of(lidar + ", time_system: tai}\ntrajectory: {path: flight.bag, format: sbet}\n"),
+              AllOf(HasSubstr("lidar.time_system"), HasSubstr("'tai' is not one of: unix, gps-sow")));
+  EXPECT_THAT(error_of(lidar + "}\ntrajectory: {path: flight.bag, format: sbet, origin: "
+                                "{latitude_deg: 1, longitude_deg: 2, height_m: 3}}\n"),
+              AllOf(HasSubstr("trajectory.origin"), HasSubstr("only for pose files and bags")));
+  EXPECT_THAT(error_of(lidar + "}\ntrajectory: {path: flight.bag, format: pose-text, origin: "
+                                "{latitude_deg: 91, longitude_deg: 2, height_m: 3}}\n"),
+              HasSubstr("trajectory.origin.latitude_deg"));
+  EXPECT_THAT(error_of(lidar + "}\ntrajectory: {path: flight.bag, format: pose-text, origin: "
+                                "{latitude_deg: 1, height_m: 3}}\n"),
+              AllOf(HasSubstr("trajectory.origin.longitude_deg"), HasSubstr("is missing")));
+  EXPECT_THAT(error_of("boresight_flight: 1\nlidar: {path: missing_folder, format: pcd-sweeps}\n"
+                       "trajectory: {path: flight.bag, format: sbet}\n"),
+              AllOf(HasSubstr("lidar.path"), HasSubstr("file or folder 'missing_folder'")));
+}
+
 }  // namespace
 }  // namespace boresight
