@@ -308,6 +308,11 @@ PcdCloud ParsePcd(const std::string& path, const std::string& file) {
           Fail(path, at, "ascii data: '" + token.substr(0, 64) + "' is not a number (field '" +
                              field.name + "', point " + std::to_string(i) + ")");
         }
+        if (!FitsScalar(value, field.type)) {
+          Fail(path, at, "ascii data: " + token.substr(0, 64) + " does not fit field '" +
+                             field.name + "' (" + ToString(field.type) + ", point " +
+                             std::to_string(i) + ")");
+        }
         WriteScalar(value, field.type,
                     cloud.bytes.data() + i * step + field.offset +
                         static_cast<std::size_t>(e) * ScalarSize(field.type));

@@ -144,12 +144,12 @@ class PcdSweepsReader : public LidarReader {
       if (intensity >= 0) {
         const double v = cloud.Value(i, intensity);
         point.intensity =
-            static_cast<std::uint8_t>(std::isfinite(v) ? std::clamp(std::lround(v), 0L, 255L) : 0);
+            static_cast<std::uint8_t>(std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
       }
       if (ring >= 0) {
         const double v = cloud.Value(i, ring);
         point.laser_id =
-            static_cast<std::uint8_t>(std::isfinite(v) ? std::clamp(std::lround(v), 0L, 255L) : 0);
+            static_cast<std::uint8_t>(std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
       }
       batch->push_back(point);
     }

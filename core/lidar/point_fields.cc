@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 
 namespace boresight {
 namespace {
@@ -13,9 +15,28 @@ T Load(const std::uint8_t* data) {
   return value;
 }
 
+// Converts with saturation: NaN to 0 for integers, out-of-range values to the type's limits
+// (or to infinity for float32), never undefined behaviour.
 template <typename T>
 void Store(double value, std::uint8_t* data) {
-  const T v = static_cast<T>(value);
+  T v;
+  if constexpr (std::is_floating_point_v<T>) {
+    if (std::isfinite(value) && std::fabs(value) > static_cast<double>(std::numeric_limits<T>::max())) {
+      v = value > 0 ? std::numeric_limits<T>::infinity() : -std::numeric_limits<T>::infinity();
+    } else {
+      v = static_cast<T>(value);
+    }
+  } else {
+    if (std::isnan(value)) {
+      v = 0;
+    } else if (value <= static_cast<double>(std::numeric_limits<T>::lowest())) {
+      v = std::numeric_limits<T>::lowest();
+    } else if (value >= static_cast<double>(std::numeric_limits<T>::max())) {
+      v = std::numeric_limits<T>::max();
+    } else {
+      v = static_cast<T>(value);
+    }
+  }
   std::memcpy(data, &v, sizeof(T));
 }
 
@@ -65,6 +86,22 @@ std::string ToString(ScalarType type) {
       return "float64";
   }
   return "?";
+}
+
+bool FitsScalar(double value, ScalarType type) {
+  if (IsFloating(type)) return true;  // float32 takes any double (to +-inf)
+  if (!std::isfinite(value) || value != std::floor(value)) return false;
+  switch (type) {
+    case ScalarType::kInt8: return value >= -128 && value <= 127;
+    case ScalarType::kUint8: return value >= 0 && value <= 255;
+    case ScalarType::kInt16: return value >= -32768 && value <= 32767;
+    case ScalarType::kUint16: return value >= 0 && value <= 65535;
+    case ScalarType::kInt32: return value >= -2147483648.0 && value <= 2147483647.0;
+    case ScalarType::kUint32: return value >= 0 && value <= 4294967295.0;
+    case ScalarType::kInt64: return value >= -9.2e18 && value <= 9.2e18;
+    case ScalarType::kUint64: return value >= 0 && value <= 1.8e19;
+    default: return true;
+  }
 }
 
 bool IsFloating(ScalarType type) {

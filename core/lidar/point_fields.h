@@ -41,7 +41,10 @@ std::string ToString(ScalarType type);       // "float32", "uint16", ...
 bool IsFloating(ScalarType type);
 // The value at `data` (little-endian, unaligned), as a double.
 double ReadScalar(const std::uint8_t* data, ScalarType type);
-// Writes `value` converted to `type` at `data` (little-endian).
+// Whether `value` is exactly representable in an integer `type` (any value fits a float type).
+bool FitsScalar(double value, ScalarType type);
+// Writes `value` converted to `type` at `data` (little-endian), saturating: out-of-range
+// values become the type's limits (float32: infinity), NaN an integer 0.
 void WriteScalar(double value, ScalarType type, std::uint8_t* data);
 
 struct PointField {

@@ -1,9 +1,12 @@
 #include "core/lidar/ros_bag.h"
 
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <algorithm>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/util/error.h"
@@ -73,7 +76,183 @@ namespace {
          "librosbag-dev)";
 }
 
-[[maybe_unused]] double Seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+// The structure of a bag (format 2.0) checked before librosbag sees it: librosbag trusts the
+// lengths it reads (a corrupt header length made it allocate gigabytes; record lengths inside a
+// chunk and index offsets are not checked against the chunk). Every top-level record must fit
+// in the file, uncompressed chunks' records in their chunk, index entries must point at message
+// records of the chunk they follow, chunk infos at chunks, the bag header's index_pos at a
+// record. Compressed chunks (bz2, lz4) are checked by their declared size only: their
+// decompressed contents are left to librosbag. Throws Error with the byte offset.
+class BagStructureCheck {
+ public:
+  BagStructureCheck(const std::string& path) : path_(path) {
+    file_ = std::fopen(path.c_str(), "rb");
+    if (file_ == nullptr) throw Error(FileErrorMessage(path, "cannot open"));
+    std::fseek(file_, 0, SEEK_END);
+    size_ = static_cast<std::uint64_t>(std::ftell(file_));
+  }
+  ~BagStructureCheck() { std::fclose(file_); }
+
+  void Run() {
+    std::string magic = Read(0, 13, "the bag's version line");
+    if (magic != "#ROSBAG V2.0\n") {
+      Fail(0, magic.rfind("#ROSBAG V", 0) == 0 ? "ROS bag version " + magic.substr(9, 3) +
+                                                      " (only 2.0, ROS 1's, is read)"
+                                                : "not a ROS 1 bag (no '#ROSBAG V2.0' line)");
+    }
+    std::uint64_t pos = 13;
+    std::uint64_t index_pos = 0;
+    bool have_bag_header = false;
+    std::uint64_t last_chunk_size = 0;
+    std::vector<std::uint32_t> last_chunk_messages;  // offsets; empty for compressed chunks
+    bool last_chunk_compressed = false;
+    while (pos < size_) {
+      const Record r = ReadRecord(pos, size_, "record");
+      if (r.op == 0x03) {
+        have_bag_header = true;
+        index_pos = r.U64("index_pos");
+      } else if (r.op == 0x05) {
+        chunks_.insert(pos);
+        const std::string compression = r.Text("compression");
+        const std::uint64_t size = r.U32("size");
+        last_chunk_size = size;
+        last_chunk_messages.clear();
+        last_chunk_compressed = compression != "none";
+        if (compression == "none") {
+          if (size != r.data_len) Fail(pos, "uncompressed chunk's size differs from its data");
+          std::uint64_t inner = r.data_pos;
+          while (inner < r.data_pos + r.data_len) {
+            const Record m = ReadRecord(inner, r.data_pos + r.data_len, "chunk record");
+            if (m.op == 0x02) last_chunk_messages.push_back(static_cast<std::uint32_t>(inner - r.data_pos));
+            else if (m.op != 0x07) Fail(inner, "unexpected record op " + std::to_string(m.op) + " inside a chunk");
+            inner = m.data_pos + m.data_len;
+          }
+        } else if (compression == "bz2" || compression == "lz4") {
+          if (size > (1ull << 30)) Fail(pos, "chunk of " + std::to_string(size) + " bytes announced");
+        } else {
+          Fail(pos, "unknown chunk compression '" + compression + "'");
+        }
+      } else if (r.op == 0x04) {
+        const std::uint64_t count = r.U32("count");
+        if (r.data_len != count * 12) Fail(pos, "index data length differs from its count");
+        const std::string entries = Read(r.data_pos, r.data_len, "index entries");
+        for (std::uint64_t k = 0; k < count; ++k) {
+          std::uint32_t offset = 0;
+          std::memcpy(&offset, entries.data() + k * 12 + 8, 4);
+          const bool ok = last_chunk_compressed
+                              ? offset < last_chunk_size
+                              : std::binary_search(last_chunk_messages.begin(),
+                                                   last_chunk_messages.end(), offset);
+          if (!ok) Fail(r.data_pos + k * 12, "index entry points at no message of its chunk");
+        }
+      } else if (r.op == 0x06) {
+        chunk_infos_.push_back({pos, r.U64("chunk_pos")});
+      } else if (r.op != 0x07) {
+        Fail(pos, "unknown record op " + std::to_string(r.op));
+      }
+      records_.insert(pos);
+      pos = r.data_pos + r.data_len;
+    }
+    if (!have_bag_header) Fail(13, "no bag header record");
+    if (index_pos != 0 && records_.count(index_pos) == 0) {
+      Fail(13, "the bag header's index_pos " + std::to_string(index_pos) + " is not a record");
+    }
+    for (const auto& [at, chunk_pos] : chunk_infos_) {
+      if (chunks_.count(chunk_pos) == 0) Fail(at, "chunk info points at no chunk");
+    }
+  }
+
+ private:
+  struct Record {
+    const BagStructureCheck* check;
+    std::uint64_t pos = 0;
+    std::map<std::string, std::string> fields;
+    int op = -1;
+    std::uint64_t data_pos = 0, data_len = 0;
+    const std::string& Field(const std::string& name, std::size_t size) const {
+      auto it = fields.find(name);
+      if (it == fields.end() || (size > 0 && it->second.size() != size)) {
+        check->Fail(pos, "record op " + std::to_string(op) + " lacks its field '" + name + "'");
+      }
+      return it->second;
+    }
+    std::uint64_t U64(const std::string& name) const {
+      std::uint64_t v = 0;
+      std::memcpy(&v, Field(name, 8).data(), 8);
+      return v;
+    }
+    std::uint32_t U32(const std::string& name) const {
+      std::uint32_t v = 0;
+      std::memcpy(&v, Field(name, 4).data(), 4);
+      return v;
+    }
+    std::string Text(const std::string& name) const { return Field(name, 0); }
+  };
+
+  [[noreturn]] void Fail(std::uint64_t at, const std::string& problem) const {
+    throw Error(FileErrorMessage(path_, at, "corrupt or truncated ROS bag: " + problem));
+  }
+
+  std::string Read(std::uint64_t at, std::uint64_t n, const char* what) const {
+    if (at > size_ || n > size_ - at) Fail(at, std::string(what) + " runs past the end of the file");
+    std::string bytes(n, '\0');
+    if (std::fseek(file_, static_cast<long>(at), SEEK_SET) != 0 ||
+        (n > 0 && std::fread(bytes.data(), 1, n, file_) != n)) {
+      Fail(at, std::string("cannot read ") + what);
+    }
+    return bytes;
+  }
+
+  std::uint32_t U32At(std::uint64_t at, std::uint64_t end, const char* what) const {
+    if (at + 4 > end) Fail(at, std::string(what) + " cut off");
+    std::uint32_t v = 0;
+    std::memcpy(&v, Read(at, 4, what).data(), 4);
+    return v;
+  }
+
+  // A record's header (fields) and where its data is; the whole record must end by `end`.
+  Record ReadRecord(std::uint64_t pos, std::uint64_t end, const char* what) const {
+    Record r;
+    r.check = this;
+    r.pos = pos;
+    const std::uint32_t header_len = U32At(pos, end, what);
+    if (header_len > (1u << 20) || pos + 4 + header_len + 4 > end) {
+      Fail(pos, std::string(what) + " header of " + std::to_string(header_len) +
+                    " bytes does not fit");
+    }
+    const std::string header = Read(pos + 4, header_len, what);
+    std::size_t at = 0;
+    while (at < header.size()) {
+      if (at + 4 > header.size()) Fail(pos, "header field length cut off");
+      std::uint32_t field_len = 0;
+      std::memcpy(&field_len, header.data() + at, 4);
+      at += 4;
+      if (field_len > header.size() - at) Fail(pos, "header field runs past its header");
+      const std::string field = header.substr(at, field_len);
+      at += field_len;
+      const std::size_t eq = field.find('=');
+      if (eq == std::string::npos) Fail(pos, "header field without '='");
+      r.fields[field.substr(0, eq)] = field.substr(eq + 1);
+    }
+    auto op = r.fields.find("op");
+    if (op == r.fields.end() || op->second.size() != 1) Fail(pos, std::string(what) + " has no op");
+    r.op = static_cast<std::uint8_t>(op->second[0]);
+    const std::uint64_t data_len_pos = pos + 4 + header_len;
+    r.data_len = U32At(data_len_pos, end, what);
+    r.data_pos = data_len_pos + 4;
+    if (r.data_len > end - r.data_pos) {
+      Fail(pos, std::string(what) + " data of " + std::to_string(r.data_len) +
+                    " bytes runs past " + (end == size_ ? "the end of the file" : "its chunk"));
+    }
+    return r;
+  }
+
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t size_ = 0;
+  std::set<std::uint64_t> records_, chunks_;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> chunk_infos_;
+};
 
 }  // namespace
 
@@ -96,6 +275,7 @@ RosBagReader::RosBagReader(const std::string& path) : path_(path), impl_(std::ma
     throw Error(FileErrorMessage(path, "no such ROS bag file"));
   }
   file_bytes_ = std::filesystem::file_size(path, ec);
+  BagStructureCheck(path).Run();
   try {
     impl_->bag.open(path, rosbag::bagmode::Read);
     rosbag::View all(impl_->bag);

@@ -267,12 +267,12 @@ class RosBagLidarReader : public LidarReader {
         if (intensity >= 0) {
           const double v = value(point, intensity);
           lp.intensity = static_cast<std::uint8_t>(
-              std::isfinite(v) ? std::clamp(std::lround(v), 0L, 255L) : 0);
+              std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
         }
         if (ring >= 0) {
           const double v = value(point, ring);
           lp.laser_id = static_cast<std::uint8_t>(
-              std::isfinite(v) ? std::clamp(std::lround(v), 0L, 255L) : 0);
+              std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
         }
         batch->push_back(lp);
       }

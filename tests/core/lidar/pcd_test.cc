@@ -215,6 +215,17 @@ TEST(PcdTest, BadInputIsAClearError) {
                                       "WIDTH 2\nDATA ascii\n1 2 3 1.7e9\n1 2 x 1.7e9\n");
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/text.pcd"); }),
               AllOf(HasSubstr("'x' is not a number"), HasSubstr("point 1")));
+  // An integer field's ascii value out of its range (found by the fuzzer: it was a cast with
+  // undefined behaviour).
+  WriteFileAtomically("bad/range.pcd", "FIELDS x y z ring timestamp\nSIZE 4 4 4 2 8\n"
+                                       "TYPE F F F U F\nWIDTH 1\nDATA ascii\n1 2 3 -28.6 1.7e9\n");
+  EXPECT_THAT(ErrorOf([] { ReadPcd("bad/range.pcd"); }),
+              AllOf(HasSubstr("-28.6 does not fit field 'ring' (uint16"), HasSubstr("at byte")));
+  std::uint8_t saturated[2];
+  WriteScalar(-28.6, ScalarType::kUint16, saturated);
+  EXPECT_EQ(ReadScalar(saturated, ScalarType::kUint16), 0.0);
+  WriteScalar(1e9, ScalarType::kUint16, saturated);
+  EXPECT_EQ(ReadScalar(saturated, ScalarType::kUint16), 65535.0);
   WriteFileAtomically("bad/not.pcd", "ply\nformat ascii 1.0\n");
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/not.pcd"); }), HasSubstr("not a PCD file"));
   // An empty folder.

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <functional>
 #include <string>
 
@@ -157,7 +159,7 @@ TEST(RosBagTest, BadBagsAndTopicsAreClearErrors) {
                     HasSubstr("/short (sensor_msgs/PointCloud2)")));
   // Not a bag; a bag cut short.
   EXPECT_THAT(ErrorOf([&] { RosBagReader bag(std::string(BORESIGHT_SOURCE_DIR) + "/README.md"); }),
-              AllOf(HasSubstr("README.md"), HasSubstr("not a readable ROS 1 bag")));
+              AllOf(HasSubstr("README.md"), HasSubstr("not a ROS 1 bag")));
   const std::string bytes = [] {
     std::FILE* f = std::fopen(kPythonBag.c_str(), "rb");
     std::string s(20000, '\0');
@@ -175,9 +177,20 @@ TEST(RosBagTest, BadBagsAndTopicsAreClearErrors) {
                   while (reader->ReadBatch(&batch)) {
                   }
                 }),
-                HasSubstr("cut.bag"))
+                AllOf(HasSubstr("cut.bag"), HasSubstr("at byte"),
+                      HasSubstr("corrupt or truncated ROS bag")))
         << keep;
   }
+  // A record length that claims gigabytes (like the fuzzer's input that made librosbag
+  // allocate 2.3 GB): the bag header record's header length, right after the version line.
+  std::string big = bytes;
+  const std::uint32_t huge = 0x8a000000u;
+  std::memcpy(big.data() + 13, &huge, 4);
+  std::FILE* f = std::fopen("huge.bag", "wb");
+  std::fwrite(big.data(), 1, big.size(), f);
+  std::fclose(f);
+  EXPECT_THAT(ErrorOf([] { RosBagReader bag("huge.bag"); }),
+              AllOf(HasSubstr("huge.bag: at byte 13"), HasSubstr("does not fit")));
 }
 
 TEST(RosBagTest, MessagesRoundTripThroughOurEncoders) {
