@@ -51,11 +51,11 @@ void DescribePcd(const std::string& path) {
 
 void AddInfoCommand(CLI::App& app, int* exit_code) {
   auto* sub = app.add_subcommand(
-      "info", "Describe a recording: a ROS 1 bag's topics, types, message counts and time spans; "
-              "a PCD file's or sweep folder's fields, points and time span");
+      "info",
+      "Describe a recording: a ROS 1 bag's topics, types, message counts and time spans; "
+      "a PCD file's or sweep folder's fields, points and time span");
   auto path = std::make_shared<std::string>();
-  sub->add_option("FILE", *path, "A .bag file, a .pcd file or a folder of .pcd sweeps")
-      ->required();
+  sub->add_option("FILE", *path, "A .bag file, a .pcd file or a folder of .pcd sweeps")->required();
   sub->callback([path, exit_code] {
     try {
       if (StartsWith(*path, "#ROSBAG V")) {
@@ -65,8 +65,9 @@ void AddInfoCommand(CLI::App& app, int* exit_code) {
                  std::filesystem::path(*path).extension() == ".pcd") {
         DescribePcd(*path);
       } else {
-        throw Error(FileErrorMessage(*path, "neither a ROS 1 bag (#ROSBAG V2.0) nor a .pcd file "
-                                            "or folder"));
+        throw Error(FileErrorMessage(*path,
+                                     "neither a ROS 1 bag (#ROSBAG V2.0) nor a .pcd file "
+                                     "or folder"));
       }
       *exit_code = 0;
     } catch (const Error& e) {

@@ -123,8 +123,8 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
     PoseTextOptions pose;
     pose.three_by_four = source.format == "pose-3x4-text";
     if (!ParseTimeSystem(source.time_system, &pose.time_system)) {
-      throw Error(FileErrorMessage(source.path, "unknown time system '" + source.time_system +
-                                                    "' (unix, gps-sow)"));
+      throw Error(FileErrorMessage(
+          source.path, "unknown time system '" + source.time_system + "' (unix, gps-sow)"));
     }
     pose.utc_offset_h = source.utc_offset_h;
     pose.leap_seconds = source.leap_seconds;

@@ -190,10 +190,9 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     }
     m.name = p.ReadString(root, "name", "name", false);
 
-    const YAML::Node lidar =
-        p.Map(root, "lidar", "lidar", true,
-              {"path", "format", "model", "calibration_xml", "return_mode", "time_field",
-               "time_system", "topic"});
+    const YAML::Node lidar = p.Map(root, "lidar", "lidar", true,
+                                   {"path", "format", "model", "calibration_xml", "return_mode",
+                                    "time_field", "time_system", "topic"});
     m.lidar.format = p.ReadString(lidar, "format", "lidar.format", true);
     m.lidar.model = p.ReadString(lidar, "model", "lidar.model", false, m.lidar.model);
     p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, LidarModels());
@@ -215,8 +214,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     const YAML::Node trajectory =
         p.Map(root, "trajectory", "trajectory", true,
               {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
-               "origin", "time_system", "utc_offset_h", "topic", "parent_frame",
-               "child_frame"});
+               "origin", "time_system", "utc_offset_h", "topic", "parent_frame", "child_frame"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -251,8 +249,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
       if (!pose_file) {
         p.Fail(ManifestParser::Line(origin), "trajectory.origin",
                "is only for pose files and bags (pose-text, pose-3x4-text, ros1-bag): a " +
-                   m.trajectory.format +
-                   " trajectory is geodetic");
+                   m.trajectory.format + " trajectory is geodetic");
       }
       m.trajectory.has_origin = true;
       p.Read(origin, "latitude_deg", "trajectory.origin.latitude_deg", "a number", true,

@@ -91,11 +91,11 @@ std::string LidarReadStats::BriefReport() const {
   char span[96];
   std::snprintf(span, sizeof(span), "GPS seconds of week %.6f .. %.6f (%.3f s)", first_time_gps_sow,
                 last_time_gps_sow, last_time_gps_sow - first_time_gps_sow);
-  const std::string counts =
-      data_unit.empty() ? std::to_string(data_packets) + " data + " +
-                              std::to_string(position_packets) + " position packets (" +
-                              std::to_string(other_packets) + " other skipped)"
-                        : std::to_string(data_packets) + " " + data_unit;
+  const std::string counts = data_unit.empty()
+                                 ? std::to_string(data_packets) + " data + " +
+                                       std::to_string(position_packets) + " position packets (" +
+                                       std::to_string(other_packets) + " other skipped)"
+                                 : std::to_string(data_packets) + " " + data_unit;
   return (sensor_model.empty() ? std::string("LiDAR") : sensor_model) + ": " + counts + ", " +
          std::to_string(points) + " points, " + std::to_string(bytes_read) + " bytes; " + span +
          "; time from " + time_source + (notes.empty() ? "" : "; " + notes);

@@ -18,27 +18,27 @@ struct LidarReaderOptions {
   int leap_seconds = 18;                 // GPS - UTC, s
   double min_range_m = 0.5;              // closer returns are dropped (hits on the airframe)
   double max_range_m = 200.0;
-  bool keep_second_returns = false;      // dual-return captures: also keep the non-strongest
+  bool keep_second_returns = false;  // dual-return captures: also keep the non-strongest
   // Point clouds (pcd-sweeps): the per-point time field ("auto": by name and type,
   // core/lidar/point_fields.h) and the time system of absolute times ("unix" | "gps-sow").
   std::string time_field = "auto";
   std::string time_system = "unix";
-  std::string topic;  // ros1-bag: the LiDAR topic; empty = the bag's only LiDAR topic
-  void Check() const;                    // throws Error explaining a bad option
+  std::string topic;   // ros1-bag: the LiDAR topic; empty = the bag's only LiDAR topic
+  void Check() const;  // throws Error explaining a bad option
 };
 
 struct LidarReadStats {
   std::uint64_t bytes_read = 0;
-  std::uint64_t data_packets = 0;       // or sweeps / messages (data_unit)
+  std::uint64_t data_packets = 0;  // or sweeps / messages (data_unit)
   std::uint64_t position_packets = 0;
-  std::uint64_t other_packets = 0;       // non-Velodyne traffic, skipped
-  std::uint64_t points = 0;              // points returned so far
+  std::uint64_t other_packets = 0;  // non-Velodyne traffic, skipped
+  std::uint64_t points = 0;         // points returned so far
   double first_time_gps_sow = 0.0;
   double last_time_gps_sow = 0.0;
-  std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
-  std::string sensor_model;              // as decoded, e.g. "VLP-16"
-  std::string notes;                     // how the model and the time base were decided
-  std::string data_unit;                 // what data_packets counts when not Velodyne packets
+  std::string time_source;   // e.g. "$GPRMC", "pcap timestamps"
+  std::string sensor_model;  // as decoded, e.g. "VLP-16"
+  std::string notes;         // how the model and the time base were decided
+  std::string data_unit;     // what data_packets counts when not Velodyne packets
   // One paragraph for logs and reports: model, packet counts, points, time span and source.
   std::string BriefReport() const;
 };

@@ -42,23 +42,36 @@ bool ParseUnsigned(const std::string& text, std::uint64_t* value) {
 bool TypeFrom(char type, std::uint64_t size, ScalarType* out) {
   switch (type) {
     case 'F':
-      if (size == 4) *out = ScalarType::kFloat32;
-      else if (size == 8) *out = ScalarType::kFloat64;
-      else return false;
+      if (size == 4)
+        *out = ScalarType::kFloat32;
+      else if (size == 8)
+        *out = ScalarType::kFloat64;
+      else
+        return false;
       return true;
     case 'I':
-      if (size == 1) *out = ScalarType::kInt8;
-      else if (size == 2) *out = ScalarType::kInt16;
-      else if (size == 4) *out = ScalarType::kInt32;
-      else if (size == 8) *out = ScalarType::kInt64;
-      else return false;
+      if (size == 1)
+        *out = ScalarType::kInt8;
+      else if (size == 2)
+        *out = ScalarType::kInt16;
+      else if (size == 4)
+        *out = ScalarType::kInt32;
+      else if (size == 8)
+        *out = ScalarType::kInt64;
+      else
+        return false;
       return true;
     case 'U':
-      if (size == 1) *out = ScalarType::kUint8;
-      else if (size == 2) *out = ScalarType::kUint16;
-      else if (size == 4) *out = ScalarType::kUint32;
-      else if (size == 8) *out = ScalarType::kUint64;
-      else return false;
+      if (size == 1)
+        *out = ScalarType::kUint8;
+      else if (size == 2)
+        *out = ScalarType::kUint16;
+      else if (size == 4)
+        *out = ScalarType::kUint32;
+      else if (size == 8)
+        *out = ScalarType::kUint64;
+      else
+        return false;
       return true;
     default:
       return false;
@@ -93,10 +106,14 @@ std::string ToString(PcdData data) {
 }
 
 bool ParsePcdData(const std::string& text, PcdData* data) {
-  if (text == "ascii") *data = PcdData::kAscii;
-  else if (text == "binary") *data = PcdData::kBinary;
-  else if (text == "binary_compressed") *data = PcdData::kBinaryCompressed;
-  else return false;
+  if (text == "ascii")
+    *data = PcdData::kAscii;
+  else if (text == "binary")
+    *data = PcdData::kBinary;
+  else if (text == "binary_compressed")
+    *data = PcdData::kBinaryCompressed;
+  else
+    return false;
   return true;
 }
 
@@ -178,8 +195,8 @@ PcdHeader ParsePcdHeader(const std::string& path, const std::string& text) {
   if (!have_points) header.points = header.width * header.height;
   if (header.points != header.width * header.height) {
     Fail(path, 0,
-         "PCD POINTS " + std::to_string(header.points) + " is not WIDTH x HEIGHT = " +
-             std::to_string(header.width * header.height));
+         "PCD POINTS " + std::to_string(header.points) +
+             " is not WIDTH x HEIGHT = " + std::to_string(header.width * header.height));
   }
   std::uint64_t offset = 0;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -241,8 +258,8 @@ PcdCloud ParsePcd(const std::string& path, const std::string& file) {
     // LZF expands at most 88-fold (3 bytes for a 264-byte back reference).
     if (static_cast<std::uint64_t>(uncompressed) > 88ull * compressed + 64) {
       Fail(path, h.data_offset,
-           "binary_compressed: " + std::to_string(compressed) +
-               " compressed bytes cannot hold " + std::to_string(uncompressed) + " bytes");
+           "binary_compressed: " + std::to_string(compressed) + " compressed bytes cannot hold " +
+               std::to_string(uncompressed) + " bytes");
     }
     if (compressed > available - 8) {
       Fail(path, h.data_offset,
@@ -256,8 +273,8 @@ PcdCloud ParsePcd(const std::string& path, const std::string& file) {
     }
     for (std::size_t f = 0; f < fields; ++f) {
       cloud.field_start[f] = n * h.fields[f].offset;
-      cloud.field_stride[f] = static_cast<std::size_t>(ScalarSize(h.fields[f].type)) *
-                              h.fields[f].count;
+      cloud.field_stride[f] =
+          static_cast<std::size_t>(ScalarSize(h.fields[f].type)) * h.fields[f].count;
     }
     return cloud;
   }
@@ -293,25 +310,26 @@ PcdCloud ParsePcd(const std::string& path, const std::string& file) {
         const std::uint64_t at = static_cast<std::uint64_t>(p - file.data());
         if (p >= end) {
           Fail(path, at,
-               "ascii data is truncated: point " + std::to_string(i) + " of " +
-                   std::to_string(n) + " is missing");
+               "ascii data is truncated: point " + std::to_string(i) + " of " + std::to_string(n) +
+                   " is missing");
         }
         const char* token_end = p;
-        while (token_end < end && !(*token_end == ' ' || *token_end == '\t' ||
-                                    *token_end == '\r' || *token_end == '\n')) {
+        while (token_end < end && !(*token_end == ' ' || *token_end == '\t' || *token_end == '\r' ||
+                                    *token_end == '\n')) {
           ++token_end;
         }
         const std::string token(p, token_end);
         char* parsed_end = nullptr;
         const double value = std::strtod(token.c_str(), &parsed_end);
         if (token.size() > 64 || parsed_end != token.c_str() + token.size()) {
-          Fail(path, at, "ascii data: '" + token.substr(0, 64) + "' is not a number (field '" +
-                             field.name + "', point " + std::to_string(i) + ")");
+          Fail(path, at,
+               "ascii data: '" + token.substr(0, 64) + "' is not a number (field '" + field.name +
+                   "', point " + std::to_string(i) + ")");
         }
         if (!FitsScalar(value, field.type)) {
-          Fail(path, at, "ascii data: " + token.substr(0, 64) + " does not fit field '" +
-                             field.name + "' (" + ToString(field.type) + ", point " +
-                             std::to_string(i) + ")");
+          Fail(path, at,
+               "ascii data: " + token.substr(0, 64) + " does not fit field '" + field.name + "' (" +
+                   ToString(field.type) + ", point " + std::to_string(i) + ")");
         }
         WriteScalar(value, field.type,
                     cloud.bytes.data() + i * step + field.offset +
@@ -359,8 +377,8 @@ bool LzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* ou
     distance += in[ip++];
     length += 2;
     if (distance + 1 > op) {
-      *problem = "back reference before the start of the output at input byte " +
-                 std::to_string(ip);
+      *problem =
+          "back reference before the start of the output at input byte " + std::to_string(ip);
       return false;
     }
     if (op + length > out_size) {
@@ -389,7 +407,8 @@ std::vector<std::uint8_t> LzfCompress(const std::uint8_t* in, std::size_t in_siz
   constexpr std::size_t kMaxLength = 264;         // 2 + 7 + 255
   std::vector<std::uint8_t> out;
   out.reserve(in_size + in_size / 32 + 16);
-  std::vector<std::size_t> table(std::size_t{1} << kHashBits, std::numeric_limits<std::size_t>::max());
+  std::vector<std::size_t> table(std::size_t{1} << kHashBits,
+                                 std::numeric_limits<std::size_t>::max());
   std::size_t literal_start = 0;  // first byte of the pending literal run
   auto flush_literals = [&](std::size_t up_to) {
     while (literal_start < up_to) {
@@ -401,13 +420,13 @@ std::vector<std::uint8_t> LzfCompress(const std::uint8_t* in, std::size_t in_siz
   };
   std::size_t ip = 0;
   while (ip + 2 < in_size) {
-    const std::uint32_t key = (std::uint32_t{in[ip]} << 16) | (std::uint32_t{in[ip + 1]} << 8) |
-                              in[ip + 2];
+    const std::uint32_t key =
+        (std::uint32_t{in[ip]} << 16) | (std::uint32_t{in[ip + 1]} << 8) | in[ip + 2];
     const std::size_t h = ((key * 2654435761u) >> (32 - kHashBits)) & ((1u << kHashBits) - 1);
     const std::size_t ref = table[h];
     table[h] = ip;
-    if (ref < ip && ip - ref - 1 < kMaxDistance && in[ref] == in[ip] &&
-        in[ref + 1] == in[ip + 1] && in[ref + 2] == in[ip + 2]) {
+    if (ref < ip && ip - ref - 1 < kMaxDistance && in[ref] == in[ip] && in[ref + 1] == in[ip + 1] &&
+        in[ref + 2] == in[ip + 2]) {
       std::size_t length = 3;
       const std::size_t max_length = std::min(kMaxLength, in_size - ip);
       while (length < max_length && in[ref + length] == in[ip + length]) ++length;

@@ -32,7 +32,7 @@
 namespace boresight {
 
 enum class PcdData { kAscii, kBinary, kBinaryCompressed };
-std::string ToString(PcdData data);                       // "ascii", "binary", "binary_compressed"
+std::string ToString(PcdData data);  // "ascii", "binary", "binary_compressed"
 bool ParsePcdData(const std::string& text, PcdData* data);  // false for other text
 
 struct PcdHeader {

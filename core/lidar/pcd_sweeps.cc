@@ -48,8 +48,9 @@ class PcdSweepsReader : public LidarReader {
       if (ec) throw Error(FileErrorMessage(path, "cannot list the folder: " + ec.message()));
       std::sort(files_.begin(), files_.end());
       if (files_.empty()) {
-        throw Error(FileErrorMessage(path, "the folder holds no .pcd files (lidar.format "
-                                           "pcd-sweeps reads one sweep per .pcd file)"));
+        throw Error(FileErrorMessage(path,
+                                     "the folder holds no .pcd files (lidar.format "
+                                     "pcd-sweeps reads one sweep per .pcd file)"));
       }
     } else if (fs::is_regular_file(path, ec)) {
       files_.push_back(path);
@@ -75,9 +76,9 @@ class PcdSweepsReader : public LidarReader {
   }
 
   double FractionRead() const override {
-    return total_bytes_ == 0 ? 1.0
-                             : static_cast<double>(stats_.bytes_read) /
-                                   static_cast<double>(total_bytes_);
+    return total_bytes_ == 0
+               ? 1.0
+               : static_cast<double>(stats_.bytes_read) / static_cast<double>(total_bytes_);
   }
   const LidarReadStats& stats() const override { return stats_; }
 
@@ -131,8 +132,8 @@ class PcdSweepsReader : public LidarReader {
       const double raw = cloud.Value(i, time.field);
       if (!std::isfinite(raw)) {
         throw Error(FileErrorMessage(
-            name, "point " + std::to_string(i) + " has a non-finite time (" + time.description +
-                      ")"));
+            name,
+            "point " + std::to_string(i) + " has a non-finite time (" + time.description + ")"));
       }
       double t = raw * time.scale_to_s;
       if (!time.relative && time.scale_to_s == 1.0 && std::fabs(t) > 1e15) t *= 1e-9;  // ns
@@ -143,13 +144,13 @@ class PcdSweepsReader : public LidarReader {
       point.point_in_lidar_m = p.cast<float>();
       if (intensity >= 0) {
         const double v = cloud.Value(i, intensity);
-        point.intensity =
-            static_cast<std::uint8_t>(std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
+        point.intensity = static_cast<std::uint8_t>(
+            std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
       }
       if (ring >= 0) {
         const double v = cloud.Value(i, ring);
-        point.laser_id =
-            static_cast<std::uint8_t>(std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
+        point.laser_id = static_cast<std::uint8_t>(
+            std::isfinite(v) ? std::lround(std::clamp(v, 0.0, 255.0)) : 0);
       }
       batch->push_back(point);
     }
@@ -157,7 +158,8 @@ class PcdSweepsReader : public LidarReader {
       return a.time_gps_sow < b.time_gps_sow;
     };
     const auto begin = batch->begin() + static_cast<std::ptrdiff_t>(first);
-    if (!std::is_sorted(begin, batch->end(), by_time)) std::stable_sort(begin, batch->end(), by_time);
+    if (!std::is_sorted(begin, batch->end(), by_time))
+      std::stable_sort(begin, batch->end(), by_time);
   }
 
   // A Unix time before 1973 is a GPS second of week (or a relative time) and vice versa.
@@ -198,9 +200,9 @@ std::unique_ptr<LidarReader> OpenPcdSweepsReader(const std::string& path,
 void WritePcdSweep(const std::string& path, const LidarPoints& points, PcdData data,
                    TimeSystem time_system, int leap_seconds, int gps_week) {
   std::vector<PointField> fields = {
-      {"x", ScalarType::kFloat32, 0, 1},         {"y", ScalarType::kFloat32, 0, 1},
-      {"z", ScalarType::kFloat32, 0, 1},         {"intensity", ScalarType::kFloat32, 0, 1},
-      {"ring", ScalarType::kUint16, 0, 1},       {"timestamp", ScalarType::kFloat64, 0, 1}};
+      {"x", ScalarType::kFloat32, 0, 1},   {"y", ScalarType::kFloat32, 0, 1},
+      {"z", ScalarType::kFloat32, 0, 1},   {"intensity", ScalarType::kFloat32, 0, 1},
+      {"ring", ScalarType::kUint16, 0, 1}, {"timestamp", ScalarType::kFloat64, 0, 1}};
   constexpr std::size_t kStep = 4 * 4 + 2 + 8;
   std::vector<std::uint8_t> records(points.size() * kStep);
   // Unix = GPS week start + sow - leap: the whole seconds first, one rounding at the end.

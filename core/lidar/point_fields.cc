@@ -21,7 +21,8 @@ template <typename T>
 void Store(double value, std::uint8_t* data) {
   T v;
   if constexpr (std::is_floating_point_v<T>) {
-    if (std::isfinite(value) && std::fabs(value) > static_cast<double>(std::numeric_limits<T>::max())) {
+    if (std::isfinite(value) &&
+        std::fabs(value) > static_cast<double>(std::numeric_limits<T>::max())) {
       v = value > 0 ? std::numeric_limits<T>::infinity() : -std::numeric_limits<T>::infinity();
     } else {
       v = static_cast<T>(value);
@@ -92,15 +93,24 @@ bool FitsScalar(double value, ScalarType type) {
   if (IsFloating(type)) return true;  // float32 takes any double (to +-inf)
   if (!std::isfinite(value) || value != std::floor(value)) return false;
   switch (type) {
-    case ScalarType::kInt8: return value >= -128 && value <= 127;
-    case ScalarType::kUint8: return value >= 0 && value <= 255;
-    case ScalarType::kInt16: return value >= -32768 && value <= 32767;
-    case ScalarType::kUint16: return value >= 0 && value <= 65535;
-    case ScalarType::kInt32: return value >= -2147483648.0 && value <= 2147483647.0;
-    case ScalarType::kUint32: return value >= 0 && value <= 4294967295.0;
-    case ScalarType::kInt64: return value >= -9.2e18 && value <= 9.2e18;
-    case ScalarType::kUint64: return value >= 0 && value <= 1.8e19;
-    default: return true;
+    case ScalarType::kInt8:
+      return value >= -128 && value <= 127;
+    case ScalarType::kUint8:
+      return value >= 0 && value <= 255;
+    case ScalarType::kInt16:
+      return value >= -32768 && value <= 32767;
+    case ScalarType::kUint16:
+      return value >= 0 && value <= 65535;
+    case ScalarType::kInt32:
+      return value >= -2147483648.0 && value <= 2147483647.0;
+    case ScalarType::kUint32:
+      return value >= 0 && value <= 4294967295.0;
+    case ScalarType::kInt64:
+      return value >= -9.2e18 && value <= 9.2e18;
+    case ScalarType::kUint64:
+      return value >= 0 && value <= 1.8e19;
+    default:
+      return true;
   }
 }
 

@@ -5,11 +5,11 @@
 //   name            type      meaning                                    driver
 //   timestamp       float64   absolute, s (ns when above 1e15)           Hesai, PJLab, Livox 2
 //   timestamp       uint64    absolute, ns                               Livox (custom)
-//   time            float32   relative to the sweep's stamp, s           Velodyne (velodyne_pointcloud)
-//   time            float64   absolute, s
-//   t               uint32    relative to the sweep's stamp, ns          Ouster
-//   offset_time     uint32    relative to the sweep's stamp, ns          Livox
-//   time_offset_us  float32   relative to the sweep's stamp, us          lidar_align
+//   time            float32   relative to the sweep's stamp, s           Velodyne
+//   (velodyne_pointcloud) time            float64   absolute, s t               uint32    relative
+//   to the sweep's stamp, ns          Ouster offset_time     uint32    relative to the sweep's
+//   stamp, ns          Livox time_offset_us  float32   relative to the sweep's stamp, us
+//   lidar_align
 //
 // "auto" takes the first of these names the cloud has (in the order above); the manifest's
 // lidar.time_field names one when a cloud has several. A cloud without any is refused: one
@@ -36,8 +36,8 @@ enum class ScalarType : std::uint8_t {
   kFloat64,
 };
 
-int ScalarSize(ScalarType type);             // bytes
-std::string ToString(ScalarType type);       // "float32", "uint16", ...
+int ScalarSize(ScalarType type);        // bytes
+std::string ToString(ScalarType type);  // "float32", "uint16", ...
 bool IsFloating(ScalarType type);
 // The value at `data` (little-endian, unaligned), as a double.
 double ReadScalar(const std::uint8_t* data, ScalarType type);

@@ -1,10 +1,10 @@
 #include "core/lidar/ros_bag.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <algorithm>
 #include <map>
 #include <set>
 #include <sstream>
@@ -96,9 +96,9 @@ class BagStructureCheck {
   void Run() {
     std::string magic = Read(0, 13, "the bag's version line");
     if (magic != "#ROSBAG V2.0\n") {
-      Fail(0, magic.rfind("#ROSBAG V", 0) == 0 ? "ROS bag version " + magic.substr(9, 3) +
-                                                      " (only 2.0, ROS 1's, is read)"
-                                                : "not a ROS 1 bag (no '#ROSBAG V2.0' line)");
+      Fail(0, magic.rfind("#ROSBAG V", 0) == 0
+                  ? "ROS bag version " + magic.substr(9, 3) + " (only 2.0, ROS 1's, is read)"
+                  : "not a ROS 1 bag (no '#ROSBAG V2.0' line)");
     }
     std::uint64_t pos = 13;
     std::uint64_t index_pos = 0;
@@ -123,12 +123,15 @@ class BagStructureCheck {
           std::uint64_t inner = r.data_pos;
           while (inner < r.data_pos + r.data_len) {
             const Record m = ReadRecord(inner, r.data_pos + r.data_len, "chunk record");
-            if (m.op == 0x02) last_chunk_messages.push_back(static_cast<std::uint32_t>(inner - r.data_pos));
-            else if (m.op != 0x07) Fail(inner, "unexpected record op " + std::to_string(m.op) + " inside a chunk");
+            if (m.op == 0x02)
+              last_chunk_messages.push_back(static_cast<std::uint32_t>(inner - r.data_pos));
+            else if (m.op != 0x07)
+              Fail(inner, "unexpected record op " + std::to_string(m.op) + " inside a chunk");
             inner = m.data_pos + m.data_len;
           }
         } else if (compression == "bz2" || compression == "lz4") {
-          if (size > (1ull << 30)) Fail(pos, "chunk of " + std::to_string(size) + " bytes announced");
+          if (size > (1ull << 30))
+            Fail(pos, "chunk of " + std::to_string(size) + " bytes announced");
         } else {
           Fail(pos, "unknown chunk compression '" + compression + "'");
         }
@@ -194,7 +197,8 @@ class BagStructureCheck {
   }
 
   std::string Read(std::uint64_t at, std::uint64_t n, const char* what) const {
-    if (at > size_ || n > size_ - at) Fail(at, std::string(what) + " runs past the end of the file");
+    if (at > size_ || n > size_ - at)
+      Fail(at, std::string(what) + " runs past the end of the file");
     std::string bytes(n, '\0');
     if (std::fseek(file_, static_cast<long>(at), SEEK_SET) != 0 ||
         (n > 0 && std::fread(bytes.data(), 1, n, file_) != n)) {
@@ -217,8 +221,8 @@ class BagStructureCheck {
     r.pos = pos;
     const std::uint32_t header_len = U32At(pos, end, what);
     if (header_len > (1u << 20) || pos + 4 + header_len + 4 > end) {
-      Fail(pos, std::string(what) + " header of " + std::to_string(header_len) +
-                    " bytes does not fit");
+      Fail(pos,
+           std::string(what) + " header of " + std::to_string(header_len) + " bytes does not fit");
     }
     const std::string header = Read(pos + 4, header_len, what);
     std::size_t at = 0;
@@ -241,8 +245,8 @@ class BagStructureCheck {
     r.data_len = U32At(data_len_pos, end, what);
     r.data_pos = data_len_pos + 4;
     if (r.data_len > end - r.data_pos) {
-      Fail(pos, std::string(what) + " data of " + std::to_string(r.data_len) +
-                    " bytes runs past " + (end == size_ ? "the end of the file" : "its chunk"));
+      Fail(pos, std::string(what) + " data of " + std::to_string(r.data_len) + " bytes runs past " +
+                    (end == size_ ? "the end of the file" : "its chunk"));
     }
     return r;
   }
@@ -310,7 +314,8 @@ void RosBagReader::Select(const std::vector<std::string>& topics) {
     for (const RosBagTopic& t : topics_) found = found || t.topic == topic;
     if (!found) {
       std::string list;
-      for (const RosBagTopic& t : topics_) list += (list.empty() ? "" : ", ") + t.topic + " (" + t.type + ")";
+      for (const RosBagTopic& t : topics_)
+        list += (list.empty() ? "" : ", ") + t.topic + " (" + t.type + ")";
       throw Error(FileErrorMessage(path_, "topic '" + topic + "' is not in the bag (it has: " +
                                               (list.empty() ? "no topics" : list) + ")"));
     }

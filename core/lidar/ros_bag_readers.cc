@@ -44,8 +44,8 @@ const RosBagTopic& ChooseTopic(const RosBagReader& bag, const std::string& wante
       }
       return t;
     }
-    throw Error(FileErrorMessage(bag.path(), "no topic " + wanted + " (" + key +
-                                                 "); the bag has: " + TopicList(bag)));
+    throw Error(FileErrorMessage(
+        bag.path(), "no topic " + wanted + " (" + key + "); the bag has: " + TopicList(bag)));
   }
   const RosBagTopic* found = nullptr;
   std::string candidates;
@@ -53,14 +53,14 @@ const RosBagTopic& ChooseTopic(const RosBagReader& bag, const std::string& wante
     if (std::find(types.begin(), types.end(), t.type) == types.end()) continue;
     candidates += (candidates.empty() ? "" : ", ") + t.topic;
     if (found != nullptr) {
-      throw Error(FileErrorMessage(bag.path(), "several " + what + " topics (" + candidates +
-                                                   "...): name one with " + key));
+      throw Error(FileErrorMessage(
+          bag.path(), "several " + what + " topics (" + candidates + "...): name one with " + key));
     }
     found = &t;
   }
   if (found == nullptr) {
-    throw Error(FileErrorMessage(bag.path(), "no " + what + " topic (" + type_list +
-                                                 "); the bag has: " + TopicList(bag)));
+    throw Error(FileErrorMessage(
+        bag.path(), "no " + what + " topic (" + type_list + "); the bag has: " + TopicList(bag)));
   }
   return *found;
 }
@@ -87,8 +87,8 @@ class RosBagLidarReader : public LidarReader {
     bag_.Select({topic_});
     stats_.sensor_model = type_ == kVelodyneScan ? "Velodyne" : "PointCloud2";
     stats_.data_unit = "messages of " + topic_ + " (" + type_ + ")";
-    stats_.time_source = type_ == kVelodyneScan ? "packet us past the hour + ROS stamps"
-                                                : "per-point field";
+    stats_.time_source =
+        type_ == kVelodyneScan ? "packet us past the hour + ROS stamps" : "per-point field";
   }
 
   bool ReadBatch(LidarPoints* batch) override {
@@ -142,12 +142,11 @@ class RosBagLidarReader : public LidarReader {
     for (std::size_t i = 0; i < scan.packets.size(); ++i) {
       const std::uint8_t* payload = scan.packets[i].data;
       if (!have_model_) ChooseModel(payload[kVelodyneProductIdOffset]);
-      DecodeVelodyneDataPacket(payload, model_, calibration_, decoder_options_,
-                               StampSeconds(scan.packets[i].stamp),
-                               bag_.path() + " (topic " + topic_ + ", message " +
-                                   std::to_string(stats_.data_packets) + ", packet " +
-                                   std::to_string(i) + ")",
-                               0, &packet_);
+      DecodeVelodyneDataPacket(
+          payload, model_, calibration_, decoder_options_, StampSeconds(scan.packets[i].stamp),
+          bag_.path() + " (topic " + topic_ + ", message " + std::to_string(stats_.data_packets) +
+              ", packet " + std::to_string(i) + ")",
+          0, &packet_);
       for (const VelodyneReturn& r : packet_.returns) {
         if (r.return_index != 0 && !options_.keep_second_returns) continue;
         if (r.distance_m < options_.min_range_m || r.distance_m > options_.max_range_m) continue;
@@ -226,8 +225,8 @@ class RosBagLidarReader : public LidarReader {
     }
     if (stats_.notes.empty()) {
       stats_.notes = "time field " + time.description +
-                     (time.relative ? " + the header stamp" : "") + ", " +
-                     ToString(time_system_) + " time";
+                     (time.relative ? " + the header stamp" : "") + ", " + ToString(time_system_) +
+                     " time";
     }
     const int intensity = FindField(fields, "intensity") >= 0 ? FindField(fields, "intensity")
                                                               : FindField(fields, "reflectivity");
@@ -308,19 +307,20 @@ std::vector<StampedPose> ReadRosBagPoses(const std::string& path, const RosPoseO
   if (wanted.empty() && tf_frames) wanted = "/tf";
   // Without a topic or frames: the only Odometry / PoseStamped topic (TF needs the frames).
   const RosBagTopic& topic =
-      wanted.empty() ? ChooseTopic(bag, wanted, {kOdometry, kPoseStamped}, "trajectory",
-                                   "trajectory.topic")
-                     : ChooseTopic(bag, wanted,
-                                   {kOdometry, kPoseStamped, kTransformStamped, kTfMessage},
-                                   "trajectory", "trajectory.topic");
+      wanted.empty()
+          ? ChooseTopic(bag, wanted, {kOdometry, kPoseStamped}, "trajectory", "trajectory.topic")
+          : ChooseTopic(bag, wanted, {kOdometry, kPoseStamped, kTransformStamped, kTfMessage},
+                        "trajectory", "trajectory.topic");
   if (topic_used != nullptr) *topic_used = topic.topic;
   const bool is_tf = topic.type == kTfMessage || topic.type == kTransformStamped;
   auto fail = [&](const std::string& problem) {
-    throw Error(FileErrorMessage(path, "topic " + topic.topic + " (" + topic.type + "): " + problem));
+    throw Error(
+        FileErrorMessage(path, "topic " + topic.topic + " (" + topic.type + "): " + problem));
   };
   if (is_tf && (options.parent_frame.empty() || options.child_frame.empty())) {
-    fail("a TF topic needs the transform's frames: trajectory.parent_frame and "
-         "trajectory.child_frame");
+    fail(
+        "a TF topic needs the transform's frames: trajectory.parent_frame and "
+        "trajectory.child_frame");
   }
   bag.Select({topic.topic});
   std::vector<StampedPose> poses;
@@ -330,8 +330,9 @@ std::vector<StampedPose> ReadRosBagPoses(const std::string& path, const RosPoseO
   auto add = [&](const RosStampedPose& p) {
     const double norm = p.orientation.norm();
     if (!p.position.allFinite() || !(std::fabs(norm - 1.0) < 1e-3)) {
-      fail("message " + std::to_string(index) + ": the pose is not finite or its quaternion is "
-                                                "not of unit length");
+      fail("message " + std::to_string(index) +
+           ": the pose is not finite or its quaternion is "
+           "not of unit length");
     }
     StampedPose s;
     if (options.time_system == TimeSystem::kUnix) {
@@ -365,7 +366,9 @@ std::vector<StampedPose> ReadRosBagPoses(const std::string& path, const RosPoseO
           transforms = DecodeTfMessage(wrapped);
         }
         for (const RosStampedPose& t : transforms) {
-          auto strip = [](const std::string& f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
+          auto strip = [](const std::string& f) {
+            return !f.empty() && f[0] == '/' ? f.substr(1) : f;
+          };
           const std::string pair = strip(t.header.frame_id) + " -> " + strip(t.child_frame_id);
           if (strip(t.header.frame_id) == strip(options.parent_frame) &&
               strip(t.child_frame_id) == strip(options.child_frame)) {

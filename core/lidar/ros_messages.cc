@@ -157,13 +157,13 @@ RosTime RosTime::FromNanoseconds(std::int64_t ns) {
 }
 
 const RosMessageType& RosPointCloud2Type() {
-  static const std::string definition = Join(
-      {"Header header\nuint32 height\nuint32 width\nPointField[] fields\nbool is_bigendian\n"
-       "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n",
-       kHeaderDefinition,
-       "MSG: sensor_msgs/PointField\nuint8 INT8    = 1\nuint8 UINT8   = 2\nuint8 INT16   = 3\n"
-       "uint8 UINT16  = 4\nuint8 INT32   = 5\nuint8 UINT32  = 6\nuint8 FLOAT32 = 7\n"
-       "uint8 FLOAT64 = 8\nstring name\nuint32 offset\nuint8  datatype\nuint32 count\n"});
+  static const std::string definition =
+      Join({"Header header\nuint32 height\nuint32 width\nPointField[] fields\nbool is_bigendian\n"
+            "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n",
+            kHeaderDefinition,
+            "MSG: sensor_msgs/PointField\nuint8 INT8    = 1\nuint8 UINT8   = 2\nuint8 INT16   = 3\n"
+            "uint8 UINT16  = 4\nuint8 INT32   = 5\nuint8 UINT32  = 6\nuint8 FLOAT32 = 7\n"
+            "uint8 FLOAT64 = 8\nstring name\nuint32 offset\nuint8  datatype\nuint32 count\n"});
   static const RosMessageType type{"sensor_msgs/PointCloud2", "1158d486dd51d683ce2f1be655c3c181",
                                    definition.c_str()};
   return type;
@@ -173,20 +173,20 @@ const RosMessageType& RosVelodyneScanType() {
   static const std::string definition =
       Join({"Header header\nVelodynePacket[] packets\n", kHeaderDefinition,
             "MSG: velodyne_msgs/VelodynePacket\ntime stamp\nuint8[1206] data\n"});
-  static const RosMessageType type{"velodyne_msgs/VelodyneScan",
-                                   "50804fc9533a0e579e6322c04ae70566", definition.c_str()};
+  static const RosMessageType type{"velodyne_msgs/VelodyneScan", "50804fc9533a0e579e6322c04ae70566",
+                                   definition.c_str()};
   return type;
 }
 
 const RosMessageType& RosOdometryType() {
-  static const std::string definition = Join(
-      {"Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
-       "geometry_msgs/TwistWithCovariance twist\n",
-       kHeaderDefinition,
-       "MSG: geometry_msgs/PoseWithCovariance\nPose pose\nfloat64[36] covariance\n",
-       kPoseDefinition, kPointDefinition, kQuaternionDefinition,
-       "MSG: geometry_msgs/TwistWithCovariance\nTwist twist\nfloat64[36] covariance\n",
-       "MSG: geometry_msgs/Twist\nVector3  linear\nVector3  angular\n", kVector3Definition});
+  static const std::string definition =
+      Join({"Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
+            "geometry_msgs/TwistWithCovariance twist\n",
+            kHeaderDefinition,
+            "MSG: geometry_msgs/PoseWithCovariance\nPose pose\nfloat64[36] covariance\n",
+            kPoseDefinition, kPointDefinition, kQuaternionDefinition,
+            "MSG: geometry_msgs/TwistWithCovariance\nTwist twist\nfloat64[36] covariance\n",
+            "MSG: geometry_msgs/Twist\nVector3  linear\nVector3  angular\n", kVector3Definition});
   static const RosMessageType type{"nav_msgs/Odometry", "cd5e73d190d741a2f92e81eda573aca7",
                                    definition.c_str()};
   return type;
@@ -196,8 +196,8 @@ const RosMessageType& RosPoseStampedType() {
   static const std::string definition =
       Join({"Header header\nPose pose\n", kHeaderDefinition, kPoseDefinition, kPointDefinition,
             kQuaternionDefinition});
-  static const RosMessageType type{"geometry_msgs/PoseStamped",
-                                   "d3812c3cbc69362b77dc0b19b345f8f5", definition.c_str()};
+  static const RosMessageType type{"geometry_msgs/PoseStamped", "d3812c3cbc69362b77dc0b19b345f8f5",
+                                   definition.c_str()};
   return type;
 }
 
@@ -211,11 +211,11 @@ const RosMessageType& RosTransformStampedType() {
 }
 
 const RosMessageType& RosTfMessageType() {
-  static const std::string definition = Join(
-      {"geometry_msgs/TransformStamped[] transforms\n",
-       "MSG: geometry_msgs/TransformStamped\nHeader header\nstring child_frame_id\n"
-       "Transform transform\n",
-       kHeaderDefinition, kTransformDefinition, kVector3Definition, kQuaternionDefinition});
+  static const std::string definition =
+      Join({"geometry_msgs/TransformStamped[] transforms\n",
+            "MSG: geometry_msgs/TransformStamped\nHeader header\nstring child_frame_id\n"
+            "Transform transform\n",
+            kHeaderDefinition, kTransformDefinition, kVector3Definition, kQuaternionDefinition});
   static const RosMessageType type{"tf2_msgs/TFMessage", "94810edda583a504dfda3829e70d7eec",
                                    definition.c_str()};
   return type;
@@ -223,29 +223,55 @@ const RosMessageType& RosTfMessageType() {
 
 bool ScalarTypeFromRos(std::uint8_t datatype, ScalarType* type) {
   switch (datatype) {
-    case 1: *type = ScalarType::kInt8; return true;
-    case 2: *type = ScalarType::kUint8; return true;
-    case 3: *type = ScalarType::kInt16; return true;
-    case 4: *type = ScalarType::kUint16; return true;
-    case 5: *type = ScalarType::kInt32; return true;
-    case 6: *type = ScalarType::kUint32; return true;
-    case 7: *type = ScalarType::kFloat32; return true;
-    case 8: *type = ScalarType::kFloat64; return true;
-    default: return false;
+    case 1:
+      *type = ScalarType::kInt8;
+      return true;
+    case 2:
+      *type = ScalarType::kUint8;
+      return true;
+    case 3:
+      *type = ScalarType::kInt16;
+      return true;
+    case 4:
+      *type = ScalarType::kUint16;
+      return true;
+    case 5:
+      *type = ScalarType::kInt32;
+      return true;
+    case 6:
+      *type = ScalarType::kUint32;
+      return true;
+    case 7:
+      *type = ScalarType::kFloat32;
+      return true;
+    case 8:
+      *type = ScalarType::kFloat64;
+      return true;
+    default:
+      return false;
   }
 }
 
 std::uint8_t RosDatatypeOf(ScalarType type) {
   switch (type) {
-    case ScalarType::kInt8: return 1;
-    case ScalarType::kUint8: return 2;
-    case ScalarType::kInt16: return 3;
-    case ScalarType::kUint16: return 4;
-    case ScalarType::kInt32: return 5;
-    case ScalarType::kUint32: return 6;
-    case ScalarType::kFloat32: return 7;
-    case ScalarType::kFloat64: return 8;
-    default: return 0;  // 64-bit integers have no PointCloud2 code
+    case ScalarType::kInt8:
+      return 1;
+    case ScalarType::kUint8:
+      return 2;
+    case ScalarType::kInt16:
+      return 3;
+    case ScalarType::kUint16:
+      return 4;
+    case ScalarType::kInt32:
+      return 5;
+    case ScalarType::kUint32:
+      return 6;
+    case ScalarType::kFloat32:
+      return 7;
+    case ScalarType::kFloat64:
+      return 8;
+    default:
+      return 0;  // 64-bit integers have no PointCloud2 code
   }
 }
 
@@ -352,9 +378,9 @@ std::vector<std::uint8_t> EncodePointCloud2(const RosPointCloud2& cloud) {
   return std::move(w.bytes);
 }
 
-std::vector<std::uint8_t> EncodeVelodyneScan(const RosHeader& header,
-                                             const std::vector<RosTime>& stamps,
-                                             const std::vector<std::vector<std::uint8_t>>& packets) {
+std::vector<std::uint8_t> EncodeVelodyneScan(
+    const RosHeader& header, const std::vector<RosTime>& stamps,
+    const std::vector<std::vector<std::uint8_t>>& packets) {
   Writer w;
   w.Header(header);
   w.Put<std::uint32_t>(static_cast<std::uint32_t>(packets.size()));

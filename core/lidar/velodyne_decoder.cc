@@ -473,7 +473,6 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
   }
 }
 
-
 // --- frames ---------------------------------------------------------------------------------
 
 VelodyneFrameReader::VelodyneFrameReader(const std::string& path,

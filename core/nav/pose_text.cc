@@ -92,9 +92,8 @@ std::vector<NavRecord> ReadPoseText(const std::string& path, const PoseTextOptio
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(FileErrorMessage(path, "cannot open the pose file"));
   const std::size_t expected = options.three_by_four ? 13 : 8;
-  const char* layout = options.three_by_four
-                           ? "stamp r11 r12 r13 tx r21 r22 r23 ty r31 r32 r33 tz"
-                           : "time x y z qx qy qz qw";
+  const char* layout = options.three_by_four ? "stamp r11 r12 r13 tx r21 r22 r23 ty r31 r32 r33 tz"
+                                             : "time x y z qx qy qz qw";
   std::vector<NavRecord> records;
   std::string line;
   int line_number = 0;
@@ -146,8 +145,9 @@ std::vector<NavRecord> ReadPoseText(const std::string& path, const PoseTextOptio
     double v[12];
     for (std::size_t k = 1; k < expected; ++k) {
       if (!ParseNumber(values[k], &v[k - 1])) {
-        FailLine(path, line_number, "value " + std::to_string(k + 1) + " '" +
-                                        values[k].substr(0, 40) + "' is not a finite number");
+        FailLine(path, line_number,
+                 "value " + std::to_string(k + 1) + " '" + values[k].substr(0, 40) +
+                     "' is not a finite number");
       }
     }
     Eigen::Matrix3d local_from_body;
@@ -155,8 +155,10 @@ std::vector<NavRecord> ReadPoseText(const std::string& path, const PoseTextOptio
     if (options.three_by_four) {
       local_from_body << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
       position_local_m << v[3], v[7], v[11];
-      const double error = (local_from_body.transpose() * local_from_body -
-                            Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      const double error =
+          (local_from_body.transpose() * local_from_body - Eigen::Matrix3d::Identity())
+              .cwiseAbs()
+              .maxCoeff();
       if (error > 1e-4 || local_from_body.determinant() < 0.0) {
         FailLine(path, line_number,
                  "the 3x3 part is not a rotation (R^T R differs from I by " +
@@ -173,10 +175,11 @@ std::vector<NavRecord> ReadPoseText(const std::string& path, const PoseTextOptio
       }
       local_from_body = q.normalized().toRotationMatrix();
     }
-    records.push_back(NavRecordFromLocalPose(
-        time_gps_sow, Rigid3d{local_from_body, position_local_m}, frame));
+    records.push_back(
+        NavRecordFromLocalPose(time_gps_sow, Rigid3d{local_from_body, position_local_m}, frame));
   }
-  if (records.empty()) throw Error(FileErrorMessage(path, std::string("no poses (") + layout + ")"));
+  if (records.empty())
+    throw Error(FileErrorMessage(path, std::string("no poses (") + layout + ")"));
   DeriveMotionFromPoses(&records, frame);
   return records;
 }
@@ -202,8 +205,8 @@ void DeriveMotionFromPoses(std::vector<NavRecord>* records, const LocalTangentFr
   std::vector<Rigid3d> poses(n);
   for (std::size_t i = 0; i < n; ++i) {
     const NavRecord& r = (*records)[i];
-    poses[i] = frame.LocalFromBody(r.position, NavFromBodyRotation(r.roll_rad, r.pitch_rad,
-                                                                   r.heading_rad));
+    poses[i] = frame.LocalFromBody(r.position,
+                                   NavFromBodyRotation(r.roll_rad, r.pitch_rad, r.heading_rad));
   }
   // Differences over +-0.25 s: at 200 Hz, neighbouring records' centimetre noise would make
   // metres per second of velocity noise.
@@ -233,10 +236,9 @@ void DeriveMotionFromPoses(std::vector<NavRecord>* records, const LocalTangentFr
 void WritePoseText(const std::string& path, const Trajectory& trajectory, TimeSystem time_system,
                    int gps_week, int leap_seconds) {
   std::string text = "# time x y z qx qy qz qw: local ENU frame at lat " +
-                     std::to_string(RadToDeg(trajectory.frame().origin().latitude_rad)) +
-                     " lon " +
-                     std::to_string(RadToDeg(trajectory.frame().origin().longitude_rad)) +
-                     " h " + std::to_string(trajectory.frame().origin().height_m) + "; " +
+                     std::to_string(RadToDeg(trajectory.frame().origin().latitude_rad)) + " lon " +
+                     std::to_string(RadToDeg(trajectory.frame().origin().longitude_rad)) + " h " +
+                     std::to_string(trajectory.frame().origin().height_m) + "; " +
                      (time_system == TimeSystem::kUnix ? "Unix" : "GPS seconds of week") +
                      " time\n";
   const double week_start_unix_s =

@@ -31,10 +31,10 @@
 namespace boresight {
 
 struct PoseTextOptions {
-  bool three_by_four = false;  // false: "pose-text"; true: "pose-3x4-text"
+  bool three_by_four = false;                  // false: "pose-text"; true: "pose-3x4-text"
   TimeSystem time_system = TimeSystem::kUnix;  // numeric times
-  double utc_offset_h = 0.0;   // clock-time stamps: local clock minus UTC, h
-  int leap_seconds = 18;       // GPS - UTC, s
+  double utc_offset_h = 0.0;                   // clock-time stamps: local clock minus UTC, h
+  int leap_seconds = 18;                       // GPS - UTC, s
 };
 
 // Reads the poses of `path`, their positions in `frame` (ENU at its origin). Throws Error.

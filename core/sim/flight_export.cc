@@ -37,8 +37,9 @@ void PrepareOut(const FlightManifest& source, const std::string& out_dir) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (fs::equivalent(fs::path(out_dir), fs::path(source.manifest_path).parent_path(), ec)) {
-    throw Error(FileErrorMessage(out_dir, "flight export: the output folder must not be the "
-                                          "source flight's folder"));
+    throw Error(FileErrorMessage(out_dir,
+                                 "flight export: the output folder must not be the "
+                                 "source flight's folder"));
   }
 }
 
@@ -52,8 +53,9 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
           "flight export: sweep_s must be within (0, 10] s");
   const FlightManifest source = LoadFlightManifest(manifest_path);
   if (options.velodyne_scan && source.lidar.format != "velodyne-pcap") {
-    throw Error(FileErrorMessage(manifest_path, "flight export: VelodyneScan messages need a "
-                                                "velodyne-pcap source"));
+    throw Error(FileErrorMessage(manifest_path,
+                                 "flight export: VelodyneScan messages need a "
+                                 "velodyne-pcap source"));
   }
   PrepareOut(source, out_dir);
   FlightExportSummary summary;
@@ -133,13 +135,15 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
     auto flush = [&] {
       if (sweep.empty()) return;
       RosPointCloud2 cloud;
-      const std::int64_t stamp_ns = UnixNanoseconds(sweep.front().time_gps_sow, options.gps_week, leap);
+      const std::int64_t stamp_ns =
+          UnixNanoseconds(sweep.front().time_gps_sow, options.gps_week, leap);
       cloud.header.seq = seq++;
       cloud.header.stamp = RosTime::FromNanoseconds(stamp_ns);
       cloud.header.frame_id = "velodyne";
-      cloud.fields = {{"x", ScalarType::kFloat32, 0, 1},     {"y", ScalarType::kFloat32, 4, 1},
-                      {"z", ScalarType::kFloat32, 8, 1},     {"intensity", ScalarType::kFloat32, 12, 1},
-                      {"ring", ScalarType::kUint16, 16, 1},  {"time", ScalarType::kFloat32, 18, 1}};
+      cloud.fields = {
+          {"x", ScalarType::kFloat32, 0, 1},    {"y", ScalarType::kFloat32, 4, 1},
+          {"z", ScalarType::kFloat32, 8, 1},    {"intensity", ScalarType::kFloat32, 12, 1},
+          {"ring", ScalarType::kUint16, 16, 1}, {"time", ScalarType::kFloat32, 18, 1}};
       cloud.point_step = 22;
       cloud.width = static_cast<std::uint32_t>(sweep.size());
       cloud.height = 1;

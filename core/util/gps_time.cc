@@ -17,9 +17,7 @@ double SecondsOfWeek(std::int64_t whole_s, double fraction_s) {
 
 }  // namespace
 
-std::string ToString(TimeSystem system) {
-  return system == TimeSystem::kUnix ? "unix" : "gps-sow";
-}
+std::string ToString(TimeSystem system) { return system == TimeSystem::kUnix ? "unix" : "gps-sow"; }
 
 bool ParseTimeSystem(const std::string& text, TimeSystem* system) {
   if (text == "unix") {

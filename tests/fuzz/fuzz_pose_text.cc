@@ -14,8 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (bool three_by_four : {false, true}) {
     boresight::PoseTextOptions options;
     options.three_by_four = three_by_four;
-    options.time_system = size % 2 == 0 ? boresight::TimeSystem::kUnix
-                                        : boresight::TimeSystem::kGpsSow;
+    options.time_system =
+        size % 2 == 0 ? boresight::TimeSystem::kUnix : boresight::TimeSystem::kGpsSow;
     options.utc_offset_h = 8.0;
     try {
       std::vector<boresight::NavRecord> records = boresight::ReadPoseText(path, options, frame);

@@ -70,9 +70,9 @@ TEST(FlightPcdTest, RealPjlabSweepsAndNovatelPosesLoadAsAFlight) {
   const double unix_to_sow = kFirstPoseGpsSow - 1635236489.468;  // same instant, both bases
   EXPECT_NEAR(sweep.front().time_gps_sow, 1635236489.369082 + unix_to_sow, 2e-6);
   EXPECT_NEAR(sweep.back().time_gps_sow, 1635236489.468977 + unix_to_sow, 2e-6);
-  EXPECT_TRUE(std::is_sorted(sweep.begin(), sweep.end(), [](const LidarPoint& a, const LidarPoint& b) {
-    return a.time_gps_sow < b.time_gps_sow;
-  }));
+  EXPECT_TRUE(std::is_sorted(
+      sweep.begin(), sweep.end(),
+      [](const LidarPoint& a, const LidarPoint& b) { return a.time_gps_sow < b.time_gps_sow; }));
   int max_ring = 0;
   std::uint64_t first_sweep_before_trajectory = 0;
   for (const LidarPoint& p : sweep) {
@@ -114,10 +114,9 @@ TEST(FlightPcdTest, RealPjlabSweepsAndNovatelPosesLoadAsAFlight) {
     ASSERT_LE(p.time_gps_sow, trajectory.end_time());
     times.insert(p.time_gps_sow);
   }
-  EXPECT_TRUE(std::is_sorted(flight.points.begin(), flight.points.end(),
-                             [](const LidarPoint& a, const LidarPoint& b) {
-                               return a.time_gps_sow < b.time_gps_sow;
-                             }));
+  EXPECT_TRUE(std::is_sorted(
+      flight.points.begin(), flight.points.end(),
+      [](const LidarPoint& a, const LidarPoint& b) { return a.time_gps_sow < b.time_gps_sow; }));
   // Points carry their own firing times (this unit stamps its beams in groups: about 300
   // distinct times in the 0.1 s of the second sweep), spanning that sweep.
   EXPECT_GT(times.size(), 250u);
@@ -140,8 +139,8 @@ TEST(FlightPcdTest, WrongTimeSystemIsAClearError) {
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_THAT(std::string(e.what()),
-                AllOf(HasSubstr("2021-10-26-16-21-29-468.pcd"), HasSubstr("not a GPS second of week"),
-                      HasSubstr("lidar.time_system: unix")));
+                AllOf(HasSubstr("2021-10-26-16-21-29-468.pcd"),
+                      HasSubstr("not a GPS second of week"), HasSubstr("lidar.time_system: unix")));
   }
 }
 
@@ -152,8 +151,8 @@ TEST(FlightPcdTest, ANamedTimeFieldThatIsMissingIsAClearError) {
     LoadFlight(manifest_path, LoadFlightOptions());
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_THAT(std::string(e.what()),
-                AllOf(HasSubstr(".pcd"), HasSubstr("no field 't'"), HasSubstr("timestamp:float64")));
+    EXPECT_THAT(std::string(e.what()), AllOf(HasSubstr(".pcd"), HasSubstr("no field 't'"),
+                                             HasSubstr("timestamp:float64")));
   }
 }
 
@@ -168,9 +167,9 @@ TEST(FlightPcdTest, PoseFilesNeedAnOrigin) {
     LoadFlightManifest(path);
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_THAT(std::string(e.what()),
-                AllOf(HasSubstr("flight.yaml"), HasSubstr("trajectory.origin"),
-                      HasSubstr("is missing")));
+    EXPECT_THAT(
+        std::string(e.what()),
+        AllOf(HasSubstr("flight.yaml"), HasSubstr("trajectory.origin"), HasSubstr("is missing")));
   }
 }
 
@@ -221,16 +220,17 @@ TEST(FlightPcdTest, TheNewManifestKeysRoundTripAndAreChecked) {
     return "no error";
   };
   const std::string lidar = "boresight_flight: 1\nlidar: {path: flight.bag, format: ros1-bag";
-  EXPECT_THAT(error_of(lidar + ", time_system: tai}\ntrajectory: {path: flight.bag, format: sbet}\n"),
-              AllOf(HasSubstr("lidar.time_system"), HasSubstr("'tai' is not one of: unix, gps-sow")));
+  EXPECT_THAT(
+      error_of(lidar + ", time_system: tai}\ntrajectory: {path: flight.bag, format: sbet}\n"),
+      AllOf(HasSubstr("lidar.time_system"), HasSubstr("'tai' is not one of: unix, gps-sow")));
   EXPECT_THAT(error_of(lidar + "}\ntrajectory: {path: flight.bag, format: sbet, origin: "
-                                "{latitude_deg: 1, longitude_deg: 2, height_m: 3}}\n"),
+                               "{latitude_deg: 1, longitude_deg: 2, height_m: 3}}\n"),
               AllOf(HasSubstr("trajectory.origin"), HasSubstr("only for pose files and bags")));
   EXPECT_THAT(error_of(lidar + "}\ntrajectory: {path: flight.bag, format: pose-text, origin: "
-                                "{latitude_deg: 91, longitude_deg: 2, height_m: 3}}\n"),
+                               "{latitude_deg: 91, longitude_deg: 2, height_m: 3}}\n"),
               HasSubstr("trajectory.origin.latitude_deg"));
   EXPECT_THAT(error_of(lidar + "}\ntrajectory: {path: flight.bag, format: pose-text, origin: "
-                                "{latitude_deg: 1, height_m: 3}}\n"),
+                               "{latitude_deg: 1, height_m: 3}}\n"),
               AllOf(HasSubstr("trajectory.origin.longitude_deg"), HasSubstr("is missing")));
   EXPECT_THAT(error_of("boresight_flight: 1\nlidar: {path: missing_folder, format: pcd-sweeps}\n"
                        "trajectory: {path: flight.bag, format: sbet}\n"),

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -77,15 +77,16 @@ TEST(PcdTest, LzfRoundTripsAndMatchesTheRealSweepsCompression) {
   std::vector<std::uint8_t> random(100000);
   for (auto& b : random) b = static_cast<std::uint8_t>(rng());
   std::vector<std::uint8_t> repetitive(100000);
-  for (std::size_t i = 0; i < repetitive.size(); ++i) repetitive[i] = static_cast<std::uint8_t>(i % 7);
+  for (std::size_t i = 0; i < repetitive.size(); ++i)
+    repetitive[i] = static_cast<std::uint8_t>(i % 7);
   const PcdCloud cloud = ReadPcd(kPjlabSweep);
   const std::vector<const std::vector<std::uint8_t>*> inputs = {&random, &repetitive, &cloud.bytes};
   for (const std::vector<std::uint8_t>* data : inputs) {
     const std::vector<std::uint8_t> compressed = LzfCompress(data->data(), data->size());
     std::vector<std::uint8_t> back(data->size());
     std::string problem;
-    ASSERT_TRUE(LzfDecompress(compressed.data(), compressed.size(), back.data(), back.size(),
-                              &problem))
+    ASSERT_TRUE(
+        LzfDecompress(compressed.data(), compressed.size(), back.data(), back.size(), &problem))
         << problem;
     EXPECT_EQ(back, *data);
     if (data == &repetitive) {
@@ -138,8 +139,8 @@ TEST(PcdTest, TheThreeEncodingsReadBackTheSamePoints) {
 }
 
 // A two-point cloud with the given time field, written as binary.
-void WriteTimedCloud(const std::string& path, const std::string& field, ScalarType type,
-                     double t0, double t1) {
+void WriteTimedCloud(const std::string& path, const std::string& field, ScalarType type, double t0,
+                     double t1) {
   std::vector<PointField> fields = {{"x", ScalarType::kFloat32, 0, 1},
                                     {"y", ScalarType::kFloat32, 0, 1},
                                     {"z", ScalarType::kFloat32, 0, 1},
@@ -147,7 +148,8 @@ void WriteTimedCloud(const std::string& path, const std::string& field, ScalarTy
   const std::size_t step = 12 + ScalarSize(type);
   std::vector<std::uint8_t> records(2 * step);
   for (int i = 0; i < 2; ++i) {
-    for (int k = 0; k < 3; ++k) WriteScalar(5.0 + i + k, ScalarType::kFloat32, &records[i * step + 4 * k]);
+    for (int k = 0; k < 3; ++k)
+      WriteScalar(5.0 + i + k, ScalarType::kFloat32, &records[i * step + 4 * k]);
     WriteScalar(i == 0 ? t1 : t0, type, &records[i * step + 12]);  // out of time order
   }
   WritePcd(path, fields, records, 2, PcdData::kBinary);
@@ -161,9 +163,9 @@ TEST(PcdTest, RelativeDriverTimeFieldsAddTheFileNamesStamp) {
     ScalarType type;
     double t0, t1, scale;
   };
-  for (const Case& c : {Case{"t", ScalarType::kUint32, 1000, 51000000, 1e-9},          // Ouster
-                        Case{"time", ScalarType::kFloat32, 0.001, 0.05, 1.0},           // Velodyne
-                        Case{"offset_time", ScalarType::kUint32, 5000, 60000, 1e-9},   // Livox
+  for (const Case& c : {Case{"t", ScalarType::kUint32, 1000, 51000000, 1e-9},         // Ouster
+                        Case{"time", ScalarType::kFloat32, 0.001, 0.05, 1.0},         // Velodyne
+                        Case{"offset_time", ScalarType::kUint32, 5000, 60000, 1e-9},  // Livox
                         Case{"time_offset_us", ScalarType::kFloat32, 10, 90000, 1e-6}}) {
     const std::string folder = "relative/" + c.field;
     fs::create_directories(folder);
@@ -206,19 +208,22 @@ TEST(PcdTest, BadInputIsAClearError) {
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/binary_cut.pcd"); }),
               AllOf(HasSubstr("binary data is truncated"), HasSubstr("2 points need 40 bytes")));
   // Header problems.
-  WriteFileAtomically("bad/header.pcd", "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\n"
-                                        "DATA lzma\n");
+  WriteFileAtomically("bad/header.pcd",
+                      "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\n"
+                      "DATA lzma\n");
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/header.pcd"); }), HasSubstr("DATA must be ascii"));
   WriteFileAtomically("bad/sizes.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n");
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/sizes.pcd"); }), HasSubstr("disagree in length"));
-  WriteFileAtomically("bad/text.pcd", "FIELDS x y z timestamp\nSIZE 4 4 4 8\nTYPE F F F F\n"
-                                      "WIDTH 2\nDATA ascii\n1 2 3 1.7e9\n1 2 x 1.7e9\n");
+  WriteFileAtomically("bad/text.pcd",
+                      "FIELDS x y z timestamp\nSIZE 4 4 4 8\nTYPE F F F F\n"
+                      "WIDTH 2\nDATA ascii\n1 2 3 1.7e9\n1 2 x 1.7e9\n");
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/text.pcd"); }),
               AllOf(HasSubstr("'x' is not a number"), HasSubstr("point 1")));
   // An integer field's ascii value out of its range (found by the fuzzer: it was a cast with
   // undefined behaviour).
-  WriteFileAtomically("bad/range.pcd", "FIELDS x y z ring timestamp\nSIZE 4 4 4 2 8\n"
-                                       "TYPE F F F U F\nWIDTH 1\nDATA ascii\n1 2 3 -28.6 1.7e9\n");
+  WriteFileAtomically("bad/range.pcd",
+                      "FIELDS x y z ring timestamp\nSIZE 4 4 4 2 8\n"
+                      "TYPE F F F U F\nWIDTH 1\nDATA ascii\n1 2 3 -28.6 1.7e9\n");
   EXPECT_THAT(ErrorOf([] { ReadPcd("bad/range.pcd"); }),
               AllOf(HasSubstr("-28.6 does not fit field 'ring' (uint16"), HasSubstr("at byte")));
   std::uint8_t saturated[2];

@@ -145,13 +145,15 @@ TEST(RosBagTest, BadBagsAndTopicsAreClearErrors) {
     while (reader->ReadBatch(&batch)) {
     }
   };
-  EXPECT_THAT(ErrorOf([&] { read_all("/velodyne_points"); }),
-              AllOf(HasSubstr("no_time.bag"), HasSubstr("topic /velodyne_points"),
-                    HasSubstr("no per-point time field"), HasSubstr("x:float32 y:float32 z:float32")));
+  EXPECT_THAT(
+      ErrorOf([&] { read_all("/velodyne_points"); }),
+      AllOf(HasSubstr("no_time.bag"), HasSubstr("topic /velodyne_points"),
+            HasSubstr("no per-point time field"), HasSubstr("x:float32 y:float32 z:float32")));
   EXPECT_THAT(ErrorOf([&] { read_all("/short"); }),
               AllOf(HasSubstr("topic /short"), HasSubstr("do not fit in its 24 data bytes")));
-  EXPECT_THAT(ErrorOf([&] { read_all("/garbage"); }),
-              AllOf(HasSubstr("topic /garbage"), HasSubstr("does not decode as sensor_msgs/PointCloud2")));
+  EXPECT_THAT(
+      ErrorOf([&] { read_all("/garbage"); }),
+      AllOf(HasSubstr("topic /garbage"), HasSubstr("does not decode as sensor_msgs/PointCloud2")));
   EXPECT_THAT(ErrorOf([&] { read_all(""); }),
               AllOf(HasSubstr("several LiDAR topics"), HasSubstr("lidar.topic")));
   EXPECT_THAT(ErrorOf([&] { ReadRosBagPoses("no_time.bag", RosPoseOptions()); }),

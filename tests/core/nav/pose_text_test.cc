@@ -41,7 +41,8 @@ TEST(PoseTextTest, WrittenPosesReadBackToTheSameTrajectory) {
     const double a = 0.3 * (t - 1000.0);
     NavRecord r;
     r.time_gps_sow = t;
-    r.position = Frame().GeodeticFromLocal(Eigen::Vector3d(80 * std::sin(a), 80 * std::cos(a), 40 + t - 1000));
+    r.position = Frame().GeodeticFromLocal(
+        Eigen::Vector3d(80 * std::sin(a), 80 * std::cos(a), 40 + t - 1000));
     r.roll_rad = DegToRad(12.0);
     r.pitch_rad = DegToRad(-4.0 + i * 0.01);
     r.heading_rad = WrapAngleRad(a + kPi / 2);
@@ -90,8 +91,9 @@ TEST(PoseTextTest, ReadsTheRealPjlabNovatelPoses) {
 }
 
 TEST(PoseTextTest, BadInputIsAClearError) {
-  EXPECT_THAT(ErrorOf("1000.0 1 2 3 0 0 0 1\n1000.1 1 2 3 0 0 0\n", {false, TimeSystem::kGpsSow}),
-              AllOf(HasSubstr("bad_poses.txt"), HasSubstr("line 2"), HasSubstr("7 values, expected 8")));
+  EXPECT_THAT(
+      ErrorOf("1000.0 1 2 3 0 0 0 1\n1000.1 1 2 3 0 0 0\n", {false, TimeSystem::kGpsSow}),
+      AllOf(HasSubstr("bad_poses.txt"), HasSubstr("line 2"), HasSubstr("7 values, expected 8")));
   EXPECT_THAT(ErrorOf("1000.0 1 2 3 0 0 0 1\n1000.0 1 2 3 0 0 0 1\n", {false, TimeSystem::kGpsSow}),
               AllOf(HasSubstr("line 2"), HasSubstr("strictly increase")));
   EXPECT_THAT(ErrorOf("1000.0 1 2 3 0 0 0.5 1\n", {false, TimeSystem::kGpsSow}),

@@ -11,9 +11,9 @@
 #include <iostream>
 
 #include "core/flight/flight.h"
+#include "core/lidar/ros_bag.h"
 #include "core/pipeline/pipeline.h"
 #include "core/sim/flight_export.h"
-#include "core/lidar/ros_bag.h"
 #include "core/sim/simulator.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -131,7 +131,8 @@ TEST(FormatsRoundTrip, RosBagsLoadAsThePcapFlight) {
   // VelodyneScan + Odometry: the raw packets go through the same decoder, the ROS stamps give
   // the same hour: the points are the pcap's to the bit.
   options.velodyne_scan = true;
-  const FlightExportSummary scan = ExportFlightAsRosBag(sim.manifest, "roundtrip-bag-scan", options);
+  const FlightExportSummary scan =
+      ExportFlightAsRosBag(sim.manifest, "roundtrip-bag-scan", options);
   const Flight from_scan = LoadFlight(scan.manifest_path, LoadFlightOptions());
   EXPECT_EQ(from_scan.manifest.lidar.topic, "/velodyne_packets");
   EXPECT_EQ(from_scan.stats.lidar.sensor_model, "VLP-16");
@@ -142,7 +143,8 @@ TEST(FormatsRoundTrip, RosBagsLoadAsThePcapFlight) {
   // resolution of 0.1 s (7.5 ns).
   options.velodyne_scan = false;
   options.tf = true;
-  const FlightExportSummary cloud = ExportFlightAsRosBag(sim.manifest, "roundtrip-bag-cloud", options);
+  const FlightExportSummary cloud =
+      ExportFlightAsRosBag(sim.manifest, "roundtrip-bag-cloud", options);
   const Flight from_cloud = LoadFlight(cloud.manifest_path, LoadFlightOptions());
   EXPECT_EQ(from_cloud.manifest.trajectory.topic, "/tf");
   EXPECT_EQ(cloud.points, pcap.stats.points_read);
@@ -185,7 +187,8 @@ TEST(FormatsRoundTrip, RosBagsLoadAsThePcapFlight) {
   // A truncated bag.
   const std::string bytes = ReadWholeFile(cloud.lidar_path);
   WriteFileAtomically("roundtrip-bag-cloud/cut.bag", bytes.substr(0, bytes.size() / 2));
-  LidarReaderOptions reader_options = LidarReaderOptionsFor(from_cloud.manifest, LoadFlightOptions());
+  LidarReaderOptions reader_options =
+      LidarReaderOptionsFor(from_cloud.manifest, LoadFlightOptions());
   EXPECT_THAT(error_of([&] {
                 auto reader = OpenLidarReader("roundtrip-bag-cloud/cut.bag", reader_options);
                 LidarPoints batch;
