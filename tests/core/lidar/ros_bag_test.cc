@@ -12,8 +12,10 @@
 #include <functional>
 #include <string>
 
+#include "core/lidar/pcap_stream.h"
 #include "core/lidar/ros_bag_readers.h"
 #include "core/lidar/ros_messages.h"
+#include "core/lidar/velodyne_packet.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -193,6 +195,76 @@ TEST(RosBagTest, BadBagsAndTopicsAreClearErrors) {
   std::fclose(f);
   EXPECT_THAT(ErrorOf([] { RosBagReader bag("huge.bag"); }),
               AllOf(HasSubstr("huge.bag: at byte 13"), HasSubstr("does not fit")));
+}
+
+// Real Velodyne captures written by our writer into a bag as VelodyneScan messages (each packet
+// stamped with its pcap record time, as a driver stamps it with the system clock) read back as
+// the pcap reader reads the capture.
+TEST(RosBagTest, RealVelodyneCapturesReadBackIdenticallyFromABag) {
+  if (!RosBagSupported()) GTEST_SKIP() << "built without librosbag";
+  const std::string real = BORESIGHT_REAL_DATA_DIR;
+  struct Case {
+    std::string pcap, model;
+  };
+  for (const Case& c : {Case{real + "/mrpt-velodyne/sample_velodyne_vlp16_gps.pcap", "VLP-16"},
+                        Case{real + "/mrpt-velodyne/sample_velodyne_hdl32.pcap", "HDL-32E"},
+                        Case{real + "/rust-lidar-utils/velodyne_vlp32.pcap", "VLP-32C"}}) {
+    const std::string bag_path = "real_" + c.model + ".bag";
+    std::uint64_t packets = 0;
+    {
+      RosBagWriter bag(bag_path);
+      PcapStream pcap(c.pcap);
+      PcapRecord record;
+      UdpDatagram udp;
+      std::vector<std::vector<std::uint8_t>> scan;
+      std::vector<RosTime> stamps;
+      const RosMessageType& type = RosVelodyneScanType();
+      auto flush = [&] {
+        if (scan.empty()) return;
+        RosHeader header;
+        header.stamp = stamps.front();
+        bag.Write("/velodyne_packets", stamps.back().Nanoseconds(), type.name, type.md5,
+                  type.definition, EncodeVelodyneScan(header, stamps, scan));
+        scan.clear();
+        stamps.clear();
+      };
+      while (pcap.Next(&record)) {
+        if (!ExtractUdp(pcap.link_type(), record.data, record.captured_bytes, &udp) ||
+            udp.size != kVelodyneDataPacketBytes || udp.destination_port != kVelodyneDataPort) {
+          continue;
+        }
+        scan.emplace_back(udp.payload, udp.payload + udp.size);
+        stamps.push_back(RosTime::FromNanoseconds(
+            static_cast<std::int64_t>(record.time_s) * 1000000000 +
+            static_cast<std::int64_t>(record.time_subsec) * (pcap.nanosecond() ? 1 : 1000)));
+        ++packets;
+        if (scan.size() == 75) flush();
+      }
+      flush();
+    }
+    LidarReaderOptions pcap_options;
+    pcap_options.model = c.model;
+    LidarReaderOptions bag_options = BagOptions();
+    bag_options.model = c.model;
+    bag_options.min_range_m = pcap_options.min_range_m;
+    bag_options.max_range_m = pcap_options.max_range_m;
+    LidarPoints from_pcap, from_bag, batch;
+    auto pcap_reader = OpenLidarReader(c.pcap, pcap_options);
+    while (pcap_reader->ReadBatch(&batch))
+      from_pcap.insert(from_pcap.end(), batch.begin(), batch.end());
+    auto bag_reader = OpenLidarReader(bag_path, bag_options);
+    while (bag_reader->ReadBatch(&batch))
+      from_bag.insert(from_bag.end(), batch.begin(), batch.end());
+    EXPECT_EQ(bag_reader->stats().sensor_model, pcap_reader->stats().sensor_model) << c.pcap;
+    ASSERT_GT(packets, 10u) << c.pcap;
+    ASSERT_EQ(from_bag.size(), from_pcap.size()) << c.pcap;
+    ASSERT_GT(from_bag.size(), 1000u) << c.pcap;
+    for (std::size_t i = 0; i < from_pcap.size(); ++i) {
+      ASSERT_EQ(from_bag[i].point_in_lidar_m, from_pcap[i].point_in_lidar_m) << c.pcap << " " << i;
+      ASSERT_EQ(from_bag[i].laser_id, from_pcap[i].laser_id) << c.pcap << " " << i;
+      ASSERT_EQ(from_bag[i].time_gps_sow, from_pcap[i].time_gps_sow) << c.pcap << " " << i;
+    }
+  }
 }
 
 TEST(RosBagTest, MessagesRoundTripThroughOurEncoders) {
