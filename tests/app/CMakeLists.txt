@@ -7,3 +7,6 @@ boresight_add_test(test_cli_interrupt SOURCES cli_interrupt_test.cc LABELS core 
   TIMEOUT 600)
 target_compile_definitions(test_cli_interrupt PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
 add_dependencies(test_cli_interrupt boresight)
+boresight_add_test(test_cli_info SOURCES cli_info_test.cc LABELS core TIMEOUT 60)
+target_compile_definitions(test_cli_info PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
+add_dependencies(test_cli_info boresight)

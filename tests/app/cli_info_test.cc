@@ -1,0 +1,58 @@
+// `boresight info FILE`: a bag's topics, types, counts and time spans; a PCD sweep folder's
+// fields and time span; a clear error for anything else.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+struct CliRun {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliRun RunCli(const std::string& arguments) {
+  CliRun run;
+  const std::string command = std::string(BORESIGHT_CLI) + " " + arguments + " 2>&1";
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+TEST(CliInfoTest, ListsABagsTopics) {
+  const CliRun info = RunCli("info " + std::string(BORESIGHT_SOURCE_DIR) +
+                             "/tests/data/ros/python_rosbag_ouster.bag");
+  if (info.output.find("no ROS 1 bag support") != std::string::npos) {
+    GTEST_SKIP() << "built without librosbag";
+  }
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_THAT(info.output,
+              AllOf(HasSubstr("3 topics, 65 messages"), HasSubstr("/odom"),
+                    HasSubstr("nav_msgs/Odometry"), HasSubstr("/os_cloud_node/points"),
+                    HasSubstr("sensor_msgs/PointCloud2"), HasSubstr("1750000000.200000")));
+}
+
+TEST(CliInfoTest, DescribesPcdSweepsAndRefusesOtherFiles) {
+  const CliRun sweeps =
+      RunCli("info " + std::string(BORESIGHT_REAL_DATA_DIR) + "/pjlab-lidar2imu/top_center_lidar");
+  EXPECT_EQ(sweeps.exit_code, 0) << sweeps.output;
+  EXPECT_THAT(sweeps.output,
+              AllOf(HasSubstr("binary_compressed, 80787 points"), HasSubstr("timestamp:float64"),
+                    HasSubstr("2 sweeps, 161540 points")));
+  const CliRun other = RunCli("info " + std::string(BORESIGHT_SOURCE_DIR) + "/README.md");
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_THAT(other.output, AllOf(HasSubstr("README.md"), HasSubstr("neither a ROS 1 bag")));
+}
+
+}  // namespace
