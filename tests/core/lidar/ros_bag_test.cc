@@ -106,6 +106,32 @@ TEST(RosBagTest, OdometryAndTfPairsGiveTheSamePoses) {
     EXPECT_EQ(odom[j].time_gps_sow, from_tf[j].time_gps_sow);
     EXPECT_EQ(odom[j].local_from_body.translation, from_tf[j].local_from_body.translation);
   }
+  // PoseStamped (here written by our writer), and a pose stream with a gap.
+  {
+    RosBagWriter bag("pose_stamped.bag");
+    const RosMessageType& type = RosPoseStampedType();
+    for (int j = 0; j < 20; ++j) {
+      RosStampedPose p;
+      const std::int64_t ns = 1750000000000000000 + (j < 10 ? j : j + 40) * 20000000ll;
+      p.header.stamp = RosTime::FromNanoseconds(ns);
+      p.header.frame_id = "world";
+      p.position = Eigen::Vector3d(0.1 * j, -0.2 * j, 50.0);
+      p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * j, Eigen::Vector3d::UnitZ()));
+      bag.Write("/pose", ns, type.name, type.md5, type.definition, EncodePoseStamped(p));
+    }
+  }
+  RosPoseOptions stamped;
+  stamped.max_gap_s = 1.0;
+  const std::vector<StampedPose> poses = ReadRosBagPoses("pose_stamped.bag", stamped, &topic);
+  EXPECT_EQ(topic, "/pose");
+  ASSERT_EQ(poses.size(), 20u);
+  EXPECT_NEAR(poses[19].local_from_body.translation.x(), 1.9, 1e-12);
+  EXPECT_NEAR(poses[19].time_gps_sow - poses[0].time_gps_sow, 59 * 0.02, 1e-9);
+  stamped.max_gap_s = 0.5;  // the 0.82 s hole between poses 9 and 10
+  EXPECT_THAT(ErrorOf([&] { ReadRosBagPoses("pose_stamped.bag", stamped); }),
+              AllOf(HasSubstr("pose_stamped.bag"), HasSubstr("topic /pose"),
+                    HasSubstr("1 gaps longer than 0.500 s"), HasSubstr("the longest 0.820 s")));
+
   // The other pair of the same messages.
   tf.parent_frame = "base_link";
   tf.child_frame = "os_sensor";
