@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/lidar/lidar_point.h"
 
@@ -17,21 +18,27 @@ struct LidarReaderOptions {
   int leap_seconds = 18;                 // GPS - UTC, s
   double min_range_m = 0.5;              // closer returns are dropped (hits on the airframe)
   double max_range_m = 200.0;
-  bool keep_second_returns = false;      // dual-return captures: also keep the non-strongest
-  void Check() const;                    // throws Error explaining a bad option
+  bool keep_second_returns = false;  // dual-return captures: also keep the non-strongest
+  // Point clouds (pcd-sweeps): the per-point time field ("auto": by name and type,
+  // core/lidar/point_fields.h) and the time system of absolute times ("unix" | "gps-sow").
+  std::string time_field = "auto";
+  std::string time_system = "unix";
+  std::string topic;   // ros1-bag: the LiDAR topic; empty = the bag's only LiDAR topic
+  void Check() const;  // throws Error explaining a bad option
 };
 
 struct LidarReadStats {
   std::uint64_t bytes_read = 0;
-  std::uint64_t data_packets = 0;
+  std::uint64_t data_packets = 0;  // or sweeps / messages (data_unit)
   std::uint64_t position_packets = 0;
-  std::uint64_t other_packets = 0;       // non-Velodyne traffic, skipped
-  std::uint64_t points = 0;              // points returned so far
+  std::uint64_t other_packets = 0;  // non-Velodyne traffic, skipped
+  std::uint64_t points = 0;         // points returned so far
   double first_time_gps_sow = 0.0;
   double last_time_gps_sow = 0.0;
-  std::string time_source;               // e.g. "$GPRMC", "pcap timestamps"
-  std::string sensor_model;              // as decoded, e.g. "VLP-16"
-  std::string notes;                     // how the model and the time base were decided
+  std::string time_source;   // e.g. "$GPRMC", "pcap timestamps"
+  std::string sensor_model;  // as decoded, e.g. "VLP-16"
+  std::string notes;         // how the model and the time base were decided
+  std::string data_unit;     // what data_packets counts when not Velodyne packets
   // One paragraph for logs and reports: model, packet counts, points, time span and source.
   std::string BriefReport() const;
 };
@@ -49,9 +56,15 @@ class LidarReader {
 };
 
 // Opens `path` with the reader for options.format. Throws Error for unknown formats and
-// unreadable files. Formats: "velodyne-pcap" (core/lidar/velodyne_decoder.h explains the model
-// detection and the GPS time; batches hold the points of up to 64 data packets; with
-// options.model the decoder only breaks ties the file cannot decide).
+// unreadable files. Formats:
+//  - "velodyne-pcap" (core/lidar/velodyne_decoder.h explains the model detection and the GPS
+//    time; batches hold the points of up to 64 data packets; with options.model the decoder
+//    only breaks ties the file cannot decide);
+//  - "pcd-sweeps": a folder of PCD files, one sweep each, read in file-name order (or one PCD
+//    file); one batch per sweep (core/lidar/pcd_sweeps.h);
+//  - "ros1-bag": a ROS 1 bag's sensor_msgs/PointCloud2 or velodyne_msgs/VelodyneScan topic;
+//    one batch per message (core/lidar/ros_bag_readers.h).
+const std::vector<std::string>& LidarFormats();  // {"velodyne-pcap", "pcd-sweeps", "ros1-bag"}
 std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options);
 
