@@ -11,5 +11,6 @@ boresight_add_test(test_pipeline_streaming WHOLE SOURCES streaming_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 120)
 boresight_add_test(test_beam_split SOURCES beam_split_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)
-boresight_add_test(test_formats_roundtrip SOURCES formats_roundtrip_test.cc
+# WHOLE: two cases simulate into one folder.
+boresight_add_test(test_formats_roundtrip WHOLE SOURCES formats_roundtrip_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 180)
