@@ -72,7 +72,14 @@ TrajectoryOptions TrajectoryOptionsFor(const LoadFlightOptions& options);
 LidarReaderOptions LidarReaderOptionsFor(const FlightManifest& manifest,
                                          const LoadFlightOptions& options);
 
-// Loads the flight a manifest describes: trajectory, then LiDAR through OpenLidarReader.
+// The reader of the manifest's LiDAR source: OpenLidarReader for a pcap; for format las the
+// inverse-georeferencing LasLidarReader (core/flight/las_lidar_reader.h), which needs the
+// trajectory. Throws Error.
+std::unique_ptr<LidarReader> OpenFlightLidarReader(const FlightManifest& manifest,
+                                                   const Trajectory& trajectory,
+                                                   const LoadFlightOptions& options);
+
+// Loads the flight a manifest describes: trajectory, then LiDAR through OpenFlightLidarReader.
 // Progress goes to `progress` (stages "reading trajectory", "reading <lidar file>"); if it
 // requests cancellation the load throws Cancelled. Throws Error for bad files and when no
 // point falls inside the trajectory's span (the message gives both time spans).

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/geometry/crs.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
@@ -149,6 +150,11 @@ const std::vector<std::string>& TrajectoryFormats() {
   return formats;
 }
 
+const std::vector<std::string>& LidarFormats() {
+  static const std::vector<std::string> formats = {"velodyne-pcap", "las"};
+  return formats;
+}
+
 const std::vector<std::string>& LidarModels() {
   static const std::vector<std::string> models = {"VLP-16", "VLP-32C", "HDL-32E"};
   return models;
@@ -176,7 +182,8 @@ FlightManifest LoadFlightManifest(const std::string& path) {
   try {
     p.CheckKeys(
         root, "",
-        {"boresight_flight", "name", "lidar", "trajectory", "time", "initial_body_from_lidar"});
+        {"boresight_flight", "name", "lidar", "trajectory", "time", "initial_body_from_lidar",
+         "production_body_from_lidar"});
     p.Read(root, "boresight_flight", "boresight_flight", "an integer", true, &m.schema_version);
     if (m.schema_version != kFlightManifestSchemaVersion) {
       p.Fail(ManifestParser::Line(root["boresight_flight"]), "boresight_flight",
@@ -186,16 +193,84 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     }
     m.name = p.ReadString(root, "name", "name", false);
 
-    const YAML::Node lidar = p.Map(root, "lidar", "lidar", true,
-                                   {"path", "format", "model", "calibration_xml", "return_mode"});
+    const YAML::Node lidar =
+        p.Map(root, "lidar", "lidar", true,
+              {"path", "paths", "format", "model", "calibration_xml", "return_mode", "crs"});
     m.lidar.format = p.ReadString(lidar, "format", "lidar.format", true);
+    p.CheckOneOf(lidar, "format", "lidar.format", m.lidar.format, LidarFormats());
+    const bool las = m.lidar.format == "las";
+    if (las) m.lidar.model = kOtherLidarModel;
     m.lidar.model = p.ReadString(lidar, "model", "lidar.model", false, m.lidar.model);
-    p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, LidarModels());
+    std::vector<std::string> models = LidarModels();
+    if (las) models.push_back(kOtherLidarModel);
+    p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, models);
     m.lidar.return_mode =
         p.ReadString(lidar, "return_mode", "lidar.return_mode", false, m.lidar.return_mode);
-    m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true);
+    if (!las) {
+      for (const char* key : {"paths", "crs"}) {
+        if (lidar[key].IsDefined()) {
+          p.Fail(ManifestParser::Line(lidar[key]), std::string("lidar.") + key,
+                 "is only for lidar.format: las");
+        }
+      }
+      if (root["production_body_from_lidar"].IsDefined()) {
+        p.Fail(ManifestParser::Line(root["production_body_from_lidar"]),
+               "production_body_from_lidar", "is only for lidar.format: las");
+      }
+    }
+    if (las && lidar["paths"].IsDefined()) {
+      const YAML::Node list = lidar["paths"];
+      if (lidar["path"].IsDefined()) {
+        p.Fail(ManifestParser::Line(list), "lidar.paths", "give lidar.path or lidar.paths, not both");
+      }
+      if (!list.IsSequence() || list.size() == 0) {
+        p.Fail(ManifestParser::Line(list), "lidar.paths", "must be a list of one or more files");
+      }
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        YAML::Node holder;
+        holder["path"] = list[i];
+        m.lidar.paths.push_back(
+            p.ReadExistingPath(holder, "path", "lidar.paths[" + std::to_string(i) + "]", true));
+      }
+      m.lidar.path = m.lidar.paths.front();
+    } else {
+      m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true);
+      if (las) m.lidar.paths = {m.lidar.path};
+    }
+    m.lidar.crs = p.ReadString(lidar, "crs", "lidar.crs", false);
+    int epsg = 0;
+    if (!m.lidar.crs.empty() && !Crs::ParseEpsgText(m.lidar.crs, &epsg)) {
+      p.Fail(ManifestParser::Line(lidar["crs"]), "lidar.crs",
+             "'" + m.lidar.crs + "' is not of the form EPSG:NNNNN");
+    }
+    if (epsg != 0 && !Crs::IsSupportedEpsg(epsg)) {
+      p.Fail(ManifestParser::Line(lidar["crs"]), "lidar.crs",
+             m.lidar.crs + " is not supported (WGS 84 UTM EPSG:326zz/327zz, geographic 4326 "
+                           "and 4979, ECEF 4978)");
+    }
     m.lidar.calibration_xml =
         p.ReadExistingPath(lidar, "calibration_xml", "lidar.calibration_xml", false);
+    if (las) {
+      const YAML::Node production =
+          p.Map(root, "production_body_from_lidar", "production_body_from_lidar", true,
+                {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m", "lidar_time_offset_s"});
+      for (int i = 0; i < 6; ++i) {
+        const std::string name = Extrinsics::ParameterName(i);
+        const std::string key = "production_body_from_lidar." + name;
+        p.Read(production, name, key, "a number", false, &m.production_body_from_lidar[i]);
+        const std::string problem = InitialExtrinsicProblem(i, m.production_body_from_lidar[i]);
+        if (!problem.empty()) p.Fail(ManifestParser::Line(production[name]), key, problem);
+      }
+      p.Read(production, "lidar_time_offset_s", "production_body_from_lidar.lidar_time_offset_s",
+             "a number", false, &m.production_lidar_time_offset_s);
+      if (!std::isfinite(m.production_lidar_time_offset_s)) {
+        p.Fail(ManifestParser::Line(production["lidar_time_offset_s"]),
+               "production_body_from_lidar.lidar_time_offset_s", "must be finite");
+      }
+      // Defaults of the calibration's start: what the strips were made with.
+      m.lidar_time_offset_s = m.production_lidar_time_offset_s;
+      m.initial_body_from_lidar = m.production_body_from_lidar;
+    }
 
     const YAML::Node trajectory =
         p.Map(root, "trajectory", "trajectory", true,
@@ -262,8 +337,18 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   out << YAML::Key << "boresight_flight" << YAML::Value << m.schema_version;
   out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << m.name;
   out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "path" << YAML::Value << PathForManifest(m.lidar.path, source_folder, folder);
+  if (m.lidar.format == "las" && m.lidar.paths.size() > 1) {
+    out << YAML::Key << "paths" << YAML::Value << YAML::BeginSeq;
+    for (const std::string& strip : m.lidar.paths) {
+      out << PathForManifest(strip, source_folder, folder);
+    }
+    out << YAML::EndSeq;
+  } else {
+    out << YAML::Key << "path" << YAML::Value
+        << PathForManifest(m.lidar.path, source_folder, folder);
+  }
   out << YAML::Key << "format" << YAML::Value << m.lidar.format;
+  if (!m.lidar.crs.empty()) out << YAML::Key << "crs" << YAML::Value << m.lidar.crs;
   out << YAML::Key << "model" << YAML::Value << m.lidar.model;
   out << YAML::Key << "calibration_xml" << YAML::Value << YAML::DoubleQuoted
       << PathForManifest(m.lidar.calibration_xml, source_folder, folder);
@@ -291,6 +376,16 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
     out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << m.initial_body_from_lidar[i];
   }
   out << YAML::EndMap;
+  if (m.lidar.format == "las") {
+    out << YAML::Key << "production_body_from_lidar" << YAML::Value << YAML::Flow
+        << YAML::BeginMap;
+    for (int i = 0; i < 6; ++i) {
+      out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value
+          << m.production_body_from_lidar[i];
+    }
+    out << YAML::Key << "lidar_time_offset_s" << YAML::Value << m.production_lidar_time_offset_s;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   if (!out.good())
     throw Error(FileErrorMessage(path, "cannot encode manifest: " + out.GetLastError()));

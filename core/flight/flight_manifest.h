@@ -10,6 +10,10 @@
 //     model: VLP-16                # VLP-16 | VLP-32C | HDL-32E
 //     calibration_xml: ""          # optional Velodyne XML, relative to the manifest
 //     return_mode: strongest       # informational
+//     # format: las - georeferenced LAS strips instead of a pcap (core/flight/las_lidar_reader.h):
+//     paths: [line1.las, line2.las] # one or more LAS 1.2-1.4 files (or path: for one)
+//     crs: EPSG:32611              # only for files that state no CRS (EPSG, see core/geometry/crs.h)
+//     model: other                 # a Velodyne model recovers laser ids from the beam elevation
 //   trajectory:
 //     path: trajectory.out
 //     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())
@@ -20,9 +24,15 @@
 //     leap_seconds: 18             # GPS - UTC, s
 //     lidar_time_offset_s: 0.0     # added to LiDAR times to put them on the trajectory's base
 //   initial_body_from_lidar: {roll_deg: 0, pitch_deg: 0, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0}
+//   # format las only, required there: what the strips were georeferenced with; the points were
+//   # placed with the pose at LAS time + lidar_time_offset_s (default 0)
+//   production_body_from_lidar: {roll_deg: 0, ..., z_m: 0, lidar_time_offset_s: 0}
 //
-// Required keys: boresight_flight, lidar.path, lidar.format, trajectory.path,
-// trajectory.format. The others default to the values above (extrinsics to 0). Unknown keys
+// With format las, time.lidar_time_offset_s defaults to the production's offset and
+// initial_body_from_lidar to the production extrinsics.
+//
+// Required keys: boresight_flight, lidar.path (or lidar.paths for las), lidar.format,
+// trajectory.path, trajectory.format. The others default to the values above (extrinsics to 0). Unknown keys
 // are errors (a misspelt key must not be silently ignored). Numbers must be finite; initial
 // lever-arm components must lie within +-10 m and angles within +-360 deg
 // (InitialExtrinsicProblem, core/geometry/pose.h).
@@ -41,6 +51,10 @@ constexpr int kFlightManifestSchemaVersion = 1;
 const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
 const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
+// LiDAR formats the manifest accepts: {"velodyne-pcap", "las"}.
+const std::vector<std::string>& LidarFormats();
+// The model name of a LAS source whose scanner is no Velodyne (laser ids are then all 0).
+constexpr const char* kOtherLidarModel = "other";
 
 struct LidarSource {
   std::string path;                      // absolute after loading
@@ -48,6 +62,8 @@ struct LidarSource {
   std::string model = "VLP-16";
   std::string calibration_xml;            // absolute after loading; empty = built-in table
   std::string return_mode = "strongest";  // informational
+  std::vector<std::string> paths;         // format las: every strip, absolute; paths[0] == path
+  std::string crs;                        // format las: "EPSG:NNNNN" for files without one
 };
 
 struct TrajectorySource {
@@ -69,6 +85,9 @@ struct FlightManifest {
   int leap_seconds = 18;             // GPS - UTC, s
   double lidar_time_offset_s = 0.0;  // added to LiDAR times, s
   Extrinsics initial_body_from_lidar;
+  // Format las: the extrinsics and time offset the strips were georeferenced with.
+  Extrinsics production_body_from_lidar;
+  double production_lidar_time_offset_s = 0.0;  // pose taken at LAS time + this, s
 };
 
 // Reads and checks a manifest; makes its paths absolute. Throws Error naming the file and the

@@ -30,7 +30,11 @@ void AddInput(const std::string& role, const std::string& path, std::vector<Inpu
 std::vector<InputFile> FlightInputs(const Flight& flight) {
   std::vector<InputFile> inputs;
   AddInput("manifest", flight.manifest.manifest_path, &inputs);
-  AddInput("lidar", flight.manifest.lidar.path, &inputs);
+  if (flight.manifest.lidar.paths.size() > 1) {
+    for (const std::string& strip : flight.manifest.lidar.paths) AddInput("lidar", strip, &inputs);
+  } else {
+    AddInput("lidar", flight.manifest.lidar.path, &inputs);
+  }
   AddInput("trajectory", flight.manifest.trajectory.path, &inputs);
   AddInput("calibration_xml", flight.manifest.lidar.calibration_xml, &inputs);
   return inputs;

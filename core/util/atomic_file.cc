@@ -151,6 +151,99 @@ void StagedOutputs::Discard() {
   staged_.clear();
 }
 
+AtomicFileStream::AtomicFileStream(const std::string& path)
+    : path_(path), temp_path_(TemporaryPathFor(path)) {
+  fd_ = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd_ < 0) {
+    throw Error(FileErrorMessage(path, std::string("cannot create: ") + std::strerror(errno)));
+  }
+  slot_ = RegisterPending(temp_path_);
+  buffer_.reserve(std::size_t{1} << 22);
+}
+
+AtomicFileStream::~AtomicFileStream() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(temp_path_.c_str());
+    ReleasePending(slot_);
+  }
+}
+
+void AtomicFileStream::Fail(const std::string& what) {
+  const std::string reason = std::strerror(errno);
+  ::close(fd_);
+  fd_ = -1;
+  ::unlink(temp_path_.c_str());
+  ReleasePending(slot_);
+  throw Error(FileErrorMessage(path_, what + reason));
+}
+
+void AtomicFileStream::Flush() {
+  std::size_t written = 0;
+  while (written < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + written, buffer_.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      Fail("cannot write: ");
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  buffer_.clear();
+}
+
+void AtomicFileStream::Write(const void* data, std::size_t size) {
+  if (fd_ < 0) throw Error(FileErrorMessage(path_, "written after it was committed or failed"));
+  const char* bytes = static_cast<const char*>(data);
+  if (buffer_.size() + size > buffer_.capacity()) Flush();
+  if (size > buffer_.capacity()) {
+    buffer_.assign(bytes, bytes + size);
+    Flush();
+  } else {
+    buffer_.insert(buffer_.end(), bytes, bytes + size);
+  }
+  size_ += size;
+}
+
+void AtomicFileStream::WriteAt(std::uint64_t offset, const void* data, std::size_t size) {
+  if (fd_ < 0) throw Error(FileErrorMessage(path_, "written after it was committed or failed"));
+  if (offset + size > size_) {
+    throw Error(FileErrorMessage(path_, offset, "overwrite beyond the bytes written"));
+  }
+  Flush();
+  std::size_t written = 0;
+  while (written < size) {
+    const ssize_t n = ::pwrite(fd_, static_cast<const char*>(data) + written, size - written,
+                               static_cast<off_t>(offset + written));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      Fail("cannot write: ");
+    }
+    written += static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFileStream::Commit() {
+  if (fd_ < 0) throw Error(FileErrorMessage(path_, "committed twice or after a failure"));
+  Flush();
+  if (::fsync(fd_) != 0) Fail("cannot flush: ");
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    const std::string reason = std::strerror(errno);
+    ::unlink(temp_path_.c_str());
+    ReleasePending(slot_);
+    throw Error(FileErrorMessage(path_, "cannot flush: " + reason));
+  }
+  fd_ = -1;
+  const InterruptsHeld held;
+  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(temp_path_.c_str());
+    ReleasePending(slot_);
+    throw Error(FileErrorMessage(path_, "cannot replace: " + reason));
+  }
+  ReleasePending(slot_);
+}
+
 void RemoveStagedFilesFromSignalHandler() {
   for (PendingFile& f : g_pending) {
     if (f.ready.load()) ::unlink(f.path);

@@ -42,6 +42,36 @@ class StagedOutputs {
   std::vector<Staged> staged_;
 };
 
+// A large file written in pieces (streamed) that appears under its name only once complete:
+// written to TemporaryPathFor(path), which RemoveStagedFilesFromSignalHandler and the
+// destructor remove, and renamed over `path` by Commit(). A killed writer leaves no file
+// under `path` (at most the hidden temporary one after SIGKILL).
+class AtomicFileStream {
+ public:
+  explicit AtomicFileStream(const std::string& path);  // creates the temporary file; throws Error
+  ~AtomicFileStream();                                 // removes it unless committed
+  AtomicFileStream(const AtomicFileStream&) = delete;
+  AtomicFileStream& operator=(const AtomicFileStream&) = delete;
+  // Appends `size` bytes (buffered). Throws Error naming `path` (a full disk).
+  void Write(const void* data, std::size_t size);
+  // Overwrites bytes already written (e.g. a header completed at the end). Throws Error.
+  void WriteAt(std::uint64_t offset, const void* data, std::size_t size);
+  std::uint64_t size() const { return size_; }
+  // Flushes, syncs and renames the file over `path`. Throws Error (the temporary file removed).
+  void Commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  void Flush();
+  [[noreturn]] void Fail(const std::string& what);
+  std::string path_;
+  std::string temp_path_;
+  int fd_ = -1;
+  int slot_ = -1;
+  std::uint64_t size_ = 0;
+  std::vector<char> buffer_;
+};
+
 // The temporary name WriteFileAtomically and StagedOutputs use for `path`: a hidden file in the
 // same folder, ".<name>.tmp-<pid>".
 std::string TemporaryPathFor(const std::string& path);

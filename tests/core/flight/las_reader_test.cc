@@ -258,8 +258,8 @@ TEST(LasReaderTest, BadFilesAreClearErrors) {
               AllOf(HasSubstr("at byte 24"), HasSubstr("version 1.5")));
   EXPECT_THAT(ErrorOf(PatchedCopy("laz.las", 104, std::string(1, '\x83'))),
               AllOf(HasSubstr("at byte 104"), HasSubstr("LAZ")));
-  EXPECT_THAT(ErrorOf(PatchedCopy("format.las", 104, std::string(1, '\x07'))),
-              AllOf(HasSubstr("at byte 104"), HasSubstr("format 7")));
+  EXPECT_THAT(ErrorOf(PatchedCopy("format.las", 104, std::string(1, '\x0b'))),
+              AllOf(HasSubstr("at byte 104"), HasSubstr("format 11")));
   // 653-byte header + VLRs, 34-byte records: cut in the middle of record 1000.
   EXPECT_THAT(ErrorOf(PatchedCopy("truncated.las", 0, "LASF", 653 + 34 * 1000 + 10)),
               AllOf(HasSubstr("truncated.las"), HasSubstr("at byte 34653"),

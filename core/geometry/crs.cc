@@ -1,0 +1,161 @@
+#include "core/geometry/crs.h"
+
+#include <GeographicLib/TransverseMercator.hpp>
+#include <GeographicLib/UTMUPS.hpp>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "core/util/error.h"
+
+namespace boresight {
+namespace {
+
+constexpr double kUtmFalseEasting = 500000.0;
+constexpr double kUtmFalseNorthingSouth = 10000000.0;
+
+double CentralMeridianDeg(int zone) { return 6.0 * zone - 183.0; }
+
+const char* kWgs84Geogcs =
+    "GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\",6378137,298.257223563,"
+    "AUTHORITY[\"EPSG\",\"7030\"]],AUTHORITY[\"EPSG\",\"6326\"]],PRIMEM[\"Greenwich\",0,"
+    "AUTHORITY[\"EPSG\",\"8901\"]],UNIT[\"degree\",0.0174532925199433,AUTHORITY[\"EPSG\","
+    "\"9122\"]]";
+
+}  // namespace
+
+bool Crs::IsSupportedEpsg(int epsg) {
+  return epsg == 4326 || epsg == 4979 || epsg == 4978 || (epsg >= 32601 && epsg <= 32660) ||
+         (epsg >= 32701 && epsg <= 32760);
+}
+
+Crs Crs::FromEpsg(int epsg) {
+  if (!IsSupportedEpsg(epsg)) {
+    throw Error("coordinate reference system EPSG:" + std::to_string(epsg) +
+                " is not supported (supported: WGS 84 UTM zones EPSG:32601-32660 and "
+                "32701-32760, geographic EPSG:4326 and 4979, ECEF EPSG:4978; other datums "
+                "are not converted)");
+  }
+  Crs crs;
+  crs.epsg_ = epsg;
+  if (epsg == 4978) {
+    crs.kind_ = Kind::kEcef;
+  } else if (epsg == 4326 || epsg == 4979) {
+    crs.kind_ = Kind::kGeographic;
+  } else {
+    crs.kind_ = Kind::kUtm;
+    crs.north_ = epsg < 32700;
+    crs.zone_ = epsg - (crs.north_ ? 32600 : 32700);
+  }
+  return crs;
+}
+
+bool Crs::ParseEpsgText(const std::string& text, int* epsg) {
+  if (text.size() < 6) return false;
+  std::string prefix = text.substr(0, 5);
+  for (char& c : prefix) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (prefix != "EPSG:") return false;
+  const std::string digits = text.substr(5);
+  if (digits.empty() || digits.size() > 6) return false;
+  for (char c : digits)
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  *epsg = std::atoi(digits.c_str());
+  return true;
+}
+
+Crs Crs::UtmFor(const Geodetic& position) {
+  const int zone = GeographicLib::UTMUPS::StandardZone(RadToDeg(position.latitude_rad),
+                                                       RadToDeg(position.longitude_rad),
+                                                       GeographicLib::UTMUPS::UTM);
+  return FromEpsg((position.latitude_rad >= 0 ? 32600 : 32700) + zone);
+}
+
+std::string Crs::Name() const {
+  char text[96];
+  switch (kind_) {
+    case Kind::kUtm:
+      std::snprintf(text, sizeof(text), "WGS 84 / UTM zone %d%c (EPSG:%d)", zone_,
+                    north_ ? 'N' : 'S', epsg_);
+      break;
+    case Kind::kGeographic:
+      std::snprintf(text, sizeof(text), "WGS 84 geographic (EPSG:%d)", epsg_);
+      break;
+    case Kind::kEcef:
+      std::snprintf(text, sizeof(text), "WGS 84 ECEF (EPSG:%d)", epsg_);
+      break;
+  }
+  return text;
+}
+
+std::string Crs::Wkt() const {
+  const std::string authority = "AUTHORITY[\"EPSG\",\"" + std::to_string(epsg_) + "\"]";
+  switch (kind_) {
+    case Kind::kGeographic:
+      return std::string(kWgs84Geogcs) + ",AXIS[\"Latitude\",NORTH],AXIS[\"Longitude\",EAST]," +
+             authority + "]";
+    case Kind::kEcef:
+      return "GEOCCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\",6378137,298.257223563,"
+             "AUTHORITY[\"EPSG\",\"7030\"]],AUTHORITY[\"EPSG\",\"6326\"]],PRIMEM[\"Greenwich\","
+             "0,AUTHORITY[\"EPSG\",\"8901\"]],UNIT[\"metre\",1,AUTHORITY[\"EPSG\",\"9001\"]],"
+             "AXIS[\"Geocentric X\",OTHER],AXIS[\"Geocentric Y\",OTHER],AXIS[\"Geocentric Z\","
+             "NORTH]," +
+             authority + "]";
+    case Kind::kUtm:
+      break;
+  }
+  char head[64];
+  std::snprintf(head, sizeof(head), "PROJCS[\"WGS 84 / UTM zone %d%c\",", zone_,
+                north_ ? 'N' : 'S');
+  char params[512];
+  std::snprintf(params, sizeof(params),
+                ",AUTHORITY[\"EPSG\",\"4326\"]],PROJECTION[\"Transverse_Mercator\"],"
+                "PARAMETER[\"latitude_of_origin\",0],PARAMETER[\"central_meridian\",%d],"
+                "PARAMETER[\"scale_factor\",0.9996],PARAMETER[\"false_easting\",500000],"
+                "PARAMETER[\"false_northing\",%d],UNIT[\"metre\",1,AUTHORITY[\"EPSG\",\"9001\"]],"
+                "AXIS[\"Easting\",EAST],AXIS[\"Northing\",NORTH],",
+                static_cast<int>(CentralMeridianDeg(zone_)), north_ ? 0 : 10000000);
+  return std::string(head) + kWgs84Geogcs + params + authority + "]";
+}
+
+Geodetic Crs::GeodeticFrom(const Eigen::Vector3d& c) const {
+  switch (kind_) {
+    case Kind::kEcef:
+      return GeodeticFromEcef(c);
+    case Kind::kGeographic:
+      return Geodetic{DegToRad(c.y()), DegToRad(c.x()), c.z()};
+    case Kind::kUtm:
+      break;
+  }
+  double lat_deg, lon_deg;
+  GeographicLib::TransverseMercator::UTM().Reverse(
+      CentralMeridianDeg(zone_), c.x() - kUtmFalseEasting,
+      c.y() - (north_ ? 0.0 : kUtmFalseNorthingSouth), lat_deg, lon_deg);
+  return Geodetic{DegToRad(lat_deg), DegToRad(lon_deg), c.z()};
+}
+
+Eigen::Vector3d Crs::FromGeodetic(const Geodetic& g) const {
+  switch (kind_) {
+    case Kind::kEcef:
+      return EcefFromGeodetic(g);
+    case Kind::kGeographic:
+      return Eigen::Vector3d(RadToDeg(g.longitude_rad), RadToDeg(g.latitude_rad), g.height_m);
+    case Kind::kUtm:
+      break;
+  }
+  double x, y;
+  GeographicLib::TransverseMercator::UTM().Forward(
+      CentralMeridianDeg(zone_), RadToDeg(g.latitude_rad), RadToDeg(g.longitude_rad), x, y);
+  return Eigen::Vector3d(x + kUtmFalseEasting, y + (north_ ? 0.0 : kUtmFalseNorthingSouth),
+                         g.height_m);
+}
+
+Eigen::Vector3d Crs::EcefFrom(const Eigen::Vector3d& c) const {
+  return kind_ == Kind::kEcef ? c : EcefFromGeodetic(GeodeticFrom(c));
+}
+
+Eigen::Vector3d Crs::FromEcef(const Eigen::Vector3d& x) const {
+  return kind_ == Kind::kEcef ? x : FromGeodetic(GeodeticFromEcef(x));
+}
+
+}  // namespace boresight
