@@ -2,7 +2,9 @@
 add_executable(boresight
   cli/main.cc
   cli/simulate_command.cc
-  cli/calibrate_command.cc)
+  cli/calibrate_command.cc
+  cli/export_command.cc
+  cli/interrupts.cc)
 target_compile_options(boresight PRIVATE ${BORESIGHT_WARNINGS})
 target_link_libraries(boresight PRIVATE boresight_util CLI11::CLI11)
 foreach(layer boresight_sim boresight_pipeline)

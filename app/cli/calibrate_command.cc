@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/interrupts.h"
 #include "core/flight/flight.h"
 #include "core/pipeline/calibration_io.h"
 #include "core/pipeline/pipeline.h"
@@ -21,44 +22,10 @@
 namespace boresight::cli {
 namespace {
 
-// SIGINT, SIGTERM or SIGHUP received (0: none). The first one asks the run to stop (it stops
-// within about a second and writes nothing); a second one ends the process at once, removing
-// the temporary files of outputs being written.
-volatile std::sig_atomic_t g_interrupt = 0;
-
-extern "C" void OnInterrupt(int signal_number) {
-  if (g_interrupt != 0) {
-    RemoveStagedFilesFromSignalHandler();
-    std::signal(signal_number, SIG_DFL);
-    std::raise(signal_number);
-    return;
-  }
-  g_interrupt = signal_number;
-}
-
-void InstallInterruptHandlers() {
-  struct sigaction action {};
-  action.sa_handler = OnInterrupt;
-  sigemptyset(&action.sa_mask);
-  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
-}
-
-const char* SignalName(int signal_number) {
-  switch (signal_number) {
-    case SIGINT:
-      return "SIGINT";
-    case SIGTERM:
-      return "SIGTERM";
-    case SIGHUP:
-      return "SIGHUP";
-  }
-  return "a signal";
-}
-
 // Prints stage changes and round summaries to stderr, throttled.
 class ConsoleObserver : public CalibrationObserver {
  public:
-  bool IsCancelRequested() const override { return g_interrupt != 0; }
+  bool IsCancelRequested() const override { return InterruptSignal() != 0; }
   std::string stage() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return last_stage_;
@@ -159,8 +126,8 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       std::fprintf(stderr,
                    "boresight calibrate: stopped by %s (at: %s); nothing was written, %s left "
                    "as it was.\n",
-                   SignalName(g_interrupt), observer.stage().c_str(), outputs.c_str());
-      *exit_code = 128 + g_interrupt;
+                   SignalName(InterruptSignal()), observer.stage().c_str(), outputs.c_str());
+      *exit_code = 128 + InterruptSignal();
     };
     std::fprintf(stderr, "boresight calibrate: loading %s\n", args->manifest.c_str());
     LoadFlightOptions load;
@@ -195,7 +162,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     StagedOutputs outputs;
     outputs.Stage(args->out, CalibrationToYaml(result));
     if (!args->report.empty()) outputs.Stage(args->report, CalibrationReportJson(result));
-    if (g_interrupt != 0) {
+    if (InterruptSignal() != 0) {
       interrupted();
       return;  // `outputs` removes its temporary files
     }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "core/pipeline/flight_export.h"
 #include "core/sim/simulator.h"
 #include "core/util/error.h"
 
@@ -52,6 +53,7 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
     double scale = 0.0;
     std::vector<std::string> sets;
     bool list_knobs = false;
+    bool las = false;
   };
   auto args = std::make_shared<Args>();
   std::string names;
@@ -62,6 +64,10 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--scale", args->scale,
                   "Multiplies the line lengths: shorter/longer flight, fewer/more points");
   sub->add_option("--set", args->sets, "Set a knob, key=value (repeatable); see --list-knobs");
+  sub->add_flag("--las", args->las,
+                "Also write the flight's LAS strips as processing software would (georeferenced "
+                "with the initial extrinsics, UTM, one LAS 1.4 file per line) into DIR/las/, "
+                "with their manifest DIR/flight_las.yaml");
   sub->add_flag("--list-knobs", args->list_knobs,
                 "List the knobs --set accepts with the values of --scenario (default demo), then "
                 "exit");
@@ -96,6 +102,12 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
       StderrProgress progress;
       const SimulationSummary summary = SimulateFlight(options, args->out_dir, &progress);
       std::cout << summary.BriefReport() << "\n";
+      if (args->las) {
+        const std::string las_manifest = args->out_dir + "/flight_las.yaml";
+        const ExportResult strips = WriteLasFlight(summary.manifest_path, args->out_dir + "/las",
+                                                   las_manifest, &progress);
+        std::cout << strips.BriefReport() << "\nwrote " << las_manifest << "\n";
+      }
       *exit_code = 0;
     } catch (const Error& e) {
       std::cerr << "boresight simulate: error: " << e.what() << "\n";

@@ -41,6 +41,7 @@ struct LasLidarReader::Strip {
   std::string path;
   std::unique_ptr<LasReader> reader;
   Crs crs;
+  std::unique_ptr<CachedSmoothMap> local_from_file;
   bool adjusted_standard = false;
   double first_time_gps_sow = 0.0;
 };
@@ -122,6 +123,8 @@ LasLidarReader::LasLidarReader(const LasSourceOptions& options, const Trajectory
     } catch (const Error& e) {
       throw Error(FileErrorMessage(path, e.what()));
     }
+    strip->local_from_file =
+        std::make_unique<CachedSmoothMap>(LocalFromCrsMap(trajectory.frame(), strip->crs));
     strip->adjusted_standard = h.adjusted_standard_gps_time();
     if (h.point_count == 0) {
       strip->first_time_gps_sow = std::numeric_limits<double>::infinity();
@@ -180,7 +183,6 @@ LasLidarReader::~LasLidarReader() = default;
 bool LasLidarReader::ReadBatch(LidarPoints* batch) {
   batch->clear();
   const double offset = options_.production_lidar_time_offset_s;
-  const LocalTangentFrame& frame = trajectory_.frame();
   while (batch->empty() && current_ < strips_.size()) {
     Strip& strip = *strips_[current_];
     const std::uint64_t first_index = strip.reader->points_read();
@@ -207,10 +209,7 @@ bool LasLidarReader::ReadBatch(LidarPoints* batch) {
                      : " is outside the trajectory's span " + SpanOf(trajectory_)) +
                 ": the strips must have been georeferenced from this trajectory"));
       }
-      const Eigen::Vector3d local =
-          strip.crs.kind() == Crs::Kind::kEcef
-              ? frame.LocalFromEcef(q.position)
-              : frame.LocalFromGeodetic(strip.crs.GeodeticFrom(q.position));
+      const Eigen::Vector3d local = (*strip.local_from_file)(q.position);
       const Rigid3d local_from_body = cursor_.LocalFromBodyAt(pose_time);
       const Eigen::Vector3d body =
           local_from_body.rotation.transpose() * (local - local_from_body.translation);

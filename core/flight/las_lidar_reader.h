@@ -5,7 +5,7 @@
 // core/segmentation/line_cloud.h:
 //   p_local = local_from_body(t + production offset) * body_from_lidar * p_lidar
 //   p_lidar = body_from_lidar^-1 * local_from_body(t + production offset)^-1 * p_local
-// with p_local from the file's CRS (core/geometry/crs.h) and t the point's GPS time as GPS
+// with p_local from the file's CRS (core/geometry/crs.h, CachedSmoothMap) and t the point's GPS time as GPS
 // seconds of week (adjusted standard GPS time is converted). The points keep their LAS time
 // (the flight load then adds time.lidar_time_offset_s, as for a pcap).
 //

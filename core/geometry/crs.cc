@@ -158,4 +158,95 @@ Eigen::Vector3d Crs::FromEcef(const Eigen::Vector3d& x) const {
   return kind_ == Kind::kEcef ? x : FromGeodetic(GeodeticFromEcef(x));
 }
 
+CachedSmoothMap::CachedSmoothMap(Map exact, const Eigen::Vector3d& cell)
+    : exact_(std::move(exact)), cell_(cell) {}
+
+Eigen::Vector3d CachedSmoothMap::operator()(const Eigen::Vector3d& x) {
+  if (!(cell_.minCoeff() > 0)) return exact_(x);
+  const double ix = std::floor(x.x() / cell_.x()), iy = std::floor(x.y() / cell_.y()),
+               iz = std::floor(x.z() / cell_.z());
+  if (!(std::abs(ix) < 1e6 && std::abs(iy) < 1e6 && std::abs(iz) < 1e6)) return exact_(x);
+  // 21 bits per axis.
+  const std::int64_t key = ((static_cast<std::int64_t>(ix) + (1 << 20)) << 42) |
+                           ((static_cast<std::int64_t>(iy) + (1 << 20)) << 21) |
+                           (static_cast<std::int64_t>(iz) + (1 << 20));
+  const Model& m =
+      (last_ != nullptr && key == last_key_)
+          ? *last_
+          : ModelAt(key, Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5).cwiseProduct(cell_));
+  const Eigen::Vector3d d = x - m.centre;
+  Eigen::Vector3d y = m.value + m.jacobian * d;
+  for (int k = 0; k < 3; ++k) y[k] += d.dot(m.half_hessian[k] * d);
+  return y;
+}
+
+const CachedSmoothMap::Model& CachedSmoothMap::ModelAt(std::int64_t key,
+                                                       const Eigen::Vector3d& centre) {
+  auto it = cells_.find(key);
+  if (it == cells_.end()) {
+    Model m;
+    m.centre = centre;
+    m.value = exact_(centre);
+    const Eigen::Vector3d h = cell_ / 16.0;  // finite-difference steps per axis
+    Eigen::Vector3d plus[3], minus[3];
+    for (int j = 0; j < 3; ++j) {
+      plus[j] = exact_(centre + h[j] * Eigen::Vector3d::Unit(j));
+      minus[j] = exact_(centre - h[j] * Eigen::Vector3d::Unit(j));
+      m.jacobian.col(j) = (plus[j] - minus[j]) / (2 * h[j]);
+    }
+    Eigen::Matrix3d hessian[3];
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d second = (plus[j] - 2 * m.value + minus[j]) / (h[j] * h[j]);
+      for (int k = 0; k < 3; ++k) hessian[k](j, j) = second[k];
+      for (int l = j + 1; l < 3; ++l) {
+        const Eigen::Vector3d ej = h[j] * Eigen::Vector3d::Unit(j);
+        const Eigen::Vector3d el = h[l] * Eigen::Vector3d::Unit(l);
+        const Eigen::Vector3d mixed = (exact_(centre + ej + el) - exact_(centre + ej - el) -
+                                       exact_(centre - ej + el) + exact_(centre - ej - el)) /
+                                      (4 * h[j] * h[l]);
+        for (int k = 0; k < 3; ++k) hessian[k](j, l) = hessian[k](l, j) = mixed[k];
+      }
+    }
+    for (int k = 0; k < 3; ++k) m.half_hessian[k] = 0.5 * hessian[k];
+    it = cells_.emplace(key, m).first;
+  }
+  last_key_ = key;
+  last_ = &it->second;
+  return it->second;
+}
+
+namespace {
+constexpr double kCellM = 256.0;
+constexpr double kCellDeg = 0.002;  // ~220 m of latitude
+}  // namespace
+
+CachedSmoothMap CrsFromLocalMap(const LocalTangentFrame& frame, const Crs& crs) {
+  if (crs.kind() == Crs::Kind::kEcef) {
+    return CachedSmoothMap(
+        [frame](const Eigen::Vector3d& local) { return frame.EcefFromLocal(local); },
+        Eigen::Vector3d::Zero());
+  }
+  return CachedSmoothMap(
+      [frame, crs](const Eigen::Vector3d& local) {
+        return crs.FromGeodetic(frame.GeodeticFromLocal(local));
+      },
+      Eigen::Vector3d::Constant(kCellM));
+}
+
+CachedSmoothMap LocalFromCrsMap(const LocalTangentFrame& frame, const Crs& crs) {
+  if (crs.kind() == Crs::Kind::kEcef) {
+    return CachedSmoothMap(
+        [frame](const Eigen::Vector3d& ecef) { return frame.LocalFromEcef(ecef); },
+        Eigen::Vector3d::Zero());
+  }
+  const Eigen::Vector3d cell = crs.kind() == Crs::Kind::kGeographic
+                                   ? Eigen::Vector3d(kCellDeg, kCellDeg, kCellM)
+                                   : Eigen::Vector3d::Constant(kCellM);
+  return CachedSmoothMap(
+      [frame, crs](const Eigen::Vector3d& coordinates) {
+        return frame.LocalFromGeodetic(crs.GeodeticFrom(coordinates));
+      },
+      cell);
+}
+
 }  // namespace boresight

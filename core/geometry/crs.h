@@ -10,7 +10,10 @@
 // are refused by name, so that no metre-level datum shift passes silently into a calibration.
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <functional>
 #include <string>
+#include <unordered_map>
 
 #include "core/geometry/geodesy.h"
 
@@ -50,5 +53,42 @@ class Crs {
   int zone_ = 0;
   bool north_ = true;
 };
+
+// A smooth map of 3D points (a CRS conversion) evaluated fast, for millions of points: per
+// box cell of `cell` (input units per axis) a second-order Taylor model of the exact map about
+// the cell's centre, from central differences (19 exact evaluations per cell, cached). For
+// conversions between a local tangent frame and UTM / geographic coordinates near the Earth's
+// surface the model is within 1e-6 m of the exact map in 256 m cells (measured in
+// tests/core/geometry/crs_test.cc: 5e-7 m), 2000 times below a LAS file's 1 mm resolution, at
+// about 1/50 of the exact conversion's cost. Not thread-safe (the cache); one per thread.
+class CachedSmoothMap {
+ public:
+  using Map = std::function<Eigen::Vector3d(const Eigen::Vector3d&)>;
+  // A zero cell size: no model, every point through the exact map (an affine map: ECEF).
+  CachedSmoothMap(Map exact, const Eigen::Vector3d& cell);
+
+  Eigen::Vector3d operator()(const Eigen::Vector3d& x);
+  std::size_t cells() const { return cells_.size(); }
+
+ private:
+  struct Model {
+    Eigen::Vector3d centre;
+    Eigen::Vector3d value;
+    Eigen::Matrix3d jacobian;
+    Eigen::Matrix3d half_hessian[3];  // per output coordinate
+  };
+  const Model& ModelAt(std::int64_t key, const Eigen::Vector3d& centre);
+
+  Map exact_;
+  Eigen::Vector3d cell_;
+  std::unordered_map<std::int64_t, Model> cells_;
+  std::int64_t last_key_ = 0;
+  const Model* last_ = nullptr;
+};
+
+// Local tangent frame -> file coordinates of `crs`, and back, through CachedSmoothMap (exact
+// and affine for ECEF).
+CachedSmoothMap CrsFromLocalMap(const LocalTangentFrame& frame, const Crs& crs);
+CachedSmoothMap LocalFromCrsMap(const LocalTangentFrame& frame, const Crs& crs);
 
 }  // namespace boresight

@@ -57,6 +57,7 @@ TEST(LasWriterTest, ReadBackByOurReaderAndTheSpecification) {
   options.crs = Crs::FromEpsg(32611);
   options.file_source_id = 3;
   const std::string path = "written.las";
+  fs::remove(path);
   {
     LasWriter writer(path, options);
     for (const LasPoint& p : points) writer.Write(p);

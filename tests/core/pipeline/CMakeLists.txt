@@ -10,3 +10,5 @@ boresight_add_test(test_pipeline_streaming SOURCES streaming_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 120)
 boresight_add_test(test_beam_split SOURCES beam_split_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)
+boresight_add_test(test_las_export SOURCES las_export_test.cc
+  DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 180)
