@@ -159,10 +159,17 @@ Eigen::Vector3d Crs::FromEcef(const Eigen::Vector3d& x) const {
 }
 
 CachedSmoothMap::CachedSmoothMap(Map exact, const Eigen::Vector3d& cell)
-    : exact_(std::move(exact)), cell_(cell) {}
+    : exact_(std::move(exact)), cell_(cell), half_cell_(0.5 * cell) {}
 
 Eigen::Vector3d CachedSmoothMap::operator()(const Eigen::Vector3d& x) {
   if (!(cell_.minCoeff() > 0)) return exact_(x);
+  if (last_ != nullptr) {  // the usual case: the previous point's cell
+    const Eigen::Vector3d d = x - last_->centre;
+    if (std::abs(d.x()) < half_cell_.x() && std::abs(d.y()) < half_cell_.y() &&
+        std::abs(d.z()) < half_cell_.z()) {
+      return Evaluate(*last_, d);
+    }
+  }
   const double ix = std::floor(x.x() / cell_.x()), iy = std::floor(x.y() / cell_.y()),
                iz = std::floor(x.z() / cell_.z());
   if (!(std::abs(ix) < 1e6 && std::abs(iy) < 1e6 && std::abs(iz) < 1e6)) return exact_(x);
@@ -174,7 +181,10 @@ Eigen::Vector3d CachedSmoothMap::operator()(const Eigen::Vector3d& x) {
       (last_ != nullptr && key == last_key_)
           ? *last_
           : ModelAt(key, Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5).cwiseProduct(cell_));
-  const Eigen::Vector3d d = x - m.centre;
+  return Evaluate(m, x - m.centre);
+}
+
+Eigen::Vector3d CachedSmoothMap::Evaluate(const Model& m, const Eigen::Vector3d& d) {
   Eigen::Vector3d y = m.value + m.jacobian * d;
   for (int k = 0; k < 3; ++k) y[k] += d.dot(m.half_hessian[k] * d);
   return y;

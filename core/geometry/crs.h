@@ -78,9 +78,11 @@ class CachedSmoothMap {
     Eigen::Matrix3d half_hessian[3];  // per output coordinate
   };
   const Model& ModelAt(std::int64_t key, const Eigen::Vector3d& centre);
+  static Eigen::Vector3d Evaluate(const Model& m, const Eigen::Vector3d& offset);
 
   Map exact_;
   Eigen::Vector3d cell_;
+  Eigen::Vector3d half_cell_;
   std::unordered_map<std::int64_t, Model> cells_;
   std::int64_t last_key_ = 0;
   const Model* last_ = nullptr;

@@ -6,7 +6,12 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <memory>
 
 #include "core/flight/las_writer.h"
@@ -102,6 +107,48 @@ class BinaryPointFileWriter : public PointFileWriter {
   Crs crs_;
   std::vector<char> records_;
   std::uint64_t count_ = 0;
+};
+
+// Batches from the reader thread to the writer thread, at most kCapacity waiting.
+class BatchQueue {
+ public:
+  static constexpr std::size_t kCapacity = 4;
+  // False when the consumer gave up (Abort).
+  bool Push(const LidarPoints& batch) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return aborted_ || batches_.size() < kCapacity; });
+    if (aborted_) return false;
+    batches_.push_back(batch);
+    changed_.notify_all();
+    return true;
+  }
+  // False at the end (Close) or on Abort.
+  bool Pop(LidarPoints* batch) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return aborted_ || closed_ || !batches_.empty(); });
+    if (aborted_ || batches_.empty()) return false;
+    batch->swap(batches_.front());
+    batches_.pop_front();
+    changed_.notify_all();
+    return true;
+  }
+  void Close() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+    changed_.notify_all();
+  }
+  void Abort() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    aborted_ = true;
+    changed_.notify_all();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<LidarPoints> batches_;
+  bool closed_ = false;
+  bool aborted_ = false;
 };
 
 }  // namespace
@@ -203,9 +250,7 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
   LasPoint out;
   out.return_number = 1;
   out.number_of_returns = 1;
-  result.load = StreamFlightPoints(
-      flight.manifest, trajectory, options.load,
-      [&](const LidarPoints& points) {
+  auto write_batch = [&](const LidarPoints& points) {
         double earliest = points.front().time_gps_sow;
         for (const LidarPoint& p : points) {
           earliest = std::min(earliest, p.time_gps_sow);
@@ -240,8 +285,37 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
             completed[k] = true;
           }
         }
-      },
-      progress);
+  };
+  // The reader decodes on this thread while a worker georeferences and writes (the two take
+  // about the same time).
+  BatchQueue queue;
+  std::exception_ptr worker_error;
+  std::thread worker([&] {
+    try {
+      LidarPoints batch;
+      while (queue.Pop(&batch)) write_batch(batch);
+    } catch (...) {
+      worker_error = std::current_exception();
+      queue.Abort();
+    }
+  });
+  struct WorkerFailed {};
+  try {
+    result.load = StreamFlightPoints(
+        flight.manifest, trajectory, options.load,
+        [&](const LidarPoints& points) {
+          if (!queue.Push(points)) throw WorkerFailed{};
+        },
+        progress);
+  } catch (...) {
+    queue.Abort();
+    worker.join();
+    if (worker_error) std::rethrow_exception(worker_error);
+    throw;  // Cancelled or a reader's Error; the open writers remove their files
+  }
+  queue.Close();
+  worker.join();
+  if (worker_error) std::rethrow_exception(worker_error);
   for (std::size_t k = 0; k < lines.size(); ++k) complete(k);
   std::sort(result.files.begin(), result.files.end(),
             [](const ExportedFile& a, const ExportedFile& b) { return a.line_id < b.line_id; });

@@ -6,7 +6,8 @@
 // then local -> the output CRS (core/geometry/crs.h; CachedSmoothMap, within 1e-7 m of the
 // exact GeographicLib conversion). Points outside the flight lines
 // (turns, climbs) are not written. The flight is streamed (StreamFlightPoints): memory does
-// not grow with it; a line's file is completed and renamed into place (AtomicFileStream) once
+// not grow with it (the reader thread hands batches to one georeferencing / writing thread,
+// at most four batches in between); a line's file is completed and renamed into place (AtomicFileStream) once
 // the stream has passed its end, so an interrupted export leaves only complete files.
 //
 // Formats (one file per line, named line_NN.<ext>):
