@@ -1,6 +1,8 @@
 // Faults during `boresight calibrate` on the demo flight: SIGTERM / SIGINT at each stage, and a
 // full disk when the outputs are written. Each leaves the previous calibration.yaml and report
 // exactly as they were and no partial or temporary file, with a non-zero exit.
+// `boresight export` of the same flight: complete, interrupted (SIGINT) and killed (SIGKILL),
+// never a partial file under a line's name.
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,6 +13,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -199,6 +204,83 @@ TEST_F(CliInterruptTest, AFullDiskAtTheEndLeavesThePreviousOutputs) {
   EXPECT_EQ(run.Wait(300), 1) << run.output();
   EXPECT_THAT(run.output(), HasSubstr("cannot write: File too large"));
   ExpectPreviousOutputsUntouched();
+}
+
+// A LAS 1.4 file is complete when its size is the header's point data offset plus the
+// announced records (ASPRS LAS 1.4: offset at byte 96, record length at 105, count at 247).
+bool IsCompleteLas(const fs::path& path, std::uint64_t* points) {
+  const std::string bytes = ReadFile(path);
+  if (bytes.size() < 375 || bytes.compare(0, 4, "LASF") != 0) return false;
+  std::uint32_t offset;
+  std::uint16_t length;
+  std::memcpy(&offset, bytes.data() + 96, 4);
+  std::memcpy(&length, bytes.data() + 105, 2);
+  std::memcpy(points, bytes.data() + 247, 8);
+  return *points > 0 && bytes.size() == offset + *points * length;
+}
+
+// A real calibration of the demo flight, seed 1 (the fuzz corpus keeps it).
+const std::string kDemoCalibration =
+    std::string(BORESIGHT_REAL_DATA_DIR) + "/../../fuzz/corpus/calibration_yaml/demo_seed1.yaml";
+
+std::vector<std::string> ExportArguments(const fs::path& flight, const fs::path& out) {
+  return {"export", (flight / "flight.yaml").string(), "--calibration", kDemoCalibration, "--out",
+          out.string()};
+}
+
+TEST_F(CliInterruptTest, ExportWritesOneCompleteLasFilePerLine) {
+  CliProcess run(ExportArguments(flight_, folder_ / "export"));
+  EXPECT_EQ(run.Wait(120), 0) << run.output();
+  EXPECT_THAT(run.output(), HasSubstr("reading lidar.pcap"));  // progress
+  std::vector<std::string> files = FilesIn(folder_ / "export");
+  EXPECT_EQ(files, (std::vector<std::string>{"line_00.las", "line_01.las", "line_02.las",
+                                             "line_03.las"}));
+  for (const std::string& name : files) {
+    std::uint64_t points = 0;
+    EXPECT_TRUE(IsCompleteLas(folder_ / "export" / name, &points)) << name;
+    EXPECT_GT(points, 100000u) << name;
+  }
+}
+
+// SIGINT while reading: exit 130, the lines finished before are whole files, nothing else.
+TEST_F(CliInterruptTest, InterruptedExportLeavesOnlyCompleteFiles) {
+  CliProcess run(ExportArguments(flight_, folder_ / "export"));
+  ASSERT_TRUE(run.WaitForOutput("reading lidar.pcap (", 60)) << run.output();
+  run.Signal(SIGINT);
+  EXPECT_EQ(run.Wait(30), 128 + SIGINT) << run.output();
+  EXPECT_THAT(run.output(), HasSubstr("stopped by SIGINT"));
+  for (const std::string& name : FilesIn(folder_ / "export")) {
+    std::uint64_t points = 0;
+    EXPECT_NE(name.front(), '.') << "temporary file left: " << name;
+    EXPECT_TRUE(IsCompleteLas(folder_ / "export" / name, &points)) << name;
+  }
+}
+
+// SIGKILL half-way (no handler runs): whatever carries a line's name is complete.
+TEST_F(CliInterruptTest, KilledExportLeavesNoPartialFile) {
+  CliProcess run(ExportArguments(flight_, folder_ / "export"));
+  ASSERT_TRUE(run.WaitForOutput("reading lidar.pcap (", 60)) << run.output();
+  ::usleep(700000);
+  run.Signal(SIGKILL);
+  EXPECT_EQ(run.Wait(30), 128 + SIGKILL);
+  std::size_t complete = 0;
+  for (const std::string& name : FilesIn(folder_ / "export")) {
+    if (name.front() == '.') continue;  // the temporary file of the line being written
+    std::uint64_t points = 0;
+    EXPECT_TRUE(IsCompleteLas(folder_ / "export" / name, &points)) << name;
+    ++complete;
+  }
+  std::printf("%zu complete files after SIGKILL\n", complete);
+}
+
+TEST_F(CliInterruptTest, ExportRefusesAnUnsupportedCrs) {
+  std::vector<std::string> arguments = ExportArguments(flight_, folder_ / "export");
+  arguments.push_back("--crs");
+  arguments.push_back("EPSG:26911");
+  CliProcess run(arguments);
+  EXPECT_EQ(run.Wait(60), 1) << run.output();
+  EXPECT_THAT(run.output(), HasSubstr("EPSG:26911 is not supported"));
+  EXPECT_FALSE(fs::exists(folder_ / "export"));
 }
 
 }  // namespace
