@@ -52,6 +52,7 @@ void AddExportCommand(CLI::App& app, int* exit_code) {
     std::string format = "las";
     std::string crs;
     std::uint64_t decimation = 1;
+    bool with_turns = false;
   };
   auto args = std::make_shared<Args>();
   sub->add_option("flight", args->manifest, "flight manifest (flight.yaml)")->required();
@@ -66,12 +67,15 @@ void AddExportCommand(CLI::App& app, int* exit_code) {
                   "output CRS, EPSG:NNNNN (WGS 84 UTM zones, 4326, 4979, 4978); default the "
                   "UTM zone of the flight");
   sub->add_option("--decimation", args->decimation, "write every n-th point");
+  sub->add_flag("--with-turns", args->with_turns,
+                "also write the points between the lines (turn_NN files: before line NN)");
   sub->callback([args, exit_code] {
     const CalibrationFile calibration = ReadCalibrationYaml(args->calibration);
     ExportOptions options;
     options.out_dir = args->out_dir;
     options.format = args->format;
     options.load.decimation = args->decimation;
+    options.include_turns = args->with_turns;
     options.segmentation = calibration.options.segmentation;
     if (!args->crs.empty() && !Crs::ParseEpsgText(args->crs, &options.epsg)) {
       throw Error("--crs: '" + args->crs + "' is not of the form EPSG:NNNNN");

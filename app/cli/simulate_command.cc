@@ -104,8 +104,8 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
       std::cout << summary.BriefReport() << "\n";
       if (args->las) {
         const std::string las_manifest = args->out_dir + "/flight_las.yaml";
-        const ExportResult strips = WriteLasFlight(summary.manifest_path, args->out_dir + "/las",
-                                                   las_manifest, &progress);
+        const ExportResult strips =
+            WriteLasFlight(summary.manifest_path, args->out_dir + "/las", las_manifest, &progress);
         std::cout << strips.BriefReport() << "\nwrote " << las_manifest << "\n";
       }
       *exit_code = 0;

@@ -180,10 +180,9 @@ FlightManifest LoadFlightManifest(const std::string& path) {
   m.manifest_path = (fs::absolute(fs::path(path), ec)).lexically_normal().string();
   const ManifestParser p(path, folder);
   try {
-    p.CheckKeys(
-        root, "",
-        {"boresight_flight", "name", "lidar", "trajectory", "time", "initial_body_from_lidar",
-         "production_body_from_lidar"});
+    p.CheckKeys(root, "",
+                {"boresight_flight", "name", "lidar", "trajectory", "time",
+                 "initial_body_from_lidar", "production_body_from_lidar"});
     p.Read(root, "boresight_flight", "boresight_flight", "an integer", true, &m.schema_version);
     if (m.schema_version != kFlightManifestSchemaVersion) {
       p.Fail(ManifestParser::Line(root["boresight_flight"]), "boresight_flight",
@@ -221,7 +220,8 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     if (las && lidar["paths"].IsDefined()) {
       const YAML::Node list = lidar["paths"];
       if (lidar["path"].IsDefined()) {
-        p.Fail(ManifestParser::Line(list), "lidar.paths", "give lidar.path or lidar.paths, not both");
+        p.Fail(ManifestParser::Line(list), "lidar.paths",
+               "give lidar.path or lidar.paths, not both");
       }
       if (!list.IsSequence() || list.size() == 0) {
         p.Fail(ManifestParser::Line(list), "lidar.paths", "must be a list of one or more files");
@@ -245,8 +245,9 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     }
     if (epsg != 0 && !Crs::IsSupportedEpsg(epsg)) {
       p.Fail(ManifestParser::Line(lidar["crs"]), "lidar.crs",
-             m.lidar.crs + " is not supported (WGS 84 UTM EPSG:326zz/327zz, geographic 4326 "
-                           "and 4979, ECEF 4978)");
+             m.lidar.crs +
+                 " is not supported (WGS 84 UTM EPSG:326zz/327zz, geographic 4326 "
+                 "and 4979, ECEF 4978)");
     }
     m.lidar.calibration_xml =
         p.ReadExistingPath(lidar, "calibration_xml", "lidar.calibration_xml", false);
@@ -377,8 +378,7 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   }
   out << YAML::EndMap;
   if (m.lidar.format == "las") {
-    out << YAML::Key << "production_body_from_lidar" << YAML::Value << YAML::Flow
-        << YAML::BeginMap;
+    out << YAML::Key << "production_body_from_lidar" << YAML::Value << YAML::Flow << YAML::BeginMap;
     for (int i = 0; i < 6; ++i) {
       out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value
           << m.production_body_from_lidar[i];

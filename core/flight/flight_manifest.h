@@ -12,8 +12,9 @@
 //     return_mode: strongest       # informational
 //     # format: las - georeferenced LAS strips instead of a pcap (core/flight/las_lidar_reader.h):
 //     paths: [line1.las, line2.las] # one or more LAS 1.2-1.4 files (or path: for one)
-//     crs: EPSG:32611              # only for files that state no CRS (EPSG, see core/geometry/crs.h)
-//     model: other                 # a Velodyne model recovers laser ids from the beam elevation
+//     crs: EPSG:32611              # only for files that state no CRS (EPSG, see
+//     core/geometry/crs.h) model: other                 # a Velodyne model recovers laser ids from
+//     the beam elevation
 //   trajectory:
 //     path: trajectory.out
 //     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())
@@ -32,9 +33,9 @@
 // initial_body_from_lidar to the production extrinsics.
 //
 // Required keys: boresight_flight, lidar.path (or lidar.paths for las), lidar.format,
-// trajectory.path, trajectory.format. The others default to the values above (extrinsics to 0). Unknown keys
-// are errors (a misspelt key must not be silently ignored). Numbers must be finite; initial
-// lever-arm components must lie within +-10 m and angles within +-360 deg
+// trajectory.path, trajectory.format. The others default to the values above (extrinsics to 0).
+// Unknown keys are errors (a misspelt key must not be silently ignored). Numbers must be finite;
+// initial lever-arm components must lie within +-10 m and angles within +-360 deg
 // (InitialExtrinsicProblem, core/geometry/pose.h).
 
 #include <string>

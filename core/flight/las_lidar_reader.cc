@@ -108,15 +108,18 @@ LasLidarReader::LasLidarReader(const LasSourceOptions& options, const Trajectory
     }
     int epsg = h.crs_epsg;
     if (epsg != 0 && manifest_epsg != 0 && epsg != manifest_epsg) {
-      throw Error(FileErrorMessage(path, "the file's " + h.crs_source + " state EPSG:" +
-                                             std::to_string(epsg) + " but the manifest's lidar.crs "
-                                             "says " + options.crs));
+      throw Error(FileErrorMessage(path, "the file's " + h.crs_source +
+                                             " state EPSG:" + std::to_string(epsg) +
+                                             " but the manifest's lidar.crs "
+                                             "says " +
+                                             options.crs));
     }
     if (epsg == 0) epsg = manifest_epsg;
     if (epsg == 0) {
       throw Error(FileErrorMessage(
-          path, "states no coordinate reference system (no GeoTIFF keys, no WKT VLR): give it "
-                "in the manifest as lidar.crs: EPSG:NNNNN"));
+          path,
+          "states no coordinate reference system (no GeoTIFF keys, no WKT VLR): give it "
+          "in the manifest as lidar.crs: EPSG:NNNNN"));
     }
     try {
       strip->crs = Crs::FromEpsg(epsg);
@@ -151,8 +154,7 @@ LasLidarReader::LasLidarReader(const LasSourceOptions& options, const Trajectory
               std::string("time type mismatch with the trajectory: the global encoding says ") +
                   (strip->adjusted_standard ? "adjusted standard GPS time" : "GPS week seconds") +
                   ", which puts the first point at " + FormatTime(sow) +
-                  " s of week, outside the trajectory " + SpanOf(trajectory) +
-                  "; read as " +
+                  " s of week, outside the trajectory " + SpanOf(trajectory) + "; read as " +
                   (strip->adjusted_standard ? "GPS week seconds" : "adjusted standard GPS time") +
                   " it falls inside: fix bit 0 of the global encoding"));
         }
@@ -172,9 +174,8 @@ LasLidarReader::LasLidarReader(const LasSourceOptions& options, const Trajectory
                    });
   stats_.sensor_model = "LAS (" + std::to_string(strips_.size()) +
                         (strips_.size() == 1 ? " file" : " files") + ", " + crs_names + ")";
-  stats_.time_source = strips_.front()->adjusted_standard
-                           ? "LAS adjusted standard GPS time"
-                           : "LAS GPS week seconds";
+  stats_.time_source = strips_.front()->adjusted_standard ? "LAS adjusted standard GPS time"
+                                                          : "LAS GPS week seconds";
   UpdateStats();
 }
 
@@ -278,8 +279,9 @@ void LasLidarReader::UpdateStats() {
 }
 
 double LasLidarReader::FractionRead() const {
-  return total_points_ == 0 ? 1.0
-                            : static_cast<double>(points_done_) / static_cast<double>(total_points_);
+  return total_points_ == 0
+             ? 1.0
+             : static_cast<double>(points_done_) / static_cast<double>(total_points_);
 }
 
 }  // namespace boresight

@@ -5,9 +5,9 @@
 // core/segmentation/line_cloud.h:
 //   p_local = local_from_body(t + production offset) * body_from_lidar * p_lidar
 //   p_lidar = body_from_lidar^-1 * local_from_body(t + production offset)^-1 * p_local
-// with p_local from the file's CRS (core/geometry/crs.h, CachedSmoothMap) and t the point's GPS time as GPS
-// seconds of week (adjusted standard GPS time is converted). The points keep their LAS time
-// (the flight load then adds time.lidar_time_offset_s, as for a pcap).
+// with p_local from the file's CRS (core/geometry/crs.h, CachedSmoothMap) and t the point's GPS
+// time as GPS seconds of week (adjusted standard GPS time is converted). The points keep their LAS
+// time (the flight load then adds time.lidar_time_offset_s, as for a pcap).
 //
 // Files are read in the order of their first point's time, each in its record order. Laser
 // ids are recovered from the sensor-frame elevation for a Velodyne model (nearest factory
@@ -44,7 +44,7 @@ struct LasSourceOptions {
 // How well the inverse georeferencing agrees, over the points read so far.
 struct InverseGeoreferencingStats {
   std::uint64_t points = 0;
-  std::uint64_t points_outside_range = 0;  // dropped by the range filter
+  std::uint64_t points_outside_range = 0;                           // dropped by the range filter
   double min_range_m = 0.0, mean_range_m = 0.0, max_range_m = 0.0;  // sensor frame
   // Across-track angle of the recovered beam in the body frame, atan2(y, z) (0 at nadir,
   // positive to the right), against the LAS scan-angle field: mean and rms of

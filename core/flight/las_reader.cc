@@ -80,10 +80,10 @@ void CrsFromGeoKeys(const std::string& directory, const std::string& doubles, La
   value(2059, &inverse_flattening);
   const bool has_vertical = value(4096, &vertical);
   header->crs_source = "GeoTIFF keys";
-  const bool wgs84 =
-      (has_geographic && (geographic == 4326 || geographic == 4979)) || datum == 6326 ||
-      ellipsoid == 7030 || IsWgs84Ellipsoid(semi_major, inverse_flattening) ||
-      (!has_geographic && datum == 0 && ellipsoid == 0 && semi_major == 0);
+  const bool wgs84 = (has_geographic && (geographic == 4326 || geographic == 4979)) ||
+                     datum == 6326 || ellipsoid == 7030 ||
+                     IsWgs84Ellipsoid(semi_major, inverse_flattening) ||
+                     (!has_geographic && datum == 0 && ellipsoid == 0 && semi_major == 0);
   if (has_vertical && vertical != 32767 && vertical != 5030 && vertical != 4979) {
     header->crs_problem = "vertical CRS EPSG:" + std::to_string(static_cast<int>(vertical)) +
                           " (only ellipsoidal heights are read)";
@@ -121,7 +121,8 @@ void CrsFromWkt(const std::string& wkt, LasHeader* header) {
   header->wkt = wkt;
   header->crs_source = "WKT VLR";
   int epsg = 0;
-  for (const std::string& tag : {std::string("AUTHORITY[\"EPSG\",\""), std::string("ID[\"EPSG\",")}) {
+  for (const std::string& tag :
+       {std::string("AUTHORITY[\"EPSG\",\""), std::string("ID[\"EPSG\",")}) {
     const std::size_t at = wkt.rfind(tag);
     if (at == std::string::npos) continue;
     const int code = std::atoi(wkt.c_str() + at + tag.size());
@@ -201,11 +202,10 @@ LasReader::LasReader(const std::string& path) : path_(path) {
     hd.number_of_evlrs = Get<std::uint32_t>(h, 243);
     const std::uint64_t count64 = Get<std::uint64_t>(h, 247);
     if (legacy_count != 0 && count64 != 0 && legacy_count != count64) {
-      throw Error(FileErrorMessage(path, 107,
-                                   "wrong point count: the legacy count " +
-                                       std::to_string(legacy_count) +
-                                       " disagrees with the 64-bit count " +
-                                       std::to_string(count64)));
+      throw Error(
+          FileErrorMessage(path, 107,
+                           "wrong point count: the legacy count " + std::to_string(legacy_count) +
+                               " disagrees with the 64-bit count " + std::to_string(count64)));
     }
     if (legacy_count == 0 || count64 != 0) hd.point_count = count64;
   }
@@ -259,11 +259,11 @@ LasReader::LasReader(const std::string& path) : path_(path) {
   if (data_bytes != hd.point_count * hd.point_record_length) {
     std::ostringstream problem;
     problem << "wrong point count: the header announces " << hd.point_count
-            << " points but the point data holds " << data_bytes << " bytes ("
-            << available << " records of " << hd.point_record_length << " bytes"
+            << " points but the point data holds " << data_bytes << " bytes (" << available
+            << " records of " << hd.point_record_length << " bytes"
             << (data_bytes % hd.point_record_length != 0 ? " and a partial one" : "") << ")";
-    throw Error(FileErrorMessage(path, hd.offset_to_point_data + hd.point_count * hd.point_record_length,
-                                 problem.str()));
+    throw Error(FileErrorMessage(
+        path, hd.offset_to_point_data + hd.point_count * hd.point_record_length, problem.str()));
   }
   ReadVariableLengthRecords(file_size);
   file_.clear();

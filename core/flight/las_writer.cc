@@ -67,8 +67,8 @@ void LasWriter::Write(const LasPoint& p) {
   for (int a = 0; a < 3; ++a) {
     const double counts = std::round((p.position[a] - offset_[a]) / options_.scale[a]);
     if (!(std::abs(counts) <= 2147483647.0)) {
-      throw Error(FileErrorMessage(path_, "point " + std::to_string(count_) +
-                                              ": coordinate " + std::to_string(p.position[a]) +
+      throw Error(FileErrorMessage(path_, "point " + std::to_string(count_) + ": coordinate " +
+                                              std::to_string(p.position[a]) +
                                               " is not representable with scale " +
                                               std::to_string(options_.scale[a]) +
                                               " around offset " + std::to_string(offset_[a])));

@@ -89,9 +89,9 @@ std::string LidarReadStats::BriefReport() const {
   std::snprintf(span, sizeof(span), "GPS seconds of week %.6f .. %.6f (%.3f s)", first_time_gps_sow,
                 last_time_gps_sow, last_time_gps_sow - first_time_gps_sow);
   if (data_packets == 0 && sensor_model.rfind("LAS", 0) == 0) {
-    return sensor_model + ": " + std::to_string(points) + " points, " +
-           std::to_string(bytes_read) + " bytes of point records; " + span + "; time from " +
-           time_source + (notes.empty() ? "" : "; " + notes);
+    return sensor_model + ": " + std::to_string(points) + " points, " + std::to_string(bytes_read) +
+           " bytes of point records; " + span + "; time from " + time_source +
+           (notes.empty() ? "" : "; " + notes);
   }
   return (sensor_model.empty() ? std::string("LiDAR") : sensor_model) + ": " +
          std::to_string(data_packets) + " data + " + std::to_string(position_packets) +

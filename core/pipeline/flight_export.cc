@@ -3,16 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <condition_variable>
 #include <deque>
 #include <exception>
+#include <filesystem>
+#include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <thread>
-#include <memory>
 
 #include "core/flight/las_writer.h"
 #include "core/util/atomic_file.h"
@@ -192,12 +193,12 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
   const std::vector<FlightLine> lines =
       SegmentFlightLines(trajectory.records(), options.segmentation).lines;
   if (lines.empty()) {
-    throw Error(FileErrorMessage(trajectory.source_name(),
-                                 "the trajectory has no flight line to export"));
+    throw Error(
+        FileErrorMessage(trajectory.source_name(), "the trajectory has no flight line to export"));
   }
   ExportResult result;
-  result.crs = options.epsg != 0 ? Crs::FromEpsg(options.epsg)
-                                 : Crs::UtmFor(trajectory.frame().origin());
+  result.crs =
+      options.epsg != 0 ? Crs::FromEpsg(options.epsg) : Crs::UtmFor(trajectory.frame().origin());
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) {
@@ -210,81 +211,95 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
   const LocalTangentFrame& frame = trajectory.frame();
   Trajectory::Cursor cursor(trajectory);
   CachedSmoothMap crs_from_local = CrsFromLocalMap(frame, result.crs);
-  std::map<std::size_t, std::unique_ptr<PointFileWriter>> open;  // by line index
-  std::vector<bool> completed(lines.size(), false);
+  // Segments in time order: turn g (before line g; with include_turns) is 2g, line k is
+  // 2k + 1, the turn after the last line 2n.
+  const std::size_t n = lines.size();
+  const std::size_t segments = 2 * n + 1;
+  auto segment_id = [&](std::size_t s) {
+    return s % 2 == 1 ? lines[s / 2].id : kTurnIdBase + static_cast<int>(s / 2);
+  };
+  auto segment_end = [&](std::size_t s) {
+    if (s % 2 == 1) return lines[s / 2].end_time_gps_sow;
+    return s / 2 < n ? lines[s / 2].begin_time_gps_sow : std::numeric_limits<double>::infinity();
+  };
+  std::map<std::size_t, std::unique_ptr<PointFileWriter>> open;  // by segment
+  std::vector<bool> completed(segments, false);
   LasWriteOptions las_options;
   las_options.crs = result.crs;
   if (result.crs.kind() == Crs::Kind::kGeographic) {
     las_options.scale = Eigen::Vector3d(1e-9, 1e-9, 1e-3);
   }
   const std::string extension = "." + options.format;
-  auto file_name = [&](std::size_t k) {
+  auto file_name = [&](std::size_t s) {
     char name[32];
-    std::snprintf(name, sizeof(name), "line_%02d", lines[k].id);
+    if (s % 2 == 1) {
+      std::snprintf(name, sizeof(name), "line_%02d", lines[s / 2].id);
+    } else {
+      std::snprintf(name, sizeof(name), "turn_%02d", static_cast<int>(s / 2));
+    }
     return (fs::path(options.out_dir) / (name + extension)).string();
   };
-  auto writer_of = [&](std::size_t k) -> PointFileWriter& {
-    auto it = open.find(k);
+  auto writer_of = [&](std::size_t s) -> PointFileWriter& {
+    auto it = open.find(s);
     if (it != open.end()) return *it->second;
     std::unique_ptr<PointFileWriter> writer;
     if (options.format == "las") {
       LasWriteOptions o = las_options;
-      o.file_source_id = static_cast<std::uint16_t>(lines[k].id);
-      writer = std::make_unique<LasPointFileWriter>(file_name(k), o);
+      o.file_source_id = static_cast<std::uint16_t>(segment_id(s));
+      writer = std::make_unique<LasPointFileWriter>(file_name(s), o);
     } else {
-      writer = std::make_unique<BinaryPointFileWriter>(file_name(k), options.format == "pcd",
+      writer = std::make_unique<BinaryPointFileWriter>(file_name(s), options.format == "pcd",
                                                        result.crs);
     }
-    return *open.emplace(k, std::move(writer)).first->second;
+    return *open.emplace(s, std::move(writer)).first->second;
   };
-  auto complete = [&](std::size_t k) {
-    auto it = open.find(k);
+  auto complete = [&](std::size_t s) {
+    completed[s] = true;
+    auto it = open.find(s);
     if (it == open.end()) return;
     it->second->Commit();
-    result.files.push_back({lines[k].id, file_name(k), it->second->points()});
+    result.files.push_back({segment_id(s), file_name(s), it->second->points()});
     result.points_written += it->second->points();
     open.erase(it);
-    completed[k] = true;
   };
 
   LasPoint out;
   out.return_number = 1;
   out.number_of_returns = 1;
   auto write_batch = [&](const LidarPoints& points) {
-        double earliest = points.front().time_gps_sow;
-        for (const LidarPoint& p : points) {
-          earliest = std::min(earliest, p.time_gps_sow);
-          const double t = p.time_gps_sow;  // on the trajectory's base (offset applied)
-          const std::size_t after =
-              static_cast<std::size_t>(std::upper_bound(begins.begin(), begins.end(), t) -
-                                       begins.begin());
-          if (after == 0 || t > lines[after - 1].end_time_gps_sow) {
-            ++result.points_outside_lines;
-            continue;
-          }
-          const std::size_t k = after - 1;
-          if (completed[k]) {
-            ++result.points_late;
-            continue;
-          }
-          const Eigen::Vector3d body = body_from_lidar_transform * p.point_in_lidar_m.cast<double>();
-          const Eigen::Vector3d local = cursor.LocalFromBodyAt(t) * body;
-          out.position = crs_from_local(local);
-          out.gps_time = t;
-          out.intensity = static_cast<std::uint16_t>(p.intensity << 8);
-          out.scan_angle_deg = static_cast<float>(RadToDeg(std::atan2(body.y(), body.z())));
-          out.point_source_id = static_cast<std::uint16_t>(lines[k].id);
-          out.return_number = static_cast<std::uint8_t>(p.return_index + 1);
-          out.number_of_returns = out.return_number;
-          writer_of(k).Write(out);
+    double earliest = points.front().time_gps_sow;
+    for (const LidarPoint& p : points) {
+      earliest = std::min(earliest, p.time_gps_sow);
+      const double t = p.time_gps_sow;  // on the trajectory's base (offset applied)
+      const std::size_t after = static_cast<std::size_t>(
+          std::upper_bound(begins.begin(), begins.end(), t) - begins.begin());
+      std::size_t s = 2 * after - 1;  // line after - 1
+      if (after == 0 || t > lines[after - 1].end_time_gps_sow) {
+        if (!options.include_turns) {
+          ++result.points_outside_lines;
+          continue;
         }
-        // Lines the stream has left behind are complete.
-        for (std::size_t k = 0; k < lines.size(); ++k) {
-          if (!completed[k] && lines[k].end_time_gps_sow < earliest - kLineCompleteLagS) {
-            complete(k);
-            completed[k] = true;
-          }
-        }
+        s = 2 * after;  // the turn before line `after`
+      }
+      if (completed[s]) {
+        ++result.points_late;
+        continue;
+      }
+      const Eigen::Vector3d body = body_from_lidar_transform * p.point_in_lidar_m.cast<double>();
+      const Eigen::Vector3d local = cursor.LocalFromBodyAt(t) * body;
+      out.position = crs_from_local(local);
+      out.gps_time = t;
+      out.intensity = static_cast<std::uint16_t>(p.intensity << 8);
+      out.scan_angle_deg = static_cast<float>(RadToDeg(std::atan2(body.y(), body.z())));
+      out.point_source_id = static_cast<std::uint16_t>(segment_id(s));
+      out.return_number = static_cast<std::uint8_t>(p.return_index + 1);
+      out.number_of_returns = out.return_number;
+      writer_of(s).Write(out);
+    }
+    // Segments the stream has left behind are complete.
+    for (std::size_t s = 0; s < segments; ++s) {
+      if (!completed[s] && segment_end(s) < earliest - kLineCompleteLagS) complete(s);
+    }
   };
   // The reader decodes on this thread while a worker georeferences and writes (the two take
   // about the same time).
@@ -316,11 +331,10 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
   queue.Close();
   worker.join();
   if (worker_error) std::rethrow_exception(worker_error);
-  for (std::size_t k = 0; k < lines.size(); ++k) complete(k);
+  for (std::size_t s = 0; s < segments; ++s) complete(s);
   std::sort(result.files.begin(), result.files.end(),
-            [](const ExportedFile& a, const ExportedFile& b) { return a.line_id < b.line_id; });
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            [](const ExportedFile& a, const ExportedFile& b) { return a.path < b.path; });
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 
@@ -329,6 +343,7 @@ ExportResult WriteLasFlight(const std::string& manifest_path, const std::string&
   const FlightManifest source = LoadFlightManifest(manifest_path);
   ExportOptions options;
   options.out_dir = out_dir;
+  options.include_turns = true;
   ExportResult result = ExportFlight(manifest_path, source.initial_body_from_lidar,
                                      source.lidar_time_offset_s, options, progress);
   if (result.files.empty()) {

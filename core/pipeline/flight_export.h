@@ -4,11 +4,13 @@
 // (core/segmentation/line_cloud.h):
 //   p_local = local_from_body(t + lidar_time_offset_s) * body_from_lidar * p_lidar
 // then local -> the output CRS (core/geometry/crs.h; CachedSmoothMap, within 1e-7 m of the
-// exact GeographicLib conversion). Points outside the flight lines
-// (turns, climbs) are not written. The flight is streamed (StreamFlightPoints): memory does
-// not grow with it (the reader thread hands batches to one georeferencing / writing thread,
-// at most four batches in between); a line's file is completed and renamed into place (AtomicFileStream) once
-// the stream has passed its end, so an interrupted export leaves only complete files.
+// exact GeographicLib conversion). Points outside the flight lines (turns, climbs) are
+// written only with include_turns: into turn_NN, the points between line NN-1 and line NN
+// (turn_00 before the first line, turn_<n> after the last; point source id 1000 + NN). The flight
+// is streamed (StreamFlightPoints): memory does not grow with it (the reader thread hands batches
+// to one georeferencing / writing thread, at most four batches in between); a line's file is
+// completed and renamed into place (AtomicFileStream) once the stream has passed its end, so an
+// interrupted export leaves only complete files.
 //
 // Formats (one file per line, named line_NN.<ext>):
 //   las  LAS 1.4 point format 6 (core/flight/las_writer.h): GPS time (trajectory time base,
@@ -33,13 +35,14 @@ struct ExportOptions {
   std::string out_dir;         // created if missing
   std::string format = "las";  // las | pcd | ply
   int epsg = 0;                // output CRS; 0 = the WGS 84 UTM zone of the trajectory's centre
+  bool include_turns = false;  // also write the points between the lines (turn_NN files)
   LoadFlightOptions load;      // decimation and range filter
   SegmentationOptions segmentation;
   void Check() const;  // throws Error explaining a bad option
 };
 
 struct ExportedFile {
-  int line_id = 0;
+  int line_id = 0;  // kTurnIdBase + NN for turn_NN (core/segmentation/flight_lines.h)
   std::string path;
   std::uint64_t points = 0;
 };
@@ -67,10 +70,10 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
 // offset, in the flight's UTM zone, into `out_dir`, plus a manifest `las_manifest_path`
 // (lidar.format: las) naming the strips with those extrinsics as production_body_from_lidar,
 // the same trajectory and the same initial values. The strips' GPS times are on the
-// trajectory's base, so the new manifest's time offsets are 0. Returns the export. Throws
+// trajectory's base, so the new manifest's time offsets are 0. The turns are written too
+// (include_turns): the engine uses their points. Returns the export. Throws
 // Error.
 ExportResult WriteLasFlight(const std::string& manifest_path, const std::string& out_dir,
-                            const std::string& las_manifest_path,
-                            ProgressSink* progress = nullptr);
+                            const std::string& las_manifest_path, ProgressSink* progress = nullptr);
 
 }  // namespace boresight

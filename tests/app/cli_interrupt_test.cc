@@ -13,10 +13,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -224,8 +224,9 @@ const std::string kDemoCalibration =
     std::string(BORESIGHT_REAL_DATA_DIR) + "/../../fuzz/corpus/calibration_yaml/demo_seed1.yaml";
 
 std::vector<std::string> ExportArguments(const fs::path& flight, const fs::path& out) {
-  return {"export", (flight / "flight.yaml").string(), "--calibration", kDemoCalibration, "--out",
-          out.string()};
+  return {"export",        (flight / "flight.yaml").string(),
+          "--calibration", kDemoCalibration,
+          "--out",         out.string()};
 }
 
 TEST_F(CliInterruptTest, ExportWritesOneCompleteLasFilePerLine) {
@@ -233,8 +234,8 @@ TEST_F(CliInterruptTest, ExportWritesOneCompleteLasFilePerLine) {
   EXPECT_EQ(run.Wait(120), 0) << run.output();
   EXPECT_THAT(run.output(), HasSubstr("reading lidar.pcap"));  // progress
   std::vector<std::string> files = FilesIn(folder_ / "export");
-  EXPECT_EQ(files, (std::vector<std::string>{"line_00.las", "line_01.las", "line_02.las",
-                                             "line_03.las"}));
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"line_00.las", "line_01.las", "line_02.las", "line_03.las"}));
   for (const std::string& name : files) {
     std::uint64_t points = 0;
     EXPECT_TRUE(IsCompleteLas(folder_ / "export" / name, &points)) << name;

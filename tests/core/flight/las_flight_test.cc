@@ -82,8 +82,8 @@ Eigen::Vector3d ToUpstreamConvention(const Flight& flight, const LidarPoint& p,
                                      const Eigen::Vector3d& body) {
   const Trajectory& trajectory = flight.trajectory;
   const double wander = trajectory.record(trajectory.IntervalAt(p.time_gps_sow)).wander_rad;
-  const Eigen::Vector3d down = trajectory.LocalFromBodyAt(p.time_gps_sow).rotation.transpose() *
-                               Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d down =
+      trajectory.LocalFromBodyAt(p.time_gps_sow).rotation.transpose() * Eigen::Vector3d(0, 0, -1);
   return Eigen::AngleAxisd(-wander, down) * body;
 }
 
@@ -92,8 +92,8 @@ Eigen::Vector3d ToUpstreamConvention(const Flight& flight, const LidarPoint& p,
 TEST(LasFlightTest, LeewardStripsLoadThroughAManifestWithUpstreamsBodyFrame) {
   for (const std::string file : {"points.las", "points_ecef.las"}) {
     SCOPED_TRACE(file);
-    const Flight flight = LoadFlight(WriteManifest("leeward_" + file + ".yaml", {kLeeward + file}),
-                                     FarRanges());
+    const Flight flight =
+        LoadFlight(WriteManifest("leeward_" + file + ".yaml", {kLeeward + file}), FarRanges());
     ASSERT_EQ(flight.points.size(), 1325u);
     EXPECT_EQ(flight.manifest.lidar.model, "other");
     // The points are time-sorted by the load; the file's first record is at 400825.80571932.
@@ -136,8 +136,8 @@ TEST(LasFlightTest, LeewardStripsLoadThroughAManifestWithUpstreamsBodyFrame) {
 // The production extrinsics are applied: with config.toml's mounting (roll and pitch -1.54
 // rad) the sensor-frame point is R_body_from_lidar^T times the body-frame point, same range.
 TEST(LasFlightTest, ProductionExtrinsicsTakePointsToTheSensorFrame) {
-  const Flight body = LoadFlight(WriteManifest("leeward_body.yaml", {kLeeward + "points.las"}),
-                                 FarRanges());
+  const Flight body =
+      LoadFlight(WriteManifest("leeward_body.yaml", {kLeeward + "points.las"}), FarRanges());
   Extrinsics mounting;
   mounting.roll_deg = RadToDeg(-1.54);
   mounting.pitch_deg = RadToDeg(-1.54);
@@ -146,8 +146,7 @@ TEST(LasFlightTest, ProductionExtrinsicsTakePointsToTheSensorFrame) {
   std::snprintf(production, sizeof(production), "{roll_deg: %.17g, pitch_deg: %.17g, x_m: 0.1}",
                 mounting.roll_deg, mounting.pitch_deg);
   const Flight sensor = LoadFlight(
-      WriteManifest("leeward_sensor.yaml", {kLeeward + "points.las"}, "", production),
-      FarRanges());
+      WriteManifest("leeward_sensor.yaml", {kLeeward + "points.las"}, "", production), FarRanges());
   EXPECT_NEAR(sensor.manifest.initial_body_from_lidar.roll_deg, mounting.roll_deg, 1e-12);
   ASSERT_EQ(sensor.points.size(), body.points.size());
   const Rigid3d body_from_lidar = mounting.ToBodyFromLidar();
@@ -205,9 +204,9 @@ TEST(LasFlightTest, CrsFromTheManifestWhenTheFileHasNone) {
       LoadFlight(WriteManifest("reference.yaml", {kLeeward + "points.las"}), FarRanges());
   ASSERT_EQ(flight.points.size(), reference.points.size());
   EXPECT_EQ(flight.points[7].point_in_lidar_m, reference.points[7].point_in_lidar_m);
-  EXPECT_THAT(LoadError(WriteManifest("conflict.yaml", {kLeeward + "points.las"},
-                                      "  crs: EPSG:32610\n")),
-              AllOf(HasSubstr("points.las"), HasSubstr("EPSG:32611"), HasSubstr("EPSG:32610")));
+  EXPECT_THAT(
+      LoadError(WriteManifest("conflict.yaml", {kLeeward + "points.las"}, "  crs: EPSG:32610\n")),
+      AllOf(HasSubstr("points.las"), HasSubstr("EPSG:32611"), HasSubstr("EPSG:32610")));
   EXPECT_THAT(LoadError(WriteManifest("bad_crs.yaml", {bare}, "  crs: EPSG:26911\n")),
               AllOf(HasSubstr("bad_crs.yaml"), HasSubstr("lidar.crs"), HasSubstr("not supported")));
 }
@@ -226,9 +225,8 @@ TEST(LasFlightTest, BadInputsAreClearErrors) {
   EXPECT_THAT(LoadError(patched("cut", [](std::string* d) { d->resize(653 + 34 * 700 + 5); })),
               AllOf(HasSubstr("cut.las"), HasSubstr("truncated"), HasSubstr("holds 700")));
   // One point 4 s after the 1 s trajectory.
-  EXPECT_THAT(LoadError(patched("late", [](std::string* d) {
-                Put<double>(d, 653 + 34 * 500 + 20, 400830.0);
-              })),
+  EXPECT_THAT(LoadError(patched(
+                  "late", [](std::string* d) { Put<double>(d, 653 + 34 * 500 + 20, 400830.0); })),
               AllOf(HasSubstr("late.las"), HasSubstr("point 500"),
                     HasSubstr("outside the trajectory's span"), HasSubstr("sbet.out")));
   EXPECT_THAT(LoadError(patched("laz", [](std::string* d) { (*d)[104] |= '\x80'; })),
@@ -276,9 +274,9 @@ TEST(LasFlightTest, ManifestKeys) {
     EXPECT_THAT(e.what(), AllOf(HasSubstr("production_body_from_lidar"), HasSubstr("missing")));
   }
   // Save and load keep the strips, the crs and the production values.
-  FlightManifest m = LoadFlightManifest(WriteManifest(
-      "save_source.yaml", {kLeeward + "points.las", kLeeward + "points_ecef.las"},
-      "  crs: EPSG:32611\n", "{yaw_deg: 1.5, lidar_time_offset_s: 0.002}"));
+  FlightManifest m = LoadFlightManifest(
+      WriteManifest("save_source.yaml", {kLeeward + "points.las", kLeeward + "points_ecef.las"},
+                    "  crs: EPSG:32611\n", "{yaw_deg: 1.5, lidar_time_offset_s: 0.002}"));
   SaveFlightManifest(m, "saved.yaml");
   const FlightManifest back = LoadFlightManifest("saved.yaml");
   EXPECT_EQ(back.lidar.paths, m.lidar.paths);

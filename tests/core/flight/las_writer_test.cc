@@ -80,19 +80,19 @@ TEST(LasWriterTest, ReadBackByOurReaderAndTheSpecification) {
   // The independent decoder (LAS 1.4 R15, tables 3, 5 and 7).
   const std::string bytes = ReadWholeFile(path);
   ASSERT_EQ(bytes.substr(0, 4), "LASF");
-  EXPECT_EQ(At<std::uint16_t>(bytes, 4), 3);        // file source id
-  EXPECT_EQ(At<std::uint16_t>(bytes, 6), 0x10);     // global encoding: WKT, GPS week time
-  EXPECT_EQ(At<std::uint8_t>(bytes, 24), 1);        // version major
-  EXPECT_EQ(At<std::uint8_t>(bytes, 25), 4);        // version minor
-  EXPECT_EQ(At<std::uint16_t>(bytes, 94), 375);     // header size
+  EXPECT_EQ(At<std::uint16_t>(bytes, 4), 3);     // file source id
+  EXPECT_EQ(At<std::uint16_t>(bytes, 6), 0x10);  // global encoding: WKT, GPS week time
+  EXPECT_EQ(At<std::uint8_t>(bytes, 24), 1);     // version major
+  EXPECT_EQ(At<std::uint8_t>(bytes, 25), 4);     // version minor
+  EXPECT_EQ(At<std::uint16_t>(bytes, 94), 375);  // header size
   const auto point_offset = At<std::uint32_t>(bytes, 96);
-  EXPECT_EQ(At<std::uint32_t>(bytes, 100), 1u);     // number of VLRs
-  EXPECT_EQ(At<std::uint8_t>(bytes, 104), 6);       // point data record format
-  EXPECT_EQ(At<std::uint16_t>(bytes, 105), 30);     // point data record length
-  EXPECT_EQ(At<std::uint32_t>(bytes, 107), 0u);     // legacy count: 0 for formats 6-10
+  EXPECT_EQ(At<std::uint32_t>(bytes, 100), 1u);  // number of VLRs
+  EXPECT_EQ(At<std::uint8_t>(bytes, 104), 6);    // point data record format
+  EXPECT_EQ(At<std::uint16_t>(bytes, 105), 30);  // point data record length
+  EXPECT_EQ(At<std::uint32_t>(bytes, 107), 0u);  // legacy count: 0 for formats 6-10
   EXPECT_EQ(At<std::uint64_t>(bytes, 247), points.size());
   EXPECT_EQ(At<std::uint64_t>(bytes, 255) + At<std::uint64_t>(bytes, 263), points.size());
-  EXPECT_EQ(At<std::uint64_t>(bytes, 235), 0u);     // no EVLR
+  EXPECT_EQ(At<std::uint64_t>(bytes, 235), 0u);  // no EVLR
   EXPECT_EQ(bytes.size(), point_offset + 30 * points.size());
   // The VLR: LASF_Projection / 2112, the WKT null-terminated, ending at the point data.
   EXPECT_EQ(std::string(bytes.data() + 375 + 2), "LASF_Projection");

@@ -1,9 +1,9 @@
 // The LAS round trip on a simulated flight: `export` of the pcap flight with its initial
-// extrinsics gives the LAS strips processing software would deliver (WriteLasFlight); that LAS
-// flight, inverse-georeferenced, gives back the pcap flight's points (same count and times,
-// sensor-frame coordinates within the LAS scale). The exported files read back by our reader
-// and, for PCD / PLY, by a decoder of their headers written here; an interrupted export
-// leaves only complete files.
+// extrinsics gives the LAS strips processing software would deliver (WriteLasFlight, lines and
+// turns); that LAS flight, inverse-georeferenced, gives back the pcap flight's points (same
+// count and times, sensor-frame coordinates within the LAS scale, the same laser ids). The exported
+// files read back by our reader and, for PCD / PLY, by a decoder of their headers written here; an
+// interrupted export leaves only complete files.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -65,15 +65,9 @@ TEST(LasRoundTrip, InverseGeoreferencingGivesBackThePcapPoints) {
   const Flight las = LoadFlight(LasManifest(), wide);
   EXPECT_EQ(las.manifest.lidar.format, "las");
   EXPECT_EQ(las.manifest.lidar.model, pcap.manifest.lidar.model);
-  EXPECT_GE(las.manifest.lidar.paths.size(), 2u);
-  const SegmentationResult lines =
-      SegmentFlightLines(pcap.trajectory.records(), SegmentationOptions());
-  LidarPoints expected;
-  for (const LidarPoint& p : pcap.points) {
-    for (const FlightLine& line : lines.lines) {
-      if (line.Contains(p.time_gps_sow)) expected.push_back(p);
-    }
-  }
+  EXPECT_GE(las.manifest.lidar.paths.size(), 4u);  // 2 lines, 3 turns (before, between, after)
+  // The strips hold the lines and the turns between them: every point of the pcap flight.
+  LidarPoints expected = pcap.points;
   LidarPoints got = las.points;
   SortByTime(&expected);
   SortByTime(&got);
@@ -84,7 +78,8 @@ TEST(LasRoundTrip, InverseGeoreferencingGivesBackThePcapPoints) {
   for (std::size_t i = 0; i < got.size(); ++i) {
     ASSERT_EQ(got[i].time_gps_sow, expected[i].time_gps_sow) << i;
     max_error_m = std::max<double>(
-        max_error_m, (got[i].point_in_lidar_m - expected[i].point_in_lidar_m).cwiseAbs().maxCoeff());
+        max_error_m,
+        (got[i].point_in_lidar_m - expected[i].point_in_lidar_m).cwiseAbs().maxCoeff());
     if (got[i].laser_id != expected[i].laser_id) ++laser_mismatches;
   }
   EXPECT_LT(max_error_m, 1e-3);  // the LAS scale: 1 mm
@@ -101,9 +96,8 @@ TEST(LasExport, FilesPerLineInTheStatedCrs) {
   ExportOptions options;
   options.out_dir = "las-export-demo/ecef";
   options.epsg = 4978;
-  const ExportResult result =
-      ExportFlight(DemoManifest(), pcap.manifest.initial_body_from_lidar,
-                   pcap.manifest.lidar_time_offset_s, options);
+  const ExportResult result = ExportFlight(DemoManifest(), pcap.manifest.initial_body_from_lidar,
+                                           pcap.manifest.lidar_time_offset_s, options);
   ASSERT_GE(result.files.size(), 2u);
   EXPECT_EQ(result.crs.epsg(), 4978);
   const Rigid3d body_from_lidar = pcap.manifest.initial_body_from_lidar.ToBodyFromLidar();
@@ -117,9 +111,9 @@ TEST(LasExport, FilesPerLineInTheStatedCrs) {
     // Spot checks: the pcap point with the same time, georeferenced here.
     for (std::size_t i = 0; i < points.size(); i += points.size() / 50 + 1) {
       EXPECT_EQ(points[i].point_source_id, f.line_id);
-      const auto it = std::lower_bound(
-          pcap.points.begin(), pcap.points.end(), points[i].gps_time,
-          [](const LidarPoint& p, double t) { return p.time_gps_sow < t; });
+      const auto it =
+          std::lower_bound(pcap.points.begin(), pcap.points.end(), points[i].gps_time,
+                           [](const LidarPoint& p, double t) { return p.time_gps_sow < t; });
       ASSERT_NE(it, pcap.points.end());
       ASSERT_EQ(it->time_gps_sow, points[i].gps_time);
       const Eigen::Vector3d local = pcap.trajectory.LocalFromBodyAt(it->time_gps_sow) *
@@ -151,7 +145,8 @@ TEST(LasExport, PcdAndPlyHoldTheSamePoints) {
   for (const std::string format : {"pcd", "ply"}) {
     options.format = format;
     options.out_dir = "las-export-demo/" + format;
-    const ExportResult other = ExportFlight(DemoManifest(), m.initial_body_from_lidar, 0.0, options);
+    const ExportResult other =
+        ExportFlight(DemoManifest(), m.initial_body_from_lidar, 0.0, options);
     ASSERT_EQ(other.files.size(), las.files.size());
     for (std::size_t k = 0; k < las.files.size(); ++k) {
       const std::string bytes = ReadWholeFile(other.files[k].path);
