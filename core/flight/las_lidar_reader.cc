@@ -82,8 +82,16 @@ LasLidarReader::LasLidarReader(const LasSourceOptions& options, const Trajectory
   }
   VelodyneModel model;
   if (VelodyneModelFromString(options.model, &model)) {
+    std::vector<std::pair<double, int>> lasers;
     for (int i = 0; i < NumLasers(model); ++i) {
-      laser_elevation_rad_.push_back(DegToRad(DefaultVerticalAngleDeg(model, i)));
+      lasers.emplace_back(DegToRad(DefaultVerticalAngleDeg(model, i)), i);
+    }
+    std::sort(lasers.begin(), lasers.end());
+    for (std::size_t k = 0; k < lasers.size(); ++k) {
+      laser_by_elevation_.push_back(static_cast<std::uint8_t>(lasers[k].second));
+      if (k > 0) {
+        laser_sine_boundaries_.push_back(std::sin(0.5 * (lasers[k - 1].first + lasers[k].first)));
+      }
     }
   }
   const double offset = options.production_lidar_time_offset_s;
@@ -183,6 +191,7 @@ LasLidarReader::~LasLidarReader() = default;
 
 bool LasLidarReader::ReadBatch(LidarPoints* batch) {
   batch->clear();
+  batch->reserve(kPointsPerBatch);
   const double offset = options_.production_lidar_time_offset_s;
   while (batch->empty() && current_ < strips_.size()) {
     Strip& strip = *strips_[current_];
@@ -243,16 +252,13 @@ bool LasLidarReader::ReadBatch(LidarPoints* batch) {
       p.time_gps_sow = t;
       p.point_in_lidar_m = lidar.cast<float>();
       p.intensity = static_cast<std::uint8_t>(q.intensity >> 8);
-      if (!laser_elevation_rad_.empty()) {
-        const double elevation = std::asin(std::clamp(lidar.z() / range, -1.0, 1.0));
-        std::size_t best = 0;
-        for (std::size_t k = 1; k < laser_elevation_rad_.size(); ++k) {
-          if (std::abs(laser_elevation_rad_[k] - elevation) <
-              std::abs(laser_elevation_rad_[best] - elevation)) {
-            best = k;
-          }
-        }
-        p.laser_id = static_cast<std::uint8_t>(best);
+      if (!laser_sine_boundaries_.empty()) {
+        // The nearest factory elevation: sorted boundaries between neighbours, in sine.
+        const double sine = lidar.z() / range;
+        const std::size_t rank = static_cast<std::size_t>(
+            std::upper_bound(laser_sine_boundaries_.begin(), laser_sine_boundaries_.end(), sine) -
+            laser_sine_boundaries_.begin());
+        p.laser_id = laser_by_elevation_[rank];
       }
       batch->push_back(p);
     }

@@ -80,7 +80,10 @@ class LasLidarReader : public LidarReader {
   std::size_t current_ = 0;
   std::uint64_t total_points_ = 0;
   std::uint64_t points_done_ = 0;
-  std::vector<double> laser_elevation_rad_;  // by laser id; empty = ids are 0
+  // Velodyne model: laser ids sorted by factory elevation, and the sines of the elevations
+  // half-way between neighbours (empty: ids are 0).
+  std::vector<std::uint8_t> laser_by_elevation_;
+  std::vector<double> laser_sine_boundaries_;
   std::vector<LasPoint> las_batch_;
   LidarReadStats stats_;
   InverseGeoreferencingStats georeferencing_;
