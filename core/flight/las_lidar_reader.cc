@@ -170,7 +170,6 @@ LasLidarReader::LasLidarReader(const LasSourceOptions& options, const Trajectory
       strip->first_time_gps_sow = sow;
     }
     total_points_ += h.point_count;
-    stats_.bytes_read += 0;
     if (crs_names.find(strip->crs.Name()) == std::string::npos) {
       crs_names += (crs_names.empty() ? "" : ", ") + strip->crs.Name();
     }

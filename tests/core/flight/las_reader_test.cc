@@ -215,6 +215,64 @@ TEST(LasReaderTest, ReadsLas14PointFormat6) {
   EXPECT_DOUBLE_EQ(points[1].gps_time, 4e8 + 0.5);
 }
 
+// Formats 7 - 10 extend format 6's 30 bytes (RGB, NIR, waveform packets): the same fields
+// decode from the first 30. The CRS may sit in an extended VLR (a WKT, LAS 1.4).
+TEST(LasReaderTest, ReadsFormats7To10AndAWktInAnExtendedVlr) {
+  const std::string wkt = "GEOCCS[\"WGS 84\",AUTHORITY[\"EPSG\",\"4978\"]]";
+  for (const auto& [format, length] :
+       std::vector<std::pair<int, int>>{{7, 36}, {8, 38}, {9, 59}, {10, 67}}) {
+    std::string file(375, '\0');
+    std::memcpy(file.data(), "LASF", 4);
+    Put<std::uint16_t>(&file, 6, 0x10);  // WKT
+    file[24] = 1;
+    file[25] = 4;
+    Put<std::uint16_t>(&file, 94, 375);
+    Put<std::uint32_t>(&file, 96, 375);
+    file[104] = static_cast<char>(format);
+    Put<std::uint16_t>(&file, 105, static_cast<std::uint16_t>(length));
+    for (int i = 0; i < 3; ++i) Put<double>(&file, 131 + 8 * i, 0.01);
+    Put<std::uint64_t>(&file, 247, 1);
+    std::string r(static_cast<std::size_t>(length), '\x7f');  // RGB, NIR, waveform: noise
+    Put<std::int32_t>(&r, 0, 100);
+    Put<std::int32_t>(&r, 4, -200);
+    Put<std::int32_t>(&r, 8, 300);
+    Put<std::uint16_t>(&r, 12, 4321);
+    r[14] = static_cast<char>((1 << 4) | 1);
+    r[16] = 2;
+    r[17] = 5;
+    Put<std::int16_t>(&r, 18, 1000);  // 6 deg
+    Put<std::uint16_t>(&r, 20, 12);
+    Put<double>(&r, 22, 123.25);
+    file += r;
+    // One EVLR after the points: LASF_Projection / 2112.
+    Put<std::uint64_t>(&file, 235, file.size());
+    Put<std::uint32_t>(&file, 243, 1);
+    std::string evlr(60, '\0');
+    std::memcpy(evlr.data() + 2, "LASF_Projection", 15);
+    Put<std::uint16_t>(&evlr, 18, 2112);
+    Put<std::uint64_t>(&evlr, 20, wkt.size() + 1);
+    file += evlr + wkt + std::string(1, '\0');
+    const std::string name = "format" + std::to_string(format) + ".las";
+    std::ofstream(name, std::ios::binary).write(file.data(), static_cast<long>(file.size()));
+    LasHeader header;
+    const std::vector<LasPoint> points = ReadLasPoints(name, &header);
+    SCOPED_TRACE(name);
+    EXPECT_EQ(header.point_format, format);
+    EXPECT_EQ(header.crs_epsg, 4978);
+    EXPECT_EQ(header.crs_source, "WKT VLR");
+    ASSERT_EQ(points.size(), 1u);
+    EXPECT_NEAR(points[0].position.x(), 1.0, 1e-12);
+    EXPECT_NEAR(points[0].position.y(), -2.0, 1e-12);
+    EXPECT_NEAR(points[0].position.z(), 3.0, 1e-12);
+    EXPECT_EQ(points[0].intensity, 4321);
+    EXPECT_EQ(points[0].classification, 2);
+    EXPECT_EQ(points[0].user_data, 5);
+    EXPECT_FLOAT_EQ(points[0].scan_angle_deg, 6.0f);
+    EXPECT_EQ(points[0].point_source_id, 12);
+    EXPECT_EQ(points[0].gps_time, 123.25);
+  }
+}
+
 // Formats 0, 1 and 2 share their first bytes with format 3: the real file relabelled (its
 // 34-byte records then carry extra bytes) decodes to the same positions, with GPS time only
 // for format 1.
