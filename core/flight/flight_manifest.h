@@ -10,11 +10,10 @@
 //     model: VLP-16                # VLP-16 | VLP-32C | HDL-32E
 //     calibration_xml: ""          # optional Velodyne XML, relative to the manifest
 //     return_mode: strongest       # informational
-//     # format: las - georeferenced LAS strips instead of a pcap (core/flight/las_lidar_reader.h):
-//     paths: [line1.las, line2.las] # one or more LAS 1.2-1.4 files (or path: for one)
-//     crs: EPSG:32611              # only for files that state no CRS (EPSG, see
-//     core/geometry/crs.h) model: other                 # a Velodyne model recovers laser ids from
-//     the beam elevation
+//     # format: las: georeferenced LAS strips instead (core/flight/las_lidar_reader.h)
+//     paths: [a.las, b.las]        # one or more LAS 1.2-1.4 files (or path: for one)
+//     crs: EPSG:32611              # for files that state no CRS (core/geometry/crs.h)
+//     model: other                 # or a Velodyne model: laser ids from the beam elevation
 //   trajectory:
 //     path: trajectory.out
 //     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())

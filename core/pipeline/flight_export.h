@@ -3,7 +3,7 @@
 // flight line (`boresight export`). The same georeferencing equation as the engine
 // (core/segmentation/line_cloud.h):
 //   p_local = local_from_body(t + lidar_time_offset_s) * body_from_lidar * p_lidar
-// then local -> the output CRS (core/geometry/crs.h; CachedSmoothMap, within 1e-7 m of the
+// then local -> the output CRS (core/geometry/crs.h; CachedSmoothMap, within 1e-6 m of the
 // exact GeographicLib conversion). Points outside the flight lines (turns, climbs) are
 // written only with include_turns: into turn_NN, the points between line NN-1 and line NN
 // (turn_00 before the first line, turn_<n> after the last; point source id 1000 + NN). The flight
@@ -12,7 +12,7 @@
 // completed and renamed into place (AtomicFileStream) once the stream has passed its end, so an
 // interrupted export leaves only complete files.
 //
-// Formats (one file per line, named line_NN.<ext>):
+// Formats (one file per line, named line_NN.<ext>, turns turn_NN.<ext>):
 //   las  LAS 1.4 point format 6 (core/flight/las_writer.h): GPS time (trajectory time base,
 //        seconds of week), scan angle = the across-track angle atan2(y_body, z_body), intensity
 //        x 256, point source id = line id, WKT of the CRS; 1 mm scale (1e-9 deg geographic)
