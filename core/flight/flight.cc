@@ -111,6 +111,9 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
   if (source.format == "novatel-ascii") {
     return Trajectory(ReadNovatelAscii(source.path), source.path, options);
   }
+  if (source.format == "ascii") {
+    return Trajectory(ReadAsciiTrajectory(source.path, source.ascii), source.path, options);
+  }
   throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "core/geometry/crs.h"
 #include "core/util/atomic_file.h"
@@ -146,7 +147,7 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 }  // namespace
 
 const std::vector<std::string>& TrajectoryFormats() {
-  static const std::vector<std::string> formats = {"sbet", "novatel-ascii"};
+  static const std::vector<std::string> formats = {"sbet", "novatel-ascii", "ascii"};
   return formats;
 }
 
@@ -275,7 +276,8 @@ FlightManifest LoadFlightManifest(const std::string& path) {
 
     const YAML::Node trajectory =
         p.Map(root, "trajectory", "trajectory", true,
-              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s"});
+              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
+               "columns", "time_type", "angle_units", "skip_lines", "crs"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -296,6 +298,52 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,
                  TrajectoryFormats());
     m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true);
+    AsciiColumnMap& ascii = m.trajectory.ascii;
+    if (m.trajectory.format != "ascii") {
+      for (const char* key : {"columns", "time_type", "angle_units", "skip_lines", "crs"}) {
+        if (trajectory[key].IsDefined()) {
+          p.Fail(ManifestParser::Line(trajectory[key]), std::string("trajectory.") + key,
+                 "is only for trajectory.format: ascii");
+        }
+      }
+    } else {
+      const YAML::Node columns = p.Map(trajectory, "columns", "trajectory.columns", true,
+                                       {"time", "week", "latitude", "longitude", "easting",
+                                        "northing", "height", "roll", "pitch", "heading"});
+      for (const auto& [name, column] :
+           std::vector<std::pair<const char*, int*>>{{"time", &ascii.time},
+                                                     {"week", &ascii.week},
+                                                     {"latitude", &ascii.latitude},
+                                                     {"longitude", &ascii.longitude},
+                                                     {"easting", &ascii.easting},
+                                                     {"northing", &ascii.northing},
+                                                     {"height", &ascii.height},
+                                                     {"roll", &ascii.roll},
+                                                     {"pitch", &ascii.pitch},
+                                                     {"heading", &ascii.heading}}) {
+        p.Read(columns, name, std::string("trajectory.columns.") + name, "a column number (from 1)",
+               false, column);
+      }
+      const std::string time_type =
+          p.ReadString(trajectory, "time_type", "trajectory.time_type", false, "gps-sow");
+      if (!AsciiColumnMap::TimeTypeFromString(time_type, &ascii.time_type)) {
+        p.Fail(ManifestParser::Line(trajectory["time_type"]), "trajectory.time_type",
+               "'" + time_type + "' is not one of: gps-sow, gps-week-sow, utc-sow, unix");
+      }
+      const std::string units =
+          p.ReadString(trajectory, "angle_units", "trajectory.angle_units", false, "deg");
+      p.CheckOneOf(trajectory, "angle_units", "trajectory.angle_units", units, {"deg", "rad"});
+      ascii.radians = units == "rad";
+      p.Read(trajectory, "skip_lines", "trajectory.skip_lines", "an integer", false,
+             &ascii.skip_lines);
+      const std::string crs = p.ReadString(trajectory, "crs", "trajectory.crs", false);
+      if (!crs.empty() && !Crs::ParseEpsgText(crs, &ascii.epsg)) {
+        p.Fail(ManifestParser::Line(trajectory["crs"]), "trajectory.crs",
+               "'" + crs + "' is not of the form EPSG:NNNNN");
+      }
+      const std::string problem = ascii.Problem();
+      if (!problem.empty()) p.Fail(ManifestParser::Line(columns), "trajectory.columns", problem);
+    }
 
     const YAML::Node time =
         p.Map(root, "time", "time", false, {"leap_seconds", "lidar_time_offset_s"});
@@ -305,6 +353,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
           ManifestParser::Line(time["leap_seconds"]), "time.leap_seconds",
           std::to_string(m.leap_seconds) + " is not a plausible GPS - UTC offset (18 since 2017)");
     }
+    m.trajectory.ascii.leap_seconds = m.leap_seconds;
     p.Read(time, "lidar_time_offset_s", "time.lidar_time_offset_s", "a number", false,
            &m.lidar_time_offset_s);
     if (!std::isfinite(m.lidar_time_offset_s)) {
@@ -362,6 +411,28 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   if (m.trajectory.position_error_sigma_m >= 0) {
     out << YAML::Key << "position_error_sigma_m" << YAML::Value
         << m.trajectory.position_error_sigma_m;
+  }
+  if (m.trajectory.format == "ascii") {
+    const AsciiColumnMap& a = m.trajectory.ascii;
+    out << YAML::Key << "columns" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (const auto& [name, column] :
+         std::vector<std::pair<const char*, int>>{{"time", a.time},
+                                                  {"week", a.week},
+                                                  {"latitude", a.latitude},
+                                                  {"longitude", a.longitude},
+                                                  {"easting", a.easting},
+                                                  {"northing", a.northing},
+                                                  {"height", a.height},
+                                                  {"roll", a.roll},
+                                                  {"pitch", a.pitch},
+                                                  {"heading", a.heading}}) {
+      if (column > 0) out << YAML::Key << name << YAML::Value << column;
+    }
+    out << YAML::EndMap;
+    out << YAML::Key << "time_type" << YAML::Value << AsciiColumnMap::ToString(a.time_type);
+    out << YAML::Key << "angle_units" << YAML::Value << (a.radians ? "rad" : "deg");
+    out << YAML::Key << "skip_lines" << YAML::Value << a.skip_lines;
+    if (a.epsg != 0) out << YAML::Key << "crs" << YAML::Value << "EPSG:" + std::to_string(a.epsg);
   }
   if (m.trajectory.position_error_correlation_time_s > 0) {
     out << YAML::Key << "position_error_correlation_time_s" << YAML::Value

@@ -16,7 +16,14 @@
 //     model: other                 # or a Velodyne model: laser ids from the beam elevation
 //   trajectory:
 //     path: trajectory.out
-//     format: sbet                 # sbet | novatel-ascii (TrajectoryFormats())
+//     format: sbet                 # sbet | novatel-ascii | ascii (TrajectoryFormats())
+//     # format ascii: any column layout (core/nav/ascii_trajectory.h, AsciiColumnMap)
+//     columns: {time: 1, latitude: 2, longitude: 3, height: 4, roll: 5, pitch: 6, heading: 7}
+//                                  # from 1; or easting/northing (+ crs); week for gps-week-sow
+//     time_type: gps-sow           # gps-sow | gps-week-sow | utc-sow | unix (leap seconds below)
+//     angle_units: deg             # deg | rad (angles, latitude and longitude)
+//     skip_lines: 0                # header lines
+//     crs: EPSG:32611              # of easting/northing (UTM)
 //     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
 //                                  # error, 1 sigma per axis (0: none, e.g. a simulation)
 //     position_error_correlation_time_s: 60  # optional: how long that error takes to change
@@ -41,13 +48,14 @@
 #include <vector>
 
 #include "core/geometry/pose.h"
+#include "core/nav/ascii_trajectory.h"
 
 namespace boresight {
 
 constexpr int kFlightManifestSchemaVersion = 1;
 
 // Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
-// "sbet" (core/nav/sbet.h), "novatel-ascii" (core/nav/ascii_trajectory.h).
+// "sbet" (core/nav/sbet.h), "novatel-ascii" and "ascii" (core/nav/ascii_trajectory.h).
 const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
 const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
@@ -74,6 +82,7 @@ struct TrajectorySource {
   // Negative: not stated (the options' values apply).
   double position_error_sigma_m = -1.0;
   double position_error_correlation_time_s = -1.0;
+  AsciiColumnMap ascii;  // format "ascii" (leap_seconds: the manifest's time.leap_seconds)
 };
 
 struct FlightManifest {

@@ -31,4 +31,37 @@ namespace boresight {
 
 std::vector<NavRecord> ReadNovatelAscii(const std::string& path);
 
+// Any ASCII trajectory export, by a column map ("ascii" in the flight manifest, with
+// trajectory.columns etc.): values separated by blanks, tabs, commas or semicolons; the first
+// `skip_lines` lines and lines starting with # or % skipped. Columns are numbered from 1.
+struct AsciiColumnMap {
+  enum class TimeType {
+    kGpsSecondsOfWeek,  // "gps-sow": GPS seconds of week
+    kGpsWeekSeconds,    // "gps-week-sow": a GPS week column and GPS seconds of week
+    kUtcSecondsOfWeek,  // "utc-sow": UTC seconds of week (GPS = UTC + leap seconds)
+    kUnix,              // "unix": seconds since 1970-01-01 UTC
+  };
+  int time = 0;  // required
+  int week = 0;  // required for kGpsWeekSeconds
+  // Position: latitude + longitude (degrees or radians) or easting + northing in `epsg`
+  // (core/geometry/crs.h; UTM); height ellipsoidal, m.
+  int latitude = 0, longitude = 0, easting = 0, northing = 0, height = 0;
+  int roll = 0, pitch = 0, heading = 0;  // required; heading is the true heading
+  TimeType time_type = TimeType::kGpsSecondsOfWeek;
+  bool radians = false;  // angles (and latitude / longitude) in radians rather than degrees
+  int skip_lines = 0;
+  int epsg = 0;           // CRS of easting / northing
+  int leap_seconds = 18;  // GPS - UTC, s (utc-sow, unix)
+
+  static bool TimeTypeFromString(const std::string& name, TimeType* type);
+  static const char* ToString(TimeType type);
+  // Empty when usable, else what is wrong (a required column missing, both or neither of
+  // latitude/longitude and easting/northing, no CRS for easting/northing, ...).
+  std::string Problem() const;
+};
+
+// Throws Error naming the file, the line and the problem (too few values, a value that is no
+// number, times that do not strictly increase, no records, a bad map).
+std::vector<NavRecord> ReadAsciiTrajectory(const std::string& path, const AsciiColumnMap& map);
+
 }  // namespace boresight

@@ -286,5 +286,62 @@ TEST(LasFlightTest, ManifestKeys) {
   EXPECT_EQ(back.lidar_time_offset_s, 0.002);
 }
 
+// The surveyor's set: LAS strips + the trajectory as an ASCII export read by a column map
+// (UTC seconds of week, radians, one header line, comma separated) give the same flight as
+// with the SBET.
+TEST(LasFlightTest, AsciiTrajectoryByColumnMap) {
+  const std::vector<NavRecord> sbet = ReadSbet(kLeeward + "sbet.out");
+  {
+    std::FILE* f = std::fopen("leeward_export.csv", "w");
+    std::fprintf(f, "UTC,lat_rad,lon_rad,h,roll,pitch,heading\n");
+    for (const NavRecord& r : sbet) {
+      std::fprintf(f, "%.6f,%.12f,%.12f,%.4f,%.11f,%.11f,%.11f\n", r.time_gps_sow - 18.0,
+                   r.position.latitude_rad, r.position.longitude_rad, r.position.height_m,
+                   r.roll_rad, r.pitch_rad, r.heading_rad);
+    }
+    std::fclose(f);
+  }
+  std::ofstream("ascii_flight.yaml")
+      << "boresight_flight: 1\nlidar:\n  path: " << kLeeward
+      << "points.las\n  format: las\ntrajectory:\n  path: " << fs::absolute("leeward_export.csv")
+      << "\n  format: ascii\n  columns: {time: 1, latitude: 2, longitude: 3, height: 4, roll: 5, "
+         "pitch: 6, heading: 7}\n  time_type: utc-sow\n  angle_units: rad\n  skip_lines: 1\n"
+         "time: {leap_seconds: 18}\nproduction_body_from_lidar: {}\n";
+  const Flight ascii = LoadFlight("ascii_flight.yaml", FarRanges());
+  const Flight reference =
+      LoadFlight(WriteManifest("sbet_flight.yaml", {kLeeward + "points.las"}), FarRanges());
+  EXPECT_EQ(ascii.trajectory.size(), sbet.size());
+  ASSERT_EQ(ascii.points.size(), reference.points.size());
+  for (std::size_t i = 0; i < ascii.points.size(); i += 50) {
+    EXPECT_EQ(ascii.points[i].time_gps_sow, reference.points[i].time_gps_sow);
+    // 1e-12 rad ~ 6 um of position, 1e-11 rad of attitude at 4.7 km: 0.05 mm.
+    EXPECT_LT((ascii.points[i].point_in_lidar_m - reference.points[i].point_in_lidar_m).norm(),
+              2e-3);
+  }
+  // Saved and loaded, the map stays.
+  SaveFlightManifest(ascii.manifest, "ascii_saved.yaml");
+  const FlightManifest back = LoadFlightManifest("ascii_saved.yaml");
+  EXPECT_EQ(back.trajectory.ascii.time, 1);
+  EXPECT_EQ(back.trajectory.ascii.heading, 7);
+  EXPECT_TRUE(back.trajectory.ascii.radians);
+  EXPECT_EQ(back.trajectory.ascii.skip_lines, 1);
+  EXPECT_EQ(back.trajectory.ascii.time_type, AsciiColumnMap::TimeType::kUtcSecondsOfWeek);
+  // A map that cannot work, and map keys on another format.
+  std::ofstream("ascii_bad.yaml")
+      << "boresight_flight: 1\nlidar:\n  path: " << kLeeward
+      << "points.las\n  format: las\ntrajectory:\n  path: " << fs::absolute("leeward_export.csv")
+      << "\n  format: ascii\n  columns: {time: 1, easting: 2, northing: 3, height: 4, roll: 5, "
+         "pitch: 6, heading: 7}\nproduction_body_from_lidar: {}\n";
+  EXPECT_THAT(
+      LoadError("ascii_bad.yaml"),
+      AllOf(HasSubstr("ascii_bad.yaml"), HasSubstr("trajectory.columns"), HasSubstr("UTM CRS")));
+  std::ofstream("sbet_with_columns.yaml")
+      << "boresight_flight: 1\nlidar:\n  path: " << kLeeward
+      << "points.las\n  format: las\ntrajectory:\n  path: " << kLeeward
+      << "sbet.out\n  format: sbet\n  skip_lines: 2\nproduction_body_from_lidar: {}\n";
+  EXPECT_THAT(LoadError("sbet_with_columns.yaml"),
+              AllOf(HasSubstr("trajectory.skip_lines"), HasSubstr("only for trajectory.format")));
+}
+
 }  // namespace
 }  // namespace boresight

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/crs.h"
 #include "core/nav/sbet.h"
 #include "core/util/error.h"
 
@@ -109,6 +110,132 @@ TEST(AsciiTrajectoryTest, BadLinesAreNamed) {
   EXPECT_THAT(ErrorOf(WriteText("headless.txt", "1 41 -8 100 0 0 0\n")),
               AllOf(HasSubstr("line 1"), HasSubstr("data before a header")));
   EXPECT_THAT(ErrorOf("absent.txt"), HasSubstr("cannot open"));
+}
+
+// The column map: the leeward SBET written in four layouts (degrees with GPS seconds of week;
+// radians with Unix time, tab separated; GPS week + seconds with UTM easting/northing and a
+// header; UTC seconds of week, comma separated) reads back to the same trajectory.
+TEST(AsciiColumnMapTest, ReadsEveryLayoutToTheSameTrajectory) {
+  const std::vector<NavRecord> sbet =
+      ReadSbet(std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out");
+  const double week = 2100, leap = 18;
+  const Crs utm = Crs::FromEpsg(32611);
+  struct Layout {
+    std::string name;
+    AsciiColumnMap map;
+  };
+  std::vector<Layout> layouts(4);
+  for (int k = 0; k < 4; ++k) {
+    Layout& l = layouts[static_cast<std::size_t>(k)];
+    l.name = "layout" + std::to_string(k) + ".txt";
+    std::FILE* f = std::fopen(l.name.c_str(), "w");
+    AsciiColumnMap& m = l.map;
+    m.roll = 5;
+    m.pitch = 6;
+    m.heading = 7;
+    m.height = 4;
+    if (k == 2) {
+      std::fprintf(f, "Week SOW Northing Easting H Roll Pitch Heading\n(wk) (s) (m) (m)\n");
+      m.skip_lines = 2;
+      m.time_type = AsciiColumnMap::TimeType::kGpsWeekSeconds;
+      m.week = 1;
+      m.time = 2;
+      m.northing = 3;
+      m.easting = 8;
+      m.height = 4;
+      m.epsg = 32611;
+    } else {
+      m.time = 1;
+      m.latitude = 3;
+      m.longitude = 2;
+    }
+    if (k == 1) {
+      m.radians = true;
+      m.time_type = AsciiColumnMap::TimeType::kUnix;
+    }
+    if (k == 3) m.time_type = AsciiColumnMap::TimeType::kUtcSecondsOfWeek;
+    for (const NavRecord& r : sbet) {
+      const double lat = RadToDeg(r.position.latitude_rad),
+                   lon = RadToDeg(r.position.longitude_rad);
+      const double roll = RadToDeg(r.roll_rad), pitch = RadToDeg(r.pitch_rad),
+                   heading = RadToDeg(r.heading_rad);
+      switch (k) {
+        case 0:
+          std::fprintf(f, "%.6f %.10f %.10f %.4f %.9f %.9f %.9f\n", r.time_gps_sow, lon, lat,
+                       r.position.height_m, roll, pitch, heading);
+          break;
+        case 1:
+          std::fprintf(f, "%.6f\t%.12f\t%.12f\t%.4f\t%.11f\t%.11f\t%.11f\n",
+                       r.time_gps_sow + week * 604800 + 315964800 - leap, r.position.longitude_rad,
+                       r.position.latitude_rad, r.position.height_m, r.roll_rad, r.pitch_rad,
+                       r.heading_rad);
+          break;
+        case 2: {
+          const Eigen::Vector3d en = utm.FromGeodetic(r.position);
+          std::fprintf(f, "%.0f %.6f %.4f %.4f %.9f %.9f %.9f %.4f\n", week, r.time_gps_sow, en.y(),
+                       en.z(), roll, pitch, heading, en.x());
+          break;
+        }
+        case 3:
+          std::fprintf(f, "%.6f,%.10f,%.10f,%.4f,%.9f,%.9f,%.9f\n", r.time_gps_sow - leap, lon, lat,
+                       r.position.height_m, roll, pitch, heading);
+          break;
+      }
+    }
+    std::fclose(f);
+  }
+  for (const Layout& l : layouts) {
+    SCOPED_TRACE(l.name);
+    ASSERT_EQ(l.map.Problem(), "");
+    const std::vector<NavRecord> records = ReadAsciiTrajectory(l.name, l.map);
+    ASSERT_EQ(records.size(), sbet.size());
+    for (std::size_t i = 0; i < sbet.size(); i += 7) {
+      EXPECT_NEAR(records[i].time_gps_sow, sbet[i].time_gps_sow, 2e-6);
+      // 1e-10 deg ~ 1 cm; the UTM layout's 0.1 mm easting/northing.
+      EXPECT_NEAR(records[i].position.latitude_rad, sbet[i].position.latitude_rad, 2e-9);
+      EXPECT_NEAR(records[i].position.longitude_rad, sbet[i].position.longitude_rad, 2e-9);
+      EXPECT_NEAR(records[i].position.height_m, sbet[i].position.height_m, 1e-4);
+      EXPECT_NEAR(records[i].roll_rad, sbet[i].roll_rad, 1e-10);
+      EXPECT_NEAR(records[i].pitch_rad, sbet[i].pitch_rad, 1e-10);
+      EXPECT_NEAR(WrapAngleRad(records[i].heading_rad - sbet[i].heading_rad), 0.0, 1e-10);
+    }
+  }
+}
+
+TEST(AsciiColumnMapTest, BadMapsAndFilesAreClearErrors) {
+  AsciiColumnMap map;
+  EXPECT_EQ(map.Problem(), "no time column");
+  map.time = 1;
+  map.latitude = 2;
+  map.longitude = 3;
+  map.height = 4;
+  map.roll = 5;
+  map.pitch = 6;
+  map.heading = 7;
+  EXPECT_EQ(map.Problem(), "");
+  map.easting = 8;
+  EXPECT_THAT(map.Problem(), HasSubstr("latitude and longitude, or easting and northing"));
+  map.easting = 0;
+  map.time_type = AsciiColumnMap::TimeType::kGpsWeekSeconds;
+  EXPECT_THAT(map.Problem(), HasSubstr("week column"));
+  map.time_type = AsciiColumnMap::TimeType::kGpsSecondsOfWeek;
+  auto error = [&](const std::string& name, const std::string& text) {
+    try {
+      ReadAsciiTrajectory(WriteText(name, text), map);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error("short.txt", "1 37 -119 100 0 0 10\n2 37 -119 100 0 0\n"),
+              AllOf(HasSubstr("short.txt"), HasSubstr("line 2"), HasSubstr("no heading")));
+  EXPECT_THAT(error("text.txt", "Time Lat Lon H R P Y\n1 37 -119 100 0 0 10\n"),
+              AllOf(HasSubstr("line 1"), HasSubstr("time (column 1) 'Time'")));
+  EXPECT_THAT(error("back.txt", "2 37 -119 100 0 0 10\n1 37 -119 100 0 0 10\n"),
+              AllOf(HasSubstr("line 2"), HasSubstr("strictly increase")));
+  EXPECT_THAT(error("empty.txt", "# nothing\n"), HasSubstr("no trajectory records"));
+  map.radians = true;  // degrees read as radians: latitude 37 rad is impossible
+  EXPECT_THAT(error("units.txt", "1 37 -119 100 0 0 10\n"), HasSubstr("out of range"));
 }
 
 }  // namespace
