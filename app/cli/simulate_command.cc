@@ -6,6 +6,7 @@
 
 #include "app/cli/commands.h"
 #include "core/sim/flight_export.h"
+#include "core/pipeline/flight_export.h"
 #include "core/sim/simulator.h"
 #include "core/util/error.h"
 
@@ -54,6 +55,7 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
     std::vector<std::string> sets;
     bool list_knobs = false;
     std::vector<std::string> also;
+    bool las = false;
   };
   auto args = std::make_shared<Args>();
   std::string names;
@@ -69,6 +71,10 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
                   "flight.yaml (repeatable): pcd-sweeps (PCD sweeps + pose text), ros1-bag "
                   "(VelodyneScan + Odometry), ros1-bag-points (PointCloud2 + TF)")
       ->check(CLI::IsMember({"pcd-sweeps", "ros1-bag", "ros1-bag-points"}));
+  sub->add_flag("--las", args->las,
+                "Also write the flight's LAS strips as processing software would (georeferenced "
+                "with the initial extrinsics, UTM, one LAS 1.4 file per line) into DIR/las/, "
+                "with their manifest DIR/flight_las.yaml");
   sub->add_flag("--list-knobs", args->list_knobs,
                 "List the knobs --set accepts with the values of --scenario (default demo), then "
                 "exit");
@@ -121,6 +127,12 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
         std::cout << "  " << format << ": " << exported.manifest_path << " (" << exported.sweeps
                   << (format == "ros1-bag" ? " scans" : " sweeps") << ", "
                   << exported.trajectory_records << " poses)\n";
+      }
+      if (args->las) {
+        const std::string las_manifest = args->out_dir + "/flight_las.yaml";
+        const ExportResult strips =
+            WriteLasFlight(summary.manifest_path, args->out_dir + "/las", las_manifest, &progress);
+        std::cout << strips.BriefReport() << "\nwrote " << las_manifest << "\n";
       }
       *exit_code = 0;
     } catch (const Error& e) {

@@ -151,6 +151,9 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
     DeriveMotionFromPoses(&records, frame);
     return Trajectory(std::move(records), source.path + " (topic " + topic + ")", frame, options);
   }
+  if (source.format == "ascii") {
+    return Trajectory(ReadAsciiTrajectory(source.path, source.ascii), source.path, options);
+  }
   throw Error(FileErrorMessage(source.path, "unknown trajectory format '" + source.format + "'"));
 }
 

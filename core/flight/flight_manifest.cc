@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <utility>
 
+#include "core/geometry/crs.h"
+#include "core/lidar/lidar_reader.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 
@@ -148,8 +151,17 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 }  // namespace
 
 const std::vector<std::string>& TrajectoryFormats() {
-  static const std::vector<std::string> formats = {"sbet", "novatel-ascii", "pose-text",
-                                                   "pose-3x4-text", "ros1-bag"};
+  static const std::vector<std::string> formats = {
+      "sbet", "novatel-ascii", "ascii", "pose-text", "pose-3x4-text", "ros1-bag"};
+  return formats;
+}
+
+const std::vector<std::string>& ManifestLidarFormats() {
+  static const std::vector<std::string> formats = [] {
+    std::vector<std::string> f = LidarFormats();
+    f.push_back("las");
+    return f;
+  }();
   return formats;
 }
 
@@ -178,9 +190,9 @@ FlightManifest LoadFlightManifest(const std::string& path) {
   m.manifest_path = (fs::absolute(fs::path(path), ec)).lexically_normal().string();
   const ManifestParser p(path, folder);
   try {
-    p.CheckKeys(
-        root, "",
-        {"boresight_flight", "name", "lidar", "trajectory", "time", "initial_body_from_lidar"});
+    p.CheckKeys(root, "",
+                {"boresight_flight", "name", "lidar", "trajectory", "time",
+                 "initial_body_from_lidar", "production_body_from_lidar"});
     p.Read(root, "boresight_flight", "boresight_flight", "an integer", true, &m.schema_version);
     if (m.schema_version != kFlightManifestSchemaVersion) {
       p.Fail(ManifestParser::Line(root["boresight_flight"]), "boresight_flight",
@@ -191,11 +203,16 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     m.name = p.ReadString(root, "name", "name", false);
 
     const YAML::Node lidar = p.Map(root, "lidar", "lidar", true,
-                                   {"path", "format", "model", "calibration_xml", "return_mode",
-                                    "time_field", "time_system", "topic"});
+                                   {"path", "paths", "format", "model", "calibration_xml",
+                                    "return_mode", "crs", "time_field", "time_system", "topic"});
     m.lidar.format = p.ReadString(lidar, "format", "lidar.format", true);
+    p.CheckOneOf(lidar, "format", "lidar.format", m.lidar.format, ManifestLidarFormats());
+    const bool las = m.lidar.format == "las";
+    if (las) m.lidar.model = kOtherLidarModel;
     m.lidar.model = p.ReadString(lidar, "model", "lidar.model", false, m.lidar.model);
-    p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, LidarModels());
+    std::vector<std::string> models = LidarModels();
+    if (las) models.push_back(kOtherLidarModel);
+    p.CheckOneOf(lidar, "model", "lidar.model", m.lidar.model, models);
     m.lidar.return_mode =
         p.ReadString(lidar, "return_mode", "lidar.return_mode", false, m.lidar.return_mode);
     m.lidar.time_field =
@@ -206,15 +223,80 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     p.CheckOneOf(lidar, "time_system", "lidar.time_system", m.lidar.time_system,
                  {"unix", "gps-sow"});
     m.lidar.topic = p.ReadString(lidar, "topic", "lidar.topic", false);
-    m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true,
-                                      /*allow_folder=*/m.lidar.format == "pcd-sweeps");
+    if (!las) {
+      for (const char* key : {"paths", "crs"}) {
+        if (lidar[key].IsDefined()) {
+          p.Fail(ManifestParser::Line(lidar[key]), std::string("lidar.") + key,
+                 "is only for lidar.format: las");
+        }
+      }
+      if (root["production_body_from_lidar"].IsDefined()) {
+        p.Fail(ManifestParser::Line(root["production_body_from_lidar"]),
+               "production_body_from_lidar", "is only for lidar.format: las");
+      }
+    }
+    if (las && lidar["paths"].IsDefined()) {
+      const YAML::Node list = lidar["paths"];
+      if (lidar["path"].IsDefined()) {
+        p.Fail(ManifestParser::Line(list), "lidar.paths",
+               "give lidar.path or lidar.paths, not both");
+      }
+      if (!list.IsSequence() || list.size() == 0) {
+        p.Fail(ManifestParser::Line(list), "lidar.paths", "must be a list of one or more files");
+      }
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        YAML::Node holder;
+        holder["path"] = list[i];
+        m.lidar.paths.push_back(
+            p.ReadExistingPath(holder, "path", "lidar.paths[" + std::to_string(i) + "]", true));
+      }
+      m.lidar.path = m.lidar.paths.front();
+    } else {
+      m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true,
+                                        /*allow_folder=*/m.lidar.format == "pcd-sweeps");
+      if (las) m.lidar.paths = {m.lidar.path};
+    }
+    m.lidar.crs = p.ReadString(lidar, "crs", "lidar.crs", false);
+    int epsg = 0;
+    if (!m.lidar.crs.empty() && !Crs::ParseEpsgText(m.lidar.crs, &epsg)) {
+      p.Fail(ManifestParser::Line(lidar["crs"]), "lidar.crs",
+             "'" + m.lidar.crs + "' is not of the form EPSG:NNNNN");
+    }
+    if (epsg != 0 && !Crs::IsSupportedEpsg(epsg)) {
+      p.Fail(ManifestParser::Line(lidar["crs"]), "lidar.crs",
+             m.lidar.crs +
+                 " is not supported (WGS 84 UTM EPSG:326zz/327zz, geographic 4326 "
+                 "and 4979, ECEF 4978)");
+    }
     m.lidar.calibration_xml =
         p.ReadExistingPath(lidar, "calibration_xml", "lidar.calibration_xml", false);
+    if (las) {
+      const YAML::Node production =
+          p.Map(root, "production_body_from_lidar", "production_body_from_lidar", true,
+                {"roll_deg", "pitch_deg", "yaw_deg", "x_m", "y_m", "z_m", "lidar_time_offset_s"});
+      for (int i = 0; i < 6; ++i) {
+        const std::string name = Extrinsics::ParameterName(i);
+        const std::string key = "production_body_from_lidar." + name;
+        p.Read(production, name, key, "a number", false, &m.production_body_from_lidar[i]);
+        const std::string problem = InitialExtrinsicProblem(i, m.production_body_from_lidar[i]);
+        if (!problem.empty()) p.Fail(ManifestParser::Line(production[name]), key, problem);
+      }
+      p.Read(production, "lidar_time_offset_s", "production_body_from_lidar.lidar_time_offset_s",
+             "a number", false, &m.production_lidar_time_offset_s);
+      if (!std::isfinite(m.production_lidar_time_offset_s)) {
+        p.Fail(ManifestParser::Line(production["lidar_time_offset_s"]),
+               "production_body_from_lidar.lidar_time_offset_s", "must be finite");
+      }
+      // Defaults of the calibration's start: what the strips were made with.
+      m.lidar_time_offset_s = m.production_lidar_time_offset_s;
+      m.initial_body_from_lidar = m.production_body_from_lidar;
+    }
 
     const YAML::Node trajectory =
         p.Map(root, "trajectory", "trajectory", true,
               {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
-               "origin", "time_system", "utc_offset_h", "topic", "parent_frame", "child_frame"});
+               "origin", "time_system", "utc_offset_h", "topic", "parent_frame", "child_frame",
+               "columns", "time_type", "angle_units", "skip_lines", "crs"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -286,6 +368,52 @@ FlightManifest LoadFlightManifest(const std::string& path) {
       p.Fail(ManifestParser::Line(trajectory["utc_offset_h"]), "trajectory.utc_offset_h",
              "must be within -14..14 h");
     }
+    AsciiColumnMap& ascii = m.trajectory.ascii;
+    if (m.trajectory.format != "ascii") {
+      for (const char* key : {"columns", "time_type", "angle_units", "skip_lines", "crs"}) {
+        if (trajectory[key].IsDefined()) {
+          p.Fail(ManifestParser::Line(trajectory[key]), std::string("trajectory.") + key,
+                 "is only for trajectory.format: ascii");
+        }
+      }
+    } else {
+      const YAML::Node columns = p.Map(trajectory, "columns", "trajectory.columns", true,
+                                       {"time", "week", "latitude", "longitude", "easting",
+                                        "northing", "height", "roll", "pitch", "heading"});
+      for (const auto& [name, column] :
+           std::vector<std::pair<const char*, int*>>{{"time", &ascii.time},
+                                                     {"week", &ascii.week},
+                                                     {"latitude", &ascii.latitude},
+                                                     {"longitude", &ascii.longitude},
+                                                     {"easting", &ascii.easting},
+                                                     {"northing", &ascii.northing},
+                                                     {"height", &ascii.height},
+                                                     {"roll", &ascii.roll},
+                                                     {"pitch", &ascii.pitch},
+                                                     {"heading", &ascii.heading}}) {
+        p.Read(columns, name, std::string("trajectory.columns.") + name, "a column number (from 1)",
+               false, column);
+      }
+      const std::string time_type =
+          p.ReadString(trajectory, "time_type", "trajectory.time_type", false, "gps-sow");
+      if (!AsciiColumnMap::TimeTypeFromString(time_type, &ascii.time_type)) {
+        p.Fail(ManifestParser::Line(trajectory["time_type"]), "trajectory.time_type",
+               "'" + time_type + "' is not one of: gps-sow, gps-week-sow, utc-sow, unix");
+      }
+      const std::string units =
+          p.ReadString(trajectory, "angle_units", "trajectory.angle_units", false, "deg");
+      p.CheckOneOf(trajectory, "angle_units", "trajectory.angle_units", units, {"deg", "rad"});
+      ascii.radians = units == "rad";
+      p.Read(trajectory, "skip_lines", "trajectory.skip_lines", "an integer", false,
+             &ascii.skip_lines);
+      const std::string crs = p.ReadString(trajectory, "crs", "trajectory.crs", false);
+      if (!crs.empty() && !Crs::ParseEpsgText(crs, &ascii.epsg)) {
+        p.Fail(ManifestParser::Line(trajectory["crs"]), "trajectory.crs",
+               "'" + crs + "' is not of the form EPSG:NNNNN");
+      }
+      const std::string problem = ascii.Problem();
+      if (!problem.empty()) p.Fail(ManifestParser::Line(columns), "trajectory.columns", problem);
+    }
 
     const YAML::Node time =
         p.Map(root, "time", "time", false, {"leap_seconds", "lidar_time_offset_s"});
@@ -296,6 +424,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
           std::to_string(m.leap_seconds) + " is not a plausible GPS - UTC offset (18 since 2017)");
     }
     m.trajectory.leap_seconds = m.leap_seconds;
+    m.trajectory.ascii.leap_seconds = m.leap_seconds;
     p.Read(time, "lidar_time_offset_s", "time.lidar_time_offset_s", "a number", false,
            &m.lidar_time_offset_s);
     if (!std::isfinite(m.lidar_time_offset_s)) {
@@ -329,8 +458,18 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   out << YAML::Key << "boresight_flight" << YAML::Value << m.schema_version;
   out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << m.name;
   out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "path" << YAML::Value << PathForManifest(m.lidar.path, source_folder, folder);
+  if (m.lidar.format == "las" && m.lidar.paths.size() > 1) {
+    out << YAML::Key << "paths" << YAML::Value << YAML::BeginSeq;
+    for (const std::string& strip : m.lidar.paths) {
+      out << PathForManifest(strip, source_folder, folder);
+    }
+    out << YAML::EndSeq;
+  } else {
+    out << YAML::Key << "path" << YAML::Value
+        << PathForManifest(m.lidar.path, source_folder, folder);
+  }
   out << YAML::Key << "format" << YAML::Value << m.lidar.format;
+  if (!m.lidar.crs.empty()) out << YAML::Key << "crs" << YAML::Value << m.lidar.crs;
   out << YAML::Key << "model" << YAML::Value << m.lidar.model;
   out << YAML::Key << "calibration_xml" << YAML::Value << YAML::DoubleQuoted
       << PathForManifest(m.lidar.calibration_xml, source_folder, folder);
@@ -350,6 +489,28 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   if (m.trajectory.position_error_sigma_m >= 0) {
     out << YAML::Key << "position_error_sigma_m" << YAML::Value
         << m.trajectory.position_error_sigma_m;
+  }
+  if (m.trajectory.format == "ascii") {
+    const AsciiColumnMap& a = m.trajectory.ascii;
+    out << YAML::Key << "columns" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (const auto& [name, column] :
+         std::vector<std::pair<const char*, int>>{{"time", a.time},
+                                                  {"week", a.week},
+                                                  {"latitude", a.latitude},
+                                                  {"longitude", a.longitude},
+                                                  {"easting", a.easting},
+                                                  {"northing", a.northing},
+                                                  {"height", a.height},
+                                                  {"roll", a.roll},
+                                                  {"pitch", a.pitch},
+                                                  {"heading", a.heading}}) {
+      if (column > 0) out << YAML::Key << name << YAML::Value << column;
+    }
+    out << YAML::EndMap;
+    out << YAML::Key << "time_type" << YAML::Value << AsciiColumnMap::ToString(a.time_type);
+    out << YAML::Key << "angle_units" << YAML::Value << (a.radians ? "rad" : "deg");
+    out << YAML::Key << "skip_lines" << YAML::Value << a.skip_lines;
+    if (a.epsg != 0) out << YAML::Key << "crs" << YAML::Value << "EPSG:" + std::to_string(a.epsg);
   }
   if (m.trajectory.position_error_correlation_time_s > 0) {
     out << YAML::Key << "position_error_correlation_time_s" << YAML::Value
@@ -383,6 +544,15 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
     out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value << m.initial_body_from_lidar[i];
   }
   out << YAML::EndMap;
+  if (m.lidar.format == "las") {
+    out << YAML::Key << "production_body_from_lidar" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (int i = 0; i < 6; ++i) {
+      out << YAML::Key << Extrinsics::ParameterName(i) << YAML::Value
+          << m.production_body_from_lidar[i];
+    }
+    out << YAML::Key << "lidar_time_offset_s" << YAML::Value << m.production_lidar_time_offset_s;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   if (!out.good())
     throw Error(FileErrorMessage(path, "cannot encode manifest: " + out.GetLastError()));

@@ -7,8 +7,8 @@
 //   lidar:
 //     path: lidar.pcap             # relative to the manifest's folder (absolute allowed); a
 //                                  # folder for pcd-sweeps
-//     format: velodyne-pcap        # velodyne-pcap | pcd-sweeps (OpenLidarReader,
-//                                  # core/lidar/lidar_reader.h)
+//     format: velodyne-pcap        # velodyne-pcap | pcd-sweeps | ros1-bag (OpenLidarReader,
+//                                  # core/lidar/lidar_reader.h) | las (ManifestLidarFormats)
 //     model: VLP-16                # VLP-16 | VLP-32C | HDL-32E
 //     calibration_xml: ""          # optional Velodyne XML, relative to the manifest
 //     return_mode: strongest       # informational
@@ -16,11 +16,15 @@
 //                                  # (core/lidar/point_fields.h)
 //     time_system: unix            # point clouds' absolute times and ROS stamps: unix | gps-sow
 //     topic: /velodyne_packets     # ros1-bag: the LiDAR topic (default: the bag's only one)
+//     # format: las: georeferenced LAS strips instead (core/flight/las_lidar_reader.h)
+//     paths: [a.las, b.las]        # one or more LAS 1.2-1.4 files (or path: for one)
+//     crs: EPSG:32611              # for files that state no CRS (core/geometry/crs.h)
+//     model: other                 # or a Velodyne model: laser ids from the beam elevation
 //   trajectory:
 //     path: trajectory.out
-//     format: sbet                 # sbet | novatel-ascii | pose-text | pose-3x4-text | ros1-bag
-//                                  # (TrajectoryFormats(); pose files: core/nav/pose_text.h;
-//                                  # bags: core/lidar/ros_bag_readers.h)
+//     format: sbet                 # sbet | novatel-ascii | ascii | pose-text | pose-3x4-text |
+//                                  # ros1-bag (TrajectoryFormats(); pose files:
+//                                  # core/nav/pose_text.h; bags: core/lidar/ros_bag_readers.h)
 //     origin: {latitude_deg: 31.0, longitude_deg: 121.0, height_m: 10.0}
 //                                  # pose files and bags: geodetic origin of their local ENU
 //                                  # frame (required for them, refused for the others)
@@ -30,6 +34,13 @@
 //     parent_frame: odom           # ros1-bag TF topics: the transform parent -> child that
 //     child_frame: base_link       # is the body's pose
 //     utc_offset_h: 0              # pose files' clock-time stamps: local clock minus UTC, h
+//     # format ascii: any column layout (core/nav/ascii_trajectory.h, AsciiColumnMap)
+//     columns: {time: 1, latitude: 2, longitude: 3, height: 4, roll: 5, pitch: 6, heading: 7}
+//                                  # from 1; or easting/northing (+ crs); week for gps-week-sow
+//     time_type: gps-sow           # gps-sow | gps-week-sow | utc-sow | unix (leap seconds below)
+//     angle_units: deg             # deg | rad (angles, latitude and longitude)
+//     skip_lines: 0                # header lines
+//     crs: EPSG:32611              # of easting/northing (UTM)
 //     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
 //                                  # error, 1 sigma per axis (0: none, e.g. a simulation)
 //     position_error_correlation_time_s: 60  # optional: how long that error takes to change
@@ -37,28 +48,41 @@
 //     leap_seconds: 18             # GPS - UTC, s
 //     lidar_time_offset_s: 0.0     # added to LiDAR times to put them on the trajectory's base
 //   initial_body_from_lidar: {roll_deg: 0, pitch_deg: 0, yaw_deg: 0, x_m: 0, y_m: 0, z_m: 0}
+//   # format las only, required there: what the strips were georeferenced with; the points were
+//   # placed with the pose at LAS time + lidar_time_offset_s (default 0)
+//   production_body_from_lidar: {roll_deg: 0, ..., z_m: 0, lidar_time_offset_s: 0}
 //
-// Required keys: boresight_flight, lidar.path, lidar.format, trajectory.path,
-// trajectory.format. The others default to the values above (extrinsics to 0). Unknown keys
-// are errors (a misspelt key must not be silently ignored). Numbers must be finite; initial
-// lever-arm components must lie within +-10 m and angles within +-360 deg
+// With format las, time.lidar_time_offset_s defaults to the production's offset and
+// initial_body_from_lidar to the production extrinsics.
+//
+// Required keys: boresight_flight, lidar.path (or lidar.paths for las), lidar.format,
+// trajectory.path, trajectory.format. The others default to the values above (extrinsics to 0).
+// Unknown keys are errors (a misspelt key must not be silently ignored). Numbers must be finite;
+// initial lever-arm components must lie within +-10 m and angles within +-360 deg
 // (InitialExtrinsicProblem, core/geometry/pose.h).
 
 #include <string>
 #include <vector>
 
 #include "core/geometry/pose.h"
+#include "core/nav/ascii_trajectory.h"
 
 namespace boresight {
 
 constexpr int kFlightManifestSchemaVersion = 1;
 
 // Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
-// "sbet" (core/nav/sbet.h), "novatel-ascii" (core/nav/ascii_trajectory.h), "pose-text" and
-// "pose-3x4-text" (core/nav/pose_text.h), "ros1-bag" (core/lidar/ros_bag_readers.h).
+// "sbet" (core/nav/sbet.h), "novatel-ascii" and "ascii" (core/nav/ascii_trajectory.h),
+// "pose-text" and "pose-3x4-text" (core/nav/pose_text.h), "ros1-bag"
+// (core/lidar/ros_bag_readers.h).
 const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
 const std::vector<std::string>& LidarModels();  // {"VLP-16", "VLP-32C", "HDL-32E"}
+// LiDAR formats the manifest accepts: the readers' (LidarFormats(), core/lidar/lidar_reader.h)
+// and "las" (georeferenced strips, read through the trajectory: OpenFlightLidarReader).
+const std::vector<std::string>& ManifestLidarFormats();
+// The model name of a LAS source whose scanner is no Velodyne (laser ids are then all 0).
+constexpr const char* kOtherLidarModel = "other";
 
 struct LidarSource {
   std::string path;                      // absolute after loading
@@ -69,6 +93,8 @@ struct LidarSource {
   std::string time_field = "auto";        // point clouds: per-point time field name or auto
   std::string time_system = "unix";       // point clouds and ROS stamps: unix | gps-sow
   std::string topic;                      // ros1-bag: the LiDAR topic (empty: the only one)
+  std::vector<std::string> paths;         // format las: every strip, absolute; paths[0] == path
+  std::string crs;                        // format las: "EPSG:NNNNN" for files without one
 };
 
 struct TrajectorySource {
@@ -93,6 +119,7 @@ struct TrajectorySource {
   std::string parent_frame;
   std::string child_frame;
   int leap_seconds = 18;  // GPS - UTC, s: a copy of FlightManifest::leap_seconds
+  AsciiColumnMap ascii;  // format "ascii" (leap_seconds: the manifest's time.leap_seconds)
 };
 
 struct FlightManifest {
@@ -104,6 +131,9 @@ struct FlightManifest {
   int leap_seconds = 18;             // GPS - UTC, s
   double lidar_time_offset_s = 0.0;  // added to LiDAR times, s
   Extrinsics initial_body_from_lidar;
+  // Format las: the extrinsics and time offset the strips were georeferenced with.
+  Extrinsics production_body_from_lidar;
+  double production_lidar_time_offset_s = 0.0;  // pose taken at LAS time + this, s
 };
 
 // Reads and checks a manifest; makes its paths absolute. Throws Error naming the file and the
