@@ -2,7 +2,8 @@
 add_executable(boresight
   cli/main.cc
   cli/simulate_command.cc
-  cli/calibrate_command.cc)
+  cli/calibrate_command.cc
+  cli/options_command.cc)
 target_compile_options(boresight PRIVATE ${BORESIGHT_WARNINGS})
 target_link_libraries(boresight PRIVATE boresight_util CLI11::CLI11)
 foreach(layer boresight_sim boresight_pipeline)

@@ -125,12 +125,14 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--options", args->options_file, "YAML file with pipeline options");
   sub->add_option("--set", args->sets,
                   "override one option, key=value (e.g. planes.distance_threshold_m=0.05, "
-                  "solver.fixed.z_m=true); see --print-options for all keys");
+                  "solver.fixed.z_m=true); see `boresight options` for all keys");
   sub->add_option("--decimation", args->decimation, "keep every n-th LiDAR point while loading");
   sub->add_option("--max-points", args->max_points,
                   "LiDAR point budget while loading (0 = all); a budget loads the whole flight "
                   "in memory instead of streaming it");
-  sub->add_flag("--print-options", args->print_options, "print the effective options and exit");
+  sub->add_flag("--print-options", args->print_options,
+                "print the effective options as YAML, each with its description, unit and default "
+                "(readable again with --options), and exit");
   sub->callback([args, exit_code] {
     PipelineOptions options;
     if (!args->options_file.empty()) {
@@ -145,7 +147,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     }
     options.Check();
     if (args->print_options) {
-      std::cout << PipelineOptionsToYaml(options);
+      std::cout << PipelineOptionsToYaml(options, /*with_descriptions=*/true);
       *exit_code = 0;
       return;
     }

@@ -9,5 +9,6 @@ namespace boresight::cli {
 
 void AddSimulateCommand(CLI::App& app, int* exit_code);
 void AddCalibrateCommand(CLI::App& app, int* exit_code);
+void AddOptionsCommand(CLI::App& app, int* exit_code);
 
 }  // namespace boresight::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   boresight::cli::AddSimulateCommand(app, &exit_code);
   boresight::cli::AddCalibrateCommand(app, &exit_code);
+  boresight::cli::AddOptionsCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -145,8 +145,6 @@ std::string SolverResult::BriefReport() const {
   return s.str();
 }
 
-constexpr int kOutlierPasses = 3;  // solves after the first, at most
-
 double PointToPlaneDistance(const SolverPoint& p, const Rigid3d& body_from_lidar,
                             const Eigen::Vector4d& plane, double time_offset_s) {
   const double dt = time_offset_s - p.posed_time_offset_s;
@@ -230,7 +228,7 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
   const double initial_cost = result.initial_cost;
   const ResidualStatistics residuals_before = result.residuals_before;
   std::vector<char> kept_before(points.size(), 1);
-  for (int pass = 0; pass < kOutlierPasses; ++pass) {
+  for (int pass = 0; pass < kMaxOutlierPasses; ++pass) {
     if (result.cancelled || !std::isfinite(result.final_cost)) break;
     const Rigid3d body_from_lidar = result.estimate.ToBodyFromLidar();
     std::vector<double> abs_r(points.size());

@@ -75,6 +75,10 @@ struct LeverArmPrior {
   double sigma_m = 0.01;  // 1 sigma, m
 };
 
+// Solves after the first that leave out outliers (SolverOptions::outlier_rejection_sigma), at
+// most.
+constexpr int kMaxOutlierPasses = 3;
+
 struct SolverOptions {
   RobustLoss loss = RobustLoss::kHuber;  // robust loss on point-to-plane residuals
   double loss_scale_m = 0.05;            // where the robust loss starts to bend, m

@@ -18,10 +18,6 @@ namespace {
 
 constexpr int kP = kSolverParameterCount;
 
-// A beam hitting its plane at a grazing angle moves the point along the plane, not off it;
-// its weight is capped as if it met the plane at acos(0.1) = 84 deg.
-constexpr double kMinBeamIncidence = 0.1;
-
 }  // namespace
 
 void FloorNoise::Check() const {
@@ -135,7 +131,7 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
     const Eigen::Vector3d beam_local = r_lb * (body_from_lidar_rotation_ * p.point_in_lidar_m);
     const double range = beam_local.norm();
     const double incidence =
-        range > 0 ? std::max(std::abs(n.dot(beam_local) / range), kMinBeamIncidence) : 1.0;
+        range > 0 ? std::max(std::abs(n.dot(beam_local) / range), kFloorMinBeamIncidence) : 1.0;
     const double sigma = noise_.range_sigma_m * incidence;
     const double w = 1.0 / (sigma * sigma);
     a.selfadjointView<Eigen::Lower>().rankUpdate(row, w);

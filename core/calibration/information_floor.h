@@ -22,6 +22,10 @@
 
 namespace boresight {
 
+// A beam hitting its plane at a grazing angle moves the point along the plane, not off it;
+// its weight is capped as if it met the plane at acos(0.1) = 84 deg (|cos incidence|).
+constexpr double kFloorMinBeamIncidence = 0.1;
+
 // Noise of the floor (1 sigma). Defaults: a VLP-16 (range) and a post-processed GNSS/INS per
 // 200 Hz record.
 struct FloorNoise {

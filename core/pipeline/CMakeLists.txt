@@ -1,7 +1,7 @@
 # Layer 'pipeline': the stages as one controller, options as text, exported files.
 boresight_add_library(boresight_pipeline
-  SOURCES pipeline.cc pipeline_solver_input.cc pipeline_floor.cc pipeline_options.cc pipeline_flight.cc
-          pipeline_stages.cc calibration_io.cc result_json.cc
+  SOURCES pipeline.cc pipeline_solver_input.cc pipeline_floor.cc pipeline_options.cc option_docs.cc
+          pipeline_flight.cc pipeline_stages.cc calibration_io.cc result_json.cc
   DEPS boresight_flight boresight_calibration boresight_planes boresight_segmentation boresight_geometry
        boresight_util
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)

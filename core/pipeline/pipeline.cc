@@ -52,21 +52,6 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-// The previous round's largest angle change up to which the time offset, the trajectory
-// correction and the turns' points join, deg.
-constexpr double kSettledMaxAngleChangeDeg = 0.05;
-
-// The time offset scan before a round's solve (ScanTimeOffset): its grid step, s; how much
-// more loosely than the solve it matches the turns' points to the planes (factor, floor m);
-// and how much lower its cost must be than at the current offset for the solve to start there.
-constexpr double kScanStepS = 5e-4;
-constexpr double kScanMatchGateFactor = 4.0;
-constexpr double kScanMatchGateMinM = 0.3;
-constexpr double kScanMinCostRatio = 0.99;
-
-// Time offset change below which the rounds have converged (with the angle and lever limits).
-constexpr double kOuterToleranceTimeS = 2e-5;
-
 // What an estimated time offset correction beyond the search range most likely means.
 std::string GrossTimeOffsetMessage(double correction_s, double range_s) {
   std::ostringstream s;
@@ -407,13 +392,14 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
       SolverInput loose = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                           found.FlightLineMap());
       AddTurnPoints(turn_clouds, current, options.sampling,
-                    std::max(kScanMatchGateFactor * turn_gate_m, kScanMatchGateMinM), &loose);
-      const TimeOffsetScan scan =
-          ScanTimeOffset(loose.points, loose.initial_planes, current, current_dt,
-                         options.solver.time_offset_range_s,
-                         std::min(kScanStepS, options.solver.time_offset_range_s), turn_gate_m);
-      if (std::abs(scan.time_offset_s - current_dt) > kScanStepS &&
-          scan.cost < kScanMinCostRatio * scan.cost_at_centre) {
+                    std::max(kTimeOffsetScanGateFactor * turn_gate_m, kTimeOffsetScanGateMinM),
+                    &loose);
+      const TimeOffsetScan scan = ScanTimeOffset(
+          loose.points, loose.initial_planes, current, current_dt,
+          options.solver.time_offset_range_s,
+          std::min(kTimeOffsetScanStepS, options.solver.time_offset_range_s), turn_gate_m);
+      if (std::abs(scan.time_offset_s - current_dt) > kTimeOffsetScanStepS &&
+          scan.cost < kTimeOffsetScanMinCostRatio * scan.cost_at_centre) {
         current_dt = scan.time_offset_s;
         scanned_dt = current_dt;
         re_pose(current_dt);
@@ -435,7 +421,8 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     }
     // Converged relative to the uncertainty (see PipelineOptions::outer_tolerance_sigma).
     bool within_sigma = round > 0 && options.outer_tolerance_sigma > 0 &&
-                        solve.residuals_after.rms_m <= 3.0 * options.planes.distance_threshold_m;
+                        solve.residuals_after.rms_m <=
+                            kConvergedMaxResidualFactor * options.planes.distance_threshold_m;
     if (within_sigma) {
       const auto sigma = solve.Sigma();
       for (int i = 0; i < 6; ++i) {
@@ -512,12 +499,15 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     }
     const double lever = std::sqrt(current.x_m * current.x_m + current.y_m * current.y_m +
                                    current.z_m * current.z_m);
-    if (lever > 10.0) why += "the lever arm came out " + std::to_string(lever) + " m long. ";
+    if (lever > kMaxLeverArmM) {
+      why += "the lever arm came out " + std::to_string(lever) + " m long. ";
+    }
     if (result.solve.time_offset_estimated &&
         !(std::abs(current_dt) <= options.solver.time_offset_range_s)) {
       why += GrossTimeOffsetMessage(current_dt, options.solver.time_offset_range_s) + " ";
     }
-    if (result.solve.residuals_after.rms_m > 3.0 * options.planes.distance_threshold_m) {
+    if (result.solve.residuals_after.rms_m >
+        kConvergedMaxResidualFactor * options.planes.distance_threshold_m) {
       why += "the point-to-plane residuals stay large (rms " +
              std::to_string(result.solve.residuals_after.rms_m) + " m). ";
     }

@@ -46,11 +46,11 @@ struct SamplingOptions {
   double min_point_spacing_m = 0.0;  // extra voxel grid on a plane's points, m; 0 = off
   // Points of the turns between lines (at most turn_max_duration_s long) that lie on the
   // planes found in the lines (within turn_max_distance_m of a group's plane, inside its
-  // points' bounding box + 0.2 m; 0: planes.distance_threshold_m), up to max_points_per_plane
-  // per (plane group, turn), join the solve once a round moved no angle by more than 0.05 deg
-  // (as the time offset does: the planes are then where the turns' points are). Banking and
-  // turning,
-  // they carry most of what separates the time offset and lever arm z from x.
+  // points' bounding box + kTurnPointBoxMarginM; 0: planes.distance_threshold_m), up to
+  // max_points_per_plane per (plane group, turn), join the solve once a round moved no angle by
+  // more than kSettledMaxAngleChangeDeg (as the time offset does: the planes are then where the
+  // turns' points are). Banking and turning, they carry most of what separates the time offset and
+  // lever arm z from x.
   bool turn_points = true;
   double turn_max_duration_s = 30.0;  // s
   double turn_max_distance_m = 0.0;   // m
@@ -73,19 +73,16 @@ struct PipelineOptions {
   int max_outer_iterations = 8;       // georeference -> detect -> associate -> solve rounds
   double outer_tolerance_deg = 2e-4;  // stop when no angle changed more than this, deg
   double outer_tolerance_m = 2e-4;    // ... and no lever-arm component more than this, m
-  // ... or (from the second round on, with residuals below 3x the detection threshold) no
-  // parameter changed more than this multiple of its 1-sigma. Re-detecting planes finds a
-  // different plane set each round and moves the solution by about its 1-sigma, so once the
-  // rounds agree to that, more of them only add time and a random walk (measured on
-  // recommended seeds 3, 7 and 9: 0.5 ran to 6 rounds and 1.5-1.6 cm, 0.009 deg off; 1.5 stops
-  // after 4-5 rounds within 1 cm and 0.0024 deg). 0 = off.
+  // ... or (from the second round on, with residuals below kConvergedMaxResidualFactor x the
+  // detection threshold) no parameter changed more than this multiple of its 1-sigma:
+  // re-detecting planes moves the solution by about its 1-sigma each round, so more rounds
+  // only add time and a random walk. 0 = off.
   double outer_tolerance_sigma = 1.5;
   // First round only: association thresholds are multiplied by this, since planes seen with
   // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
   double initial_association_factor = 4.0;
   // First round only: the plane detection's distance threshold and max RMS are multiplied by
-  // this, since
-  // wrong extrinsics on a pitched platform warp large planes by decimetres.
+  // this, since wrong extrinsics on a pitched platform warp large planes by decimetres.
   double initial_detection_factor = 4.0;
   // Planes are detected per (line, beam group): the points of each line are split into this
   // many groups of adjacent beam elevations (laser_id), so that a boresight error, which
@@ -110,12 +107,58 @@ std::vector<std::string> PipelineOptionKeys();
 // Throws Error naming the key (unknown key, or a value that does not parse).
 void SetPipelineOption(PipelineOptions* options, const std::string& key, const std::string& value);
 std::string GetPipelineOption(const PipelineOptions& options, const std::string& key);
-// Nested YAML mapping: sections as mappings, fields as scalars.
-std::string PipelineOptionsToYaml(const PipelineOptions& options);
+// Nested YAML mapping: sections as mappings, fields as scalars. `with_descriptions`: each key
+// preceded by a comment with its description, unit and default (PipelineOptionDocs); the text
+// reads back the same with PipelineOptionsFromYaml.
+std::string PipelineOptionsToYaml(const PipelineOptions& options, bool with_descriptions = false);
 // Unknown keys throw Error; missing keys keep their defaults. `source` names the origin in
 // error messages.
 PipelineOptions PipelineOptionsFromYaml(const std::string& yaml_text,
                                         const std::string& source = "options");
+
+// --- documentation of the options and of the fixed thresholds (option_docs.cc) ------------
+// The one place an option key is explained: `boresight options`, `calibrate --print-options`,
+// the desktop app's tooltips and docs/options.md read it.
+struct PipelineOptionDoc {
+  std::string key;            // as PipelineOptionKeys(), or a fixed threshold's name
+  std::string unit;           // "m", "deg", "s", "count", "bool", "text", "factor", ...
+  std::string description;    // what it does, when to change it, the trade-off
+  std::string default_value;  // options: read from a default PipelineOptions; fixed: its value
+  std::string where;          // fixed thresholds: the source file that uses it; options: empty
+};
+// One per PipelineOptionKeys() key, in that order.
+std::vector<PipelineOptionDoc> PipelineOptionDocs();
+// The documentation of one key; throws Error for an unknown key.
+PipelineOptionDoc PipelineOptionDocOf(const std::string& key);
+// The keys the table has text for, sorted (a test checks they are PipelineOptionKeys()).
+std::vector<std::string> DocumentedPipelineOptionKeys();
+// The numbers that change results but are not options (named constants, below and in the
+// stages' headers), with where they are used.
+std::vector<PipelineOptionDoc> FixedThresholdDocs();
+// docs/options.md: both tables in Markdown (key | unit | default | description).
+std::string PipelineOptionsMarkdown();
+
+// --- fixed thresholds (not options; FixedThresholdDocs explains them) ----------------------
+// The previous round's largest angle change up to which the time offset, the trajectory
+// correction and the turns' points join, deg.
+constexpr double kSettledMaxAngleChangeDeg = 0.05;
+// The time offset scan before a round's solve (ScanTimeOffset): its grid step, s; how much
+// more loosely than the solve it matches the turns' points to the planes (factor, floor m);
+// and how much lower its cost must be than at the current offset for the solve to start there.
+constexpr double kTimeOffsetScanStepS = 5e-4;
+constexpr double kTimeOffsetScanGateFactor = 4.0;
+constexpr double kTimeOffsetScanGateMinM = 0.3;
+constexpr double kTimeOffsetScanMinCostRatio = 0.99;
+// Time offset change below which the rounds have converged (with the angle and lever limits), s.
+constexpr double kOuterToleranceTimeS = 2e-5;
+// Residual rms, as a multiple of planes.distance_threshold_m, above which the rounds do not
+// stop at outer_tolerance_sigma and the result is not usable.
+constexpr double kConvergedMaxResidualFactor = 3.0;
+// A lever arm longer than this makes the result not usable, m.
+constexpr double kMaxLeverArmM = 10.0;
+// A plane group's extent (its points' bounding box) is grown by this for turn points and the
+// information floor, m.
+constexpr double kTurnPointBoxMarginM = 0.2;
 
 // --- stages --------------------------------------------------------------------------------
 // Lines of the flight's trajectory, with the LiDAR points inside each counted.

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <sstream>
 
 #include "core/pipeline/pipeline.h"
@@ -291,7 +292,7 @@ const Field& FindField(const std::string& key) {
   for (const Field& f : Fields()) {
     if (f.key == key) return f;
   }
-  throw Error("unknown option '" + key + "' (see `boresight calibrate --help-options`)");
+  throw Error("unknown option '" + key + "' (see `boresight options`)");
 }
 
 }  // namespace
@@ -345,7 +346,83 @@ std::string GetPipelineOption(const PipelineOptions& options, const std::string&
   return FindField(key).get(options);
 }
 
-std::string PipelineOptionsToYaml(const PipelineOptions& options) {
+namespace {
+
+// A key's path in the YAML mapping, in the order keys come (as YAML::Node keeps them).
+struct YamlTree {
+  std::string name;
+  std::string key;  // leaves: the option key
+  std::vector<YamlTree> children;
+
+  void Add(const std::vector<std::string>& parts, std::size_t i, const std::string& full_key) {
+    YamlTree* child = nullptr;
+    for (YamlTree& c : children) {
+      if (c.name == parts[i]) child = &c;
+    }
+    if (child == nullptr) {
+      children.push_back({parts[i], "", {}});
+      child = &children.back();
+    }
+    if (i + 1 == parts.size()) {
+      child->key = full_key;
+    } else {
+      child->Add(parts, i + 1, full_key);
+    }
+  }
+};
+
+std::vector<std::string> KeyParts(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+// "# "-comment lines at `indent`, words wrapped within 100 columns.
+void WriteComment(const std::string& text, const std::string& indent, std::ostream& out) {
+  std::istringstream words(text);
+  std::string word, line;
+  while (words >> word) {
+    if (!line.empty() && indent.size() + 2 + line.size() + 1 + word.size() > 100) {
+      out << indent << "# " << line << "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty()) out << indent << "# " << line << "\n";
+}
+
+void WriteCommented(const YamlTree& node, const PipelineOptions& options,
+                    const std::map<std::string, PipelineOptionDoc>& docs, const std::string& indent,
+                    std::ostream& out) {
+  for (const YamlTree& c : node.children) {
+    if (c.children.empty()) {
+      const PipelineOptionDoc& doc = docs.at(c.key);
+      WriteComment(doc.description, indent, out);
+      out << indent << "# unit: " << doc.unit << ", default: " << doc.default_value << "\n";
+      YAML::Emitter value;
+      value << FindField(c.key).get(options);
+      out << indent << c.name << ": " << value.c_str() << "\n";
+    } else {
+      out << indent << c.name << ":\n";
+      WriteCommented(c, options, docs, indent + "  ", out);
+    }
+  }
+}
+
+}  // namespace
+
+std::string PipelineOptionsToYaml(const PipelineOptions& options, bool with_descriptions) {
+  if (with_descriptions) {
+    YamlTree root;
+    for (const Field& f : Fields()) root.Add(KeyParts(f.key), 0, f.key);
+    std::map<std::string, PipelineOptionDoc> docs;
+    for (PipelineOptionDoc& d : PipelineOptionDocs()) docs[d.key] = std::move(d);
+    std::ostringstream out;
+    WriteCommented(root, options, docs, "", out);
+    return out.str();
+  }
   YAML::Node root(YAML::NodeType::Map);
   for (const Field& f : Fields()) {
     std::vector<std::string> parts;

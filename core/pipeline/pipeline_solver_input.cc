@@ -51,7 +51,6 @@ SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group
 
 std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& points,
                                             std::size_t group_count, const Extrinsics& extrinsics) {
-  constexpr double kBoxMarginM = 0.2;
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
   std::vector<Eigen::AlignedBox3d> box(group_count);
   for (const SolverPoint& p : points) {
@@ -61,8 +60,8 @@ std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& poin
   }
   for (Eigen::AlignedBox3d& b : box) {
     if (b.isEmpty()) continue;
-    b.min().array() -= kBoxMarginM;
-    b.max().array() += kBoxMarginM;
+    b.min().array() -= kTurnPointBoxMarginM;
+    b.max().array() += kTurnPointBoxMarginM;
   }
   return box;
 }

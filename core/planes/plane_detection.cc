@@ -244,7 +244,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     auto estimator = MakeEstimator(options.method, model);
     estimator->setDistanceThreshold(options.distance_threshold_m);
     estimator->setMaxIterations(options.max_iterations);
-    estimator->setProbability(0.99);
+    estimator->setProbability(kSacProbability);
     if (!estimator->computeModel()) break;
     pcl::Indices inliers;
     estimator->getInliers(inliers);

@@ -19,6 +19,10 @@ const char* ToString(SacMethod method);  // "RANSAC", "LMEDS", ...
 // Case-insensitive; throws Error listing the valid names.
 SacMethod SacMethodFromString(const std::string& name);
 
+// The sample consensus' probability of drawing at least one outlier-free sample (PCL
+// setProbability): with max_iterations, when it stops early.
+constexpr double kSacProbability = 0.99;
+
 struct PlaneDetectionOptions {
   SacMethod method = SacMethod::kRansac;  // PCL sample consensus estimator
   double distance_threshold_m = 0.07;     // inlier distance to the model plane, m (thesis 7 cm)

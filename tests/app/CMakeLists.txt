@@ -7,3 +7,7 @@ boresight_add_test(test_cli_interrupt SOURCES cli_interrupt_test.cc LABELS core 
   TIMEOUT 600)
 target_compile_definitions(test_cli_interrupt PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
 add_dependencies(test_cli_interrupt boresight)
+boresight_add_test(test_cli_options SOURCES cli_options_test.cc DEPS boresight_pipeline
+  LABELS core TIMEOUT 60)
+target_compile_definitions(test_cli_options PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
+add_dependencies(test_cli_options boresight)

@@ -144,5 +144,36 @@ TEST_F(WindowStateTest, FailedOpenLeavesDefaultsAndSaysWhatHappened) {
   expect_defaults("after a missing manifest");
 }
 
+// Each option the tuning panel edits takes its tooltip from the core's table; the panel's own
+// explanation of a widget stays after it.
+TEST_F(WindowStateTest, TuningTooltipsAreTheOptionDescriptions) {
+  TuningPanel panel;
+  const char* keys[] = {"planes.method",
+                        "planes.distance_threshold_m",
+                        "planes.max_iterations",
+                        "planes.min_points",
+                        "planes.voxel_size_m",
+                        "beam_groups",
+                        "association.max_normal_angle_deg",
+                        "association.max_distance_m",
+                        "association.extent_margin_m"};
+  for (const char* key : keys) {
+    QWidget* widget = panel.option_widget(key);
+    ASSERT_NE(widget, nullptr) << key;
+    const PipelineOptionDoc doc = PipelineOptionDocOf(key);
+    const QString tip = widget->toolTip();
+    EXPECT_TRUE(tip.contains(QString::fromStdString(doc.description).toHtmlEscaped()))
+        << key << ": " << tip.toStdString();
+    EXPECT_TRUE(tip.contains(QString::fromStdString(doc.key))) << key;
+    EXPECT_TRUE(tip.contains("default " + QString::fromStdString(doc.default_value))) << key;
+  }
+  EXPECT_EQ(panel.option_widget("solver.loss"), nullptr);
+  EXPECT_EQ(panel.option_widget("distance_threshold_m"), nullptr);
+  EXPECT_EQ(panel.option_widget("planes.distance_threshold_m"), panel.distance_threshold_slider());
+  const QString beams = panel.option_widget("beam_groups")->toolTip();
+  EXPECT_GT(beams.indexOf("1 = whole lines."), beams.indexOf("backward-looking beams"))
+      << beams.toStdString();
+}
+
 }  // namespace
 }  // namespace boresight::ui

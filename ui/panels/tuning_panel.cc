@@ -18,7 +18,20 @@ namespace {
 const SacMethod kMethods[] = {SacMethod::kRansac,  SacMethod::kLmeds, SacMethod::kMsac,
                               SacMethod::kRransac, SacMethod::kRmsac, SacMethod::kMlesac,
                               SacMethod::kProsac};
+
+// The option's description, key, unit and default from the core's table
+// (PipelineOptionDocOf), then `behaviour`: what the widget itself does, if anything.
+QString OptionToolTip(const std::string& key, const QString& behaviour = QString()) {
+  const PipelineOptionDoc doc = PipelineOptionDocOf(key);
+  QString tip = QStringLiteral("<p>%1</p><p><code>%2</code> (%3, default %4)</p>")
+                    .arg(QString::fromStdString(doc.description).toHtmlEscaped(),
+                         QString::fromStdString(doc.key).toHtmlEscaped(),
+                         QString::fromStdString(doc.unit).toHtmlEscaped(),
+                         QString::fromStdString(doc.default_value).toHtmlEscaped());
+  if (!behaviour.isEmpty()) tip += QStringLiteral("<p>%1</p>").arg(behaviour.toHtmlEscaped());
+  return tip;
 }
+}  // namespace
 
 TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
@@ -38,9 +51,20 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   min_points_ = new SliderSpin(tr("Minimum points"), "", 5, 2000, 0, detection);
   voxel_size_ = new SliderSpin(tr("Voxel size"), "m", 0.0, 1.0, 2, detection);
   beam_groups_ = new SliderSpin(tr("Beam groups"), "", 1, 16, 0, detection);
-  beam_groups_->setToolTip(
-      tr("The first round detects planes per group of adjacent beams of each line, so that "
-         "wrong extrinsics do not blur them. 1 = whole lines."));
+  const std::pair<QWidget*, std::string> option_widgets[] = {
+      {method_, "planes.method"},
+      {distance_threshold_, "planes.distance_threshold_m"},
+      {iterations_, "planes.max_iterations"},
+      {min_points_, "planes.min_points"},
+      {voxel_size_, "planes.voxel_size_m"},
+      {beam_groups_, "beam_groups"}};
+  for (const auto& [widget, key] : option_widgets) {
+    widget->setToolTip(OptionToolTip(key));
+    option_widgets_[key] = widget;
+  }
+  beam_groups_->setToolTip(OptionToolTip(
+      "beam_groups", tr("The first round detects planes per group of adjacent beams of each "
+                        "line, so that wrong extrinsics do not blur them. 1 = whole lines.")));
   for (SliderSpin* s : {distance_threshold_, iterations_, min_points_, voxel_size_, beam_groups_}) {
     detection_layout->addWidget(s);
     connect(s, &SliderSpin::valueChanged, this, &TuningPanel::optionsEdited);
@@ -57,6 +81,16 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   normal_angle_ = new SliderSpin(tr("Normal angle"), "deg", 0.2, 20.0, 1, association);
   plane_distance_ = new SliderSpin(tr("Plane distance"), "m", 0.02, 3.0, 2, association);
   extent_margin_ = new SliderSpin(tr("Extent margin"), "m", 0.0, 10.0, 1, association);
+  const std::pair<QWidget*, std::string> association_widgets[] = {
+      {normal_angle_, "association.max_normal_angle_deg"},
+      {plane_distance_, "association.max_distance_m"},
+      {extent_margin_, "association.extent_margin_m"}};
+  for (const auto& [widget, key] : association_widgets) {
+    widget->setToolTip(
+        OptionToolTip(key, tr("Detect planes shows the first round: this threshold times "
+                              "initial_association_factor.")));
+    option_widgets_[key] = widget;
+  }
   for (SliderSpin* s : {normal_angle_, plane_distance_, extent_margin_}) {
     association_layout->addWidget(s);
     connect(s, &SliderSpin::valueChanged, this, &TuningPanel::optionsEdited);
@@ -142,6 +176,11 @@ void TuningPanel::ApplyTo(PipelineOptions* options) const {
   options->association.max_normal_angle_deg = normal_angle_->value();
   options->association.max_distance_m = plane_distance_->value();
   options->association.extent_margin_m = extent_margin_->value();
+}
+
+QWidget* TuningPanel::option_widget(const std::string& key) const {
+  const auto it = option_widgets_.find(key);
+  return it == option_widgets_.end() ? nullptr : it->second;
 }
 
 Extrinsics TuningPanel::extrinsics() const {

@@ -4,6 +4,8 @@
 
 #include <QWidget>
 #include <array>
+#include <map>
+#include <string>
 
 #include "core/geometry/pose.h"
 #include "core/pipeline/pipeline.h"
@@ -37,6 +39,9 @@ class TuningPanel : public QWidget {
 
   SliderSpin* extrinsic_slider(int index) const { return extrinsic_sliders_[index]; }
   SliderSpin* distance_threshold_slider() const { return distance_threshold_; }
+  // The widget that edits option `key` (PipelineOptionKeys), null when the panel has none; its
+  // tooltip is the option's description (PipelineOptionDocOf).
+  QWidget* option_widget(const std::string& key) const;
   QPushButton* detect_button() const { return detect_button_; }
 
   static constexpr double kAngleSpanDeg = 5.0;  // slider span either side of the reference
@@ -65,6 +70,7 @@ class TuningPanel : public QWidget {
   QPushButton* detect_button_ = nullptr;
   QLabel* timing_ = nullptr;
   QWidget* extrinsics_box_ = nullptr;
+  std::map<std::string, QWidget*> option_widgets_;
 };
 
 }  // namespace boresight::ui

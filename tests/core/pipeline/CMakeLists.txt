@@ -10,3 +10,6 @@ boresight_add_test(test_pipeline_streaming SOURCES streaming_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 120)
 boresight_add_test(test_beam_split SOURCES beam_split_test.cc
   DEPS boresight_pipeline LABELS core TIMEOUT 120)
+# The options' documentation table and docs/options.md (read from the source tree).
+boresight_add_test(test_option_docs SOURCES option_docs_test.cc
+  DEPS boresight_pipeline LABELS core TIMEOUT 60)
