@@ -11,6 +11,7 @@
 #include "core/calibration/extrinsics_solver.h"
 #include "core/calibration/information_floor.h"
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/pipeline_internal.h"
 #include "core/planes/plane_detection.h"
 #include "core/util/error.h"
 
@@ -329,31 +330,12 @@ const std::map<std::string, Text>& OptionTexts() {
   return texts;
 }
 
-// The shortest text that reads back as the same number ("0.07", not 0.070000000000000007);
-// other text as it is.
-std::string ShortValue(const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end == text.c_str() || *end != '\0') return text;
-  if (v == std::floor(v) && std::abs(v) < 1e15) {
-    std::ostringstream whole;
-    whole << static_cast<long long>(v);
-    return whole.str();
-  }
-  for (int precision = 1; precision <= 17; ++precision) {
-    char buffer[40];
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
-    if (std::strtod(buffer, nullptr) == v) return buffer;
-  }
-  return text;
-}
-
 PipelineOptionDoc Fixed(const char* name, const char* unit, double value, const char* where,
                         const char* description) {
   std::ostringstream s;
   s.precision(17);
   s << value;
-  return {name, unit, description, ShortValue(s.str()), where};
+  return {name, unit, description, detail::ShortestNumberText(s.str()), where};
 }
 
 std::string EscapeCell(const std::string& text) {
@@ -367,13 +349,26 @@ std::string EscapeCell(const std::string& text) {
 
 }  // namespace
 
+std::string detail::ShortestNumberText(const std::string& text) {
+  if (text.find_first_of(".eE") == std::string::npos) return text;  // integers, names
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(v)) return text;
+  for (int precision = 1; precision <= 17; ++precision) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
+    if (std::strtod(buffer, nullptr) == v) return buffer;
+  }
+  return text;
+}
+
 std::vector<PipelineOptionDoc> PipelineOptionDocs() {
   const PipelineOptions defaults;
   std::vector<PipelineOptionDoc> docs;
   for (const std::string& key : PipelineOptionKeys()) {
     PipelineOptionDoc doc;
     doc.key = key;
-    doc.default_value = ShortValue(GetPipelineOption(defaults, key));
+    doc.default_value = detail::ShortestNumberText(GetPipelineOption(defaults, key));
     const auto it = OptionTexts().find(key);
     if (it != OptionTexts().end()) {
       doc.unit = it->second.unit;

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "core/pipeline/pipeline.h"
@@ -18,7 +19,8 @@ std::map<PlaneRef, const DetectedPlane*> PlaneIndex(const std::vector<DetectedPl
 // One point of `cloud` for the solver, with the body's motion at its time when the cloud has
 // a trajectory.
 SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group, int line);
-// Per group, the box of its points georeferenced with `extrinsics`, grown by 0.2 m.
+// Per group, the box of its points georeferenced with `extrinsics`, grown by
+// kTurnPointBoxMarginM.
 std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& points,
                                             std::size_t group_count, const Extrinsics& extrinsics);
 // Per group, the indices of `cloud`'s points inside its box and within `max_distance_m` of
@@ -27,5 +29,9 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
     double max_distance_m);
+
+// A number as GetPipelineOption writes it ("0.070000000000000007") in the shortest text that
+// reads back as the same double ("0.07"); integers and other text as they are.
+std::string ShortestNumberText(const std::string& text);
 
 }  // namespace boresight::detail

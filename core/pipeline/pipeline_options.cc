@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -402,7 +403,7 @@ void WriteCommented(const YamlTree& node, const PipelineOptions& options,
       WriteComment(doc.description, indent, out);
       out << indent << "# unit: " << doc.unit << ", default: " << doc.default_value << "\n";
       YAML::Emitter value;
-      value << FindField(c.key).get(options);
+      value << detail::ShortestNumberText(FindField(c.key).get(options));
       out << indent << c.name << ": " << value.c_str() << "\n";
     } else {
       out << indent << c.name << ":\n";

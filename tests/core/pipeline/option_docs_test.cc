@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -91,10 +92,23 @@ TEST(OptionDocs, CommentedYamlReadsBackAndDescribesEveryKey) {
     if (line.find("# unit: ") != std::string::npos) ++unit_lines;
   }
   EXPECT_EQ(unit_lines, PipelineOptionKeys().size());
-  EXPECT_NE(yaml.find("# unit: m, default: 0.07\n  distance_threshold_m: 0.05"), std::string::npos)
+  EXPECT_NE(yaml.find("# unit: m, default: 0.07\n  distance_threshold_m: 0.05\n"),
+            std::string::npos)
       << yaml;
   EXPECT_NE(yaml.find("# A point this close to a candidate plane is one of its inliers"),
             std::string::npos);
+}
+
+TEST(OptionDocs, ShortestNumberTextReadsBackExactly) {
+  using detail::ShortestNumberText;
+  EXPECT_EQ(ShortestNumberText("0.070000000000000007"), "0.07");
+  EXPECT_EQ(ShortestNumberText("2.0000000000000002e-05"), "2e-05");
+  EXPECT_EQ(ShortestNumberText("0.10000000000000001"), "0.1");
+  EXPECT_EQ(ShortestNumberText("0.30000000000000004"), "0.30000000000000004");  // 0.1 + 0.2
+  EXPECT_EQ(ShortestNumberText("200"), "200");
+  EXPECT_EQ(ShortestNumberText("1000000000000000000"), "1000000000000000000");  // an integer
+  EXPECT_EQ(ShortestNumberText("RANSAC"), "RANSAC");
+  EXPECT_EQ(ShortestNumberText("true"), "true");
 }
 
 TEST(OptionDocs, FixedThresholdsNameTheFileThatUsesThem) {
