@@ -5,7 +5,8 @@ add_executable(boresight
   cli/calibrate_command.cc
   cli/info_command.cc
   cli/export_command.cc
-  cli/interrupts.cc)
+  cli/interrupts.cc
+  cli/options_command.cc)
 target_compile_options(boresight PRIVATE ${BORESIGHT_WARNINGS})
 target_link_libraries(boresight PRIVATE boresight_util CLI11::CLI11)
 foreach(layer boresight_sim boresight_pipeline)

@@ -11,5 +11,6 @@ void AddSimulateCommand(CLI::App& app, int* exit_code);
 void AddCalibrateCommand(CLI::App& app, int* exit_code);
 void AddInfoCommand(CLI::App& app, int* exit_code);
 void AddExportCommand(CLI::App& app, int* exit_code);
+void AddOptionsCommand(CLI::App& app, int* exit_code);
 
 }  // namespace boresight::cli

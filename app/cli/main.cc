@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   boresight::cli::AddCalibrateCommand(app, &exit_code);
   boresight::cli::AddInfoCommand(app, &exit_code);
   boresight::cli::AddExportCommand(app, &exit_code);
+  boresight::cli::AddOptionsCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

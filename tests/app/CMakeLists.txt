@@ -11,3 +11,7 @@ add_dependencies(test_cli_interrupt boresight)
 boresight_add_test(test_cli_info SOURCES cli_info_test.cc LABELS core TIMEOUT 60)
 target_compile_definitions(test_cli_info PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
 add_dependencies(test_cli_info boresight)
+boresight_add_test(test_cli_options SOURCES cli_options_test.cc DEPS boresight_pipeline
+  LABELS core TIMEOUT 60)
+target_compile_definitions(test_cli_options PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
+add_dependencies(test_cli_options boresight)

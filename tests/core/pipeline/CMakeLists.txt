@@ -19,3 +19,6 @@ boresight_add_test(test_formats_roundtrip WHOLE SOURCES formats_roundtrip_test.c
 # WHOLE: the cases share two simulated flights (static, one folder each).
 boresight_add_test(test_las_export WHOLE SOURCES las_export_test.cc
   DEPS boresight_pipeline boresight_sim LABELS core sanitizer_slow TIMEOUT 180)
+# The options' documentation table and docs/options.md (read from the source tree).
+boresight_add_test(test_option_docs SOURCES option_docs_test.cc
+  DEPS boresight_pipeline LABELS core TIMEOUT 60)
