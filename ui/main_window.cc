@@ -11,6 +11,7 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QHBoxLayout>
+#include <QInputDialog>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -190,6 +191,8 @@ void MainWindow::BuildMenus() {
                                    &MainWindow::ExportCalibrationDialog);
   report_action_ =
       file->addAction(tr("Export &report (HTML)…"), this, &MainWindow::ExportReportDialog);
+  export_points_action_ =
+      file->addAction(tr("Export &points (LAS, PCD, PLY)…"), this, &MainWindow::ExportPointsDialog);
   file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
@@ -291,6 +294,10 @@ void MainWindow::ConnectModel() {
   });
   connect(model_, &FlightSessionModel::notice, this,
           [this](const QString& text) { ShowMessage(tr("Note"), text, false); });
+  connect(model_, &FlightSessionModel::pointsExported, this, [this](const QString& report) {
+    statusBar()->showMessage(report.section('\n', 0, 0), 8000);
+    ShowMessage(tr("Points exported"), report, false);
+  });
   connect(model_, &FlightSessionModel::jobCancelled, this,
           [this](const QString& what) { status_label_->setText(tr("%1 cancelled.").arg(what)); });
 
@@ -342,6 +349,7 @@ void MainWindow::OnJobChanged() {
   const bool full_result = model_->result() != nullptr && !model_->result_is_summary();
   export_action_->setEnabled(full_result && model_->result()->usable);
   report_action_->setEnabled(full_result);
+  export_points_action_->setEnabled(has_flight && !busy);
   save_session_action_->setEnabled(has_flight);
   tuning_panel_->SetState(has_flight, busy);
   if (!busy && calibration_running_) {
@@ -368,6 +376,9 @@ void MainWindow::OnJobChanged() {
       break;
     case FlightSessionModel::Job::kCalibrating:
       status_label_->setText(tr("Calibrating…"));
+      break;
+    case FlightSessionModel::Job::kExporting:
+      status_label_->setText(tr("Exporting points…"));
       break;
   }
 }
@@ -533,6 +544,20 @@ void MainWindow::SaveSessionDialog() {
                 tr("%1\n\nChoose a folder you can write to.").arg(QString::fromUtf8(e.what())),
                 true);
   }
+}
+
+void MainWindow::ExportPointsDialog() {
+  const QString dir =
+      QFileDialog::getExistingDirectory(this, tr("Export points: one file per flight line into"));
+  if (dir.isEmpty()) return;
+  bool ok = false;
+  const QString format = QInputDialog::getItem(
+      this, tr("Export points"),
+      tr("Format (LAS 1.4 point format 6 in the flight's UTM zone; PCD and PLY with double "
+         "coordinates):"),
+      {QStringLiteral("las"), QStringLiteral("pcd"), QStringLiteral("ply")}, 0, false, &ok);
+  if (!ok) return;
+  model_->ExportPoints(dir, format);
 }
 
 void MainWindow::ExportCalibrationDialog() {

@@ -91,6 +91,7 @@ class MainWindow : public QMainWindow {
   void OpenSessionDialog();
   void SaveSessionDialog();
   void ExportCalibrationDialog();
+  void ExportPointsDialog();
   void ExportReportDialog();
 
   FlightSessionModel* model_ = nullptr;
@@ -109,6 +110,7 @@ class MainWindow : public QMainWindow {
   QAction* cancel_action_ = nullptr;
   QAction* detect_action_ = nullptr;
   QAction* export_action_ = nullptr;
+  QAction* export_points_action_ = nullptr;
   QAction* report_action_ = nullptr;
   QAction* save_session_action_ = nullptr;
   QProgressBar* progress_bar_ = nullptr;

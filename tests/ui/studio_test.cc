@@ -21,6 +21,7 @@
 #include <memory>
 #include <set>
 
+#include "core/flight/las_reader.h"
 #include "core/pipeline/calibration_io.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -356,6 +357,46 @@ TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
     EXPECT_NEAR(cli.line_pairs[k].mean_before_m, result->line_pairs[k].mean_before_m, 1e-9) << k;
     EXPECT_NEAR(cli.line_pairs[k].mean_after_m, result->line_pairs[k].mean_after_m, 1e-9) << k;
   }
+}
+
+// File > Export points writes what `boresight export` writes: one LAS 1.4 file per flight
+// line, georeferenced with the calibrated extrinsics, the line id as point source id.
+TEST_F(StudioTest, ExportPointsWritesOneLasFilePerLine) {
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  if (model()->result() == nullptr || !model()->result()->usable) {
+    ASSERT_TRUE(RunCalibrationToEnd());
+  }
+  const QString dir = WorkPath("exported_points");
+  QDir(dir).removeRecursively();
+  QString report;
+  QObject guard;
+  QObject::connect(model(), &FlightSessionModel::pointsExported, &guard,
+                   [&](const QString& text) { report = text; });
+  model()->ExportPoints(dir, QStringLiteral("las"));
+  EXPECT_EQ(model()->job(), FlightSessionModel::Job::kExporting);
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 120000));
+  ASSERT_FALSE(report.isEmpty()) << window_->last_message().toStdString();
+  const QStringList files =
+      QDir(dir).entryList({QStringLiteral("line_*.las")}, QDir::Files, QDir::Name);
+  ASSERT_EQ(files.size(), static_cast<int>(model()->flight()->prepared->lines.size()))
+      << report.toStdString();
+  std::uint64_t points = 0;
+  for (const QString& name : files) {
+    LasHeader header;
+    const std::vector<LasPoint> read =
+        ReadLasPoints(QDir(dir).filePath(name).toStdString(), &header);
+    EXPECT_EQ(header.version_minor, 4) << name.toStdString();
+    EXPECT_EQ(header.point_format, 6) << name.toStdString();
+    ASSERT_FALSE(read.empty()) << name.toStdString();
+    const int line = name.mid(5, 2).toInt();
+    EXPECT_EQ(read.front().point_source_id, line) << name.toStdString();
+    points += read.size();
+  }
+  EXPECT_GT(points, 1000000u);  // the demo's lines hold millions of returns
+  // Nothing half-written is left.
+  EXPECT_TRUE(QDir(dir)
+                  .entryList({QStringLiteral(".*.tmp-*")}, QDir::Files | QDir::Hidden)
+                  .isEmpty());
 }
 
 // "Detect planes" finds what the calibration's first round finds: the core's DetectRoundPlanes

@@ -30,6 +30,7 @@ void RegisterMetaTypes() {
   qRegisterMetaType<LoadRequest>();
   qRegisterMetaType<DetectRequest>();
   qRegisterMetaType<CalibrateRequest>();
+  qRegisterMetaType<ExportPointsRequest>();
   qRegisterMetaType<FlightSessionModel::Job>();
 }
 
@@ -53,6 +54,7 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   connect(worker_, &SessionWorker::loaded, this, &FlightSessionModel::OnLoaded);
   connect(worker_, &SessionWorker::detected, this, &FlightSessionModel::OnDetected);
   connect(worker_, &SessionWorker::calibrated, this, &FlightSessionModel::OnCalibrated);
+  connect(worker_, &SessionWorker::pointsExported, this, &FlightSessionModel::OnPointsExported);
   connect(worker_, &SessionWorker::solverIteration, this,
           [this](int job, int outer, SolverIteration it) {
             if (IsCurrent(job)) emit solverIteration(outer, it);

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "core/flight/flight.h"
+#include "core/pipeline/manual_decisions.h"
 #include "core/pipeline/pipeline.h"
 #include "core/sim/simulator.h"
 #include "ui/charts/heading_chart.h"
-#include "core/pipeline/manual_decisions.h"
 #include "ui/model/session_types.h"
 #include "ui/view3d/cloud_view.h"
 
@@ -33,7 +33,7 @@ class FlightSessionModel : public QObject {
   Q_OBJECT
 
  public:
-  enum class Job { kNone, kLoading, kDetecting, kCalibrating };
+  enum class Job { kNone, kLoading, kDetecting, kCalibrating, kExporting };
 
   explicit FlightSessionModel(QObject* parent = nullptr);
   ~FlightSessionModel() override;  // cancels the running job and joins the worker thread
@@ -138,6 +138,11 @@ class FlightSessionModel : public QObject {
   void OpenSession(const QString& path);
   // The calibration file, with the core's writer (same schema as the CLI).
   void ExportCalibration(const QString& path) const;
+  // The flight's points georeferenced, one file per line, into `dir` (format las, pcd or ply),
+  // in the background as `boresight export` writes them: with the calibrated extrinsics and
+  // time offset when a usable result is in effect, else with the current extrinsics and the
+  // manifest's offset. Ends with pointsExported, or errorOccurred / jobCancelled.
+  void ExportPoints(const QString& dir, const QString& format);
 
  signals:
   void jobChanged(boresight::ui::FlightSessionModel::Job job);
@@ -153,6 +158,7 @@ class FlightSessionModel : public QObject {
   void solverIteration(int outer_iteration, const boresight::SolverIteration& iteration);
   void outerIteration(const boresight::OuterIteration& iteration);
   void calibrationFinished();
+  void pointsExported(const QString& report);
   void jobCancelled(const QString& what);
   // A message that says what went wrong and what to do.
   void errorOccurred(const QString& title, const QString& message);
@@ -167,6 +173,7 @@ class FlightSessionModel : public QObject {
   bool IsCurrent(int job) const { return job == job_id_ && job_ != Job::kNone; }
   void OnLoaded(int job, std::shared_ptr<const LoadedFlight> flight);
   void OnDetected(int job, std::shared_ptr<const PlaneSet> planes);
+  void OnPointsExported(int job, const QString& report);
   void OnCalibrated(int job, std::shared_ptr<const CalibrationResult> result,
                     std::shared_ptr<const SolverTrace> trace);
   // True when the planes are per whole line; else keeps `decision` for them and starts a

@@ -188,4 +188,19 @@ void SessionWorker::Calibrate(const CalibrateRequest& request) {
   }
 }
 
+void SessionWorker::ExportPoints(const ExportPointsRequest& request) {
+  cancel_.store(false);
+  SignalProgress sink(this, &cancel_, request.job);
+  try {
+    const ExportResult result =
+        ExportFlight(request.manifest_path.toStdString(), request.body_from_lidar,
+                     request.lidar_time_offset_s, request.options, &sink);
+    emit pointsExported(request.job, QString::fromStdString(result.BriefReport()));
+  } catch (const Cancelled&) {
+    emit cancelled(request.job, tr("Exporting points"));
+  } catch (const std::exception& e) {
+    emit failed(request.job, tr("Exporting points"), QString::fromStdString(e.what()));
+  }
+}
+
 }  // namespace boresight::ui

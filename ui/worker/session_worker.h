@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "core/flight/flight.h"
+#include "core/pipeline/flight_export.h"
 #include "core/pipeline/pipeline.h"
 #include "core/sim/simulator.h"
 #include "ui/model/session_types.h"
@@ -46,6 +47,16 @@ struct CalibrateRequest {
   ManualAssociations manual;
 };
 
+// ExportFlight (core/pipeline/flight_export.h): the flight's points georeferenced with given
+// extrinsics, one file per line, as `boresight export` writes them.
+struct ExportPointsRequest {
+  int job = 0;
+  QString manifest_path;
+  Extrinsics body_from_lidar;
+  double lidar_time_offset_s = 0.0;  // LiDAR time + this = trajectory time, s
+  ExportOptions options;
+};
+
 class SessionWorker : public QObject {
   Q_OBJECT
 
@@ -58,6 +69,7 @@ class SessionWorker : public QObject {
   void Load(const boresight::ui::LoadRequest& request);
   void Detect(const boresight::ui::DetectRequest& request);
   void Calibrate(const boresight::ui::CalibrateRequest& request);
+  void ExportPoints(const boresight::ui::ExportPointsRequest& request);
 
  signals:
   void progress(int job, const QString& stage, double fraction);
@@ -68,6 +80,8 @@ class SessionWorker : public QObject {
   // `trace`: every solver iteration of every round.
   void calibrated(int job, std::shared_ptr<const boresight::CalibrationResult> result,
                   std::shared_ptr<const boresight::ui::SolverTrace> trace);
+  // `report`: ExportResult::BriefReport (the files and their points).
+  void pointsExported(int job, const QString& report);
   void cancelled(int job, const QString& what);
   // `what` names the job; `message` says what went wrong and what to do.
   void failed(int job, const QString& what, const QString& message);
@@ -81,3 +95,4 @@ class SessionWorker : public QObject {
 Q_DECLARE_METATYPE(boresight::ui::LoadRequest)
 Q_DECLARE_METATYPE(boresight::ui::DetectRequest)
 Q_DECLARE_METATYPE(boresight::ui::CalibrateRequest)
+Q_DECLARE_METATYPE(boresight::ui::ExportPointsRequest)
