@@ -6,7 +6,7 @@ add_library(boresight_ui STATIC
   main_window.cc main_window.h
   model/flight_session_model.cc model/flight_session_model.h
   model/manual_decisions.cc
-  model/point_export.cc
+  model/model_files.cc
   model/session_file.cc model/session_file.h
   model/session_types.h
   worker/session_worker.cc worker/session_worker.h
