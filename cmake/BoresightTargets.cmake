@@ -19,7 +19,8 @@ endfunction()
 #   through BORESIGHT_REAL_DATA_DIR and scratch space through the working directory.
 #   XVFB: the test needs a display and runs under xvfb-run.
 # Each GoogleTest case is a CTest entry of its own ("<name>.<Suite>.<Case>", listed from the
-# executable when ctest runs, so every case runs in a fresh process and in any order). WHOLE:
+# executable when ctest runs, so every case runs in a fresh process and in any order; the
+# cases of one executable never run at the same time). WHOLE:
 # one entry for the executable, for suites whose cases share an expensive fixture (a simulated
 # flight, a window); say why where it is used. XVFB: run under xvfb-run (GUI tests; whole).
 function(boresight_add_test name)
@@ -51,8 +52,11 @@ function(boresight_add_test name)
     add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY "${work_dir}")
     set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
   else()
+    # RESOURCE_LOCK: the cases of one executable share its working folder (fixtures write
+    # fixed file names there), so they run one at a time; other executables run beside them.
     gtest_discover_tests(${name} TEST_PREFIX "${name}." WORKING_DIRECTORY "${work_dir}"
                          DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+                         PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+                                    RESOURCE_LOCK ${name})
   endif()
 endfunction()
