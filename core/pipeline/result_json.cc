@@ -200,6 +200,12 @@ class Reader {
     if (!array[i].is_object()) Fail(item, "is not an object");
     return Reader(array[i], source_, Path(item));
   }
+  // Calls each(item) for every object of the array `key`.
+  template <typename Each>
+  void ForEach(const char* key, Each each) const {
+    const json& array = Array(key);
+    for (std::size_t i = 0; i < array.size(); ++i) each(Item(array, key, i));
+  }
   Extrinsics SixOf(const char* key, const char* legacy = nullptr) const {
     const Reader o = Object(key, legacy);
     Extrinsics e;
@@ -292,16 +298,14 @@ TrajectoryCorrection ReadTrajectory(const Reader& o) {
   if (t.knot_offsets_m.size() != t.knot_times_s.size() ||
       t.knot_sigma_m.size() != t.knot_times_s.size())
     o.Fail("knot_offsets_m", "and knot_sigma_m need one entry per knot time");
-  const json& lines = o.Array("lines");
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const Reader l = o.Item(lines, "lines", i);
+  o.ForEach("lines", [&](const Reader& l) {
     TrajectoryCorrection::Line line;
     line.line_id = l.Int("line");
     line.mean_m = l.Numbers<3>(l.Value("mean_m"), "mean_m");
     line.max_m = l.Double("max_m");
     line.sigma_m = l.Double("sigma_m");
     t.lines.push_back(line);
-  }
+  });
   return t;
 }
 
@@ -321,9 +325,7 @@ SolverResult ReadSolve(const Reader& o) {
   for (const json& p : o.Array("planes")) s.planes.push_back(o.Numbers<4>(p, "planes"));
   if (o.Has("trajectory_correction"))
     s.trajectory = ReadTrajectory(o.Object("trajectory_correction"));
-  const json& iterations = o.Array("iterations");
-  for (std::size_t i = 0; i < iterations.size(); ++i)
-    s.iterations.push_back(ReadIteration(o.Item(iterations, "iterations", i)));
+  o.ForEach("iterations", [&](const Reader& it) { s.iterations.push_back(ReadIteration(it)); });
   s.initial_cost = o.Double("initial_cost");
   s.final_cost = o.Double("final_cost");
   s.sigma0_m = o.Double("sigma0_m");
@@ -540,9 +542,7 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
       for (int i = 0; i < kSolverParameterCount; ++i) (*v)(i) = values[static_cast<std::size_t>(i)];
     }
   }
-  const json& history = o.Array("history");
-  for (std::size_t i = 0; i < history.size(); ++i) {
-    const Reader h = o.Item(history, "history", i);
+  o.ForEach("history", [&](const Reader& h) {
     OuterIteration outer;
     outer.index = h.Int("round", "index");
     outer.estimate = h.SixOf("body_from_lidar", "estimate");
@@ -562,10 +562,8 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
     if (h.Has("scanned_lidar_time_offset_s"))
       outer.scanned_lidar_time_offset_s = h.Double("scanned_lidar_time_offset_s");
     r.history.push_back(outer);
-  }
-  const json& lines = o.Array("lines");
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const Reader l = o.Item(lines, "lines", i);
+  });
+  o.ForEach("lines", [&](const Reader& l) {
     FlightLine line;
     line.id = l.Int("id");
     line.begin_time_gps_sow = l.Double("begin_time_gps_sow");
@@ -577,10 +575,8 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
     line.record_count = l.Size("record_count");
     line.point_count = l.Size("point_count");
     r.lines.push_back(line);
-  }
-  const json& pairs = o.Array("line_pairs");
-  for (std::size_t i = 0; i < pairs.size(); ++i) {
-    const Reader p = o.Item(pairs, "line_pairs", i);
+  });
+  o.ForEach("line_pairs", [&](const Reader& p) {
     LinePairSeparation s;
     s.line_a = p.Int("line_a");
     s.line_b = p.Int("line_b");
@@ -588,20 +584,16 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
     s.mean_before_m = p.Double("separation_before_m", "mean_before_m");
     s.mean_after_m = p.Double("separation_after_m", "mean_after_m");
     r.line_pairs.push_back(s);
-  }
-  const json& inputs = o.Array("inputs");
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    const Reader f = o.Item(inputs, "inputs", i);
+  });
+  o.ForEach("inputs", [&](const Reader& f) {
     r.inputs.push_back(
         {f.String("role"), f.String("path"), f.Count("size_bytes"), f.String("sha256")});
-  }
-  const json& timings = o.Array("timings");
-  for (std::size_t i = 0; i < timings.size(); ++i) {
-    const Reader t = o.Item(timings, "timings", i);
+  });
+  o.ForEach("timings", [&](const Reader& t) {
     StageTiming timing{t.String("stage"), t.Double("seconds")};
     if (t.Has("peak_rss_bytes")) timing.peak_rss_bytes = t.Count("peak_rss_bytes");
     r.timings.push_back(timing);
-  }
+  });
   if (o.Has("line_clouds")) {
     const Reader c = o.Object("line_clouds");
     r.line_clouds.raw_points = c.Count("raw_points");
