@@ -96,6 +96,7 @@ class CliProcess {
   // Waits for the exit (reading the rest of stderr); returns the exit code, 128 + signal when
   // killed by one, -1 after `seconds`.
   int Wait(double seconds) {
+    if (exit_code_ != kRunning) return exit_code_;
     const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
     while (Clock::now() < deadline) {
       int status = 0;
@@ -111,6 +112,15 @@ class CliProcess {
   }
 
   void Signal(int signal_number) const { ::kill(pid_, signal_number); }
+  void ReadAvailable() { ReadSome(0); }
+  // True once the process has ended (it is then reaped; Wait returns its code).
+  bool Exited() {
+    if (exit_code_ != kRunning) return true;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) != pid_) return false;
+    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return true;
+  }
   const std::string& output() const { return output_; }
 
  private:
@@ -257,21 +267,45 @@ TEST_F(CliInterruptTest, InterruptedExportLeavesOnlyCompleteFiles) {
   }
 }
 
-// SIGKILL half-way (no handler runs): whatever carries a line's name is complete.
+// SIGKILL half-way (no handler runs): once a line is complete and the next one's temporary
+// file is being written. Whatever carries a line's name is complete; the hidden temporary file
+// is all that the kill leaves of the line it interrupted.
 TEST_F(CliInterruptTest, KilledExportLeavesNoPartialFile) {
-  CliProcess run(ExportArguments(flight_, folder_ / "export"));
-  ASSERT_TRUE(run.WaitForOutput("reading lidar.pcap (", 60)) << run.output();
-  ::usleep(700000);
-  run.Signal(SIGKILL);
+  const fs::path out = folder_ / "export";
+  CliProcess run(ExportArguments(flight_, out));
+  const auto deadline = Clock::now() + std::chrono::seconds(120);
+  bool killed_mid_line = false;
+  while (Clock::now() < deadline && !run.Exited()) {
+    bool named = false, temporary = false;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(out, ec)) {
+      const std::string name = entry.path().filename().string();
+      (name.front() == '.' ? temporary : named) = true;
+    }
+    if (named && temporary) {
+      run.Signal(SIGKILL);
+      killed_mid_line = true;
+      break;
+    }
+    run.ReadAvailable();  // keeps the pipe from filling
+    ::usleep(1000);
+  }
+  ASSERT_TRUE(killed_mid_line) << "the export ended before a second line was being written\n"
+                               << run.output();
   EXPECT_EQ(run.Wait(30), 128 + SIGKILL);
-  std::size_t complete = 0;
-  for (const std::string& name : FilesIn(folder_ / "export")) {
-    if (name.front() == '.') continue;  // the temporary file of the line being written
+  std::size_t complete = 0, temporary = 0;
+  for (const std::string& name : FilesIn(out)) {
+    if (name.front() == '.') {
+      ++temporary;
+      continue;
+    }
     std::uint64_t points = 0;
-    EXPECT_TRUE(IsCompleteLas(folder_ / "export" / name, &points)) << name;
+    EXPECT_TRUE(IsCompleteLas(out / name, &points)) << name;
     ++complete;
   }
-  std::printf("%zu complete files after SIGKILL\n", complete);
+  EXPECT_GE(complete, 1u);
+  EXPECT_LT(complete, 4u);
+  EXPECT_LE(temporary, 1u);
 }
 
 TEST_F(CliInterruptTest, ExportRefusesAnUnsupportedCrs) {
