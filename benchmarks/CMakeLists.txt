@@ -32,4 +32,5 @@ target_link_libraries(boresight_accuracy_sweep PRIVATE boresight_pipeline boresi
 
 # Plane detection on a simulated line (links the engine).
 boresight_add_benchmark(boresight_bench_planes SOURCES planes_benchmark.cc
-  DEPS boresight_pipeline boresight_sim boresight_flight)
+  DEPS boresight_pipeline boresight_sim boresight_flight pcl_common pcl_sample_consensus
+       pcl_segmentation)

@@ -7,10 +7,21 @@
 //   detect/ransac/initial     ... with the scenario's initial guess (warped planes)
 //   detect/ransac/first_round ... with the initial guess and the first round's threshold
 //                             (PipelineOptions::initial_detection_factor)
+//   detect/ransac/truth_whole_consensus  baseline: the same with planes.consensus_cell_m = 0
+//                             (models drawn from the whole line: the path before local cells)
+//   thesis_sacsegmentation    baseline: the thesis's detection, PCL SACSegmentation (RANSAC,
+//                             7 cm, 500 iterations) extracting planes one after another from
+//                             the whole line cloud (no thinning, no splitting into pieces)
 //
+// Counters: planes, points (input), in_planes (points of the planes kept), rms_mm (mean refit
+// RMS of the planes).
 //   boresight_bench_planes [--scenario=demo] [Google Benchmark flags]
 
 #include <benchmark/benchmark.h>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -85,19 +96,71 @@ void Georeference(benchmark::State& state, const Case* c) {
 
 void Detect(benchmark::State& state, const Case* c, const std::vector<Eigen::Vector3d>* points,
             PlaneDetectionOptions options) {
-  std::size_t planes = 0;
+  PlaneDetectionResult result;
   try {
     for (auto _ : state) {
-      const PlaneDetectionResult result = DetectPlanes(*points, c->cloud.line.id, options);
-      planes = result.planes.size();
+      result = DetectPlanes(*points, c->cloud.line.id, options);
     }
   } catch (const Error& e) {
     state.SkipWithError(e.what());
     return;
   }
+  double rms = 0;
+  for (const DetectedPlane& p : result.planes) rms += p.rms_m;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(points->size()));
+  state.counters["planes"] = static_cast<double>(result.planes.size());
+  state.counters["points"] = static_cast<double>(points->size());
+  state.counters["in_planes"] = static_cast<double>(result.points_in_planes);
+  state.counters["rms_mm"] = result.planes.empty() ? 0 : 1000 * rms / result.planes.size();
+}
+
+// The thesis's plane detection (section 4.4): SACSegmentation on the whole line cloud, the
+// largest plane extracted and removed, again, with the same stop rules as DetectPlanes
+// (max_planes, stop_fraction, min_points).
+void ThesisDetect(benchmark::State& state, const Case* c,
+                  const std::vector<Eigen::Vector3d>* points, PlaneDetectionOptions options) {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (const auto& p : *points) origin += p;
+  origin /= static_cast<double>(points->size());
+  std::size_t planes = 0, in_planes = 0;
+  for (auto _ : state) {
+    planes = in_planes = 0;
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : *points) {
+      const Eigen::Vector3f q = (p - origin).cast<float>();
+      cloud->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
+    }
+    const std::size_t stop_below = std::max<std::size_t>(
+        options.min_points, static_cast<std::size_t>(options.stop_fraction * cloud->size()));
+    pcl::SACSegmentation<pcl::PointXYZ> segmentation;
+    segmentation.setModelType(pcl::SACMODEL_PLANE);
+    segmentation.setMethodType(pcl::SAC_RANSAC);
+    segmentation.setDistanceThreshold(options.distance_threshold_m);
+    segmentation.setMaxIterations(options.max_iterations);
+    segmentation.setOptimizeCoefficients(true);
+    while (cloud->size() >= stop_below && static_cast<int>(planes) < options.max_planes) {
+      pcl::PointIndices inliers;
+      pcl::ModelCoefficients coefficients;
+      segmentation.setInputCloud(cloud);
+      segmentation.segment(inliers, coefficients);
+      if (inliers.indices.size() < static_cast<std::size_t>(options.min_points)) break;
+      ++planes;
+      in_planes += inliers.indices.size();
+      std::vector<char> used(cloud->size(), 0);
+      for (int i : inliers.indices) used[i] = 1;
+      pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
+      rest->reserve(cloud->size() - inliers.indices.size());
+      for (std::size_t i = 0; i < cloud->size(); ++i) {
+        if (!used[i]) rest->push_back((*cloud)[i]);
+      }
+      cloud = rest;
+    }
+  }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(points->size()));
   state.counters["planes"] = static_cast<double>(planes);
   state.counters["points"] = static_cast<double>(points->size());
+  state.counters["in_planes"] = static_cast<double>(in_planes);
+  (void)c;
 }
 
 bool ParseArgs(int argc, char** argv) {
@@ -132,6 +195,20 @@ std::vector<bench::Ratio> Register() {
     ratios.push_back({"detect/" + name + "/truth", "georeference", "items_per_second",
                       "points/s of plane detection relative to georeferencing the same line"});
   }
+  PlaneDetectionOptions whole = defaults;
+  whole.consensus_cell_m = 0;
+  benchmark::RegisterBenchmark("detect/ransac/truth_whole_consensus", Detect, &c, &c.points_truth,
+                               whole)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("thesis_sacsegmentation", ThesisDetect, &c, &c.points_truth,
+                               defaults)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(1);
+  ratios.push_back({"detect/ransac/truth", "detect/ransac/truth_whole_consensus",
+                    "items_per_second",
+                    "local consensus relative to drawing models from the whole line"});
+  ratios.push_back({"detect/ransac/truth", "thesis_sacsegmentation", "items_per_second",
+                    "detection relative to the thesis's SACSegmentation on the whole line"});
   benchmark::RegisterBenchmark("detect/ransac/initial", Detect, &c, &c.points_initial, defaults)
       ->Unit(benchmark::kMillisecond);
   PlaneDetectionOptions first_round = defaults;

@@ -105,8 +105,11 @@ struct SolverOptions {
   double function_tolerance = 1e-10;            // relative cost change to stop
   double parameter_tolerance = 1e-10;           // relative step to stop
   int num_threads = 1;                          // Ceres threads (1 keeps results bit-identical)
-  double cluster_duration_s = 2.0;              // covariance clusters split a line this often, s
-  bool jackknife = true;  // covariance also from leaving out one line of a plane
+  // Point-to-plane Jacobians written out (true) or by Ceres' automatic differentiation (false:
+  // the reference they are tested and benchmarked against; 3-4x slower).
+  bool analytic_derivatives = true;
+  double cluster_duration_s = 2.0;  // covariance clusters split a line this often, s
+  bool jackknife = true;            // covariance also from leaving out one line of a plane
   // ... when there are at least this many (plane group, line) blocks: with fewer (the thesis
   // flight has 3 planes in 2 lines) leaving one out removes a large share of the data and the
   // jackknife is far too cautious.

@@ -84,6 +84,100 @@ struct PointToPlaneResidual {
   double posed_dt;
 };
 
+// PointToPlaneResidual with its Jacobians written out. With u = R_bl p, q = u + lever,
+// A = I + dt [w]x, m = R_lb^T n and a = A^T m = m + dt (m x w):
+//   d/d lever = a;  d/d angle_k = a . (axis_k x u), the axes of Rz Ry Rx being
+//   (col 0 of Rz Ry, Rz e_y, e_z);  d/d dt = m . (w x q) + n . v;
+//   d/d n = R_lb A q + t + dt v;  d/d offset = -1.
+// With a trajectory correction (knots != nullptr): + n . ((1 - u) c_k + u c_k+1), whose
+// derivatives are (1 - u) n, u n and its value added to d/d n.
+class AnalyticPointToPlane {
+ public:
+  AnalyticPointToPlane(const SolverPoint& point, double fraction)
+      : residual_(point), u_(fraction) {}
+  bool Evaluate(double const* const* parameters, double* residual, double** jacobians,
+                bool with_knots) const {
+    const PointToPlaneResidual& f = residual_;
+    const double* params = parameters[0];
+    const double* plane = parameters[1];
+    const Eigen::Map<const Eigen::Vector3d> n(plane);
+    double r[9];
+    RotationFromRpy(params, r);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(r);
+    const Eigen::Vector3d rotated = rot * f.p;
+    const Eigen::Vector3d q = rotated + Eigen::Map<const Eigen::Vector3d>(params + 3);
+    const double dt = params[kTimeOffsetIndex] - f.posed_dt;
+    const Eigen::Vector3d w_cross_q = f.w.cross(q);
+    const Eigen::Vector3d moved = q + dt * w_cross_q;
+    const Eigen::Vector3d m = f.r_lb.transpose() * n;
+    const Eigen::Vector3d position = f.t + dt * f.v;
+    Eigen::Vector3d correction = Eigen::Vector3d::Zero();
+    if (with_knots) {
+      const Eigen::Map<const Eigen::Vector3d> c0(parameters[2]), c1(parameters[3]);
+      correction = (1.0 - u_) * c0 + u_ * c1;
+    }
+    residual[0] = m.dot(moved) + n.dot(position + correction) - plane[3];
+    if (jacobians == nullptr) return true;
+    if (jacobians[0] != nullptr) {
+      const Eigen::Vector3d a = m + dt * m.cross(f.w);
+      const double cy = std::cos(params[2]), sy = std::sin(params[2]);
+      const Eigen::Vector3d roll_axis(r[0], r[3], r[6]), pitch_axis(-sy, cy, 0.0);
+      double* j = jacobians[0];
+      j[0] = a.dot(roll_axis.cross(rotated));
+      j[1] = a.dot(pitch_axis.cross(rotated));
+      j[2] = a.dot(Eigen::Vector3d::UnitZ().cross(rotated));
+      j[3] = a.x();
+      j[4] = a.y();
+      j[5] = a.z();
+      j[kTimeOffsetIndex] = m.dot(w_cross_q) + n.dot(f.v);
+      for (int k = kTimeOffsetIndex + 1; k < kP; ++k) j[k] = 0.0;
+    }
+    if (jacobians[1] != nullptr) {
+      const Eigen::Vector3d d_n = f.r_lb * moved + position + correction;
+      jacobians[1][0] = d_n.x();
+      jacobians[1][1] = d_n.y();
+      jacobians[1][2] = d_n.z();
+      jacobians[1][3] = -1.0;
+    }
+    if (with_knots) {
+      for (int k = 0; k < 2; ++k) {
+        if (jacobians[2 + k] == nullptr) continue;
+        const double weight = k == 0 ? 1.0 - u_ : u_;
+        for (int i = 0; i < 3; ++i) jacobians[2 + k][i] = weight * n(i);
+      }
+    }
+    return true;
+  }
+
+ private:
+  PointToPlaneResidual residual_;  // the point's data (and the automatic reference)
+  double u_;
+};
+
+class PointToPlaneCost : public ceres::SizedCostFunction<1, kP, 4> {
+ public:
+  explicit PointToPlaneCost(const SolverPoint& point) : f_(point, 0.0) {}
+  bool Evaluate(double const* const* parameters, double* residual,
+                double** jacobians) const override {
+    return f_.Evaluate(parameters, residual, jacobians, false);
+  }
+
+ private:
+  AnalyticPointToPlane f_;
+};
+
+class CorrectedPointToPlaneCost : public ceres::SizedCostFunction<1, kP, 4, 3, 3> {
+ public:
+  CorrectedPointToPlaneCost(const SolverPoint& point, double fraction) : f_(point, fraction) {}
+  bool Evaluate(double const* const* parameters, double* residual,
+                double** jacobians) const override {
+    return f_.Evaluate(parameters, residual, jacobians, true);
+  }
+
+ private:
+  AnalyticPointToPlane f_;
+};
+
 // A prior value on one solver parameter (a lever-arm prior, the time offset's, or a weak
 // stabilizing prior on any parameter), in the solver's units.
 struct ParameterPriorResidual {
@@ -287,15 +381,22 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(s);
     if (knot_count > 0) {
       positions[i] = knots.PositionOf(p.time_s);
-      auto* cost = new ceres::AutoDiffCostFunction<CorrectedPointToPlaneResidual, 1, kP, 4, 3, 3>(
-          new CorrectedPointToPlaneResidual(p, positions[i].fraction));
+      ceres::CostFunction* cost =
+          options.analytic_derivatives
+              ? static_cast<ceres::CostFunction*>(
+                    new CorrectedPointToPlaneCost(p, positions[i].fraction))
+              : new ceres::AutoDiffCostFunction<CorrectedPointToPlaneResidual, 1, kP, 4, 3, 3>(
+                    new CorrectedPointToPlaneResidual(p, positions[i].fraction));
       cost_functions.push_back(cost);
       problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
                                knot_values[positions[i].knot].data(),
                                knot_values[positions[i].knot + 1].data());
     } else {
-      auto* cost = new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(
-          new PointToPlaneResidual(p));
+      ceres::CostFunction* cost =
+          options.analytic_derivatives
+              ? static_cast<ceres::CostFunction*>(new PointToPlaneCost(p))
+              : new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(
+                    new PointToPlaneResidual(p));
       cost_functions.push_back(cost);
       problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
     }

@@ -120,6 +120,11 @@ const std::map<std::string, Text>& OptionTexts() {
          {"count",
           "Stop after this many model fits in a row that give no plane: bounds the work on a "
           "cloud without planes (e.g. one smeared by wrong extrinsics)."}},
+        {"planes.consensus_cell_m",
+         {"m",
+          "Each plane's model is drawn from the square cell of this side with the most points "
+          "left, then its points are taken from the whole line: small planes are found in a "
+          "few dozen draws. 0 draws from the whole line (the thesis's way, slower)."}},
         // association
         {"association.max_normal_angle_deg",
          {"deg",
@@ -446,6 +451,9 @@ std::vector<PipelineOptionDoc> FixedThresholdDocs() {
       Fixed("kSacProbability", "probability", kSacProbability, "core/planes/plane_detection.cc",
             "The sample consensus stops before planes.max_iterations once it is this sure of "
             "having drawn a sample free of outliers."),
+      Fixed("kCellMaxFailedFits", "count", kCellMaxFailedFits, "core/planes/plane_detection.h",
+            "With local consensus (planes.consensus_cell_m > 0), a cell whose fits gave no plane "
+            "this many times is not drawn from again."),
       Fixed("kAgreementLimit", "sigma", SplitTest::kAgreementLimit, "core/pipeline/pipeline.h",
             "The repeatability check (split_test) warns when the halves of the lines differ by "
             "more than this multiple of the difference's 1 sigma."),

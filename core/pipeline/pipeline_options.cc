@@ -146,6 +146,8 @@ const std::vector<Field>& Fields() {
         DoubleField("planes.stop_fraction", &P::planes, &PlaneDetectionOptions::stop_fraction));
     f.push_back(IntField("planes.max_failed_attempts", &P::planes,
                          &PlaneDetectionOptions::max_failed_attempts));
+    f.push_back(DoubleField("planes.consensus_cell_m", &P::planes,
+                            &PlaneDetectionOptions::consensus_cell_m));
     f.push_back(DoubleField("association.max_normal_angle_deg", &P::association,
                             &AssociationOptions::max_normal_angle_deg));
     f.push_back(DoubleField("association.max_distance_m", &P::association,

@@ -1,6 +1,5 @@
 #include "core/planes/plane_detection.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/lmeds.h>
@@ -11,8 +10,6 @@
 #include <pcl/sample_consensus/rmsac.h>
 #include <pcl/sample_consensus/rransac.h>
 #include <pcl/sample_consensus/sac_model_plane.h>
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -74,6 +71,158 @@ std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> MakeEstimator(
   return nullptr;
 }
 
+// Local consensus: refits of a cell's model on its inliers among the whole line, at most.
+constexpr int kMaxGlobalRefits = 4;
+
+// Runs the sample consensus on `cloud` and refits its model by least squares on its inliers
+// there. False when the estimator finds no plane with at least `min_points` inliers.
+bool ConsensusPlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
+                    const PlaneDetectionOptions& options, std::uint32_t seed,
+                    pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr* model,
+                    Eigen::VectorXf* coefficients, pcl::Indices* inliers) {
+  model->reset(new SeededPlaneModel(cloud, seed));
+  auto estimator = MakeEstimator(options.method, *model);
+  estimator->setDistanceThreshold(options.distance_threshold_m);
+  estimator->setMaxIterations(options.max_iterations);
+  estimator->setProbability(kSacProbability);
+  if (!estimator->computeModel()) return false;
+  estimator->getInliers(*inliers);
+  estimator->getModelCoefficients(*coefficients);
+  if (coefficients->size() == 4) {
+    Eigen::VectorXf refined;
+    (*model)->optimizeModelCoefficients(*inliers, *coefficients, refined);
+    *coefficients = refined;
+  }
+  return coefficients->size() == 4 &&
+         inliers->size() >= static_cast<std::size_t>(options.min_points);
+}
+
+// The connected pieces of `cloud`: points closer than `tolerance_m` are connected (as PCL's
+// Euclidean cluster extraction, found through a grid of cells of that side). Pieces of fewer
+// than `min_size` points are left out; each piece's indices ascend.
+std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                              double tolerance_m, std::size_t min_size) {
+  const std::size_t n = cloud.size();
+  const float tolerance2 = static_cast<float>(tolerance_m * tolerance_m);
+  const double inv = 1.0 / tolerance_m;
+  auto cell = [&](const pcl::PointXYZ& p, int dx, int dy, int dz) {
+    auto axis = [](double v, int d) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + d + (1 << 20)) &
+             0x1FFFFF;
+    };
+    return axis(p.x * inv, dx) | axis(p.y * inv, dy) << 21 | axis(p.z * inv, dz) << 42;
+  };
+  // Points sorted by cell; each cell's range in `order`.
+  std::vector<std::pair<std::uint64_t, int>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) keyed[i] = {cell(cloud[i], 0, 0, 0), static_cast<int>(i)};
+  std::sort(keyed.begin(), keyed.end());
+  std::unordered_map<std::uint64_t, std::pair<std::size_t, std::size_t>> range;
+  range.reserve(n);
+  for (std::size_t b = 0; b < n;) {
+    std::size_t e = b + 1;
+    while (e < n && keyed[e].first == keyed[b].first) ++e;
+    range.emplace(keyed[b].first, std::make_pair(b, e));
+    b = e;
+  }
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  auto unite = [&](int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  auto close = [&](int a, int b) {
+    const float dx = cloud[a].x - cloud[b].x, dy = cloud[a].y - cloud[b].y,
+                dz = cloud[a].z - cloud[b].z;
+    return dx * dx + dy * dy + dz * dz <= tolerance2;
+  };
+  for (const auto& [key, r] : range) {
+    const pcl::PointXYZ& any = cloud[keyed[r.first].second];
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::uint64_t other = cell(any, dx, dy, dz);
+          if (other < key) continue;  // each pair of cells once
+          const auto it = range.find(other);
+          if (it == range.end()) continue;
+          for (std::size_t a = r.first; a < r.second; ++a) {
+            for (std::size_t b = other == key ? a + 1 : it->second.first; b < it->second.second;
+                 ++b) {
+              if (close(keyed[a].second, keyed[b].second)) {
+                unite(keyed[a].second, keyed[b].second);
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  std::unordered_map<int, std::size_t> piece_of_root;
+  std::vector<std::vector<int>> pieces;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int root = find(static_cast<int>(i));
+    auto it = piece_of_root.emplace(root, pieces.size()).first;
+    if (it->second == pieces.size()) pieces.emplace_back();
+    pieces[it->second].push_back(static_cast<int>(i));
+  }
+  pieces.erase(std::remove_if(pieces.begin(), pieces.end(),
+                              [&](const std::vector<int>& p) { return p.size() < min_size; }),
+               pieces.end());
+  return pieces;
+}
+
+// The candidates grouped by square cells of the local horizontal plane (local consensus):
+// the cell with the most remaining candidates seeds the next plane.
+class SeedCells {
+ public:
+  SeedCells(const std::vector<Eigen::Vector3d>& points,
+            const std::vector<std::uint32_t>& candidates, const Eigen::Vector3d& origin,
+            double cell_m)
+      : cell_of_(points.size(), -1) {
+    std::unordered_map<std::uint64_t, int> index;
+    for (std::uint32_t i : candidates) {
+      const Eigen::Vector3d q = (points[i] - origin) / cell_m;
+      const std::uint64_t key =
+          static_cast<std::uint64_t>(
+              static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(q.x()))))
+              << 32 |
+          static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(q.y())));
+      auto it = index.emplace(key, static_cast<int>(members_.size())).first;
+      if (it->second == static_cast<int>(members_.size())) members_.emplace_back();
+      members_[it->second].push_back(i);
+      cell_of_[i] = it->second;
+    }
+    alive_.assign(members_.size(), 0);
+    for (std::size_t c = 0; c < members_.size(); ++c) alive_[c] = members_[c].size();
+    failures_.assign(members_.size(), 0);
+  }
+  // The cell with the most remaining candidates (the first such cell on ties), -1 when none
+  // that has failed fewer than kCellMaxFailedFits times has `min_points`.
+  int Best(std::size_t min_points) const {
+    int best = -1;
+    for (std::size_t c = 0; c < alive_.size(); ++c) {
+      if (failures_[c] < kCellMaxFailedFits && alive_[c] >= min_points &&
+          (best < 0 || alive_[c] > alive_[best])) {
+        best = static_cast<int>(c);
+      }
+    }
+    return best;
+  }
+  const std::vector<std::uint32_t>& Members(int cell) const { return members_[cell]; }
+  void Remove(std::uint32_t point) { --alive_[cell_of_[point]]; }
+  void Failed(int cell) { ++failures_[cell]; }
+
+ private:
+  std::vector<int> cell_of_;                         // by point index, -1 = not a candidate
+  std::vector<std::vector<std::uint32_t>> members_;  // point indices, ascending
+  std::vector<std::size_t> alive_;                   // remaining candidates per cell
+  std::vector<int> failures_;                        // per cell: fits that gave no plane
+};
+
 }  // namespace
 
 const char* ToString(SacMethod method) {
@@ -118,6 +267,8 @@ void PlaneDetectionOptions::Check() const {
   Require(max_rms_m > 0, "planes.max_rms_m must be > 0");
   Require(stop_fraction >= 0 && stop_fraction < 1, "planes.stop_fraction must be in [0, 1)");
   Require(max_failed_attempts >= 1, "planes.max_failed_attempts must be >= 1");
+  Require(consensus_cell_m == 0 || (consensus_cell_m > 0 && std::isfinite(consensus_cell_m)),
+          "planes.consensus_cell_m must be 0 (the whole line) or > 0");
 }
 
 std::string PlaneDetectionResult::BriefReport() const {
@@ -215,75 +366,114 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
   const std::size_t stop_below = std::max<std::size_t>(
       options.min_points, static_cast<std::size_t>(options.stop_fraction * remaining.size()));
 
+  // Local consensus: seed cells, and which candidates are still in the pool.
+  const bool local = options.consensus_cell_m > 0;
+  std::unique_ptr<SeedCells> cells;
+  std::vector<char> in_pool;
+  if (local) {
+    cells = std::make_unique<SeedCells>(points, remaining, origin, options.consensus_cell_m);
+    in_pool.assign(points.size(), 0);
+    for (std::uint32_t i : remaining) in_pool[i] = 1;
+  }
+  auto to_pcl = [&](std::uint32_t i) {
+    const Eigen::Vector3d q = points[i] - origin;
+    return pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                         static_cast<float>(q.z()));
+  };
+
   int attempts = 0;
   int failed_in_a_row = 0;
   const int max_attempts = 3 * options.max_planes;
   while (remaining.size() >= stop_below &&
          static_cast<int>(result.planes.size()) < options.max_planes && attempts < max_attempts &&
-         failed_in_a_row < options.max_failed_attempts) {
+         (local || failed_in_a_row < options.max_failed_attempts)) {
     ++attempts;
     if (progress != nullptr) {
       if (progress->IsCancelRequested()) throw Cancelled{};
       // The furthest of the three ends in sight, so that the fraction moves with every fit.
-      const double fraction =
-          std::max({static_cast<double>(result.planes.size()) / options.max_planes,
-                    static_cast<double>(attempts - 1) / max_attempts,
-                    static_cast<double>(failed_in_a_row) / options.max_failed_attempts});
+      const double fraction = std::max(
+          {static_cast<double>(result.planes.size()) / options.max_planes,
+           static_cast<double>(attempts - 1) / max_attempts,
+           local ? 0.0 : static_cast<double>(failed_in_a_row) / options.max_failed_attempts});
       progress->Update("line " + std::to_string(line_id) + ": detecting planes", fraction);
     }
     const std::size_t planes_before = result.planes.size();
+    const std::uint32_t attempt_seed = options.seed + static_cast<std::uint32_t>(attempts);
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->resize(remaining.size());
-    for (std::size_t k = 0; k < remaining.size(); ++k) {
-      const Eigen::Vector3d q = points[remaining[k]] - origin;
-      (*cloud)[k] = pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                                  static_cast<float>(q.z()));
-    }
-    pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr model(
-        new SeededPlaneModel(cloud, options.seed + static_cast<std::uint32_t>(attempts)));
-    auto estimator = MakeEstimator(options.method, model);
-    estimator->setDistanceThreshold(options.distance_threshold_m);
-    estimator->setMaxIterations(options.max_iterations);
-    estimator->setProbability(kSacProbability);
-    if (!estimator->computeModel()) break;
-    pcl::Indices inliers;
-    estimator->getInliers(inliers);
+    for (std::size_t k = 0; k < remaining.size(); ++k) (*cloud)[k] = to_pcl(remaining[k]);
+    pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr model;
     Eigen::VectorXf coefficients;
-    estimator->getModelCoefficients(coefficients);
-    if (coefficients.size() == 4) {
-      // Least-squares refit of the model on its inliers, then inliers again.
-      Eigen::VectorXf refined;
-      model->optimizeModelCoefficients(inliers, coefficients, refined);
-      model->selectWithinDistance(refined, options.distance_threshold_m, inliers);
+    pcl::Indices inliers;
+    int seed_cell = -1;
+    if (local) {
+      // The model comes from the fullest seed cell; its inliers are then selected among the
+      // whole pool, so that a plane larger than a cell is found whole.
+      seed_cell = cells->Best(static_cast<std::size_t>(options.min_points));
+      if (seed_cell < 0) break;
+      pcl::PointCloud<pcl::PointXYZ>::Ptr cell_cloud(new pcl::PointCloud<pcl::PointXYZ>);
+      for (std::uint32_t i : cells->Members(seed_cell)) {
+        if (in_pool[i]) cell_cloud->push_back(to_pcl(i));
+      }
+      pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr cell_model;
+      pcl::Indices cell_inliers;
+      if (!ConsensusPlane(cell_cloud, options, attempt_seed, &cell_model, &coefficients,
+                          &cell_inliers)) {
+        cells->Failed(seed_cell);
+        continue;
+      }
+      model.reset(new SeededPlaneModel(cloud, attempt_seed));
+      model->selectWithinDistance(coefficients, options.distance_threshold_m, inliers);
+      // Refitted on all its inliers and inliers again while that gains points (a plane larger
+      // than the cell, slightly bent or warped by wrong extrinsics, is taken as a whole-line
+      // fit would take it).
+      for (int refit = 0; refit < kMaxGlobalRefits && inliers.size() >= 3; ++refit) {
+        Eigen::VectorXf refined;
+        pcl::Indices more;
+        model->optimizeModelCoefficients(inliers, coefficients, refined);
+        model->selectWithinDistance(refined, options.distance_threshold_m, more);
+        const bool gained = more.size() > inliers.size();
+        inliers.swap(more);
+        coefficients = refined;
+        if (!gained) break;
+      }
+      if (inliers.size() < static_cast<std::size_t>(options.min_points)) {
+        cells->Failed(seed_cell);
+        continue;
+      }
+    } else {
+      model.reset(new SeededPlaneModel(cloud, attempt_seed));
+      auto estimator = MakeEstimator(options.method, model);
+      estimator->setDistanceThreshold(options.distance_threshold_m);
+      estimator->setMaxIterations(options.max_iterations);
+      estimator->setProbability(kSacProbability);
+      if (!estimator->computeModel()) break;
+      estimator->getInliers(inliers);
+      estimator->getModelCoefficients(coefficients);
+      if (coefficients.size() == 4) {
+        // Least-squares refit of the model on its inliers, then inliers again.
+        Eigen::VectorXf refined;
+        model->optimizeModelCoefficients(inliers, coefficients, refined);
+        model->selectWithinDistance(refined, options.distance_threshold_m, inliers);
+      }
+      if (inliers.size() < static_cast<std::size_t>(options.min_points)) break;
     }
-    if (inliers.size() < static_cast<std::size_t>(options.min_points)) break;
 
-    // Connected pieces of the inliers.
-    pcl::PointCloud<pcl::PointXYZ>::Ptr inlier_cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    inlier_cloud->resize(inliers.size());
-    for (std::size_t k = 0; k < inliers.size(); ++k) (*inlier_cloud)[k] = (*cloud)[inliers[k]];
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    tree->setInputCloud(inlier_cloud);
-    std::vector<pcl::PointIndices> pieces;
-    pcl::EuclideanClusterExtraction<pcl::PointXYZ> clustering;
-    clustering.setClusterTolerance(options.cluster_tolerance_m);
-    clustering.setMinClusterSize(options.min_points);
-    clustering.setMaxClusterSize(std::numeric_limits<int>::max());
-    clustering.setSearchMethod(tree);
-    clustering.setInputCloud(inlier_cloud);
-    clustering.extract(pieces);
-    // Deterministic order: largest first, ties by first index.
-    for (auto& piece : pieces) std::sort(piece.indices.begin(), piece.indices.end());
+    // Connected pieces of the inliers, largest first (ties: the first index).
+    pcl::PointCloud<pcl::PointXYZ> inlier_cloud;
+    inlier_cloud.resize(inliers.size());
+    for (std::size_t k = 0; k < inliers.size(); ++k) inlier_cloud[k] = (*cloud)[inliers[k]];
+    std::vector<std::vector<int>> pieces = ConnectedPieces(
+        inlier_cloud, options.cluster_tolerance_m, static_cast<std::size_t>(options.min_points));
     std::sort(pieces.begin(), pieces.end(),
-              [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
-                return a.indices.size() != b.indices.size() ? a.indices.size() > b.indices.size()
-                                                            : a.indices.front() < b.indices.front();
+              [](const std::vector<int>& a, const std::vector<int>& b) {
+                return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
               });
     for (const auto& piece : pieces) {
       if (static_cast<int>(result.planes.size()) >= options.max_planes) break;
       std::vector<std::uint32_t> indices;
-      indices.reserve(piece.indices.size());
-      for (int k : piece.indices) indices.push_back(remaining[inliers[k]]);
+      indices.reserve(piece.size());
+      for (int k : piece) indices.push_back(remaining[inliers[k]]);
       std::sort(indices.begin(), indices.end());
       DetectedPlane plane;
       FitPlane(points, indices, &plane);
@@ -300,6 +490,13 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     next.reserve(remaining.size() - inliers.size());
     for (std::size_t k = 0; k < remaining.size(); ++k) {
       if (!used[k]) next.push_back(remaining[k]);
+    }
+    if (local) {
+      for (int k : inliers) {
+        in_pool[remaining[k]] = 0;
+        cells->Remove(remaining[k]);
+      }
+      if (result.planes.size() == planes_before) cells->Failed(seed_cell);
     }
     remaining.swap(next);
     failed_in_a_row = result.planes.size() > planes_before ? 0 : failed_in_a_row + 1;

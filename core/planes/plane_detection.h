@@ -23,6 +23,10 @@ SacMethod SacMethodFromString(const std::string& name);
 // setProbability): with max_iterations, when it stops early.
 constexpr double kSacProbability = 0.99;
 
+// With local consensus (PlaneDetectionOptions::consensus_cell_m > 0), a seed cell whose fits
+// gave no plane this many times is not drawn from again.
+constexpr int kCellMaxFailedFits = 3;
+
 struct PlaneDetectionOptions {
   SacMethod method = SacMethod::kRansac;  // PCL sample consensus estimator
   double distance_threshold_m = 0.07;     // inlier distance to the model plane, m (thesis 7 cm)
@@ -35,9 +39,17 @@ struct PlaneDetectionOptions {
   double max_rms_m = 0.05;                // planes with larger refit RMS are dropped, m
   std::uint32_t seed = 12345;             // random seed of the sample consensus
   double stop_fraction = 0.02;            // stop when fewer points than this fraction remain
-  // Stop after this many model fits in a row that give no plane: bounds the work on a cloud
-  // without planes (e.g. one smeared by wrong extrinsics), where every fit costs a full pass.
+  // Whole-line consensus (consensus_cell_m = 0): stop after this many model fits in a row that
+  // give no plane; bounds the work on a cloud without planes (e.g. one smeared by wrong
+  // extrinsics), where every fit costs a full pass. (Local consensus bounds it per cell:
+  // kCellMaxFailedFits.)
   int max_failed_attempts = 12;
+  // Local consensus, m: each model is drawn in the square cell (of this side, in the local
+  // horizontal plane) with the most remaining candidates, then its inliers are selected among
+  // all of them. Small planes then fill most of the sample, so the estimator needs a few dozen
+  // draws instead of max_iterations over the whole line. 0 = draw from the whole line (the
+  // thesis's path: the largest plane first).
+  double consensus_cell_m = 10.0;
 
   void Check() const;
 };

@@ -19,10 +19,13 @@
 #include <QTest>
 #include <cmath>
 #include <memory>
+#include <numeric>
 #include <set>
 
 #include "core/flight/las_reader.h"
 #include "core/pipeline/calibration_io.h"
+#include "core/pipeline/manual_decisions.h"
+#include "core/pipeline/pipeline.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 #include "tests/ui/gui_test_support.h"
@@ -59,6 +62,27 @@ PipelineOptions TestOptions() {
 }
 
 bool Idle(const FlightSessionModel* model) { return !model->busy(); }
+
+// Of `candidates` (indices into the model's beam-group planes, in order of preference), the
+// first that a plane detected per whole line covers (MatchPlane), as the model detects them
+// once a decision is taken; -1 when none is. A decision on a plane without one is not applied
+// (the app says so); those tests are about the ones that are.
+int FirstCoveredBeamPlane(const FlightSessionModel* model, const std::vector<int>& candidates) {
+  PipelineOptions whole_lines = model->options();
+  whole_lines.beam_groups = 1;
+  const std::vector<LineCloud>& clouds = *model->flight()->clouds;
+  const RoundPlanes whole = DetectRoundPlanes(clouds, model->extrinsics(), whole_lines, 0);
+  for (int index : candidates) {
+    PlaneFootprint footprint;
+    footprint.plane = model->planes()->planes[index];
+    footprint.flight_line = model->planes()->FlightLineOf(footprint.plane.line_id);
+    if (MatchPlane(footprint, clouds[footprint.flight_line], model->extrinsics(), whole.planes) >=
+        0) {
+      return index;
+    }
+  }
+  return -1;
+}
 
 // The calibration YAML keeps 12 significant digits.
 double YamlTolerance(double value) { return 1e-11 * std::max(1.0, std::abs(value)); }
@@ -242,7 +266,11 @@ TEST_F(StudioTest, FirstManualDecisionSticksAndTheNextRunExcludesThePlane) {
   // Default options: planes per beam group, as the calibration's first round finds them.
   ASSERT_TRUE(model()->planes()->beam_split);
   ASSERT_FALSE(model()->association().groups.empty()) << window_->last_message().toStdString();
-  const int picked = model()->PlaneOfRef(model()->association().groups.front().members.front());
+  std::vector<int> associated;
+  for (const PlaneGroup& group : model()->association().groups) {
+    for (const PlaneRef& member : group.members) associated.push_back(model()->PlaneOfRef(member));
+  }
+  const int picked = FirstCoveredBeamPlane(model(), associated);
   ASSERT_GE(picked, 0);
   model()->SelectPlane(picked);
   const DetectedPlane beam_plane = model()->planes()->planes[picked];
@@ -394,9 +422,8 @@ TEST_F(StudioTest, ExportPointsWritesOneLasFilePerLine) {
   }
   EXPECT_GT(points, 1000000u);  // the demo's lines hold millions of returns
   // Nothing half-written is left.
-  EXPECT_TRUE(QDir(dir)
-                  .entryList({QStringLiteral(".*.tmp-*")}, QDir::Files | QDir::Hidden)
-                  .isEmpty());
+  EXPECT_TRUE(
+      QDir(dir).entryList({QStringLiteral(".*.tmp-*")}, QDir::Files | QDir::Hidden).isEmpty());
 }
 
 // "Detect planes" finds what the calibration's first round finds: the core's DetectRoundPlanes
@@ -587,7 +614,11 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   model()->SetExtrinsics(extrinsics);
   ASSERT_TRUE(model()->planes()->beam_split);
   ASSERT_FALSE(model()->planes()->planes.empty());
-  model()->ExcludePlane(0);  // on beam groups: applied once detected per whole line
+  std::vector<int> all(model()->planes()->planes.size());
+  std::iota(all.begin(), all.end(), 0);
+  const int picked = FirstCoveredBeamPlane(model(), all);
+  ASSERT_GE(picked, 0);
+  model()->ExcludePlane(picked);  // on beam groups: applied once detected per whole line
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   ASSERT_FALSE(model()->planes()->beam_split);
   ASSERT_EQ(model()->manual().excluded.size(), 1u) << window_->last_message().toStdString();

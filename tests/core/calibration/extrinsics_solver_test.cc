@@ -351,6 +351,36 @@ TEST(ExtrinsicsSolverTimeOffset, HeldWhenFixedOrWithoutMotion) {
   EXPECT_EQ(fixed.time_offset_s, 0.001);
 }
 
+// The written-out Jacobians against Ceres' automatic differentiation of the same residual:
+// every term in play (time offset with velocity and angular rate, trajectory correction).
+TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
+  auto spec = RichSpec(2);
+  spec.lines[2].speed_mps = 12.0;
+  auto [points, planes] = InputFor(spec, 60);
+  PoseWithClockOffset(spec, 0.004, &points);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> rate(0.0, 0.2);
+  for (SolverPoint& p : points) p.angular_rate_body_radps = {rate(rng), rate(rng), rate(rng)};
+  SolverOptions options;
+  options.trajectory_correction = true;
+  options.trajectory_knot_spacing_s = 30.0;
+  const Extrinsics initial = Perturbed(spec.truth, 0.8, 0.04);
+  const SolverResult analytic = SolveExtrinsics(points, planes, initial, options);
+  options.analytic_derivatives = false;
+  const SolverResult automatic = SolveExtrinsics(points, planes, initial, options);
+  ASSERT_TRUE(analytic.usable) << analytic.BriefReport();
+  ASSERT_TRUE(automatic.usable) << automatic.BriefReport();
+  EXPECT_GT(analytic.trajectory.knot_offsets_m.size(), 2u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(analytic.estimate[i], automatic.estimate[i], 1e-9) << i;
+    EXPECT_NEAR(analytic.Sigma()[i], automatic.Sigma()[i], 1e-9 * automatic.Sigma()[i] + 1e-12)
+        << i;
+  }
+  EXPECT_NEAR(analytic.time_offset_s, automatic.time_offset_s, 1e-12);
+  EXPECT_NEAR(analytic.final_cost, automatic.final_cost, 1e-9 * automatic.final_cost);
+  EXPECT_EQ(analytic.point_count, automatic.point_count);
+}
+
 TEST(ExtrinsicsSolverTimeOffset, BadOptionsAreRefusedWithTheirKey) {
   SolverOptions options;
   options.time_offset_prior.enabled = true;

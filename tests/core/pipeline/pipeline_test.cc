@@ -101,8 +101,12 @@ TEST(Pipeline, SplitTestOfAConsistentFlightAgrees) {
   for (int i = 0; i < 6; ++i) {
     // Compared where both halves determine it (the angles always, on this flight).
     const bool determined = result.solve.observability.parameters[i].determined;
-    if (i < 3) EXPECT_TRUE(std::isfinite(t.ratio(i))) << i;
-    if (!determined) EXPECT_TRUE(std::isnan(t.ratio(i))) << i;
+    if (i < 3) {
+      EXPECT_TRUE(std::isfinite(t.ratio(i))) << i;
+    }
+    if (!determined) {
+      EXPECT_TRUE(std::isnan(t.ratio(i))) << i;
+    }
     EXPECT_DOUBLE_EQ(t.difference(i), t.first_half(i) - t.second_half(i));
   }
   EXPECT_LE(t.worst_ratio, SplitTest::kAgreementLimit) << t.Summary();
@@ -130,10 +134,15 @@ TEST(Pipeline, SplitTestWarnsWhenTheHalvesDisagree) {
   EXPECT_GT(t.worst_ratio, SplitTest::kAgreementLimit) << t.Summary();
   EXPECT_FALSE(t.Agrees());
   // A roll about the body's x axis is, through the mounting, mostly a change of the angle
-  // about the LiDAR's matching axis: the largest angle difference is the jump.
-  const double largest = std::max({std::abs(t.difference(0)), std::abs(t.difference(1)),
-                                   std::abs(t.difference(2))});
-  EXPECT_NEAR(largest, 0.1, 0.03) << t.Summary();
+  // about the LiDAR's matching axis: the largest difference of the angles this flight
+  // determines is the jump (yaw is not determined here, so its halves wander).
+  double largest = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (result.solve.observability.parameters[i].determined) {
+      largest = std::max(largest, std::abs(t.difference(i)));
+    }
+  }
+  EXPECT_NEAR(largest, 0.1, 0.03) << t.Summary() << "\n" << result.BriefReport();
   EXPECT_NE(t.Summary().find("WARNING"), std::string::npos) << t.Summary();
   // Off: not computed, not reported.
   PipelineOptions off = FastOptions();

@@ -122,9 +122,11 @@ TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
     stages.push_back(t.stage);
     EXPECT_GT(t.peak_rss_bytes, 0u) << t.stage;
   }
-  const std::vector<std::string> expected_stages = {
+  std::vector<std::string> expected_stages = {
       "read trajectory", "segment lines", "build line clouds", "detect planes",
       "associate",       "solve",         "information floor", "report"};
+  // The repeatability check runs on a usable result only.
+  if (streamed.usable) expected_stages.insert(expected_stages.end() - 1, "split test");
   EXPECT_EQ(stages, expected_stages);
   // The information floor counts every point on the planes, the same in both paths.
   ASSERT_TRUE(streamed.information_floor.computed);

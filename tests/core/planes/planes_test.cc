@@ -108,6 +108,7 @@ TEST(PlaneDetection, FitsThatGiveNoPlaneEndTheLineEarlyWithMovingProgress) {
   PlaneDetectionOptions options;
   options.voxel_size_m = 0;
   options.stop_fraction = 0;
+  options.consensus_cell_m = 0;  // the whole-line consensus, which this limit bounds
   ASSERT_EQ(options.max_failed_attempts, 12);
   FractionRecorder progress;
   const PlaneDetectionResult result = DetectPlanes(points, 0, options, &progress);
@@ -120,6 +121,39 @@ TEST(PlaneDetection, FitsThatGiveNoPlaneEndTheLineEarlyWithMovingProgress) {
   FractionRecorder unlimited;
   DetectPlanes(points, 0, options, &unlimited);
   EXPECT_GT(unlimited.fractions.size(), 12u);
+}
+
+// Local consensus: the fullest cells hold no plane (the layers above), a plane beside them is
+// still found, and each cell that gives none is drawn at most kCellMaxFailedFits times.
+TEST(PlaneDetection, CellsWithoutPlanesAreDroppedAndThePlaneBesideThemIsFound) {
+  std::vector<Eigen::Vector3d> points;
+  for (int layer = 0; layer < 30; ++layer) {
+    for (int i = 0; i < 20; ++i) {
+      for (int j = 0; j < 20; ++j) points.emplace_back(i * 1.0, j * 1.0, layer * 10.0);
+    }
+  }
+  const std::size_t layered = points.size();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int i = 0; i < 100; ++i) {  // a 19.8 m x 9.8 m rectangle of points 0.2 m apart
+    for (int j = 0; j < 50; ++j) points.emplace_back(40.0 + 0.2 * i, 0.2 * j, 3.0 + noise(rng));
+  }
+  PlaneDetectionOptions options;
+  options.voxel_size_m = 0;
+  options.stop_fraction = 0;
+  ASSERT_EQ(options.consensus_cell_m, 10.0);  // the layers cover at most 3 x 3 cells
+  FractionRecorder progress;
+  const PlaneDetectionResult result = DetectPlanes(points, 0, options, &progress);
+  ASSERT_EQ(result.planes.size(), 1u) << result.BriefReport();
+  const DetectedPlane& plane = result.planes[0];
+  EXPECT_EQ(plane.point_indices.size(), points.size() - layered);
+  EXPECT_EQ(plane.point_indices.front(), layered);
+  EXPECT_NEAR(plane.offset_m, 3.0, 0.002);
+  EXPECT_NEAR(plane.extent_major_m, 19.8, 0.05);
+  EXPECT_NEAR(plane.extent_minor_m, 9.8, 0.05);
+  // Fits: at most kCellMaxFailedFits per layered cell, one for the plane, one that finds no
+  // cell left (not one per layer).
+  EXPECT_LE(progress.fractions.size(), 9u * kCellMaxFailedFits + 2);
 }
 
 TEST(PlaneAssociation, MatchesEachPlaneWithItsCounterpartOnly) {
