@@ -217,6 +217,10 @@ const std::map<std::string, Text>& OptionTexts() {
          {"s",
           "For the uncertainty, a line's points are split into clusters this long whose errors "
           "count as correlated (INS errors move them together): longer is more cautious."}},
+        {"solver.analytic_derivatives",
+         {"bool",
+          "Point-to-plane derivatives written out (true) or by Ceres' automatic "
+          "differentiation (false: the same solve, 3-4x slower; for checking)."}},
         {"solver.jackknife",
          {"bool",
           "Also estimate the uncertainty by leaving out one (plane group, line) block at a "

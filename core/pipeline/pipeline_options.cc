@@ -206,6 +206,8 @@ const std::vector<Field>& Fields() {
     f.push_back(
         DoubleField("solver.cluster_duration_s", &P::solver, &SolverOptions::cluster_duration_s));
     f.push_back(BoolField("solver.jackknife", &P::solver, &SolverOptions::jackknife));
+    f.push_back(BoolField("solver.analytic_derivatives", &P::solver,
+                          &SolverOptions::analytic_derivatives));
     f.push_back(
         IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
     f.push_back(
