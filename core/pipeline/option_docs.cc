@@ -125,6 +125,10 @@ const std::map<std::string, Text>& OptionTexts() {
           "Each plane's model is drawn from the square cell of this side with the most points "
           "left, then its points are taken from the whole line: small planes are found in a "
           "few dozen draws. 0 draws from the whole line (the thesis's way, slower)."}},
+        {"planes.threads",
+         {"count",
+          "Lines detected at once; 0 = one per core (at most 4). The planes are the same "
+          "whatever the count."}},
         // association
         {"association.max_normal_angle_deg",
          {"deg",

@@ -131,14 +131,17 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
   return out;
 }
 
-// Runs detect(k, &scratch) for k in [0, count), up to 4 at a time, results in order
+// Runs detect(k, &scratch) for k in [0, count), `requested_threads` at a time (0: one per
+// core, at most 4), results in order
 // (deterministic); each thread reuses one scratch vector of georeferenced points.
 template <typename Detect>
-std::vector<PlaneDetectionResult> DetectInParallel(std::size_t count, ProgressSink* progress,
-                                                   const Detect& detect) {
+std::vector<PlaneDetectionResult> DetectInParallel(std::size_t count, int requested_threads,
+                                                   ProgressSink* progress, const Detect& detect) {
   std::vector<PlaneDetectionResult> out(count);
   const std::size_t threads =
-      std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), 4));
+      requested_threads > 0
+          ? static_cast<std::size_t>(requested_threads)
+          : std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), 4));
   std::atomic<std::size_t> next{0};
   std::mutex error_mutex;
   std::exception_ptr error;
@@ -195,7 +198,7 @@ std::vector<PlaneDetectionResult> DetectPlanesInLines(const std::vector<LineClou
                                                       ProgressSink* progress) {
   options.Check();
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  return DetectInParallel(clouds.size(), progress,
+  return DetectInParallel(clouds.size(), options.threads, progress,
                           [&](std::size_t l, std::vector<Eigen::Vector3d>* points) {
                             GeoreferenceLine(clouds[l], body_from_lidar, points);
                             return DetectPlanes(*points, clouds[l].line.id, options, progress);
@@ -210,7 +213,8 @@ std::vector<PlaneDetectionResult> DetectPlanesInBeamGroups(const std::vector<Lin
   options.Check();
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
   return DetectInParallel(
-      split.size(), progress, [&](std::size_t k, std::vector<Eigen::Vector3d>* points) {
+      split.size(), options.threads, progress,
+      [&](std::size_t k, std::vector<Eigen::Vector3d>* points) {
         const int id = static_cast<int>(k);
         const std::vector<std::uint32_t> indices = split.PointIndices(clouds, id);
         GeoreferenceSubset(clouds[split.cloud_of[k]], indices, body_from_lidar, points);

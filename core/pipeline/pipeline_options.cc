@@ -148,6 +148,7 @@ const std::vector<Field>& Fields() {
                          &PlaneDetectionOptions::max_failed_attempts));
     f.push_back(DoubleField("planes.consensus_cell_m", &P::planes,
                             &PlaneDetectionOptions::consensus_cell_m));
+    f.push_back(IntField("planes.threads", &P::planes, &PlaneDetectionOptions::threads));
     f.push_back(DoubleField("association.max_normal_angle_deg", &P::association,
                             &AssociationOptions::max_normal_angle_deg));
     f.push_back(DoubleField("association.max_distance_m", &P::association,

@@ -267,6 +267,7 @@ void PlaneDetectionOptions::Check() const {
   Require(max_rms_m > 0, "planes.max_rms_m must be > 0");
   Require(stop_fraction >= 0 && stop_fraction < 1, "planes.stop_fraction must be in [0, 1)");
   Require(max_failed_attempts >= 1, "planes.max_failed_attempts must be >= 1");
+  Require(threads >= 0, "planes.threads must be >= 0 (0 = one per core)");
   Require(consensus_cell_m == 0 || (consensus_cell_m > 0 && std::isfinite(consensus_cell_m)),
           "planes.consensus_cell_m must be 0 (the whole line) or > 0");
 }

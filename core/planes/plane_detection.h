@@ -50,6 +50,9 @@ struct PlaneDetectionOptions {
   // draws instead of max_iterations over the whole line. 0 = draw from the whole line (the
   // thesis's path: the largest plane first).
   double consensus_cell_m = 10.0;
+  // Lines (or beam groups) detected at once by the pipeline; 0 = one per core, at most 4. The
+  // planes do not depend on it (each line is detected alone, with its own seed).
+  int threads = 0;
 
   void Check() const;
 };

@@ -86,6 +86,28 @@ TEST(Pipeline, IsDeterministic) {
 }
 
 // The repeatability check: a flight that repeats itself agrees within 3 sigma...
+// The planes, and so the result, are the same bits whatever the number of detection threads.
+TEST(Pipeline, ResultIsBitIdenticalForAnyNumberOfDetectionThreads) {
+  const auto spec = Spec(3u);
+  const auto flight = MakeSyntheticFlight(spec);
+  const Extrinsics initial = spec.truth;
+  std::vector<CalibrationResult> results;
+  for (int threads : {1, 2, 3}) {
+    PipelineOptions options = FastOptions();
+    options.planes.threads = threads;
+    results.push_back(RunCalibrationOnClouds(flight.clouds, initial, options));
+    ASSERT_TRUE(results.back().usable) << results.back().message;
+  }
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_EQ(results[k].estimate[i], results[0].estimate[i]) << k << " " << i;
+      EXPECT_EQ(results[k].solve.Sigma()[i], results[0].solve.Sigma()[i]) << k << " " << i;
+    }
+    EXPECT_EQ(results[k].solve.point_count, results[0].solve.point_count);
+    EXPECT_EQ(results[k].history.size(), results[0].history.size());
+  }
+}
+
 TEST(Pipeline, SplitTestOfAConsistentFlightAgrees) {
   const auto spec = Spec(11u);
   const auto flight = MakeSyntheticFlight(spec);
