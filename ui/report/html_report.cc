@@ -20,7 +20,6 @@ QString PngDataUri(const QImage& image) {
 }
 
 QString Cell(const QString& text) { return QStringLiteral("<td>%1</td>").arg(text); }
-QString Cell(double value, int decimals) { return Cell(QString::number(value, 'f', decimals)); }
 QString Cell(std::size_t value) { return Cell(QString::number(static_cast<qulonglong>(value))); }
 
 // Rounds, flight lines, input files and run times: what the calibration file records too.

@@ -238,7 +238,9 @@ TEST(FlightPathTest, UpperReturnCanBeFlownTailFirst) {
               -1.0, 1e-9);
   // The other lines keep their attitude.
   for (std::size_t i = 0; i < turned.size(); ++i) {
-    if (i != 5) EXPECT_LT((turned[i] - ahead[i]).norm(), 1e-9) << i;
+    if (i != 5) {
+      EXPECT_LT((turned[i] - ahead[i]).norm(), 1e-9) << i;
+    }
   }
   options.upper_return_heading_offset_deg = -181.0;
   EXPECT_THROW(options.Check(), Error);
