@@ -112,7 +112,7 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
     };
     return axis(p.x * inv, dx) | axis(p.y * inv, dy) << 21 | axis(p.z * inv, dz) << 42;
   };
-  // Points sorted by cell; each cell's range in `order`.
+  // Points sorted by cell (`keyed`); each cell's range in it.
   std::vector<std::pair<std::uint64_t, int>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) keyed[i] = {cell(cloud[i], 0, 0, 0), static_cast<int>(i)};
   std::sort(keyed.begin(), keyed.end());

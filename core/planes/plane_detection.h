@@ -1,9 +1,11 @@
 #pragma once
 // Plane detection in one georeferenced flight line with PCL sample consensus (thesis 4.4):
-// planes are extracted one after another; the inliers of each model are split into spatially
-// connected pieces (two parallel roofs at the same height are different planes), each piece is
-// refitted by least squares. Deterministic: the random generator is seeded from the options.
-// PCL stays inside the .cc file.
+// planes are extracted one after another, each model drawn in the square cell with the most
+// points left (local consensus; or from the whole line, as the thesis did) and its inliers
+// taken from the whole line; the inliers of each model are split into spatially connected
+// pieces (two parallel roofs at the same height are different planes), each piece is refitted
+// by least squares. Deterministic: the random generator is seeded from the options. PCL stays
+// inside the .cc file.
 
 #include <Eigen/Core>
 #include <cstdint>
