@@ -71,6 +71,17 @@ std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> MakeEstimator(
   return nullptr;
 }
 
+// The estimator of options.method on `model`, with the options' threshold and iterations.
+std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> ConfiguredEstimator(
+    const PlaneDetectionOptions& options,
+    const pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr& model) {
+  auto estimator = MakeEstimator(options.method, model);
+  estimator->setDistanceThreshold(options.distance_threshold_m);
+  estimator->setMaxIterations(options.max_iterations);
+  estimator->setProbability(kSacProbability);
+  return estimator;
+}
+
 // Local consensus: refits of a cell's model on its inliers among the whole line, at most.
 constexpr int kMaxGlobalRefits = 4;
 
@@ -81,10 +92,7 @@ bool ConsensusPlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
                     pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr* model,
                     Eigen::VectorXf* coefficients, pcl::Indices* inliers) {
   model->reset(new SeededPlaneModel(cloud, seed));
-  auto estimator = MakeEstimator(options.method, *model);
-  estimator->setDistanceThreshold(options.distance_threshold_m);
-  estimator->setMaxIterations(options.max_iterations);
-  estimator->setProbability(kSacProbability);
+  auto estimator = ConfiguredEstimator(options, *model);
   if (!estimator->computeModel()) return false;
   estimator->getInliers(*inliers);
   estimator->getModelCoefficients(*coefficients);
@@ -444,10 +452,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
       }
     } else {
       model.reset(new SeededPlaneModel(cloud, attempt_seed));
-      auto estimator = MakeEstimator(options.method, model);
-      estimator->setDistanceThreshold(options.distance_threshold_m);
-      estimator->setMaxIterations(options.max_iterations);
-      estimator->setProbability(kSacProbability);
+      auto estimator = ConfiguredEstimator(options, model);
       if (!estimator->computeModel()) break;
       estimator->getInliers(inliers);
       estimator->getModelCoefficients(coefficients);
