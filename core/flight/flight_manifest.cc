@@ -151,8 +151,8 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 }  // namespace
 
 const std::vector<std::string>& TrajectoryFormats() {
-  static const std::vector<std::string> formats = {
-      "sbet", "novatel-ascii", "ascii", "pose-text", "pose-3x4-text", "ros1-bag"};
+  static const std::vector<std::string> formats = {"sbet",      "novatel-ascii", "ascii",
+                                                   "pose-text", "pose-3x4-text", "ros1-bag"};
   return formats;
 }
 
@@ -296,7 +296,7 @@ FlightManifest LoadFlightManifest(const std::string& path) {
         p.Map(root, "trajectory", "trajectory", true,
               {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
                "origin", "time_system", "utc_offset_h", "topic", "parent_frame", "child_frame",
-               "columns", "time_type", "angle_units", "skip_lines", "crs"});
+               "preset", "columns", "time_type", "angle_units", "skip_lines", "crs"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -370,16 +370,33 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     }
     AsciiColumnMap& ascii = m.trajectory.ascii;
     if (m.trajectory.format != "ascii") {
-      for (const char* key : {"columns", "time_type", "angle_units", "skip_lines", "crs"}) {
+      for (const char* key :
+           {"preset", "columns", "time_type", "angle_units", "skip_lines", "crs"}) {
         if (trajectory[key].IsDefined()) {
           p.Fail(ManifestParser::Line(trajectory[key]), std::string("trajectory.") + key,
                  "is only for trajectory.format: ascii");
         }
       }
     } else {
-      const YAML::Node columns = p.Map(trajectory, "columns", "trajectory.columns", true,
-                                       {"time", "week", "latitude", "longitude", "easting",
-                                        "northing", "height", "roll", "pitch", "heading"});
+      const std::string preset = p.ReadString(trajectory, "preset", "trajectory.preset", false);
+      if (!preset.empty() && !AsciiColumnMap::FromPreset(preset, &ascii)) {
+        std::string names;
+        for (const std::string& n : AsciiColumnMap::PresetNames()) {
+          names += (names.empty() ? "" : ", ") + n;
+        }
+        p.Fail(ManifestParser::Line(trajectory["preset"]), "trajectory.preset",
+               "'" + preset + "' is not one of: " + names);
+      }
+      const YAML::Node columns =
+          p.Map(trajectory, "columns", "trajectory.columns", preset.empty(),
+                {"time", "week", "latitude", "longitude", "easting", "northing", "height", "roll",
+                 "pitch", "heading", "north_velocity", "east_velocity", "up_velocity"});
+      if (ascii.columns_by_header_names && columns.IsDefined() && !columns.IsNull()) {
+        p.Fail(ManifestParser::Line(columns), "trajectory.columns",
+               "is not used with the " + preset +
+                   " preset, which finds the columns by the names in the file's header line");
+      }
+      if (columns.IsDefined() && !columns.IsNull()) ascii.expected_names.clear();
       for (const auto& [name, column] :
            std::vector<std::pair<const char*, int*>>{{"time", &ascii.time},
                                                      {"week", &ascii.week},
@@ -390,29 +407,40 @@ FlightManifest LoadFlightManifest(const std::string& path) {
                                                      {"height", &ascii.height},
                                                      {"roll", &ascii.roll},
                                                      {"pitch", &ascii.pitch},
-                                                     {"heading", &ascii.heading}}) {
+                                                     {"heading", &ascii.heading},
+                                                     {"north_velocity", &ascii.north_velocity},
+                                                     {"east_velocity", &ascii.east_velocity},
+                                                     {"up_velocity", &ascii.up_velocity}}) {
         p.Read(columns, name, std::string("trajectory.columns.") + name, "a column number (from 1)",
                false, column);
       }
-      const std::string time_type =
-          p.ReadString(trajectory, "time_type", "trajectory.time_type", false, "gps-sow");
+      const std::string time_type = p.ReadString(trajectory, "time_type", "trajectory.time_type",
+                                                 false, AsciiColumnMap::ToString(ascii.time_type));
       if (!AsciiColumnMap::TimeTypeFromString(time_type, &ascii.time_type)) {
         p.Fail(ManifestParser::Line(trajectory["time_type"]), "trajectory.time_type",
                "'" + time_type + "' is not one of: gps-sow, gps-week-sow, utc-sow, unix");
       }
-      const std::string units =
-          p.ReadString(trajectory, "angle_units", "trajectory.angle_units", false, "deg");
+      const std::string units = p.ReadString(trajectory, "angle_units", "trajectory.angle_units",
+                                             false, ascii.radians ? "rad" : "deg");
       p.CheckOneOf(trajectory, "angle_units", "trajectory.angle_units", units, {"deg", "rad"});
       ascii.radians = units == "rad";
-      p.Read(trajectory, "skip_lines", "trajectory.skip_lines", "an integer", false,
-             &ascii.skip_lines);
+      if (trajectory["skip_lines"].IsDefined() && trajectory["skip_lines"].IsScalar() &&
+          trajectory["skip_lines"].Scalar() == "auto") {
+        ascii.skip_header_lines = true;
+      } else {
+        p.Read(trajectory, "skip_lines", "trajectory.skip_lines", "an integer or auto", false,
+               &ascii.skip_lines);
+      }
       const std::string crs = p.ReadString(trajectory, "crs", "trajectory.crs", false);
       if (!crs.empty() && !Crs::ParseEpsgText(crs, &ascii.epsg)) {
         p.Fail(ManifestParser::Line(trajectory["crs"]), "trajectory.crs",
                "'" + crs + "' is not of the form EPSG:NNNNN");
       }
       const std::string problem = ascii.Problem();
-      if (!problem.empty()) p.Fail(ManifestParser::Line(columns), "trajectory.columns", problem);
+      if (!problem.empty()) {
+        p.Fail(ManifestParser::Line(columns.IsMap() ? columns : trajectory), "trajectory.columns",
+               problem);
+      }
     }
 
     const YAML::Node time =
@@ -492,6 +520,10 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   }
   if (m.trajectory.format == "ascii") {
     const AsciiColumnMap& a = m.trajectory.ascii;
+    if (!a.preset.empty()) out << YAML::Key << "preset" << YAML::Value << a.preset;
+  }
+  if (m.trajectory.format == "ascii" && !m.trajectory.ascii.columns_by_header_names) {
+    const AsciiColumnMap& a = m.trajectory.ascii;
     out << YAML::Key << "columns" << YAML::Value << YAML::Flow << YAML::BeginMap;
     for (const auto& [name, column] :
          std::vector<std::pair<const char*, int>>{{"time", a.time},
@@ -503,14 +535,24 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
                                                   {"height", a.height},
                                                   {"roll", a.roll},
                                                   {"pitch", a.pitch},
-                                                  {"heading", a.heading}}) {
+                                                  {"heading", a.heading},
+                                                  {"north_velocity", a.north_velocity},
+                                                  {"east_velocity", a.east_velocity},
+                                                  {"up_velocity", a.up_velocity}}) {
       if (column > 0) out << YAML::Key << name << YAML::Value << column;
     }
     out << YAML::EndMap;
+    if (a.skip_header_lines) {
+      out << YAML::Key << "skip_lines" << YAML::Value << "auto";
+    } else {
+      out << YAML::Key << "skip_lines" << YAML::Value << a.skip_lines;
+    }
+    if (a.epsg != 0) out << YAML::Key << "crs" << YAML::Value << "EPSG:" + std::to_string(a.epsg);
+  }
+  if (m.trajectory.format == "ascii") {
+    const AsciiColumnMap& a = m.trajectory.ascii;
     out << YAML::Key << "time_type" << YAML::Value << AsciiColumnMap::ToString(a.time_type);
     out << YAML::Key << "angle_units" << YAML::Value << (a.radians ? "rad" : "deg");
-    out << YAML::Key << "skip_lines" << YAML::Value << a.skip_lines;
-    if (a.epsg != 0) out << YAML::Key << "crs" << YAML::Value << "EPSG:" + std::to_string(a.epsg);
   }
   if (m.trajectory.position_error_correlation_time_s > 0) {
     out << YAML::Key << "position_error_correlation_time_s" << YAML::Value

@@ -36,10 +36,13 @@
 //     utc_offset_h: 0              # pose files' clock-time stamps: local clock minus UTC, h
 //     # format ascii: any column layout (core/nav/ascii_trajectory.h, AsciiColumnMap)
 //     columns: {time: 1, latitude: 2, longitude: 3, height: 4, roll: 5, pitch: 6, heading: 7}
-//                                  # from 1; or easting/northing (+ crs); week for gps-week-sow
+//                                  # from 1; or easting/northing (+ crs); week for gps-week-sow;
+//                                  # optional north_velocity, east_velocity, up_velocity (m/s)
 //     time_type: gps-sow           # gps-sow | gps-week-sow | utc-sow | unix (leap seconds below)
 //     angle_units: deg             # deg | rad (angles, latitude and longitude)
-//     skip_lines: 0                # header lines
+//     skip_lines: 0                # header lines, or auto (every line before the first record)
+//     preset: pospac-export        # or inertial-explorer: a named layout (AsciiColumnMap::
+//                                  # FromPreset); keys given beside it override it
 //     crs: EPSG:32611              # of easting/northing (UTM)
 //     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
 //                                  # error, 1 sigma per axis (0: none, e.g. a simulation)

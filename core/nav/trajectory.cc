@@ -109,7 +109,8 @@ void Trajectory::Build() {
   times_.resize(n);
   local_from_body_.resize(n);
   velocity_local_mps_.resize(n);
-  has_recorded_motion_ = false;
+  has_recorded_velocity_ = false;
+  has_recorded_rates_ = false;
   nodes_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const NavRecord& r = records_[i];
@@ -128,9 +129,8 @@ void Trajectory::Build() {
     // local_from_nav = local_from_body * body_from_nav.
     velocity_local_mps_[i] =
         local_from_body_[i].rotation * (nav_from_body.transpose() * r.velocity_ned_mps);
-    if (r.velocity_ned_mps.squaredNorm() > 0 || r.angular_rate_body_radps.squaredNorm() > 0) {
-      has_recorded_motion_ = true;
-    }
+    if (r.velocity_ned_mps.squaredNorm() > 0) has_recorded_velocity_ = true;
+    if (r.angular_rate_body_radps.squaredNorm() > 0) has_recorded_rates_ = true;
     Eigen::Quaterniond q(local_from_body_[i].rotation);
     q.normalize();
     if (i > 0) {
@@ -265,24 +265,28 @@ Trajectory::Motion Trajectory::MotionAt(double t) const {
   Motion m;
   const std::size_t k = IntervalAt(t);
   if (nodes_[k].gap_to_next && t != times_[k] && t != times_[k + 1]) ThrowInGap(k, t);
-  if (has_recorded_motion_) {
-    const double s = (t - times_[k]) * nodes_[k].inverse_dt;
+  if (!(has_recorded_velocity_ && has_recorded_rates_)) {
+    // Central differences over 0.1 s (one-sided at the ends of the span).
+    constexpr double kHalfWindowS = 0.05;
+    const double a = std::max(times_.front(), t - kHalfWindowS);
+    const double b = std::min(times_.back(), t + kHalfWindowS);
+    if (b > a) {
+      const Rigid3d pa = LocalFromBodyAt(a), pb = LocalFromBodyAt(b);
+      m.velocity_local_mps = (pb.translation - pa.translation) / (b - a);
+      const Eigen::AngleAxisd delta(pa.rotation.transpose() * pb.rotation);  // body_a <- body_b
+      m.angular_rate_body_radps = delta.axis() * delta.angle() / (b - a);
+    }
+  }
+  const double s = (t - times_[k]) * nodes_[k].inverse_dt;
+  if (has_recorded_velocity_) {
     m.velocity_local_mps =
         velocity_local_mps_[k] + s * (velocity_local_mps_[k + 1] - velocity_local_mps_[k]);
+  }
+  if (has_recorded_rates_) {
     const Eigen::Vector3d& wa = records_[k].angular_rate_body_radps;
     const Eigen::Vector3d& wb = records_[k + 1].angular_rate_body_radps;
     m.angular_rate_body_radps = wa + s * (wb - wa);
-    return m;
   }
-  // Central differences over 0.1 s (one-sided at the ends of the span).
-  constexpr double kHalfWindowS = 0.05;
-  const double a = std::max(times_.front(), t - kHalfWindowS);
-  const double b = std::min(times_.back(), t + kHalfWindowS);
-  if (!(b > a)) return m;
-  const Rigid3d pa = LocalFromBodyAt(a), pb = LocalFromBodyAt(b);
-  m.velocity_local_mps = (pb.translation - pa.translation) / (b - a);
-  const Eigen::AngleAxisd delta(pa.rotation.transpose() * pb.rotation);  // body_a from body_b
-  m.angular_rate_body_radps = delta.axis() * delta.angle() / (b - a);
   return m;
 }
 

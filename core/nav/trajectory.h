@@ -95,7 +95,8 @@ class Trajectory {
   // The body's motion at `time_gps_sow`: what moves a point when its time shifts by dt,
   //   local_from_body(t + dt) ~ (R (I + dt [angular_rate_body]x), p + dt velocity_local).
   // From the records' velocities and angular rates (linear between records) when the source
-  // has them; else (all zero in the file) from differences of the poses 0.05 s apart.
+  // has them; what it lacks (all zero in the file: e.g. an export with velocities but no
+  // rates) from differences of the poses 0.05 s either side.
   // Throws Error as LocalFromBodyAt does.
   struct Motion {
     Eigen::Vector3d velocity_local_mps = Eigen::Vector3d::Zero();       // local frame, m/s
@@ -103,7 +104,7 @@ class Trajectory {
   };
   Motion MotionAt(double time_gps_sow) const;
   // True when the records carry velocities or angular rates (MotionAt interpolates them).
-  bool has_recorded_motion() const { return has_recorded_motion_; }
+  bool has_recorded_motion() const { return has_recorded_velocity_ || has_recorded_rates_; }
 
   // Index k of the interval [time(k), time(k+1)] holding t (k <= size() - 2); gaps are not
   // checked. Throws Error for times outside the span.
@@ -144,7 +145,8 @@ class Trajectory {
 
   std::vector<NavRecord> records_;
   std::vector<Eigen::Vector3d> velocity_local_mps_;  // per record, local frame
-  bool has_recorded_motion_ = false;
+  bool has_recorded_velocity_ = false;               // some record has a non-zero velocity
+  bool has_recorded_rates_ = false;                  // some record has a non-zero angular rate
   std::string source_name_;
   TrajectoryOptions options_;
   std::vector<std::pair<double, double>> gaps_;

@@ -1,4 +1,6 @@
-// libFuzzer target: the NovAtel / POSPac ASCII trajectory reader (ReadNovatelAscii).
+// libFuzzer target: the ASCII trajectory readers, each input read three ways: by the header's
+// column names (ReadNovatelAscii) and by the pospac-export and inertial-explorer presets
+// (ReadAsciiTrajectory).
 #include <cstddef>
 #include <cstdint>
 
@@ -11,6 +13,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     (void)boresight::ReadNovatelAscii(path);
   } catch (const boresight::Error&) {
+  }
+  for (const char* preset : {"pospac-export", "inertial-explorer"}) {
+    boresight::AsciiColumnMap map;
+    boresight::AsciiColumnMap::FromPreset(preset, &map);
+    try {
+      (void)boresight::ReadAsciiTrajectory(path, map);
+    } catch (const boresight::Error&) {
+    }
   }
   return 0;
 }

@@ -343,5 +343,79 @@ TEST(LasFlightTest, AsciiTrajectoryByColumnMap) {
               AllOf(HasSubstr("trajectory.skip_lines"), HasSubstr("only for trajectory.format")));
 }
 
+// The same set with the trajectory as POSPac's text export, by the named preset: the header
+// block is skipped, the columns are POSPac's, and the velocities are read.
+TEST(LasFlightTest, PospacExportPreset) {
+  const std::vector<NavRecord> sbet = ReadSbet(kLeeward + "sbet.out");
+  const Crs utm = Crs::FromEpsg(32611);
+  {
+    std::FILE* f = std::fopen("leeward_pospac.txt", "w");
+    std::fprintf(f,
+                 "*******************************\n POS Export Utility\n"
+                 "*******************************\n\n Parameter setup:\n"
+                 "   Event time shift: 0.000000 sec\n Mission Start Time:\n"
+                 "   Date of Mission: 2016-03-02\n Mapping frame datum: WGS84 ; Mapping frame "
+                 "projection : UTM;\n central meridian = -117.000000 deg;\n"
+                 " Lever arm values: lx = 0.0000 m, ly = 0.0000 m, lz = 0.0000 m.\n"
+                 " TIME, DISTANCE, EASTING, NORTHING, ELLIPSOID HEIGHT, LATITUDE, LONGITUDE, "
+                 "ELLIPSOID HEIGHT, ROLL, PITCH, HEADING, EAST VELOCITY, NORTH VELOCITY, UP "
+                 "VELOCITY, EAST SD, NORTH SD, HEIGHT SD, ROLL SD, PITCH SD, HEADING SD\n\n"
+                 "  (time in Sec, distance in Meters, position in Meters, lat, long in Degrees, "
+                 "orientation angles and SD in Degrees, velocity in Meter/Sec)\n\n");
+    double distance = 0.0;
+    for (std::size_t i = 0; i < sbet.size(); ++i) {
+      const NavRecord& r = sbet[i];
+      const Eigen::Vector3d en = utm.FromGeodetic(r.position);
+      if (i > 0) distance += (en - utm.FromGeodetic(sbet[i - 1].position)).head<2>().norm();
+      std::fprintf(f,
+                   "%12.6f %10.3f %12.3f %12.3f %9.3f %14.10f %15.10f %9.4f %12.9f %12.9f "
+                   "%13.9f %8.4f %8.4f %8.4f 0.020 0.020 0.030 0.005 0.005 0.010\n",
+                   r.time_gps_sow, distance, en.x(), en.y(), r.position.height_m,
+                   RadToDeg(r.position.latitude_rad), RadToDeg(r.position.longitude_rad),
+                   r.position.height_m, RadToDeg(r.roll_rad), RadToDeg(r.pitch_rad),
+                   RadToDeg(r.heading_rad), r.velocity_ned_mps.y(), r.velocity_ned_mps.x(),
+                   -r.velocity_ned_mps.z());
+    }
+    std::fclose(f);
+  }
+  auto manifest = [](const std::string& name, const std::string& trajectory_keys) {
+    std::ofstream(name) << "boresight_flight: 1\nlidar:\n  path: " << kLeeward
+                        << "points.las\n  format: las\ntrajectory:\n  path: "
+                        << fs::absolute("leeward_pospac.txt") << "\n  format: ascii\n"
+                        << trajectory_keys << "production_body_from_lidar: {}\n";
+    return name;
+  };
+  const Flight pospac =
+      LoadFlight(manifest("pospac_flight.yaml", "  preset: pospac-export\n"), FarRanges());
+  const Flight reference =
+      LoadFlight(WriteManifest("sbet_flight.yaml", {kLeeward + "points.las"}), FarRanges());
+  ASSERT_EQ(pospac.trajectory.size(), sbet.size());
+  EXPECT_TRUE(pospac.trajectory.has_recorded_motion());  // the velocity columns
+  for (std::size_t i = 0; i < sbet.size(); i += 11) {
+    const NavRecord& r = pospac.trajectory.records()[i];
+    EXPECT_NEAR(r.time_gps_sow, sbet[i].time_gps_sow, 1e-6);
+    EXPECT_LT((r.velocity_ned_mps - sbet[i].velocity_ned_mps).norm(), 1e-3);
+  }
+  ASSERT_EQ(pospac.points.size(), reference.points.size());
+  for (std::size_t i = 0; i < pospac.points.size(); i += 50) {
+    EXPECT_EQ(pospac.points[i].time_gps_sow, reference.points[i].time_gps_sow);
+    // 1e-10 deg of latitude ~ 11 um, 1e-9 deg of attitude at 4.7 km: 0.08 mm.
+    EXPECT_LT((pospac.points[i].point_in_lidar_m - reference.points[i].point_in_lidar_m).norm(),
+              2e-3);
+  }
+  // Saved and loaded, the preset stays.
+  SaveFlightManifest(pospac.manifest, "pospac_saved.yaml");
+  const FlightManifest back = LoadFlightManifest("pospac_saved.yaml");
+  EXPECT_EQ(back.trajectory.ascii.preset, "pospac-export");
+  EXPECT_EQ(back.trajectory.ascii.latitude, 6);
+  EXPECT_TRUE(back.trajectory.ascii.skip_header_lines);
+  // An unknown preset, and columns beside the name-matched preset, are refused by key.
+  EXPECT_THAT(LoadError(manifest("pospac_typo.yaml", "  preset: pospac\n")),
+              AllOf(HasSubstr("trajectory.preset"), HasSubstr("'pospac' is not one of")));
+  EXPECT_THAT(
+      LoadError(manifest("ie_columns.yaml", "  preset: inertial-explorer\n  columns: {time: 1}\n")),
+      AllOf(HasSubstr("trajectory.columns"), HasSubstr("header line")));
+}
+
 }  // namespace
 }  // namespace boresight

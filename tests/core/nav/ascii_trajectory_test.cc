@@ -238,5 +238,86 @@ TEST(AsciiColumnMapTest, BadMapsAndFilesAreClearErrors) {
   EXPECT_THAT(error("units.txt", "1 37 -119 100 0 0 10\n"), HasSubstr("out of range"));
 }
 
+// The Inertial Explorer preset: the export wizard's header block (with a base-station line
+// naming Lat, Lon and Height, which is no column header), the profile's column line, its unit
+// line, then records; the UTCTime column converted with the leap seconds.
+TEST(AsciiPresetTest, InertialExplorerExportWithItsHeaderBlock) {
+  const std::vector<NavRecord> sbet =
+      ReadSbet(std::string(BORESIGHT_REAL_DATA_DIR) + "/leeward-aerial/sbet.out");
+  {
+    std::FILE* f = std::fopen("leeward_ie.txt", "w");
+    std::fprintf(f,
+                 "Project:     leeward\nProgram:     Inertial Explorer\nProfile:     lidar\n"
+                 "Source:      Smoothed TC Combined\nDatum:       WGS84, (processing datum)\n"
+                 "Master 1:    Name BASE, Lat 37.7 Lon -119.0 Height 2000.0 m\n"
+                 "UTC Offset:  18\n\n");
+    std::fprintf(f,
+                 "  UTCTime  Latitude  Longitude  H-Ell  Roll  Pitch  Heading  VNorth  VEast  "
+                 "VUp  SDHeight\n");
+    std::fprintf(f,
+                 "    (sec)  (deg)  (deg)  (m)  (deg)  (deg)  (deg)  (m/s)  (m/s)  (m/s)  (m)\n");
+    for (const NavRecord& r : sbet) {
+      std::fprintf(f, "%.6f %.10f %.10f %.4f %.9f %.9f %.9f %.4f %.4f %.4f 0.03\n",
+                   r.time_gps_sow - 18.0, RadToDeg(r.position.latitude_rad),
+                   RadToDeg(r.position.longitude_rad), r.position.height_m, RadToDeg(r.roll_rad),
+                   RadToDeg(r.pitch_rad), RadToDeg(r.heading_rad), r.velocity_ned_mps.x(),
+                   r.velocity_ned_mps.y(), -r.velocity_ned_mps.z());
+    }
+    std::fclose(f);
+  }
+  AsciiColumnMap map;
+  ASSERT_TRUE(AsciiColumnMap::FromPreset("inertial-explorer", &map));
+  map.leap_seconds = 18;  // the time type stays gps-sow: the "UTCTime" header says UTC
+  ASSERT_EQ(map.Problem(), "");
+  const std::vector<NavRecord> records = ReadAsciiTrajectory("leeward_ie.txt", map);
+  ASSERT_EQ(records.size(), sbet.size());
+  for (std::size_t i = 0; i < sbet.size(); i += 5) {
+    EXPECT_NEAR(records[i].time_gps_sow, sbet[i].time_gps_sow, 1e-6);
+    EXPECT_NEAR(records[i].position.latitude_rad, sbet[i].position.latitude_rad, 1e-11);
+    EXPECT_NEAR(records[i].heading_rad, sbet[i].heading_rad, 1e-10);
+    EXPECT_LT((records[i].velocity_ned_mps - sbet[i].velocity_ned_mps).norm(), 1e-3);
+  }
+  map.time_type = AsciiColumnMap::TimeType::kGpsWeekSeconds;
+  EXPECT_THAT(map.Problem(), HasSubstr("by the header's names"));
+  EXPECT_FALSE(AsciiColumnMap::FromPreset("terrasolid", &map));
+}
+
+// The POSPac preset refuses a file whose column line is laid out otherwise, naming the column,
+// and reads a file without the header block (the records alone).
+TEST(AsciiPresetTest, PospacLayoutIsChecked) {
+  AsciiColumnMap map;
+  ASSERT_TRUE(AsciiColumnMap::FromPreset("pospac-export", &map));
+  ASSERT_EQ(map.Problem(), "");
+  const std::string record =
+      "1000.0 0 0 0 0 41.25 -8.5 100.0 1.0 2.0 30.0 0.5 4.0 0.1 0 0 0 0 0 0\n"
+      "1000.5 0 0 0 0 41.25 -8.5 100.0 1.0 2.0 30.0 0.5 4.0 0.1 0 0 0 0 0 0\n";
+  const std::string swapped =
+      " POS Export Utility\n TIME, DISTANCE, EASTING, NORTHING, ELLIPSOID HEIGHT, LONGITUDE, "
+      "LATITUDE, ELLIPSOID HEIGHT, ROLL, PITCH, HEADING, EAST VELOCITY, NORTH VELOCITY, UP "
+      "VELOCITY\n";
+  try {
+    ReadAsciiTrajectory(WriteText("swapped.txt", swapped + record), map);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("swapped.txt"), HasSubstr("line 2"),
+                                HasSubstr("not the pospac-export layout"),
+                                HasSubstr("column 6 is 'LONGITUDE', expected 'LATITUDE'")));
+  }
+  const std::vector<NavRecord> r = ReadAsciiTrajectory(WriteText("bare.txt", record), map);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_NEAR(RadToDeg(r[0].position.latitude_rad), 41.25, 1e-12);
+  EXPECT_NEAR(RadToDeg(r[0].heading_rad), 30.0, 1e-12);
+  EXPECT_NEAR(r[0].velocity_ned_mps.x(), 4.0, 1e-12);   // north
+  EXPECT_NEAR(r[0].velocity_ned_mps.y(), 0.5, 1e-12);   // east
+  EXPECT_NEAR(r[0].velocity_ned_mps.z(), -0.1, 1e-12);  // down
+  // After the first record, a line that is no record is an error, not header.
+  try {
+    ReadAsciiTrajectory(WriteText("late.txt", record + "end of file\n"), map);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("late.txt"), HasSubstr("line 3")));
+  }
+}
+
 }  // namespace
 }  // namespace boresight

@@ -266,22 +266,27 @@ namespace boresight {
 namespace {
 
 // North at 5 m/s, heading turning at 10 deg/s: the motion comes from the records' velocities
-// and rates when they have them, else from differences of the poses; both agree.
+// and rates when they have them, else from differences of the poses; both agree. An export
+// with velocities but no rates (a POSPac or Inertial Explorer text) takes the rates from the
+// poses rather than reading them as zero.
 TEST(TrajectoryMotionTest, VelocityAndRateFromRecordsOrFromPoses) {
-  std::vector<NavRecord> with, without;
+  std::vector<NavRecord> with, without, velocity_only;
   for (int i = 0; i <= 400; ++i) {
     const double t = 100.0 + i * 0.005;
     NavRecord r = Record(t, 0.0, 0.0, 10.0 * (t - 100.0), 5.0 * (t - 100.0));
     without.push_back(r);
     r.velocity_ned_mps = Eigen::Vector3d(5.0, 0.0, 0.0);
+    velocity_only.push_back(r);
     r.angular_rate_body_radps = Eigen::Vector3d(0.0, 0.0, DegToRad(10.0));
     with.push_back(r);
   }
   const Trajectory recorded(with, "with.out", LocalTangentFrame(kOrigin));
   const Trajectory derived(without, "without.out", LocalTangentFrame(kOrigin));
+  const Trajectory partly(velocity_only, "velocity_only.txt", LocalTangentFrame(kOrigin));
   EXPECT_TRUE(recorded.has_recorded_motion());
   EXPECT_FALSE(derived.has_recorded_motion());
-  for (const Trajectory* t : {&recorded, &derived}) {
+  EXPECT_TRUE(partly.has_recorded_motion());
+  for (const Trajectory* t : {&recorded, &derived, &partly}) {
     const Trajectory::Motion m = t->MotionAt(101.0);
     // Local frame: east, north, up (Record() places the north offset on a 6370 km sphere,
     // 0.1 % from the ellipsoid's meridian radius here).
