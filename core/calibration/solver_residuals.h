@@ -1,0 +1,228 @@
+#pragma once
+// The residuals of one solve (internal to the calibration layer; solver_problem.cc builds the
+// Ceres problem from them): point-to-plane, with the trajectory correction's knots or without,
+// as automatic-derivative functors and as the analytic cost functions the solver uses by
+// default (solver.analytic_derivatives), checked against each other in the solver tests; the
+// parameter priors; the knots' Gauss-Markov prior.
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "core/calibration/extrinsics_solver.h"
+
+namespace boresight::detail {
+
+constexpr int kP = kSolverParameterCount;
+
+// R = Rz(yaw) Ry(pitch) Rx(roll), angles in radians, row-major 3x3 into r.
+template <typename T>
+void RotationFromRpy(const T* rpy, T* r) {
+  using std::cos;
+  using std::sin;
+  const T cr = cos(rpy[0]), sr = sin(rpy[0]);
+  const T cp = cos(rpy[1]), sp = sin(rpy[1]);
+  const T cy = cos(rpy[2]), sy = sin(rpy[2]);
+  r[0] = cy * cp;
+  r[1] = cy * sp * sr - sy * cr;
+  r[2] = cy * sp * cr + sy * sr;
+  r[3] = sy * cp;
+  r[4] = sy * sp * sr + cy * cr;
+  r[5] = sy * sp * cr - cy * sr;
+  r[6] = -sp;
+  r[7] = cp * sr;
+  r[8] = cp * cr;
+}
+
+// Residual n . (R_lb (I + dt [w]x) q + t + dt v) - d with q = R_bl p + lever and dt the time
+// offset correction minus the one the pose was taken at, rewritten as
+// (R_lb^T n) . (q + dt w x q) + n . t + dt n . v - d.
+
+struct PointToPlaneResidual {
+  PointToPlaneResidual(const SolverPoint& point)
+      : p(point.point_in_lidar_m),
+        r_lb(point.local_from_body_rotation),
+        t(point.local_from_body_translation_m),
+        v(point.velocity_local_mps),
+        w(point.angular_rate_body_radps),
+        posed_dt(point.posed_time_offset_s) {}
+
+  template <typename T>
+  bool operator()(const T* params, const T* plane, T* residual) const {
+    const T* normal = plane;
+    T r[9];
+    RotationFromRpy(params, r);
+    T q[3];
+    for (int i = 0; i < 3; ++i) {
+      q[i] = r[3 * i] * p.x() + r[3 * i + 1] * p.y() + r[3 * i + 2] * p.z() + params[3 + i];
+    }
+    const T dt = params[kTimeOffsetIndex] - T(posed_dt);
+    const T moved[3] = {q[0] + dt * (w.y() * q[2] - w.z() * q[1]),
+                        q[1] + dt * (w.z() * q[0] - w.x() * q[2]),
+                        q[2] + dt * (w.x() * q[1] - w.y() * q[0])};
+    T value = -plane[3];
+    for (int i = 0; i < 3; ++i) {
+      // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
+      const T m = r_lb(0, i) * normal[0] + r_lb(1, i) * normal[1] + r_lb(2, i) * normal[2];
+      value += m * moved[i] + normal[i] * (t(i) + dt * v(i));
+    }
+    residual[0] = value;
+    return true;
+  }
+
+  Eigen::Vector3d p;
+  Eigen::Matrix3d r_lb;
+  Eigen::Vector3d t;
+  Eigen::Vector3d v;
+  Eigen::Vector3d w;
+  double posed_dt;
+};
+
+// PointToPlaneResidual with its Jacobians written out. With u = R_bl p, q = u + lever,
+// A = I + dt [w]x, m = R_lb^T n and a = A^T m = m + dt (m x w):
+//   d/d lever = a;  d/d angle_k = a . (axis_k x u), the axes of Rz Ry Rx being
+//   (col 0 of Rz Ry, Rz e_y, e_z);  d/d dt = m . (w x q) + n . v;
+//   d/d n = R_lb A q + t + dt v;  d/d offset = -1.
+// With a trajectory correction (knots != nullptr): + n . ((1 - u) c_k + u c_k+1), whose
+// derivatives are (1 - u) n, u n and its value added to d/d n.
+class AnalyticPointToPlane {
+ public:
+  AnalyticPointToPlane(const SolverPoint& point, double fraction)
+      : residual_(point), u_(fraction) {}
+  bool Evaluate(double const* const* parameters, double* residual, double** jacobians,
+                bool with_knots) const {
+    const PointToPlaneResidual& f = residual_;
+    const double* params = parameters[0];
+    const double* plane = parameters[1];
+    const Eigen::Map<const Eigen::Vector3d> n(plane);
+    double r[9];
+    RotationFromRpy(params, r);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rot(r);
+    const Eigen::Vector3d rotated = rot * f.p;
+    const Eigen::Vector3d q = rotated + Eigen::Map<const Eigen::Vector3d>(params + 3);
+    const double dt = params[kTimeOffsetIndex] - f.posed_dt;
+    const Eigen::Vector3d w_cross_q = f.w.cross(q);
+    const Eigen::Vector3d moved = q + dt * w_cross_q;
+    const Eigen::Vector3d m = f.r_lb.transpose() * n;
+    const Eigen::Vector3d position = f.t + dt * f.v;
+    Eigen::Vector3d correction = Eigen::Vector3d::Zero();
+    if (with_knots) {
+      const Eigen::Map<const Eigen::Vector3d> c0(parameters[2]), c1(parameters[3]);
+      correction = (1.0 - u_) * c0 + u_ * c1;
+    }
+    residual[0] = m.dot(moved) + n.dot(position + correction) - plane[3];
+    if (jacobians == nullptr) return true;
+    if (jacobians[0] != nullptr) {
+      const Eigen::Vector3d a = m + dt * m.cross(f.w);
+      const double cy = std::cos(params[2]), sy = std::sin(params[2]);
+      const Eigen::Vector3d roll_axis(r[0], r[3], r[6]), pitch_axis(-sy, cy, 0.0);
+      double* j = jacobians[0];
+      j[0] = a.dot(roll_axis.cross(rotated));
+      j[1] = a.dot(pitch_axis.cross(rotated));
+      j[2] = a.dot(Eigen::Vector3d::UnitZ().cross(rotated));
+      j[3] = a.x();
+      j[4] = a.y();
+      j[5] = a.z();
+      j[kTimeOffsetIndex] = m.dot(w_cross_q) + n.dot(f.v);
+      for (int k = kTimeOffsetIndex + 1; k < kP; ++k) j[k] = 0.0;
+    }
+    if (jacobians[1] != nullptr) {
+      const Eigen::Vector3d d_n = f.r_lb * moved + position + correction;
+      jacobians[1][0] = d_n.x();
+      jacobians[1][1] = d_n.y();
+      jacobians[1][2] = d_n.z();
+      jacobians[1][3] = -1.0;
+    }
+    if (with_knots) {
+      for (int k = 0; k < 2; ++k) {
+        if (jacobians[2 + k] == nullptr) continue;
+        const double weight = k == 0 ? 1.0 - u_ : u_;
+        for (int i = 0; i < 3; ++i) jacobians[2 + k][i] = weight * n(i);
+      }
+    }
+    return true;
+  }
+
+ private:
+  PointToPlaneResidual residual_;  // the point's data (and the automatic reference)
+  double u_;
+};
+
+class PointToPlaneCost : public ceres::SizedCostFunction<1, kP, 4> {
+ public:
+  explicit PointToPlaneCost(const SolverPoint& point) : f_(point, 0.0) {}
+  bool Evaluate(double const* const* parameters, double* residual,
+                double** jacobians) const override {
+    return f_.Evaluate(parameters, residual, jacobians, false);
+  }
+
+ private:
+  AnalyticPointToPlane f_;
+};
+
+class CorrectedPointToPlaneCost : public ceres::SizedCostFunction<1, kP, 4, 3, 3> {
+ public:
+  CorrectedPointToPlaneCost(const SolverPoint& point, double fraction) : f_(point, fraction) {}
+  bool Evaluate(double const* const* parameters, double* residual,
+                double** jacobians) const override {
+    return f_.Evaluate(parameters, residual, jacobians, true);
+  }
+
+ private:
+  AnalyticPointToPlane f_;
+};
+
+// A prior value on one solver parameter (a lever-arm prior, the time offset's, or a weak
+// stabilizing prior on any parameter), in the solver's units.
+struct ParameterPriorResidual {
+  int component;  // 0 .. kP-1 (roll .. time offset)
+  double value;   // rad, m or s
+  double weight;  // point_sigma / prior_sigma, per solver unit
+  template <typename T>
+  bool operator()(const T* extrinsics, T* residual) const {
+    residual[0] = (extrinsics[component] - T(value)) * T(weight);
+    return true;
+  }
+};
+
+// Point-to-plane residual with the trajectory correction at the point's time added to its
+// position: the point's knots k, k+1 and its fraction u between them.
+struct CorrectedPointToPlaneResidual {
+  CorrectedPointToPlaneResidual(const SolverPoint& point, double fraction)
+      : base(point), u(fraction) {}
+  template <typename T>
+  bool operator()(const T* params, const T* plane, const T* knot0, const T* knot1,
+                  T* residual) const {
+    base(params, plane, residual);
+    for (int i = 0; i < 3; ++i) {
+      residual[0] += plane[i] * ((1.0 - u) * knot0[i] + u * knot1[i]);
+    }
+    return true;
+  }
+  PointToPlaneResidual base;
+  double u;
+};
+
+// The first knot's prior: weight * c_0.
+struct KnotPriorResidual {
+  double weight;
+  template <typename T>
+  bool operator()(const T* knot, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * knot[i];
+    return true;
+  }
+};
+
+// The Gauss-Markov step between knots: weight * (c_k - phi c_k-1).
+struct KnotStepResidual {
+  double phi;
+  double weight;
+  template <typename T>
+  bool operator()(const T* previous, const T* knot, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * (knot[i] - T(phi) * previous[i]);
+    return true;
+  }
+};
+
+}  // namespace boresight::detail
