@@ -112,7 +112,15 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       }
       SetPipelineOption(&options, kv.substr(0, eq), kv.substr(eq + 1));
     }
-    options.Check();
+    try {
+      options.Check();
+    } catch (const Error& e) {
+      // Name where the options came from.
+      std::string from = args->options_file;
+      if (!args->sets.empty()) from += std::string(from.empty() ? "" : " and ") + "--set";
+      if (from.empty()) throw;
+      throw Error(from + ": " + e.what());
+    }
     if (args->print_options) {
       std::cout << PipelineOptionsToYaml(options, /*with_descriptions=*/true);
       *exit_code = 0;

@@ -8,7 +8,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/interrupts.h"
 #include "core/pipeline/calibration_io.h"
-#include "core/pipeline/flight_export.h"
+#include "core/pipeline/point_export.h"
 #include "core/util/error.h"
 
 namespace boresight::cli {

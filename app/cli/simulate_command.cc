@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "core/pipeline/point_export.h"
 #include "core/sim/flight_export.h"
-#include "core/pipeline/flight_export.h"
 #include "core/sim/simulator.h"
 #include "core/util/error.h"
 

@@ -248,8 +248,8 @@ void CheckSomethingKept(const FlightManifest& manifest, const FlightLoadStats& s
   if (stats.points_kept == 0) {
     throw Error(FileErrorMessage(
         manifest.lidar.path,
-        "no LiDAR point falls inside the trajectory's span [" +
-            FormatTime(stats.trajectory_start_gps_sow) + ", " +
+        "no LiDAR point falls inside the span of the trajectory " + manifest.trajectory.path +
+            " [" + FormatTime(stats.trajectory_start_gps_sow) + ", " +
             FormatTime(stats.trajectory_end_gps_sow) + "] s: the points span [" +
             FormatTime(stats.first_point_time_gps_sow) + ", " +
             FormatTime(stats.last_point_time_gps_sow) + "] s after the time offset" +

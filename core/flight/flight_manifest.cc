@@ -106,9 +106,21 @@ class ManifestParser {
                                                            : (folder_ / text).lexically_normal();
     std::error_code ec;
     if (!fs::is_regular_file(resolved, ec) && !(allow_folder && fs::is_directory(resolved, ec))) {
+      // Say what is there instead, when something is.
+      const fs::file_status link = fs::symlink_status(resolved, ec);
+      std::string problem = "does not exist";
+      if (fs::is_directory(resolved, ec)) {
+        problem = "is a folder, not a file";
+      } else if (fs::is_symlink(link)) {
+        (void)fs::status(resolved, ec);
+        problem = ec == std::errc::too_many_symbolic_link_levels ? "is a loop of symbolic links"
+                                                                 : "is a symbolic link to nothing";
+      } else if (fs::exists(link)) {
+        problem = "is not a regular file";
+      }
       Fail(Line(parent[name]), key,
-           std::string(allow_folder ? "file or folder '" : "file '") + text +
-               "' does not exist (looked for " + resolved.string() + ")");
+           std::string(allow_folder ? "file or folder '" : "file '") + text + "' " + problem +
+               " (looked for " + resolved.string() + ")");
     }
     return resolved.string();
   }
@@ -173,7 +185,10 @@ const std::vector<std::string>& LidarModels() {
 FlightManifest LoadFlightManifest(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
-    throw Error(FileErrorMessage(path, "flight manifest not found"));
+    throw Error(FileErrorMessage(path, fs::is_directory(path, ec)
+                                           ? "is a folder, not a flight manifest (give its "
+                                             "flight.yaml)"
+                                           : "flight manifest not found"));
   }
   const std::string text = ReadWholeFile(path);
   YAML::Node root;

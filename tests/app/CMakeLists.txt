@@ -15,3 +15,8 @@ boresight_add_test(test_cli_options SOURCES cli_options_test.cc DEPS boresight_p
   LABELS core TIMEOUT 60)
 target_compile_definitions(test_cli_options PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
 add_dependencies(test_cli_options boresight)
+# WHOLE: the cases share one short simulated flight (SetUpTestSuite).
+boresight_add_test(test_cli_broken_inputs WHOLE SOURCES cli_broken_inputs_test.cc LABELS core
+  TIMEOUT 600)
+target_compile_definitions(test_cli_broken_inputs PRIVATE BORESIGHT_CLI="$<TARGET_FILE:boresight>")
+add_dependencies(test_cli_broken_inputs boresight)

@@ -11,8 +11,8 @@
 #include <memory>
 
 #include "core/flight/flight.h"
-#include "core/pipeline/flight_export.h"
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/point_export.h"
 #include "core/sim/simulator.h"
 #include "ui/model/session_types.h"
 
@@ -47,7 +47,7 @@ struct CalibrateRequest {
   ManualAssociations manual;
 };
 
-// ExportFlight (core/pipeline/flight_export.h): the flight's points georeferenced with given
+// ExportFlight (core/pipeline/point_export.h): the flight's points georeferenced with given
 // extrinsics, one file per line, as `boresight export` writes them.
 struct ExportPointsRequest {
   int job = 0;

@@ -1,4 +1,4 @@
-#include "core/pipeline/flight_export.h"
+#include "core/pipeline/point_export.h"
 
 #include <algorithm>
 #include <chrono>
