@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -103,9 +104,18 @@ TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
   EXPECT_EQ(streamed.message, in_memory.message);
   ASSERT_FALSE(in_memory.history.empty()) << in_memory.message;
   std::cout << streamed.BriefReport();
+  // Bit for bit: the estimate, the time offset, every covariance entry, the residuals.
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(streamed.estimate[i], in_memory.estimate[i]) << Extrinsics::ParameterName(i);
   }
+  EXPECT_EQ(streamed.lidar_time_offset_s, in_memory.lidar_time_offset_s);
+  for (int r = 0; r < in_memory.solve.covariance.rows(); ++r) {
+    for (int c = 0; c < in_memory.solve.covariance.cols(); ++c) {
+      const double a = streamed.solve.covariance(r, c), b = in_memory.solve.covariance(r, c);
+      if (!(std::isnan(a) && std::isnan(b))) EXPECT_EQ(a, b) << "covariance " << r << "," << c;
+    }
+  }
+  EXPECT_EQ(streamed.solve.residuals_after.rms_m, in_memory.solve.residuals_after.rms_m);
   EXPECT_EQ(streamed.history.size(), in_memory.history.size());
   EXPECT_EQ(streamed.solve.point_count, in_memory.solve.point_count);
   ASSERT_EQ(streamed.lines.size(), in_memory.lines.size());
