@@ -11,6 +11,7 @@
 // QSettings (group "window") when it closes and restored when the next one opens.
 
 #include <QMainWindow>
+#include <QMessageBox>
 #include <QStringList>
 
 class QAction;
@@ -67,6 +68,14 @@ class MainWindow : public QMainWindow {
   QStringList RecentFlights() const;
   // Messages are shown in non-modal boxes; tests switch them off.
   void SetShowMessageBoxes(bool show) { show_message_boxes_ = show; }
+  // Closing the window with manual plane decisions not saved in a session asks: Save (a
+  // session file chosen then), Discard or Cancel. Without message boxes (tests) `answer` is
+  // taken instead (default Discard), and Save writes to `session_path`.
+  void SetUnsavedDecisionsAnswer(QMessageBox::StandardButton answer,
+                                 const QString& session_path = QString()) {
+    unsaved_answer_ = answer;
+    unsaved_session_path_ = session_path;
+  }
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
@@ -118,6 +127,8 @@ class MainWindow : public QMainWindow {
   QPushButton* cancel_button_ = nullptr;
   QString last_message_;
   bool show_message_boxes_ = true;
+  QMessageBox::StandardButton unsaved_answer_ = QMessageBox::Discard;
+  QString unsaved_session_path_;
   bool calibration_running_ = false;
 };
 

@@ -46,6 +46,10 @@ struct ManualAssociations {
   std::vector<std::vector<PlaneRef>> splits;  // "split this group": none of these may share a
                                               // group (unless put together in `groups`)
   bool empty() const { return groups.empty() && excluded.empty() && splits.empty(); }
+  bool operator==(const ManualAssociations& o) const {
+    return groups == o.groups && excluded == o.excluded && splits == o.splits;
+  }
+  bool operator!=(const ManualAssociations& o) const { return !(*this == o); }
 };
 
 struct PlaneGroup {

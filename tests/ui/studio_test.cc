@@ -543,6 +543,47 @@ TEST_F(StudioTest, CancelStopsARunWithinASecond) {
   EXPECT_EQ(model()->shared_result(), previous);
 }
 
+// Closing the window with manual decisions not saved in a session asks first: Cancel keeps the
+// window open, Save writes the session (with the decision) and then closes.
+TEST_F(StudioTest, ClosingWithUnsavedDecisionsAsksFirst) {
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  MainWindow second;
+  second.SetShowMessageBoxes(false);
+  second.model()->SetDemoSimulation(SmallDemo(), "test-demo");
+  second.model()->SetOptions(TestOptions());
+  second.show();
+  second.OpenPath(model()->manifest_path());
+  FlightSessionModel* m = second.model();
+  ASSERT_TRUE(WaitUntil([&] { return m->busy(); }, 2000));
+  ASSERT_TRUE(WaitUntil([&] { return Idle(m) && m->planes() != nullptr; }, 120000))
+      << second.last_message().toStdString();
+  EXPECT_FALSE(m->has_unsaved_decisions());
+  ASSERT_TRUE(m->planes()->beam_split);
+  std::vector<int> all(m->planes()->planes.size());
+  std::iota(all.begin(), all.end(), 0);
+  const int picked = FirstCoveredBeamPlane(m, all);
+  ASSERT_GE(picked, 0);
+  m->ExcludePlane(picked);
+  EXPECT_TRUE(m->has_unsaved_decisions());  // pending until the planes of whole lines exist
+  ASSERT_TRUE(WaitUntil([&] { return Idle(m) && !m->planes()->beam_split; }, 120000));
+  ASSERT_EQ(m->manual().excluded.size(), 1u) << second.last_message().toStdString();
+  EXPECT_TRUE(m->has_unsaved_decisions());
+
+  second.SetUnsavedDecisionsAnswer(QMessageBox::Cancel);
+  EXPECT_FALSE(second.close());
+  EXPECT_TRUE(second.isVisible());
+
+  const QString path = WorkPath("closing.bsession.json");
+  QFile::remove(path);
+  second.SetUnsavedDecisionsAnswer(QMessageBox::Save, path);
+  EXPECT_TRUE(second.close());
+  EXPECT_FALSE(m->has_unsaved_decisions());
+  ASSERT_TRUE(QFile::exists(path));
+  const SessionFile saved = ReadSessionFile(path);
+  ASSERT_EQ(saved.manual.excluded.size(), 1u);
+  EXPECT_EQ(saved.manual.excluded.front(), m->manual().excluded.front());
+}
+
 TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
   if (model()->result() == nullptr) {
     ASSERT_TRUE(RunCalibrationToEnd());

@@ -178,6 +178,7 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
   planes_.reset();
   association_ = AssociationResult();
   manual_ = ManualAssociations();
+  saved_manual_ = ManualAssociations();
   result_.reset();
   trace_.reset();
   result_is_summary_ = false;
@@ -192,6 +193,7 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
     options_ = session->options;
     extrinsics_ = session->initial;
     manual_ = session->manual;
+    saved_manual_ = manual_;
     result_ = session->result;
     trace_ = session->trace;
     result_is_summary_ = session->result_is_summary;

@@ -132,7 +132,12 @@ class FlightSessionModel : public QObject {
 
   // --- files --------------------------------------------------------------------------------
   // Throws Error with a message for the user.
-  void SaveSession(const QString& path) const;
+  void SaveSession(const QString& path);
+  // Manual decisions taken since the flight or its session was opened or last saved
+  // (pending ones on beam-group planes included).
+  bool has_unsaved_decisions() const {
+    return manual_ != saved_manual_ || !pending_decisions_.empty();
+  }
   // Opens the session's flight and applies its options, extrinsics, manual associations and
   // last result once it has loaded.
   void OpenSession(const QString& path);
@@ -214,6 +219,7 @@ class FlightSessionModel : public QObject {
   std::shared_ptr<const PlaneSet> planes_;
   AssociationResult association_;  // of planes_, with manual_ applied
   ManualAssociations manual_;
+  ManualAssociations saved_manual_;  // as last opened or saved in a session
   std::shared_ptr<const CalibrationResult> result_;
   std::shared_ptr<const SolverTrace> trace_;
   bool result_is_summary_ = false;

@@ -11,7 +11,7 @@
 
 namespace boresight::ui {
 
-void FlightSessionModel::SaveSession(const QString& path) const {
+void FlightSessionModel::SaveSession(const QString& path) {
   if (!flight_) throw Error("there is no flight open to save a session of");
   SessionFile session;
   session.manifest_path = flight_->manifest_path;
@@ -22,6 +22,7 @@ void FlightSessionModel::SaveSession(const QString& path) const {
   session.trace = trace_;
   session.result_is_summary = result_is_summary_;
   WriteSessionFile(path, session);
+  saved_manual_ = manual_;
 }
 
 void FlightSessionModel::OpenSession(const QString& path) {

@@ -296,8 +296,8 @@ SessionFile SessionFromJson(const std::string& text, const std::string& source) 
       const QJsonValue last = root.value("last_result");
       if (!last.isObject()) reader.Fail("last_result", "is not an object");
       session.result = std::make_shared<CalibrationResult>(CalibrationResultFromJson(
-          QJsonDocument(last.toObject()).toJson(QJsonDocument::Compact).toStdString(),
-          source, "last_result"));
+          QJsonDocument(last.toObject()).toJson(QJsonDocument::Compact).toStdString(), source,
+          "last_result"));
       if (root.contains("solver_trace")) {
         auto trace = std::make_shared<SolverTrace>();
         const QJsonArray items = reader.Array("solver_trace");
