@@ -20,6 +20,8 @@ list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 
 find_package(yaml-cpp REQUIRED)
+# ROS 2 bags (.db3): Debian's libsqlite3-dev.
+find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 

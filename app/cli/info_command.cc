@@ -7,6 +7,7 @@
 #include "app/cli/commands.h"
 #include "core/lidar/lidar_reader.h"
 #include "core/lidar/pcd.h"
+#include "core/lidar/ros2_bag.h"
 #include "core/lidar/ros_bag.h"
 #include "core/util/error.h"
 
@@ -52,22 +53,32 @@ void DescribePcd(const std::string& path) {
 void AddInfoCommand(CLI::App& app, int* exit_code) {
   auto* sub = app.add_subcommand(
       "info",
-      "Describe a recording: a ROS 1 bag's topics, types, message counts and time spans; "
+      "Describe a recording: a ROS 1 or ROS 2 bag's topics, types, message counts and time "
+      "spans; "
       "a PCD file's or sweep folder's fields, points and time span");
   auto path = std::make_shared<std::string>();
-  sub->add_option("FILE", *path, "A .bag file, a .pcd file or a folder of .pcd sweeps")->required();
+  sub->add_option(
+         "FILE", *path,
+         "A .bag file, a ROS 2 bag folder or .db3 file, a .pcd file or a folder of .pcd sweeps")
+      ->required();
   sub->callback([path, exit_code] {
     try {
       if (StartsWith(*path, "#ROSBAG V")) {
         const RosBagReader bag(*path);
         std::cout << DescribeRosBag(bag);
+      } else if (LooksLikeRos2Bag(*path)) {
+        const Ros2BagReader bag(*path);
+        std::cout << DescribeRosBag(bag);
+        if (bag.db3_files().size() > 1) {
+          std::cout << "  " << bag.db3_files().size() << " .db3 files\n";
+        }
       } else if (std::filesystem::is_directory(*path) ||
                  std::filesystem::path(*path).extension() == ".pcd") {
         DescribePcd(*path);
       } else {
         throw Error(FileErrorMessage(*path,
-                                     "neither a ROS 1 bag (#ROSBAG V2.0) nor a .pcd file "
-                                     "or folder"));
+                                     "neither a ROS 1 bag (#ROSBAG V2.0), a ROS 2 bag "
+                                     "(folder or .db3) nor a .pcd file or folder"));
       }
       *exit_code = 0;
     } catch (const Error& e) {

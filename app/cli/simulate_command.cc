@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "app/cli/commands.h"
-#include "core/sim/flight_export.h"
 #include "core/pipeline/flight_export.h"
+#include "core/sim/flight_export.h"
 #include "core/sim/simulator.h"
 #include "core/util/error.h"
 
@@ -69,8 +69,10 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--also", args->also,
                   "Also write the flight in a robotics format, in --out/<format>/ with its own "
                   "flight.yaml (repeatable): pcd-sweeps (PCD sweeps + pose text), ros1-bag "
-                  "(VelodyneScan + Odometry), ros1-bag-points (PointCloud2 + TF)")
-      ->check(CLI::IsMember({"pcd-sweeps", "ros1-bag", "ros1-bag-points"}));
+                  "(VelodyneScan + Odometry), ros1-bag-points (PointCloud2 + TF), ros2-bag and "
+                  "ros2-bag-points (the same as ROS 2 bags)")
+      ->check(CLI::IsMember(
+          {"pcd-sweeps", "ros1-bag", "ros1-bag-points", "ros2-bag", "ros2-bag-points"}));
   sub->add_flag("--las", args->las,
                 "Also write the flight's LAS strips as processing software would (georeferenced "
                 "with the initial extrinsics, UTM, one LAS 1.4 file per line) into DIR/las/, "
@@ -120,12 +122,13 @@ void AddSimulateCommand(CLI::App& app, int* exit_code) {
         } else {
           RosBagExportOptions export_options;
           export_options.gps_week = gps_week;
-          export_options.velodyne_scan = format == "ros1-bag";
-          export_options.tf = format == "ros1-bag-points";
+          export_options.velodyne_scan = format == "ros1-bag" || format == "ros2-bag";
+          export_options.tf = format == "ros1-bag-points" || format == "ros2-bag-points";
+          export_options.ros2 = format == "ros2-bag" || format == "ros2-bag-points";
           exported = ExportFlightAsRosBag(summary.manifest_path, out, export_options, &progress);
         }
         std::cout << "  " << format << ": " << exported.manifest_path << " (" << exported.sweeps
-                  << (format == "ros1-bag" ? " scans" : " sweeps") << ", "
+                  << (format == "ros1-bag" || format == "ros2-bag" ? " scans" : " sweeps") << ", "
                   << exported.trajectory_records << " poses)\n";
       }
       if (args->las) {

@@ -114,7 +114,7 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
     return Trajectory(ReadNovatelAscii(source.path), source.path, options);
   }
   if (source.format == "pose-text" || source.format == "pose-3x4-text" ||
-      source.format == "ros1-bag") {
+      source.format == "ros1-bag" || source.format == "ros2-bag") {
     if (!source.has_origin) {
       throw Error(FileErrorMessage(source.path, "a " + source.format +
                                                     " trajectory needs the geodetic origin of its "
@@ -131,11 +131,14 @@ Trajectory LoadTrajectory(const TrajectorySource& source, const TrajectoryOption
     const LocalTangentFrame frame(Geodetic{DegToRad(source.origin_latitude_deg),
                                            DegToRad(source.origin_longitude_deg),
                                            source.origin_height_m});
-    if (source.format != "ros1-bag") {
+    if (source.format != "ros1-bag" && source.format != "ros2-bag") {
       return Trajectory(ReadPoseText(source.path, pose, frame), source.path, frame, options);
     }
     RosPoseOptions ros;
+    ros.format = source.format;
     ros.topic = source.topic;
+    ros.orientation_topic = source.orientation_topic;
+    ros.frame = &frame;
     ros.parent_frame = source.parent_frame;
     ros.child_frame = source.child_frame;
     ros.time_system = pose.time_system;

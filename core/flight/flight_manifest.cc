@@ -152,7 +152,7 @@ fs::path AbsoluteFolderOf(const std::string& path) {
 
 const std::vector<std::string>& TrajectoryFormats() {
   static const std::vector<std::string> formats = {
-      "sbet", "novatel-ascii", "ascii", "pose-text", "pose-3x4-text", "ros1-bag"};
+      "sbet", "novatel-ascii", "ascii", "pose-text", "pose-3x4-text", "ros1-bag", "ros2-bag"};
   return formats;
 }
 
@@ -292,11 +292,11 @@ FlightManifest LoadFlightManifest(const std::string& path) {
       m.initial_body_from_lidar = m.production_body_from_lidar;
     }
 
-    const YAML::Node trajectory =
-        p.Map(root, "trajectory", "trajectory", true,
-              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
-               "origin", "time_system", "utc_offset_h", "topic", "parent_frame", "child_frame",
-               "columns", "time_type", "angle_units", "skip_lines", "crs"});
+    const YAML::Node trajectory = p.Map(
+        root, "trajectory", "trajectory", true,
+        {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s", "origin",
+         "time_system", "utc_offset_h", "topic", "orientation_topic", "parent_frame", "child_frame",
+         "columns", "time_type", "angle_units", "skip_lines", "crs"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -319,8 +319,10 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true);
     const bool pose_file = m.trajectory.format == "pose-text" ||
                            m.trajectory.format == "pose-3x4-text" ||
-                           m.trajectory.format == "ros1-bag";
+                           m.trajectory.format == "ros1-bag" || m.trajectory.format == "ros2-bag";
     m.trajectory.topic = p.ReadString(trajectory, "topic", "trajectory.topic", false);
+    m.trajectory.orientation_topic =
+        p.ReadString(trajectory, "orientation_topic", "trajectory.orientation_topic", false);
     m.trajectory.parent_frame =
         p.ReadString(trajectory, "parent_frame", "trajectory.parent_frame", false);
     m.trajectory.child_frame =
@@ -329,9 +331,10 @@ FlightManifest LoadFlightManifest(const std::string& path) {
                                     {"latitude_deg", "longitude_deg", "height_m"});
     if (origin.IsDefined() && !origin.IsNull()) {
       if (!pose_file) {
-        p.Fail(ManifestParser::Line(origin), "trajectory.origin",
-               "is only for pose files and bags (pose-text, pose-3x4-text, ros1-bag): a " +
-                   m.trajectory.format + " trajectory is geodetic");
+        p.Fail(
+            ManifestParser::Line(origin), "trajectory.origin",
+            "is only for pose files and bags (pose-text, pose-3x4-text, ros1-bag, ros2-bag): a " +
+                m.trajectory.format + " trajectory is geodetic");
       }
       m.trajectory.has_origin = true;
       p.Read(origin, "latitude_deg", "trajectory.origin.latitude_deg", "a number", true,
@@ -529,6 +532,9 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
   }
   if (!m.trajectory.topic.empty()) {
     out << YAML::Key << "topic" << YAML::Value << m.trajectory.topic;
+  }
+  if (!m.trajectory.orientation_topic.empty()) {
+    out << YAML::Key << "orientation_topic" << YAML::Value << m.trajectory.orientation_topic;
   }
   if (!m.trajectory.parent_frame.empty()) {
     out << YAML::Key << "parent_frame" << YAML::Value << m.trajectory.parent_frame;

@@ -7,15 +7,16 @@
 //   lidar:
 //     path: lidar.pcap             # relative to the manifest's folder (absolute allowed); a
 //                                  # folder for pcd-sweeps
-//     format: velodyne-pcap        # velodyne-pcap | pcd-sweeps | ros1-bag (OpenLidarReader,
-//                                  # core/lidar/lidar_reader.h) | las (ManifestLidarFormats)
+//     format: velodyne-pcap        # velodyne-pcap | pcd-sweeps | ros1-bag | ros2-bag
+//                                  # (OpenLidarReader, core/lidar/lidar_reader.h) | las
+//                                  # (ManifestLidarFormats); ros2-bag: the bag's folder or .db3
 //     model: VLP-16                # VLP-16 | VLP-32C | HDL-32E
 //     calibration_xml: ""          # optional Velodyne XML, relative to the manifest
 //     return_mode: strongest       # informational
 //     time_field: auto             # point clouds: the per-point time field
 //                                  # (core/lidar/point_fields.h)
 //     time_system: unix            # point clouds' absolute times and ROS stamps: unix | gps-sow
-//     topic: /velodyne_packets     # ros1-bag: the LiDAR topic (default: the bag's only one)
+//     topic: /velodyne_packets     # bags: the LiDAR topic (default: the bag's only one)
 //     # format: las: georeferenced LAS strips instead (core/flight/las_lidar_reader.h)
 //     paths: [a.las, b.las]        # one or more LAS 1.2-1.4 files (or path: for one)
 //     crs: EPSG:32611              # for files that state no CRS (core/geometry/crs.h)
@@ -23,15 +24,18 @@
 //   trajectory:
 //     path: trajectory.out
 //     format: sbet                 # sbet | novatel-ascii | ascii | pose-text | pose-3x4-text |
-//                                  # ros1-bag (TrajectoryFormats(); pose files:
+//                                  # ros1-bag | ros2-bag (TrajectoryFormats(); pose files:
 //                                  # core/nav/pose_text.h; bags: core/lidar/ros_bag_readers.h)
 //     origin: {latitude_deg: 31.0, longitude_deg: 121.0, height_m: 10.0}
 //                                  # pose files and bags: geodetic origin of their local ENU
 //                                  # frame (required for them, refused for the others)
 //     time_system: unix            # pose files' numeric times, bags' stamps: unix | gps-sow
-//     topic: /odom                 # ros1-bag: Odometry, PoseStamped or TF topic (default: the
-//                                  # only Odometry/PoseStamped topic; /tf with the frames)
-//     parent_frame: odom           # ros1-bag TF topics: the transform parent -> child that
+//     topic: /odom                 # bags: Odometry, PoseStamped, TF or NavSatFix topic
+//                                  # (default: the only Odometry/PoseStamped/NavSatFix topic;
+//                                  # /tf with the frames)
+//     orientation_topic: /imu      # bags, NavSatFix: the sensor_msgs/Imu topic of the
+//                                  # orientations (default: the only Imu topic)
+//     parent_frame: odom           # bags' TF topics: the transform parent -> child that
 //     child_frame: base_link       # is the body's pose
 //     utc_offset_h: 0              # pose files' clock-time stamps: local clock minus UTC, h
 //     # format ascii: any column layout (core/nav/ascii_trajectory.h, AsciiColumnMap)
@@ -73,7 +77,7 @@ constexpr int kFlightManifestSchemaVersion = 1;
 
 // Trajectory formats LoadTrajectory (core/flight/flight.h) reads.
 // "sbet" (core/nav/sbet.h), "novatel-ascii" and "ascii" (core/nav/ascii_trajectory.h),
-// "pose-text" and "pose-3x4-text" (core/nav/pose_text.h), "ros1-bag"
+// "pose-text" and "pose-3x4-text" (core/nav/pose_text.h), "ros1-bag", "ros2-bag"
 // (core/lidar/ros_bag_readers.h).
 const std::vector<std::string>& TrajectoryFormats();
 // LiDAR models the manifest accepts.
@@ -92,7 +96,7 @@ struct LidarSource {
   std::string return_mode = "strongest";  // informational
   std::string time_field = "auto";        // point clouds: per-point time field name or auto
   std::string time_system = "unix";       // point clouds and ROS stamps: unix | gps-sow
-  std::string topic;                      // ros1-bag: the LiDAR topic (empty: the only one)
+  std::string topic;                      // bags: the LiDAR topic (empty: the only one)
   std::vector<std::string> paths;         // format las: every strip, absolute; paths[0] == path
   std::string crs;                        // format las: "EPSG:NNNNN" for files without one
 };
@@ -113,13 +117,15 @@ struct TrajectorySource {
   double origin_height_m = 0.0;  // ellipsoidal
   std::string time_system = "unix";
   double utc_offset_h = 0.0;
-  // ros1-bag: the trajectory topic (empty: the only Odometry / PoseStamped one), and for TF
+  // Bags: the trajectory topic (empty: the only Odometry / PoseStamped / NavSatFix one), for
+  // NavSatFix the Imu topic of the orientations (empty: the only one), and for TF
   // topics the transform's parent and child frames.
   std::string topic;
+  std::string orientation_topic;
   std::string parent_frame;
   std::string child_frame;
   int leap_seconds = 18;  // GPS - UTC, s: a copy of FlightManifest::leap_seconds
-  AsciiColumnMap ascii;  // format "ascii" (leap_seconds: the manifest's time.leap_seconds)
+  AsciiColumnMap ascii;   // format "ascii" (leap_seconds: the manifest's time.leap_seconds)
 };
 
 struct FlightManifest {

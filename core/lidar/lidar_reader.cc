@@ -107,7 +107,8 @@ std::string LidarReadStats::BriefReport() const {
 }
 
 const std::vector<std::string>& LidarFormats() {
-  static const std::vector<std::string> formats = {"velodyne-pcap", "pcd-sweeps", "ros1-bag"};
+  static const std::vector<std::string> formats = {"velodyne-pcap", "pcd-sweeps", "ros1-bag",
+                                                   "ros2-bag"};
   return formats;
 }
 
@@ -132,7 +133,8 @@ std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options) {
   options.Check();
   if (options.format == "pcd-sweeps") return OpenPcdSweepsReader(path, options);
-  if (options.format == "ros1-bag") return OpenRosBagLidarReader(path, options);
+  if (options.format == "ros1-bag" || options.format == "ros2-bag")
+    return OpenRosBagLidarReader(path, options);
   return std::make_unique<VelodynePcapLidarReader>(path, options);
 }
 

@@ -23,7 +23,7 @@ struct LidarReaderOptions {
   // core/lidar/point_fields.h) and the time system of absolute times ("unix" | "gps-sow").
   std::string time_field = "auto";
   std::string time_system = "unix";
-  std::string topic;   // ros1-bag: the LiDAR topic; empty = the bag's only LiDAR topic
+  std::string topic;   // ros1-bag, ros2-bag: the LiDAR topic; empty = the bag's only LiDAR topic
   void Check() const;  // throws Error explaining a bad option
 };
 
@@ -62,9 +62,11 @@ class LidarReader {
 //    only breaks ties the file cannot decide);
 //  - "pcd-sweeps": a folder of PCD files, one sweep each, read in file-name order (or one PCD
 //    file); one batch per sweep (core/lidar/pcd_sweeps.h);
-//  - "ros1-bag": a ROS 1 bag's sensor_msgs/PointCloud2 or velodyne_msgs/VelodyneScan topic;
-//    one batch per message (core/lidar/ros_bag_readers.h).
-const std::vector<std::string>& LidarFormats();  // {"velodyne-pcap", "pcd-sweeps", "ros1-bag"}
+//  - "ros1-bag", "ros2-bag": a ROS 1 bag's (.bag) or ROS 2 bag's (folder or .db3)
+//    sensor_msgs/PointCloud2 or velodyne_msgs/VelodyneScan topic; one batch per message
+//    (core/lidar/ros_bag_readers.h).
+const std::vector<std::string>&
+LidarFormats();  // {"velodyne-pcap", "pcd-sweeps", "ros1-bag", "ros2-bag"}
 std::unique_ptr<LidarReader> OpenLidarReader(const std::string& path,
                                              const LidarReaderOptions& options);
 

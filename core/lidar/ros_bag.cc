@@ -426,24 +426,4 @@ void RosBagWriter::Close() {}
 
 #endif
 
-std::string DescribeRosBag(const RosBagReader& bag) {
-  std::ostringstream out;
-  std::uint64_t messages = 0;
-  for (const RosBagTopic& t : bag.topics()) messages += t.messages;
-  out << bag.path() << ": ROS 1 bag, " << bag.file_bytes() << " bytes, " << bag.topics().size()
-      << " topics, " << messages << " messages\n";
-  char line[512];
-  std::snprintf(line, sizeof(line), "  %-32s %-32s %10s  %-20s %-20s %9s\n", "topic", "type",
-                "messages", "first (Unix s)", "last (Unix s)", "span s");
-  out << line;
-  for (const RosBagTopic& t : bag.topics()) {
-    std::snprintf(line, sizeof(line), "  %-32s %-32s %10llu  %-20.6f %-20.6f %9.3f\n",
-                  t.topic.c_str(), t.type.c_str(), static_cast<unsigned long long>(t.messages),
-                  t.first_time_unix_s, t.last_time_unix_s,
-                  t.last_time_unix_s - t.first_time_unix_s);
-    out << line;
-  }
-  return out.str();
-}
-
 }  // namespace boresight

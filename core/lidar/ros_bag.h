@@ -12,28 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "core/lidar/ros_bag_source.h"
+
 namespace boresight {
 
 // Whether this build can read and write bags (librosbag was found).
 bool RosBagSupported();
 
-struct RosBagTopic {
-  std::string topic;
-  std::string type;  // e.g. "sensor_msgs/PointCloud2"
-  std::string md5;
-  std::uint64_t messages = 0;
-  double first_time_unix_s = 0.0;  // record times
-  double last_time_unix_s = 0.0;
-};
-
-struct RosBagMessage {
-  std::string topic;
-  std::string type;
-  std::int64_t record_time_ns = 0;  // when the message was recorded (Unix ns)
-  std::vector<std::uint8_t> bytes;  // the serialised message
-};
-
-class RosBagReader {
+class RosBagReader : public RosBagSource {
  public:
   // Opens the bag and reads its index. Throws Error.
   explicit RosBagReader(const std::string& path);
@@ -41,17 +27,14 @@ class RosBagReader {
   RosBagReader(const RosBagReader&) = delete;
   RosBagReader& operator=(const RosBagReader&) = delete;
 
-  const std::string& path() const { return path_; }
-  // Every topic with its type, message count and time span, by topic name.
-  const std::vector<RosBagTopic>& topics() const { return topics_; }
-  std::uint64_t file_bytes() const { return file_bytes_; }
-
-  // Restricts the messages to these topics (in record-time order); must be called before the
-  // first Next(). Throws Error naming a topic the bag does not have (and listing those it has).
-  void Select(const std::vector<std::string>& topics);
-  // The next selected message; false at the end. Throws Error for a corrupt chunk.
-  bool Next(RosBagMessage* message);
-  double FractionRead() const;
+  const std::string& path() const override { return path_; }
+  const std::vector<RosBagTopic>& topics() const override { return topics_; }
+  std::uint64_t file_bytes() const override { return file_bytes_; }
+  RosWire wire() const override { return RosWire::kRos1; }
+  std::string kind() const override { return "ROS 1 bag"; }
+  void Select(const std::vector<std::string>& topics) override;
+  bool Next(RosBagMessage* message) override;
+  double FractionRead() const override;
 
  private:
   struct Impl;
@@ -79,8 +62,5 @@ class RosBagWriter {
   std::string path_;
   std::unique_ptr<Impl> impl_;
 };
-
-// Text listing of a bag's topics (the CLI's `boresight info`).
-std::string DescribeRosBag(const RosBagReader& bag);
 
 }  // namespace boresight

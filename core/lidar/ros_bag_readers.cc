@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "core/lidar/point_fields.h"
-#include "core/lidar/ros_bag.h"
+#include "core/lidar/ros_bag_source.h"
 #include "core/lidar/ros_messages.h"
 #include "core/lidar/velodyne_decoder.h"
 #include "core/util/error.h"
@@ -16,67 +16,20 @@ namespace {
 
 const std::string kPointCloud2 = "sensor_msgs/PointCloud2";
 const std::string kVelodyneScan = "velodyne_msgs/VelodyneScan";
-const std::string kOdometry = "nav_msgs/Odometry";
-const std::string kPoseStamped = "geometry_msgs/PoseStamped";
-const std::string kTransformStamped = "geometry_msgs/TransformStamped";
-const std::string kTfMessage = "tf2_msgs/TFMessage";
-
-std::string TopicList(const RosBagReader& bag) {
-  std::string list;
-  for (const RosBagTopic& t : bag.topics()) {
-    list += (list.empty() ? "" : ", ") + t.topic + " (" + t.type + ")";
-  }
-  return list.empty() ? "no topics" : list;
-}
-
-// The topic to read: `wanted`, or the only topic of one of `types`.
-const RosBagTopic& ChooseTopic(const RosBagReader& bag, const std::string& wanted,
-                               const std::vector<std::string>& types, const std::string& what,
-                               const std::string& key) {
-  std::string type_list;
-  for (const std::string& t : types) type_list += (type_list.empty() ? "" : ", ") + t;
-  if (!wanted.empty()) {
-    for (const RosBagTopic& t : bag.topics()) {
-      if (t.topic != wanted) continue;
-      if (std::find(types.begin(), types.end(), t.type) == types.end()) {
-        throw Error(FileErrorMessage(bag.path(), "topic " + wanted + " is " + t.type + ", not a " +
-                                                     what + " (" + type_list + ")"));
-      }
-      return t;
-    }
-    throw Error(FileErrorMessage(
-        bag.path(), "no topic " + wanted + " (" + key + "); the bag has: " + TopicList(bag)));
-  }
-  const RosBagTopic* found = nullptr;
-  std::string candidates;
-  for (const RosBagTopic& t : bag.topics()) {
-    if (std::find(types.begin(), types.end(), t.type) == types.end()) continue;
-    candidates += (candidates.empty() ? "" : ", ") + t.topic;
-    if (found != nullptr) {
-      throw Error(FileErrorMessage(
-          bag.path(), "several " + what + " topics (" + candidates + "...): name one with " + key));
-    }
-    found = &t;
-  }
-  if (found == nullptr) {
-    throw Error(FileErrorMessage(
-        bag.path(), "no " + what + " topic (" + type_list + "); the bag has: " + TopicList(bag)));
-  }
-  return *found;
-}
 
 double StampSeconds(const RosTime& stamp) { return stamp.sec + stamp.nsec * 1e-9; }
 
 class RosBagLidarReader : public LidarReader {
  public:
   RosBagLidarReader(const std::string& path, const LidarReaderOptions& options)
-      : options_(options), bag_(path) {
+      : options_(options), bag_(OpenRosBag(path, options.format)) {
     options.Check();
     ParseTimeSystem(options.time_system, &time_system_);
     const RosBagTopic& topic =
-        ChooseTopic(bag_, options.topic, {kPointCloud2, kVelodyneScan}, "LiDAR", "lidar.topic");
+        ChooseRosTopic(*bag_, options.topic, {kPointCloud2, kVelodyneScan}, "LiDAR", "lidar.topic");
     topic_ = topic.topic;
-    type_ = topic.type;
+    type_ = RosTypeWithoutMsg(topic.type);
+    wire_ = bag_->wire();
     messages_ = topic.messages;
     if (type_ == kVelodyneScan && time_system_ != TimeSystem::kUnix) {
       throw Error(FileErrorMessage(path, "topic " + topic_ +
@@ -84,7 +37,7 @@ class RosBagLidarReader : public LidarReader {
                                              "(lidar.time_system: unix) to place the packets' "
                                              "hour"));
     }
-    bag_.Select({topic_});
+    bag_->Select({topic_});
     stats_.sensor_model = type_ == kVelodyneScan ? "Velodyne" : "PointCloud2";
     stats_.data_unit = "messages of " + topic_ + " (" + type_ + ")";
     stats_.time_source =
@@ -93,7 +46,7 @@ class RosBagLidarReader : public LidarReader {
 
   bool ReadBatch(LidarPoints* batch) override {
     batch->clear();
-    while (batch->empty() && bag_.Next(&message_)) {
+    while (batch->empty() && bag_->Next(&message_)) {
       ++stats_.data_packets;
       try {
         if (type_ == kVelodyneScan) {
@@ -111,7 +64,7 @@ class RosBagLidarReader : public LidarReader {
         std::stable_sort(batch->begin(), batch->end(), by_time);
       }
     }
-    stats_.bytes_read = static_cast<std::uint64_t>(FractionRead() * bag_.file_bytes());
+    stats_.bytes_read = static_cast<std::uint64_t>(FractionRead() * bag_->file_bytes());
     if (!batch->empty()) {
       if (stats_.points == 0) stats_.first_time_gps_sow = batch->front().time_gps_sow;
       stats_.first_time_gps_sow = std::min(stats_.first_time_gps_sow, batch->front().time_gps_sow);
@@ -121,14 +74,14 @@ class RosBagLidarReader : public LidarReader {
     return !batch->empty();
   }
 
-  double FractionRead() const override { return bag_.FractionRead(); }
+  double FractionRead() const override { return bag_->FractionRead(); }
   const LidarReadStats& stats() const override { return stats_; }
 
  private:
   [[noreturn]] void Fail(const std::string& problem) const {
-    throw Error(FileErrorMessage(bag_.path(), "topic " + topic_ + ", message " +
-                                                  std::to_string(stats_.data_packets) + " of " +
-                                                  std::to_string(messages_) + ": " + problem));
+    throw Error(FileErrorMessage(bag_->path(), "topic " + topic_ + ", message " +
+                                                   std::to_string(stats_.data_packets) + " of " +
+                                                   std::to_string(messages_) + ": " + problem));
   }
 
   bool InRange(const Eigen::Vector3d& p) const {
@@ -138,13 +91,13 @@ class RosBagLidarReader : public LidarReader {
   }
 
   void ReadScan(LidarPoints* batch) {
-    const RosVelodyneScan scan = DecodeVelodyneScan(message_.bytes);
+    const RosVelodyneScan scan = DecodeVelodyneScan(message_.bytes, wire_);
     for (std::size_t i = 0; i < scan.packets.size(); ++i) {
       const std::uint8_t* payload = scan.packets[i].data;
       if (!have_model_) ChooseModel(payload[kVelodyneProductIdOffset]);
       DecodeVelodyneDataPacket(
           payload, model_, calibration_, decoder_options_, StampSeconds(scan.packets[i].stamp),
-          bag_.path() + " (topic " + topic_ + ", message " + std::to_string(stats_.data_packets) +
+          bag_->path() + " (topic " + topic_ + ", message " + std::to_string(stats_.data_packets) +
               ", packet " + std::to_string(i) + ")",
           0, &packet_);
       for (const VelodyneReturn& r : packet_.returns) {
@@ -195,7 +148,7 @@ class RosBagLidarReader : public LidarReader {
   }
 
   void ReadCloud(LidarPoints* batch) {
-    const RosPointCloud2 cloud = DecodePointCloud2(message_.bytes);
+    const RosPointCloud2 cloud = DecodePointCloud2(message_.bytes, wire_);
     if (cloud.is_bigendian) Fail("big-endian PointCloud2 is not supported");
     const std::vector<PointField>& fields = cloud.fields;
     int xyz[3];
@@ -280,7 +233,8 @@ class RosBagLidarReader : public LidarReader {
 
   LidarReaderOptions options_;
   TimeSystem time_system_ = TimeSystem::kUnix;
-  RosBagReader bag_;
+  std::unique_ptr<RosBagSource> bag_;
+  RosWire wire_ = RosWire::kRos1;
   std::string topic_, type_;
   std::uint64_t messages_ = 0;
   RosBagMessage message_;
@@ -297,129 +251,6 @@ class RosBagLidarReader : public LidarReader {
 std::unique_ptr<LidarReader> OpenRosBagLidarReader(const std::string& path,
                                                    const LidarReaderOptions& options) {
   return std::make_unique<RosBagLidarReader>(path, options);
-}
-
-std::vector<StampedPose> ReadRosBagPoses(const std::string& path, const RosPoseOptions& options,
-                                         std::string* topic_used) {
-  RosBagReader bag(path);
-  std::string wanted = options.topic;
-  const bool tf_frames = !options.parent_frame.empty() || !options.child_frame.empty();
-  if (wanted.empty() && tf_frames) wanted = "/tf";
-  // Without a topic or frames: the only Odometry / PoseStamped topic (TF needs the frames).
-  const RosBagTopic& topic =
-      wanted.empty()
-          ? ChooseTopic(bag, wanted, {kOdometry, kPoseStamped}, "trajectory", "trajectory.topic")
-          : ChooseTopic(bag, wanted, {kOdometry, kPoseStamped, kTransformStamped, kTfMessage},
-                        "trajectory", "trajectory.topic");
-  if (topic_used != nullptr) *topic_used = topic.topic;
-  const bool is_tf = topic.type == kTfMessage || topic.type == kTransformStamped;
-  auto fail = [&](const std::string& problem) {
-    throw Error(
-        FileErrorMessage(path, "topic " + topic.topic + " (" + topic.type + "): " + problem));
-  };
-  if (is_tf && (options.parent_frame.empty() || options.child_frame.empty())) {
-    fail(
-        "a TF topic needs the transform's frames: trajectory.parent_frame and "
-        "trajectory.child_frame");
-  }
-  bag.Select({topic.topic});
-  std::vector<StampedPose> poses;
-  RosBagMessage message;
-  std::uint64_t index = 0;
-  std::vector<std::string> seen_pairs;
-  auto add = [&](const RosStampedPose& p) {
-    const double norm = p.orientation.norm();
-    if (!p.position.allFinite() || !(std::fabs(norm - 1.0) < 1e-3)) {
-      fail("message " + std::to_string(index) +
-           ": the pose is not finite or its quaternion is "
-           "not of unit length");
-    }
-    StampedPose s;
-    if (options.time_system == TimeSystem::kUnix) {
-      s.time_gps_sow = GpsSecondsOfWeekFromNanoseconds(p.header.stamp.Nanoseconds(),
-                                                       TimeSystem::kUnix, options.leap_seconds);
-    } else {
-      s.time_gps_sow = p.header.stamp.sec + p.header.stamp.nsec * 1e-9;
-    }
-    s.local_from_body.rotation = p.orientation.normalized().toRotationMatrix();
-    s.local_from_body.translation = p.position;
-    poses.push_back(s);
-  };
-  while (bag.Next(&message)) {
-    ++index;
-    try {
-      if (topic.type == kOdometry) {
-        add(DecodeOdometry(message.bytes));
-      } else if (topic.type == kPoseStamped) {
-        add(DecodePoseStamped(message.bytes));
-      } else {
-        std::vector<RosStampedPose> transforms;
-        if (topic.type == kTfMessage) {
-          transforms = DecodeTfMessage(message.bytes);
-        } else {
-          // A TransformStamped is a TFMessage's element without the array length.
-          std::vector<std::uint8_t> wrapped(4 + message.bytes.size(), 0);
-          wrapped[0] = 1;
-          if (!message.bytes.empty()) {
-            std::memcpy(wrapped.data() + 4, message.bytes.data(), message.bytes.size());
-          }
-          transforms = DecodeTfMessage(wrapped);
-        }
-        for (const RosStampedPose& t : transforms) {
-          auto strip = [](const std::string& f) {
-            return !f.empty() && f[0] == '/' ? f.substr(1) : f;
-          };
-          const std::string pair = strip(t.header.frame_id) + " -> " + strip(t.child_frame_id);
-          if (strip(t.header.frame_id) == strip(options.parent_frame) &&
-              strip(t.child_frame_id) == strip(options.child_frame)) {
-            add(t);
-          } else if (seen_pairs.size() < 20 &&
-                     std::find(seen_pairs.begin(), seen_pairs.end(), pair) == seen_pairs.end()) {
-            seen_pairs.push_back(pair);
-          }
-        }
-      }
-    } catch (const RosDecodeError& e) {
-      fail("message " + std::to_string(index) + " does not decode: " + e.what());
-    }
-  }
-  if (poses.empty()) {
-    std::string pairs;
-    for (const std::string& p : seen_pairs) pairs += (pairs.empty() ? "" : ", ") + p;
-    fail(is_tf ? "no transform " + options.parent_frame + " -> " + options.child_frame +
-                     " (the topic has: " + (pairs.empty() ? "none" : pairs) + ")"
-               : std::string("no poses"));
-  }
-  std::stable_sort(poses.begin(), poses.end(), [](const StampedPose& a, const StampedPose& b) {
-    return a.time_gps_sow < b.time_gps_sow;
-  });
-  std::vector<StampedPose> unique;
-  for (const StampedPose& p : poses) {
-    if (!unique.empty() && p.time_gps_sow <= unique.back().time_gps_sow) continue;
-    unique.push_back(p);
-  }
-  if (unique.size() < 2) fail("fewer than two distinct pose stamps");
-  std::size_t gaps = 0;
-  double longest = 0.0, longest_at = 0.0;
-  for (std::size_t i = 1; i < unique.size(); ++i) {
-    const double dt = unique[i].time_gps_sow - unique[i - 1].time_gps_sow;
-    if (dt > options.max_gap_s) {
-      ++gaps;
-      if (dt > longest) {
-        longest = dt;
-        longest_at = unique[i - 1].time_gps_sow;
-      }
-    }
-  }
-  if (gaps > 0) {
-    char text[256];
-    std::snprintf(text, sizeof(text),
-                  "%zu gaps longer than %.3f s between poses (the longest %.3f s after GPS second "
-                  "of week %.3f): dropped messages cannot be interpolated across",
-                  gaps, options.max_gap_s, longest, longest_at);
-    fail(text);
-  }
-  return unique;
 }
 
 }  // namespace boresight

@@ -1,8 +1,9 @@
 #pragma once
-// A flight's LiDAR points and poses from a ROS 1 bag (core/lidar/ros_bag.h, messages decoded
-// by core/lidar/ros_messages.h).
+// A flight's LiDAR points and poses from a ROS 1 bag (core/lidar/ros_bag.h) or a ROS 2 bag
+// (core/lidar/ros2_bag.h), messages decoded by core/lidar/ros_messages.h; the same message
+// types from both (ROS 2's pkg/msg/Type names).
 //
-// LiDAR ("ros1-bag", options.topic or the bag's only LiDAR topic):
+// LiDAR ("ros1-bag" | "ros2-bag", options.topic or the bag's only LiDAR topic):
 //  - velodyne_msgs/VelodyneScan: every packet through the Velodyne decoder
 //    (DecodeVelodyneDataPacket), so each firing keeps its own time; the packet's ROS stamp
 //    (Unix UTC) places its "us past the hour". The model comes from the product id (0x22 VLP-16,
@@ -18,6 +19,11 @@
 // the message's frame), or geometry_msgs/TransformStamped / tf2_msgs/TFMessage transforms
 // parent -> child (the pose of child in parent); in a local ENU frame, stamped with the
 // message's header stamp. Sorted by stamp; repeated stamps are kept once.
+// Or sensor_msgs/NavSatFix + sensor_msgs/Imu: the fixes' latitude, longitude and ellipsoidal
+// altitude put into the local frame (options.frame), linearly interpolated to the Imu stamps
+// within the fixes' span; the Imu orientation is the body's in ENU at its position (REP 145;
+// orientation_covariance[0] = -1, no orientation, is refused). Fixes with status < 0 (no fix)
+// are dropped. Both topics are checked for gaps.
 //
 // Errors name the file, the topic and the problem: no such topic (listing the bag's), no LiDAR
 // topic or several, a message that does not decode, a cloud without a time field, no poses, a
@@ -27,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/geodesy.h"
 #include "core/geometry/pose.h"
 #include "core/lidar/lidar_reader.h"
 #include "core/util/gps_time.h"
@@ -37,7 +44,13 @@ std::unique_ptr<LidarReader> OpenRosBagLidarReader(const std::string& path,
                                                    const LidarReaderOptions& options);
 
 struct RosPoseOptions {
-  std::string topic;         // empty: the bag's only Odometry / PoseStamped topic, else /tf
+  std::string format = "ros1-bag";  // or "ros2-bag"
+  // Empty: the bag's only Odometry / PoseStamped / NavSatFix topic, else /tf.
+  std::string topic;
+  // NavSatFix: the Imu topic of the orientations (empty: the bag's only Imu topic).
+  std::string orientation_topic;
+  // NavSatFix: the local ENU frame the fixes are put in (required for them).
+  const LocalTangentFrame* frame = nullptr;
   std::string parent_frame;  // TF: the transform's parent frame (required for TF topics)
   std::string child_frame;   // TF: its child frame (required for TF topics)
   TimeSystem time_system = TimeSystem::kUnix;

@@ -7,6 +7,7 @@
 #include "core/flight/flight.h"
 #include "core/lidar/pcap_stream.h"
 #include "core/lidar/pcd_sweeps.h"
+#include "core/lidar/ros2_bag.h"
 #include "core/lidar/ros_bag.h"
 #include "core/lidar/ros_messages.h"
 #include "core/lidar/velodyne_packet.h"
@@ -60,10 +61,26 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
   PrepareOut(source, out_dir);
   FlightExportSummary summary;
   const fs::path out = fs::absolute(out_dir);
-  summary.lidar_path = summary.trajectory_path = (out / "flight.bag").string();
+  summary.lidar_path = summary.trajectory_path =
+      (out / (options.ros2 ? "flight_bag" : "flight.bag")).string();
   summary.manifest_path = (out / "flight.yaml").string();
   const int leap = source.leap_seconds;
-  RosBagWriter bag(summary.lidar_path);
+  std::unique_ptr<RosBagWriter> bag1;
+  std::unique_ptr<Ros2BagWriter> bag2;
+  if (options.ros2) {
+    bag2 = std::make_unique<Ros2BagWriter>(summary.lidar_path);
+  } else {
+    bag1 = std::make_unique<RosBagWriter>(summary.lidar_path);
+  }
+  const RosWire wire = options.ros2 ? RosWire::kCdrLittleEndian : RosWire::kRos1;
+  auto write = [&](const std::string& topic, std::int64_t ns, const RosMessageType& type,
+                   const std::vector<std::uint8_t>& bytes) {
+    if (bag2) {
+      bag2->Write(topic, ns, type.ros2_name, bytes);
+    } else {
+      bag1->Write(topic, ns, type.name, type.md5, type.definition, bytes);
+    }
+  };
 
   // Trajectory.
   const Trajectory trajectory = LoadTrajectory(source.trajectory, TrajectoryOptionsFor({}));
@@ -79,8 +96,8 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
     pose.position = trajectory.local_from_body(i).translation;
     pose.orientation = Eigen::Quaterniond(trajectory.local_from_body(i).rotation);
     const std::vector<std::uint8_t> bytes =
-        options.tf ? EncodeTfMessage({pose}) : EncodeOdometry(pose);
-    bag.Write(pose_topic, ns, pose_type.name, pose_type.md5, pose_type.definition, bytes);
+        options.tf ? EncodeTfMessage({pose}, wire) : EncodeOdometry(pose, wire);
+    write(pose_topic, ns, pose_type, bytes);
   }
   summary.trajectory_records = trajectory.size();
 
@@ -103,8 +120,7 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
       header.stamp = stamps.front();
       header.frame_id = "velodyne";
       const std::int64_t ns = stamps.back().Nanoseconds();
-      bag.Write(lidar_topic, ns, type.name, type.md5, type.definition,
-                EncodeVelodyneScan(header, stamps, packets));
+      write(lidar_topic, ns, type, EncodeVelodyneScan(header, stamps, packets, wire));
       summary.points += packets.size();  // packets, for VelodyneScan
       ++summary.sweeps;
       packets.clear();
@@ -162,8 +178,7 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
       }
       const std::int64_t record_ns =
           UnixNanoseconds(sweep.back().time_gps_sow, options.gps_week, leap);
-      bag.Write(lidar_topic, record_ns, type.name, type.md5, type.definition,
-                EncodePointCloud2(cloud));
+      write(lidar_topic, record_ns, type, EncodePointCloud2(cloud, wire));
       summary.points += sweep.size();
       ++summary.sweeps;
       sweep.clear();
@@ -185,18 +200,20 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
     }
     flush();
   }
-  bag.Close();
+  if (bag2) bag2->Close();
+  if (bag1) bag1->Close();
 
   FlightManifest manifest = source;
-  manifest.name = source.name + " (ROS 1 bag)";
+  const std::string format = options.ros2 ? "ros2-bag" : "ros1-bag";
+  manifest.name = source.name + (options.ros2 ? " (ROS 2 bag)" : " (ROS 1 bag)");
   manifest.manifest_path = summary.manifest_path;
   manifest.lidar.path = summary.lidar_path;
-  manifest.lidar.format = "ros1-bag";
+  manifest.lidar.format = format;
   manifest.lidar.topic = lidar_topic;
   manifest.lidar.time_system = "unix";
   if (!options.velodyne_scan) manifest.lidar.calibration_xml.clear();
   manifest.trajectory.path = summary.trajectory_path;
-  manifest.trajectory.format = "ros1-bag";
+  manifest.trajectory.format = format;
   manifest.trajectory.topic = pose_topic;
   if (options.tf) {
     manifest.trajectory.parent_frame = "map";

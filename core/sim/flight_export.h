@@ -37,7 +37,9 @@ struct FlightExportSummary {
   std::uint64_t trajectory_records = 0;
 };
 
-// A ROS 1 bag (<out>/flight.bag + <out>/flight.yaml): the LiDAR as
+// A ROS 1 bag (<out>/flight.bag + <out>/flight.yaml) or a ROS 2 bag (the folder
+// <out>/flight_bag/ with metadata.yaml and flight_bag_0.db3, CDR messages, + <out>/flight.yaml;
+// core/lidar/ros2_bag.h): the LiDAR as
 // velodyne_msgs/VelodyneScan on /velodyne_packets (the capture's raw data packets, one scan per
 // sweep_s, each packet stamped with its pcap record time; Velodyne pcap sources only) or as
 // sensor_msgs/PointCloud2 on /points (x y z intensity: float32, ring: uint16, time: float32 s
@@ -47,6 +49,7 @@ struct FlightExportSummary {
 struct RosBagExportOptions {
   bool velodyne_scan = false;  // else PointCloud2
   bool tf = false;             // else Odometry
+  bool ros2 = false;           // else ROS 1
   double sweep_s = 0.1;
   int gps_week = 0;
 };
