@@ -5,7 +5,7 @@
 #   - with the tests: replay_<target> (replay_main.cc, no libFuzzer), a CTest test that feeds
 #     it the corpus and tests/fuzz/regressions/<target>/ (inputs that once crashed a reader).
 set(BORESIGHT_FUZZ_TARGETS velodyne_pcap velodyne_xml sbet ascii_trajectory las flight_manifest
-    options_yaml calibration_yaml pcd pose_text)
+    options_yaml calibration_yaml pcd pose_text ros2_bag)
 if(BORESIGHT_HAVE_ROSBAG)
   list(APPEND BORESIGHT_FUZZ_TARGETS ros1_bag)
 endif()
@@ -20,6 +20,7 @@ set(fuzz_deps_calibration_yaml boresight_pipeline)
 set(fuzz_deps_pcd boresight_lidar)
 set(fuzz_deps_pose_text boresight_nav)
 set(fuzz_deps_ros1_bag boresight_lidar)
+set(fuzz_deps_ros2_bag boresight_lidar)
 
 # The session file's reader (ui/model/session_file.cc) needs Qt 6 Core only, not the GUI.
 find_package(Qt6 6.2 QUIET COMPONENTS Core)
