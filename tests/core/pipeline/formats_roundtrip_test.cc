@@ -1,6 +1,7 @@
 // Round trips through the robotics formats: a simulated flight (pcap + SBET) rewritten as PCD
 // sweeps + pose text loads as the same flight (same points, times within float64's Unix-time
-// resolution, same coordinates, same poses) and calibrates to the same answer.
+// resolution, same coordinates, same poses) and calibrates to the same answer; likewise as
+// ROS 1 and ROS 2 bags.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -196,6 +197,69 @@ TEST(FormatsRoundTrip, RosBagsLoadAsThePcapFlight) {
                 }
               }),
               HasSubstr("cut.bag"));
+}
+
+// The same flight as a ROS 2 bag (CDR in SQLite): the points and poses are the ROS 1 bag's.
+TEST(FormatsRoundTrip, Ros2BagsLoadAndCalibrateAsThePcapFlight) {
+  const SimulatedFlight sim = Simulate("thesis", 5, 0.3);
+  const Flight pcap = LoadFlight(sim.manifest, LoadFlightOptions());
+  RosBagExportOptions options;
+  options.gps_week = sim.truth.gps_week;
+  options.ros2 = true;
+
+  // VelodyneScan + Odometry: the points are the pcap's to the bit.
+  options.velodyne_scan = true;
+  const FlightExportSummary scan =
+      ExportFlightAsRosBag(sim.manifest, "roundtrip-ros2-scan", options);
+  EXPECT_TRUE(fs::is_regular_file(fs::path(scan.lidar_path) / "metadata.yaml"));
+  const Flight from_scan = LoadFlight(scan.manifest_path, LoadFlightOptions());
+  EXPECT_EQ(from_scan.manifest.lidar.format, "ros2-bag");
+  EXPECT_EQ(from_scan.manifest.trajectory.format, "ros2-bag");
+  EXPECT_EQ(from_scan.manifest.lidar.topic, "/velodyne_packets");
+  EXPECT_EQ(from_scan.stats.lidar.sensor_model, "VLP-16");
+  EXPECT_EQ(from_scan.stats.lidar.data_packets, scan.sweeps);
+  ExpectSameFlight(pcap, from_scan, 0.0);
+
+  // PointCloud2 + TF: times to float32's resolution of the time after the header stamp.
+  options.velodyne_scan = false;
+  options.tf = true;
+  const FlightExportSummary cloud =
+      ExportFlightAsRosBag(sim.manifest, "roundtrip-ros2-cloud", options);
+  const Flight from_cloud = LoadFlight(cloud.manifest_path, LoadFlightOptions());
+  EXPECT_EQ(from_cloud.manifest.trajectory.topic, "/tf");
+  EXPECT_EQ(cloud.points, pcap.stats.points_read);
+  ExpectSameFlight(pcap, from_cloud, 2e-8);
+
+  // The poses carry no velocities (as with pose text): within 2 sigma of the pcap's answer.
+  ExpectSameCalibration(RunCalibration(pcap, PipelineOptions()),
+                        RunCalibration(from_scan, PipelineOptions()), 2.0);
+
+  // A trajectory with gaps, a truncated .db3: errors naming the file and topic.
+  auto error_of = [](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  TrajectoryOptions strict;
+  strict.max_gap_s = 0.002;  // the SBET's 200 Hz records are 5 ms apart
+  EXPECT_THAT(error_of([&] { LoadTrajectory(from_cloud.manifest.trajectory, strict); }),
+              AllOf(HasSubstr("flight_bag"), HasSubstr("topic /tf"),
+                    HasSubstr("gaps longer than 0.002 s")));
+  const std::string db3 = (fs::path(cloud.lidar_path) / "flight_bag_0.db3").string();
+  const std::string bytes = ReadWholeFile(db3);
+  WriteFileAtomically("roundtrip-ros2-cloud/cut.db3", bytes.substr(0, bytes.size() / 2));
+  LidarReaderOptions reader_options =
+      LidarReaderOptionsFor(from_cloud.manifest, LoadFlightOptions());
+  EXPECT_THAT(error_of([&] {
+                auto reader = OpenLidarReader("roundtrip-ros2-cloud/cut.db3", reader_options);
+                LidarPoints batch;
+                while (reader->ReadBatch(&batch)) {
+                }
+              }),
+              AllOf(HasSubstr("cut.db3"), HasSubstr("truncated ROS 2 bag")));
 }
 
 TEST(FormatsRoundTrip, ExportRefusesItsSourceFolder) {
