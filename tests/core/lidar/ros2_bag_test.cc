@@ -379,10 +379,14 @@ TEST(Ros2BagTest, NavSatFixAndImuMakeATrajectoryFromBothBagFormats) {
       EXPECT_LT((poses[j].local_from_body.translation - Eigen::Vector3d(3.0 * t, -1.0, 5.0)).norm(),
                 1e-6)
           << j;
-      // The Imu's ENU at the body is the local frame's turned by ~ 1e-7 rad here.
-      const Eigen::Matrix3d expected =
+      // The Imu's ENU at the body is the local frame turned by the longitude and latitude
+      // differences: at 47 deg, 2.2948e-7 rad per m east (1 / ((N + h) cos(lat))) and
+      // 1.5700e-7 rad per m north (1 / (M + h)).
+      const Eigen::Matrix3d imu =
           Eigen::AngleAxisd(0.01 * j, Eigen::Vector3d::UnitX()).toRotationMatrix();
-      EXPECT_LT(RotationAngleBetween(poses[j].local_from_body.rotation, expected), 1e-6) << j;
+      EXPECT_NEAR(RotationAngleBetween(poses[j].local_from_body.rotation, imu),
+                  std::hypot(2.2948e-7 * 3.0 * t, 1.5700e-7 * 1.0), 1e-9)
+          << j;
     }
     // An Imu gap of 0.6 s; an Imu that gives no orientation; no origin.
     WriteBag(format, path, fixes_and_imu(40, 70, false));
@@ -453,12 +457,15 @@ TEST(Ros2BagTest, RealVelodyneCapturesReadBackIdenticallyFromARos2Bag) {
     bag_options.model = c.model;
     bag_options.min_range_m = pcap_options.min_range_m;
     bag_options.max_range_m = pcap_options.max_range_m;
-    const LidarPoints from_pcap = ReadAll(c.pcap, pcap_options);
+    auto pcap_reader = OpenLidarReader(c.pcap, pcap_options);
+    LidarPoints from_pcap, from_bag, batch;
+    while (pcap_reader->ReadBatch(&batch)) {
+      from_pcap.insert(from_pcap.end(), batch.begin(), batch.end());
+    }
     auto bag_reader = OpenLidarReader(bag_path, bag_options);
-    LidarPoints from_bag, batch;
     while (bag_reader->ReadBatch(&batch))
       from_bag.insert(from_bag.end(), batch.begin(), batch.end());
-    EXPECT_EQ(bag_reader->stats().sensor_model, c.model) << c.pcap;
+    EXPECT_EQ(bag_reader->stats().sensor_model, pcap_reader->stats().sensor_model) << c.pcap;
     ASSERT_GT(packets, 10u) << c.pcap;
     ASSERT_EQ(from_bag.size(), from_pcap.size()) << c.pcap;
     ASSERT_GT(from_bag.size(), 1000u) << c.pcap;
@@ -534,8 +541,10 @@ TEST(Ros2BagTest, BadRos2BagsAndTopicsAreClearErrors) {
   EXPECT_THAT(ErrorOf([&] { read_all("/garbage"); }),
               AllOf(HasSubstr("bad_ros2"), HasSubstr("topic /garbage"),
                     HasSubstr("does not decode as sensor_msgs/PointCloud2")));
-  EXPECT_THAT(ErrorOf([&] { read_all("/cut"); }),
-              AllOf(HasSubstr("topic /cut"), HasSubstr("message ends inside")));
+  EXPECT_THAT(
+      ErrorOf([&] { read_all("/cut"); }),
+      AllOf(HasSubstr("topic /cut"), HasSubstr("does not decode as sensor_msgs/PointCloud2"),
+            HasSubstr("more than the message holds")));
   EXPECT_THAT(ErrorOf([&] { read_all("/xcdr2"); }),
               AllOf(HasSubstr("bad_ros2"), HasSubstr("topic /xcdr2"),
                     HasSubstr("unknown CDR encapsulation 0x0007")));

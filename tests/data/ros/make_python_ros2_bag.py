@@ -135,7 +135,8 @@ def navsatfix(j):
     e2 = f * (2 - f)
     lat = math.radians(31.0)
     prime_vertical_m = a / math.sqrt(1 - e2 * math.sin(lat) ** 2)
-    longitude = 121.0 + math.degrees(2.0 * t / (prime_vertical_m * math.cos(lat)))
+    # The parallel through the fix, 20 m above the ellipsoid, has radius (N + h) cos(lat).
+    longitude = 121.0 + math.degrees(2.0 * t / ((prime_vertical_m + 20.0) * math.cos(lat)))
     c = Cdr()
     c.header(ns_of(t), "gnss")
     c.put("b", 0)  # status: STATUS_FIX
