@@ -252,8 +252,9 @@ FlightManifest LoadFlightManifest(const std::string& path) {
       }
       m.lidar.path = m.lidar.paths.front();
     } else {
-      m.lidar.path = p.ReadExistingPath(lidar, "path", "lidar.path", true,
-                                        /*allow_folder=*/m.lidar.format == "pcd-sweeps");
+      m.lidar.path = p.ReadExistingPath(
+          lidar, "path", "lidar.path", true,
+          /*allow_folder=*/m.lidar.format == "pcd-sweeps" || m.lidar.format == "ros2-bag");
       if (las) m.lidar.paths = {m.lidar.path};
     }
     m.lidar.crs = p.ReadString(lidar, "crs", "lidar.crs", false);
@@ -316,7 +317,8 @@ FlightManifest LoadFlightManifest(const std::string& path) {
     m.trajectory.format = p.ReadString(trajectory, "format", "trajectory.format", true);
     p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,
                  TrajectoryFormats());
-    m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true);
+    m.trajectory.path = p.ReadExistingPath(trajectory, "path", "trajectory.path", true,
+                                           /*allow_folder=*/m.trajectory.format == "ros2-bag");
     const bool pose_file = m.trajectory.format == "pose-text" ||
                            m.trajectory.format == "pose-3x4-text" ||
                            m.trajectory.format == "ros1-bag" || m.trajectory.format == "ros2-bag";

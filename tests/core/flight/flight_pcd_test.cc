@@ -237,5 +237,36 @@ TEST(FlightPcdTest, TheNewManifestKeysRoundTripAndAreChecked) {
               AllOf(HasSubstr("lidar.path"), HasSubstr("file or folder 'missing_folder'")));
 }
 
+// ROS 2 bags are folders (or a .db3 file); a NavSatFix trajectory names its Imu topic.
+TEST(FlightPcdTest, Ros2BagFoldersAndTheOrientationTopicRoundTrip) {
+  const std::string folder = fs::absolute("ros2_keys").string();
+  fs::create_directories(folder + "/flight_bag");
+  FlightManifest m;
+  m.manifest_path = folder + "/flight.yaml";
+  m.lidar.path = m.trajectory.path = folder + "/flight_bag";
+  m.lidar.format = m.trajectory.format = "ros2-bag";
+  m.lidar.topic = "/points";
+  m.trajectory.topic = "/gnss/fix";
+  m.trajectory.orientation_topic = "/imu/data";
+  m.trajectory.has_origin = true;
+  SaveFlightManifest(m, m.manifest_path);
+  const FlightManifest back = LoadFlightManifest(m.manifest_path);
+  EXPECT_EQ(back.lidar.format, "ros2-bag");
+  EXPECT_EQ(back.lidar.path, folder + "/flight_bag");
+  EXPECT_EQ(back.trajectory.format, "ros2-bag");
+  EXPECT_EQ(back.trajectory.topic, "/gnss/fix");
+  EXPECT_EQ(back.trajectory.orientation_topic, "/imu/data");
+  // A folder is no ROS 1 bag.
+  std::ofstream(folder + "/bad.yaml")
+      << "boresight_flight: 1\nlidar: {path: flight_bag, format: ros1-bag}\n"
+         "trajectory: {path: flight_bag, format: ros2-bag}\n";
+  try {
+    LoadFlightManifest(folder + "/bad.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("lidar.path"), HasSubstr("flight_bag")));
+  }
+}
+
 }  // namespace
 }  // namespace boresight
