@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -48,6 +51,25 @@ void DescribePcd(const std::string& path) {
   std::cout << reader->stats().BriefReport() << "\n";
 }
 
+// Every point of a bag's LiDAR topic through the LiDAR reader, timed.
+void ReadBagLidar(const std::string& path, const std::string& format, const std::string& topic) {
+  LidarReaderOptions options;
+  options.format = format;
+  options.topic = topic;
+  options.min_range_m = 0.0;
+  options.max_range_m = 1e9;
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<LidarReader> reader = OpenLidarReader(path, options);
+  LidarPoints batch;
+  while (reader->ReadBatch(&batch)) {
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << reader->stats().BriefReport() << "\n";
+  std::printf("read in %.2f s: %.3g points/s\n", seconds,
+              static_cast<double>(reader->stats().points) / std::max(seconds, 1e-9));
+}
+
 }  // namespace
 
 void AddInfoCommand(CLI::App& app, int* exit_code) {
@@ -61,17 +83,27 @@ void AddInfoCommand(CLI::App& app, int* exit_code) {
          "FILE", *path,
          "A .bag file, a ROS 2 bag folder or .db3 file, a .pcd file or a folder of .pcd sweeps")
       ->required();
-  sub->callback([path, exit_code] {
+  auto read = std::make_shared<bool>(false);
+  auto topic = std::make_shared<std::string>();
+  sub->add_flag("--read", *read,
+                "Bags: also read every point of the LiDAR topic (as calibrate does) and report "
+                "the points, their time span and the reading speed");
+  sub->add_option("--topic", *topic, "With --read: the LiDAR topic (default: the bag's only one)");
+  sub->callback([path, read, topic, exit_code] {
     try {
       if (StartsWith(*path, "#ROSBAG V")) {
-        const RosBagReader bag(*path);
-        std::cout << DescribeRosBag(bag);
+        {
+          const RosBagReader bag(*path);
+          std::cout << DescribeRosBag(bag);
+        }
+        if (*read) ReadBagLidar(*path, "ros1-bag", *topic);
       } else if (LooksLikeRos2Bag(*path)) {
         const Ros2BagReader bag(*path);
         std::cout << DescribeRosBag(bag);
         if (bag.db3_files().size() > 1) {
           std::cout << "  " << bag.db3_files().size() << " .db3 files\n";
         }
+        if (*read) ReadBagLidar(*path, "ros2-bag", *topic);
       } else if (std::filesystem::is_directory(*path) ||
                  std::filesystem::path(*path).extension() == ".pcd") {
         DescribePcd(*path);
