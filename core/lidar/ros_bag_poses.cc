@@ -80,8 +80,9 @@ std::vector<StampedPose> ReadNavSatFixPoses(RosBagSource& bag, const RosBagTopic
     throw Error(FileErrorMessage(
         bag.path(), "topic " + fix_topic.topic + " (" + fix_topic.type + "): " + problem));
   };
-  const RosBagTopic& imu_topic = ChooseRosTopic(bag, options.orientation_topic, {kImu},
-                                                "IMU orientation", "trajectory.orientation_topic");
+  const RosBagTopic& imu_topic =
+      ChooseRosTopic(bag, options.orientation_topic, {kImu}, "trajectory orientation",
+                     "trajectory.orientation_topic");
   auto fail_imu = [&](const std::string& problem) {
     throw Error(FileErrorMessage(
         bag.path(), "topic " + imu_topic.topic + " (" + imu_topic.type + "): " + problem));

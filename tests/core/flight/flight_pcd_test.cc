@@ -268,5 +268,37 @@ TEST(FlightPcdTest, Ros2BagFoldersAndTheOrientationTopicRoundTrip) {
   }
 }
 
+// A NavSatFix + Imu trajectory (the Python-assembled ROS 2 bag of tests/data/ros/) through
+// LoadTrajectory: positions in the manifest's frame, motion from the pose differences.
+TEST(FlightPcdTest, NavSatFixAndImuFromARos2BagLoadAsATrajectory) {
+  TrajectorySource source;
+  source.path = std::string(BORESIGHT_SOURCE_DIR) + "/tests/data/ros/python_sqlite_ros2";
+  source.format = "ros2-bag";
+  source.topic = "/fix";
+  source.orientation_topic = "/imu";
+  source.has_origin = true;
+  source.origin_latitude_deg = 31.0;
+  source.origin_longitude_deg = 121.0;
+  source.origin_height_m = 20.0;
+  const Trajectory trajectory = LoadTrajectory(source);
+  ASSERT_EQ(trajectory.size(), 61u);           // the Imu's 100 Hz stamps within the fixes' 0.6 s
+  const double t0 = trajectory.time(0) + 0.1;  // 1750000000 Unix s
+  const Rigid3d pose = trajectory.LocalFromBodyAt(t0 + 0.25);
+  EXPECT_NEAR(pose.translation.x(), 0.5, 1e-6);  // 2 m/s east
+  EXPECT_NEAR(pose.translation.y(), 0.0, 1e-6);
+  EXPECT_NEAR(pose.translation.z(), 0.0, 1e-6);
+  EXPECT_NEAR(trajectory.MotionAt(t0 + 0.25).velocity_local_mps.x(), 2.0, 1e-4);
+  EXPECT_THAT(trajectory.BriefReport(), HasSubstr("/fix + /imu"));
+  source.orientation_topic = "/odom";
+  try {
+    LoadTrajectory(source);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("python_sqlite_ros2"),
+                                HasSubstr("topic /odom is nav_msgs/msg/Odometry, not a trajectory "
+                                          "orientation (sensor_msgs/Imu)")));
+  }
+}
+
 }  // namespace
 }  // namespace boresight
