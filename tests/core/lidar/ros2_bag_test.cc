@@ -278,6 +278,45 @@ TEST(Ros2BagTest, PythonPosesReadFromOdometryTfBigEndianAndNavSatFixWithImu) {
               AllOf(HasSubstr("topic /fix"), HasSubstr("local frame's origin")));
 }
 
+// A split bag: metadata.yaml lists two .db3 files, read one after the other as one bag.
+TEST(Ros2BagTest, ASplitBagReadsAsOneBag) {
+  for (int part = 0; part < 2; ++part) {
+    Ros2BagWriter bag("split_part" + std::to_string(part));
+    for (int j = 0; j < 50; ++j) {
+      RosStampedPose p;
+      const std::int64_t ns = kT0Ns + (part * 50 + j) * 10000000ll;
+      p.header.stamp = RosTime::FromNanoseconds(ns);
+      p.position = Eigen::Vector3d(0.01 * (part * 50 + j), 0, 0);
+      bag.Write("/odom", ns, RosOdometryType().ros2_name,
+                EncodeOdometry(p, RosWire::kCdrLittleEndian));
+    }
+  }
+  fs::create_directories("split");
+  for (int part = 0; part < 2; ++part) {
+    const std::string name = "split_part" + std::to_string(part) + "_0.db3";
+    fs::copy_file("split_part" + std::to_string(part) + "/" + name, "split/" + name,
+                  fs::copy_options::overwrite_existing);
+  }
+  std::FILE* f = std::fopen("split/metadata.yaml", "w");
+  std::fputs(
+      "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"
+      "  relative_file_paths:\n    - split_part0_0.db3\n    - split_part1_0.db3\n",
+      f);
+  std::fclose(f);
+  Ros2BagReader bag("split");
+  ASSERT_EQ(bag.db3_files().size(), 2u);
+  ASSERT_EQ(bag.topics().size(), 1u);
+  EXPECT_EQ(bag.topics()[0].messages, 100u);
+  EXPECT_NEAR(bag.topics()[0].last_time_unix_s - bag.topics()[0].first_time_unix_s, 0.99, 1e-6);
+  RosPoseOptions options;
+  options.format = "ros2-bag";
+  const std::vector<StampedPose> poses = ReadRosBagPoses("split", options);
+  ASSERT_EQ(poses.size(), 100u);
+  for (std::size_t j = 0; j < poses.size(); ++j) {
+    EXPECT_NEAR(poses[j].local_from_body.translation.x(), 0.01 * j, 1e-12) << j;
+  }
+}
+
 // Fixes at 10 Hz (one without a fix), the Imu at 50 Hz, our writers, ROS 1 and ROS 2.
 TEST(Ros2BagTest, NavSatFixAndImuMakeATrajectoryFromBothBagFormats) {
   const LocalTangentFrame frame(Geodetic{DegToRad(47.0), DegToRad(8.0), 400.0});
