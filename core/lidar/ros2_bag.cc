@@ -150,27 +150,32 @@ struct Ros2BagReader::Db3 {
     if (sqlite3_open_v2(UriPath(file).c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI,
                         nullptr) != SQLITE_OK) {
       const std::string problem = db != nullptr ? sqlite3_errmsg(db) : "out of memory";
-      sqlite3_close(db);
+      sqlite3_close_v2(db);
       db = nullptr;
       Fail(file, "cannot open as a ROS 2 bag: " + problem);
     }
-    sqlite3_db_config(db, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
-    sqlite3_exec(db, "PRAGMA cell_size_check = ON", nullptr, nullptr, nullptr);
-    Statement s(db, "SELECT id, name, type, serialization_format FROM topics ORDER BY id", file);
-    int rc;
-    while ((rc = sqlite3_step(s.get())) == SQLITE_ROW) {
-      Db3Topic t;
-      t.id = sqlite3_column_int64(s.get(), 0);
-      t.name = Text(s.get(), 1);
-      t.type = Text(s.get(), 2);
-      t.serialization_format = Text(s.get(), 3);
-      topics.push_back(t);
+    try {
+      sqlite3_db_config(db, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+      sqlite3_exec(db, "PRAGMA cell_size_check = ON", nullptr, nullptr, nullptr);
+      Statement s(db, "SELECT id, name, type, serialization_format FROM topics ORDER BY id", file);
+      int rc;
+      while ((rc = sqlite3_step(s.get())) == SQLITE_ROW) {
+        Db3Topic t;
+        t.id = sqlite3_column_int64(s.get(), 0);
+        t.name = Text(s.get(), 1);
+        t.type = Text(s.get(), 2);
+        t.serialization_format = Text(s.get(), 3);
+        topics.push_back(t);
+      }
+      Check(rc, "its topics table");
+    } catch (...) {
+      sqlite3_close_v2(db);  // the destructor does not run for a throwing constructor
+      throw;
     }
-    Check(rc, "its topics table");
   }
   ~Db3() {
     sqlite3_finalize(stream);
-    sqlite3_close(db);
+    sqlite3_close_v2(db);
   }
 
   static std::string Text(sqlite3_stmt* s, int column) {
@@ -366,6 +371,11 @@ struct Ros2BagWriter::Impl {
   std::int64_t last_ns = std::numeric_limits<std::int64_t>::min();
   std::uint64_t messages = 0;
   bool open = false;
+  ~Impl() {
+    sqlite3_finalize(insert);
+    sqlite3_finalize(insert_topic);
+    sqlite3_close_v2(db);
+  }
 };
 
 Ros2BagWriter::Ros2BagWriter(const std::string& folder) : impl_(std::make_unique<Impl>()) {
@@ -381,7 +391,7 @@ Ros2BagWriter::Ros2BagWriter(const std::string& folder) : impl_(std::make_unique
   if (sqlite3_open_v2(db3_path_.c_str(), &impl_->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
                       nullptr) != SQLITE_OK) {
     const std::string problem = impl_->db != nullptr ? sqlite3_errmsg(impl_->db) : "out of memory";
-    sqlite3_close(impl_->db);
+    sqlite3_close_v2(impl_->db);
     impl_->db = nullptr;
     Fail(db3_path_, "cannot write a ROS 2 bag: " + problem);
   }
@@ -414,9 +424,6 @@ Ros2BagWriter::~Ros2BagWriter() {
     Close();
   } catch (...) {
   }
-  sqlite3_finalize(impl_->insert);
-  sqlite3_finalize(impl_->insert_topic);
-  sqlite3_close(impl_->db);
 }
 
 void Ros2BagWriter::Write(const std::string& topic, std::int64_t record_time_ns,
