@@ -237,5 +237,68 @@ TEST(FlightPcdTest, TheNewManifestKeysRoundTripAndAreChecked) {
               AllOf(HasSubstr("lidar.path"), HasSubstr("file or folder 'missing_folder'")));
 }
 
+// ROS 2 bags are folders (or a .db3 file); a NavSatFix trajectory names its Imu topic.
+TEST(FlightPcdTest, Ros2BagFoldersAndTheOrientationTopicRoundTrip) {
+  const std::string folder = fs::absolute("ros2_keys").string();
+  fs::create_directories(folder + "/flight_bag");
+  FlightManifest m;
+  m.manifest_path = folder + "/flight.yaml";
+  m.lidar.path = m.trajectory.path = folder + "/flight_bag";
+  m.lidar.format = m.trajectory.format = "ros2-bag";
+  m.lidar.topic = "/points";
+  m.trajectory.topic = "/gnss/fix";
+  m.trajectory.orientation_topic = "/imu/data";
+  m.trajectory.has_origin = true;
+  SaveFlightManifest(m, m.manifest_path);
+  const FlightManifest back = LoadFlightManifest(m.manifest_path);
+  EXPECT_EQ(back.lidar.format, "ros2-bag");
+  EXPECT_EQ(back.lidar.path, folder + "/flight_bag");
+  EXPECT_EQ(back.trajectory.format, "ros2-bag");
+  EXPECT_EQ(back.trajectory.topic, "/gnss/fix");
+  EXPECT_EQ(back.trajectory.orientation_topic, "/imu/data");
+  // A folder is no ROS 1 bag.
+  std::ofstream(folder + "/bad.yaml")
+      << "boresight_flight: 1\nlidar: {path: flight_bag, format: ros1-bag}\n"
+         "trajectory: {path: flight_bag, format: ros2-bag}\n";
+  try {
+    LoadFlightManifest(folder + "/bad.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("lidar.path"), HasSubstr("flight_bag")));
+  }
+}
+
+// A NavSatFix + Imu trajectory (the Python-assembled ROS 2 bag of tests/data/ros/) through
+// LoadTrajectory: positions in the manifest's frame, motion from the pose differences.
+TEST(FlightPcdTest, NavSatFixAndImuFromARos2BagLoadAsATrajectory) {
+  TrajectorySource source;
+  source.path = std::string(BORESIGHT_SOURCE_DIR) + "/tests/data/ros/python_sqlite_ros2";
+  source.format = "ros2-bag";
+  source.topic = "/fix";
+  source.orientation_topic = "/imu";
+  source.has_origin = true;
+  source.origin_latitude_deg = 31.0;
+  source.origin_longitude_deg = 121.0;
+  source.origin_height_m = 20.0;
+  const Trajectory trajectory = LoadTrajectory(source);
+  ASSERT_EQ(trajectory.size(), 61u);           // the Imu's 100 Hz stamps within the fixes' 0.6 s
+  const double t0 = trajectory.time(0) + 0.1;  // 1750000000 Unix s
+  const Rigid3d pose = trajectory.LocalFromBodyAt(t0 + 0.25);
+  EXPECT_NEAR(pose.translation.x(), 0.5, 1e-6);  // 2 m/s east
+  EXPECT_NEAR(pose.translation.y(), 0.0, 1e-6);
+  EXPECT_NEAR(pose.translation.z(), 0.0, 1e-6);
+  EXPECT_NEAR(trajectory.MotionAt(t0 + 0.25).velocity_local_mps.x(), 2.0, 1e-4);
+  EXPECT_THAT(trajectory.BriefReport(), HasSubstr("/fix + /imu"));
+  source.orientation_topic = "/odom";
+  try {
+    LoadTrajectory(source);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("python_sqlite_ros2"),
+                                HasSubstr("topic /odom is nav_msgs/msg/Odometry, not a trajectory "
+                                          "orientation (sensor_msgs/Imu)")));
+  }
+}
+
 }  // namespace
 }  // namespace boresight
