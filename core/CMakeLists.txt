@@ -9,4 +9,5 @@ add_subdirectory(sim)           # simulated flights written as real pcap + SBET 
 add_subdirectory(segmentation)  # flight lines from the trajectory
 add_subdirectory(planes)        # plane detection (PCL) and association across lines
 add_subdirectory(calibration)   # the Ceres solver, covariance, observability
+add_subdirectory(qa)            # strip-alignment QA: difference maps and profiles
 add_subdirectory(pipeline)      # the controller that runs it all, and the exported files
