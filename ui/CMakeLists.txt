@@ -3,17 +3,21 @@
 set(CMAKE_AUTOMOC ON)
 
 add_library(boresight_ui STATIC
-  main_window.cc main_window.h
+  main_window.cc main_window.h main_window_files.cc
   model/flight_session_model.cc model/flight_session_model.h
   model/manual_decisions.cc
   model/model_files.cc
   model/session_file.cc model/session_file.h
   model/session_types.h
+  model/strip_qa_model.cc model/strip_qa_model.h
+  model/strip_qa_types.h
   worker/session_worker.cc worker/session_worker.h
   view3d/vtk_view_widget.cc view3d/vtk_view_widget.h
   view3d/cloud_view.cc view3d/cloud_view.h
   charts/heading_chart.cc charts/heading_chart.h
   charts/convergence_chart.cc charts/convergence_chart.h
+  charts/difference_map_view.cc charts/difference_map_view.h
+  charts/profile_view.cc charts/profile_view.h
   panels/slider_spin.cc panels/slider_spin.h
   panels/tuning_panel.cc panels/tuning_panel.h
   panels/plane_panel.cc panels/plane_panel.h
@@ -28,7 +32,7 @@ target_link_libraries(boresight_ui
          VTK::InteractionStyle VTK::InteractionWidgets VTK::FiltersCore VTK::FiltersSources
          VTK::IOImage)
 # The core layers the application drives (the pipeline brings the ones below it).
-foreach(layer boresight_pipeline boresight_sim boresight_flight)
+foreach(layer boresight_pipeline boresight_qa boresight_sim boresight_flight)
   if(TARGET ${layer})
     target_link_libraries(boresight_ui PUBLIC ${layer})
   endif()

@@ -11,7 +11,6 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QHBoxLayout>
-#include <QInputDialog>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -31,8 +30,11 @@
 #include "core/util/error.h"
 #include "core/util/version.h"
 #include "ui/charts/convergence_chart.h"
+#include "ui/charts/difference_map_view.h"
 #include "ui/charts/heading_chart.h"
+#include "ui/charts/profile_view.h"
 #include "ui/model/flight_session_model.h"
+#include "ui/model/strip_qa_model.h"
 #include "ui/panels/plane_panel.h"
 #include "ui/panels/results_panel.h"
 #include "ui/panels/tuning_panel.h"
@@ -105,6 +107,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   tabs_->addTab(plane_panel_, tr("Planes"));
   tabs_->addTab(convergence_chart_, tr("Convergence"));
   tabs_->addTab(results_panel_, tr("Results"));
+  profile_view_ = new ProfileView(tabs_);
+  difference_map_view_ = new DifferenceMapView(tabs_);
+  tabs_->addTab(profile_view_, tr("Profile"));
+  tabs_->addTab(difference_map_view_, tr("Difference map"));
   splitter->addWidget(view_box);
   splitter->addWidget(tabs_);
   // The tabs get about half: their tables and chart legends need the width.
@@ -139,6 +145,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   BuildMenus();
   ConnectModel();
+  ConnectStripQa();
   // Without a flight the panel shows the model's values (the defaults), not its sliders' ends.
   tuning_panel_->SetValues(model_->options(), model_->extrinsics(), model_->reference_extrinsics());
   OnJobChanged();
@@ -322,6 +329,12 @@ void MainWindow::ConnectModel() {
           [this](int index) { ShowCalibratedCloud(index == 1); });
   connect(cloud_view_, &CloudView::pointPicked, this,
           [this](int index, Qt::KeyboardModifiers modifiers) {
+            if (profile_view_->picking()) {  // the profile's ends, in the local frame
+              const Eigen::Vector3d p =
+                  cloud_view_->cloud().points_m[index].cast<double>() + model_->display_origin();
+              profile_view_->AddPickedPoint(p.head<2>());
+              return;
+            }
             const int plane = model_->PlaneOfDisplayPoint(index);
             if (plane >= 0) {
               model_->SelectPlane(plane, modifiers & Qt::ControlModifier);
@@ -333,6 +346,31 @@ void MainWindow::ConnectModel() {
   connect(heading_chart_, &HeadingChart::lineClicked, this, [this](int line_id) {
     model_->SelectPlane(-1);
     model_->SelectLine(model_->selected_line() == line_id ? -1 : line_id);
+  });
+}
+
+void MainWindow::ConnectStripQa() {
+  StripQaModel* qa = model_->strip_qa();
+  connect(qa, &StripQaModel::sectionChanged, this,
+          [this, qa] { profile_view_->SetSection(qa->section()); });
+  connect(qa, &StripQaModel::profilesChanged, this, [this, qa] {
+    profile_view_->SetProfiles(qa->profile_initial(), qa->profile_calibrated());
+  });
+  connect(qa, &StripQaModel::mapsChanged, this, [this, qa] {
+    const bool had_calibrated = difference_map_view_->map(true) != nullptr;
+    difference_map_view_->SetMaps(qa->map_initial(), qa->map_calibrated());
+    // The first calibrated map is shown; after that the toggle stays where the user put it.
+    if (!had_calibrated && qa->map_calibrated()) difference_map_view_->ShowCalibrated(true);
+  });
+  connect(qa, &StripQaModel::failed, this, [this](const QString& message) {
+    statusBar()->showMessage(tr("Strip QA: %1").arg(message), 8000);
+  });
+  connect(profile_view_, &ProfileView::sectionEdited, qa,
+          [qa](const ProfileSection& section) { qa->SetSection(section); });
+  connect(difference_map_view_, &DifferenceMapView::cellSizeEdited, qa, [qa](double cell_m) {
+    StripDifferenceOptions options = qa->map_options();
+    options.cell_size_m = cell_m;
+    qa->SetMapOptions(options);
   });
 }
 
@@ -521,97 +559,6 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   SaveWindowState();
   model_->Cancel();
   QMainWindow::closeEvent(event);
-}
-
-// --- saving ----------------------------------------------------------------------------------
-
-void MainWindow::OpenSessionDialog() {
-  const QString path = QFileDialog::getOpenFileName(this, tr("Open session"), QString(),
-                                                    tr("Sessions (*.json);;All files (*)"));
-  if (!path.isEmpty()) model_->OpenSession(path);
-}
-
-void MainWindow::SaveSessionDialog() {
-  QString path = QFileDialog::getSaveFileName(this, tr("Save session"), QString(),
-                                              tr("Sessions (*.bsession.json *.json)"));
-  if (path.isEmpty()) return;
-  if (!IsSessionPath(path)) path += QStringLiteral(".bsession.json");
-  try {
-    model_->SaveSession(path);
-    statusBar()->showMessage(tr("Session saved to %1").arg(path), 5000);
-  } catch (const std::exception& e) {
-    ShowMessage(tr("Cannot save session"),
-                tr("%1\n\nChoose a folder you can write to.").arg(QString::fromUtf8(e.what())),
-                true);
-  }
-}
-
-void MainWindow::ExportPointsDialog() {
-  const QString dir =
-      QFileDialog::getExistingDirectory(this, tr("Export points: one file per flight line into"));
-  if (dir.isEmpty()) return;
-  bool ok = false;
-  const QString format = QInputDialog::getItem(
-      this, tr("Export points"),
-      tr("Format (LAS 1.4 point format 6 in the flight's UTM zone; PCD and PLY with double "
-         "coordinates):"),
-      {QStringLiteral("las"), QStringLiteral("pcd"), QStringLiteral("ply")}, 0, false, &ok);
-  if (!ok) return;
-  model_->ExportPoints(dir, format);
-}
-
-void MainWindow::ExportCalibrationDialog() {
-  QString path = QFileDialog::getSaveFileName(this, tr("Export calibration"), QString(),
-                                              tr("Calibration (*.yaml)"));
-  if (path.isEmpty()) return;
-  if (!path.endsWith(QStringLiteral(".yaml"), Qt::CaseInsensitive)) path += QStringLiteral(".yaml");
-  try {
-    model_->ExportCalibration(path);
-    statusBar()->showMessage(tr("Calibration written to %1").arg(path), 5000);
-  } catch (const std::exception& e) {
-    ShowMessage(tr("Cannot export calibration"), QString::fromUtf8(e.what()), true);
-  }
-}
-
-void MainWindow::ExportReportDialog() {
-  QString path = QFileDialog::getSaveFileName(this, tr("Export report"), QString(),
-                                              tr("HTML report (*.html)"));
-  if (path.isEmpty()) return;
-  if (!path.endsWith(QStringLiteral(".html"), Qt::CaseInsensitive)) path += QStringLiteral(".html");
-  try {
-    WriteReport(path);
-    statusBar()->showMessage(tr("Report written to %1").arg(path), 5000);
-  } catch (const std::exception& e) {
-    ShowMessage(tr("Cannot write report"), QString::fromUtf8(e.what()), true);
-  }
-}
-
-void MainWindow::WriteReport(const QString& path) {
-  const CalibrationResult* result = model_->result();
-  if (result == nullptr) throw Error("there is no calibration to report: run one first");
-  if (model_->result_is_summary()) {
-    throw Error(
-        "this result was restored from a session file of an earlier version, which kept only a "
-        "summary; run the calibration again (Calibration > Run calibration), then export");
-  }
-  std::vector<ReportFigure> figures;
-  const int shown = shown_extrinsics_->currentIndex();
-  const ColorMode mode = cloud_view_->color_mode();
-  cloud_view_->SetColorMode(ColorMode::kGroup);
-  ShowCalibratedCloud(false);
-  figures.push_back({tr("Cloud with the initial extrinsics (colour by plane group)"),
-                     cloud_view_->vtk_widget()->GrabFramebuffer()});
-  ShowCalibratedCloud(true);
-  figures.push_back(
-      {tr("Cloud with the calibrated extrinsics"), cloud_view_->vtk_widget()->GrabFramebuffer()});
-  cloud_view_->SetColorMode(mode);
-  ShowCalibratedCloud(shown == 1);
-  figures.push_back({tr("Heading and height over time"), heading_chart_->grab().toImage()});
-  convergence_chart_->FlushNow();
-  figures.push_back({tr("Convergence"), convergence_chart_->cost_view()->grab().toImage()});
-  figures.push_back(
-      {tr("Residuals per round"), convergence_chart_->residual_view()->grab().toImage()});
-  WriteHtmlReport(path, *result, model_->manifest_path(), figures);
 }
 
 }  // namespace boresight::ui

@@ -3,7 +3,7 @@
 // signals. It owns no flight state (FlightSessionModel does) and runs no algorithm.
 //
 //   centre : 3D view of the cloud (view3d/) | tabs: flight lines chart, convergence, planes,
-//            results (charts/, panels/)
+//            results, profile, strip-difference map (charts/, panels/)
 //   left   : tuning panel (options and initial extrinsics)
 //   bottom : status bar with the running job's progress and a Cancel button
 //
@@ -26,6 +26,8 @@ namespace boresight::ui {
 
 class CloudView;
 class ConvergenceChart;
+class DifferenceMapView;
+class ProfileView;
 class FlightSessionModel;
 class HeadingChart;
 class PlanePanel;
@@ -58,6 +60,8 @@ class MainWindow : public QMainWindow {
   TuningPanel* tuning_panel() const { return tuning_panel_; }
   PlanePanel* plane_panel() const { return plane_panel_; }
   ResultsPanel* results_panel() const { return results_panel_; }
+  ProfileView* profile_view() const { return profile_view_; }
+  DifferenceMapView* difference_map_view() const { return difference_map_view_; }
   QTabWidget* tabs() const { return tabs_; }
   QSplitter* splitter() const { return splitter_; }
   // What the status bar says, apart from passing notes (tests).
@@ -78,6 +82,7 @@ class MainWindow : public QMainWindow {
   void SaveWindowState() const;
   void RestoreWindowState();
   void ConnectModel();
+  void ConnectStripQa();  // the profile and difference-map tabs
   void OnJobChanged();
   void OnFlightLoaded();
   void OnCalibrationFinished();
@@ -101,6 +106,8 @@ class MainWindow : public QMainWindow {
   TuningPanel* tuning_panel_ = nullptr;
   PlanePanel* plane_panel_ = nullptr;
   ResultsPanel* results_panel_ = nullptr;
+  ProfileView* profile_view_ = nullptr;
+  DifferenceMapView* difference_map_view_ = nullptr;
   QTabWidget* tabs_ = nullptr;
   QSplitter* splitter_ = nullptr;
   QComboBox* color_mode_ = nullptr;

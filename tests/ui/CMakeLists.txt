@@ -7,6 +7,15 @@ boresight_add_test(boresight_ui_test
   XVFB)
 set_target_properties(boresight_ui_test PROPERTIES AUTOMOC ON)
 
+# The profile and strip-difference map tabs on the demo flight (one window, one load).
+boresight_add_test(boresight_ui_strip_qa_test
+  SOURCES gui_test_support.cc strip_qa_test.cc
+  DEPS boresight_ui Qt6::Test
+  LABELS gui
+  TIMEOUT 600
+  XVFB)
+set_target_properties(boresight_ui_strip_qa_test PROPERTIES AUTOMOC ON)
+
 # The desktop app must not pull in Qt 5 (Debian's VTK GUISupportQt would).
 add_test(NAME boresight_studio_links_no_qt5
          COMMAND sh -c "! ldd \"$<TARGET_FILE:boresight-studio>\" | grep -q 'libQt5'")

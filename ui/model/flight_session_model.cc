@@ -7,6 +7,7 @@
 #include <QTimer>
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -14,6 +15,7 @@
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
 #include "ui/model/session_file.h"
+#include "ui/model/strip_qa_model.h"
 #include "ui/worker/session_worker.h"
 
 namespace boresight::ui {
@@ -65,6 +67,7 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   connect(worker_, &SessionWorker::failed, this, &FlightSessionModel::OnFailed);
   connect(worker_, &SessionWorker::cancelled, this, &FlightSessionModel::OnCancelled);
   thread_->start();
+  strip_qa_ = new StripQaModel(this, worker_);
 
   detect_timer_ = new QTimer(this);
   detect_timer_->setSingleShot(true);
@@ -74,6 +77,7 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
 
 FlightSessionModel::~FlightSessionModel() {
   worker_->Cancel();
+  worker_->SupersedeStripQa(std::numeric_limits<int>::max());
   thread_->quit();
   thread_->wait();
 }
@@ -198,6 +202,7 @@ void FlightSessionModel::OnLoaded(int job, std::shared_ptr<const LoadedFlight> f
   }
   FinishJob();
   RebuildDisplay(/*reset_camera=*/true);
+  strip_qa_->OnFlightLoaded(session ? session->profile : std::nullopt);
   emit flightLoaded();
   emit optionsChanged();
   emit extrinsicsChanged();

@@ -27,6 +27,7 @@ class QTimer;
 namespace boresight::ui {
 
 class SessionWorker;
+class StripQaModel;
 struct SessionFile;
 
 class FlightSessionModel : public QObject {
@@ -89,6 +90,8 @@ class FlightSessionModel : public QObject {
   void SetMaxDisplayPoints(std::size_t max_points);
   std::size_t max_display_points() const { return max_display_points_; }
   const DisplayCloud& display_cloud() const { return display_; }
+  // Where display positions are relative to: display point + origin = local ENU, m.
+  const Eigen::Vector3d& display_origin() const { return display_origin_m_; }
   DisplayTrajectory display_trajectory() const;
   HeadingChartData heading_chart_data() const;
   double last_georeference_ms() const { return last_georeference_ms_; }
@@ -129,6 +132,9 @@ class FlightSessionModel : public QObject {
   void RunCalibration();
   // The manual decisions the last started run was given.
   const ManualAssociations& last_run_manual() const { return last_run_manual_; }
+
+  // The strip-difference maps and the profile (worker thread); owned here.
+  StripQaModel* strip_qa() const { return strip_qa_; }
 
   // --- files --------------------------------------------------------------------------------
   // Throws Error with a message for the user.
@@ -196,6 +202,7 @@ class FlightSessionModel : public QObject {
 
   QThread* thread_ = nullptr;
   SessionWorker* worker_ = nullptr;
+  StripQaModel* strip_qa_ = nullptr;
   QTimer* detect_timer_ = nullptr;
   Job job_ = Job::kNone;
   int job_id_ = 0;

@@ -7,6 +7,7 @@
 #include "core/util/error.h"
 #include "ui/model/flight_session_model.h"
 #include "ui/model/session_file.h"
+#include "ui/model/strip_qa_model.h"
 #include "ui/worker/session_worker.h"
 
 namespace boresight::ui {
@@ -21,6 +22,7 @@ void FlightSessionModel::SaveSession(const QString& path) const {
   session.result = result_;
   session.trace = trace_;
   session.result_is_summary = result_is_summary_;
+  session.profile = strip_qa_->section();
   WriteSessionFile(path, session);
 }
 

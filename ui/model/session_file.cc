@@ -251,6 +251,13 @@ std::string SessionToJson(const SessionFile& session) {
       root["solver_trace"] = trace;
     }
   }
+  if (session.profile) {
+    root["profile"] = QJsonObject{{"a_east_m", Num(session.profile->a_m.x())},
+                                  {"a_north_m", Num(session.profile->a_m.y())},
+                                  {"b_east_m", Num(session.profile->b_m.x())},
+                                  {"b_north_m", Num(session.profile->b_m.y())},
+                                  {"width_m", Num(session.profile->width_m)}};
+  }
   return QJsonDocument(root).toJson(QJsonDocument::Indented).toStdString();
 }
 
@@ -296,8 +303,8 @@ SessionFile SessionFromJson(const std::string& text, const std::string& source) 
       const QJsonValue last = root.value("last_result");
       if (!last.isObject()) reader.Fail("last_result", "is not an object");
       session.result = std::make_shared<CalibrationResult>(CalibrationResultFromJson(
-          QJsonDocument(last.toObject()).toJson(QJsonDocument::Compact).toStdString(),
-          source, "last_result"));
+          QJsonDocument(last.toObject()).toJson(QJsonDocument::Compact).toStdString(), source,
+          "last_result"));
       if (root.contains("solver_trace")) {
         auto trace = std::make_shared<SolverTrace>();
         const QJsonArray items = reader.Array("solver_trace");
@@ -308,6 +315,17 @@ SessionFile SessionFromJson(const std::string& text, const std::string& source) 
         session.trace = trace;
       }
     }
+  }
+  if (root.contains("profile")) {
+    const Reader profile = reader.Object("profile");
+    ProfileSection section;
+    section.a_m = Eigen::Vector2d(profile.Double("a_east_m"), profile.Double("a_north_m"));
+    section.b_m = Eigen::Vector2d(profile.Double("b_east_m"), profile.Double("b_north_m"));
+    section.width_m = profile.Double("width_m");
+    if (!section.Valid()) {
+      reader.Fail("profile", "is not a section (two distinct points and a width of 0 to 1000 m)");
+    }
+    session.profile = section;
   }
   return session;
 }

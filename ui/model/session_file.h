@@ -16,6 +16,8 @@
 //                      (core/pipeline/result_json.h) }                         optional
 //     "solver_trace": [ {"round": 0, "iteration": {SolverIteration}}, ... ]
 //                                                  every solver iteration of the last run
+//     "profile": { "a_east_m": 12.5, "a_north_m": -3, "b_east_m": 70, "b_north_m": 4,
+//                  "width_m": 2 }            the profile's section, local ENU m; optional
 //   }
 //
 // Numbers that JSON cannot hold are strings: "inf", "-inf", "nan". Doubles are written in
@@ -24,15 +26,20 @@
 // core reader; version 1 files (a summary of the last result only) too, `result_is_summary`
 // then telling the caller that exports need a new run.
 //
+// "profile" is optional in every version (files without it open with a default section), so
+// it needed no new version number.
+//
 // Plane references are (flight line, plane index) as the detection numbers them; detection is
 // deterministic, so they hold for the same options and extrinsics. Written atomically.
 
 #include <QString>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/pipeline/pipeline.h"
+#include "core/qa/profile.h"
 #include "ui/model/session_types.h"
 
 namespace boresight::ui {
@@ -46,7 +53,8 @@ struct SessionFile {
   ManualAssociations manual;
   std::shared_ptr<const CalibrationResult> result;  // null when none
   std::shared_ptr<const SolverTrace> trace;         // null when none
-  bool result_is_summary = false;  // read from a version 1 file: no detail to export from
+  bool result_is_summary = false;         // read from a version 1 file: no detail to export from
+  std::optional<ProfileSection> profile;  // the profile's section; none in older files
 };
 
 // Roles ("lidar", "trajectory", ...) of the files in `recorded` (a result's inputs) whose size

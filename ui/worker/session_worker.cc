@@ -68,6 +68,18 @@ TrajectorySamples SampleTrajectory(const Trajectory& trajectory) {
   return out;
 }
 
+// Cancels a strip QA request once a newer one is made.
+class SupersededCheck : public ProgressSink {
+ public:
+  SupersededCheck(const std::atomic<int>* latest, int id) : latest_(latest), id_(id) {}
+  void Update(const std::string&, double) override {}
+  bool IsCancelRequested() const override { return latest_->load() > id_; }
+
+ private:
+  const std::atomic<int>* latest_;
+  int id_;
+};
+
 }  // namespace
 
 SessionWorker::SessionWorker() = default;
@@ -200,6 +212,56 @@ void SessionWorker::ExportPoints(const ExportPointsRequest& request) {
     emit cancelled(request.job, tr("Exporting points"));
   } catch (const std::exception& e) {
     emit failed(request.job, tr("Exporting points"), QString::fromStdString(e.what()));
+  }
+}
+
+void SessionWorker::ComputeStripQa(const StripQaRequest& request) {
+  SupersededCheck check(&latest_strip_qa_, request.id);
+  try {
+    if (check.IsCancelRequested()) return;
+    if (!request.clouds) throw Error("no flight is open");
+    auto result = std::make_shared<StripQaResult>();
+    result->id = request.id;
+    result->has_calibrated = request.has_calibrated;
+    // The calibrated cloud: posed again at the calibrated time offset when it moved.
+    std::shared_ptr<const std::vector<LineCloud>> calibrated_clouds = request.clouds;
+    bool repose = false;
+    for (const LineCloud& cloud : *request.clouds) {
+      repose = repose || (cloud.trajectory != nullptr &&
+                          cloud.time_offset_correction_s != request.time_offset_correction_s);
+    }
+    if (request.has_calibrated && repose) {
+      auto reposed = std::make_shared<std::vector<LineCloud>>(*request.clouds);
+      for (LineCloud& cloud : *reposed) RePoseLineCloud(&cloud, request.time_offset_correction_s);
+      calibrated_clouds = reposed;
+    }
+    const Rigid3d initial = request.initial.ToBodyFromLidar();
+    const Rigid3d calibrated = request.calibrated.ToBodyFromLidar();
+    if (request.compute_map) {
+      const auto start = std::chrono::steady_clock::now();
+      result->map_initial = std::make_shared<const StripDifferenceMap>(
+          ComputeStripDifferenceMap(*request.clouds, initial, request.map_options, &check));
+      if (request.has_calibrated) {
+        result->map_calibrated = std::make_shared<const StripDifferenceMap>(
+            ComputeStripDifferenceMap(*calibrated_clouds, calibrated, request.map_options, &check));
+      }
+      result->map_seconds = Seconds(start);
+    }
+    if (request.compute_profile && request.section.Valid()) {
+      const auto start = std::chrono::steady_clock::now();
+      result->profile_initial = std::make_shared<const Profile>(ExtractProfile(
+          *request.clouds, initial, request.section, request.profile_options, &check));
+      if (request.has_calibrated) {
+        result->profile_calibrated = std::make_shared<const Profile>(ExtractProfile(
+            *calibrated_clouds, calibrated, request.section, request.profile_options, &check));
+      }
+      result->profile_seconds = Seconds(start);
+    }
+    emit stripQaComputed(result);
+  } catch (const Cancelled&) {
+    // Superseded: the newer request answers.
+  } catch (const std::exception& e) {
+    emit stripQaFailed(request.id, QString::fromStdString(e.what()));
   }
 }
 

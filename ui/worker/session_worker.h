@@ -15,6 +15,7 @@
 #include "core/pipeline/pipeline.h"
 #include "core/sim/simulator.h"
 #include "ui/model/session_types.h"
+#include "ui/model/strip_qa_types.h"
 
 namespace boresight::ui {
 
@@ -64,12 +65,17 @@ class SessionWorker : public QObject {
   SessionWorker();
   // Thread-safe.
   void Cancel() { cancel_.store(true); }
+  // Thread-safe: strip QA requests with an id below `id` stop at their next cancellation
+  // check (a newer one supersedes them); the jobs above are not affected.
+  void SupersedeStripQa(int id) { latest_strip_qa_.store(id); }
 
  public slots:
   void Load(const boresight::ui::LoadRequest& request);
   void Detect(const boresight::ui::DetectRequest& request);
   void Calibrate(const boresight::ui::CalibrateRequest& request);
   void ExportPoints(const boresight::ui::ExportPointsRequest& request);
+  // The strip-difference maps and profiles (core/qa), before and after calibration.
+  void ComputeStripQa(const boresight::ui::StripQaRequest& request);
 
  signals:
   void progress(int job, const QString& stage, double fraction);
@@ -83,11 +89,14 @@ class SessionWorker : public QObject {
   // `report`: ExportResult::BriefReport (the files and their points).
   void pointsExported(int job, const QString& report);
   void cancelled(int job, const QString& what);
+  void stripQaComputed(std::shared_ptr<const boresight::ui::StripQaResult> result);
+  void stripQaFailed(int id, const QString& message);
   // `what` names the job; `message` says what went wrong and what to do.
   void failed(int job, const QString& what, const QString& message);
 
  private:
   std::atomic<bool> cancel_{false};
+  std::atomic<int> latest_strip_qa_{0};
 };
 
 }  // namespace boresight::ui

@@ -1,0 +1,131 @@
+// MainWindow: the File menu's dialogs that write files (session, calibration, points) and
+// the HTML report with its pictures.
+#include <QComboBox>
+#include <QFileDialog>
+#include <QInputDialog>
+#include <QStatusBar>
+
+#include "core/util/error.h"
+#include "ui/charts/convergence_chart.h"
+#include "ui/charts/difference_map_view.h"
+#include "ui/charts/heading_chart.h"
+#include "ui/charts/profile_view.h"
+#include "ui/main_window.h"
+#include "ui/model/flight_session_model.h"
+#include "ui/report/html_report.h"
+#include "ui/view3d/cloud_view.h"
+#include "ui/view3d/vtk_view_widget.h"
+
+namespace boresight::ui {
+
+// --- saving ----------------------------------------------------------------------------------
+
+void MainWindow::OpenSessionDialog() {
+  const QString path = QFileDialog::getOpenFileName(this, tr("Open session"), QString(),
+                                                    tr("Sessions (*.json);;All files (*)"));
+  if (!path.isEmpty()) model_->OpenSession(path);
+}
+
+void MainWindow::SaveSessionDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Save session"), QString(),
+                                              tr("Sessions (*.bsession.json *.json)"));
+  if (path.isEmpty()) return;
+  if (!path.endsWith(QStringLiteral(".json"), Qt::CaseInsensitive))
+    path += QStringLiteral(".bsession.json");
+  try {
+    model_->SaveSession(path);
+    statusBar()->showMessage(tr("Session saved to %1").arg(path), 5000);
+  } catch (const std::exception& e) {
+    ShowMessage(tr("Cannot save session"),
+                tr("%1\n\nChoose a folder you can write to.").arg(QString::fromUtf8(e.what())),
+                true);
+  }
+}
+
+void MainWindow::ExportPointsDialog() {
+  const QString dir =
+      QFileDialog::getExistingDirectory(this, tr("Export points: one file per flight line into"));
+  if (dir.isEmpty()) return;
+  bool ok = false;
+  const QString format = QInputDialog::getItem(
+      this, tr("Export points"),
+      tr("Format (LAS 1.4 point format 6 in the flight's UTM zone; PCD and PLY with double "
+         "coordinates):"),
+      {QStringLiteral("las"), QStringLiteral("pcd"), QStringLiteral("ply")}, 0, false, &ok);
+  if (!ok) return;
+  model_->ExportPoints(dir, format);
+}
+
+void MainWindow::ExportCalibrationDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Export calibration"), QString(),
+                                              tr("Calibration (*.yaml)"));
+  if (path.isEmpty()) return;
+  if (!path.endsWith(QStringLiteral(".yaml"), Qt::CaseInsensitive)) path += QStringLiteral(".yaml");
+  try {
+    model_->ExportCalibration(path);
+    statusBar()->showMessage(tr("Calibration written to %1").arg(path), 5000);
+  } catch (const std::exception& e) {
+    ShowMessage(tr("Cannot export calibration"), QString::fromUtf8(e.what()), true);
+  }
+}
+
+void MainWindow::ExportReportDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Export report"), QString(),
+                                              tr("HTML report (*.html)"));
+  if (path.isEmpty()) return;
+  if (!path.endsWith(QStringLiteral(".html"), Qt::CaseInsensitive)) path += QStringLiteral(".html");
+  try {
+    WriteReport(path);
+    statusBar()->showMessage(tr("Report written to %1").arg(path), 5000);
+  } catch (const std::exception& e) {
+    ShowMessage(tr("Cannot write report"), QString::fromUtf8(e.what()), true);
+  }
+}
+
+void MainWindow::WriteReport(const QString& path) {
+  const CalibrationResult* result = model_->result();
+  if (result == nullptr) throw Error("there is no calibration to report: run one first");
+  if (model_->result_is_summary()) {
+    throw Error(
+        "this result was restored from a session file of an earlier version, which kept only a "
+        "summary; run the calibration again (Calibration > Run calibration), then export");
+  }
+  std::vector<ReportFigure> figures;
+  const int shown = shown_extrinsics_->currentIndex();
+  const ColorMode mode = cloud_view_->color_mode();
+  cloud_view_->SetColorMode(ColorMode::kGroup);
+  ShowCalibratedCloud(false);
+  figures.push_back({tr("Cloud with the initial extrinsics (colour by plane group)"),
+                     cloud_view_->vtk_widget()->GrabFramebuffer()});
+  ShowCalibratedCloud(true);
+  figures.push_back(
+      {tr("Cloud with the calibrated extrinsics"), cloud_view_->vtk_widget()->GrabFramebuffer()});
+  cloud_view_->SetColorMode(mode);
+  ShowCalibratedCloud(shown == 1);
+  figures.push_back({tr("Heading and height over time"), heading_chart_->grab().toImage()});
+  convergence_chart_->FlushNow();
+  figures.push_back({tr("Convergence"), convergence_chart_->cost_view()->grab().toImage()});
+  figures.push_back(
+      {tr("Residuals per round"), convergence_chart_->residual_view()->grab().toImage()});
+  // Strip alignment: the difference map before and after, its histogram, the profile.
+  for (bool calibrated : {false, true}) {
+    const StripDifferenceMap* map = difference_map_view_->map(calibrated);
+    if (map == nullptr) continue;
+    figures.push_back(
+        {tr("Strip-difference map, %1 extrinsics: %2 (%3 m cells)")
+             .arg(calibrated ? tr("calibrated") : tr("initial"), DifferenceSummary(map))
+             .arg(map->cell_size_m, 0, 'g', 3),
+         difference_map_view_->MapImage(calibrated)});
+  }
+  if (difference_map_view_->map(false) != nullptr) {
+    figures.push_back({tr("Histogram of the strip differences, before and after"),
+                       difference_map_view_->histogram_view()->grab().toImage()});
+  }
+  if (profile_view_->drawn_points(false) > 0) {
+    figures.push_back(
+        {tr("Profile: %1").arg(profile_view_->summary_text()), profile_view_->Picture()});
+  }
+  WriteHtmlReport(path, *result, model_->manifest_path(), figures);
+}
+
+}  // namespace boresight::ui
