@@ -351,8 +351,20 @@ void MainWindow::ConnectModel() {
 
 void MainWindow::ConnectStripQa() {
   StripQaModel* qa = model_->strip_qa();
-  connect(qa, &StripQaModel::sectionChanged, this,
-          [this, qa] { profile_view_->SetSection(qa->section()); });
+  connect(qa, &StripQaModel::sectionChanged, this, [this, qa] {
+    const ProfileSection& s = qa->section();
+    profile_view_->SetSection(s);
+    // Its outline in the 3D view.
+    const Eigen::Vector2d origin = model_->display_origin().head<2>();
+    const Eigen::Vector2d u = (s.b_m - s.a_m).normalized(), n(-u.y(), u.x());
+    const Eigen::Vector2d half = 0.5 * s.width_m * n;
+    std::vector<Eigen::Vector2f> corners;
+    if (s.Valid()) {
+      const Eigen::Vector2d ends[] = {s.a_m - half, s.b_m - half, s.b_m + half, s.a_m + half};
+      for (const Eigen::Vector2d& c : ends) corners.push_back((c - origin).cast<float>());
+    }
+    cloud_view_->SetSectionOutline(corners);
+  });
   connect(qa, &StripQaModel::profilesChanged, this, [this, qa] {
     profile_view_->SetProfiles(qa->profile_initial(), qa->profile_calibrated());
   });

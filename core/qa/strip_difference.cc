@@ -4,8 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <set>
 #include <string>
+#include <tuple>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/util/error.h"
 
@@ -48,7 +52,9 @@ struct CellSums {
 enum class Fit { kAccepted, kTooFew, kNotSpread, kTooSteep, kNotPlanar };
 
 // The plane fit of one (line, cell); on kAccepted `height_m` is its height at the centre.
-Fit FitCell(const CellSums& s, const StripDifferenceOptions& options, double* height_m) {
+// `gate_surface`: also the slope and RMS tests.
+Fit FitCell(const CellSums& s, const StripDifferenceOptions& options, bool gate_surface,
+            double* height_m) {
   if (s.n < static_cast<std::size_t>(options.min_points_per_line) || s.n < 3) return Fit::kTooFew;
   const double n = static_cast<double>(s.n);
   const double mx = s.x / n, my = s.y / n;
@@ -66,11 +72,11 @@ Fit FitCell(const CellSums& s, const StripDifferenceOptions& options, double* he
   if (!theta.allFinite()) return Fit::kNotSpread;
   const double gradient = std::hypot(theta(0), theta(1));
   const double slope_deg = std::atan(gradient) * 180.0 / kPi;
-  if (slope_deg > options.max_slope_deg) return Fit::kTooSteep;
+  if (gate_surface && slope_deg > options.max_slope_deg) return Fit::kTooSteep;
   // Residual sum of squares from the sums: zz - theta . b (least squares).
   const double sse = std::max(0.0, s.zz - theta.dot(b));
   const double perpendicular_rms = std::sqrt(sse / n) / std::sqrt(1.0 + gradient * gradient);
-  if (perpendicular_rms > options.max_plane_rms_m) return Fit::kNotPlanar;
+  if (gate_surface && perpendicular_rms > options.max_plane_rms_m) return Fit::kNotPlanar;
   *height_m = s.z_ref + theta(2);
   return Fit::kAccepted;
 }
@@ -99,10 +105,27 @@ void StripDifferenceOptions::Check() const {
 StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& clouds,
                                              const Rigid3d& body_from_lidar,
                                              const StripDifferenceOptions& options,
-                                             ProgressSink* progress) {
+                                             ProgressSink* progress,
+                                             const StripDifferenceMap* reference_cells) {
   options.Check();
   StripDifferenceMap map;
   map.cell_size_m = options.cell_size_m;
+  // With a reference: the (cell, line)s and (cell, pair)s to measure.
+  std::map<int, std::unordered_set<std::uint64_t>> wanted_cells;  // per line id
+  std::set<std::tuple<std::uint64_t, int, int>> wanted_pairs;
+  if (reference_cells != nullptr) {
+    if (reference_cells->cell_size_m != options.cell_size_m) {
+      throw Error("the reference map's cells are " + std::to_string(reference_cells->cell_size_m) +
+                  " m, not the " + std::to_string(options.cell_size_m) + " m asked for");
+    }
+    map.on_reference_cells = true;
+    for (const CellDifference& c : reference_cells->cells) {
+      const std::uint64_t key = CellKey(c.ix, c.iy);
+      wanted_cells[c.line_a].insert(key);
+      wanted_cells[c.line_b].insert(key);
+      wanted_pairs.insert({key, c.line_a, c.line_b});
+    }
+  }
   const double s = options.cell_size_m;
   // Cells beyond +-2^30 cells from the origin are outside any flight (and the key's range).
   const double max_abs = s * 1073741824.0;
@@ -111,8 +134,16 @@ StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& cloud
   std::size_t done = 0;
 
   std::vector<LineHeight> heights;
+  const std::unordered_set<std::uint64_t> no_cells;
   for (const LineCloud& cloud : clouds) {
     std::unordered_map<std::uint64_t, CellSums> cells;
+    const auto wanted_it = wanted_cells.find(cloud.line.id);
+    const std::unordered_set<std::uint64_t>& wanted =
+        wanted_it != wanted_cells.end() ? wanted_it->second : no_cells;
+    if (reference_cells != nullptr && wanted.empty()) {
+      done += cloud.points.size();
+      continue;
+    }
     const Eigen::Matrix3d r = body_from_lidar.rotation;
     const Eigen::Vector3d t = body_from_lidar.translation;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {
@@ -128,12 +159,13 @@ StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& cloud
       if (!q.allFinite() || std::abs(q.x()) > max_abs || std::abs(q.y()) > max_abs) continue;
       const int ix = static_cast<int>(std::floor(q.x() / s));
       const int iy = static_cast<int>(std::floor(q.y() / s));
+      if (reference_cells != nullptr && wanted.count(CellKey(ix, iy)) == 0) continue;
       cells[CellKey(ix, iy)].Add(q.x() - (ix + 0.5) * s, q.y() - (iy + 0.5) * s, q.z());
     }
     done += cloud.points.size();
     for (const auto& [key, sums] : cells) {
       double height = 0.0;
-      switch (FitCell(sums, options, &height)) {
+      switch (FitCell(sums, options, reference_cells == nullptr, &height)) {
         case Fit::kAccepted:
           ++map.fits.accepted;
           heights.push_back({key, cloud.line.id, height});
@@ -165,15 +197,20 @@ StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& cloud
   for (std::size_t begin = 0; begin < heights.size();) {
     std::size_t end = begin + 1;
     while (end < heights.size() && heights[end].cell == heights[begin].cell) ++end;
-    if (end - begin >= 2) ++map.map_cells;
+    const std::size_t pairs_before = map.cells.size();
     for (std::size_t i = begin; i < end; ++i) {
       for (std::size_t j = i + 1; j < end; ++j) {
         // Two clouds of one line id (not expected) are no pair.
         if (heights[i].line_id == heights[j].line_id) continue;
+        if (reference_cells != nullptr &&
+            wanted_pairs.count({heights[i].cell, heights[i].line_id, heights[j].line_id}) == 0) {
+          continue;
+        }
         map.cells.push_back({CellX(heights[i].cell), CellY(heights[i].cell), heights[i].line_id,
                              heights[j].line_id, heights[j].height_m - heights[i].height_m});
       }
     }
+    if (map.cells.size() > pairs_before) ++map.map_cells;
     begin = end;
   }
 

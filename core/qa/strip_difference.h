@@ -19,6 +19,13 @@
 // Every cell where two or more lines have such a fit gives, for each pair of them (a < b by
 // line id), dz = h_b - h_a: line b's surface minus line a's at the cell centre.
 //
+// Before and after: with misaligned extrinsics a line is not even consistent with itself (its
+// beams see the same ground at different heights), so few cells pass the planarity test and
+// a map of those alone would hide the misalignment. The "before" map is therefore measured on
+// the cells of a reference map (the calibrated one): the same (cell, line pair)s, each line's
+// plane fitted with the same count and spread tests but no RMS or slope test, so both RMS
+// values are over the same ground.
+//
 // Memory is per (line, cell) with points, not per point: lines are georeferenced one at a
 // time into running sums. Run time ~30 ns per point.
 
@@ -72,7 +79,8 @@ struct StripDifferenceMap {
   std::vector<CellDifference> cells;      // sorted by (iy, ix, line_a, line_b)
   std::vector<LinePairDifference> pairs;  // the pairs with cells, sorted by (line_a, line_b)
   CellFitCounts fits;
-  std::size_t map_cells = 0;  // distinct cells with at least one pair
+  std::size_t map_cells = 0;        // distinct cells with at least one pair
+  bool on_reference_cells = false;  // measured on a reference map's cells
   // Over every (cell, pair), m; NaN when there is none.
   double mean_m = std::numeric_limits<double>::quiet_NaN();
   double rms_m = std::numeric_limits<double>::quiet_NaN();
@@ -83,12 +91,15 @@ struct StripDifferenceMap {
   double CentreNorthM(int iy) const { return (iy + 0.5) * cell_size_m; }
 };
 
-// The map of `clouds` georeferenced with `body_from_lidar` (their poses as they are). Polls
-// `progress` for cancellation (throws Cancelled). Throws Error on bad options.
+// The map of `clouds` georeferenced with `body_from_lidar` (their poses as they are). With
+// `reference_cells`, only its (cell, line pair)s are measured, without the RMS and slope
+// tests (see above; its cell size must be options.cell_size_m). Polls `progress` for
+// cancellation (throws Cancelled). Throws Error on bad options.
 StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& clouds,
                                              const Rigid3d& body_from_lidar,
                                              const StripDifferenceOptions& options,
-                                             ProgressSink* progress = nullptr);
+                                             ProgressSink* progress = nullptr,
+                                             const StripDifferenceMap* reference_cells = nullptr);
 
 // A histogram of dz: `bins` equal bins over [-half_range_m, half_range_m]; values outside
 // fall into the end bins (so counts sum to the cells).

@@ -161,8 +161,7 @@ TEST_F(StripQaTest, DifferenceMapTabShowsTheCoresCellsAndRms) {
   ASSERT_TRUE(EnsureCalibration());
   DifferenceMapView* view = window_->difference_map_view();
   window_->tabs()->setCurrentWidget(view);
-  const StripDifferenceMap before = ComputeStripDifferenceMap(
-      clouds(), model()->extrinsics().ToBodyFromLidar(), qa()->map_options());
+
   // After: the calibrated extrinsics on the clouds posed at the calibrated time offset.
   std::vector<LineCloud> calibrated_clouds = clouds();
   const double correction_s = model()->result()->lidar_time_offset_s -
@@ -170,6 +169,20 @@ TEST_F(StripQaTest, DifferenceMapTabShowsTheCoresCellsAndRms) {
   for (LineCloud& cloud : calibrated_clouds) RePoseLineCloud(&cloud, correction_s);
   const StripDifferenceMap after = ComputeStripDifferenceMap(
       calibrated_clouds, model()->result()->estimate.ToBodyFromLidar(), qa()->map_options());
+  // Before: on the calibrated map's cells (the same ground).
+  const StripDifferenceMap before = ComputeStripDifferenceMap(
+      clouds(), model()->extrinsics().ToBodyFromLidar(), qa()->map_options(), nullptr, &after);
+  const StripDifferenceMap before_alone = ComputeStripDifferenceMap(
+      clouds(), model()->extrinsics().ToBodyFromLidar(), qa()->map_options());
+  std::printf("  before on its own planar cells: RMS %.2f cm over %zu cells\n",
+              before_alone.rms_m * 100, before_alone.cells.size());
+  for (const StripDifferenceMap* m : {&before_alone, &after}) {
+    std::printf(
+        "  fits: %zu accepted, %zu too few points, %zu not spread, %zu too steep, %zu "
+        "not planar; %zu line pairs\n",
+        m->fits.accepted, m->fits.too_few_points, m->fits.not_spread, m->fits.too_steep,
+        m->fits.not_planar, m->pairs.size());
+  }
   ASSERT_GT(before.cells.size(), 100u);
   ASSERT_GT(after.cells.size(), 100u);
   std::printf(
@@ -203,8 +216,12 @@ TEST_F(StripQaTest, DifferenceMapTabShowsTheCoresCellsAndRms) {
   ASSERT_TRUE(qa()->SetMapOptions(coarse));
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   EXPECT_EQ(view->map(false)->cell_size_m, 2.0);
+  const StripDifferenceMap coarse_after = ComputeStripDifferenceMap(
+      calibrated_clouds, model()->result()->estimate.ToBodyFromLidar(), coarse);
+  EXPECT_EQ(view->map(true)->cells.size(), coarse_after.cells.size());
   EXPECT_EQ(view->map(false)->cells.size(),
-            ComputeStripDifferenceMap(clouds(), model()->extrinsics().ToBodyFromLidar(), coarse)
+            ComputeStripDifferenceMap(clouds(), model()->extrinsics().ToBodyFromLidar(), coarse,
+                                      nullptr, &coarse_after)
                 .cells.size());
   ASSERT_TRUE(qa()->SetMapOptions(StripDifferenceOptions()));
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));

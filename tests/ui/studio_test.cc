@@ -30,10 +30,13 @@
 #include "core/util/error.h"
 #include "tests/ui/gui_test_support.h"
 #include "ui/charts/convergence_chart.h"
+#include "ui/charts/difference_map_view.h"
 #include "ui/charts/heading_chart.h"
+#include "ui/charts/profile_view.h"
 #include "ui/main_window.h"
 #include "ui/model/flight_session_model.h"
 #include "ui/model/session_file.h"
+#include "ui/model/strip_qa_model.h"
 #include "ui/panels/plane_panel.h"
 #include "ui/panels/results_panel.h"
 #include "ui/panels/slider_spin.h"
@@ -877,6 +880,50 @@ TEST_F(StudioTest, ScreenshotsOfTheMainStatesAreNotBlank) {
        [&] {
          window_->SetColorMode(int(ColorMode::kGroup));
          window_->tabs()->setCurrentWidget(window_->results_panel());
+       }},
+      {"studio_profile.png",
+       [&] {
+         // Across the roof with the most points, down its slope (over the ridge).
+         const DetectedPlane* roof = nullptr;
+         for (const DetectedPlane& p : model()->planes()->planes) {
+           const double up = std::abs(p.normal_in_local.z());
+           if (up > 0.5 && up < 0.97 &&
+               (roof == nullptr || p.point_indices.size() > roof->point_indices.size())) {
+             roof = &p;
+           }
+         }
+         ProfileSection section = model()->strip_qa()->DefaultSection();
+         if (roof != nullptr) {
+           const Eigen::Vector2d down = roof->normal_in_local.head<2>().normalized();
+           section.a_m = roof->centroid_in_local_m.head<2>() - 12.0 * down;
+           section.b_m = roof->centroid_in_local_m.head<2>() + 12.0 * down;
+           section.width_m = 1.0;
+         }
+         window_->profile_view()->ApplySection(section);
+         ASSERT_TRUE(WaitUntil([&] { return !model()->strip_qa()->busy(); }, 60000));
+         window_->SetColorMode(int(ColorMode::kFlightLine));
+         window_->ShowCalibratedCloud(true);
+         window_->tabs()->setCurrentWidget(window_->profile_view());
+       }},
+      {"studio_difference_map_before.png",
+       [&] {
+         ASSERT_TRUE(WaitUntil([&] { return !model()->strip_qa()->busy(); }, 60000));
+         window_->ShowCalibratedCloud(false);
+         window_->tabs()->setCurrentWidget(window_->difference_map_view());
+         window_->difference_map_view()->ShowCalibrated(false);
+       }},
+      {"studio_difference_map_after.png",
+       [&] {
+         window_->ShowCalibratedCloud(true);
+         window_->difference_map_view()->ShowCalibrated(true);
+         const StripDifferenceMap* before = window_->difference_map_view()->map(false);
+         const StripDifferenceMap* after = window_->difference_map_view()->map(true);
+         ASSERT_NE(after, nullptr);
+         std::printf(
+             "difference map (%.2f m cells): before RMS %.2f cm over %zu cells, after "
+             "RMS %.2f cm over %zu cells (%.2f s for both)\n",
+             before->cell_size_m, before->rms_m * 100, before->cells.size(), after->rms_m * 100,
+             after->cells.size(), model()->strip_qa()->last_map_seconds());
        }},
   };
   for (const State& state : states) {

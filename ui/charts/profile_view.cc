@@ -123,7 +123,7 @@ ProfileSection ProfileView::section() const {
 
 void ProfileView::ApplySection(const ProfileSection& section) {
   SetSection(section);
-  EmitSection();
+  if (section.Valid()) emit sectionEdited(section);  // exactly, not as the boxes round it
 }
 
 void ProfileView::EmitSection() {

@@ -113,6 +113,16 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   trajectory_actor_->GetProperty()->SetLineWidth(3.0);
   trajectory_actor_->GetProperty()->LightingOff();
   view_->renderer()->AddActor(trajectory_actor_);
+  section_data_ = vtkSmartPointer<vtkPolyData>::New();
+  auto section_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  section_mapper->SetInputData(section_data_);
+  section_actor_ = vtkSmartPointer<vtkActor>::New();
+  section_actor_->SetMapper(section_mapper);
+  section_actor_->GetProperty()->SetColor(0.9, 0.1, 0.1);
+  section_actor_->GetProperty()->SetLineWidth(3.0);
+  section_actor_->GetProperty()->LightingOff();
+  section_actor_->PickableOff();
+  view_->renderer()->AddActor(section_actor_);
 
   // The frame's axes (E, N, U) in the lower-left corner, turning with the camera.
   auto axes = vtkSmartPointer<vtkAxesActor>::New();
@@ -208,6 +218,24 @@ void CloudView::SetTrajectory(const DisplayTrajectory& trajectory) {
   trajectory_data_->SetLines(lines);
   trajectory_data_->GetCellData()->SetScalars(colors);
   trajectory_data_->Modified();
+  view_->RequestRender();
+}
+
+void CloudView::SetSectionOutline(const std::vector<Eigen::Vector2f>& corners_m) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  float top = 0.0f;
+  for (const Eigen::Vector3f& p : cloud_.points_m) top = std::max(top, p.z());
+  if (corners_m.size() >= 2) {
+    for (const Eigen::Vector2f& c : corners_m) points->InsertNextPoint(c.x(), c.y(), top + 0.5f);
+    lines->InsertNextCell(static_cast<vtkIdType>(corners_m.size() + 1));
+    for (std::size_t i = 0; i <= corners_m.size(); ++i) {
+      lines->InsertCellPoint(static_cast<vtkIdType>(i % corners_m.size()));
+    }
+  }
+  section_data_->SetPoints(points);
+  section_data_->SetLines(lines);
+  section_data_->Modified();
   view_->RequestRender();
 }
 

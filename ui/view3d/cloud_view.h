@@ -57,6 +57,9 @@ class CloudView : public QWidget {
   // extrinsic sliders. Returns false (and does nothing) on a size mismatch.
   bool UpdatePositions(const std::vector<Eigen::Vector3f>& points_m);
   void SetTrajectory(const DisplayTrajectory& trajectory);
+  // The profile's section as a rectangle outline in plan (corners relative to the view
+  // origin, m), drawn just above the cloud; an empty vector hides it.
+  void SetSectionOutline(const std::vector<Eigen::Vector2f>& corners_m);
   void SetColorMode(ColorMode mode);
   ColorMode color_mode() const { return color_mode_; }
   // Highlights one flight line (others dimmed); -1 clears.
@@ -89,6 +92,8 @@ class CloudView : public QWidget {
   vtkSmartPointer<vtkActor> cloud_actor_;
   vtkSmartPointer<vtkPolyData> trajectory_data_;
   vtkSmartPointer<vtkActor> trajectory_actor_;
+  vtkSmartPointer<vtkPolyData> section_data_;
+  vtkSmartPointer<vtkActor> section_actor_;
   vtkSmartPointer<vtkPointPicker> picker_;
   vtkSmartPointer<vtkOrientationMarkerWidget> orientation_marker_;
   bool orientation_marker_initialized_ = false;

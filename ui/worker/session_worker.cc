@@ -239,12 +239,14 @@ void SessionWorker::ComputeStripQa(const StripQaRequest& request) {
     const Rigid3d calibrated = request.calibrated.ToBodyFromLidar();
     if (request.compute_map) {
       const auto start = std::chrono::steady_clock::now();
-      result->map_initial = std::make_shared<const StripDifferenceMap>(
-          ComputeStripDifferenceMap(*request.clouds, initial, request.map_options, &check));
+      // After calibration, "before" is measured on the calibrated map's planar cells (the
+      // same ground; see core/qa/strip_difference.h).
       if (request.has_calibrated) {
         result->map_calibrated = std::make_shared<const StripDifferenceMap>(
             ComputeStripDifferenceMap(*calibrated_clouds, calibrated, request.map_options, &check));
       }
+      result->map_initial = std::make_shared<const StripDifferenceMap>(ComputeStripDifferenceMap(
+          *request.clouds, initial, request.map_options, &check, result->map_calibrated.get()));
       result->map_seconds = Seconds(start);
     }
     if (request.compute_profile && request.section.Valid()) {

@@ -86,6 +86,29 @@ TEST(StripDifferenceTest, HandComputedCellsAndExclusions) {
   // Line 0: 8 cells of [0, 4) x [0, 2) and (3, 2); line 1: 8 of [2, 6) x [0, 2) and (2, 2).
   EXPECT_EQ(map.fits.accepted, 18u);
 
+  // On a reference map's cells: its (cell, pair)s only, without the RMS and slope tests (an
+  // RMS limit that no fit passes on its own changes nothing).
+  StripDifferenceMap reference = map;
+  reference.cells.erase(reference.cells.begin() + 1);  // (3, 0)
+  StripDifferenceOptions strict = options;
+  strict.max_plane_rms_m = 1e-9;
+  EXPECT_TRUE(ComputeStripDifferenceMap(clouds, Rigid3d::Identity(), strict).empty());
+  const StripDifferenceMap on_reference =
+      ComputeStripDifferenceMap(clouds, Rigid3d::Identity(), strict, nullptr, &reference);
+  EXPECT_TRUE(on_reference.on_reference_cells);
+  ASSERT_EQ(on_reference.cells.size(), 3u);
+  EXPECT_EQ(on_reference.map_cells, 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(on_reference.cells[k].ix, reference.cells[k].ix);
+    EXPECT_EQ(on_reference.cells[k].iy, reference.cells[k].iy);
+    EXPECT_NEAR(on_reference.cells[k].dz_m, reference.cells[k].dz_m, 1e-9);
+  }
+  StripDifferenceOptions other_size = options;
+  other_size.cell_size_m = 2.0;
+  EXPECT_THROW(
+      ComputeStripDifferenceMap(clouds, Rigid3d::Identity(), other_size, nullptr, &reference),
+      Error);
+
   // With a 50 deg limit the steep cell counts, with dz 0 (the same surface).
   options.max_slope_deg = 50.0;
   const StripDifferenceMap steep_map =
@@ -106,9 +129,10 @@ TEST(StripDifferenceTest, UsesTheExtrinsicsGiven) {
   const std::vector<LineCloud> clouds = {MakeCloud(0, ground), MakeCloud(1, ground, yaw180)};
   const StripDifferenceOptions options;
 
-  const StripDifferenceMap before = ComputeStripDifferenceMap(clouds, Rigid3d::Identity(), options);
-  ASSERT_EQ(before.cells.size(), 8u);
-  EXPECT_LT(before.rms_m, 1e-5);
+  const StripDifferenceMap aligned =
+      ComputeStripDifferenceMap(clouds, Rigid3d::Identity(), options);
+  ASSERT_EQ(aligned.cells.size(), 8u);
+  EXPECT_LT(aligned.rms_m, 1e-5);
 
   Rigid3d lever;
   lever.translation = Eigen::Vector3d(0.5, 0.0, 0.0);
@@ -121,6 +145,11 @@ TEST(StripDifferenceTest, UsesTheExtrinsicsGiven) {
     EXPECT_NEAR(c.dz_m, 0.1, 1e-5) << c.ix << "," << c.iy;
   }
   EXPECT_NEAR(after.rms_m, 0.1, 1e-5);
+  // Measured on the aligned map's cells: the same 8 cells, each 0.1 m apart.
+  const StripDifferenceMap on_aligned =
+      ComputeStripDifferenceMap(clouds, lever, options, nullptr, &aligned);
+  ASSERT_EQ(on_aligned.cells.size(), 8u);
+  EXPECT_NEAR(on_aligned.rms_m, 0.1, 1e-5);
 }
 
 TEST(StripDifferenceTest, HistogramCountsEveryCellAndBadInputIsRefused) {
