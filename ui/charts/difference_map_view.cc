@@ -297,7 +297,7 @@ QImage DifferenceMapView::MapImage(bool calibrated) const {
                                   .arg(what, lines)
                                   .arg(rms * 100, 0, 'f', 2)
                                   .arg(selected.size());
-  return RenderDifferenceMap(*m, a, b, DifferenceScaleM(initial_.get()), title);
+  return RenderDifferenceMap(*m, a, b, DifferenceScaleM(m), title);
 }
 
 void DifferenceMapView::Redraw() {
@@ -312,7 +312,8 @@ void DifferenceMapView::Redraw() {
   // Histograms of the selection on the shared scale, as step outlines.
   int a = -1, b = -1;
   SelectedPair(&a, &b);
-  const double half_range = DifferenceScaleM(initial_.get()) * 2.0;
+  // On the shown map's scale; the other map's values beyond it pile up in the end bins.
+  const double half_range = DifferenceScaleM(map(showing_calibrated())) * 2.0;
   double max_count = 1.0;
   for (bool calibrated : {false, true}) {
     QLineSeries* series = calibrated ? histogram_calibrated_ : histogram_initial_;
@@ -336,6 +337,7 @@ void DifferenceMapView::Redraw() {
   }
   axis_x_->setRange(-half_range * 100.0, half_range * 100.0);
   axis_y_->setRange(0.0, max_count * 1.05);
+  axis_y_->applyNiceNumbers();
 }
 
 void DifferenceMapView::resizeEvent(QResizeEvent* event) {

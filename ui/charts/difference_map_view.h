@@ -2,7 +2,8 @@
 // The strip-difference map tab (core/qa/strip_difference.h): the raster of height differences
 // between overlapping lines on planar cells, coloured on a diverging scale in cm (blue: the
 // later line lower, red: higher), its histogram and RMS, with the initial or the calibrated
-// extrinsics (toggle) and for all line pairs or one. The same pictures go into the HTML report.
+// extrinsics (toggle) and for all line pairs or one; the histogram shows both on the shown
+// map's scale. The same pictures go into the HTML report.
 
 #include <QImage>
 #include <QString>
@@ -25,8 +26,8 @@ namespace boresight::ui {
 // above. About `target_px` pixels on its longer side (very large maps are averaged down).
 QImage RenderDifferenceMap(const StripDifferenceMap& map, int line_a, int line_b,
                            double half_range_m, const QString& title, int target_px = 640);
-// A colour scale for both maps: the 95th percentile of |dz| of `map` rounded up to 1, 2 or 5
-// times a power of ten, at least 1 cm, m.
+// The colour scale of a map: the 95th percentile of its |dz| rounded up to 1, 2 or 5 times a
+// power of ten, at least 1 cm, m (each map its own: a calibration shrinks it a hundredfold).
 double DifferenceScaleM(const StripDifferenceMap* map);
 // "RMS 3.21 cm (mean +0.40 cm) over 1234 cells", or "no overlapping planar cells".
 QString DifferenceSummary(const StripDifferenceMap* map);

@@ -35,18 +35,24 @@ QDoubleSpinBox* CoordinateBox(QWidget* parent, double range, const QString& suff
 
 }  // namespace
 
-QString ProfilePairsText(const Profile* profile) {
-  if (profile == nullptr) return QObject::tr("not computed");
-  if (profile->points_in_slice == 0) return QObject::tr("no points in the slice");
-  if (profile->pairs.empty()) return QObject::tr("no two lines side by side in the slice");
+QString ProfilePairsText(const Profile* initial, const Profile* calibrated) {
+  if (initial == nullptr) return QObject::tr("not computed");
+  if (initial->points_in_slice == 0) return QObject::tr("no points in the slice");
+  if (initial->pairs.empty()) return QObject::tr("no two lines side by side in the slice");
+  auto cm = [](double m) {
+    return QStringLiteral("%1%2").arg(m >= 0 ? "+" : "").arg(m * 100, 0, 'f', 1);
+  };
   QStringList parts;
-  for (const ProfileLinePair& p : profile->pairs) {
-    parts << QObject::tr("lines %1–%2: %3%4 cm (%5 bins)")
-                 .arg(p.line_a)
-                 .arg(p.line_b)
-                 .arg(p.median_dz_m >= 0 ? "+" : "")
-                 .arg(p.median_dz_m * 100, 0, 'f', 1)
-                 .arg(p.bins);
+  for (const ProfileLinePair& p : initial->pairs) {
+    QString text = QObject::tr("%1–%2: %3").arg(p.line_a).arg(p.line_b).arg(cm(p.median_dz_m));
+    if (calibrated != nullptr) {
+      const auto it = std::find_if(
+          calibrated->pairs.begin(), calibrated->pairs.end(),
+          [&](const ProfileLinePair& q) { return q.line_a == p.line_a && q.line_b == p.line_b; });
+      text += QStringLiteral(" → %1").arg(it != calibrated->pairs.end() ? cm(it->median_dz_m)
+                                                                        : QStringLiteral("–"));
+    }
+    parts << text + QObject::tr(" cm");
   }
   return parts.join(QStringLiteral("; "));
 }
@@ -82,13 +88,13 @@ ProfileView::ProfileView(QWidget* parent) : QWidget(parent) {
   summary_ = new QLabel(this);
   summary_->setWordWrap(true);
   layout->addWidget(summary_);
-  auto* charts = new QHBoxLayout();
+  auto* charts = new QVBoxLayout();  // one above the other: a profile is wide
   for (QChartView** view : {&before_view_, &after_view_}) {
     auto* chart = new QChart();
     chart->legend()->setAlignment(Qt::AlignBottom);
     chart->setMargins(QMargins(4, 4, 4, 4));
     *view = new QChartView(chart, this);
-    (*view)->setMinimumSize(220, 200);
+    (*view)->setMinimumSize(220, 150);
     charts->addWidget(*view, 1);
   }
   layout->addLayout(charts, 1);
@@ -174,15 +180,14 @@ void ProfileView::SetProfiles(std::shared_ptr<const Profile> initial,
        y_min - pad, y_max + pad, length);
   QString text;
   if (initial_) {
-    text = tr("%1 points in the slice (%2 m long, %3 m wide). Median distance between the lines' "
-              "surfaces along it (per %4 m bin, later line minus earlier) — before: %5")
+    text = tr("%1 points in the slice (%2 m × %3 m). Median distance between the lines' "
+              "surfaces (per %4 m bin, later line minus earlier), %5: %6.")
                .arg(initial_->points_in_slice)
                .arg(initial_->section.LengthM(), 0, 'f', 1)
                .arg(initial_->section.width_m, 0, 'g', 3)
                .arg(ProfileOptions().bin_m, 0, 'g', 3)
-               .arg(ProfilePairsText(initial_.get()));
-    if (calibrated_) text += tr("; after: %1").arg(ProfilePairsText(calibrated_.get()));
-    text += QStringLiteral(".");
+               .arg(calibrated_ ? tr("before → after") : tr("before"))
+               .arg(ProfilePairsText(initial_.get(), calibrated_.get()));
   } else {
     text = tr("Set a section (A, B and width), or pick its ends in the 3D view.");
   }
@@ -212,7 +217,7 @@ void ProfileView::Fill(QChart* chart, const Profile* profile, const QString& tit
   }
   for (const auto& [line, points] : by_line) {
     auto* series = new QScatterSeries();
-    series->setName(tr("line %1").arg(line));
+    series->setName(tr("L%1").arg(line));
     unsigned char rgb[3];
     CategoryColor(line, rgb);
     series->setColor(QColor(rgb[0], rgb[1], rgb[2]));
@@ -238,12 +243,12 @@ QString ProfileView::summary_text() const { return summary_->text(); }
 QImage ProfileView::Picture() const {
   const QImage left = before_view_->grab().toImage();
   const QImage right = after_view_->grab().toImage();
-  QImage out(left.width() + right.width(), std::max(left.height(), right.height()),
+  QImage out(std::max(left.width(), right.width()), left.height() + right.height(),
              QImage::Format_RGB32);
   out.fill(Qt::white);
   QPainter painter(&out);
   painter.drawImage(0, 0, left);
-  painter.drawImage(left.width(), 0, right);
+  painter.drawImage(0, left.height(), right);
   return out;
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 // The profile tab (core/qa/profile.h): the section A -> B and its width (spin boxes, or two
 // clicks in the 3D view), and the points in the slice as along-track distance and height,
-// coloured by flight line, with the initial extrinsics (left) and the calibrated ones (right)
-// side by side on the same axes, with the median line-pair distances along it.
+// coloured by flight line, with the initial extrinsics (above) and the calibrated ones (below)
+// on the same axes, with the median line-pair distances along it.
 
 #include <Eigen/Core>
 #include <QImage>
@@ -20,8 +20,9 @@ class QPushButton;
 
 namespace boresight::ui {
 
-// "lines 0–1: +4.2 cm (12 bins)", one per line pair, or why there is none.
-QString ProfilePairsText(const Profile* profile);
+// The median line-pair distances, "0–1: +84.2 → +0.4 cm; ..." (before → after when
+// `calibrated` is given), or why there are none.
+QString ProfilePairsText(const Profile* initial, const Profile* calibrated);
 
 class ProfileView : public QWidget {
   Q_OBJECT
@@ -47,7 +48,7 @@ class ProfileView : public QWidget {
   int drawn_points(bool calibrated) const;
   QString summary_text() const;
   QChartView* chart_view(bool calibrated) const { return calibrated ? after_view_ : before_view_; }
-  QImage Picture() const;  // both charts side by side
+  QImage Picture() const;  // both charts, one above the other
 
  signals:
   void sectionEdited(const boresight::ProfileSection& section);
