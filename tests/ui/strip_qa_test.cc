@@ -7,6 +7,7 @@
 #include <vtkRenderer.h>
 
 #include <QDir>
+#include <QFile>
 #include <QTabWidget>
 #include <QTest>
 #include <cmath>
@@ -225,6 +226,31 @@ TEST_F(StripQaTest, DifferenceMapTabShowsTheCoresCellsAndRms) {
                 .cells.size());
   ASSERT_TRUE(qa()->SetMapOptions(StripDifferenceOptions()));
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+}
+
+// The HTML report holds both maps with their RMS, the histogram and the profile.
+TEST_F(StripQaTest, ReportHoldsTheMapsHistogramAndProfile) {
+  ASSERT_TRUE(EnsureCalibration());
+  ASSERT_TRUE(qa()->SetSection(qa()->DefaultSection()));
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  const QString path = QDir::current().filePath("strip_qa_report.html");
+  window_->WriteReport(path);
+  QFile file(path);
+  ASSERT_TRUE(file.open(QIODevice::ReadOnly));
+  const QString html = QString::fromUtf8(file.readAll());
+  const StripDifferenceMap* before = window_->difference_map_view()->map(false);
+  const StripDifferenceMap* after = window_->difference_map_view()->map(true);
+  ASSERT_NE(before, nullptr);
+  ASSERT_NE(after, nullptr);
+  for (const QString& expected :
+       {QStringLiteral("Strip-difference map, initial extrinsics: RMS %1 cm")
+            .arg(before->rms_m * 100, 0, 'f', 2),
+        QStringLiteral("Strip-difference map, calibrated extrinsics: RMS %1 cm")
+            .arg(after->rms_m * 100, 0, 'f', 2),
+        QStringLiteral("Histogram of the strip differences"), QStringLiteral("<h2>Profile: ")}) {
+    EXPECT_TRUE(html.contains(expected)) << expected.toStdString();
+  }
+  EXPECT_GE(html.count("<img"), 9);  // 5 of the calibration, 2 maps, histogram, profile
 }
 
 // The section is saved with the session and comes back when it is reopened; files without it
