@@ -66,7 +66,10 @@ Profile ExtractProfile(const std::vector<LineCloud>& clouds, const Rigid3d& body
   Profile profile;
   profile.section = section;
   const double length = section.LengthM();
-  const int bin_count = std::max(1, static_cast<int>(std::ceil(length / options.bin_m)));
+  // At most kMaxBins bins (a section across a whole flight gets wider ones).
+  constexpr double kMaxBins = 100000.0;
+  const double bin_m = std::max(options.bin_m, length / kMaxBins);
+  const int bin_count = std::max(1, static_cast<int>(std::ceil(length / bin_m)));
   // Per line id: per bin, the heights of its points.
   std::map<int, std::vector<std::vector<float>>> heights;
   std::vector<ProfilePoint> all;
@@ -93,7 +96,7 @@ Profile ExtractProfile(const std::vector<LineCloud>& clouds, const Rigid3d& body
         line_bins = &heights[cloud.line.id];
         if (line_bins->empty()) line_bins->resize(static_cast<std::size_t>(bin_count));
       }
-      const int bin = std::min(bin_count - 1, static_cast<int>(along / options.bin_m));
+      const int bin = std::min(bin_count - 1, static_cast<int>(along / bin_m));
       (*line_bins)[static_cast<std::size_t>(bin)].push_back(static_cast<float>(q.z()));
     }
     done += cloud.points.size();
@@ -116,7 +119,7 @@ Profile ExtractProfile(const std::vector<LineCloud>& clouds, const Rigid3d& body
       if (values.size() < static_cast<std::size_t>(options.min_points_per_bin)) continue;
       medians.emplace_back(line_id, Median(&values));
     }
-    const double centre = std::min(length, (bin + 0.5) * options.bin_m);
+    const double centre = std::min(length, (bin + 0.5) * bin_m);
     for (std::size_t i = 0; i < medians.size(); ++i) {
       for (std::size_t j = i + 1; j < medians.size(); ++j) {
         const double dz = medians[j].second - medians[i].second;

@@ -8,7 +8,8 @@
 // with u = (B - A) / |AB| and n = u turned 90 deg to the left: a rectangle, boundaries
 // included, no end caps. Heights are the local up coordinate.
 //
-// Surface distances: the slice is cut into bins of bin_m along AB; in every bin each line
+// Surface distances: the slice is cut into bins of bin_m along AB (at most 100 000 bins: wider
+// ones on longer sections); in every bin each line
 // with at least min_points_per_bin points has the median height of them, and every pair of
 // such lines (a < b by id) gives dz = median_b - median_a.
 

@@ -4,7 +4,7 @@
 #include <QChartView>
 #include <QComboBox>
 #include <QDoubleSpinBox>
-#include <QHBoxLayout>
+#include <QGridLayout>
 #include <QLabel>
 #include <QLineSeries>
 #include <QPainter>
@@ -143,17 +143,13 @@ QImage RenderDifferenceMap(const StripDifferenceMap& map, int line_a, int line_b
 
 DifferenceMapView::DifferenceMapView(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
-  auto* bar = new QHBoxLayout();
-  bar->addWidget(new QLabel(tr("Extrinsics"), this));
+  auto* bar = new QGridLayout();
+  bar->addWidget(new QLabel(tr("Extrinsics"), this), 0, 0);
   shown_ = new QComboBox(this);
   shown_->addItem(tr("initial (before)"));
   shown_->addItem(tr("calibrated (after)"));
-  bar->addWidget(shown_);
-  bar->addWidget(new QLabel(tr("Lines"), this));
-  pairs_ = new QComboBox(this);
-  pairs_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
-  bar->addWidget(pairs_);
-  bar->addWidget(new QLabel(tr("Cell"), this));
+  bar->addWidget(shown_, 0, 1);
+  bar->addWidget(new QLabel(tr("Cell"), this), 0, 2);
   cell_size_ = new QDoubleSpinBox(this);
   cell_size_->setRange(0.25, 20.0);
   cell_size_->setSingleStep(0.25);
@@ -161,8 +157,15 @@ DifferenceMapView::DifferenceMapView(QWidget* parent) : QWidget(parent) {
   cell_size_->setSuffix(tr(" m"));
   cell_size_->setValue(StripDifferenceOptions().cell_size_m);
   cell_size_->setKeyboardTracking(false);
-  bar->addWidget(cell_size_);
-  bar->addStretch(1);
+  bar->addWidget(cell_size_, 0, 3);
+  bar->addWidget(new QLabel(tr("Lines"), this), 1, 0);
+  pairs_ = new QComboBox(this);
+  bar->addWidget(pairs_, 1, 1);
+  for (QComboBox* combo : {shown_, pairs_}) {
+    combo->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    combo->setMinimumContentsLength(12);
+  }
+  bar->setColumnStretch(4, 1);
   layout->addLayout(bar);
   summary_ = new QLabel(this);
   summary_->setWordWrap(true);

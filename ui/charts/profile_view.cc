@@ -61,29 +61,29 @@ ProfileView::ProfileView(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
   auto* grid = new QGridLayout();
   const QString m = tr(" m");
-  a_east_ = CoordinateBox(this, 1e6, m);
-  a_north_ = CoordinateBox(this, 1e6, m);
-  b_east_ = CoordinateBox(this, 1e6, m);
-  b_north_ = CoordinateBox(this, 1e6, m);
+  a_east_ = CoordinateBox(this, 1e5, m);  // the local frame is centred on the flight
+  a_north_ = CoordinateBox(this, 1e5, m);
+  b_east_ = CoordinateBox(this, 1e5, m);
+  b_north_ = CoordinateBox(this, 1e5, m);
   width_ = CoordinateBox(this, 0, m);
   width_->setRange(0.1, 50.0);
   width_->setSingleStep(0.5);
   width_->setValue(2.0);
-  grid->addWidget(new QLabel(tr("A east / north"), this), 0, 0);
+  grid->addWidget(new QLabel(tr("A east, north"), this), 0, 0);
   grid->addWidget(a_east_, 0, 1);
   grid->addWidget(a_north_, 0, 2);
-  grid->addWidget(new QLabel(tr("Width"), this), 0, 3);
-  grid->addWidget(width_, 0, 4);
-  grid->addWidget(new QLabel(tr("B east / north"), this), 1, 0);
+  grid->addWidget(new QLabel(tr("B east, north"), this), 1, 0);
   grid->addWidget(b_east_, 1, 1);
   grid->addWidget(b_north_, 1, 2);
+  grid->addWidget(new QLabel(tr("Width"), this), 2, 0);
+  grid->addWidget(width_, 2, 1);
   pick_ = new QPushButton(tr("Pick A, B in 3D view"), this);
   pick_->setCheckable(true);
   pick_->setToolTip(
       tr("Click two points of the cloud in the 3D view: the section runs from "
          "the first to the second (local east/north of the flight)."));
-  grid->addWidget(pick_, 1, 3, 1, 2);
-  grid->setColumnStretch(5, 1);
+  grid->addWidget(pick_, 2, 2);
+  grid->setColumnStretch(3, 1);
   layout->addLayout(grid);
   summary_ = new QLabel(this);
   summary_->setWordWrap(true);

@@ -103,6 +103,15 @@ TEST(ProfileTest, ExtrinsicsMoveThePointsAndBadSectionsAreRefused) {
   EXPECT_NEAR(moved.points[0].across_m, -0.2, 1e-6);
   EXPECT_NEAR(moved.points[0].height_m, 2.3, 1e-6);
 
+  // A section across 2000 km: wider bins, not millions of them; the points are still found.
+  ProfileSection long_section = section;
+  long_section.a_m = Eigen::Vector2d(-1e6, 0);
+  long_section.b_m = Eigen::Vector2d(1e6, 0);
+  const Profile long_profile =
+      ExtractProfile(clouds, Rigid3d::Identity(), long_section, ProfileOptions());
+  EXPECT_EQ(long_profile.points_in_slice, 2u);
+  EXPECT_NEAR(long_profile.points[0].along_m, 1e6 + 5, 1.0);
+
   ProfileSection degenerate = section;
   degenerate.b_m = degenerate.a_m;
   EXPECT_FALSE(degenerate.Valid());
