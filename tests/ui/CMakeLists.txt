@@ -31,10 +31,12 @@ set_tests_properties(boresight_studio_version_without_display PROPERTIES
                      TIMEOUT 30)
 set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT 30)
 
-# The main window's state without a flight, the heading chart and plane matching on their own
+# The main window's state without a flight, the heading chart, the difference-map tab on a
+# hand-computed map and plane matching on their own
 # (no demo flight: quick).
 boresight_add_test(boresight_ui_window_test
   SOURCES gui_test_support.cc heading_chart_test.cc window_state_test.cc
+          difference_map_view_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
   TIMEOUT 120
