@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "core/qa/posed_line.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -56,7 +57,7 @@ bool InSlice(const ProfileSection& section, const Eigen::Vector2d& p, double* al
 
 Profile ExtractProfile(const std::vector<LineCloud>& clouds, const Rigid3d& body_from_lidar,
                        const ProfileSection& section, const ProfileOptions& options,
-                       ProgressSink* progress) {
+                       ProgressSink* progress, double time_offset_correction_s) {
   options.Check();
   if (!section.Valid()) {
     throw Error(
@@ -77,7 +78,9 @@ Profile ExtractProfile(const std::vector<LineCloud>& clouds, const Rigid3d& body
   const Eigen::Vector3d t = body_from_lidar.translation;
   std::size_t total = 0, done = 0;
   for (const LineCloud& c : clouds) total += c.points.size();
-  for (const LineCloud& cloud : clouds) {
+  LineCloud scratch;
+  for (const LineCloud& posed_cloud : clouds) {
+    const LineCloud& cloud = qa_internal::PosedAt(posed_cloud, time_offset_correction_s, &scratch);
     std::vector<std::vector<float>>* line_bins = nullptr;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {
       if ((i & 0xFFFF) == 0 && progress != nullptr) {

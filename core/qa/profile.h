@@ -79,10 +79,12 @@ struct Profile {
 bool InSlice(const ProfileSection& section, const Eigen::Vector2d& p, double* along_m = nullptr,
              double* across_m = nullptr);
 
-// The profile of `clouds` georeferenced with `body_from_lidar`. Throws Error on an invalid
-// section or options; polls `progress` for cancellation (throws Cancelled).
+// The profile of `clouds` georeferenced with `body_from_lidar`, posed at
+// `time_offset_correction_s` when it is finite (as ComputeStripDifferenceMap). Throws Error on
+// an invalid section or options; polls `progress` for cancellation (throws Cancelled).
 Profile ExtractProfile(const std::vector<LineCloud>& clouds, const Rigid3d& body_from_lidar,
                        const ProfileSection& section, const ProfileOptions& options,
-                       ProgressSink* progress = nullptr);
+                       ProgressSink* progress = nullptr,
+                       double time_offset_correction_s = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace boresight

@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/qa/posed_line.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -106,7 +107,8 @@ StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& cloud
                                              const Rigid3d& body_from_lidar,
                                              const StripDifferenceOptions& options,
                                              ProgressSink* progress,
-                                             const StripDifferenceMap* reference_cells) {
+                                             const StripDifferenceMap* reference_cells,
+                                             double time_offset_correction_s) {
   options.Check();
   StripDifferenceMap map;
   map.cell_size_m = options.cell_size_m;
@@ -135,15 +137,17 @@ StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& cloud
 
   std::vector<LineHeight> heights;
   const std::unordered_set<std::uint64_t> no_cells;
-  for (const LineCloud& cloud : clouds) {
+  LineCloud scratch;
+  for (const LineCloud& posed_cloud : clouds) {
     std::unordered_map<std::uint64_t, CellSums> cells;
-    const auto wanted_it = wanted_cells.find(cloud.line.id);
+    const auto wanted_it = wanted_cells.find(posed_cloud.line.id);
     const std::unordered_set<std::uint64_t>& wanted =
         wanted_it != wanted_cells.end() ? wanted_it->second : no_cells;
     if (reference_cells != nullptr && wanted.empty()) {
-      done += cloud.points.size();
+      done += posed_cloud.points.size();
       continue;
     }
+    const LineCloud& cloud = qa_internal::PosedAt(posed_cloud, time_offset_correction_s, &scratch);
     const Eigen::Matrix3d r = body_from_lidar.rotation;
     const Eigen::Vector3d t = body_from_lidar.translation;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {

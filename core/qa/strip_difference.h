@@ -93,13 +93,16 @@ struct StripDifferenceMap {
 
 // The map of `clouds` georeferenced with `body_from_lidar` (their poses as they are). With
 // `reference_cells`, only its (cell, line pair)s are measured, without the RMS and slope
-// tests (see above; its cell size must be options.cell_size_m). Polls `progress` for
-// cancellation (throws Cancelled). Throws Error on bad options.
-StripDifferenceMap ComputeStripDifferenceMap(const std::vector<LineCloud>& clouds,
-                                             const Rigid3d& body_from_lidar,
-                                             const StripDifferenceOptions& options,
-                                             ProgressSink* progress = nullptr,
-                                             const StripDifferenceMap* reference_cells = nullptr);
+// tests (see above; its cell size must be options.cell_size_m). With a finite
+// `time_offset_correction_s` the points are posed at that LiDAR time offset correction
+// (RePoseLineCloud on a copy of one line at a time), as a calibration that moved the time
+// offset georeferences them. Polls `progress` for cancellation (throws Cancelled). Throws
+// Error on bad options.
+StripDifferenceMap ComputeStripDifferenceMap(
+    const std::vector<LineCloud>& clouds, const Rigid3d& body_from_lidar,
+    const StripDifferenceOptions& options, ProgressSink* progress = nullptr,
+    const StripDifferenceMap* reference_cells = nullptr,
+    double time_offset_correction_s = std::numeric_limits<double>::quiet_NaN());
 
 // A histogram of dz: `bins` equal bins over [-half_range_m, half_range_m]; values outside
 // fall into the end bins (so counts sum to the cells).

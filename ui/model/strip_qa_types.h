@@ -21,8 +21,8 @@ struct StripQaRequest {
   Extrinsics initial;  // "before": the initial (tuned) extrinsics
   bool has_calibrated = false;
   Extrinsics calibrated;  // "after": the calibration's estimate
-  // The calibrated LiDAR time offset minus the manifest's: the calibrated cloud's poses are
-  // taken at it (RePoseLineCloud) when the clouds' differ, s.
+  // The calibrated LiDAR time offset minus the manifest's: the calibrated points are posed
+  // at it (core/qa, one line at a time) where the clouds' poses differ, s.
   double time_offset_correction_s = 0.0;
   bool compute_map = false;
   StripDifferenceOptions map_options;

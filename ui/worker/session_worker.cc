@@ -223,27 +223,18 @@ void SessionWorker::ComputeStripQa(const StripQaRequest& request) {
     auto result = std::make_shared<StripQaResult>();
     result->id = request.id;
     result->has_calibrated = request.has_calibrated;
-    // The calibrated cloud: posed again at the calibrated time offset when it moved.
-    std::shared_ptr<const std::vector<LineCloud>> calibrated_clouds = request.clouds;
-    bool repose = false;
-    for (const LineCloud& cloud : *request.clouds) {
-      repose = repose || (cloud.trajectory != nullptr &&
-                          cloud.time_offset_correction_s != request.time_offset_correction_s);
-    }
-    if (request.has_calibrated && repose) {
-      auto reposed = std::make_shared<std::vector<LineCloud>>(*request.clouds);
-      for (LineCloud& cloud : *reposed) RePoseLineCloud(&cloud, request.time_offset_correction_s);
-      calibrated_clouds = reposed;
-    }
     const Rigid3d initial = request.initial.ToBodyFromLidar();
     const Rigid3d calibrated = request.calibrated.ToBodyFromLidar();
+    // The calibrated points are posed at the calibrated time offset, a line at a time.
+    const double correction_s = request.time_offset_correction_s;
     if (request.compute_map) {
       const auto start = std::chrono::steady_clock::now();
       // After calibration, "before" is measured on the calibrated map's planar cells (the
       // same ground; see core/qa/strip_difference.h).
       if (request.has_calibrated) {
-        result->map_calibrated = std::make_shared<const StripDifferenceMap>(
-            ComputeStripDifferenceMap(*calibrated_clouds, calibrated, request.map_options, &check));
+        result->map_calibrated =
+            std::make_shared<const StripDifferenceMap>(ComputeStripDifferenceMap(
+                *request.clouds, calibrated, request.map_options, &check, nullptr, correction_s));
       }
       result->map_initial = std::make_shared<const StripDifferenceMap>(ComputeStripDifferenceMap(
           *request.clouds, initial, request.map_options, &check, result->map_calibrated.get()));
@@ -254,8 +245,9 @@ void SessionWorker::ComputeStripQa(const StripQaRequest& request) {
       result->profile_initial = std::make_shared<const Profile>(ExtractProfile(
           *request.clouds, initial, request.section, request.profile_options, &check));
       if (request.has_calibrated) {
-        result->profile_calibrated = std::make_shared<const Profile>(ExtractProfile(
-            *calibrated_clouds, calibrated, request.section, request.profile_options, &check));
+        result->profile_calibrated = std::make_shared<const Profile>(
+            ExtractProfile(*request.clouds, calibrated, request.section, request.profile_options,
+                           &check, correction_s));
       }
       result->profile_seconds = Seconds(start);
     }
