@@ -88,7 +88,8 @@ MainWindow* StripQaTest::window_ = nullptr;
 bool StripQaTest::load_ok_ = false;
 
 // The profile tab draws exactly the core's slice (ExtractProfile on the same clouds and
-// extrinsics), and every point of it is within half the width of the section.
+// extrinsics), every point of it within half the width of the section, and the core's
+// line-pair distances along it.
 TEST_F(StripQaTest, ProfileSliceIsTheCoresSlice) {
   ProfileSection section = qa()->DefaultSection();
   section.width_m = 3.0;
@@ -111,6 +112,12 @@ TEST_F(StripQaTest, ProfileSliceIsTheCoresSlice) {
     ASSERT_GE(p.along_m, -1e-4);
     ASSERT_LE(p.along_m, section.LengthM() + 1e-4);
   }
+  // The line-pair distances along it: one sample per (bin, pair) of the core's.
+  ASSERT_FALSE(core.bins.empty());
+  window_->profile_view()->ShowDistances(true);
+  EXPECT_EQ(window_->profile_view()->drawn_points(false), static_cast<int>(core.bins.size()));
+  window_->profile_view()->ShowDistances(false);
+  EXPECT_EQ(window_->profile_view()->drawn_points(false), static_cast<int>(core.points.size()));
   // Brute force over the clouds: the same count.
   std::size_t inside = 0;
   std::vector<Eigen::Vector3d> points;

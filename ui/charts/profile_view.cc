@@ -2,11 +2,13 @@
 
 #include <QChart>
 #include <QChartView>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QGridLayout>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLegend>
+#include <QLineSeries>
 #include <QPainter>
 #include <QPushButton>
 #include <QScatterSeries>
@@ -83,6 +85,14 @@ ProfileView::ProfileView(QWidget* parent) : QWidget(parent) {
       tr("Click two points of the cloud in the 3D view: the section runs from "
          "the first to the second (local east/north of the flight)."));
   grid->addWidget(pick_, 2, 2);
+  grid->addWidget(new QLabel(tr("Show"), this), 3, 0);
+  shown_ = new QComboBox(this);
+  shown_->addItem(tr("points by line"));
+  shown_->addItem(tr("line-pair distances"));
+  shown_->setToolTip(
+      tr("Line-pair distances: per along-track bin, the median height of the "
+         "later line's points minus the earlier one's, cm."));
+  grid->addWidget(shown_, 3, 1);
   grid->setColumnStretch(3, 1);
   layout->addLayout(grid);
   summary_ = new QLabel(this);
@@ -102,6 +112,10 @@ ProfileView::ProfileView(QWidget* parent) : QWidget(parent) {
   for (QDoubleSpinBox* box : {a_east_, a_north_, b_east_, b_north_, width_}) {
     connect(box, qOverload<double>(&QDoubleSpinBox::valueChanged), this, [this] { EmitSection(); });
   }
+  connect(shown_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int index) {
+    distances_ = index == 1;
+    Redraw();
+  });
   connect(pick_, &QPushButton::toggled, this, [this](bool on) {
     picked_ = on ? 0 : -1;
     pick_->setText(on ? tr("Click A in the 3D view…") : tr("Pick A, B in 3D view"));
@@ -160,6 +174,12 @@ void ProfileView::SetProfiles(std::shared_ptr<const Profile> initial,
                               std::shared_ptr<const Profile> calibrated) {
   initial_ = std::move(initial);
   calibrated_ = std::move(calibrated);
+  Redraw();
+}
+
+void ProfileView::ShowDistances(bool distances) { shown_->setCurrentIndex(distances ? 1 : 0); }
+
+void ProfileView::Redraw() {
   // Both charts on the same axes.
   double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
   double length = 1.0;
@@ -167,12 +187,18 @@ void ProfileView::SetProfiles(std::shared_ptr<const Profile> initial,
     if (p == nullptr) continue;
     length = std::max(length, p->section.LengthM());
     for (const ProfilePoint& q : p->points) {
+      if (distances_) break;
       y_min = std::min(y_min, static_cast<double>(q.height_m));
       y_max = std::max(y_max, static_cast<double>(q.height_m));
     }
+    for (const ProfileBinDifference& b : p->bins) {
+      if (!distances_) break;
+      y_min = std::min(y_min, b.dz_m * 100.0);
+      y_max = std::max(y_max, b.dz_m * 100.0);
+    }
   }
   if (!(y_max >= y_min)) y_min = 0.0, y_max = 1.0;
-  const double pad = std::max(0.2, 0.05 * (y_max - y_min));
+  const double pad = std::max(distances_ ? 1.0 : 0.2, 0.05 * (y_max - y_min));
   Fill(before_view_->chart(), initial_.get(), tr("Initial extrinsics"), y_min - pad, y_max + pad,
        length);
   Fill(after_view_->chart(), calibrated_.get(),
@@ -206,11 +232,31 @@ void ProfileView::Fill(QChart* chart, const Profile* profile, const QString& tit
   x->setTitleText(tr("along A→B (m)"));
   x->setRange(0.0, length_m);
   auto* y = new QValueAxis();
-  y->setTitleText(tr("height (m)"));
+  y->setTitleText(distances_ ? tr("distance (cm)") : tr("height (m)"));
   y->setRange(y_min, y_max);
   chart->addAxis(x, Qt::AlignBottom);
   chart->addAxis(y, Qt::AlignLeft);
   if (profile == nullptr) return;
+  if (distances_) {
+    std::map<std::pair<int, int>, QList<QPointF>> by_pair;
+    for (const ProfileBinDifference& b : profile->bins) {
+      by_pair[{b.line_a, b.line_b}].append(QPointF(b.along_m, b.dz_m * 100.0));
+    }
+    int k = 0;
+    for (const auto& [pair, points] : by_pair) {
+      auto* series = new QLineSeries();
+      series->setName(QStringLiteral("%1–%2").arg(pair.first).arg(pair.second));
+      unsigned char rgb[3];
+      CategoryColor(k++, rgb);
+      series->setPen(QPen(QColor(rgb[0], rgb[1], rgb[2]), 1.5));
+      series->setPointsVisible(true);
+      series->replace(points);
+      chart->addSeries(series);
+      series->attachAxis(x);
+      series->attachAxis(y);
+    }
+    return;
+  }
   std::map<int, QList<QPointF>> by_line;
   for (const ProfilePoint& p : profile->points) {
     by_line[p.line_id].append(QPointF(p.along_m, p.height_m));
@@ -233,7 +279,7 @@ void ProfileView::Fill(QChart* chart, const Profile* profile, const QString& tit
 int ProfileView::drawn_points(bool calibrated) const {
   int n = 0;
   for (QAbstractSeries* s : chart_view(calibrated)->chart()->series()) {
-    n += static_cast<QScatterSeries*>(s)->count();
+    n += static_cast<QXYSeries*>(s)->count();
   }
   return n;
 }

@@ -2,7 +2,8 @@
 // The profile tab (core/qa/profile.h): the section A -> B and its width (spin boxes, or two
 // clicks in the 3D view), and the points in the slice as along-track distance and height,
 // coloured by flight line, with the initial extrinsics (above) and the calibrated ones (below)
-// on the same axes, with the median line-pair distances along it.
+// on the same axes, or (Show: line-pair distances) the distance between each pair of lines'
+// surfaces along it, per along-track bin; the median of each pair in the text.
 
 #include <Eigen/Core>
 #include <QImage>
@@ -14,6 +15,7 @@
 
 class QChart;
 class QChartView;
+class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
 class QPushButton;
@@ -44,7 +46,11 @@ class ProfileView : public QWidget {
   bool picking() const { return picked_ >= 0; }
   void AddPickedPoint(const Eigen::Vector2d& plan_m);  // local ENU (east, north), m
 
-  // What is drawn (tests, report).
+  // Points (false) or the per-bin line-pair distances (true) in the charts.
+  void ShowDistances(bool distances);
+  bool showing_distances() const { return distances_; }
+
+  // What is drawn (tests, report): points or distance samples of a chart.
   int drawn_points(bool calibrated) const;
   QString summary_text() const;
   QChartView* chart_view(bool calibrated) const { return calibrated ? after_view_ : before_view_; }
@@ -54,6 +60,7 @@ class ProfileView : public QWidget {
   void sectionEdited(const boresight::ProfileSection& section);
 
  private:
+  void Redraw();
   void Fill(QChart* chart, const Profile* profile, const QString& title, double y_min, double y_max,
             double length_m);
   void EmitSection();
@@ -64,6 +71,8 @@ class ProfileView : public QWidget {
   QDoubleSpinBox* b_north_ = nullptr;
   QDoubleSpinBox* width_ = nullptr;
   QPushButton* pick_ = nullptr;
+  QComboBox* shown_ = nullptr;
+  bool distances_ = false;
   QLabel* summary_ = nullptr;
   QChartView* before_view_ = nullptr;
   QChartView* after_view_ = nullptr;
