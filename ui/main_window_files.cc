@@ -121,10 +121,16 @@ void MainWindow::WriteReport(const QString& path) {
     figures.push_back({tr("Histogram of the strip differences, before and after"),
                        difference_map_view_->histogram_view()->grab().toImage()});
   }
+  // The profile's points, then its line-pair distances (the tab is put back as it was).
+  const bool distances = profile_view_->showing_distances();
+  profile_view_->ShowDistances(false);
   if (profile_view_->drawn_points(false) > 0) {
     figures.push_back(
         {tr("Profile: %1").arg(profile_view_->summary_text()), profile_view_->Picture()});
+    profile_view_->ShowDistances(true);
+    figures.push_back({tr("Line-pair distances along the profile"), profile_view_->Picture()});
   }
+  profile_view_->ShowDistances(distances);
   WriteHtmlReport(path, *result, model_->manifest_path(), figures);
 }
 

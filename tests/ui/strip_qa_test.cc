@@ -147,18 +147,25 @@ TEST_F(StripQaTest, TwoClicksInTheViewSetTheSection) {
                        static_cast<int>(view->vtk_widget()->height() - 1 - display[1] / ratio));
     QTest::mouseClick(view->vtk_widget(), Qt::LeftButton, {}, click);
     Pump(50);
-    return (p.cast<double>() + model()->display_origin()).head<2>().eval();
   };
   const int selected_before = model()->selected_line();
+  std::vector<int> picked;  // the displayed points the view reports as clicked
+  QObject guard;
+  QObject::connect(view, &CloudView::pointPicked, &guard,
+                   [&](int index, Qt::KeyboardModifiers) { picked.push_back(index); });
   window_->profile_view()->StartPicking();
   ASSERT_TRUE(window_->profile_view()->picking());
-  const Eigen::Vector2d a = click_at(cloud.points_m.size() / 3);
+  click_at(cloud.points_m.size() / 3);
   EXPECT_TRUE(window_->profile_view()->picking());  // waiting for B
-  const Eigen::Vector2d b = click_at(2 * cloud.points_m.size() / 3);
+  click_at(2 * cloud.points_m.size() / 3);
   EXPECT_FALSE(window_->profile_view()->picking());
-  // The picker takes the displayed point nearest the click (within a few pixels).
-  EXPECT_LT((qa()->section().a_m - a).norm(), 3.0);
-  EXPECT_LT((qa()->section().b_m - b).norm(), 3.0);
+  ASSERT_EQ(picked.size(), 2u) << "a click picked nothing";
+  // The section runs between the picked points (display position + origin, local frame).
+  auto plan_of = [&](int index) {
+    return (cloud.points_m[index].cast<double>() + model()->display_origin()).head<2>().eval();
+  };
+  EXPECT_LT((qa()->section().a_m - plan_of(picked[0])).norm(), 1e-6);
+  EXPECT_LT((qa()->section().b_m - plan_of(picked[1])).norm(), 1e-6);
   EXPECT_EQ(model()->selected_line(), selected_before);  // the clicks selected nothing
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   EXPECT_GT(qa()->profile_initial()->points_in_slice, 0u);
@@ -254,10 +261,12 @@ TEST_F(StripQaTest, ReportHoldsTheMapsHistogramAndProfile) {
             .arg(before->rms_m * 100, 0, 'f', 2),
         QStringLiteral("Strip-difference map, calibrated extrinsics: RMS %1 cm")
             .arg(after->rms_m * 100, 0, 'f', 2),
-        QStringLiteral("Histogram of the strip differences"), QStringLiteral("<h2>Profile: ")}) {
+        QStringLiteral("Histogram of the strip differences"), QStringLiteral("<h2>Profile: "),
+        QStringLiteral("Line-pair distances along the profile")}) {
     EXPECT_TRUE(html.contains(expected)) << expected.toStdString();
   }
-  EXPECT_GE(html.count("<img"), 9);  // 5 of the calibration, 2 maps, histogram, profile
+  // 5 of the calibration, 2 maps, the histogram, the profile's points and distances.
+  EXPECT_GE(html.count("<img"), 10);
 }
 
 // The section is saved with the session and comes back when it is reopened; files without it
