@@ -28,7 +28,7 @@ if(Qt6Core_FOUND)
   list(APPEND BORESIGHT_FUZZ_TARGETS session_file)
   add_library(boresight_fuzz_session STATIC ${PROJECT_SOURCE_DIR}/ui/model/session_file.cc)
   target_include_directories(boresight_fuzz_session PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(boresight_fuzz_session PUBLIC boresight_pipeline Qt6::Core)
+  target_link_libraries(boresight_fuzz_session PUBLIC boresight_pipeline boresight_qa Qt6::Core)
   set(fuzz_deps_session_file boresight_fuzz_session)
 endif()
 
