@@ -4,14 +4,13 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "core/pipeline/json_fields.h"
 #include "core/pipeline/result_json.h"
 #include "core/util/error.h"
 
 namespace boresight {
 
-namespace {
-
-using nlohmann::json;
+namespace json_fields {
 
 json Num(double v) {
   if (std::isfinite(v)) return v;
@@ -24,6 +23,28 @@ json Six(const Extrinsics& e) {
   for (int i = 0; i < 6; ++i) o[Extrinsics::ParameterName(i)] = Num(e[i]);
   return o;
 }
+
+json Iteration(const SolverIteration& it) {
+  return {{"iteration", it.iteration},          {"cost", Num(it.cost)},
+          {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
+          {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
+          {"estimate", Six(it.estimate)},       {"time_offset_s", Num(it.time_offset_s)}};
+}
+
+json Options(const PipelineOptions& options) {
+  json o = json::object();
+  for (const std::string& key : PipelineOptionKeys()) o[key] = GetPipelineOption(options, key);
+  return o;
+}
+
+}  // namespace json_fields
+
+namespace {
+
+using json_fields::Iteration;
+using json_fields::Num;
+using json_fields::Six;
+using nlohmann::json;
 
 template <typename Matrix>
 json Rows(const Matrix& m) {
@@ -40,13 +61,6 @@ json Stats(const ResidualStatistics& s) {
   return {{"count", s.count},    {"rms_m", Num(s.rms_m)},       {"q0_m", Num(s.q0_m)},
           {"q1_m", Num(s.q1_m)}, {"median_m", Num(s.median_m)}, {"q3_m", Num(s.q3_m)},
           {"q4_m", Num(s.q4_m)}};
-}
-
-json Iteration(const SolverIteration& it) {
-  return {{"iteration", it.iteration},          {"cost", Num(it.cost)},
-          {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
-          {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
-          {"estimate", Six(it.estimate)},       {"time_offset_s", Num(it.time_offset_s)}};
 }
 
 json Trajectory(const TrajectoryCorrection& t) {
@@ -210,9 +224,7 @@ std::string CalibrationResultToJson(const CalibrationResult& r) {
                       {"bytes", c.bytes},
                       {"build_peak_bytes", c.build_peak_bytes},
                       {"late_points", c.late_points}};
-  o["options"] = json::object();
-  for (const std::string& key : PipelineOptionKeys())
-    o["options"][key] = GetPipelineOption(r.options, key);
+  o["options"] = json_fields::Options(r.options);
   return o.dump();
 }
 

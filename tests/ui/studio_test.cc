@@ -594,24 +594,16 @@ TEST_F(StudioTest, ExportedCalibrationReadsBackWithTheCoreReader) {
   const CalibrationResult* result = model()->result();
   const QString path = WorkPath("exported_calibration.yaml");
   QFile::remove(path);
-  if (result->usable) {
-    model()->ExportCalibration(path);
-    const CalibrationFile file = ReadCalibrationYaml(path.toStdString());
-    for (int i = 0; i < 6; ++i) {
-      EXPECT_NEAR(file.body_from_lidar[i], result->estimate[i], 1e-6) << i;
-      EXPECT_NEAR(file.initial_body_from_lidar[i], result->initial[i], 1e-6) << i;
-    }
-    EXPECT_FALSE(file.inputs.empty());  // provenance of the flight's files
-  } else {
-    // No file that looks like a calibration is written for an unusable run; the user is told.
-    try {
-      model()->ExportCalibration(path);
-      ADD_FAILURE() << "exporting an unusable calibration did not throw";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("not usable"), std::string::npos) << e.what();
-    }
-    EXPECT_FALSE(QFile::exists(path));
+  // The demo flight calibrates (an unusable run is itself a failure; that no file is written
+  // for one is CalibrationIo.NothingIsWrittenForAFailedRun's).
+  ASSERT_TRUE(result->usable) << result->message;
+  model()->ExportCalibration(path);
+  const CalibrationFile file = ReadCalibrationYaml(path.toStdString());
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(file.body_from_lidar[i], result->estimate[i], 1e-6) << i;
+    EXPECT_NEAR(file.initial_body_from_lidar[i], result->initial[i], 1e-6) << i;
   }
+  EXPECT_FALSE(file.inputs.empty());  // provenance of the flight's files
 
   const QString report = WorkPath("report.html");
   window_->WriteReport(report);
@@ -635,6 +627,8 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
     ASSERT_TRUE(RunCalibrationToEnd());
   }
   const std::shared_ptr<const CalibrationResult> original = model()->shared_result();
+  // The demo flight calibrates: an unusable run is itself a failure.
+  ASSERT_TRUE(original->usable) << original->message;
   ASSERT_NE(model()->solver_trace(), nullptr);
   const std::size_t trace_size = model()->solver_trace()->size();
   const int chart_points = window_->convergence_chart()->plotted_cost_points();
@@ -675,10 +669,8 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   EXPECT_FALSE(file.result_is_summary);
   // The file holds the whole result: the core's own report of it is the same, byte for byte.
   ASSERT_NE(file.result, nullptr);
-  if (original->usable) {
-    EXPECT_EQ(CalibrationReportJson(*file.result), CalibrationReportJson(*original));
-    EXPECT_EQ(CalibrationToYaml(*file.result), CalibrationToYaml(*original));
-  }
+  EXPECT_EQ(CalibrationReportJson(*file.result), CalibrationReportJson(*original));
+  EXPECT_EQ(CalibrationToYaml(*file.result), CalibrationToYaml(*original));
   EXPECT_EQ(file.result->BriefReport(), original->BriefReport());
   ASSERT_NE(file.trace, nullptr);
   EXPECT_EQ(file.trace->size(), trace_size);
@@ -727,42 +719,39 @@ TEST_F(StudioTest, SessionSavesAndReopensWithTheFullResult) {
   // Export at once, without a new run; the core reader finds every value of the run.
   const QString yaml = WorkPath("reopened_calibration.yaml");
   QFile::remove(yaml);
-  if (original->usable) {
-    m->ExportCalibration(yaml);
-    const CalibrationFile read = ReadCalibrationYaml(yaml.toStdString());
-    const auto sigma = original->solve.Sigma();
-    for (int i = 0; i < 6; ++i) {
-      EXPECT_NEAR(read.body_from_lidar[i], original->estimate[i],
-                  YamlTolerance(original->estimate[i]))
-          << i;
-      EXPECT_NEAR(read.initial_body_from_lidar[i], original->initial[i],
-                  YamlTolerance(original->initial[i]))
-          << i;
-      if (std::isfinite(sigma[i])) {
-        EXPECT_NEAR(read.sigma[i], sigma[i], YamlTolerance(sigma[i])) << i;
-      } else {
-        EXPECT_FALSE(std::isfinite(read.sigma[i])) << i;
-      }
-      EXPECT_EQ(read.determined[i], original->solve.observability.parameters[i].determined) << i;
-      EXPECT_EQ(read.fixed[i], original->options.solver.fixed[i]) << i;
-      for (int j = 0; j < 6; ++j) {
-        EXPECT_NEAR(read.correlation(i, j), original->solve.correlation(i, j),
-                    YamlTolerance(original->solve.correlation(i, j)))
-            << i << "," << j;
-      }
+  m->ExportCalibration(yaml);
+  const CalibrationFile read = ReadCalibrationYaml(yaml.toStdString());
+  const auto sigma = original->solve.Sigma();
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(read.body_from_lidar[i], original->estimate[i],
+                YamlTolerance(original->estimate[i]))
+        << i;
+    EXPECT_NEAR(read.initial_body_from_lidar[i], original->initial[i],
+                YamlTolerance(original->initial[i]))
+        << i;
+    if (std::isfinite(sigma[i])) {
+      EXPECT_NEAR(read.sigma[i], sigma[i], YamlTolerance(sigma[i])) << i;
+    } else {
+      EXPECT_FALSE(std::isfinite(read.sigma[i])) << i;
     }
-    EXPECT_EQ(read.flight_name, original->flight_name);
-    EXPECT_EQ(read.software_version, original->software_version);
-    EXPECT_EQ(PipelineOptionsToYaml(read.options), PipelineOptionsToYaml(original->options));
-    ASSERT_EQ(read.inputs.size(), original->inputs.size());
-    for (std::size_t i = 0; i < read.inputs.size(); ++i) {
-      EXPECT_EQ(read.inputs[i].sha256, original->inputs[i].sha256);
-      EXPECT_EQ(read.inputs[i].size_bytes, original->inputs[i].size_bytes);
+    EXPECT_EQ(read.determined[i], original->solve.observability.parameters[i].determined) << i;
+    EXPECT_EQ(read.fixed[i], original->options.solver.fixed[i]) << i;
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_NEAR(read.correlation(i, j), original->solve.correlation(i, j),
+                  YamlTolerance(original->solve.correlation(i, j)))
+          << i << "," << j;
     }
-    EXPECT_EQ(ReadWholeFile(yaml.toStdString()), CalibrationToYaml(*original));
-  } else {
-    EXPECT_THROW(m->ExportCalibration(yaml), Error);
   }
+  EXPECT_EQ(read.flight_name, original->flight_name);
+  EXPECT_EQ(read.software_version, original->software_version);
+  EXPECT_EQ(PipelineOptionsToYaml(read.options), PipelineOptionsToYaml(original->options));
+  ASSERT_EQ(read.inputs.size(), original->inputs.size());
+  for (std::size_t i = 0; i < read.inputs.size(); ++i) {
+    EXPECT_EQ(read.inputs[i].sha256, original->inputs[i].sha256);
+    EXPECT_EQ(read.inputs[i].size_bytes, original->inputs[i].size_bytes);
+  }
+  EXPECT_EQ(ReadWholeFile(yaml.toStdString()), CalibrationToYaml(*original));
+
   const QString report = WorkPath("reopened_report.html");
   reopened.WriteReport(report);
   EXPECT_TRUE(QFile::exists(report));

@@ -2,13 +2,12 @@
 
 #include <QDir>
 #include <QFileInfo>
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 
+#include "core/pipeline/json_fields.h"
 #include "core/pipeline/result_json.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -17,193 +16,71 @@ namespace boresight::ui {
 
 namespace {
 
+using json_fields::Num;
+using json_fields::Reader;
+using json_fields::Six;
+using nlohmann::json;
+
 constexpr const char* kFormat = "boresight-session";
 
-// --- writing ----------------------------------------------------------------------------------
-
-QJsonValue Num(double v) {
-  if (std::isfinite(v)) return v;
-  if (std::isnan(v)) return QStringLiteral("nan");
-  return v > 0 ? QStringLiteral("inf") : QStringLiteral("-inf");
-}
-
-QJsonObject SixValues(const Extrinsics& e) {
-  QJsonObject o;
-  for (int i = 0; i < 6; ++i) o[Extrinsics::ParameterName(i)] = Num(e[i]);
-  return o;
-}
-
-QJsonObject OptionsJson(const PipelineOptions& options) {
-  QJsonObject o;
-  for (const std::string& key : PipelineOptionKeys()) {
-    o[QString::fromStdString(key)] = QString::fromStdString(GetPipelineOption(options, key));
-  }
-  return o;
-}
-
-QJsonObject IterationJson(const SolverIteration& it) {
-  return QJsonObject{
-      {"iteration", it.iteration},          {"cost", Num(it.cost)},
-      {"cost_change", Num(it.cost_change)}, {"gradient_norm", Num(it.gradient_norm)},
-      {"step_norm", Num(it.step_norm)},     {"step_successful", it.step_successful},
-      {"estimate", SixValues(it.estimate)}, {"time_offset_s", Num(it.time_offset_s)}};
-}
-
-QJsonObject Ref(const PlaneRef& r) {
-  return QJsonObject{{"line", r.line_id}, {"plane", r.plane_index}};
-}
-
-QJsonArray Refs(const std::vector<PlaneRef>& refs) {
-  QJsonArray a;
-  for (const PlaneRef& r : refs) a.append(Ref(r));
+json Refs(const std::vector<PlaneRef>& refs) {
+  json a = json::array();
+  for (const PlaneRef& r : refs) a.push_back({{"line", r.line_id}, {"plane", r.plane_index}});
   return a;
 }
 
-// --- reading ----------------------------------------------------------------------------------
+std::vector<PlaneRef> ReadRefs(const Reader& owner, const json& array, const std::string& key) {
+  std::vector<PlaneRef> out;
+  if (!array.is_array()) owner.Fail(key, "is not an array of plane references");
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    const Reader ref = owner.Item(array, key.c_str(), i);
+    out.push_back(PlaneRef{ref.Int("line"), ref.Int("plane")});
+  }
+  return out;
+}
 
-// Reads members of one JSON object; every error names the file and the key's path.
-class Reader {
- public:
-  Reader(const QJsonObject& object, std::string source, std::string path)
-      : object_(object), source_(std::move(source)), path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
-    throw Error(FileErrorMessage(source_, Path(key) + " " + problem));
-  }
-  bool Has(const char* key) const { return object_.contains(QLatin1String(key)); }
-  QJsonValue Value(const char* key) const {
-    const QJsonValue v = object_.value(QLatin1String(key));
-    if (v.isUndefined()) Fail(key, "is missing");
-    return v;
-  }
-  double Double(const char* key) const { return DoubleOf(Value(key), key); }
-  double DoubleOf(const QJsonValue& v, const std::string& key) const {
-    if (v.isDouble()) return v.toDouble();
-    const QString s = v.toString();
-    if (s == QLatin1String("inf")) return std::numeric_limits<double>::infinity();
-    if (s == QLatin1String("-inf")) return -std::numeric_limits<double>::infinity();
-    if (s == QLatin1String("nan")) return std::numeric_limits<double>::quiet_NaN();
-    Fail(key, "is not a number");
-  }
-  int Int(const char* key) const {
-    const double d = Double(key);
-    if (d != std::floor(d) || std::abs(d) > 2e9) Fail(key, "is not an integer");
-    return static_cast<int>(d);
-  }
-  std::size_t Size(const char* key) const {
-    const double d = Double(key);
-    // 2^53: the largest count a JSON double holds exactly (and no cast overflows).
-    if (!(d >= 0 && d <= 9007199254740992.0) || d != std::floor(d)) Fail(key, "is not a count");
-    return static_cast<std::size_t>(d);
-  }
-  bool Bool(const char* key) const {
-    const QJsonValue v = Value(key);
-    if (!v.isBool()) Fail(key, "is not true or false");
-    return v.toBool();
-  }
-  std::string String(const char* key) const {
-    const QJsonValue v = Value(key);
-    if (!v.isString()) Fail(key, "is not a string");
-    return v.toString().toStdString();
-  }
-  Reader Object(const char* key) const {
-    const QJsonValue v = Value(key);
-    if (!v.isObject()) Fail(key, "is not an object");
-    return Reader(v.toObject(), source_, Path(key));
-  }
-  QJsonArray Array(const char* key) const {
-    const QJsonValue v = Value(key);
-    if (!v.isArray()) Fail(key, "is not an array");
-    return v.toArray();
-  }
-  Reader Item(const QJsonArray& array, const char* key, int i) const {
-    if (!array[i].isObject()) Fail(key, "item " + std::to_string(i) + " is not an object");
-    return Reader(array[i].toObject(), source_, Path(key) + "[" + std::to_string(i) + "]");
-  }
-  Extrinsics Six(const char* key) const {
-    const Reader o = Object(key);
-    Extrinsics e;
-    for (int i = 0; i < 6; ++i) e[i] = o.Double(Extrinsics::ParameterName(i));
-    return e;
-  }
-  PipelineOptions Options(const char* key) const {
-    const Reader o = Object(key);
-    PipelineOptions options;
-    for (auto it = o.object_.begin(); it != o.object_.end(); ++it) {
-      try {
-        SetPipelineOption(&options, it.key().toStdString(), it.value().toString().toStdString());
-      } catch (const Error& e) {
-        Fail(key, std::string(": ") + e.what());
-      }
-    }
-    return options;
-  }
-
- private:
-  std::string Path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  QJsonObject object_;
-  std::string source_;
-  std::string path_;
-};
-
-SolverIteration ReadIteration(const Reader& o) {
-  SolverIteration it;
-  it.iteration = o.Int("iteration");
-  it.cost = o.Double("cost");
-  it.cost_change = o.Double("cost_change");
-  it.gradient_norm = o.Double("gradient_norm");
-  it.step_norm = o.Double("step_norm");
-  it.step_successful = o.Bool("step_successful");
-  it.estimate = o.Six("estimate");
-  if (o.Has("time_offset_s")) it.time_offset_s = o.Double("time_offset_s");
-  return it;
+// A member of `o` when it has `key` with the type `pred` accepts, else `fallback` (version 1
+// summaries were written leniently).
+template <typename T, typename Pred>
+T ValueOr(const json& o, const char* key, Pred pred, T fallback) {
+  const auto it = o.find(key);
+  return it != o.end() && pred(*it) ? it->get<T>() : fallback;
 }
 
 // Version 1 kept a summary of the result: enough for the results panel, not for exports.
-std::shared_ptr<CalibrationResult> ReadSummaryResult(const QJsonObject& r,
-                                                     const std::string& source) {
+std::shared_ptr<CalibrationResult> ReadSummaryResult(const json& r, const std::string& source) {
   const Reader reader(r, source, "last_result");
   auto result = std::make_shared<CalibrationResult>();
-  result->usable = r.value("usable").toBool();
-  result->message = r.value("message").toString().toStdString();
-  result->initial = reader.Six("initial");
-  result->estimate = reader.Six("estimate");
+  const auto is_bool = [](const json& v) { return v.is_boolean(); };
+  const auto is_number = [](const json& v) { return v.is_number(); };
+  const auto is_string = [](const json& v) { return v.is_string(); };
+  const auto is_object = [](const json& v) { return v.is_object(); };
+  result->usable = ValueOr(r, "usable", is_bool, false);
+  result->message = ValueOr(r, "message", is_string, std::string());
+  result->initial = reader.SixOf("initial");
+  result->estimate = reader.SixOf("estimate");
   result->solve.initial = result->initial;
   result->solve.estimate = result->estimate;
   result->solve.usable = result->usable;
-  const QJsonObject sigma = r.value("sigma").toObject();
-  const QJsonObject determined = r.value("determined").toObject();
-  const QJsonObject advice = r.value("advice").toObject();
+  const json empty = json::object();
+  const json sigma = ValueOr(r, "sigma", is_object, empty);
+  const json determined = ValueOr(r, "determined", is_object, empty);
+  const json advice = ValueOr(r, "advice", is_object, empty);
   for (int i = 0; i < 6; ++i) {
     const char* name = Extrinsics::ParameterName(i);
-    const double s = sigma.value(name).toDouble(-1.0);
+    const double s = ValueOr(sigma, name, is_number, -1.0);
     result->solve.covariance(i, i) = s >= 0 ? s * s : std::numeric_limits<double>::infinity();
     ParameterVerdict& v = result->solve.observability.parameters[i];
-    v.determined = determined.value(name).toBool(true);
+    v.determined = ValueOr(determined, name, is_bool, true);
     v.sigma = s >= 0 ? s : std::numeric_limits<double>::infinity();
-    v.advice = advice.value(name).toString().toStdString();
+    v.advice = ValueOr(advice, name, is_string, std::string());
   }
-  result->solve.residuals_before.rms_m = r.value("rms_before_m").toDouble();
-  result->solve.residuals_after.rms_m = r.value("rms_after_m").toDouble();
-  result->solve.sigma0_m = r.value("sigma0_m").toDouble();
-  result->solve.point_count = r.contains("points") ? reader.Size("points") : 0;
-  result->solve.group_count = r.contains("groups") ? reader.Size("groups") : 0;
+  result->solve.residuals_before.rms_m = ValueOr(r, "rms_before_m", is_number, 0.0);
+  result->solve.residuals_after.rms_m = ValueOr(r, "rms_after_m", is_number, 0.0);
+  result->solve.sigma0_m = ValueOr(r, "sigma0_m", is_number, 0.0);
+  result->solve.point_count = reader.Has("points") ? reader.Size("points") : 0;
+  result->solve.group_count = reader.Has("groups") ? reader.Size("groups") : 0;
   return result;
-}
-
-PlaneRef ReadRef(const QJsonValue& v, const std::string& source) {
-  const QJsonObject o = v.toObject();
-  if (!o.value("line").isDouble() || !o.value("plane").isDouble()) {
-    throw Error(FileErrorMessage(source, "a plane reference needs integer \"line\" and \"plane\""));
-  }
-  return PlaneRef{o.value("line").toInt(), o.value("plane").toInt()};
-}
-
-std::vector<PlaneRef> ReadRefs(const QJsonValue& v, const std::string& source) {
-  std::vector<PlaneRef> out;
-  for (const QJsonValue& item : v.toArray()) out.push_back(ReadRef(item, source));
-  return out;
 }
 
 }  // namespace
@@ -222,101 +99,108 @@ std::vector<std::string> ChangedInputs(const std::vector<InputFile>& recorded,
 }
 
 std::string SessionToJson(const SessionFile& session) {
-  QJsonObject root;
+  json root = json::object();
   root["format"] = kFormat;
   root["version"] = kSessionVersion;
-  root["manifest"] = session.manifest_path;
-  root["options"] = OptionsJson(session.options);
-  root["initial_extrinsics"] = SixValues(session.initial);
-  QJsonObject manual;
-  QJsonArray groups, splits;
-  for (const auto& g : session.manual.groups) groups.append(Refs(g));
-  for (const auto& s : session.manual.splits) splits.append(Refs(s));
-  manual["groups"] = groups;
+  root["manifest"] = session.manifest_path.toStdString();
+  root["options"] = json_fields::Options(session.options);
+  root["initial_extrinsics"] = Six(session.initial);
+  json manual = json::object();
+  manual["groups"] = json::array();
+  manual["splits"] = json::array();
+  for (const auto& g : session.manual.groups) manual["groups"].push_back(Refs(g));
   manual["excluded"] = Refs(session.manual.excluded);
-  manual["splits"] = splits;
+  for (const auto& s : session.manual.splits) manual["splits"].push_back(Refs(s));
   root["manual_associations"] = manual;
   // A summary read from a version 1 file cannot be written as a full result: leave it out.
   if (session.result && !session.result_is_summary) {
     // The core's lossless form, as an object of this document.
-    root["last_result"] =
-        QJsonDocument::fromJson(QByteArray::fromStdString(CalibrationResultToJson(*session.result)))
-            .object();
+    root["last_result"] = json::parse(CalibrationResultToJson(*session.result));
     if (session.trace) {
-      QJsonArray trace;
+      json trace = json::array();
       for (const SolverTraceEntry& e : *session.trace) {
-        trace.append(
-            QJsonObject{{"round", e.outer_iteration}, {"iteration", IterationJson(e.iteration)}});
+        trace.push_back(
+            {{"round", e.outer_iteration}, {"iteration", json_fields::Iteration(e.iteration)}});
       }
       root["solver_trace"] = trace;
     }
   }
   if (session.profile) {
-    root["profile"] = QJsonObject{{"a_east_m", Num(session.profile->a_m.x())},
-                                  {"a_north_m", Num(session.profile->a_m.y())},
-                                  {"b_east_m", Num(session.profile->b_m.x())},
-                                  {"b_north_m", Num(session.profile->b_m.y())},
-                                  {"width_m", Num(session.profile->width_m)}};
+    root["profile"] = {{"a_east_m", Num(session.profile->a_m.x())},
+                       {"a_north_m", Num(session.profile->a_m.y())},
+                       {"b_east_m", Num(session.profile->b_m.x())},
+                       {"b_north_m", Num(session.profile->b_m.y())},
+                       {"width_m", Num(session.profile->width_m)}};
   }
-  return QJsonDocument(root).toJson(QJsonDocument::Indented).toStdString();
+  return root.dump(2) + "\n";
 }
 
 SessionFile SessionFromJson(const std::string& text, const std::string& source) {
-  QJsonParseError parse_error;
-  const QJsonDocument doc = QJsonDocument::fromJson(QByteArray::fromStdString(text), &parse_error);
-  if (doc.isNull()) {
-    throw Error(FileErrorMessage(source, static_cast<std::uint64_t>(parse_error.offset),
-                                 "not valid JSON: " + parse_error.errorString().toStdString()));
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw Error(FileErrorMessage(source, static_cast<std::uint64_t>(e.byte),
+                                 std::string("not valid JSON: ") + e.what()));
   }
-  const QJsonObject root = doc.object();
-  if (root.value("format").toString() != kFormat) {
+  const auto format = root.is_object() ? root.find("format") : root.end();
+  if (!root.is_object() || format == root.end() || !format->is_string() ||
+      format->get<std::string>() != kFormat) {
     throw Error(FileErrorMessage(
         source, "not a boresight session (\"format\" is not \"" + std::string(kFormat) + "\")"));
   }
-  const int version = root.value("version").toInt();
+  const Reader reader(root, source, "");
+  const int version = reader.Has("version") ? reader.Int("version") : 0;
   if (version < 1 || version > kSessionVersion) {
     throw Error(FileErrorMessage(source, "unsupported session version " + std::to_string(version) +
                                              " (this boresight-studio reads 1 to " +
                                              std::to_string(kSessionVersion) + ")"));
   }
-  const Reader reader(root, source, "");
   SessionFile session;
-  session.manifest_path = root.value("manifest").toString();
-  if (session.manifest_path.isEmpty()) {
-    throw Error(FileErrorMessage(source, "\"manifest\" is missing"));
-  }
+  session.manifest_path = QString::fromStdString(reader.String("manifest"));
+  if (session.manifest_path.isEmpty()) reader.Fail("manifest", "is empty");
   session.options = reader.Options("options");
-  session.initial = reader.Six("initial_extrinsics");
-  const QJsonObject manual = root.value("manual_associations").toObject();
-  for (const QJsonValue& g : manual.value("groups").toArray()) {
-    session.manual.groups.push_back(ReadRefs(g, source));
+  session.initial = reader.SixOf("initial_extrinsics");
+  if (reader.Has("manual_associations")) {
+    const Reader manual = reader.Object("manual_associations");
+    if (manual.Has("groups")) {
+      const json& groups = manual.Array("groups");
+      for (std::size_t i = 0; i < groups.size(); ++i) {
+        session.manual.groups.push_back(
+            ReadRefs(manual, groups[i], "groups[" + std::to_string(i) + "]"));
+      }
+    }
+    if (manual.Has("excluded")) {
+      session.manual.excluded = ReadRefs(manual, manual.Array("excluded"), "excluded");
+    }
+    if (manual.Has("splits")) {
+      const json& splits = manual.Array("splits");
+      for (std::size_t i = 0; i < splits.size(); ++i) {
+        session.manual.splits.push_back(
+            ReadRefs(manual, splits[i], "splits[" + std::to_string(i) + "]"));
+      }
+    }
   }
-  session.manual.excluded = ReadRefs(manual.value("excluded"), source);
-  for (const QJsonValue& s : manual.value("splits").toArray()) {
-    session.manual.splits.push_back(ReadRefs(s, source));
-  }
-  if (root.contains("last_result")) {
+  if (reader.Has("last_result")) {
+    const json& last = reader.Value("last_result");
+    if (!last.is_object()) reader.Fail("last_result", "is not an object");
     if (version == 1) {
-      session.result = ReadSummaryResult(root.value("last_result").toObject(), source);
+      session.result = ReadSummaryResult(last, source);
       session.result_is_summary = true;
     } else {
-      const QJsonValue last = root.value("last_result");
-      if (!last.isObject()) reader.Fail("last_result", "is not an object");
-      session.result = std::make_shared<CalibrationResult>(CalibrationResultFromJson(
-          QJsonDocument(last.toObject()).toJson(QJsonDocument::Compact).toStdString(), source,
-          "last_result"));
-      if (root.contains("solver_trace")) {
+      session.result = std::make_shared<CalibrationResult>(
+          CalibrationResultFromJson(last.dump(), source, "last_result"));
+      if (reader.Has("solver_trace")) {
         auto trace = std::make_shared<SolverTrace>();
-        const QJsonArray items = reader.Array("solver_trace");
-        for (int i = 0; i < items.size(); ++i) {
-          const Reader item = reader.Item(items, "solver_trace", i);
-          trace->push_back({item.Int("round"), ReadIteration(item.Object("iteration"))});
-        }
+        reader.ForEach("solver_trace", [&](const Reader& item) {
+          trace->push_back(
+              {item.Int("round"), json_fields::ReadIteration(item.Object("iteration"))});
+        });
         session.trace = trace;
       }
     }
   }
-  if (root.contains("profile")) {
+  if (reader.Has("profile")) {
     const Reader profile = reader.Object("profile");
     ProfileSection section;
     section.a_m = Eigen::Vector2d(profile.Double("a_east_m"), profile.Double("a_north_m"));
