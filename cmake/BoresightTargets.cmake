@@ -28,6 +28,7 @@ function(boresight_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${BORESIGHT_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gmock GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # tests/... helpers
   target_compile_definitions(${name} PRIVATE
     BORESIGHT_REAL_DATA_DIR="${BORESIGHT_REAL_DATA_DIR}"
     BORESIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

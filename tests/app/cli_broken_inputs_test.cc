@@ -21,34 +21,18 @@
 #include <string>
 #include <vector>
 
+#include "tests/app/cli_run.h"
+
 namespace {
+
+using boresight::testing::CliRun;
+using boresight::testing::RunCli;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
 const std::string kReal = BORESIGHT_REAL_DATA_DIR;
-
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-  double seconds = 0.0;
-};
-
-CliRun RunCli(const std::string& arguments) {
-  const auto start = std::chrono::steady_clock::now();
-  CliRun run;
-  const std::string command = std::string(BORESIGHT_CLI) + " " + arguments + " 2>&1";
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return run;
-}
 
 std::string ReadBytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

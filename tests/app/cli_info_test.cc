@@ -7,28 +7,15 @@
 #include <cstdio>
 #include <string>
 
+#include "tests/app/cli_run.h"
+
 namespace {
+
+using boresight::testing::CliRun;
+using boresight::testing::RunCli;
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CliRun RunCli(const std::string& arguments) {
-  CliRun run;
-  const std::string command = std::string(BORESIGHT_CLI) + " " + arguments + " 2>&1";
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) run.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
 
 TEST(CliInfoTest, ListsABagsTopics) {
   const CliRun info = RunCli("info " + std::string(BORESIGHT_SOURCE_DIR) +
