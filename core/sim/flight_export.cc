@@ -44,6 +44,36 @@ void PrepareOut(const FlightManifest& source, const std::string& out_dir) {
   }
 }
 
+// Every point of `reader` handed to `write_sweep(sweep)` in sweeps of `sweep_s` seconds (by
+// the points' times), with progress as `stage`; `sweep` is the caller's buffer, emptied after
+// each call.
+template <typename WriteSweep>
+void ForEachSweep(LidarReader* reader, double sweep_s, ProgressSink* progress, const char* stage,
+                  LidarPoints* sweep, WriteSweep write_sweep) {
+  LidarPoints batch;
+  double sweep_start = 0.0;
+  auto flush = [&] {
+    if (sweep->empty()) return;
+    write_sweep(*sweep);
+    sweep->clear();
+  };
+  while (reader->ReadBatch(&batch)) {
+    if (progress != nullptr) {
+      if (progress->IsCancelRequested()) throw Cancelled{};
+      progress->Update(stage, reader->FractionRead());
+    }
+    for (const LidarPoint& p : batch) {
+      if (sweep->empty()) sweep_start = p.time_gps_sow;
+      if (p.time_gps_sow >= sweep_start + sweep_s) {
+        flush();
+        sweep_start = p.time_gps_sow;
+      }
+      sweep->push_back(p);
+    }
+  }
+  flush();
+}
+
 }  // namespace
 
 FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
@@ -146,10 +176,9 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
     lidar_topic = "/points";
     const RosMessageType& type = RosPointCloud2Type();
     std::unique_ptr<LidarReader> reader = OpenLidarReader(source.lidar.path, AllPoints(source));
-    LidarPoints batch, sweep;
+    LidarPoints buffer;
     std::uint32_t seq = 0;
-    auto flush = [&] {
-      if (sweep.empty()) return;
+    auto write_sweep = [&](const LidarPoints& sweep) {
       RosPointCloud2 cloud;
       const std::int64_t stamp_ns =
           UnixNanoseconds(sweep.front().time_gps_sow, options.gps_week, leap);
@@ -181,24 +210,9 @@ FlightExportSummary ExportFlightAsRosBag(const std::string& manifest_path,
       write(lidar_topic, record_ns, type, EncodePointCloud2(cloud, wire));
       summary.points += sweep.size();
       ++summary.sweeps;
-      sweep.clear();
     };
-    double sweep_start = 0.0;
-    while (reader->ReadBatch(&batch)) {
-      if (progress != nullptr) {
-        if (progress->IsCancelRequested()) throw Cancelled{};
-        progress->Update("writing the ROS bag", reader->FractionRead());
-      }
-      for (const LidarPoint& p : batch) {
-        if (sweep.empty()) sweep_start = p.time_gps_sow;
-        if (p.time_gps_sow >= sweep_start + options.sweep_s) {
-          flush();
-          sweep_start = p.time_gps_sow;
-        }
-        sweep.push_back(p);
-      }
-    }
-    flush();
+    ForEachSweep(reader.get(), options.sweep_s, progress, "writing the ROS bag", &buffer,
+                 write_sweep);
   }
   if (bag2) bag2->Close();
   if (bag1) bag1->Close();
@@ -255,10 +269,8 @@ FlightExportSummary ExportFlightAsPcdSweeps(const std::string& manifest_path,
   std::unique_ptr<LidarReader> reader = OpenLidarReader(source.lidar.path, AllPoints(source));
   const double week_start_unix_s = static_cast<double>(
       static_cast<std::int64_t>(options.gps_week) * 604800 + 315964800 - source.leap_seconds);
-  LidarPoints batch, sweep;
-  double sweep_start = 0.0;
-  auto flush = [&] {
-    if (sweep.empty()) return;
+  LidarPoints buffer;
+  auto write_sweep = [&](const LidarPoints& sweep) {
     char name[64];
     const double stamp = options.time_system == TimeSystem::kUnix
                              ? week_start_unix_s + sweep.front().time_gps_sow
@@ -268,23 +280,8 @@ FlightExportSummary ExportFlightAsPcdSweeps(const std::string& manifest_path,
                   options.time_system, source.leap_seconds, options.gps_week);
     summary.points += sweep.size();
     ++summary.sweeps;
-    sweep.clear();
   };
-  while (reader->ReadBatch(&batch)) {
-    if (progress != nullptr) {
-      if (progress->IsCancelRequested()) throw Cancelled{};
-      progress->Update("writing PCD sweeps", reader->FractionRead());
-    }
-    for (const LidarPoint& p : batch) {
-      if (sweep.empty()) sweep_start = p.time_gps_sow;
-      if (p.time_gps_sow >= sweep_start + options.sweep_s) {
-        flush();
-        sweep_start = p.time_gps_sow;
-      }
-      sweep.push_back(p);
-    }
-  }
-  flush();
+  ForEachSweep(reader.get(), options.sweep_s, progress, "writing PCD sweeps", &buffer, write_sweep);
 
   FlightManifest manifest = source;
   manifest.name = source.name + " (PCD sweeps + pose text)";

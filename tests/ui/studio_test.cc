@@ -115,15 +115,24 @@ class StudioTest : public ::testing::Test {
     model->SetAutoDetect(false);
     model->SetOptions(TestOptions());
     model->SetAutoDetect(true);
-    model->OpenDemo();
-    load_ok_ = WaitUntil([&] { return Idle(model); }, 120000) && model->has_flight();
+    // BORESIGHT_STUDIO_TEST_FLIGHT: another flight's manifest instead of the demo (e.g. the
+    // README's captures of `recommended`, or the app against the CLI on a whole survey).
+    const QString flight = qEnvironmentVariable("BORESIGHT_STUDIO_TEST_FLIGHT");
+    if (flight.isEmpty()) {
+      model->OpenDemo();
+    } else {
+      window_->OpenPath(flight);
+    }
+    load_ok_ = WaitUntil([&] { return model->busy(); }, 5000) &&
+               WaitUntil([&] { return Idle(model); }, 600000) && model->has_flight();
     // The automatic plane detection after loading.
     planes_ok_ =
         load_ok_ && WaitUntil([&] { return Idle(model); }, 60000) && model->planes() != nullptr;
     if (planes_ok_) {
-      std::printf("demo: simulate+load %.1f s (%zu points kept, %zu lines), detect %.1f s\n",
-                  model->flight()->seconds, model->flight()->raw_points,
-                  model->flight()->clouds->size(), model->planes()->seconds);
+      std::printf(
+          "flight: open to drawn cloud %.1f s (%zu points kept, %zu lines), detect %.1f s\n",
+          model->flight()->seconds, model->flight()->raw_points, model->flight()->clouds->size(),
+          model->planes()->seconds);
     }
   }
   static void TearDownTestSuite() {
