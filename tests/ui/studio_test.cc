@@ -555,6 +555,50 @@ TEST_F(StudioTest, CancelStopsARunWithinASecond) {
   EXPECT_EQ(model()->shared_result(), previous);
 }
 
+// Cancel while the flight loads and while planes are detected: the GUI is idle at once, the
+// worker stops within a second, nothing of the cancelled job arrives, and a cancelled
+// detection keeps the loaded flight.
+TEST_F(StudioTest, CancelDuringLoadingAndDetection) {
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  MainWindow second;
+  second.SetShowMessageBoxes(false);
+  second.model()->SetDemoSimulation(SmallDemo(), "test-demo");
+  second.model()->SetOptions(TestOptions());
+  second.show();
+  FlightSessionModel* m = second.model();
+  // A fit of the ground plane or the posing of a batch is not interrupted: up to 1.3 s here
+  // with two builds beside the test.
+  constexpr double kStopMs = 2000.0;
+
+  second.OpenPath(model()->manifest_path());
+  ASSERT_EQ(m->job(), FlightSessionModel::Job::kLoading);
+  Pump(200);
+  ASSERT_TRUE(m->busy()) << "the flight loaded before it could be cancelled";
+  m->Cancel();
+  EXPECT_TRUE(Idle(m));
+  ASSERT_TRUE(WaitUntil([&] { return m->last_worker_stop_ms() >= 0; }, 10000));
+  const double loading_stop_ms = m->last_worker_stop_ms();
+  EXPECT_LT(loading_stop_ms, kStopMs);
+  Pump(500);
+  EXPECT_FALSE(m->has_flight());  // the cancelled load never arrives
+
+  second.OpenPath(model()->manifest_path());
+  ASSERT_TRUE(WaitUntil([&] { return m->job() == FlightSessionModel::Job::kDetecting; }, 120000))
+      << second.last_message().toStdString();
+  ASSERT_TRUE(m->has_flight());
+  Pump(100);
+  ASSERT_TRUE(m->busy()) << "the detection ended before it could be cancelled";
+  m->Cancel();
+  EXPECT_TRUE(Idle(m));
+  ASSERT_TRUE(WaitUntil([&] { return m->last_worker_stop_ms() >= 0; }, 10000));
+  EXPECT_LT(m->last_worker_stop_ms(), kStopMs);
+  Pump(500);
+  EXPECT_TRUE(m->has_flight());
+  EXPECT_EQ(m->planes(), nullptr);  // the cancelled detection never arrives
+  std::printf("cancel: loading stopped after %.0f ms, detection after %.0f ms\n", loading_stop_ms,
+              m->last_worker_stop_ms());
+}
+
 // Closing the window with manual decisions not saved in a session asks first: Cancel keeps the
 // window open, Save writes the session (with the decision) and then closes.
 TEST_F(StudioTest, ClosingWithUnsavedDecisionsAsksFirst) {
