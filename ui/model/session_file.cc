@@ -142,6 +142,8 @@ SessionFile SessionFromJson(const std::string& text, const std::string& source) 
   } catch (const json::parse_error& e) {
     throw Error(FileErrorMessage(source, static_cast<std::uint64_t>(e.byte),
                                  std::string("not valid JSON: ") + e.what()));
+  } catch (const json::exception& e) {  // e.g. a number beyond the range of a double
+    throw Error(FileErrorMessage(source, std::string("not valid JSON: ") + e.what()));
   }
   const auto format = root.is_object() ? root.find("format") : root.end();
   if (!root.is_object() || format == root.end() || !format->is_string() ||
