@@ -29,6 +29,17 @@ std::string PathForManifest(const std::string& path, const fs::path& source_fold
   return p.string();
 }
 
+// The same columns, header handling and CRS (what a preset fixes).
+bool SameColumns(const AsciiColumnMap& a, const AsciiColumnMap& b) {
+  return a.time == b.time && a.week == b.week && a.latitude == b.latitude &&
+         a.longitude == b.longitude && a.easting == b.easting && a.northing == b.northing &&
+         a.height == b.height && a.roll == b.roll && a.pitch == b.pitch && a.heading == b.heading &&
+         a.north_velocity == b.north_velocity && a.east_velocity == b.east_velocity &&
+         a.up_velocity == b.up_velocity && a.skip_lines == b.skip_lines &&
+         a.skip_header_lines == b.skip_header_lines && a.epsg == b.epsg &&
+         a.expected_names == b.expected_names;
+}
+
 }  // namespace
 
 void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
@@ -77,7 +88,15 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
     const AsciiColumnMap& a = m.trajectory.ascii;
     if (!a.preset.empty()) out << YAML::Key << "preset" << YAML::Value << a.preset;
   }
-  if (m.trajectory.format == "ascii" && !m.trajectory.ascii.columns_by_header_names) {
+  // A map that is its preset unchanged is written as the preset alone, so that reading it
+  // back keeps the preset's check of the file's column line.
+  AsciiColumnMap preset_map;
+  preset_map.leap_seconds = m.trajectory.ascii.leap_seconds;
+  const bool plain_preset = !m.trajectory.ascii.preset.empty() &&
+                            AsciiColumnMap::FromPreset(m.trajectory.ascii.preset, &preset_map) &&
+                            SameColumns(m.trajectory.ascii, preset_map);
+  if (m.trajectory.format == "ascii" && !m.trajectory.ascii.columns_by_header_names &&
+      !plain_preset) {
     const AsciiColumnMap& a = m.trajectory.ascii;
     out << YAML::Key << "columns" << YAML::Value << YAML::Flow << YAML::BeginMap;
     for (const auto& [name, column] :

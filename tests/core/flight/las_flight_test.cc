@@ -409,6 +409,7 @@ TEST(LasFlightTest, PospacExportPreset) {
   EXPECT_EQ(back.trajectory.ascii.preset, "pospac-export");
   EXPECT_EQ(back.trajectory.ascii.latitude, 6);
   EXPECT_TRUE(back.trajectory.ascii.skip_header_lines);
+  EXPECT_FALSE(back.trajectory.ascii.expected_names.empty());  // the column-line check too
   // An unknown preset, and columns beside the name-matched preset, are refused by key.
   EXPECT_THAT(LoadError(manifest("pospac_typo.yaml", "  preset: pospac\n")),
               AllOf(HasSubstr("trajectory.preset"), HasSubstr("'pospac' is not one of")));
