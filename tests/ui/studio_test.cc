@@ -99,6 +99,14 @@ QImage GrabScreen(QWidget* window) {
 
 QString WorkPath(const QString& name) { return QDir::current().filePath(name); }
 
+// A second window as the tests' first one is set up (the same demo and options), shown.
+void PrepareSecondWindow(MainWindow* window) {
+  window->SetShowMessageBoxes(false);
+  window->model()->SetDemoSimulation(SmallDemo(), "test-demo");
+  window->model()->SetOptions(TestOptions());
+  window->show();
+}
+
 class StudioTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -561,10 +569,7 @@ TEST_F(StudioTest, CancelStopsARunWithinASecond) {
 TEST_F(StudioTest, CancelDuringLoadingAndDetection) {
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   MainWindow second;
-  second.SetShowMessageBoxes(false);
-  second.model()->SetDemoSimulation(SmallDemo(), "test-demo");
-  second.model()->SetOptions(TestOptions());
-  second.show();
+  PrepareSecondWindow(&second);
   FlightSessionModel* m = second.model();
   // A fit of the ground plane or the posing of a batch is not interrupted: up to 1.3 s here
   // with two builds beside the test.
@@ -604,10 +609,7 @@ TEST_F(StudioTest, CancelDuringLoadingAndDetection) {
 TEST_F(StudioTest, ClosingWithUnsavedDecisionsAsksFirst) {
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
   MainWindow second;
-  second.SetShowMessageBoxes(false);
-  second.model()->SetDemoSimulation(SmallDemo(), "test-demo");
-  second.model()->SetOptions(TestOptions());
-  second.show();
+  PrepareSecondWindow(&second);
   second.OpenPath(model()->manifest_path());
   FlightSessionModel* m = second.model();
   ASSERT_TRUE(WaitUntil([&] { return m->busy(); }, 2000));
