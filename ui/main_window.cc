@@ -568,34 +568,9 @@ void MainWindow::dropEvent(QDropEvent* event) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
-  if (model_->has_unsaved_decisions()) {
-    QMessageBox::StandardButton answer = unsaved_answer_;
-    QString path = unsaved_session_path_;
-    if (show_message_boxes_) {
-      answer = QMessageBox::question(
-          this, tr("Unsaved plane decisions"),
-          tr("Your manual plane decisions (groups, exclusions, splits) are not saved in a "
-             "session. Save them before closing?"),
-          QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
-      if (answer == QMessageBox::Save) {
-        path = QFileDialog::getSaveFileName(this, tr("Save session"), QString(),
-                                            tr("Sessions (*.bsession.json *.json)"));
-      }
-    }
-    if (answer == QMessageBox::Save && !path.isEmpty()) {
-      if (!IsSessionPath(path)) path += QStringLiteral(".bsession.json");
-      try {
-        model_->SaveSession(path);
-      } catch (const std::exception& e) {
-        ShowMessage(tr("Cannot save session"), QString::fromUtf8(e.what()), true);
-      }
-    }
-    // Closed only once the decisions are saved or the user chose to discard them.
-    if (answer == QMessageBox::Cancel ||
-        (answer == QMessageBox::Save && model_->has_unsaved_decisions())) {
-      event->ignore();
-      return;
-    }
+  if (model_->has_unsaved_decisions() && !ConfirmClosingWithUnsavedDecisions()) {
+    event->ignore();
+    return;
   }
   SaveWindowState();
   model_->Cancel();

@@ -104,6 +104,10 @@ class MainWindow : public QMainWindow {
   void OpenDialog();
   void OpenSessionDialog();
   void SaveSessionDialog();
+  // Saves the session to `path` (empty: asks for one); says so or shows the error.
+  bool SaveSessionAs(QString path);
+  // Asks about unsaved manual decisions before closing; true when the window may close.
+  bool ConfirmClosingWithUnsavedDecisions();
   void ExportCalibrationDialog();
   void ExportPointsDialog();
   void ExportReportDialog();

@@ -3,6 +3,7 @@
 #include <QComboBox>
 #include <QFileDialog>
 #include <QInputDialog>
+#include <QMessageBox>
 #include <QStatusBar>
 
 #include "core/util/error.h"
@@ -26,20 +27,44 @@ void MainWindow::OpenSessionDialog() {
   if (!path.isEmpty()) model_->OpenSession(path);
 }
 
-void MainWindow::SaveSessionDialog() {
-  QString path = QFileDialog::getSaveFileName(this, tr("Save session"), QString(),
-                                              tr("Sessions (*.bsession.json *.json)"));
-  if (path.isEmpty()) return;
+void MainWindow::SaveSessionDialog() { SaveSessionAs(QString()); }
+
+bool MainWindow::SaveSessionAs(QString path) {
+  if (path.isEmpty()) {
+    path = QFileDialog::getSaveFileName(this, tr("Save session"), QString(),
+                                        tr("Sessions (*.bsession.json *.json)"));
+  }
+  if (path.isEmpty()) return false;
   if (!path.endsWith(QStringLiteral(".json"), Qt::CaseInsensitive))
     path += QStringLiteral(".bsession.json");
   try {
     model_->SaveSession(path);
     statusBar()->showMessage(tr("Session saved to %1").arg(path), 5000);
+    return true;
   } catch (const std::exception& e) {
     ShowMessage(tr("Cannot save session"),
                 tr("%1\n\nChoose a folder you can write to.").arg(QString::fromUtf8(e.what())),
                 true);
+    return false;
   }
+}
+
+bool MainWindow::ConfirmClosingWithUnsavedDecisions() {
+  QMessageBox::StandardButton answer = unsaved_answer_;
+  if (show_message_boxes_) {
+    answer = QMessageBox::question(
+        this, tr("Unsaved plane decisions"),
+        tr("Your manual plane decisions (groups, exclusions, splits) are not saved in a "
+           "session. Save them before closing?"),
+        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+  }
+  if (answer == QMessageBox::Discard) return true;
+  if (answer != QMessageBox::Save) return false;
+  // Without message boxes (tests) no file dialog opens: the path set for the answer is taken.
+  if (!show_message_boxes_ && unsaved_session_path_.isEmpty()) return false;
+  // Closed only once the decisions are saved.
+  return SaveSessionAs(show_message_boxes_ ? QString() : unsaved_session_path_) &&
+         !model_->has_unsaved_decisions();
 }
 
 void MainWindow::ExportPointsDialog() {

@@ -7,21 +7,12 @@
 #include "core/lidar/lidar_reader.h"
 #include "core/util/error.h"
 #include "tests/fuzz/fuzz_input_file.h"
+#include "tests/fuzz/fuzz_lidar_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = boresight::fuzz::WriteInputFile(data, size, ".pcd");
-  try {
-    boresight::LidarReaderOptions options;
-    options.format = "pcd-sweeps";
-    options.min_range_m = 0.0;
-    options.max_range_m = 1e9;
-    options.time_system = size % 2 == 0 ? "unix" : "gps-sow";
-    std::unique_ptr<boresight::LidarReader> reader = boresight::OpenLidarReader(path, options);
-    boresight::LidarPoints batch;
-    while (reader->ReadBatch(&batch)) {
-    }
-    (void)reader->FractionRead();
-  } catch (const boresight::Error&) {
-  }
+  boresight::LidarReaderOptions options = boresight::fuzz::EveryRange("pcd-sweeps");
+  options.time_system = size % 2 == 0 ? "unix" : "gps-sow";
+  boresight::fuzz::ReadEveryPoint(path, options);
   return 0;
 }

@@ -8,20 +8,11 @@
 #include "core/lidar/ros_bag_readers.h"
 #include "core/util/error.h"
 #include "tests/fuzz/fuzz_input_file.h"
+#include "tests/fuzz/fuzz_lidar_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = boresight::fuzz::WriteInputFile(data, size, ".bag");
-  try {
-    boresight::LidarReaderOptions options;
-    options.format = "ros1-bag";
-    options.min_range_m = 0.0;
-    options.max_range_m = 1e9;
-    std::unique_ptr<boresight::LidarReader> reader = boresight::OpenLidarReader(path, options);
-    boresight::LidarPoints batch;
-    while (reader->ReadBatch(&batch)) {
-    }
-  } catch (const boresight::Error&) {
-  }
+  boresight::fuzz::ReadEveryPoint(path, boresight::fuzz::EveryRange("ros1-bag"));
   try {
     boresight::RosPoseOptions options;
     (void)boresight::ReadRosBagPoses(path, options);

@@ -10,20 +10,11 @@
 #include "core/lidar/ros_bag_readers.h"
 #include "core/util/error.h"
 #include "tests/fuzz/fuzz_input_file.h"
+#include "tests/fuzz/fuzz_lidar_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = boresight::fuzz::WriteInputFile(data, size, ".db3");
-  try {
-    boresight::LidarReaderOptions options;
-    options.format = "ros2-bag";
-    options.min_range_m = 0.0;
-    options.max_range_m = 1e9;
-    std::unique_ptr<boresight::LidarReader> reader = boresight::OpenLidarReader(path, options);
-    boresight::LidarPoints batch;
-    while (reader->ReadBatch(&batch)) {
-    }
-  } catch (const boresight::Error&) {
-  }
+  boresight::fuzz::ReadEveryPoint(path, boresight::fuzz::EveryRange("ros2-bag"));
   const boresight::LocalTangentFrame frame(boresight::Geodetic{0.5, 2.0, 10.0});
   for (int variant = 0; variant < 3; ++variant) {
     try {

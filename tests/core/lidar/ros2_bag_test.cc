@@ -403,64 +403,9 @@ TEST(Ros2BagTest, RealVelodyneCapturesReadBackIdenticallyFromARos2Bag) {
                         Case{real + "/mrpt-velodyne/sample_velodyne_hdl32.pcap", "HDL-32E"},
                         Case{real + "/rust-lidar-utils/velodyne_vlp32.pcap", "VLP-32C"}}) {
     const std::string bag_path = "real_" + c.model + "_ros2";
-    std::uint64_t packets = 0;
-    {
-      Ros2BagWriter bag(bag_path);
-      PcapStream pcap(c.pcap);
-      PcapRecord record;
-      UdpDatagram udp;
-      std::vector<std::vector<std::uint8_t>> scan;
-      std::vector<RosTime> stamps;
-      auto flush = [&] {
-        if (scan.empty()) return;
-        RosHeader header;
-        header.stamp = stamps.front();
-        header.frame_id = "velodyne";
-        bag.Write("/velodyne_packets", stamps.back().Nanoseconds(), RosVelodyneScanType().ros2_name,
-                  EncodeVelodyneScan(header, stamps, scan, RosWire::kCdrLittleEndian));
-        scan.clear();
-        stamps.clear();
-      };
-      while (pcap.Next(&record)) {
-        if (!ExtractUdp(pcap.link_type(), record.data, record.captured_bytes, &udp) ||
-            udp.size != kVelodyneDataPacketBytes || udp.destination_port != kVelodyneDataPort) {
-          continue;
-        }
-        scan.emplace_back(udp.payload, udp.payload + udp.size);
-        stamps.push_back(RosTime::FromNanoseconds(
-            static_cast<std::int64_t>(record.time_s) * 1000000000 +
-            static_cast<std::int64_t>(record.time_subsec) * (pcap.nanosecond() ? 1 : 1000)));
-        ++packets;
-        if (scan.size() == 75) flush();
-      }
-      flush();
-      bag.Close();
-    }
+    const std::uint64_t packets = WriteCaptureAsVelodyneScans("ros2-bag", c.pcap, bag_path);
     EXPECT_TRUE(fs::exists(fs::path(bag_path) / "metadata.yaml"));
-    LidarReaderOptions pcap_options;
-    pcap_options.model = c.model;
-    LidarReaderOptions bag_options = BagOptions();
-    bag_options.model = c.model;
-    bag_options.min_range_m = pcap_options.min_range_m;
-    bag_options.max_range_m = pcap_options.max_range_m;
-    auto pcap_reader = OpenLidarReader(c.pcap, pcap_options);
-    LidarPoints from_pcap, from_bag, batch;
-    while (pcap_reader->ReadBatch(&batch)) {
-      from_pcap.insert(from_pcap.end(), batch.begin(), batch.end());
-    }
-    auto bag_reader = OpenLidarReader(bag_path, bag_options);
-    while (bag_reader->ReadBatch(&batch))
-      from_bag.insert(from_bag.end(), batch.begin(), batch.end());
-    EXPECT_EQ(bag_reader->stats().sensor_model, pcap_reader->stats().sensor_model) << c.pcap;
-    ASSERT_GT(packets, 10u) << c.pcap;
-    ASSERT_EQ(from_bag.size(), from_pcap.size()) << c.pcap;
-    ASSERT_GT(from_bag.size(), 1000u) << c.pcap;
-    for (std::size_t i = 0; i < from_pcap.size(); ++i) {
-      ASSERT_EQ(from_bag[i].point_in_lidar_m, from_pcap[i].point_in_lidar_m) << c.pcap << " " << i;
-      ASSERT_EQ(from_bag[i].laser_id, from_pcap[i].laser_id) << c.pcap << " " << i;
-      ASSERT_EQ(from_bag[i].intensity, from_pcap[i].intensity) << c.pcap << " " << i;
-      ASSERT_EQ(from_bag[i].time_gps_sow, from_pcap[i].time_gps_sow) << c.pcap << " " << i;
-    }
+    ExpectBagReadsAsTheCapture("ros2-bag", c.pcap, c.model, bag_path, packets);
   }
 }
 

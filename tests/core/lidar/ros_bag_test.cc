@@ -17,6 +17,7 @@
 #include "core/lidar/ros_messages.h"
 #include "core/lidar/velodyne_packet.h"
 #include "core/util/error.h"
+#include "tests/core/lidar/ros_bag_test_util.h"
 
 namespace boresight {
 namespace {
@@ -28,23 +29,6 @@ const std::string kPythonBag =
     std::string(BORESIGHT_SOURCE_DIR) + "/tests/data/ros/python_rosbag_ouster.bag";
 // 1750000000 Unix s = 2025-06-15 15:06:40 UTC, a Sunday: + 18 leap s into GPS week 2371.
 const double kT0GpsSow = GpsSecondsOfWeek(1750000000.0, TimeSystem::kUnix, 18);
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
-LidarReaderOptions BagOptions() {
-  LidarReaderOptions o;
-  o.format = "ros1-bag";
-  o.min_range_m = 0.0;
-  o.max_range_m = 1e6;
-  return o;
-}
 
 TEST(RosBagTest, ABagWrittenByPythonRosbagListsItsTopics) {
   if (!RosBagSupported()) GTEST_SKIP() << "built without librosbag";
@@ -67,7 +51,7 @@ TEST(RosBagTest, ABagWrittenByPythonRosbagListsItsTopics) {
 
 TEST(RosBagTest, OusterCloudsReadWithTheirPerPointTimes) {
   if (!RosBagSupported()) GTEST_SKIP() << "built without librosbag";
-  std::unique_ptr<LidarReader> reader = OpenLidarReader(kPythonBag, BagOptions());
+  std::unique_ptr<LidarReader> reader = OpenLidarReader(kPythonBag, BagOptions("ros1-bag"));
   LidarPoints batch;
   for (int k = 0; k < 3; ++k) {
     ASSERT_TRUE(reader->ReadBatch(&batch)) << k;
@@ -165,7 +149,7 @@ TEST(RosBagTest, BadBagsAndTopicsAreClearErrors) {
     bag.Write("/garbage", 1750000000000000000, type.name, type.md5, type.definition,
               std::vector<std::uint8_t>(10, 0xff));
   }
-  LidarReaderOptions options = BagOptions();
+  LidarReaderOptions options = BagOptions("ros1-bag");
   auto read_all = [&](const std::string& topic) {
     options.topic = topic;
     auto reader = OpenLidarReader("no_time.bag", options);
@@ -202,7 +186,7 @@ TEST(RosBagTest, BadBagsAndTopicsAreClearErrors) {
     std::fwrite(bytes.data(), 1, keep, f);
     std::fclose(f);
     EXPECT_THAT(ErrorOf([&] {
-                  auto reader = OpenLidarReader("cut.bag", BagOptions());
+                  auto reader = OpenLidarReader("cut.bag", BagOptions("ros1-bag"));
                   LidarPoints batch;
                   while (reader->ReadBatch(&batch)) {
                   }
@@ -236,60 +220,8 @@ TEST(RosBagTest, RealVelodyneCapturesReadBackIdenticallyFromABag) {
                         Case{real + "/mrpt-velodyne/sample_velodyne_hdl32.pcap", "HDL-32E"},
                         Case{real + "/rust-lidar-utils/velodyne_vlp32.pcap", "VLP-32C"}}) {
     const std::string bag_path = "real_" + c.model + ".bag";
-    std::uint64_t packets = 0;
-    {
-      RosBagWriter bag(bag_path);
-      PcapStream pcap(c.pcap);
-      PcapRecord record;
-      UdpDatagram udp;
-      std::vector<std::vector<std::uint8_t>> scan;
-      std::vector<RosTime> stamps;
-      const RosMessageType& type = RosVelodyneScanType();
-      auto flush = [&] {
-        if (scan.empty()) return;
-        RosHeader header;
-        header.stamp = stamps.front();
-        bag.Write("/velodyne_packets", stamps.back().Nanoseconds(), type.name, type.md5,
-                  type.definition, EncodeVelodyneScan(header, stamps, scan));
-        scan.clear();
-        stamps.clear();
-      };
-      while (pcap.Next(&record)) {
-        if (!ExtractUdp(pcap.link_type(), record.data, record.captured_bytes, &udp) ||
-            udp.size != kVelodyneDataPacketBytes || udp.destination_port != kVelodyneDataPort) {
-          continue;
-        }
-        scan.emplace_back(udp.payload, udp.payload + udp.size);
-        stamps.push_back(RosTime::FromNanoseconds(
-            static_cast<std::int64_t>(record.time_s) * 1000000000 +
-            static_cast<std::int64_t>(record.time_subsec) * (pcap.nanosecond() ? 1 : 1000)));
-        ++packets;
-        if (scan.size() == 75) flush();
-      }
-      flush();
-    }
-    LidarReaderOptions pcap_options;
-    pcap_options.model = c.model;
-    LidarReaderOptions bag_options = BagOptions();
-    bag_options.model = c.model;
-    bag_options.min_range_m = pcap_options.min_range_m;
-    bag_options.max_range_m = pcap_options.max_range_m;
-    LidarPoints from_pcap, from_bag, batch;
-    auto pcap_reader = OpenLidarReader(c.pcap, pcap_options);
-    while (pcap_reader->ReadBatch(&batch))
-      from_pcap.insert(from_pcap.end(), batch.begin(), batch.end());
-    auto bag_reader = OpenLidarReader(bag_path, bag_options);
-    while (bag_reader->ReadBatch(&batch))
-      from_bag.insert(from_bag.end(), batch.begin(), batch.end());
-    EXPECT_EQ(bag_reader->stats().sensor_model, pcap_reader->stats().sensor_model) << c.pcap;
-    ASSERT_GT(packets, 10u) << c.pcap;
-    ASSERT_EQ(from_bag.size(), from_pcap.size()) << c.pcap;
-    ASSERT_GT(from_bag.size(), 1000u) << c.pcap;
-    for (std::size_t i = 0; i < from_pcap.size(); ++i) {
-      ASSERT_EQ(from_bag[i].point_in_lidar_m, from_pcap[i].point_in_lidar_m) << c.pcap << " " << i;
-      ASSERT_EQ(from_bag[i].laser_id, from_pcap[i].laser_id) << c.pcap << " " << i;
-      ASSERT_EQ(from_bag[i].time_gps_sow, from_pcap[i].time_gps_sow) << c.pcap << " " << i;
-    }
+    const std::uint64_t packets = WriteCaptureAsVelodyneScans("ros1-bag", c.pcap, bag_path);
+    ExpectBagReadsAsTheCapture("ros1-bag", c.pcap, c.model, bag_path, packets);
   }
 }
 
