@@ -95,6 +95,7 @@ std::string FlightLoadStats::BriefReport() const {
            "and time.leap_seconds";
   }
   if (had_to_sort) out << "; reader batches were out of time order (sorted)";
+  if (!lidar.gps_fixes.empty()) out << "; " << gps_fixes.BriefReport();
   char seconds_text[32];
   std::snprintf(seconds_text, sizeof(seconds_text), "%.2f", seconds);
   out << "; " << seconds_text << " s";
@@ -240,6 +241,16 @@ void ReadAcceptedPoints(const FlightManifest& manifest, const Trajectory& trajec
     if (progress != nullptr) progress->Update(stage, fraction);
   }
   stats->lidar = reader.stats();
+  // A gross offset between the LiDAR's clock and the trajectory's, seen in the LiDAR's own
+  // GPS fixes, is named before any work is spent on points posed at the wrong times.
+  stats->gps_fixes = CompareGpsFixesWithTrajectory(stats->lidar.gps_fixes, trajectory, offset);
+  const std::string problem = GrossTimeOffsetProblem(stats->gps_fixes, manifest.leap_seconds);
+  if (!problem.empty()) {
+    throw Error(FileErrorMessage(manifest.lidar.path, problem +
+                                                          "; check time.leap_seconds and "
+                                                          "time.lidar_time_offset_s in " +
+                                                          manifest.manifest_path));
+  }
 }
 
 // The errors of a load that kept nothing.

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/flight/flight_manifest.h"
+#include "core/flight/gps_fix_check.h"
 #include "core/lidar/lidar_point.h"
 #include "core/lidar/lidar_reader.h"
 #include "core/nav/trajectory.h"
@@ -50,8 +51,9 @@ struct FlightLoadStats {
   double trajectory_start_gps_sow = 0.0;
   double trajectory_end_gps_sow = 0.0;
   std::size_t trajectory_records = 0;
-  double seconds = 0.0;  // wall time of the load, s
-  LidarReadStats lidar;  // the reader's own statistics
+  double seconds = 0.0;        // wall time of the load, s
+  LidarReadStats lidar;        // the reader's own statistics
+  GpsFixComparison gps_fixes;  // lidar.gps_fixes against the trajectory
 
   std::string BriefReport() const;
 };

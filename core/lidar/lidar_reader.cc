@@ -77,6 +77,10 @@ class VelodynePcapLidarReader : public LidarReader {
     stats_.time_source = d.time_source;
     stats_.sensor_model = ToString(d.model);
     stats_.notes = d.notes;
+    stats_.gps_fixes.insert(
+        stats_.gps_fixes.end(),
+        d.gps_fixes.begin() + static_cast<std::ptrdiff_t>(stats_.gps_fixes.size()),
+        d.gps_fixes.end());
   }
 
   LidarReaderOptions options_;

@@ -27,6 +27,15 @@ struct LidarReaderOptions {
   void Check() const;  // throws Error explaining a bad option
 };
 
+// A GNSS fix the LiDAR recorded with its data (a Velodyne position packet's $GPRMC), in the
+// LiDAR's time base: what a reader's point times are measured against.
+struct LidarGpsFix {
+  double time_gps_sow = 0.0;  // the fix's UTC time + leap seconds
+  double latitude_deg = 0.0;
+  double longitude_deg = 0.0;
+  double speed_mps = 0.0;  // over ground
+};
+
 struct LidarReadStats {
   std::uint64_t bytes_read = 0;
   std::uint64_t data_packets = 0;  // or sweeps / messages (data_unit)
@@ -39,6 +48,10 @@ struct LidarReadStats {
   std::string sensor_model;  // as decoded, e.g. "VLP-16"
   std::string notes;         // how the model and the time base were decided
   std::string data_unit;     // what data_packets counts when not Velodyne packets
+  // The distinct valid fixes read so far, in file order (at most kMaxGpsFixes: 5.5 hours at
+  // one fix per second); empty for formats without them.
+  std::vector<LidarGpsFix> gps_fixes;
+  static constexpr std::size_t kMaxGpsFixes = 20000;
   // One paragraph for logs and reports: model, packet counts, points, time span and source.
   std::string BriefReport() const;
 };

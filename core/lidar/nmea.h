@@ -37,6 +37,7 @@ bool ParseGprmc(const std::string& sentence, GprmcFix* fix, std::string* problem
 // Days since 1970-01-01 of a proleptic Gregorian date.
 std::int64_t DaysFromCivil(int year, int month, int day);
 
+constexpr double kKnotsPerMps = 3600.0 / 1852.0;  // NMEA speeds are in knots
 constexpr double kUnixToGpsEpochS = 315964800.0;  // 1980-01-06 00:00:00 UTC in Unix time
 constexpr double kSecondsPerWeek = 604800.0;
 

@@ -224,20 +224,7 @@ class BagStructureCheck {
       Fail(pos,
            std::string(what) + " header of " + std::to_string(header_len) + " bytes does not fit");
     }
-    const std::string header = Read(pos + 4, header_len, what);
-    std::size_t at = 0;
-    while (at < header.size()) {
-      if (at + 4 > header.size()) Fail(pos, "header field length cut off");
-      std::uint32_t field_len = 0;
-      std::memcpy(&field_len, header.data() + at, 4);
-      at += 4;
-      if (field_len > header.size() - at) Fail(pos, "header field runs past its header");
-      const std::string field = header.substr(at, field_len);
-      at += field_len;
-      const std::size_t eq = field.find('=');
-      if (eq == std::string::npos) Fail(pos, "header field without '='");
-      r.fields[field.substr(0, eq)] = field.substr(eq + 1);
-    }
+    r.fields = ParseFields(Read(pos + 4, header_len, what), pos, "header");
     auto op = r.fields.find("op");
     if (op == r.fields.end() || op->second.size() != 1) Fail(pos, std::string(what) + " has no op");
     r.op = static_cast<std::uint8_t>(op->second[0]);
@@ -248,7 +235,30 @@ class BagStructureCheck {
       Fail(pos, std::string(what) + " data of " + std::to_string(r.data_len) + " bytes runs past " +
                     (end == size_ ? "the end of the file" : "its chunk"));
     }
+    // A connection record's data is a second header (topic, type, md5sum, definition), which
+    // librosbag parses without checking its field lengths.
+    if (r.op == 0x07) (void)ParseFields(Read(r.data_pos, r.data_len, what), pos, "connection data");
     return r;
+  }
+
+  // The name=value fields of a record header (each a 4-byte length, then the bytes).
+  std::map<std::string, std::string> ParseFields(const std::string& bytes, std::uint64_t pos,
+                                                 const std::string& what) const {
+    std::map<std::string, std::string> fields;
+    std::size_t at = 0;
+    while (at < bytes.size()) {
+      if (at + 4 > bytes.size()) Fail(pos, what + " field length cut off");
+      std::uint32_t field_len = 0;
+      std::memcpy(&field_len, bytes.data() + at, 4);
+      at += 4;
+      if (field_len > bytes.size() - at) Fail(pos, what + " field runs past its end");
+      const std::string field = bytes.substr(at, field_len);
+      at += field_len;
+      const std::size_t eq = field.find('=');
+      if (eq == std::string::npos) Fail(pos, what + " field without '='");
+      fields[field.substr(0, eq)] = field.substr(eq + 1);
+    }
+    return fields;
   }
 
   std::string path_;
@@ -264,7 +274,17 @@ class BagStructureCheck {
 
 bool RosBagSupported() { return true; }
 
+// librosbag's Bag loads its encryption plugin (dlopen) when constructed and unloads it
+// (dlclose) when destroyed, unless another Bag still holds it: one Bag kept for the process's
+// life keeps the plugin loaded, so that opening a bag costs a file open rather than a library
+// load (40x faster when the same process opens many bags, as the fuzz target does).
+static const rosbag::Bag& KeepEncryptionPluginLoaded() {
+  static const rosbag::Bag* const bag = new rosbag::Bag;  // never destroyed, on purpose
+  return *bag;
+}
+
 struct RosBagReader::Impl {
+  const rosbag::Bag& plugin_holder = KeepEncryptionPluginLoaded();  // before `bag`
   rosbag::Bag bag;
   std::unique_ptr<rosbag::View> view;
   rosbag::View::iterator it;
@@ -362,6 +382,7 @@ double RosBagReader::FractionRead() const {
 }
 
 struct RosBagWriter::Impl {
+  const rosbag::Bag& plugin_holder = KeepEncryptionPluginLoaded();  // before `bag`
   rosbag::Bag bag;
   bool open = false;
 };

@@ -297,6 +297,13 @@ void VelodynePcapDecoder::HandlePosition(const PcapRecord& record, const UdpData
     have_nmea_reference_ = true;
     nmea_unix_s_ = fix.UnixSeconds();
     nmea_record_time_s_ = record.TimeUnixSeconds(stream_->nanosecond());
+    // The sensor repeats the last fix in every position packet until the next one.
+    const double sow = GpsSecondsOfWeekFromUnix(nmea_unix_s_, options_.leap_seconds);
+    std::vector<LidarGpsFix>& fixes = stats_.gps_fixes;
+    if (fixes.size() < LidarReadStats::kMaxGpsFixes &&
+        (fixes.empty() || fixes.back().time_gps_sow != sow)) {
+      fixes.push_back({sow, fix.latitude_deg, fix.longitude_deg, fix.speed_knots / kKnotsPerMps});
+    }
   }
 }
 

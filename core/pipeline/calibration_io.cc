@@ -302,6 +302,8 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
                  {"initial_lidar_time_offset_s", time.initial_lidar_time_offset_s},
                  {"correlation_with_x_m", Number(time.correlation_with_x)},
                  {"advice", v.advice}};
+    if (!result.lidar_clock_check.empty())
+      j["time"]["lidar_clock_check"] = result.lidar_clock_check;
   }
   if (result.information_floor.computed) {
     const InformationFloorEstimate& f = result.information_floor;
@@ -562,6 +564,7 @@ std::string CalibrationResult::BriefReport() const {
     s << "   (held)";
   }
   s << "\n";
+  if (!lidar_clock_check.empty()) s << "  LiDAR clock: " << lidar_clock_check << "\n";
   if (information_floor.computed) {
     s << "  [floor]: the best 1 sigma this flight could give (Cramer-Rao bound from "
       << information_floor.points << " points on the planes, range noise " << std::setprecision(1)

@@ -417,6 +417,9 @@ struct CalibrationResult {
   // (solve.time_offset_s is the correction; its 1 sigma and verdict are the solve's 7th).
   double initial_lidar_time_offset_s = 0.0;
   double lidar_time_offset_s = 0.0;
+  // The LiDAR clock checked against the trajectory through the recording's own GPS fixes
+  // (GpsFixComparison::BriefReport, core/flight/gps_fix_check.h); empty without fixes.
+  std::string lidar_clock_check;
   SolverResult solve;  // the last round's solve (sigma, correlation, observability)
   InformationFloorEstimate information_floor;  // the best 1 sigma this flight could give
   SplitTest split_test;                        // repeatability: the lines' halves solved apart

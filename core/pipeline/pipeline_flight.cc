@@ -396,12 +396,16 @@ CalibrationResult CalibratePreparedFlight(PreparedFlight&& flight, const Extrins
   manifest.initial_body_from_lidar = initial;
   std::vector<StageTiming> timings = flight.timings;
   LineCloudSummary summary = flight.line_clouds;
-  return CalibrateLines(
+  CalibrationResult result = CalibrateLines(
       manifest, flight.segmentation, flight.lines,
       [&flight]() {
         return FlightClouds{std::move(flight.clouds), std::move(flight.turn_clouds)};
       },
       &timings, &summary, std::move(flight.inputs), options, manual, &memory);
+  if (!flight.load.lidar.gps_fixes.empty()) {
+    result.lidar_clock_check = flight.load.gps_fixes.BriefReport();
+  }
+  return result;
 }
 
 CalibrationResult CalibrateFlightFile(const std::string& manifest_path,

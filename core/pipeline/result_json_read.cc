@@ -141,6 +141,7 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
   if (o.Has("lidar_time_offset_s")) {
     r.initial_lidar_time_offset_s = o.Double("initial_lidar_time_offset_s");
     r.lidar_time_offset_s = o.Double("lidar_time_offset_s");
+    if (o.Has("lidar_clock_check")) r.lidar_clock_check = o.String("lidar_clock_check");
   }
   r.solve = ReadSolve(o.Object("solve"));
   if (o.Has("information_floor")) r.information_floor = ReadFloor(o.Object("information_floor"));

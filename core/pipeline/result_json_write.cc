@@ -138,6 +138,7 @@ std::string CalibrationResultToJson(const CalibrationResult& r) {
   o["body_from_lidar"] = Six(r.estimate);
   o["initial_lidar_time_offset_s"] = Num(r.initial_lidar_time_offset_s);
   o["lidar_time_offset_s"] = Num(r.lidar_time_offset_s);
+  if (!r.lidar_clock_check.empty()) o["lidar_clock_check"] = r.lidar_clock_check;
   o["solve"] = Solve(r.solve);
   if (r.information_floor.computed) {
     const InformationFloorEstimate& f = r.information_floor;

@@ -22,7 +22,6 @@ namespace boresight {
 namespace {
 
 constexpr std::int64_t kMicrosPerHour = 3600ll * 1000000ll;
-constexpr double kKnotsPerMps = 3600.0 / 1852.0;
 // Independent random streams drawn from the one user seed.
 constexpr std::uint64_t kRangeNoiseStream = 1;
 constexpr std::uint64_t kInsNoiseStream = 2;

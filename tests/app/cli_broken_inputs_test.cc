@@ -232,6 +232,18 @@ std::vector<BrokenCase> Cases() {
                           "time: {leap_seconds: 1080}\n");
       },
       {"flight.yaml", "time.leap_seconds", "1080"});
+  // The LiDAR's own GPS fixes ($GPRMC) show the wrong time base before any work.
+  add("manifest_leap_seconds_zero",
+      [](const CaseFolder& f) {
+        return f.Manifest(f.Pcap(), f.Sbet(), "velodyne-pcap", "sbet", "time: {leap_seconds: 0}\n");
+      },
+      {"lidar.pcap", "leap seconds", "the fixes say 18", "flight.yaml"});
+  add("manifest_lidar_clock_an_hour_off",
+      [](const CaseFolder& f) {
+        return f.Manifest(f.Pcap(), f.Sbet(), "velodyne-pcap", "sbet",
+                          "time: {lidar_time_offset_s: 3600}\n");
+      },
+      {"lidar.pcap", "wrong hour or time zone"});
   add("manifest_time_offset_infinite",
       [](const CaseFolder& f) {
         return f.Manifest(f.Pcap(), f.Sbet(), "velodyne-pcap", "sbet",
