@@ -22,6 +22,7 @@ add_library(boresight_ui STATIC
   panels/tuning_panel.cc panels/tuning_panel.h
   panels/plane_panel.cc panels/plane_panel.h
   panels/results_panel.cc panels/results_panel.h
+  report/correction_plot.cc report/correction_plot.h
   report/html_report.cc report/html_report.h)
 target_include_directories(boresight_ui PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_compile_options(boresight_ui PRIVATE ${BORESIGHT_WARNINGS})

@@ -115,9 +115,10 @@ struct SolverOptions {
   // jackknife is far too cautious.
   int jackknife_min_blocks = 20;
   double max_sigma_angle_deg = 0.02;  // larger 1 sigma: angle "not determined", deg
-  double max_sigma_lever_m = 0.03;    // larger 1 sigma: lever arm "not determined", m
-  double max_correlation = 0.98;      // |correlation| above which the pair is weak
-  double point_sigma_m = 0.02;        // expected point noise; weights the priors, m
+  // larger 1 sigma: lever arm "not determined" (no better than a careful tape measure), m
+  double max_sigma_lever_m = 0.015;
+  double max_correlation = 0.98;  // |correlation| above which the pair is weak
+  double point_sigma_m = 0.02;    // expected point noise; weights the priors, m
   // After a first solve, points farther from their plane than this many robust sigmas
   // (1.4826 x median |residual|), and than outlier_floor_m, are dropped and the solve is
   // repeated from its result (pieces of other surfaces in a group, edges); 0 = off.

@@ -236,7 +236,9 @@ const std::map<std::string, Text>& OptionTexts() {
         {"solver.max_sigma_angle_deg",
          {"deg", "An angle with a larger 1 sigma is reported as not determined."}},
         {"solver.max_sigma_lever_m",
-         {"m", "A lever-arm component with a larger 1 sigma is reported as not determined."}},
+         {"m",
+          "A lever-arm component with a larger 1 sigma is reported as not determined: it is "
+          "known no better than with a careful tape measure (1-2 cm)."}},
         {"solver.max_correlation",
          {"ratio",
           "Two parameters correlated more than this (absolute) are reported as poorly "

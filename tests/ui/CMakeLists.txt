@@ -36,7 +36,7 @@ set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT
 # (no demo flight: quick).
 boresight_add_test(boresight_ui_window_test
   SOURCES gui_test_support.cc heading_chart_test.cc window_state_test.cc
-          difference_map_view_test.cc
+          difference_map_view_test.cc html_report_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
   TIMEOUT 120

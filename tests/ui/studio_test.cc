@@ -446,6 +446,69 @@ TEST_F(StudioTest, ExportPointsWritesOneLasFilePerLine) {
       QDir(dir).entryList({QStringLiteral(".*.tmp-*")}, QDir::Files | QDir::Hidden).isEmpty());
 }
 
+// Cancel during File > Export points: the export stops within 2 s and announces nothing; a
+// line's file is either the previous one, untouched, or a complete new one; no temporary file
+// is left, and files that are no flight line's stay as they were.
+TEST_F(StudioTest, ExportCancelledLeavesNoPartialFile) {
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+  if (model()->result() == nullptr || !model()->result()->usable) {
+    ASSERT_TRUE(RunCalibrationToEnd());
+  }
+  const QString dir = WorkPath("cancelled_export");
+  QDir(dir).removeRecursively();
+  QDir().mkpath(dir);
+  const QByteArray previous("the previous export's bytes");
+  const std::size_t lines = model()->flight()->prepared->lines.size();
+  auto write = [&](const QString& name) {
+    QFile f(QDir(dir).filePath(name));
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(previous);
+  };
+  for (const FlightLine& l : model()->flight()->prepared->lines) {
+    write(QStringLiteral("line_%1.las").arg(l.id, 2, 10, QLatin1Char('0')));
+  }
+  write(QStringLiteral("notes.txt"));
+  bool announced = false;
+  QObject guard;
+  QObject::connect(model(), &FlightSessionModel::pointsExported, &guard,
+                   [&](const QString&) { announced = true; });
+  auto temporaries = [&] {
+    return QDir(dir).entryList({QStringLiteral(".*.tmp-*")}, QDir::Files | QDir::Hidden);
+  };
+  model()->ExportPoints(dir, QStringLiteral("las"));
+  // Cancel while the first file is being written.
+  ASSERT_TRUE(WaitUntil([&] { return !temporaries().isEmpty() || Idle(model()); }, 60000));
+  ASSERT_TRUE(model()->busy()) << "the export ended before it could be cancelled";
+  model()->Cancel();
+  EXPECT_TRUE(Idle(model()));
+  ASSERT_TRUE(WaitUntil([&] { return model()->last_worker_stop_ms() >= 0; }, 10000));
+  EXPECT_LT(model()->last_worker_stop_ms(), 2000.0);
+  Pump(500);
+  EXPECT_FALSE(announced);
+  EXPECT_TRUE(temporaries().isEmpty()) << temporaries().join(' ').toStdString();
+  std::size_t untouched = 0;
+  for (const QString& name :
+       QDir(dir).entryList({QStringLiteral("line_*.las")}, QDir::Files, QDir::Name)) {
+    QFile f(QDir(dir).filePath(name));
+    ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+    if (f.readAll() == previous) {
+      ++untouched;
+      continue;
+    }
+    f.close();
+    LasHeader header;
+    EXPECT_FALSE(ReadLasPoints(QDir(dir).filePath(name).toStdString(), &header).empty())
+        << name.toStdString() << " is neither the previous file nor a complete export";
+  }
+  EXPECT_GE(untouched, 1u);  // cancelled before the last line
+  EXPECT_LE(untouched, lines);
+  QFile notes(QDir(dir).filePath(QStringLiteral("notes.txt")));
+  ASSERT_TRUE(notes.open(QIODevice::ReadOnly));
+  EXPECT_EQ(notes.readAll(), previous);
+  std::printf("export cancel: stopped after %.0f ms, %zu of %zu line files untouched\n",
+              model()->last_worker_stop_ms(), untouched, lines);
+}
+
 // "Detect planes" finds what the calibration's first round finds: the core's DetectRoundPlanes
 // (per beam group, first-round thresholds), mapped back to the flight lines for display.
 TEST_F(StudioTest, DetectPlanesIsTheCalibrationsFirstRound) {

@@ -6,6 +6,7 @@
 #include "core/util/atomic_file.h"
 #include "core/util/version.h"
 #include "ui/panels/results_panel.h"
+#include "ui/report/correction_plot.h"
 
 namespace boresight::ui {
 
@@ -58,6 +59,16 @@ QString DetailHtml(const CalibrationResult& result) {
               QStringLiteral("</tr>");
     }
     html += QStringLiteral("</table>");
+  }
+  const TrajectoryCorrection& correction = result.solve.trajectory;
+  if (!correction.empty()) {
+    html += QStringLiteral(
+                "<h2>INS position correction</h2><p>The slow INS position error the solve "
+                "estimated with the extrinsics (linear between knots, with a Gauss-Markov "
+                "prior), at each knot; the extrinsics' 1&sigma; includes what it leaves "
+                "uncertain.</p>") +
+            TrajectoryCorrectionSvg(correction, result.lines) +
+            TrajectoryCorrectionTableHtml(correction);
   }
   if (!result.inputs.empty()) {
     html += QStringLiteral(
