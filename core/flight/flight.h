@@ -115,6 +115,16 @@ FlightLoadStats StreamFlightPoints(const FlightManifest& manifest, const Traject
                                    const LoadFlightOptions& options, const FlightPointSink& sink,
                                    ProgressSink* progress = nullptr);
 
+// The same with the sink on a worker thread while the reader decodes on the calling thread
+// (at most four batches in between, each copied once): the two stages overlap on two cores.
+// Batches reach the sink in the same order; an exception of the sink (Error, Cancelled) ends
+// the read and is rethrown here, as is the reader's.
+FlightLoadStats StreamFlightPointsOnWorker(const FlightManifest& manifest,
+                                           const Trajectory& trajectory,
+                                           const LoadFlightOptions& options,
+                                           const FlightPointSink& sink,
+                                           ProgressSink* progress = nullptr);
+
 // Same with a given reader.
 FlightLoadStats StreamFlightPointsFromReader(const FlightManifest& manifest,
                                              const Trajectory& trajectory, LidarReader& reader,

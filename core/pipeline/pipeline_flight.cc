@@ -335,7 +335,8 @@ PreparedFlight PrepareFlightFile(const std::string& manifest_path, const Pipelin
       spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
       flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
   LineCloudSummary& summary = out.line_clouds;
-  out.load = StreamFlightPoints(
+  // Posing and thinning on a worker while the reader decodes: the two overlap on two cores.
+  out.load = StreamFlightPointsOnWorker(
       flight.manifest, flight.trajectory, load,
       [&](const LidarPoints& points) {
         builder.Add(points.data(), points.data() + points.size());

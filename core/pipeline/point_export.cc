@@ -3,17 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <cstring>
-#include <deque>
 #include <exception>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
-#include <mutex>
-#include <thread>
 
 #include "core/flight/las_writer.h"
 #include "core/util/atomic_file.h"
@@ -108,48 +104,6 @@ class BinaryPointFileWriter : public PointFileWriter {
   Crs crs_;
   std::vector<char> records_;
   std::uint64_t count_ = 0;
-};
-
-// Batches from the reader thread to the writer thread, at most kCapacity waiting.
-class BatchQueue {
- public:
-  static constexpr std::size_t kCapacity = 4;
-  // False when the consumer gave up (Abort).
-  bool Push(const LidarPoints& batch) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return aborted_ || batches_.size() < kCapacity; });
-    if (aborted_) return false;
-    batches_.push_back(batch);
-    changed_.notify_all();
-    return true;
-  }
-  // False at the end (Close) or on Abort.
-  bool Pop(LidarPoints* batch) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return aborted_ || closed_ || !batches_.empty(); });
-    if (aborted_ || batches_.empty()) return false;
-    batch->swap(batches_.front());
-    batches_.pop_front();
-    changed_.notify_all();
-    return true;
-  }
-  void Close() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    closed_ = true;
-    changed_.notify_all();
-  }
-  void Abort() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    aborted_ = true;
-    changed_.notify_all();
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<LidarPoints> batches_;
-  bool closed_ = false;
-  bool aborted_ = false;
 };
 
 }  // namespace
@@ -302,35 +256,9 @@ ExportResult ExportFlight(const std::string& manifest_path, const Extrinsics& bo
     }
   };
   // The reader decodes on this thread while a worker georeferences and writes (the two take
-  // about the same time).
-  BatchQueue queue;
-  std::exception_ptr worker_error;
-  std::thread worker([&] {
-    try {
-      LidarPoints batch;
-      while (queue.Pop(&batch)) write_batch(batch);
-    } catch (...) {
-      worker_error = std::current_exception();
-      queue.Abort();
-    }
-  });
-  struct WorkerFailed {};
-  try {
-    result.load = StreamFlightPoints(
-        flight.manifest, trajectory, options.load,
-        [&](const LidarPoints& points) {
-          if (!queue.Push(points)) throw WorkerFailed{};
-        },
-        progress);
-  } catch (...) {
-    queue.Abort();
-    worker.join();
-    if (worker_error) std::rethrow_exception(worker_error);
-    throw;  // Cancelled or a reader's Error; the open writers remove their files
-  }
-  queue.Close();
-  worker.join();
-  if (worker_error) std::rethrow_exception(worker_error);
+  // about the same time). Cancelled or a reader's Error: the open writers remove their files.
+  result.load =
+      StreamFlightPointsOnWorker(flight.manifest, trajectory, options.load, write_batch, progress);
   for (std::size_t s = 0; s < segments; ++s) complete(s);
   std::sort(result.files.begin(), result.files.end(),
             [](const ExportedFile& a, const ExportedFile& b) { return a.path < b.path; });

@@ -208,13 +208,17 @@ void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
   state.last_time = std::max(state.last_time, t);
   const std::uint64_t rank = state.arrivals++;
   const Rigid3d pose = local_from_body_at_(t);
-  PosedPoint q;
-  q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
-  q.local_from_body_translation_m = pose.translation;
-  q.point_in_lidar_m = p.point_in_lidar_m;
-  q.time_since_line_start_s = static_cast<float>(t - cloud.line.begin_time_gps_sow);
-  q.intensity = p.intensity;
-  q.laser_id = p.laser_id;
+  // Built only for a point that is kept (most points fall in a voxel already taken).
+  auto posed = [&] {
+    PosedPoint q;
+    q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+    q.local_from_body_translation_m = pose.translation;
+    q.point_in_lidar_m = p.point_in_lidar_m;
+    q.time_since_line_start_s = static_cast<float>(t - cloud.line.begin_time_gps_sow);
+    q.intensity = p.intensity;
+    q.laser_id = p.laser_id;
+    return q;
+  };
   if (options_.voxel_size_m > 0) {
     const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
     const auto [index, inserted] = state.voxels.Insert(VoxelKey(x, 1.0 / options_.voxel_size_m),
@@ -222,13 +226,13 @@ void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
     if (!inserted) {
       // In order, the voxel's point is never later than this one.
       if (state.in_order || !(t < state.time(*index))) return;
-      state.point(*index) = q;
+      state.point(*index) = posed();
       state.time(*index) = t;
       state.order[*index] = rank;
       return;
     }
   }
-  state.Append(q, t);
+  state.Append(posed(), t);
   if (!state.in_order) state.order.push_back(rank);
 }
 
