@@ -127,6 +127,14 @@ std::array<double, kP> SolverResult::Sigma() const {
   return s;
 }
 
+double InsAttitudeErrorShare(std::size_t lines, double duration_s, double tau_s) {
+  const double per_line = 1.0 / static_cast<double>(std::max<std::size_t>(1, lines));
+  if (!(tau_s > 0) || !(duration_s > 0)) return per_line;
+  const double r = tau_s / duration_s;
+  const double mean_variance = 2.0 * r * (1.0 - r * (1.0 - std::exp(-1.0 / r)));
+  return std::clamp(std::max(per_line, mean_variance), 0.0, 1.0);
+}
+
 std::string SolverResult::BriefReport() const {
   std::ostringstream s;
   s.setf(std::ios::fixed);

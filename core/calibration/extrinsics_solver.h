@@ -133,8 +133,10 @@ struct SolverOptions {
   bool has_stabilizing_center = false;
   Extrinsics stabilizing_center;
   // INS attitude accuracy. Its error is common to all points of a line, so it does not average
-  // away with points: sigma_angle^2 += ins_sigma^2 / lines (roll, pitch: roll/pitch sigma;
-  // yaw: heading sigma). 0 = off.
+  // away with points: sigma_angle^2 += ins_sigma^2 x InsAttitudeErrorShare (roll, pitch:
+  // roll/pitch sigma; yaw: heading sigma): 1 / lines for an error independent from line to
+  // line; with trajectory_correction, the slow error's share that the flight's mean keeps.
+  // 0 = off.
   double ins_sigma_roll_pitch_deg = 0.005;  // deg, 1 sigma
   double ins_sigma_heading_deg = 0.01;      // deg, 1 sigma
 
@@ -198,6 +200,15 @@ struct TrajectoryCorrection {
   std::vector<Line> lines;
   bool empty() const { return knot_times_s.empty(); }
 };
+
+// The share of an INS attitude error's variance that stays in the boresight angles: the
+// variance of its mean over the points, which turns the body frame, and with it the LiDAR, as
+// a boresight error would. At least 1 / lines (independent per line); for an error that wanders
+// as a first-order Gauss-Markov process with correlation time tau_s (> 0) over a flight of
+// duration_s, the variance of its time average,
+//   (2 tau / T) (1 - (tau / T) (1 - exp(-T / tau))),
+// which is near 1 while T << tau (nothing averages away) and near 2 tau / T for long flights.
+double InsAttitudeErrorShare(std::size_t lines, double duration_s, double tau_s);
 
 struct SolverResult {
   bool converged = false;  // Ceres reported convergence

@@ -405,12 +405,19 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   {
     std::set<int> lines;
-    for (const SolverPoint& p : points) lines.insert(p.line_id);
-    const double n_lines = static_cast<double>(std::max<std::size_t>(1, lines.size()));
+    double first_s = std::numeric_limits<double>::infinity(), last_s = -first_s;
+    for (const SolverPoint& p : points) {
+      lines.insert(p.line_id);
+      first_s = std::min(first_s, p.time_s);
+      last_s = std::max(last_s, p.time_s);
+    }
+    const double share = InsAttitudeErrorShare(
+        lines.size(), last_s - first_s,
+        options.trajectory_correction ? options.trajectory_correlation_time_s : 0.0);
     const double ins[3] = {options.ins_sigma_roll_pitch_deg, options.ins_sigma_roll_pitch_deg,
                            options.ins_sigma_heading_deg};
     for (int k = 0; k < 3; ++k) {
-      if (!fixed[k]) result.covariance(k, k) += ins[k] * ins[k] / n_lines;
+      if (!fixed[k]) result.covariance(k, k) += ins[k] * ins[k] * share;
     }
   }
   for (int k = 0; k < kP; ++k) {

@@ -260,9 +260,11 @@ const std::map<std::string, Text>& OptionTexts() {
          {"m", "The same for the lever arm (about a tape measure's accuracy). 0 = off."}},
         {"solver.ins_sigma_roll_pitch_deg",
          {"deg",
-          "The INS roll and pitch accuracy, 1 sigma. Its error is common to a line's points, "
-          "so it does not average away: ins_sigma^2 / lines is added to the angles' variance. "
-          "0 = off."}},
+          "The INS roll and pitch accuracy, 1 sigma. Its error turns the body frame, and the "
+          "LiDAR with it, for every point of a line: its variance is added to the angles' "
+          "variance times the share no flight averages away, 1 / lines, or with the "
+          "trajectory correction the variance of a Gauss-Markov error's mean over the flight "
+          "(correlation time solver.trajectory_correlation_time_s). 0 = off."}},
         {"solver.ins_sigma_heading_deg",
          {"deg", "The INS heading accuracy, 1 sigma, added to the yaw's variance the same way."}},
         // information floor

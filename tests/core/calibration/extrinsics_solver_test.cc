@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <set>
 
 #include "core/util/error.h"
 #include "tests/core/calibration/synthetic_flight.h"
@@ -202,6 +203,51 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
   EXPECT_LT(rms(z_jackknife), 1.5);  // honest: errors of about one sigma
   EXPECT_GT(rms(z_jackknife), 0.4);  // and not absurdly cautious
   EXPECT_GT(rms(z_without), 1.5 * rms(z_jackknife));
+}
+
+// The INS attitude error's share that stays in the angles, by hand: 1 / lines when it is
+// independent per line; the variance of a Gauss-Markov mean, (2 r)(1 - r (1 - e^(-1/r))) with
+// r = tau / T, when it wanders slowly.
+TEST(ExtrinsicsSolver, InsAttitudeErrorShareByHand) {
+  EXPECT_DOUBLE_EQ(InsAttitudeErrorShare(7, 250.0, 0.0), 1.0 / 7);
+  EXPECT_NEAR(InsAttitudeErrorShare(7, 250.0, 60.0), 0.366586, 1e-6);  // 4 min, tau 1 min
+  EXPECT_NEAR(InsAttitudeErrorShare(2, 10.0, 60.0), 0.946684, 1e-6);   // short: barely averages
+  EXPECT_DOUBLE_EQ(InsAttitudeErrorShare(7, 1e6, 60.0), 1.0 / 7);      // long: per line rules
+  EXPECT_DOUBLE_EQ(InsAttitudeErrorShare(0, 0.0, 60.0), 1.0);
+}
+
+// With the trajectory correction on, the angles' variance grows by ins_sigma^2 times the slow
+// error's share (the solve itself is unchanged).
+TEST(ExtrinsicsSolver, SlowInsAttitudeErrorWidensTheAngles) {
+  const auto spec = RichSpec(2);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  options.trajectory_correction = true;
+  options.trajectory_sigma_m = 1e-6;  // the knots held: only the attitude term differs
+  options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
+  const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+  const SolverResult base = SolveExtrinsics(points, planes, start, options);
+  options.ins_sigma_roll_pitch_deg = 0.004;
+  options.ins_sigma_heading_deg = 0.008;
+  const SolverResult with = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(base.usable && with.usable) << with.BriefReport();
+  std::set<int> lines;
+  double first = 1e300, last = -1e300;
+  for (const SolverPoint& p : points) {
+    lines.insert(p.line_id);
+    first = std::min(first, p.time_s);
+    last = std::max(last, p.time_s);
+  }
+  const double share =
+      InsAttitudeErrorShare(lines.size(), last - first, options.trajectory_correlation_time_s);
+  EXPECT_GT(share, 1.0 / static_cast<double>(lines.size()));
+  const double ins[3] = {0.004, 0.004, 0.008};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(with.covariance(k, k), base.covariance(k, k) + ins[k] * ins[k] * share,
+                1e-9 * with.covariance(k, k))
+        << k;
+  }
+  for (int k = 3; k < 6; ++k) EXPECT_DOUBLE_EQ(with.covariance(k, k), base.covariance(k, k)) << k;
 }
 
 TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
