@@ -112,7 +112,9 @@ TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
   for (int r = 0; r < in_memory.solve.covariance.rows(); ++r) {
     for (int c = 0; c < in_memory.solve.covariance.cols(); ++c) {
       const double a = streamed.solve.covariance(r, c), b = in_memory.solve.covariance(r, c);
-      if (!(std::isnan(a) && std::isnan(b))) EXPECT_EQ(a, b) << "covariance " << r << "," << c;
+      if (!(std::isnan(a) && std::isnan(b))) {
+        EXPECT_EQ(a, b) << "covariance " << r << "," << c;
+      }
     }
   }
   EXPECT_EQ(streamed.solve.residuals_after.rms_m, in_memory.solve.residuals_after.rms_m);
