@@ -277,7 +277,7 @@ bool RosBagSupported() { return true; }
 // librosbag's Bag loads its encryption plugin (dlopen) when constructed and unloads it
 // (dlclose) when destroyed, unless another Bag still holds it: one Bag kept for the process's
 // life keeps the plugin loaded, so that opening a bag costs a file open rather than a library
-// load (40x faster when the same process opens many bags, as the fuzz target does).
+// load (the fuzz target, which opens each input five times: 24 -> 172 inputs/s).
 static const rosbag::Bag& KeepEncryptionPluginLoaded() {
   static const rosbag::Bag* const bag = new rosbag::Bag;  // never destroyed, on purpose
   return *bag;
