@@ -64,6 +64,16 @@ double RobustWeight(RobustLoss loss, double scale, double r) {
   return 1.0;
 }
 
+// The earliest and latest SolverPoint::time_s of `points` (not empty).
+std::pair<double, double> TimeSpan(const std::vector<SolverPoint>& points) {
+  double first = points.front().time_s, last = first;
+  for (const SolverPoint& p : points) {
+    first = std::min(first, p.time_s);
+    last = std::max(last, p.time_s);
+  }
+  return {first, last};
+}
+
 // The knots of the trajectory correction over the points' time span, and their prior.
 class TrajectoryKnots {
  public:
@@ -73,11 +83,7 @@ class TrajectoryKnots {
   };
   TrajectoryKnots(const std::vector<SolverPoint>& points, const SolverOptions& options) {
     if (!options.trajectory_correction || points.empty()) return;
-    double first = points.front().time_s, last = first;
-    for (const SolverPoint& p : points) {
-      first = std::min(first, p.time_s);
-      last = std::max(last, p.time_s);
-    }
+    const auto [first, last] = TimeSpan(points);
     if (!(last > first)) return;
     const int intervals = std::max(
         1, static_cast<int>(std::ceil((last - first) / options.trajectory_knot_spacing_s)));
@@ -405,12 +411,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   {
     std::set<int> lines;
-    double first_s = std::numeric_limits<double>::infinity(), last_s = -first_s;
-    for (const SolverPoint& p : points) {
-      lines.insert(p.line_id);
-      first_s = std::min(first_s, p.time_s);
-      last_s = std::max(last_s, p.time_s);
-    }
+    for (const SolverPoint& p : points) lines.insert(p.line_id);
+    const auto [first_s, last_s] = TimeSpan(points);
     const double share = InsAttitudeErrorShare(
         lines.size(), last_s - first_s,
         options.trajectory_correction ? options.trajectory_correlation_time_s : 0.0);

@@ -174,6 +174,17 @@ class StudioTest : public ::testing::Test {
     return ::testing::AssertionSuccess();
   }
 
+  // Waits for the window to be idle and calibrates unless a usable result is already there.
+  ::testing::AssertionResult HasUsableCalibration() {
+    if (!WaitUntil([&] { return Idle(model()); }, 60000)) {
+      return ::testing::AssertionFailure() << "the window did not become idle within 60 s";
+    }
+    if (model()->result() != nullptr && model()->result()->usable) {
+      return ::testing::AssertionSuccess();
+    }
+    return RunCalibrationToEnd();
+  }
+
   static MainWindow* window_;
   static bool load_ok_;
   static bool planes_ok_;
@@ -410,10 +421,7 @@ TEST_F(StudioTest, CalibrationRunsToTheEndAndShowsTheCoreResult) {
 // File > Export points writes what `boresight export` writes: one LAS 1.4 file per flight
 // line, georeferenced with the calibrated extrinsics, the line id as point source id.
 TEST_F(StudioTest, ExportPointsWritesOneLasFilePerLine) {
-  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
-  if (model()->result() == nullptr || !model()->result()->usable) {
-    ASSERT_TRUE(RunCalibrationToEnd());
-  }
+  ASSERT_TRUE(HasUsableCalibration());
   const QString dir = WorkPath("exported_points");
   QDir(dir).removeRecursively();
   QString report;
@@ -450,10 +458,7 @@ TEST_F(StudioTest, ExportPointsWritesOneLasFilePerLine) {
 // line's file is either the previous one, untouched, or a complete new one; no temporary file
 // is left, and files that are no flight line's stay as they were.
 TEST_F(StudioTest, ExportCancelledLeavesNoPartialFile) {
-  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
-  if (model()->result() == nullptr || !model()->result()->usable) {
-    ASSERT_TRUE(RunCalibrationToEnd());
-  }
+  ASSERT_TRUE(HasUsableCalibration());
   const QString dir = WorkPath("cancelled_export");
   QDir(dir).removeRecursively();
   QDir().mkpath(dir);
