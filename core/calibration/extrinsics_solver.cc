@@ -58,6 +58,9 @@ void SolverOptions::Check() const {
   Require(max_iterations >= 1, "solver.max_iterations must be >= 1");
   Require(function_tolerance > 0, "solver.function_tolerance must be > 0");
   Require(parameter_tolerance > 0, "solver.parameter_tolerance must be > 0");
+  Require(extrinsics_step_tolerance_deg >= 0 && extrinsics_step_tolerance_m >= 0 &&
+              extrinsics_step_tolerance_s >= 0,
+          "solver.extrinsics_step_tolerance_deg, _m and _s must be >= 0 (0 = off)");
   Require(num_threads >= 1, "solver.num_threads must be >= 1");
   Require(cluster_duration_s > 0, "solver.cluster_duration_s must be > 0");
   Require(jackknife_min_blocks >= 2, "solver.jackknife_min_blocks must be >= 2");

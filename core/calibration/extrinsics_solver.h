@@ -104,6 +104,13 @@ struct SolverOptions {
   int max_iterations = 50;                      // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;            // relative cost change to stop
   double parameter_tolerance = 1e-10;           // relative step to stop
+  // ... or when two successive steps move no angle more than this, no lever-arm component
+  // more than this and the time offset less than this: the planes (nuisance) can crawl on
+  // for dozens of iterations after the calibration parameters have settled (measured on
+  // `recommended`, seed 1: the first round's angles moved < 2e-5 deg in its last 40 of 50).
+  double extrinsics_step_tolerance_deg = 1e-5;  // deg
+  double extrinsics_step_tolerance_m = 1e-5;    // m
+  double extrinsics_step_tolerance_s = 1e-7;    // s
   int num_threads = 1;                          // Ceres threads (1 keeps results bit-identical)
   // Point-to-plane Jacobians written out (true) or by Ceres' automatic differentiation (false:
   // the reference they are tested and benchmarked against; 3-4x slower).

@@ -23,8 +23,12 @@ namespace {
 class CallbackAdapter : public ceres::IterationCallback {
  public:
   CallbackAdapter(const double* extrinsics, const SolverIterationCallback* callback,
-                  std::vector<SolverIteration>* log, bool* cancelled)
-      : extrinsics_(extrinsics), callback_(callback), log_(log), cancelled_(cancelled) {}
+                  std::vector<SolverIteration>* log, bool* cancelled, const SolverOptions& options)
+      : extrinsics_(extrinsics),
+        callback_(callback),
+        log_(log),
+        cancelled_(cancelled),
+        options_(options) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     SolverIteration it;
     it.iteration = s.iteration;
@@ -41,14 +45,38 @@ class CallbackAdapter : public ceres::IterationCallback {
       *cancelled_ = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
+    if (s.iteration > 0 && s.step_is_successful) {
+      small_steps_ = SmallStep(it) ? small_steps_ + 1 : 0;
+      if (small_steps_ >= kSmallStepsToStop) {
+        stopped_on_small_steps_ = true;
+        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+      }
+    }
+    if (s.step_is_successful) last_ = it;
     return ceres::SOLVER_CONTINUE;
   }
+  // True when the solve ended because the calibration parameters stopped moving
+  // (SolverOptions::extrinsics_step_tolerance_*), not on Ceres' own criteria.
+  bool StoppedOnSmallSteps() const { return stopped_on_small_steps_; }
 
  private:
+  static constexpr int kSmallStepsToStop = 2;
+  bool SmallStep(const SolverIteration& it) const {
+    for (int i = 0; i < 6; ++i) {
+      const double tolerance = IsAngle(i) ? options_.extrinsics_step_tolerance_deg
+                                          : options_.extrinsics_step_tolerance_m;
+      if (!(std::abs(it.estimate[i] - last_.estimate[i]) <= tolerance)) return false;
+    }
+    return std::abs(it.time_offset_s - last_.time_offset_s) <= options_.extrinsics_step_tolerance_s;
+  }
   const double* extrinsics_;
   const SolverIterationCallback* callback_;
   std::vector<SolverIteration>* log_;
   bool* cancelled_;
+  const SolverOptions& options_;
+  SolverIteration last_;
+  int small_steps_ = 0;
+  bool stopped_on_small_steps_ = false;
 };
 
 double RobustWeight(RobustLoss loss, double scale, double r) {
@@ -290,13 +318,14 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   solver_options.update_state_every_iteration = true;
   solver_options.logging_type = ceres::SILENT;
   bool cancelled = false;
-  CallbackAdapter adapter(extrinsics, &callback, &result.iterations, &cancelled);
+  CallbackAdapter adapter(extrinsics, &callback, &result.iterations, &cancelled, options);
   solver_options.callbacks.push_back(&adapter);
 
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   result.cancelled = cancelled;
-  result.converged = summary.termination_type == ceres::CONVERGENCE && !cancelled;
+  result.converged = !cancelled && (summary.termination_type == ceres::CONVERGENCE ||
+                                    adapter.StoppedOnSmallSteps());
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
   for (int i = 0; i < 6; ++i)
@@ -305,6 +334,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   result.planes.resize(group_count);
   for (int g = 0; g < group_count; ++g) result.planes[g] = planes[g];
   result.message = summary.BriefReport();
+  if (adapter.StoppedOnSmallSteps())
+    result.message += " (the calibration parameters stopped moving)";
   if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) {
     result.usable = false;
     result.message = "solver failed: " + summary.message;

@@ -213,6 +213,13 @@ const std::map<std::string, Text>& OptionTexts() {
          {"ratio", "A solve stops when the cost changes relatively less than this."}},
         {"solver.parameter_tolerance",
          {"ratio", "... or when the step is relatively smaller than this."}},
+        {"solver.extrinsics_step_tolerance_deg",
+         {"deg",
+          "... or when two successive steps move no angle more than this (and the lever arm "
+          "and time offset within the next two): the planes can crawl on long after the "
+          "calibration has settled. 0 = off."}},
+        {"solver.extrinsics_step_tolerance_m", {"m", "The lever-arm part of that stop."}},
+        {"solver.extrinsics_step_tolerance_s", {"s", "The time-offset part of that stop."}},
         {"solver.num_threads",
          {"count",
           "Ceres threads. 1 keeps results bit-identical between runs and machines; more is "

@@ -203,12 +203,18 @@ const std::vector<Field>& Fields() {
         DoubleField("solver.function_tolerance", &P::solver, &SolverOptions::function_tolerance));
     f.push_back(
         DoubleField("solver.parameter_tolerance", &P::solver, &SolverOptions::parameter_tolerance));
+    f.push_back(DoubleField("solver.extrinsics_step_tolerance_deg", &P::solver,
+                            &SolverOptions::extrinsics_step_tolerance_deg));
+    f.push_back(DoubleField("solver.extrinsics_step_tolerance_m", &P::solver,
+                            &SolverOptions::extrinsics_step_tolerance_m));
+    f.push_back(DoubleField("solver.extrinsics_step_tolerance_s", &P::solver,
+                            &SolverOptions::extrinsics_step_tolerance_s));
     f.push_back(IntField("solver.num_threads", &P::solver, &SolverOptions::num_threads));
     f.push_back(
         DoubleField("solver.cluster_duration_s", &P::solver, &SolverOptions::cluster_duration_s));
     f.push_back(BoolField("solver.jackknife", &P::solver, &SolverOptions::jackknife));
-    f.push_back(BoolField("solver.analytic_derivatives", &P::solver,
-                          &SolverOptions::analytic_derivatives));
+    f.push_back(
+        BoolField("solver.analytic_derivatives", &P::solver, &SolverOptions::analytic_derivatives));
     f.push_back(
         IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
     f.push_back(

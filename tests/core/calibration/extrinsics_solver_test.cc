@@ -309,6 +309,45 @@ TEST(ExtrinsicsSolver, CallbackCanStopTheSolve) {
   EXPECT_EQ(calls, 2);
 }
 
+// The stop on the calibration parameters' own steps: the same estimate as Ceres' criteria
+// alone, in no more iterations; a huge tolerance stops after two successful steps.
+TEST(ExtrinsicsSolver, StopsWhenTheCalibrationParametersStopMoving) {
+  const auto spec = RichSpec(5);
+  auto [points, planes] = InputFor(spec, 60);
+  const Extrinsics initial = Perturbed(spec.truth, 1.0, 0.05);
+  SolverOptions options;
+  options.outlier_rejection_sigma = 0.0;  // one solve, so that its iterations are comparable
+  const SolverResult with_stop = SolveExtrinsics(points, planes, initial, options);
+  SolverOptions off = options;
+  off.extrinsics_step_tolerance_deg = 0.0;
+  off.extrinsics_step_tolerance_m = 0.0;
+  off.extrinsics_step_tolerance_s = 0.0;
+  const SolverResult without = SolveExtrinsics(points, planes, initial, off);
+  ASSERT_TRUE(with_stop.usable) << with_stop.BriefReport();
+  ASSERT_TRUE(without.usable) << without.BriefReport();
+  EXPECT_TRUE(with_stop.converged);
+  EXPECT_LE(with_stop.iterations.size(), without.iterations.size());
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(with_stop.estimate[i], without.estimate[i], 0.01 * without.Sigma()[i]) << i;
+    EXPECT_NEAR(with_stop.Sigma()[i], without.Sigma()[i], 0.01 * without.Sigma()[i]) << i;
+  }
+  SolverOptions huge = options;
+  huge.extrinsics_step_tolerance_deg = 10.0;
+  huge.extrinsics_step_tolerance_m = 1.0;
+  huge.extrinsics_step_tolerance_s = 1.0;
+  const SolverResult early = SolveExtrinsics(points, planes, initial, huge);
+  EXPECT_TRUE(early.converged);
+  ASSERT_GE(early.iterations.size(), 3u);
+  int successful = 0;
+  for (std::size_t k = 1; k < early.iterations.size(); ++k)
+    successful += early.iterations[k].step_successful ? 1 : 0;
+  EXPECT_EQ(successful, 2);
+  EXPECT_NE(early.message.find("the calibration parameters stopped moving"), std::string::npos)
+      << early.message;
+  off.extrinsics_step_tolerance_m = -1.0;
+  EXPECT_THROW(SolveExtrinsics(points, planes, initial, off), Error);
+}
+
 TEST(ExtrinsicsSolver, BadInputThrows) {
   std::vector<SolverPoint> points(3);
   points[1].group = 5;
