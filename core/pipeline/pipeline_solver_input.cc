@@ -66,22 +66,84 @@ std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& poin
   return box;
 }
 
+namespace {
+
+// The groups whose box may contain a point, by a horizontal grid over the boxes: a turn holds
+// millions of points and a flight dozens of groups, and most boxes are far from any one point.
+// Each cell lists its groups in ascending order, so that a search over them finds the same
+// group as one over all of them.
+class GroupBoxGrid {
+ public:
+  explicit GroupBoxGrid(const std::vector<Eigen::AlignedBox3d>& boxes) {
+    Eigen::AlignedBox2d all;
+    for (const Eigen::AlignedBox3d& b : boxes) {
+      if (!b.isEmpty()) all.extend(Eigen::AlignedBox2d(b.min().head<2>(), b.max().head<2>()));
+    }
+    if (all.isEmpty()) return;
+    origin_ = all.min();
+    const Eigen::Vector2d size = all.sizes();
+    cell_m_ = std::max({size.x() / kMaxCellsPerAxis, size.y() / kMaxCellsPerAxis, kMinCellM});
+    columns_ = static_cast<int>(size.x() / cell_m_) + 1;
+    rows_ = static_cast<int>(size.y() / cell_m_) + 1;
+    cells_.resize(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_));
+    for (std::size_t g = 0; g < boxes.size(); ++g) {
+      if (boxes[g].isEmpty()) continue;
+      const int c0 = Column(boxes[g].min().x()), c1 = Column(boxes[g].max().x());
+      const int r0 = Row(boxes[g].min().y()), r1 = Row(boxes[g].max().y());
+      for (int r = r0; r <= r1; ++r) {
+        for (int c = c0; c <= c1; ++c) cells_[Cell(c, r)].push_back(static_cast<int>(g));
+      }
+    }
+  }
+  // The groups whose box's horizontal extent covers the cell of `x` (none outside the grid).
+  const std::vector<int>& Candidates(const Eigen::Vector3d& x) const {
+    if (cells_.empty()) return none_;
+    const double cx = std::floor((x.x() - origin_.x()) / cell_m_);
+    const double cy = std::floor((x.y() - origin_.y()) / cell_m_);
+    if (!(cx >= 0 && cx < columns_ && cy >= 0 && cy < rows_)) return none_;
+    return cells_[Cell(static_cast<int>(cx), static_cast<int>(cy))];
+  }
+
+ private:
+  static constexpr double kMaxCellsPerAxis = 256.0;
+  static constexpr double kMinCellM = 2.0;
+  int Column(double x) const {
+    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_m_)), 0, columns_ - 1);
+  }
+  int Row(double y) const {
+    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_m_)), 0, rows_ - 1);
+  }
+  std::size_t Cell(int c, int r) const {
+    return static_cast<std::size_t>(r) * static_cast<std::size_t>(columns_) +
+           static_cast<std::size_t>(c);
+  }
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double cell_m_ = 1.0;
+  int columns_ = 0, rows_ = 0;
+  std::vector<std::vector<int>> cells_;
+  std::vector<int> none_;
+};
+
+}  // namespace
+
 std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
     double max_distance_m) {
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  const GroupBoxGrid grid(boxes);
   std::vector<std::vector<std::uint32_t>> on_plane(planes.size());
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Vector3d x = GeoreferencePoint(cloud.points[i], body_from_lidar);
     int best = -1;
     double best_distance = max_distance_m;
-    for (std::size_t g = 0; g < planes.size(); ++g) {
-      if (boxes[g].isEmpty() || !boxes[g].contains(x)) continue;
-      const double d = std::abs(planes[g].head<3>().dot(x) - planes[g](3));
+    for (const int g : grid.Candidates(x)) {
+      const std::size_t k = static_cast<std::size_t>(g);
+      if (!boxes[k].contains(x)) continue;
+      const double d = std::abs(planes[k].head<3>().dot(x) - planes[k](3));
       if (d < best_distance) {
         best_distance = d;
-        best = static_cast<int>(g);
+        best = g;
       }
     }
     if (best >= 0)

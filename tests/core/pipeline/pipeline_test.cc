@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <random>
 #include <set>
 
+#include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
 #include "tests/core/calibration/synthetic_flight.h"
 
@@ -221,6 +223,58 @@ TEST(Pipeline, BeamGroupsReportFlightLinesOnly) {
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::abs(result.estimate[i] - spec.truth[i]), 0.05) << Extrinsics::ParameterName(i);
   }
+}
+
+// The turns' points on the groups, found through a grid over the boxes, are those of a search
+// over every group: the same nearest group, ties to the lower index, points on box faces kept.
+TEST(PointsOnGroups, GridSearchFindsWhatTheSearchOverAllGroupsFinds) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> across(-150.0, 150.0), up(-5.0, 40.0), size(1.0, 60.0);
+  std::vector<Eigen::AlignedBox3d> boxes;
+  std::vector<Eigen::Vector4d> planes;
+  for (int g = 0; g < 60; ++g) {
+    const Eigen::Vector3d lo(across(rng), across(rng), up(rng));
+    boxes.emplace_back(lo, lo + Eigen::Vector3d(size(rng), size(rng), size(rng)));
+    const Eigen::Vector3d n = Eigen::Vector3d(across(rng), across(rng), across(rng)).normalized();
+    planes.emplace_back(n.x(), n.y(), n.z(), n.dot(boxes.back().center()));
+  }
+  boxes[7] = boxes[3];  // the same box and plane twice: the lower index wins
+  planes[7] = planes[3];
+  boxes[11].setEmpty();  // a group without points
+  LineCloud cloud;
+  for (int i = 0; i < 200000; ++i) {
+    PosedPoint p;
+    p.point_in_lidar_m =
+        Eigen::Vector3f(static_cast<float>(across(rng) * 1.1),
+                        static_cast<float>(across(rng) * 1.1), static_cast<float>(up(rng)));
+    cloud.points.push_back(p);
+  }
+  for (int g : {0, 3, 20}) {  // points on a box's corner
+    PosedPoint p;
+    p.point_in_lidar_m = boxes[g].max().cast<float>();
+    cloud.points.push_back(p);
+  }
+  const double max_distance_m = 3.0;
+  const auto found = detail::PointsOnGroups(cloud, boxes, planes, Extrinsics{}, max_distance_m);
+  std::vector<std::vector<std::uint32_t>> expected(planes.size());
+  const Rigid3d identity = Extrinsics{}.ToBodyFromLidar();
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3d x = GeoreferencePoint(cloud.points[i], identity);
+    int best = -1;
+    double best_distance = max_distance_m;
+    for (std::size_t g = 0; g < planes.size(); ++g) {
+      if (boxes[g].isEmpty() || !boxes[g].contains(x)) continue;
+      const double d = std::abs(planes[g].head<3>().dot(x) - planes[g](3));
+      if (d < best_distance) best_distance = d, best = static_cast<int>(g);
+    }
+    if (best >= 0)
+      expected[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+  }
+  std::size_t total = 0;
+  for (const auto& e : expected) total += e.size();
+  EXPECT_GT(total, 1000u);  // the case has points on planes to find
+  EXPECT_TRUE(expected[7].empty());
+  EXPECT_EQ(found, expected);
 }
 
 TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
