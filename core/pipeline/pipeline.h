@@ -386,7 +386,10 @@ struct InputFile {
 };
 
 // The flight's files as the calibration file records them: manifest, lidar, trajectory and
-// calibration_xml (those named and present), with their sizes and SHA-256.
+// calibration_xml (those named and present), with their sizes and SHA-256. Throws Cancelled
+// once `stop` is set.
+std::vector<InputFile> FlightInputs(const FlightManifest& manifest,
+                                    const std::atomic<bool>* stop = nullptr);
 std::vector<InputFile> FlightInputs(const Flight& flight);
 
 struct StageTiming {

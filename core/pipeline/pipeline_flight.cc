@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -16,6 +17,26 @@
 
 namespace boresight {
 namespace {
+
+// FlightInputs on a thread of its own. Leaving the scope without Get (an error, Cancel) stops
+// the hashing within 64 KiB and waits for it.
+class InputsInBackground {
+ public:
+  explicit InputsInBackground(const FlightManifest& manifest)
+      : result_(std::async(std::launch::async,
+                           [this, manifest] { return FlightInputs(manifest, &stop_); })) {}
+  InputsInBackground(const InputsInBackground&) = delete;
+  InputsInBackground& operator=(const InputsInBackground&) = delete;
+  ~InputsInBackground() {
+    stop_ = true;
+    if (result_.valid()) result_.wait();
+  }
+  std::vector<InputFile> Get() { return result_.get(); }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::future<std::vector<InputFile>> result_;
+};
 
 using Clock = std::chrono::steady_clock;
 
@@ -309,7 +330,9 @@ PreparedFlight PrepareFlightFile(const std::string& manifest_path, const Pipelin
   Flight flight = LoadFlightWithoutPoints(manifest_path, load, &memory);
   CheckInitialExtrinsics(flight.manifest.initial_body_from_lidar, ManifestName(flight));
   out.timings.push_back({"read trajectory", SecondsSince(t0)});
-  out.inputs = FlightInputs(flight);
+  // The files' SHA-256 on a thread of its own while the LiDAR pass runs (a whole read of the
+  // recording, 1.3 s of `recommended`'s 31 s when it came first).
+  InputsInBackground hashing(flight.manifest);
 
   memory.Start("segment lines");
   t0 = Clock::now();
@@ -369,6 +392,7 @@ PreparedFlight PrepareFlightFile(const std::string& manifest_path, const Pipelin
   AttachTrajectory(out.trajectory, flight.manifest.lidar_time_offset_s, &out.clouds);
   AttachTrajectory(out.trajectory, flight.manifest.lidar_time_offset_s, &out.turn_clouds);
   out.manifest = std::move(flight.manifest);
+  out.inputs = hashing.Get();
   out.timings.push_back({"build line clouds", SecondsSince(t0)});
   memory.End();
   memory.FillPeaks(&out.timings);

@@ -13,7 +13,8 @@
 namespace boresight {
 namespace {
 
-void AddInput(const std::string& role, const std::string& path, std::vector<InputFile>* inputs) {
+void AddInput(const std::string& role, const std::string& path, const std::atomic<bool>* stop,
+              std::vector<InputFile>* inputs) {
   if (path.empty()) return;
   InputFile f;
   f.role = role;
@@ -21,24 +22,26 @@ void AddInput(const std::string& role, const std::string& path, std::vector<Inpu
   std::error_code ec;
   f.size_bytes = std::filesystem::file_size(path, ec);
   if (ec) return;
-  f.sha256 = Sha256OfFile(path);
+  f.sha256 = Sha256OfFile(path, stop);
   inputs->push_back(f);
 }
 
 }  // namespace
 
-std::vector<InputFile> FlightInputs(const Flight& flight) {
+std::vector<InputFile> FlightInputs(const FlightManifest& manifest, const std::atomic<bool>* stop) {
   std::vector<InputFile> inputs;
-  AddInput("manifest", flight.manifest.manifest_path, &inputs);
-  if (flight.manifest.lidar.paths.size() > 1) {
-    for (const std::string& strip : flight.manifest.lidar.paths) AddInput("lidar", strip, &inputs);
+  AddInput("manifest", manifest.manifest_path, stop, &inputs);
+  if (manifest.lidar.paths.size() > 1) {
+    for (const std::string& strip : manifest.lidar.paths) AddInput("lidar", strip, stop, &inputs);
   } else {
-    AddInput("lidar", flight.manifest.lidar.path, &inputs);
+    AddInput("lidar", manifest.lidar.path, stop, &inputs);
   }
-  AddInput("trajectory", flight.manifest.trajectory.path, &inputs);
-  AddInput("calibration_xml", flight.manifest.lidar.calibration_xml, &inputs);
+  AddInput("trajectory", manifest.trajectory.path, stop, &inputs);
+  AddInput("calibration_xml", manifest.lidar.calibration_xml, stop, &inputs);
   return inputs;
 }
+
+std::vector<InputFile> FlightInputs(const Flight& flight) { return FlightInputs(flight.manifest); }
 
 BeamSplit SplitByBeam(const std::vector<LineCloud>& clouds, int groups) {
   if (groups < 1) throw Error("beam groups must be at least 1, got " + std::to_string(groups));

@@ -3,6 +3,7 @@
 // temporary file beside the target, flushed, then renamed over it. A crash never leaves
 // a half-written file and never destroys the previous version.
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -83,8 +84,9 @@ void RemoveStagedFilesFromSignalHandler();
 // Reads a whole file. Throws Error naming the path if it cannot be read.
 std::string ReadWholeFile(const std::string& path);
 
-// Lower-case hex SHA-256 of a file's bytes (streamed). Throws Error naming the path.
-std::string Sha256OfFile(const std::string& path);
+// Lower-case hex SHA-256 of a file's bytes (streamed). Throws Error naming the path, and
+// Cancelled (core/util/progress.h) once `stop` is set (checked every 64 KiB).
+std::string Sha256OfFile(const std::string& path, const std::atomic<bool>* stop = nullptr);
 // Lower-case hex SHA-256 of a byte string.
 std::string Sha256OfBytes(const std::string& bytes);
 

@@ -12,6 +12,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/progress.h"
 
 namespace boresight {
 namespace {
@@ -34,6 +35,10 @@ TEST(AtomicFileTest, WritesReplacesAndReadsBack) {
   WriteFileAtomically(path, "second version\n");
   EXPECT_EQ(ReadWholeFile(path), "second version\n");
   EXPECT_EQ(Sha256OfFile(path), Sha256OfBytes("second version\n"));
+  std::atomic<bool> stop{false};
+  EXPECT_EQ(Sha256OfFile(path, &stop), Sha256OfBytes("second version\n"));
+  stop = true;  // the background hashing of a flight's files is stopped this way
+  EXPECT_THROW(Sha256OfFile(path, &stop), Cancelled);
 }
 
 TEST(AtomicFileTest, FailureNamesTheFileAndKeepsNothingHalfWritten) {
