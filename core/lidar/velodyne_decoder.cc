@@ -1,6 +1,7 @@
 #include "core/lidar/velodyne_decoder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -130,14 +131,20 @@ VelodyneCalibration VelodyneCalibration::FromXmlFile(const std::string& path) {
 
 Eigen::Vector3d VelodyneCalibration::PointInLidar(int laser_id, double azimuth_deg,
                                                   std::uint16_t raw_distance) const {
+  const double v = DegToRad(lasers.at(static_cast<std::size_t>(laser_id)).vertical_deg);
+  return PointInLidar(laser_id, azimuth_deg, raw_distance, std::cos(v), std::sin(v));
+}
+
+Eigen::Vector3d VelodyneCalibration::PointInLidar(int laser_id, double azimuth_deg,
+                                                  std::uint16_t raw_distance, double cos_vertical,
+                                                  double sin_vertical) const {
   const VelodyneLaserCorrection& l = lasers.at(static_cast<std::size_t>(laser_id));
   const double a = DegToRad(azimuth_deg - l.rotation_deg);
-  const double v = DegToRad(l.vertical_deg);
   const double d = raw_distance * distance_unit_m + l.distance_m;
-  const double xy = d * std::cos(v) - l.vertical_offset_m * std::sin(v);
+  const double xy = d * cos_vertical - l.vertical_offset_m * sin_vertical;
   return Eigen::Vector3d(xy * std::sin(a) - l.horizontal_offset_m * std::cos(a),
                          xy * std::cos(a) + l.horizontal_offset_m * std::sin(a),
-                         d * std::sin(v) + l.vertical_offset_m);
+                         d * sin_vertical + l.vertical_offset_m);
 }
 
 void VelodyneDecoderOptions::Check() const {
@@ -430,6 +437,15 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
 
   const double block_period = BlockPeriodUs(model);
   const int num_lasers = NumLasers(model);
+  // The vertical angles' cosine and sine once per packet, not per return.
+  std::array<double, 32> cos_vertical{}, sin_vertical{};
+  const int tabled = std::min({num_lasers, static_cast<int>(cos_vertical.size()),
+                               static_cast<int>(calibration.lasers.size())});
+  for (int laser = 0; laser < tabled; ++laser) {
+    const double v = DegToRad(calibration.lasers[static_cast<std::size_t>(laser)].vertical_deg);
+    cos_vertical[laser] = std::cos(v);
+    sin_vertical[laser] = std::sin(v);
+  }
   for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
     const std::uint8_t* block = p + b * kVelodyneBlockBytes;
     const double block_t0 = FiringTimeOffsetUs(model, dual, b, 0);
@@ -451,7 +467,10 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
       if (t >= kSecondsPerWeek) t -= kSecondsPerWeek;
       r.time_gps_sow = t;
       r.azimuth_deg = static_cast<float>(az_centideg * 0.01);
-      const Eigen::Vector3d point = calibration.PointInLidar(laser, az_centideg * 0.01, raw);
+      const Eigen::Vector3d point =
+          laser < tabled ? calibration.PointInLidar(laser, az_centideg * 0.01, raw,
+                                                    cos_vertical[laser], sin_vertical[laser])
+                         : calibration.PointInLidar(laser, az_centideg * 0.01, raw);
       r.point_in_lidar_m = point.cast<float>();
       r.distance_m = static_cast<float>(raw * calibration.distance_unit_m +
                                         calibration.lasers[laser].distance_m);

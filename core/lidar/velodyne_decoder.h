@@ -58,6 +58,10 @@ struct VelodyneCalibration {
 
   // Sensor-frame point of a return: laser, firing azimuth (deg), raw distance (sensor units).
   Eigen::Vector3d PointInLidar(int laser_id, double azimuth_deg, std::uint16_t raw_distance) const;
+  // The same with the laser's vertical angle's cosine and sine already taken (the decoder
+  // takes them once per packet).
+  Eigen::Vector3d PointInLidar(int laser_id, double azimuth_deg, std::uint16_t raw_distance,
+                               double cos_vertical, double sin_vertical) const;
 };
 
 struct VelodyneDecoderOptions {
