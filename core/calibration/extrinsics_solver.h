@@ -101,9 +101,17 @@ struct SolverOptions {
   double trajectory_sigma_m = 0.03;             // per axis, 1 sigma, m
   double trajectory_correlation_time_s = 60.0;  // s
   double trajectory_knot_spacing_s = 10.0;      // s
-  int max_iterations = 50;                      // Levenberg-Marquardt iterations
-  double function_tolerance = 1e-10;            // relative cost change to stop
-  double parameter_tolerance = 1e-10;           // relative step to stop
+  // With the trajectory correction, the INS attitude as well: a small rotation of the body
+  // about its origin, linear between the same knots, with the same Gauss-Markov prior from
+  // ins_sigma_roll_pitch_deg / ins_sigma_heading_deg (about the local horizontal axes / the
+  // vertical). The part common to the whole flight turns the LiDAR as a boresight error does,
+  // so the prior alone separates them: the angles' covariance then carries that error
+  // (instead of InsAttitudeErrorShare, which is used without it), and an attitude wander in
+  // the turns, where the time offset is seen, is not read as a time offset.
+  bool attitude_correction = true;
+  int max_iterations = 50;             // Levenberg-Marquardt iterations
+  double function_tolerance = 1e-10;   // relative cost change to stop
+  double parameter_tolerance = 1e-10;  // relative step to stop
   // ... or when two successive steps move no angle more than this, no lever-arm component
   // more than this and the time offset less than this: the planes (nuisance) can crawl on
   // for dozens of iterations after the calibration parameters have settled (measured on
@@ -198,11 +206,15 @@ struct TrajectoryCorrection {
   std::vector<double> knot_times_s;             // the points' time base (SolverPoint::time_s)
   std::vector<Eigen::Vector3d> knot_offsets_m;  // c at each knot, m
   std::vector<double> knot_sigma_m;             // largest per-axis 1 sigma at each knot, m
+  // The attitude correction at each knot (SolverOptions::attitude_correction; empty without):
+  // a small rotation of the body about its origin, local frame axes, deg.
+  std::vector<Eigen::Vector3d> knot_attitude_deg;
   struct Line {
     int line_id = 0;
     Eigen::Vector3d mean_m = Eigen::Vector3d::Zero();  // mean of c over the line's points, m
     double max_m = 0.0;                                // largest |c| at the line's points, m
     double sigma_m = 0.0;                              // largest knot 1 sigma within the line, m
+    Eigen::Vector3d mean_attitude_deg = Eigen::Vector3d::Zero();  // mean attitude correction, deg
   };
   std::vector<Line> lines;
   bool empty() const { return knot_times_s.empty(); }

@@ -122,7 +122,22 @@ class TrajectoryKnots {
     first_weight_ = options.point_sigma_m / options.trajectory_sigma_m;
     step_weight_ =
         options.point_sigma_m / (options.trajectory_sigma_m * std::sqrt(1.0 - phi_ * phi_));
+    // The attitude error about the local frame's horizontal axes (roll and pitch) and its
+    // vertical (heading), with the position's correlation time.
+    const double attitude_sigma_rad[3] = {DegToRad(options.ins_sigma_roll_pitch_deg),
+                                          DegToRad(options.ins_sigma_roll_pitch_deg),
+                                          DegToRad(options.ins_sigma_heading_deg)};
+    attitude_ =
+        options.attitude_correction && attitude_sigma_rad[0] > 0 && attitude_sigma_rad[2] > 0;
+    for (int a = 0; a < 3 && attitude_; ++a) {
+      attitude_first_weight_[a] = options.point_sigma_m / attitude_sigma_rad[a];
+      attitude_step_weight_[a] = attitude_first_weight_[a] / std::sqrt(1.0 - phi_ * phi_);
+    }
   }
+  bool attitude() const { return attitude_; }
+  // The attitude knots' prior weights per axis (point sigma / attitude sigma, per rad).
+  const double* attitude_first_weight() const { return attitude_first_weight_; }
+  const double* attitude_step_weight() const { return attitude_step_weight_; }
   int count() const { return static_cast<int>(times_.size()); }
   const std::vector<double>& times() const { return times_; }
   double phi() const { return phi_; }
@@ -143,6 +158,9 @@ class TrajectoryKnots {
   double phi_ = 0.0;
   double first_weight_ = 0.0;
   double step_weight_ = 0.0;
+  bool attitude_ = false;
+  double attitude_first_weight_[3] = {0, 0, 0};
+  double attitude_step_weight_[3] = {0, 0, 0};
 };
 
 }  // namespace
@@ -190,6 +208,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   const TrajectoryKnots knots(points, options);
   const int knot_count = knots.count();
   std::vector<Eigen::Vector3d> knot_values(knot_count, Eigen::Vector3d::Zero());
+  // The attitude correction's knots (rad), at the same times, or none.
+  const bool attitude = knot_count > 0 && knots.attitude();
+  std::vector<Eigen::Vector3d> attitude_values(attitude ? knot_count : 0, Eigen::Vector3d::Zero());
 
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
@@ -203,7 +224,21 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     const double s = options.loss_scale_m;
     if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(s);
     if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(s);
-    if (knot_count > 0) {
+    if (attitude) {
+      positions[i] = knots.PositionOf(p.time_s);
+      const int k = positions[i].knot;
+      ceres::CostFunction* cost =
+          options.analytic_derivatives
+              ? static_cast<ceres::CostFunction*>(
+                    new AttitudeCorrectedPointToPlaneCost(p, positions[i].fraction))
+              : new ceres::AutoDiffCostFunction<AttitudeCorrectedPointToPlaneResidual, 1, kP, 4, 3,
+                                                3, 3, 3>(
+                    new AttitudeCorrectedPointToPlaneResidual(p, positions[i].fraction));
+      cost_functions.push_back(cost);
+      problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
+                               knot_values[k].data(), knot_values[k + 1].data(),
+                               attitude_values[k].data(), attitude_values[k + 1].data());
+    } else if (knot_count > 0) {
       positions[i] = knots.PositionOf(p.time_s);
       ceres::CostFunction* cost =
           options.analytic_derivatives
@@ -228,13 +263,27 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   // The Gauss-Markov prior of the knots, in units of the point noise.
   for (int k = 0; k < knot_count; ++k) {
     if (k == 0) {
+      const double w = knots.first_weight();
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
-                                   new KnotPriorResidual{knots.first_weight()}),
+                                   new KnotPriorResidual{{w, w, w}}),
                                nullptr, knot_values[0].data());
     } else {
+      const double w = knots.step_weight();
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
-                                   new KnotStepResidual{knots.phi(), knots.step_weight()}),
+                                   new KnotStepResidual{knots.phi(), {w, w, w}}),
                                nullptr, knot_values[k - 1].data(), knot_values[k].data());
+    }
+    if (!attitude) continue;
+    if (k == 0) {
+      const double* w = knots.attitude_first_weight();
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
+                                   new KnotPriorResidual{{w[0], w[1], w[2]}}),
+                               nullptr, attitude_values[0].data());
+    } else {
+      const double* w = knots.attitude_step_weight();
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
+                                   new KnotStepResidual{knots.phi(), {w[0], w[1], w[2]}}),
+                               nullptr, attitude_values[k - 1].data(), attitude_values[k].data());
     }
   }
   using PlaneManifold =
@@ -291,11 +340,15 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       params[2] = knot_values[positions[i].knot].data();
       params[3] = knot_values[positions[i].knot + 1].data();
     }
+    if (attitude) {
+      params[4] = attitude_values[positions[i].knot].data();
+      params[5] = attitude_values[positions[i].knot + 1].data();
+    }
   };
   auto residuals_now = [&]() {
     std::vector<double> r(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
-      const double* params[4];
+      const double* params[6];
       params_of(i, params);
       cost_functions[i]->Evaluate(params, &r[i], nullptr);
     }
@@ -309,6 +362,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   for (int g = 0; g < group_count; ++g) ordering->AddElementToGroup(planes[g].data(), 0);
   ordering->AddElementToGroup(extrinsics, 1);
   for (int k = 0; k < knot_count; ++k) ordering->AddElementToGroup(knot_values[k].data(), 1);
+  for (Eigen::Vector3d& a : attitude_values) ordering->AddElementToGroup(a.data(), 1);
   solver_options.linear_solver_ordering.reset(ordering);
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.function_tolerance = options.function_tolerance;
@@ -345,14 +399,18 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   if (knot_count > 0) {
     result.trajectory.knot_times_s = knots.times();
     result.trajectory.knot_offsets_m = knot_values;
+    for (const Eigen::Vector3d& a : attitude_values)
+      result.trajectory.knot_attitude_deg.push_back(a * kDegPerRad);
   }
   const std::vector<double> residuals = residuals_now();
   result.residuals_after = ResidualStatistics::Of(residuals);
 
   // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
-  // Global parameters: the kP solver parameters (deg, m, s), then 3 per knot (m). Plane
-  // tangent space: 2 normal directions + offset.
-  const int global_count = kP + 3 * knot_count;
+  // Global parameters: the kP solver parameters (deg, m, s), then 3 per knot (m), then with
+  // the attitude correction 3 per knot (rad). Plane tangent space: 2 normal directions +
+  // offset.
+  const int attitude_base = kP + 3 * knot_count;
+  const int global_count = attitude_base + (attitude ? 3 * knot_count : 0);
   CovarianceSettings settings;
   settings.cluster_duration_s = options.cluster_duration_s;
   settings.jackknife = options.jackknife;
@@ -363,11 +421,11 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   SparseRow row;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const int g = points[i].group;
-    const double* params[4];
+    const double* params[6];
     params_of(i, params);
     double r;
-    double j_e[kP], j_plane[4], j_k0[3], j_k1[3];
-    double* jac[4] = {j_e, j_plane, j_k0, j_k1};
+    double j_e[kP], j_plane[4], j_k0[3], j_k1[3], j_a0[3], j_a1[3];
+    double* jac[6] = {j_e, j_plane, j_k0, j_k1, j_a0, j_a1};
     cost_functions[i]->Evaluate(params, &r, jac);
     row.Clear();
     for (int k = 0; k < kP; ++k) {
@@ -377,6 +435,11 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       const int base = kP + 3 * positions[i].knot;
       for (int a = 0; a < 3; ++a) row.Push(base + a, j_k0[a]);
       for (int a = 0; a < 3; ++a) row.Push(base + 3 + a, j_k1[a]);
+    }
+    if (attitude) {
+      const int base = attitude_base + 3 * positions[i].knot;
+      for (int a = 0; a < 3; ++a) row.Push(base + a, j_a0[a]);
+      for (int a = 0; a < 3; ++a) row.Push(base + 3 + a, j_a1[a]);
     }
     const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
     const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
@@ -397,6 +460,20 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       }
       const int j = i - 3;  // the previous knot, same axis: w (c_k - phi c_k-1)
       const double w2 = knots.step_weight() * knots.step_weight();
+      accumulator.AddInformation(i, i, w2);
+      accumulator.AddInformation(j, j, w2 * knots.phi() * knots.phi());
+      accumulator.AddInformation(i, j, -w2 * knots.phi());
+      accumulator.AddInformation(j, i, -w2 * knots.phi());
+    }
+    for (int a = 0; a < 3 && attitude; ++a) {
+      const int i = attitude_base + 3 * k + a;
+      if (k == 0) {
+        const double w = knots.attitude_first_weight()[a];
+        accumulator.AddInformation(i, i, w * w);
+        continue;
+      }
+      const int j = i - 3;
+      const double w2 = knots.attitude_step_weight()[a] * knots.attitude_step_weight()[a];
       accumulator.AddInformation(i, i, w2);
       accumulator.AddInformation(j, j, w2 * knots.phi() * knots.phi());
       accumulator.AddInformation(i, j, -w2 * knots.phi());
@@ -430,6 +507,10 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       auto& [line, n] = lines[points[i].line_id];
       line.line_id = points[i].line_id;
       line.mean_m += c;
+      if (attitude) {
+        line.mean_attitude_deg += kDegPerRad * ((1.0 - at.fraction) * attitude_values[at.knot] +
+                                                at.fraction * attitude_values[at.knot + 1]);
+      }
       line.max_m = std::max(line.max_m, c.norm());
       line.sigma_m = std::max({line.sigma_m, result.trajectory.knot_sigma_m[at.knot],
                                result.trajectory.knot_sigma_m[at.knot + 1]});
@@ -437,10 +518,11 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
     for (auto& [id, entry] : lines) {
       entry.first.mean_m /= static_cast<double>(entry.second);
+      entry.first.mean_attitude_deg /= static_cast<double>(entry.second);
       result.trajectory.lines.push_back(entry.first);
     }
   }
-  {
+  if (!attitude) {  // with the attitude correction, the knots carry that error
     std::set<int> lines;
     for (const SolverPoint& p : points) lines.insert(p.line_id);
     const auto [first_s, last_s] = TimeSpan(points);
@@ -470,8 +552,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   // The solver parameters' information with the knots marginalised as well.
   ParameterMatrix normal = cov.schur.topLeftCorner<kP, kP>();
   if (knot_count > 0) {
-    const Eigen::MatrixXd s_gc = cov.schur.topRightCorner(kP, 3 * knot_count);
-    const Eigen::MatrixXd s_cc = cov.schur.bottomRightCorner(3 * knot_count, 3 * knot_count);
+    const int knot_parameters = global_count - kP;
+    const Eigen::MatrixXd s_gc = cov.schur.topRightCorner(kP, knot_parameters);
+    const Eigen::MatrixXd s_cc = cov.schur.bottomRightCorner(knot_parameters, knot_parameters);
     normal -= s_gc * s_cc.ldlt().solve(s_gc.transpose());
   }
   result.observability =

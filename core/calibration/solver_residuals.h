@@ -3,7 +3,8 @@
 // Ceres problem from them): point-to-plane, with the trajectory correction's knots or without,
 // as automatic-derivative functors and as the analytic cost functions the solver uses by
 // default (solver.analytic_derivatives), checked against each other in the solver tests; the
-// parameter priors; the knots' Gauss-Markov prior.
+// parameter priors; the knots' Gauss-Markov prior (position and, with the attitude
+// correction, attitude).
 
 #include <ceres/ceres.h>
 
@@ -50,7 +51,19 @@ struct PointToPlaneResidual {
 
   template <typename T>
   bool operator()(const T* params, const T* plane, T* residual) const {
-    const T* normal = plane;
+    return Evaluate(params, plane, static_cast<const T*>(nullptr), residual);
+  }
+  // With an INS attitude correction `dtheta` (small rotation of the body about its origin,
+  // local frame, rad; nullptr = none): n . ((I + [dtheta]x) R_lb A q) = (R_lb^T (n + n x
+  // dtheta)) . A q, so the rotated normal takes n's place in the first term.
+  template <typename T>
+  bool Evaluate(const T* params, const T* plane, const T* dtheta, T* residual) const {
+    T normal[3] = {plane[0], plane[1], plane[2]};
+    if (dtheta != nullptr) {
+      normal[0] += plane[1] * dtheta[2] - plane[2] * dtheta[1];
+      normal[1] += plane[2] * dtheta[0] - plane[0] * dtheta[2];
+      normal[2] += plane[0] * dtheta[1] - plane[1] * dtheta[0];
+    }
     T r[9];
     RotationFromRpy(params, r);
     T q[3];
@@ -65,7 +78,7 @@ struct PointToPlaneResidual {
     for (int i = 0; i < 3; ++i) {
       // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
       const T m = r_lb(0, i) * normal[0] + r_lb(1, i) * normal[1] + r_lb(2, i) * normal[2];
-      value += m * moved[i] + normal[i] * (t(i) + dt * v(i));
+      value += m * moved[i] + plane[i] * (t(i) + dt * v(i));
     }
     residual[0] = value;
     return true;
@@ -84,14 +97,17 @@ struct PointToPlaneResidual {
 //   d/d lever = a;  d/d angle_k = a . (axis_k x u), the axes of Rz Ry Rx being
 //   (col 0 of Rz Ry, Rz e_y, e_z);  d/d dt = m . (w x q) + n . v;
 //   d/d n = R_lb A q + t + dt v;  d/d offset = -1.
-// With a trajectory correction (knots != nullptr): + n . ((1 - u) c_k + u c_k+1), whose
-// derivatives are (1 - u) n, u n and its value added to d/d n.
+// With a trajectory correction (with_knots): + n . ((1 - u) c_k + u c_k+1), whose
+// derivatives are (1 - u) n, u n and its value added to d/d n. With an attitude correction
+// as well (with_attitude; parameters 4 and 5): theta = (1 - u) a_k + u a_k+1 turns the body
+// about its origin, y = R_lb A q: m = R_lb^T (n + n x theta) in the terms above, d/d a_k =
+// (1 - u) (y x n), u (y x n), and theta x y added to d/d n.
 class AnalyticPointToPlane {
  public:
   AnalyticPointToPlane(const SolverPoint& point, double fraction)
       : residual_(point), u_(fraction) {}
   bool Evaluate(double const* const* parameters, double* residual, double** jacobians,
-                bool with_knots) const {
+                bool with_knots, bool with_attitude = false) const {
     const PointToPlaneResidual& f = residual_;
     const double* params = parameters[0];
     const double* plane = parameters[1];
@@ -104,7 +120,12 @@ class AnalyticPointToPlane {
     const double dt = params[kTimeOffsetIndex] - f.posed_dt;
     const Eigen::Vector3d w_cross_q = f.w.cross(q);
     const Eigen::Vector3d moved = q + dt * w_cross_q;
-    const Eigen::Vector3d m = f.r_lb.transpose() * n;
+    Eigen::Vector3d theta = Eigen::Vector3d::Zero();
+    if (with_attitude) {
+      const Eigen::Map<const Eigen::Vector3d> a0(parameters[4]), a1(parameters[5]);
+      theta = (1.0 - u_) * a0 + u_ * a1;
+    }
+    const Eigen::Vector3d m = f.r_lb.transpose() * (n + n.cross(theta));
     const Eigen::Vector3d position = f.t + dt * f.v;
     Eigen::Vector3d correction = Eigen::Vector3d::Zero();
     if (with_knots) {
@@ -128,7 +149,8 @@ class AnalyticPointToPlane {
       for (int k = kTimeOffsetIndex + 1; k < kP; ++k) j[k] = 0.0;
     }
     if (jacobians[1] != nullptr) {
-      const Eigen::Vector3d d_n = f.r_lb * moved + position + correction;
+      const Eigen::Vector3d y = f.r_lb * moved;
+      const Eigen::Vector3d d_n = y + theta.cross(y) + position + correction;
       jacobians[1][0] = d_n.x();
       jacobians[1][1] = d_n.y();
       jacobians[1][2] = d_n.z();
@@ -139,6 +161,14 @@ class AnalyticPointToPlane {
         if (jacobians[2 + k] == nullptr) continue;
         const double weight = k == 0 ? 1.0 - u_ : u_;
         for (int i = 0; i < 3; ++i) jacobians[2 + k][i] = weight * n(i);
+      }
+    }
+    if (with_attitude && (jacobians[4] != nullptr || jacobians[5] != nullptr)) {
+      const Eigen::Vector3d y_cross_n = (f.r_lb * moved).cross(n);
+      for (int k = 0; k < 2; ++k) {
+        if (jacobians[4 + k] == nullptr) continue;
+        const double weight = k == 0 ? 1.0 - u_ : u_;
+        for (int i = 0; i < 3; ++i) jacobians[4 + k][i] = weight * y_cross_n(i);
       }
     }
     return true;
@@ -167,6 +197,20 @@ class CorrectedPointToPlaneCost : public ceres::SizedCostFunction<1, kP, 4, 3, 3
   bool Evaluate(double const* const* parameters, double* residual,
                 double** jacobians) const override {
     return f_.Evaluate(parameters, residual, jacobians, true);
+  }
+
+ private:
+  AnalyticPointToPlane f_;
+};
+
+// The trajectory correction with the INS attitude correction: knots c (m) and a (rad).
+class AttitudeCorrectedPointToPlaneCost : public ceres::SizedCostFunction<1, kP, 4, 3, 3, 3, 3> {
+ public:
+  AttitudeCorrectedPointToPlaneCost(const SolverPoint& point, double fraction)
+      : f_(point, fraction) {}
+  bool Evaluate(double const* const* parameters, double* residual,
+                double** jacobians) const override {
+    return f_.Evaluate(parameters, residual, jacobians, true, true);
   }
 
  private:
@@ -204,23 +248,42 @@ struct CorrectedPointToPlaneResidual {
   double u;
 };
 
-// The first knot's prior: weight * c_0.
+// ... and with the attitude correction's knots a_k, a_k+1 (rad) as well.
+struct AttitudeCorrectedPointToPlaneResidual {
+  AttitudeCorrectedPointToPlaneResidual(const SolverPoint& point, double fraction)
+      : base(point), u(fraction) {}
+  template <typename T>
+  bool operator()(const T* params, const T* plane, const T* knot0, const T* knot1,
+                  const T* attitude0, const T* attitude1, T* residual) const {
+    T theta[3];
+    for (int i = 0; i < 3; ++i) theta[i] = (1.0 - u) * attitude0[i] + u * attitude1[i];
+    base.Evaluate(params, plane, theta, residual);
+    for (int i = 0; i < 3; ++i) {
+      residual[0] += plane[i] * ((1.0 - u) * knot0[i] + u * knot1[i]);
+    }
+    return true;
+  }
+  PointToPlaneResidual base;
+  double u;
+};
+
+// The first knot's prior: weight * c_0, per axis.
 struct KnotPriorResidual {
-  double weight;
+  double weight[3];
   template <typename T>
   bool operator()(const T* knot, T* residual) const {
-    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * knot[i];
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight[i]) * knot[i];
     return true;
   }
 };
 
-// The Gauss-Markov step between knots: weight * (c_k - phi c_k-1).
+// The Gauss-Markov step between knots: weight * (c_k - phi c_k-1), per axis.
 struct KnotStepResidual {
   double phi;
-  double weight;
+  double weight[3];
   template <typename T>
   bool operator()(const T* previous, const T* knot, T* residual) const {
-    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * (knot[i] - T(phi) * previous[i]);
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight[i]) * (knot[i] - T(phi) * previous[i]);
     return true;
   }
 };

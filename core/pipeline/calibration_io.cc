@@ -341,12 +341,22 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     tc["knot_offsets_m"] = json::array();
     for (const Eigen::Vector3d& c : t.knot_offsets_m)
       tc["knot_offsets_m"].push_back({c.x(), c.y(), c.z()});
+    if (!t.knot_attitude_deg.empty()) {
+      tc["knot_attitude_deg"] = json::array();
+      for (const Eigen::Vector3d& a : t.knot_attitude_deg)
+        tc["knot_attitude_deg"].push_back({a.x(), a.y(), a.z()});
+    }
     tc["lines"] = json::array();
     for (const TrajectoryCorrection::Line& l : t.lines) {
-      tc["lines"].push_back({{"line", l.line_id},
-                             {"mean_m", {l.mean_m.x(), l.mean_m.y(), l.mean_m.z()}},
-                             {"max_m", l.max_m},
-                             {"sigma_m", Number(l.sigma_m)}});
+      json line = {{"line", l.line_id},
+                   {"mean_m", {l.mean_m.x(), l.mean_m.y(), l.mean_m.z()}},
+                   {"max_m", l.max_m},
+                   {"sigma_m", Number(l.sigma_m)}};
+      if (!t.knot_attitude_deg.empty()) {
+        const Eigen::Vector3d& a = l.mean_attitude_deg;
+        line["mean_attitude_deg"] = {a.x(), a.y(), a.z()};
+      }
+      tc["lines"].push_back(line);
     }
     j["trajectory_correction"] = tc;
   }

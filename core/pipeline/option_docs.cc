@@ -208,6 +208,13 @@ const std::map<std::string, Text>& OptionTexts() {
          {"s",
           "The correction is linear between knots this far apart: shorter follows faster "
           "wander, with more unknowns."}},
+        {"solver.attitude_correction",
+         {"bool",
+          "With the trajectory correction, estimate the INS attitude's slow wander too, with "
+          "the prior solver.ins_sigma_roll_pitch_deg / solver.ins_sigma_heading_deg and the "
+          "same correlation time: the angles' 1 sigma then carries the part of that wander "
+          "no flight separates from the boresight, and an attitude error in the turns is not "
+          "read as a time offset."}},
         {"solver.max_iterations", {"count", "Levenberg-Marquardt iterations per solve, at most."}},
         {"solver.function_tolerance",
          {"ratio", "A solve stops when the cost changes relatively less than this."}},
@@ -270,8 +277,10 @@ const std::map<std::string, Text>& OptionTexts() {
           "The INS roll and pitch accuracy, 1 sigma. Its error turns the body frame, and the "
           "LiDAR with it, for every point of a line: its variance is added to the angles' "
           "variance times the share no flight averages away, 1 / lines, or with the "
-          "trajectory correction the variance of a Gauss-Markov error's mean over the flight "
-          "(correlation time solver.trajectory_correlation_time_s). 0 = off."}},
+          "trajectory correction (and without solver.attitude_correction) the variance of a "
+          "Gauss-Markov error's mean over the flight (correlation time "
+          "solver.trajectory_correlation_time_s). With solver.attitude_correction, the prior "
+          "of the attitude correction. 0 = off."}},
         {"solver.ins_sigma_heading_deg",
          {"deg", "The INS heading accuracy, 1 sigma, added to the yaw's variance the same way."}},
         // information floor

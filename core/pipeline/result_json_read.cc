@@ -25,12 +25,20 @@ TrajectoryCorrection ReadTrajectory(const Reader& o) {
   if (t.knot_offsets_m.size() != t.knot_times_s.size() ||
       t.knot_sigma_m.size() != t.knot_times_s.size())
     o.Fail("knot_offsets_m", "and knot_sigma_m need one entry per knot time");
+  if (o.Has("knot_attitude_deg")) {
+    for (const json& a : o.Array("knot_attitude_deg"))
+      t.knot_attitude_deg.push_back(o.Numbers<3>(a, "knot_attitude_deg"));
+    if (t.knot_attitude_deg.size() != t.knot_times_s.size())
+      o.Fail("knot_attitude_deg", "needs one entry per knot time");
+  }
   o.ForEach("lines", [&](const Reader& l) {
     TrajectoryCorrection::Line line;
     line.line_id = l.Int("line");
     line.mean_m = l.Numbers<3>(l.Value("mean_m"), "mean_m");
     line.max_m = l.Double("max_m");
     line.sigma_m = l.Double("sigma_m");
+    if (l.Has("mean_attitude_deg"))
+      line.mean_attitude_deg = l.Numbers<3>(l.Value("mean_attitude_deg"), "mean_attitude_deg");
     t.lines.push_back(line);
   });
   return t;

@@ -72,11 +72,21 @@ json Trajectory(const TrajectoryCorrection& t) {
   for (const Eigen::Vector3d& c : t.knot_offsets_m)
     o["knot_offsets_m"].push_back({Num(c.x()), Num(c.y()), Num(c.z())});
   for (double v : t.knot_sigma_m) o["knot_sigma_m"].push_back(Num(v));
+  if (!t.knot_attitude_deg.empty()) {
+    o["knot_attitude_deg"] = json::array();
+    for (const Eigen::Vector3d& a : t.knot_attitude_deg)
+      o["knot_attitude_deg"].push_back({Num(a.x()), Num(a.y()), Num(a.z())});
+  }
   for (const TrajectoryCorrection::Line& l : t.lines) {
-    o["lines"].push_back({{"line", l.line_id},
-                          {"mean_m", {Num(l.mean_m.x()), Num(l.mean_m.y()), Num(l.mean_m.z())}},
-                          {"max_m", Num(l.max_m)},
-                          {"sigma_m", Num(l.sigma_m)}});
+    json line = {{"line", l.line_id},
+                 {"mean_m", {Num(l.mean_m.x()), Num(l.mean_m.y()), Num(l.mean_m.z())}},
+                 {"max_m", Num(l.max_m)},
+                 {"sigma_m", Num(l.sigma_m)}};
+    if (!t.knot_attitude_deg.empty()) {
+      const Eigen::Vector3d& a = l.mean_attitude_deg;
+      line["mean_attitude_deg"] = {Num(a.x()), Num(a.y()), Num(a.z())};
+    }
+    o["lines"].push_back(line);
   }
   return o;
 }

@@ -216,13 +216,14 @@ TEST(ExtrinsicsSolver, InsAttitudeErrorShareByHand) {
   EXPECT_DOUBLE_EQ(InsAttitudeErrorShare(0, 0.0, 60.0), 1.0);
 }
 
-// With the trajectory correction on, the angles' variance grows by ins_sigma^2 times the slow
-// error's share (the solve itself is unchanged).
+// With the trajectory correction on and no attitude correction, the angles' variance grows by
+// ins_sigma^2 times the slow error's share (the solve itself is unchanged).
 TEST(ExtrinsicsSolver, SlowInsAttitudeErrorWidensTheAngles) {
   const auto spec = RichSpec(2);
   auto [points, planes] = InputFor(spec, 40);
   SolverOptions options;
   options.trajectory_correction = true;
+  options.attitude_correction = false;
   options.trajectory_sigma_m = 1e-6;  // the knots held: only the attitude term differs
   options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
   const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
@@ -248,6 +249,76 @@ TEST(ExtrinsicsSolver, SlowInsAttitudeErrorWidensTheAngles) {
         << k;
   }
   for (int k = 3; k < 6; ++k) EXPECT_DOUBLE_EQ(with.covariance(k, k), base.covariance(k, k)) << k;
+}
+
+// The attitude correction: the angles' variance grows, but by no more than the share of the
+// Gauss-Markov wander that the flight's mean keeps (InsAttitudeErrorShare, which takes the
+// wander as inseparable from the boresight; roll and pitch errors turn about the local
+// horizontal axes, which lines of other headings see as other body angles). The reported
+// variance is the largest of three estimates (formal, cluster-robust, jackknife), so the
+// growth of the formal one shows only in part. A slow attitude wander put into the poses is
+// then within 3 sigma.
+TEST(ExtrinsicsSolver, AttitudeCorrectionCarriesTheInsAttitudeWander) {
+  const auto spec = RichSpec(2);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  options.trajectory_correction = true;
+  options.trajectory_sigma_m = 1e-6;  // the position knots held: only the attitude differs
+  options.attitude_correction = false;
+  options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
+  const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+  const SolverResult base = SolveExtrinsics(points, planes, start, options);
+  options.attitude_correction = true;
+  options.ins_sigma_roll_pitch_deg = 0.004;
+  options.ins_sigma_heading_deg = 0.008;
+  const SolverResult with = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(base.usable && with.usable) << with.BriefReport();
+  ASSERT_EQ(with.trajectory.knot_attitude_deg.size(), with.trajectory.knot_times_s.size());
+  std::set<int> lines;
+  double first = 1e300, last = -1e300;
+  for (const SolverPoint& p : points) {
+    lines.insert(p.line_id);
+    first = std::min(first, p.time_s);
+    last = std::max(last, p.time_s);
+  }
+  const double share =
+      InsAttitudeErrorShare(lines.size(), last - first, options.trajectory_correlation_time_s);
+  const double heading_growth = with.covariance(2, 2) - base.covariance(2, 2);
+  EXPECT_GT(heading_growth, 0.1 * 0.008 * 0.008 * share);
+  EXPECT_LT(heading_growth, 1.5 * 0.008 * 0.008 * share);
+  for (int k = 0; k < 2; ++k) {
+    const double growth = with.covariance(k, k) - base.covariance(k, k);
+    EXPECT_GT(growth, 0.0) << k;
+    EXPECT_LT(growth, 1.5 * 0.004 * 0.004 * share) << k;
+  }
+
+  // A slow attitude wander (seeded Gauss-Markov, the prior's sigmas and correlation time) in
+  // the poses: the estimate stays within 3 sigma of the truth.
+  std::mt19937 rng(31);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return points[a].time_s < points[b].time_s; });
+  const double sigma_rad[3] = {DegToRad(0.004), DegToRad(0.004), DegToRad(0.008)};
+  Eigen::Vector3d wander(sigma_rad[0] * unit(rng), sigma_rad[1] * unit(rng),
+                         sigma_rad[2] * unit(rng));
+  double t_prev = points[order.front()].time_s;
+  for (std::size_t i : order) {
+    const double phi = std::exp(-(points[i].time_s - t_prev) / 60.0);
+    t_prev = points[i].time_s;
+    for (int a = 0; a < 3; ++a)
+      wander[a] = phi * wander[a] + std::sqrt(1.0 - phi * phi) * sigma_rad[a] * unit(rng);
+    // The INS reports R_err^T R_true: the points are posed with that error.
+    const Eigen::Matrix3d error =
+        (Eigen::AngleAxisd(wander.norm(), wander.normalized())).toRotationMatrix();
+    points[i].local_from_body_rotation = error.transpose() * points[i].local_from_body_rotation;
+  }
+  const SolverResult wandered = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(wandered.usable) << wandered.BriefReport();
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_LT(std::abs(wandered.estimate[k] - spec.truth[k]), 3.0 * wandered.Sigma()[k]) << k;
+  }
 }
 
 TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
