@@ -107,8 +107,10 @@ struct SolverOptions {
   // vertical). The part common to the whole flight turns the LiDAR as a boresight error does,
   // so the prior alone separates them: the angles' covariance then carries that error
   // (instead of InsAttitudeErrorShare, which is used without it), and an attitude wander in
-  // the turns, where the time offset is seen, is not read as a time offset.
-  bool attitude_correction = true;
+  // the turns, where the time offset is seen, is not read as a time offset. Off by default:
+  // measured on `realistic` seed 1 it made yaw less determined (1 sigma 0.0078 -> 0.0150 deg)
+  // and no closer (error -0.020 -> -0.031 deg), with a solve three times as long.
+  bool attitude_correction = false;
   int max_iterations = 50;             // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;   // relative cost change to stop
   double parameter_tolerance = 1e-10;  // relative step to stop

@@ -214,7 +214,8 @@ const std::map<std::string, Text>& OptionTexts() {
           "the prior solver.ins_sigma_roll_pitch_deg / solver.ins_sigma_heading_deg and the "
           "same correlation time: the angles' 1 sigma then carries the part of that wander "
           "no flight separates from the boresight, and an attitude error in the turns is not "
-          "read as a time offset."}},
+          "read as a time offset. Off by default: slower, and on our realistic simulation "
+          "no more accurate."}},
         {"solver.max_iterations", {"count", "Levenberg-Marquardt iterations per solve, at most."}},
         {"solver.function_tolerance",
          {"ratio", "A solve stops when the cost changes relatively less than this."}},

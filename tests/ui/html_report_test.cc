@@ -69,6 +69,21 @@ TEST(HtmlReportTest, DrawsTheInsCorrectionPerAxisAndLine) {
   EXPECT_TRUE(html.contains(QStringLiteral("<td>1</td><td>30.0 mm</td><td>-5.0 mm</td>")));
 }
 
+// With the attitude correction the table gains the mean rotation per line, in degrees.
+TEST(HtmlReportTest, TableShowsTheAttitudeCorrectionPerLine) {
+  testing::EnsureApplication();
+  CalibrationResult result = ResultWithCorrection();
+  EXPECT_FALSE(TrajectoryCorrectionTableHtml(result.solve.trajectory).contains("about up"));
+  TrajectoryCorrection& t = result.solve.trajectory;
+  t.knot_attitude_deg.assign(t.knot_times_s.size(), Eigen::Vector3d(0.001, -0.002, 0.004));
+  t.lines[1].mean_attitude_deg = Eigen::Vector3d(0.0012, -0.0021, 0.0043);
+  const QString table = TrajectoryCorrectionTableHtml(t);
+  EXPECT_TRUE(table.contains(QStringLiteral("<th>about up</th>")));
+  EXPECT_TRUE(table.contains(QStringLiteral(
+      "<td>4.0 mm</td><td>0.0012&deg;</td><td>-0.0021&deg;</td><td>0.0043&deg;</td></tr>")))
+      << table.toStdString();
+}
+
 TEST(HtmlReportTest, NoCorrectionNoPlot) {
   testing::EnsureApplication();
   CalibrationResult result = ResultWithCorrection();

@@ -133,15 +133,28 @@ QString TrajectoryCorrectionSvg(const TrajectoryCorrection& c,
 
 QString TrajectoryCorrectionTableHtml(const TrajectoryCorrection& c) {
   if (c.lines.empty()) return QString();
+  const bool attitude = !c.knot_attitude_deg.empty();
   QString html = QStringLiteral(
       "<table border='1' cellspacing='0' cellpadding='3'><tr><th>line</th><th>mean east</th>"
-      "<th>mean north</th><th>mean up</th><th>largest</th><th>1&sigma;</th></tr>");
+      "<th>mean north</th><th>mean up</th><th>largest</th><th>1&sigma;</th>");
+  if (attitude) {
+    html += QStringLiteral("<th>attitude about east</th><th>about north</th><th>about up</th>");
+  }
+  html += QStringLiteral("</tr>");
   auto mm = [](double m) {
     return QStringLiteral("<td>%1 mm</td>").arg(QString::number(1000 * m, 'f', 1));
   };
+  auto deg = [](double d) {
+    return QStringLiteral("<td>%1&deg;</td>").arg(QString::number(d, 'f', 4));
+  };
   for (const TrajectoryCorrection::Line& l : c.lines) {
     html += QStringLiteral("<tr><td>%1</td>").arg(l.line_id) + mm(l.mean_m.x()) + mm(l.mean_m.y()) +
-            mm(l.mean_m.z()) + mm(l.max_m) + mm(l.sigma_m) + QStringLiteral("</tr>");
+            mm(l.mean_m.z()) + mm(l.max_m) + mm(l.sigma_m);
+    if (attitude) {
+      html += deg(l.mean_attitude_deg.x()) + deg(l.mean_attitude_deg.y()) +
+              deg(l.mean_attitude_deg.z());
+    }
+    html += QStringLiteral("</tr>");
   }
   return html + QStringLiteral("</table>");
 }

@@ -62,13 +62,18 @@ QString DetailHtml(const CalibrationResult& result) {
   }
   const TrajectoryCorrection& correction = result.solve.trajectory;
   if (!correction.empty()) {
-    html += QStringLiteral(
-                "<h2>INS position correction</h2><p>The slow INS position error the solve "
-                "estimated with the extrinsics (linear between knots, with a Gauss-Markov "
-                "prior), at each knot; the extrinsics' 1&sigma; includes what it leaves "
-                "uncertain.</p>") +
-            TrajectoryCorrectionSvg(correction, result.lines) +
-            TrajectoryCorrectionTableHtml(correction);
+    html +=
+        QStringLiteral(
+            "<h2>INS position correction</h2><p>The slow INS position error the solve "
+            "estimated with the extrinsics (linear between knots, with a Gauss-Markov "
+            "prior), at each knot; the extrinsics' 1&sigma; includes what it leaves "
+            "uncertain.") +
+        (correction.knot_attitude_deg.empty()
+             ? QString()
+             : QStringLiteral(" The INS attitude's slow error was estimated the same way: its mean "
+                              "rotation per line is in the table (about the local axes).")) +
+        QStringLiteral("</p>") + TrajectoryCorrectionSvg(correction, result.lines) +
+        TrajectoryCorrectionTableHtml(correction);
   }
   if (!result.inputs.empty()) {
     html += QStringLiteral(

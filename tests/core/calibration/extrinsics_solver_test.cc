@@ -517,24 +517,30 @@ TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
   std::mt19937 rng(11);
   std::normal_distribution<double> rate(0.0, 0.2);
   for (SolverPoint& p : points) p.angular_rate_body_radps = {rate(rng), rate(rng), rate(rng)};
-  SolverOptions options;
-  options.trajectory_correction = true;
-  options.trajectory_knot_spacing_s = 30.0;
-  const Extrinsics initial = Perturbed(spec.truth, 0.8, 0.04);
-  const SolverResult analytic = SolveExtrinsics(points, planes, initial, options);
-  options.analytic_derivatives = false;
-  const SolverResult automatic = SolveExtrinsics(points, planes, initial, options);
-  ASSERT_TRUE(analytic.usable) << analytic.BriefReport();
-  ASSERT_TRUE(automatic.usable) << automatic.BriefReport();
-  EXPECT_GT(analytic.trajectory.knot_offsets_m.size(), 2u);
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_NEAR(analytic.estimate[i], automatic.estimate[i], 1e-9) << i;
-    EXPECT_NEAR(analytic.Sigma()[i], automatic.Sigma()[i], 1e-9 * automatic.Sigma()[i] + 1e-12)
-        << i;
+  for (const bool attitude : {false, true}) {
+    SCOPED_TRACE(attitude ? "with the attitude correction" : "position correction only");
+    SolverOptions options;
+    options.trajectory_correction = true;
+    options.attitude_correction = attitude;
+    options.trajectory_knot_spacing_s = 30.0;
+    const Extrinsics initial = Perturbed(spec.truth, 0.8, 0.04);
+    const SolverResult analytic = SolveExtrinsics(points, planes, initial, options);
+    options.analytic_derivatives = false;
+    const SolverResult automatic = SolveExtrinsics(points, planes, initial, options);
+    ASSERT_TRUE(analytic.usable) << analytic.BriefReport();
+    ASSERT_TRUE(automatic.usable) << automatic.BriefReport();
+    EXPECT_GT(analytic.trajectory.knot_offsets_m.size(), 2u);
+    EXPECT_EQ(analytic.trajectory.knot_attitude_deg.size(),
+              attitude ? analytic.trajectory.knot_offsets_m.size() : 0u);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(analytic.estimate[i], automatic.estimate[i], 1e-9) << i;
+      EXPECT_NEAR(analytic.Sigma()[i], automatic.Sigma()[i], 1e-9 * automatic.Sigma()[i] + 1e-12)
+          << i;
+    }
+    EXPECT_NEAR(analytic.time_offset_s, automatic.time_offset_s, 1e-12);
+    EXPECT_NEAR(analytic.final_cost, automatic.final_cost, 1e-9 * automatic.final_cost);
+    EXPECT_EQ(analytic.point_count, automatic.point_count);
   }
-  EXPECT_NEAR(analytic.time_offset_s, automatic.time_offset_s, 1e-12);
-  EXPECT_NEAR(analytic.final_cost, automatic.final_cost, 1e-9 * automatic.final_cost);
-  EXPECT_EQ(analytic.point_count, automatic.point_count);
 }
 
 TEST(ExtrinsicsSolverTimeOffset, BadOptionsAreRefusedWithTheirKey) {
