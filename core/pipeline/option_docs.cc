@@ -74,6 +74,11 @@ const std::map<std::string, Text>& OptionTexts() {
          {"count",
           "At most this many points per line after the voxel grid, evenly thinned; bounds the "
           "memory of long lines. 0 = no limit."}},
+        {"line_cloud.threads",
+         {"count",
+          "Threads that pose the LiDAR points while the recording is read (the voxel grids' "
+          "thread and helpers; the reader has its own); 0 = one per core (at most 4). The "
+          "clouds are the same whatever the count."}},
         // plane detection
         {"planes.method",
          {"text",

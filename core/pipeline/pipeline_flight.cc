@@ -357,6 +357,11 @@ PreparedFlight PrepareFlightFile(const std::string& manifest_path, const Pipelin
   LineCloudBuilder builder(
       spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
       flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
+  builder.PoseOnThreads([&flight] {
+    return PoseAtTime([cursor = Trajectory::Cursor(flight.trajectory)](double t) mutable {
+      return cursor.LocalFromBodyAt(t);
+    });
+  });
   LineCloudSummary& summary = out.line_clouds;
   // Posing and thinning on a worker while the reader decodes: the two overlap on two cores.
   out.load = StreamFlightPointsOnWorker(

@@ -126,6 +126,7 @@ const std::vector<Field>& Fields() {
     f.push_back(
         DoubleField("line_cloud.max_range_m", &P::line_cloud, &LineCloudOptions::max_range_m));
     f.push_back(IntField("line_cloud.max_points", &P::line_cloud, &LineCloudOptions::max_points));
+    f.push_back(IntField("line_cloud.threads", &P::line_cloud, &LineCloudOptions::threads));
     f.push_back({"planes.method", [](const P& o) { return std::string(ToString(o.planes.method)); },
                  [](P& o, const std::string& v) { o.planes.method = SacMethodFromString(v); }});
     f.push_back(DoubleField("planes.distance_threshold_m", &P::planes,

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <exception>
+#include <future>
+#include <thread>
 #include <utility>
 
 #include "core/util/error.h"
@@ -177,8 +180,71 @@ void LineCloudBuilder::Add(const LidarPoint& point) {
   AddToLine(*states_[line], point);
 }
 
+void LineCloudBuilder::PoseOnThreads(const std::function<PoseAtTime()>& make_pose) {
+  int threads = options_.threads;
+  if (threads == 0) {
+    threads =
+        std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, kMaxPosingThreads);
+  }
+  helper_poses_.clear();
+  for (int k = 1; k < threads; ++k) helper_poses_.push_back(make_pose());
+}
+
 void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
-  for (const LidarPoint* p = begin; p != end; ++p) Add(*p);
+  constexpr std::ptrdiff_t kMinPointsPerThread = 2048;
+  const std::ptrdiff_t n = end - begin;
+  if (helper_poses_.empty() || n < 2 * kMinPointsPerThread) {
+    for (const LidarPoint* p = begin; p != end; ++p) Add(*p);
+    return;
+  }
+  // Route and admit in order (the counts, the routing hint), pose on the threads, insert in
+  // order: the same calls on each line's state as Add(point) makes, in the same order.
+  std::vector<std::pair<const LidarPoint*, LineState*>> admitted;
+  admitted.reserve(static_cast<std::size_t>(n));
+  for (const LidarPoint* p = begin; p != end; ++p) {
+    ++points_added_;
+    const int line = LineOf(p->time_gps_sow);
+    if (line < 0) {
+      ++points_outside_lines_;
+      continue;
+    }
+    if (states_[line] == nullptr) {
+      ++late_points_;
+      continue;
+    }
+    if (Admit(*states_[line], *p)) admitted.emplace_back(p, states_[line].get());
+  }
+  std::vector<Rigid3d> poses(admitted.size());
+  const std::size_t parts = std::min<std::size_t>(
+      helper_poses_.size() + 1,
+      std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
+  auto pose_part = [&](std::size_t part, PoseAtTime& pose_at) {
+    const std::size_t from = admitted.size() * part / parts;
+    const std::size_t to = admitted.size() * (part + 1) / parts;
+    for (std::size_t i = from; i < to; ++i) poses[i] = pose_at(admitted[i].first->time_gps_sow);
+  };
+  std::vector<std::future<void>> helpers;
+  for (std::size_t part = 1; part < parts; ++part) {
+    helpers.push_back(
+        std::async(std::launch::async, [&, part] { pose_part(part, helper_poses_[part - 1]); }));
+  }
+  std::exception_ptr error;
+  try {
+    pose_part(0, local_from_body_at_);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  for (std::future<void>& h : helpers) {
+    try {
+      h.get();
+    } catch (...) {
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  for (std::size_t i = 0; i < admitted.size(); ++i) {
+    Insert(*admitted[i].second, *admitted[i].first, poses[i]);
+  }
 }
 
 void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
@@ -190,13 +256,19 @@ void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
 }
 
 void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
-  LineCloud& cloud = state.cloud;
-  ++cloud.raw_point_count;
+  if (!Admit(state, p)) return;
+  Insert(state, p, local_from_body_at_(p.time_gps_sow));
+}
+
+bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
+  ++state.cloud.raw_point_count;
   const double r2 = p.point_in_lidar_m.cast<double>().squaredNorm();
-  if (r2 < options_.min_range_m * options_.min_range_m ||
-      r2 > options_.max_range_m * options_.max_range_m || !std::isfinite(r2)) {
-    return;
-  }
+  return r2 >= options_.min_range_m * options_.min_range_m &&
+         r2 <= options_.max_range_m * options_.max_range_m && std::isfinite(r2);
+}
+
+void LineCloudBuilder::Insert(LineState& state, const LidarPoint& p, const Rigid3d& pose) {
+  LineCloud& cloud = state.cloud;
   const double t = p.time_gps_sow;
   if (state.in_order && t < state.last_time) {
     // From now on ranks and times decide (see the class comment); the points so far came in
@@ -207,7 +279,6 @@ void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
   }
   state.last_time = std::max(state.last_time, t);
   const std::uint64_t rank = state.arrivals++;
-  const Rigid3d pose = local_from_body_at_(t);
   // Built only for a point that is kept (most points fall in a voxel already taken).
   auto posed = [&] {
     PosedPoint q;
@@ -329,6 +400,8 @@ void LineCloudOptions::Check() const {
   Require(voxel_size_m >= 0 && std::isfinite(voxel_size_m), "line_cloud.voxel_size_m must be >= 0");
   Require(min_range_m >= 0, "line_cloud.min_range_m must be >= 0");
   Require(max_range_m > min_range_m, "line_cloud.max_range_m must be > min_range_m");
+  Require(threads >= 0 && threads <= kMaxPosingThreads,
+          "line_cloud.threads must be 0 (one per core) .. " + std::to_string(kMaxPosingThreads));
 }
 
 LineCloud BuildLineCloud(const FlightLine& line, const LidarPoint* begin, const LidarPoint* end,

@@ -88,9 +88,13 @@ struct LineCloudOptions {
   double min_range_m = 1.0;          // closer returns (the airframe) are dropped, m
   double max_range_m = 200.0;        // farther returns are dropped, m
   std::size_t max_points = 2000000;  // per line, after the voxel grid; 0 = no limit
+  // Threads that pose the points of a LiDAR batch (LineCloudBuilder::PoseOnThreads); 0 = one
+  // per core, at most kMaxPosingThreads. The clouds are the same bits whatever the count.
+  int threads = 0;
 
   void Check() const;
 };
+constexpr int kMaxPosingThreads = 4;
 
 struct LineCloud {
   FlightLine line;                  // the line these points belong to
@@ -142,7 +146,13 @@ class LineCloudBuilder {
   LineCloudBuilder& operator=(const LineCloudBuilder&) = delete;
 
   void Add(const LidarPoint& point);
+  // A batch: with PoseOnThreads, the poses of its points in the lines are taken on several
+  // threads, then the points go into the grids in order, as Add(point) puts them.
   void Add(const LidarPoint* begin, const LidarPoint* end);
+  // Poses batches on options.threads threads (0: one per core, at most kMaxPosingThreads),
+  // each with a pose function of its own from `make_pose` (a trajectory cursor is one per
+  // thread). Without it, one thread.
+  void PoseOnThreads(const std::function<PoseAtTime()>& make_pose);
 
   // Finishes now the lines that end before `time_gps_sow`: their clouds are made as Finish()
   // makes them (thinned) and their build state is freed, so a long flight holds one line's
@@ -166,6 +176,10 @@ class LineCloudBuilder {
  private:
   struct LineState;
   void AddToLine(LineState& state, const LidarPoint& point);
+  // AddToLine in two steps: Admit counts the point and says whether its range keeps it; Insert
+  // puts an admitted point with its pose into the grid.
+  bool Admit(LineState& state, const LidarPoint& point) const;
+  void Insert(LineState& state, const LidarPoint& point, const Rigid3d& pose);
   int LineOf(double time_gps_sow);
   LineCloud FinishLine(LineState& state) const;
 
@@ -174,6 +188,7 @@ class LineCloudBuilder {
   std::vector<LineCloud> finished_;                 // per line, once finished early
   std::vector<double> begin_times_;                 // per line, for routing
   PoseAtTime local_from_body_at_;
+  std::vector<PoseAtTime> helper_poses_;  // one per extra posing thread (PoseOnThreads)
   Rigid3d initial_body_from_lidar_;
   LineCloudOptions options_;
   int last_line_ = 0;  // routing hint

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "core/segmentation/line_cloud.h"
@@ -104,6 +105,57 @@ TEST(LineCloudBuilder, ShuffledPointsGiveTheCloudsOfTheStablySortedPoints) {
   }
   EXPECT_EQ(builder.points_outside_lines(), stream.size() - inside);
   EXPECT_EQ(builder.kept_points(), 0u);  // Finish empties the builder
+}
+
+// Batches posed on several threads give the clouds, counts and late points of one thread,
+// bit for bit, whatever the thread count and batch size; points out of order, outside the
+// lines and out of range included.
+TEST(LineCloudBuilder, PosingOnThreadsGivesTheSameBits) {
+  const std::vector<FlightLine> lines = {Line(0, 101.0, 104.0), Line(3, 105.0, 107.5),
+                                         Line(4, 108.0, 109.0)};
+  LidarPoints stream = GroundHits(100.0, 110.0, 20000.0, 8);
+  std::mt19937 rng(13);
+  std::uniform_int_distribution<std::size_t> any(0, stream.size() - 1);
+  for (int k = 0; k < 3000; ++k) std::swap(stream[any(rng)], stream[any(rng)]);
+  for (std::size_t i = 0; i < stream.size(); i += 97) stream[i].point_in_lidar_m *= 10.0f;
+  LineCloudOptions options;
+  options.voxel_size_m = 0.5;
+  options.max_range_m = 60.0;  // the points made 10x farther are dropped
+  auto build = [&](int threads, std::size_t batch) {
+    LineCloudOptions o = options;
+    o.threads = threads;
+    LineCloudBuilder builder(lines, Hover, Rigid3d(), o);
+    int made = 0;
+    builder.PoseOnThreads([&made] {
+      ++made;
+      return PoseAtTime(Hover);
+    });
+    EXPECT_EQ(made, std::max(threads, 1) - 1);
+    const std::size_t half = stream.size() / 2;
+    for (std::size_t b = 0; b < half; b += batch)
+      builder.Add(stream.data() + b, stream.data() + std::min(half, b + batch));
+    builder.FinishLinesBefore(104.5);  // the later points of line 0 are late
+    for (std::size_t b = half; b < stream.size(); b += batch)
+      builder.Add(stream.data() + b, stream.data() + std::min(stream.size(), b + batch));
+    const std::uint64_t late = builder.late_points();
+    const std::uint64_t outside = builder.points_outside_lines();
+    return std::make_tuple(builder.Finish(), late, outside);
+  };
+  const auto [reference, late, outside] = build(1, 1);
+  EXPECT_GT(late, 0u);
+  EXPECT_GT(outside, 0u);
+  for (const int threads : {2, 3, 4}) {
+    for (const std::size_t batch : {5000u, 33333u, 200000u}) {
+      SCOPED_TRACE(testing::Message() << threads << " threads, batches of " << batch);
+      const auto [clouds, late_n, outside_n] = build(threads, batch);
+      EXPECT_EQ(late_n, late);
+      EXPECT_EQ(outside_n, outside);
+      ASSERT_EQ(clouds.size(), reference.size());
+      for (std::size_t l = 0; l < clouds.size(); ++l) ExpectSameCloud(clouds[l], reference[l]);
+    }
+  }
+  options.threads = kMaxPosingThreads + 1;
+  EXPECT_THROW(LineCloudBuilder(lines, Hover, Rigid3d(), options), Error);
 }
 
 TEST(LineCloudBuilder, KeepsAllPointsWithoutAVoxelGridAndDropsOutOfRange) {
