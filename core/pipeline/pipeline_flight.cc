@@ -295,7 +295,7 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
   timings.push_back({"segment lines", SecondsSince(t0)});
   memory.OnLines(lines);
   LineCloudSummary summary;
-  return CalibrateLines(
+  CalibrationResult result = CalibrateLines(
       flight.manifest, segmentation, lines,
       [&]() {
         memory.Start("build line clouds");
@@ -312,6 +312,10 @@ CalibrationResult RunCalibration(const Flight& flight, const PipelineOptions& op
         return clouds;
       },
       &timings, &summary, std::move(inputs), options, manual, &memory);
+  // The clock check LoadFlight made (as CalibratePreparedFlight reports the streamed one's).
+  if (!flight.stats.lidar.gps_fixes.empty())
+    result.lidar_clock_check = flight.stats.gps_fixes.BriefReport();
+  return result;
 }
 
 PreparedFlight PrepareFlightFile(const std::string& manifest_path, const PipelineOptions& options,

@@ -214,14 +214,17 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
     }
     if (Admit(*states_[line], *p)) admitted.emplace_back(p, states_[line].get());
   }
-  std::vector<Rigid3d> poses(admitted.size());
+  std::vector<Prepared> prepared(admitted.size());
   const std::size_t parts = std::min<std::size_t>(
       helper_poses_.size() + 1,
       std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
   auto pose_part = [&](std::size_t part, PoseAtTime& pose_at) {
     const std::size_t from = admitted.size() * part / parts;
     const std::size_t to = admitted.size() * (part + 1) / parts;
-    for (std::size_t i = from; i < to; ++i) poses[i] = pose_at(admitted[i].first->time_gps_sow);
+    for (std::size_t i = from; i < to; ++i) {
+      const LidarPoint& p = *admitted[i].first;
+      prepared[i] = Prepare(*admitted[i].second, p, pose_at(p.time_gps_sow));
+    }
   };
   std::vector<std::future<void>> helpers;
   for (std::size_t part = 1; part < parts; ++part) {
@@ -243,7 +246,7 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   }
   if (error) std::rethrow_exception(error);
   for (std::size_t i = 0; i < admitted.size(); ++i) {
-    Insert(*admitted[i].second, *admitted[i].first, poses[i]);
+    Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared[i]);
   }
 }
 
@@ -257,7 +260,7 @@ void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
 
 void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
   if (!Admit(state, p)) return;
-  Insert(state, p, local_from_body_at_(p.time_gps_sow));
+  Insert(state, p.time_gps_sow, Prepare(state, p, local_from_body_at_(p.time_gps_sow)));
 }
 
 bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
@@ -267,9 +270,25 @@ bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
          r2 <= options_.max_range_m * options_.max_range_m && std::isfinite(r2);
 }
 
-void LineCloudBuilder::Insert(LineState& state, const LidarPoint& p, const Rigid3d& pose) {
-  LineCloud& cloud = state.cloud;
-  const double t = p.time_gps_sow;
+LineCloudBuilder::Prepared LineCloudBuilder::Prepare(const LineState& state, const LidarPoint& p,
+                                                     const Rigid3d& pose) const {
+  Prepared out;
+  PosedPoint& q = out.point;
+  q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+  q.local_from_body_translation_m = pose.translation;
+  q.point_in_lidar_m = p.point_in_lidar_m;
+  q.time_since_line_start_s =
+      static_cast<float>(p.time_gps_sow - state.cloud.line.begin_time_gps_sow);
+  q.intensity = p.intensity;
+  q.laser_id = p.laser_id;
+  if (options_.voxel_size_m > 0) {
+    const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
+    out.voxel = VoxelKey(x, 1.0 / options_.voxel_size_m);
+  }
+  return out;
+}
+
+void LineCloudBuilder::Insert(LineState& state, double t, const Prepared& prepared) {
   if (state.in_order && t < state.last_time) {
     // From now on ranks and times decide (see the class comment); the points so far came in
     // order, so their ranks are their indices (all below any later arrival).
@@ -279,31 +298,19 @@ void LineCloudBuilder::Insert(LineState& state, const LidarPoint& p, const Rigid
   }
   state.last_time = std::max(state.last_time, t);
   const std::uint64_t rank = state.arrivals++;
-  // Built only for a point that is kept (most points fall in a voxel already taken).
-  auto posed = [&] {
-    PosedPoint q;
-    q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
-    q.local_from_body_translation_m = pose.translation;
-    q.point_in_lidar_m = p.point_in_lidar_m;
-    q.time_since_line_start_s = static_cast<float>(t - cloud.line.begin_time_gps_sow);
-    q.intensity = p.intensity;
-    q.laser_id = p.laser_id;
-    return q;
-  };
   if (options_.voxel_size_m > 0) {
-    const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
-    const auto [index, inserted] = state.voxels.Insert(VoxelKey(x, 1.0 / options_.voxel_size_m),
-                                                       static_cast<std::uint32_t>(state.kept));
+    const auto [index, inserted] =
+        state.voxels.Insert(prepared.voxel, static_cast<std::uint32_t>(state.kept));
     if (!inserted) {
       // In order, the voxel's point is never later than this one.
       if (state.in_order || !(t < state.time(*index))) return;
-      state.point(*index) = posed();
+      state.point(*index) = prepared.point;
       state.time(*index) = t;
       state.order[*index] = rank;
       return;
     }
   }
-  state.Append(posed(), t);
+  state.Append(prepared.point, t);
   if (!state.in_order) state.order.push_back(rank);
 }
 

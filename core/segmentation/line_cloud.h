@@ -176,10 +176,15 @@ class LineCloudBuilder {
  private:
   struct LineState;
   void AddToLine(LineState& state, const LidarPoint& point);
-  // AddToLine in two steps: Admit counts the point and says whether its range keeps it; Insert
-  // puts an admitted point with its pose into the grid.
+  // AddToLine in three steps: Admit counts the point and says whether its range keeps it;
+  // Prepare makes its posed point and voxel (any thread); Insert puts it into the grid.
+  struct Prepared {
+    PosedPoint point;
+    std::uint64_t voxel = 0;
+  };
   bool Admit(LineState& state, const LidarPoint& point) const;
-  void Insert(LineState& state, const LidarPoint& point, const Rigid3d& pose);
+  Prepared Prepare(const LineState& state, const LidarPoint& point, const Rigid3d& pose) const;
+  void Insert(LineState& state, double time_gps_sow, const Prepared& prepared);
   int LineOf(double time_gps_sow);
   LineCloud FinishLine(LineState& state) const;
 

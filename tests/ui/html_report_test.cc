@@ -9,6 +9,7 @@
 #include <QStringList>
 
 #include "tests/ui/gui_test_support.h"
+#include "ui/panels/results_panel.h"
 #include "ui/report/correction_plot.h"
 
 namespace boresight::ui {
@@ -82,6 +83,16 @@ TEST(HtmlReportTest, TableShowsTheAttitudeCorrectionPerLine) {
   EXPECT_TRUE(table.contains(QStringLiteral(
       "<td>4.0 mm</td><td>0.0012&deg;</td><td>-0.0021&deg;</td><td>0.0043&deg;</td></tr>")))
       << table.toStdString();
+}
+
+// The results panel's quality list says how the LiDAR clock was checked, when it was.
+TEST(HtmlReportTest, ResultsPanelShowsTheLidarClockCheck) {
+  testing::EnsureApplication();
+  CalibrationResult result = ResultWithCorrection();
+  EXPECT_FALSE(QualityHtml(result).contains(QStringLiteral("LiDAR clock")));
+  result.lidar_clock_check = "$GPRMC fixes: 58 compared, 0.0 m (median) from the trajectory";
+  EXPECT_TRUE(QualityHtml(result).contains(QStringLiteral(
+      "<li>LiDAR clock: $GPRMC fixes: 58 compared, 0.0 m (median) from the trajectory</li>")));
 }
 
 TEST(HtmlReportTest, NoCorrectionNoPlot) {

@@ -120,6 +120,10 @@ QString QualityHtml(const CalibrationResult& result) {
               .arg(result.history.size())
               .arg(s.iterations.size())
               .arg(s.observability.condition_number, 0, 'g', 3);
+  if (!result.lidar_clock_check.empty()) {
+    html += QStringLiteral("<li>LiDAR clock: %1</li>")
+                .arg(QString::fromStdString(result.lidar_clock_check).toHtmlEscaped());
+  }
   html += QStringLiteral("</ul>");
   if (!result.line_pairs.empty()) {
     html += QStringLiteral(

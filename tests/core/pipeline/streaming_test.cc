@@ -128,6 +128,10 @@ TEST(Streaming, SameCalibrationAsTheInMemoryPath) {
   ASSERT_EQ(streamed.inputs.size(), in_memory.inputs.size());
   for (std::size_t i = 0; i < in_memory.inputs.size(); ++i)
     EXPECT_EQ(streamed.inputs[i].sha256, in_memory.inputs[i].sha256);
+  // Both checked the LiDAR clock against the recording's $GPRMC fixes, with the same result.
+  EXPECT_NE(in_memory.lidar_clock_check.find("$GPRMC fixes"), std::string::npos)
+      << in_memory.lidar_clock_check;
+  EXPECT_EQ(streamed.lidar_clock_check, in_memory.lidar_clock_check);
   // Stage times with their peak memory.
   std::vector<std::string> stages;
   for (const StageTiming& t : streamed.timings) {
