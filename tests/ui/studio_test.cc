@@ -247,6 +247,28 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
 }
 
+// The same with two million points drawn (the display budget): a measurement printed
+// for the notes, with a bound only against a hang (software OpenGL under xvfb is slower than a
+// laptop's GPU).
+TEST_F(StudioTest, ExtrinsicSliderRedrawsTwoMillionPoints) {
+  CloudView* view = window_->cloud_view();
+  model()->SetMaxDisplayPoints(2000000);
+  ASSERT_TRUE(WaitUntil([&] { return view->drawn_points() > 1000000u; }, 10000))
+      << view->drawn_points() << " points drawn";
+  const int renders_before = view->vtk_widget()->render_count();
+  SliderSpin* yaw = window_->tuning_panel()->extrinsic_slider(2);
+  QSlider* slider = yaw->slider();
+  slider->setValue(slider->value() + slider->maximum() / 10);
+  ASSERT_TRUE(WaitUntil([&] { return view->vtk_widget()->render_count() > renders_before; }, 5000));
+  std::printf("2M budget: re-georeferenced %zu points in %.2f ms, rendered in %.2f ms\n",
+              view->drawn_points(), model()->last_georeference_ms(),
+              view->vtk_widget()->last_render_ms());
+  EXPECT_LT(model()->last_georeference_ms() + view->vtk_widget()->last_render_ms(), 3000.0);
+  model()->ResetExtrinsics();
+  model()->SetMaxDisplayPoints(300000);
+  ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
+}
+
 TEST_F(StudioTest, ClickingALineInTheChartSelectsItInThe3DView) {
   const FlightLine& line = model()->flight()->segmentation.lines.at(1);
   HeadingChart* chart = window_->heading_chart();
