@@ -158,6 +158,14 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
   }
 }
 
+void InformationFloor::Merge(const InformationFloor& other) {
+  Require(other.information_.rows() == information_.rows(),
+          "information floor: merging a floor of other planes");
+  information_ += other.information_;
+  points_ += other.points_;
+  records_ += other.records_;
+}
+
 ParameterVector InformationFloor::Sigma() const {
   ParameterVector sigma;
   std::vector<int> free;

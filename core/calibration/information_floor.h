@@ -51,6 +51,11 @@ class InformationFloor {
   // record, in any order. A point's group indexes `planes`.
   void AddRecord(const std::vector<SolverPoint>& points);
 
+  // Adds what `other` (made with the same planes, extrinsics and noise) has accumulated: one
+  // floor per cloud filled on its own thread, merged in a fixed order, gives the same bits
+  // whatever the thread count.
+  void Merge(const InformationFloor& other);
+
   std::size_t point_count() const { return points_; }
   std::size_t record_count() const { return records_; }
 

@@ -138,34 +138,14 @@ template <typename Detect>
 std::vector<PlaneDetectionResult> DetectInParallel(std::size_t count, int requested_threads,
                                                    ProgressSink* progress, const Detect& detect) {
   std::vector<PlaneDetectionResult> out(count);
-  const std::size_t threads =
-      requested_threads > 0
-          ? static_cast<std::size_t>(requested_threads)
-          : std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), 4));
-  std::atomic<std::size_t> next{0};
-  std::mutex error_mutex;
-  std::exception_ptr error;
-  auto work = [&]() {
-    std::vector<Eigen::Vector3d> points;
-    for (std::size_t l = next++; l < count; l = next++) {
-      try {
-        if (progress != nullptr) {
-          if (progress->IsCancelRequested()) throw Cancelled{};
-          progress->Update("detecting planes", static_cast<double>(l) / count);
-        }
-        out[l] = detect(l, &points);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = count;
-      }
+  std::vector<std::vector<Eigen::Vector3d>> points(detail::ParallelThreads(requested_threads));
+  detail::ForEachInParallel(count, requested_threads, [&](std::size_t l, std::size_t thread) {
+    if (progress != nullptr) {
+      if (progress->IsCancelRequested()) throw Cancelled{};
+      progress->Update("detecting planes", static_cast<double>(l) / count);
     }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+    out[l] = detect(l, &points[thread]);
+  });
   return out;
 }
 
@@ -528,9 +508,10 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     Stopwatch floor_watch;
     std::array<bool, kSolverParameterCount> fixed = options.solver.AllFixed();
     fixed[kTimeOffsetIndex] = !result.solve.time_offset_estimated;
-    result.information_floor = EstimateInformationFloor(
-        clouds, turn_clouds, last.planes, last.association, last.FlightLineMap(), last_input,
-        result.solve.planes, current, fixed, turn_gate_m, options.floor_noise);
+    result.information_floor =
+        EstimateInformationFloor(clouds, turn_clouds, last.planes, last.association,
+                                 last.FlightLineMap(), last_input, result.solve.planes, current,
+                                 fixed, turn_gate_m, options.floor_noise, options.planes.threads);
     floor_s = floor_watch.Seconds();
     if (observer != nullptr) observer->Update("reporting", -1);
   }

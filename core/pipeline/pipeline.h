@@ -295,7 +295,8 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
 // correction the clouds are posed at: every point of the associated planes in the lines and
 // every turn point within `turn_gate_m` of a group's plane (inside the group's extent, from
 // `input`, the solve's input), each with the INS record nearest its pose time. `planes`: the
-// solved planes per group. Not computed (computed = false) without a trajectory.
+// solved planes per group. Not computed (computed = false) without a trajectory. The clouds
+// are read on `threads` threads (0: one per core, at most 4); the same bits for any count.
 struct InformationFloorEstimate {
   bool computed = false;
   ParameterVector sigma = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -309,7 +310,7 @@ InformationFloorEstimate EstimateInformationFloor(
     const std::vector<int>& flight_line_of, const SolverInput& input,
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
     const std::array<bool, kSolverParameterCount>& fixed, double turn_gate_m,
-    const FloorNoise& noise);
+    const FloorNoise& noise, int threads = 0);
 
 // --- the controller ------------------------------------------------------------------------
 struct OuterIteration {

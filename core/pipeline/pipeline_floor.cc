@@ -53,7 +53,7 @@ InformationFloorEstimate EstimateInformationFloor(
     const std::vector<int>& flight_line_of, const SolverInput& input,
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
     const std::array<bool, kSolverParameterCount>& fixed, double turn_gate_m,
-    const FloorNoise& noise) {
+    const FloorNoise& noise, int threads) {
   InformationFloorEstimate estimate;
   estimate.noise = noise;
   if (clouds.empty() || clouds.front().trajectory == nullptr || planes.empty()) return estimate;
@@ -70,10 +70,14 @@ InformationFloorEstimate EstimateInformationFloor(
   }
   const double time_offset_s = clouds.front().time_offset_correction_s;
   InformationFloor floor(planes, centres, extrinsics, time_offset_s, fixed, noise);
-  // The lines: each associated plane's inliers, in its flight line's cloud.
+  // One floor per cloud (the lines, then the turns), each filled on any thread and merged in
+  // that order: the same bits whatever the thread count.
+  const std::size_t line_count = clouds.size();
+  std::vector<InformationFloor> per_cloud(line_count + turn_clouds.size(), floor);
   const auto index = detail::PlaneIndex(detected);
-  for (const LineCloud& cloud : clouds) {
-    if (cloud.trajectory == nullptr) continue;
+  // The lines: each associated plane's inliers, in its flight line's cloud.
+  auto add_line = [&](const LineCloud& cloud, InformationFloor* out) {
+    if (cloud.trajectory == nullptr) return;
     std::vector<std::pair<std::uint32_t, int>> points;
     for (std::size_t g = 0; g < association.groups.size(); ++g) {
       for (const PlaneRef& r : association.groups[g].members) {
@@ -85,18 +89,26 @@ InformationFloorEstimate EstimateInformationFloor(
           points.emplace_back(i, static_cast<int>(g));
       }
     }
-    AddCloud(cloud, std::move(points), &floor);
-  }
+    AddCloud(cloud, std::move(points), out);
+  };
   // The turns: their points on the groups' planes.
-  for (const LineCloud& turn : turn_clouds) {
-    if (turn.trajectory == nullptr) continue;
+  auto add_turn = [&](const LineCloud& turn, InformationFloor* out) {
+    if (turn.trajectory == nullptr) return;
     const auto on_plane = detail::PointsOnGroups(turn, boxes, planes, extrinsics, turn_gate_m);
     std::vector<std::pair<std::uint32_t, int>> points;
     for (std::size_t g = 0; g < on_plane.size(); ++g) {
       for (std::uint32_t i : on_plane[g]) points.emplace_back(i, static_cast<int>(g));
     }
-    AddCloud(turn, std::move(points), &floor);
-  }
+    AddCloud(turn, std::move(points), out);
+  };
+  detail::ForEachInParallel(per_cloud.size(), threads, [&](std::size_t k, std::size_t) {
+    if (k < line_count) {
+      add_line(clouds[k], &per_cloud[k]);
+    } else {
+      add_turn(turn_clouds[k - line_count], &per_cloud[k]);
+    }
+  });
+  for (const InformationFloor& part : per_cloud) floor.Merge(part);
   estimate.computed = true;
   estimate.sigma = floor.Sigma();
   estimate.points = floor.point_count();

@@ -172,6 +172,29 @@ class CancelWhileReading : public CalibrationObserver {
   std::atomic<bool> cancel_{false};
 };
 
+// One thread everywhere (posing, plane detection, the information floor) gives the bits of
+// one per core: the estimate, every sigma, the floor.
+TEST(Streaming, OneThreadGivesTheSameBits) {
+  PipelineOptions options = QuickOptions();
+  const CalibrationResult all_cores = CalibrateFlightFile(DemoManifest(), options, {});
+  options.planes.threads = 1;
+  options.line_cloud.threads = 1;
+  const CalibrationResult one = CalibrateFlightFile(DemoManifest(), options, {});
+  ASSERT_FALSE(one.history.empty()) << one.message;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(one.estimate[i], all_cores.estimate[i]) << Extrinsics::ParameterName(i);
+    EXPECT_EQ(one.solve.Sigma()[i], all_cores.solve.Sigma()[i]) << Extrinsics::ParameterName(i);
+  }
+  EXPECT_EQ(one.lidar_time_offset_s, all_cores.lidar_time_offset_s);
+  ASSERT_TRUE(one.information_floor.computed);
+  EXPECT_GT(one.information_floor.points, 0u);
+  EXPECT_EQ(one.information_floor.points, all_cores.information_floor.points);
+  for (int i = 0; i < kSolverParameterCount; ++i) {
+    const double a = one.information_floor.sigma[i], b = all_cores.information_floor.sigma[i];
+    if (!(std::isnan(a) && std::isnan(b))) EXPECT_EQ(a, b) << i;
+  }
+}
+
 TEST(Streaming, CancelStopsWithinASecond) {
   CancelWhileReading observer;
   EXPECT_THROW(
