@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -68,20 +69,31 @@ SplitTest RunSplitTest(const std::vector<SolverPoint>& points, const SolverResul
   }
   std::vector<SolverPoint> first, second;
   for (const SolverPoint& p : points) (p.time_s < cut[p.line_id] ? first : second).push_back(p);
-  SolverResult halves[2];
   std::vector<SolverPoint>* parts[2] = {&first, &second};
   const char* names[2] = {"first", "second"};
+  Half made[2];
   for (int k = 0; k < 2; ++k) {
-    const Half half = MakeHalf(std::move(*parts[k]), solve.planes);
-    if (half.points.empty()) {
+    made[k] = MakeHalf(std::move(*parts[k]), solve.planes);
+    if (made[k].points.empty()) {
       out.message = std::string("the ") + names[k] + " halves of the lines hold no plane";
       return out;
     }
+  }
+  // The two solves are independent: one per core.
+  SolverResult halves[2];
+  std::string errors[2];
+  detail::ForEachInParallel(2, 0, [&](std::size_t k, std::size_t) {
     try {
-      halves[k] = SolveExtrinsics(half.points, half.planes, solve.estimate, options, nullptr,
+      halves[k] = SolveExtrinsics(made[k].points, made[k].planes, solve.estimate, options, nullptr,
                                   solve.time_offset_s);
     } catch (const Error& e) {
-      out.message = std::string("the ") + names[k] + " halves could not be solved: " + e.what();
+      errors[k] = e.what();
+    }
+  });
+  for (int k = 0; k < 2; ++k) {
+    const Half& half = made[k];
+    if (!errors[k].empty()) {
+      out.message = std::string("the ") + names[k] + " halves could not be solved: " + errors[k];
       return out;
     }
     if (!halves[k].usable) {
