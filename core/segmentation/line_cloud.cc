@@ -166,18 +166,19 @@ int LineCloudBuilder::LineOf(double t) {
   return k;
 }
 
-void LineCloudBuilder::Add(const LidarPoint& point) {
+LineCloudBuilder::LineState* LineCloudBuilder::Route(const LidarPoint& point) {
   ++points_added_;
   const int line = LineOf(point.time_gps_sow);
   if (line < 0) {
     ++points_outside_lines_;
-    return;
+    return nullptr;
   }
-  if (states_[line] == nullptr) {
-    ++late_points_;
-    return;
-  }
-  AddToLine(*states_[line], point);
+  if (states_[line] == nullptr) ++late_points_;
+  return states_[line].get();
+}
+
+void LineCloudBuilder::Add(const LidarPoint& point) {
+  if (LineState* state = Route(point)) AddToLine(*state, point);
 }
 
 void LineCloudBuilder::PoseOnThreads(const std::function<PoseAtTime()>& make_pose) {
@@ -202,17 +203,8 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   std::vector<std::pair<const LidarPoint*, LineState*>> admitted;
   admitted.reserve(static_cast<std::size_t>(n));
   for (const LidarPoint* p = begin; p != end; ++p) {
-    ++points_added_;
-    const int line = LineOf(p->time_gps_sow);
-    if (line < 0) {
-      ++points_outside_lines_;
-      continue;
-    }
-    if (states_[line] == nullptr) {
-      ++late_points_;
-      continue;
-    }
-    if (Admit(*states_[line], *p)) admitted.emplace_back(p, states_[line].get());
+    LineState* state = Route(*p);
+    if (state != nullptr && Admit(*state, *p)) admitted.emplace_back(p, state);
   }
   std::vector<Prepared> prepared(admitted.size());
   const std::size_t parts = std::min<std::size_t>(

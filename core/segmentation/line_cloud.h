@@ -175,6 +175,9 @@ class LineCloudBuilder {
 
  private:
   struct LineState;
+  // Counts the point and finds its line's state: null outside the lines and for a line
+  // already finished (a late point).
+  LineState* Route(const LidarPoint& point);
   void AddToLine(LineState& state, const LidarPoint& point);
   // AddToLine in three steps: Admit counts the point and says whether its range keeps it;
   // Prepare makes its posed point and voxel (any thread); Insert puts it into the grid.

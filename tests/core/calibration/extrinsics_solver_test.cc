@@ -208,6 +208,21 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
 // The INS attitude error's share that stays in the angles, by hand: 1 / lines when it is
 // independent per line; the variance of a Gauss-Markov mean, (2 r)(1 - r (1 - e^(-1/r))) with
 // r = tau / T, when it wanders slowly.
+// The lines of `points` and InsAttitudeErrorShare over their time span.
+std::size_t LineCount(const std::vector<SolverPoint>& points) {
+  std::set<int> lines;
+  for (const SolverPoint& p : points) lines.insert(p.line_id);
+  return lines.size();
+}
+double ShareOf(const std::vector<SolverPoint>& points, double tau_s) {
+  double first = 1e300, last = -1e300;
+  for (const SolverPoint& p : points) {
+    first = std::min(first, p.time_s);
+    last = std::max(last, p.time_s);
+  }
+  return InsAttitudeErrorShare(LineCount(points), last - first, tau_s);
+}
+
 TEST(ExtrinsicsSolver, InsAttitudeErrorShareByHand) {
   EXPECT_DOUBLE_EQ(InsAttitudeErrorShare(7, 250.0, 0.0), 1.0 / 7);
   EXPECT_NEAR(InsAttitudeErrorShare(7, 250.0, 60.0), 0.366586, 1e-6);  // 4 min, tau 1 min
@@ -232,16 +247,8 @@ TEST(ExtrinsicsSolver, SlowInsAttitudeErrorWidensTheAngles) {
   options.ins_sigma_heading_deg = 0.008;
   const SolverResult with = SolveExtrinsics(points, planes, start, options);
   ASSERT_TRUE(base.usable && with.usable) << with.BriefReport();
-  std::set<int> lines;
-  double first = 1e300, last = -1e300;
-  for (const SolverPoint& p : points) {
-    lines.insert(p.line_id);
-    first = std::min(first, p.time_s);
-    last = std::max(last, p.time_s);
-  }
-  const double share =
-      InsAttitudeErrorShare(lines.size(), last - first, options.trajectory_correlation_time_s);
-  EXPECT_GT(share, 1.0 / static_cast<double>(lines.size()));
+  const double share = ShareOf(points, options.trajectory_correlation_time_s);
+  EXPECT_GT(share, 1.0 / static_cast<double>(LineCount(points)));
   const double ins[3] = {0.004, 0.004, 0.008};
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(with.covariance(k, k), base.covariance(k, k) + ins[k] * ins[k] * share,
@@ -274,15 +281,7 @@ TEST(ExtrinsicsSolver, AttitudeCorrectionCarriesTheInsAttitudeWander) {
   const SolverResult with = SolveExtrinsics(points, planes, start, options);
   ASSERT_TRUE(base.usable && with.usable) << with.BriefReport();
   ASSERT_EQ(with.trajectory.knot_attitude_deg.size(), with.trajectory.knot_times_s.size());
-  std::set<int> lines;
-  double first = 1e300, last = -1e300;
-  for (const SolverPoint& p : points) {
-    lines.insert(p.line_id);
-    first = std::min(first, p.time_s);
-    last = std::max(last, p.time_s);
-  }
-  const double share =
-      InsAttitudeErrorShare(lines.size(), last - first, options.trajectory_correlation_time_s);
+  const double share = ShareOf(points, options.trajectory_correlation_time_s);
   const double heading_growth = with.covariance(2, 2) - base.covariance(2, 2);
   EXPECT_GT(heading_growth, 0.1 * 0.008 * 0.008 * share);
   EXPECT_LT(heading_growth, 1.5 * 0.008 * 0.008 * share);
