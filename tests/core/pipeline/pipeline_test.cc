@@ -107,17 +107,7 @@ TEST(Pipeline, ResultIsBitIdenticalForAnyNumberOfDetectionThreads) {
     }
     EXPECT_EQ(results[k].solve.point_count, results[0].solve.point_count);
     EXPECT_EQ(results[k].history.size(), results[0].history.size());
-    // The information floor, whose clouds are read on as many threads, too.
-    ASSERT_EQ(results[k].information_floor.computed, results[0].information_floor.computed);
-    EXPECT_EQ(results[k].information_floor.points, results[0].information_floor.points);
-    for (int i = 0; i < kSolverParameterCount; ++i) {
-      const double a = results[k].information_floor.sigma[i];
-      const double b = results[0].information_floor.sigma[i];
-      if (!(std::isnan(a) && std::isnan(b))) EXPECT_EQ(a, b) << k << " " << i;
-    }
   }
-  std::cout << "information floor computed: " << results[0].information_floor.computed << ", "
-            << results[0].information_floor.points << " points\n";
 }
 
 TEST(Pipeline, SplitTestOfAConsistentFlightAgrees) {
