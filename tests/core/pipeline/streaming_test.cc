@@ -191,7 +191,9 @@ TEST(Streaming, OneThreadGivesTheSameBits) {
   EXPECT_EQ(one.information_floor.points, all_cores.information_floor.points);
   for (int i = 0; i < kSolverParameterCount; ++i) {
     const double a = one.information_floor.sigma[i], b = all_cores.information_floor.sigma[i];
-    if (!(std::isnan(a) && std::isnan(b))) EXPECT_EQ(a, b) << i;
+    if (!(std::isnan(a) && std::isnan(b))) {
+      EXPECT_EQ(a, b) << i;
+    }
   }
 }
 
