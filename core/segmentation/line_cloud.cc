@@ -215,7 +215,8 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
     const std::size_t to = admitted.size() * (part + 1) / parts;
     for (std::size_t i = from; i < to; ++i) {
       const LidarPoint& p = *admitted[i].first;
-      prepared[i] = Prepare(*admitted[i].second, p, pose_at(p.time_gps_sow));
+      const Rigid3d pose = pose_at(p.time_gps_sow);
+      prepared[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
     }
   };
   std::vector<std::future<void>> helpers;
@@ -238,7 +239,8 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   }
   if (error) std::rethrow_exception(error);
   for (std::size_t i = 0; i < admitted.size(); ++i) {
-    Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared[i]);
+    Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared[i].voxel,
+           [&] { return prepared[i].point; });
   }
 }
 
@@ -252,7 +254,9 @@ void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
 
 void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
   if (!Admit(state, p)) return;
-  Insert(state, p.time_gps_sow, Prepare(state, p, local_from_body_at_(p.time_gps_sow)));
+  const Rigid3d pose = local_from_body_at_(p.time_gps_sow);
+  // The posed point is made only when kept (most points fall in a voxel already taken).
+  Insert(state, p.time_gps_sow, VoxelOf(p, pose), [&] { return MakePoint(state, p, pose); });
 }
 
 bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
@@ -262,10 +266,9 @@ bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
          r2 <= options_.max_range_m * options_.max_range_m && std::isfinite(r2);
 }
 
-LineCloudBuilder::Prepared LineCloudBuilder::Prepare(const LineState& state, const LidarPoint& p,
-                                                     const Rigid3d& pose) const {
-  Prepared out;
-  PosedPoint& q = out.point;
+PosedPoint LineCloudBuilder::MakePoint(const LineState& state, const LidarPoint& p,
+                                       const Rigid3d& pose) const {
+  PosedPoint q;
   q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
   q.local_from_body_translation_m = pose.translation;
   q.point_in_lidar_m = p.point_in_lidar_m;
@@ -273,14 +276,18 @@ LineCloudBuilder::Prepared LineCloudBuilder::Prepare(const LineState& state, con
       static_cast<float>(p.time_gps_sow - state.cloud.line.begin_time_gps_sow);
   q.intensity = p.intensity;
   q.laser_id = p.laser_id;
-  if (options_.voxel_size_m > 0) {
-    const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
-    out.voxel = VoxelKey(x, 1.0 / options_.voxel_size_m);
-  }
-  return out;
+  return q;
 }
 
-void LineCloudBuilder::Insert(LineState& state, double t, const Prepared& prepared) {
+std::uint64_t LineCloudBuilder::VoxelOf(const LidarPoint& p, const Rigid3d& pose) const {
+  if (!(options_.voxel_size_m > 0)) return 0;
+  const Eigen::Vector3d x = pose * (initial_body_from_lidar_ * p.point_in_lidar_m.cast<double>());
+  return VoxelKey(x, 1.0 / options_.voxel_size_m);
+}
+
+template <typename MakePointFn>
+void LineCloudBuilder::Insert(LineState& state, double t, std::uint64_t voxel,
+                              const MakePointFn& make_point) {
   if (state.in_order && t < state.last_time) {
     // From now on ranks and times decide (see the class comment); the points so far came in
     // order, so their ranks are their indices (all below any later arrival).
@@ -292,17 +299,17 @@ void LineCloudBuilder::Insert(LineState& state, double t, const Prepared& prepar
   const std::uint64_t rank = state.arrivals++;
   if (options_.voxel_size_m > 0) {
     const auto [index, inserted] =
-        state.voxels.Insert(prepared.voxel, static_cast<std::uint32_t>(state.kept));
+        state.voxels.Insert(voxel, static_cast<std::uint32_t>(state.kept));
     if (!inserted) {
       // In order, the voxel's point is never later than this one.
       if (state.in_order || !(t < state.time(*index))) return;
-      state.point(*index) = prepared.point;
+      state.point(*index) = make_point();
       state.time(*index) = t;
       state.order[*index] = rank;
       return;
     }
   }
-  state.Append(prepared.point, t);
+  state.Append(make_point(), t);
   if (!state.in_order) state.order.push_back(rank);
 }
 

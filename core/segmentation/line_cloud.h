@@ -179,15 +179,19 @@ class LineCloudBuilder {
   // already finished (a late point).
   LineState* Route(const LidarPoint& point);
   void AddToLine(LineState& state, const LidarPoint& point);
-  // AddToLine in three steps: Admit counts the point and says whether its range keeps it;
-  // Prepare makes its posed point and voxel (any thread); Insert puts it into the grid.
+  // AddToLine in steps: Admit counts the point and says whether its range keeps it; MakePoint
+  // and VoxelOf make its posed point and voxel key (any thread); Insert puts it into the grid,
+  // calling make_point() only if it is kept.
   struct Prepared {
     PosedPoint point;
     std::uint64_t voxel = 0;
   };
   bool Admit(LineState& state, const LidarPoint& point) const;
-  Prepared Prepare(const LineState& state, const LidarPoint& point, const Rigid3d& pose) const;
-  void Insert(LineState& state, double time_gps_sow, const Prepared& prepared);
+  PosedPoint MakePoint(const LineState& state, const LidarPoint& point, const Rigid3d& pose) const;
+  std::uint64_t VoxelOf(const LidarPoint& point, const Rigid3d& pose) const;
+  template <typename MakePointFn>
+  void Insert(LineState& state, double time_gps_sow, std::uint64_t voxel,
+              const MakePointFn& make_point);
   int LineOf(double time_gps_sow);
   LineCloud FinishLine(LineState& state) const;
 
