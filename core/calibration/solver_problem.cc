@@ -119,9 +119,13 @@ class TrajectoryKnots {
     spacing_ = (last - first) / intervals;
     for (int k = 0; k <= intervals; ++k) times_.push_back(first + k * spacing_);
     phi_ = std::exp(-spacing_ / options.trajectory_correlation_time_s);
-    first_weight_ = options.point_sigma_m / options.trajectory_sigma_m;
-    step_weight_ =
+    const double first_weight = options.point_sigma_m / options.trajectory_sigma_m;
+    const double step_weight =
         options.point_sigma_m / (options.trajectory_sigma_m * std::sqrt(1.0 - phi_ * phi_));
+    for (int a = 0; a < 3; ++a) {
+      position_.first[a] = first_weight;
+      position_.step[a] = step_weight;
+    }
     // The attitude error about the local frame's horizontal axes (roll and pitch) and its
     // vertical (heading), with the position's correlation time.
     const double attitude_sigma_rad[3] = {DegToRad(options.ins_sigma_roll_pitch_deg),
@@ -130,19 +134,22 @@ class TrajectoryKnots {
     attitude_ =
         options.attitude_correction && attitude_sigma_rad[0] > 0 && attitude_sigma_rad[2] > 0;
     for (int a = 0; a < 3 && attitude_; ++a) {
-      attitude_first_weight_[a] = options.point_sigma_m / attitude_sigma_rad[a];
-      attitude_step_weight_[a] = attitude_first_weight_[a] / std::sqrt(1.0 - phi_ * phi_);
+      attitude_weights_.first[a] = options.point_sigma_m / attitude_sigma_rad[a];
+      attitude_weights_.step[a] = attitude_weights_.first[a] / std::sqrt(1.0 - phi_ * phi_);
     }
   }
+  // The Gauss-Markov prior of one chain of knots, per axis, in units of the point noise:
+  // weight `first` on c_0, weight `step` on c_k - phi c_k-1.
+  struct Weights {
+    double first[3] = {0, 0, 0};
+    double step[3] = {0, 0, 0};
+  };
+  const Weights& position() const { return position_; }  // per m
   bool attitude() const { return attitude_; }
-  // The attitude knots' prior weights per axis (point sigma / attitude sigma, per rad).
-  const double* attitude_first_weight() const { return attitude_first_weight_; }
-  const double* attitude_step_weight() const { return attitude_step_weight_; }
+  const Weights& attitude_weights() const { return attitude_weights_; }  // per rad
   int count() const { return static_cast<int>(times_.size()); }
   const std::vector<double>& times() const { return times_; }
   double phi() const { return phi_; }
-  double first_weight() const { return first_weight_; }
-  double step_weight() const { return step_weight_; }
   Position PositionOf(double time_s) const {
     Position p;
     const double x = (time_s - first_) / spacing_;
@@ -156,11 +163,9 @@ class TrajectoryKnots {
   double first_ = 0.0;
   double spacing_ = 1.0;
   double phi_ = 0.0;
-  double first_weight_ = 0.0;
-  double step_weight_ = 0.0;
+  Weights position_;
   bool attitude_ = false;
-  double attitude_first_weight_[3] = {0, 0, 0};
-  double attitude_step_weight_[3] = {0, 0, 0};
+  Weights attitude_weights_;
 };
 
 }  // namespace
@@ -260,32 +265,24 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
     }
   }
-  // The Gauss-Markov prior of the knots, in units of the point noise.
-  for (int k = 0; k < knot_count; ++k) {
-    if (k == 0) {
-      const double w = knots.first_weight();
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
-                                   new KnotPriorResidual{{w, w, w}}),
-                               nullptr, knot_values[0].data());
-    } else {
-      const double w = knots.step_weight();
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
-                                   new KnotStepResidual{knots.phi(), {w, w, w}}),
-                               nullptr, knot_values[k - 1].data(), knot_values[k].data());
+  // The Gauss-Markov prior of each chain of knots, in units of the point noise.
+  auto add_chain_prior = [&](std::vector<Eigen::Vector3d>& values,
+                             const TrajectoryKnots::Weights& w) {
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (k == 0) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
+                                     new KnotPriorResidual{{w.first[0], w.first[1], w.first[2]}}),
+                                 nullptr, values[0].data());
+      } else {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
+                new KnotStepResidual{knots.phi(), {w.step[0], w.step[1], w.step[2]}}),
+            nullptr, values[k - 1].data(), values[k].data());
+      }
     }
-    if (!attitude) continue;
-    if (k == 0) {
-      const double* w = knots.attitude_first_weight();
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
-                                   new KnotPriorResidual{{w[0], w[1], w[2]}}),
-                               nullptr, attitude_values[0].data());
-    } else {
-      const double* w = knots.attitude_step_weight();
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
-                                   new KnotStepResidual{knots.phi(), {w[0], w[1], w[2]}}),
-                               nullptr, attitude_values[k - 1].data(), attitude_values[k].data());
-    }
-  }
+  };
+  add_chain_prior(knot_values, knots.position());
+  add_chain_prior(attitude_values, knots.attitude_weights());
   using PlaneManifold =
       ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
   for (int g = 0; g < group_count; ++g) {
@@ -451,35 +448,26 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     const double unit = ToSolverUnits(p.component);  // the weight per deg for angles
     accumulator.AddInformation(p.component, p.component, p.weight * p.weight * unit * unit);
   }
-  for (int k = 0; k < knot_count; ++k) {
-    for (int a = 0; a < 3; ++a) {
-      const int i = kP + 3 * k + a;
-      if (k == 0) {
-        accumulator.AddInformation(i, i, knots.first_weight() * knots.first_weight());
-        continue;
+  // The same priors' information, for a chain whose knot k, axis a is parameter base + 3k + a.
+  auto add_chain_information = [&](int base, const TrajectoryKnots::Weights& w) {
+    for (int k = 0; k < knot_count; ++k) {
+      for (int a = 0; a < 3; ++a) {
+        const int i = base + 3 * k + a;
+        if (k == 0) {
+          accumulator.AddInformation(i, i, w.first[a] * w.first[a]);
+          continue;
+        }
+        const int j = i - 3;  // the previous knot, same axis: w (c_k - phi c_k-1)
+        const double w2 = w.step[a] * w.step[a];
+        accumulator.AddInformation(i, i, w2);
+        accumulator.AddInformation(j, j, w2 * knots.phi() * knots.phi());
+        accumulator.AddInformation(i, j, -w2 * knots.phi());
+        accumulator.AddInformation(j, i, -w2 * knots.phi());
       }
-      const int j = i - 3;  // the previous knot, same axis: w (c_k - phi c_k-1)
-      const double w2 = knots.step_weight() * knots.step_weight();
-      accumulator.AddInformation(i, i, w2);
-      accumulator.AddInformation(j, j, w2 * knots.phi() * knots.phi());
-      accumulator.AddInformation(i, j, -w2 * knots.phi());
-      accumulator.AddInformation(j, i, -w2 * knots.phi());
     }
-    for (int a = 0; a < 3 && attitude; ++a) {
-      const int i = attitude_base + 3 * k + a;
-      if (k == 0) {
-        const double w = knots.attitude_first_weight()[a];
-        accumulator.AddInformation(i, i, w * w);
-        continue;
-      }
-      const int j = i - 3;
-      const double w2 = knots.attitude_step_weight()[a] * knots.attitude_step_weight()[a];
-      accumulator.AddInformation(i, i, w2);
-      accumulator.AddInformation(j, j, w2 * knots.phi() * knots.phi());
-      accumulator.AddInformation(i, j, -w2 * knots.phi());
-      accumulator.AddInformation(j, i, -w2 * knots.phi());
-    }
-  }
+  };
+  add_chain_information(kP, knots.position());
+  if (attitude) add_chain_information(attitude_base, knots.attitude_weights());
   std::vector<bool> global_fixed(global_count, false);
   int free_count = 0;
   for (int k = 0; k < kP; ++k) {
