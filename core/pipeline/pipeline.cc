@@ -1,21 +1,18 @@
 #include "core/pipeline/pipeline.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <iomanip>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 #include <unordered_set>
 
 #include "core/lidar/velodyne_packet.h"
 #include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 #include "core/util/version.h"
 
 namespace boresight {
@@ -138,8 +135,8 @@ template <typename Detect>
 std::vector<PlaneDetectionResult> DetectInParallel(std::size_t count, int requested_threads,
                                                    ProgressSink* progress, const Detect& detect) {
   std::vector<PlaneDetectionResult> out(count);
-  std::vector<std::vector<Eigen::Vector3d>> points(detail::ParallelThreads(requested_threads));
-  detail::ForEachInParallel(count, requested_threads, [&](std::size_t l, std::size_t thread) {
+  std::vector<std::vector<Eigen::Vector3d>> points(ParallelThreads(requested_threads));
+  ForEachInParallel(count, requested_threads, [&](std::size_t l, std::size_t thread) {
     if (progress != nullptr) {
       if (progress->IsCancelRequested()) throw Cancelled{};
       progress->Update("detecting planes", static_cast<double>(l) / count);

@@ -6,6 +6,7 @@
 
 #include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace boresight {
 
@@ -101,7 +102,7 @@ InformationFloorEstimate EstimateInformationFloor(
     }
     AddCloud(turn, std::move(points), out);
   };
-  detail::ForEachInParallel(per_cloud.size(), threads, [&](std::size_t k, std::size_t) {
+  ForEachInParallel(per_cloud.size(), threads, [&](std::size_t k, std::size_t) {
     if (k < line_count) {
       add_line(clouds[k], &per_cloud[k]);
     } else {

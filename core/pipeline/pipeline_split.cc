@@ -9,6 +9,7 @@
 #include "core/pipeline/pipeline.h"
 #include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace boresight {
 namespace {
@@ -82,7 +83,7 @@ SplitTest RunSplitTest(const std::vector<SolverPoint>& points, const SolverResul
   // The two solves are independent: one per core.
   SolverResult halves[2];
   std::string errors[2];
-  detail::ForEachInParallel(2, 0, [&](std::size_t k, std::size_t) {
+  ForEachInParallel(2, 0, [&](std::size_t k, std::size_t) {
     try {
       halves[k] = SolveExtrinsics(made[k].points, made[k].planes, solve.estimate, options, nullptr,
                                   solve.time_offset_s);

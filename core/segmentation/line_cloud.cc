@@ -3,12 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <exception>
-#include <future>
-#include <thread>
 #include <utility>
 
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace boresight {
 namespace {
@@ -182,13 +180,9 @@ void LineCloudBuilder::Add(const LidarPoint& point) {
 }
 
 void LineCloudBuilder::PoseOnThreads(const std::function<PoseAtTime()>& make_pose) {
-  int threads = options_.threads;
-  if (threads == 0) {
-    threads =
-        std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, kMaxPosingThreads);
-  }
+  const std::size_t threads = ParallelThreads(options_.threads, kMaxPosingThreads);
   helper_poses_.clear();
-  for (int k = 1; k < threads; ++k) helper_poses_.push_back(make_pose());
+  for (std::size_t k = 1; k < threads; ++k) helper_poses_.push_back(make_pose());
 }
 
 void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
@@ -210,7 +204,9 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   const std::size_t parts = std::min<std::size_t>(
       helper_poses_.size() + 1,
       std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
-  auto pose_part = [&](std::size_t part, PoseAtTime& pose_at) {
+  // Each thread poses with its own pose function (a trajectory cursor is one per thread).
+  ForEachInParallel(parts, static_cast<int>(parts), [&](std::size_t part, std::size_t thread) {
+    PoseAtTime& pose_at = thread == 0 ? local_from_body_at_ : helper_poses_[thread - 1];
     const std::size_t from = admitted.size() * part / parts;
     const std::size_t to = admitted.size() * (part + 1) / parts;
     for (std::size_t i = from; i < to; ++i) {
@@ -218,26 +214,7 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
       const Rigid3d pose = pose_at(p.time_gps_sow);
       prepared[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
     }
-  };
-  std::vector<std::future<void>> helpers;
-  for (std::size_t part = 1; part < parts; ++part) {
-    helpers.push_back(
-        std::async(std::launch::async, [&, part] { pose_part(part, helper_poses_[part - 1]); }));
-  }
-  std::exception_ptr error;
-  try {
-    pose_part(0, local_from_body_at_);
-  } catch (...) {
-    error = std::current_exception();
-  }
-  for (std::future<void>& h : helpers) {
-    try {
-      h.get();
-    } catch (...) {
-      if (!error) error = std::current_exception();
-    }
-  }
-  if (error) std::rethrow_exception(error);
+  });
   for (std::size_t i = 0; i < admitted.size(); ++i) {
     Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared[i].voxel,
            [&] { return prepared[i].point; });
