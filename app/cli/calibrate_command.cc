@@ -50,14 +50,15 @@ class ConsoleObserver : public CalibrationObserver {
     }
   }
   void OnOuterIteration(const OuterIteration& it) override {
-    std::fprintf(stderr,
-                 "  round %d: %zu planes, %zu groups, %zu points (%zu from turns), %d iterations, "
-                 "residual rms %.1f mm; roll %.4f pitch %.4f yaw %.4f deg, lever %.4f %.4f %.4f "
-                 "m, time offset %.3f ms\n",
-                 it.index + 1, it.planes_detected, it.groups, it.points_used, it.turn_points_used,
-                 it.solver_iterations, it.residuals.rms_m * 1000, it.estimate.roll_deg,
-                 it.estimate.pitch_deg, it.estimate.yaw_deg, it.estimate.x_m, it.estimate.y_m,
-                 it.estimate.z_m, it.lidar_time_offset_s * 1000);
+    std::fprintf(
+        stderr,
+        "  round %d: %zu planes%s, %zu groups, %zu points (%zu from turns), %d iterations, "
+        "residual rms %.1f mm; roll %.4f pitch %.4f yaw %.4f deg, lever %.4f %.4f %.4f "
+        "m, time offset %.3f ms\n",
+        it.index + 1, it.planes_detected, it.planes_refitted ? " (refitted)" : "", it.groups,
+        it.points_used, it.turn_points_used, it.solver_iterations, it.residuals.rms_m * 1000,
+        it.estimate.roll_deg, it.estimate.pitch_deg, it.estimate.yaw_deg, it.estimate.x_m,
+        it.estimate.y_m, it.estimate.z_m, it.lidar_time_offset_s * 1000);
     if (std::isfinite(it.scanned_lidar_time_offset_s)) {
       std::fprintf(stderr, "    (the time offset scan started this round's solve at %.3f ms)\n",
                    it.scanned_lidar_time_offset_s * 1000);

@@ -221,7 +221,8 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
     out << YAML::BeginMap << YAML::Key << "round" << YAML::Value << h.index << YAML::Key << "cost"
         << YAML::Value << h.cost << YAML::Key << "solver_iterations" << YAML::Value
         << h.solver_iterations << YAML::Key << "planes_detected" << YAML::Value << h.planes_detected
-        << YAML::Key << "groups" << YAML::Value << h.groups << YAML::Key << "points" << YAML::Value
+        << YAML::Key << "planes_refitted" << YAML::Value << h.planes_refitted << YAML::Key
+        << "groups" << YAML::Value << h.groups << YAML::Key << "points" << YAML::Value
         << h.points_used << YAML::Key << "residual_rms_m" << YAML::Value << h.residuals.rms_m
         << YAML::Key << "residual_median_m" << YAML::Value << h.residuals.median_m;
     for (int i = 0; i < 6; ++i)
@@ -366,6 +367,7 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
     e["cost"] = h.cost;
     e["solver_iterations"] = h.solver_iterations;
     e["planes_detected"] = h.planes_detected;
+    e["planes_refitted"] = h.planes_refitted;
     e["groups"] = h.groups;
     e["points"] = h.points_used;
     e["residuals_m"] = StatsJson(h.residuals);

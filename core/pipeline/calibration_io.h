@@ -24,7 +24,7 @@
 //        trajectory_correction: [{line, mean_m: [e, n, u], max_m, sigma_m}] (local frame),
 //        split_test: {computed, worst_ratio, worst_parameter, agrees, points: [first, second],
 //                     parameters: {seven keys: {first, second, difference, ratio}}, summary}}
-//   history: [{round, cost, solver_iterations, planes_detected, groups, points,
+//   history: [{round, cost, solver_iterations, planes_detected, planes_refitted, groups, points,
 //              residual_rms_m, residual_median_m, roll_deg .. z_m, lidar_time_offset_s}]
 //   line_pairs: [{line_a, line_b, shared_groups, separation_before_m, separation_after_m}]
 //   lines: [{id, begin_time_gps_sow, end_time_gps_sow, heading_deg, height_m, point_count}]

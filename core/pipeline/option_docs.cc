@@ -153,6 +153,10 @@ const std::map<std::string, Text>& OptionTexts() {
          {"count",
           "At most this many points of each detected plane (one line) feed the solver, evenly "
           "spread: more costs solve time and adds little. 0 = all."}},
+        {"sampling.first_round_max_points_per_plane",
+         {"count",
+          "The first round's cap instead: it solves the angles alone, only to within the later "
+          "rounds' reach, so fewer points do. 0 = sampling.max_points_per_plane."}},
         {"sampling.min_point_spacing_m",
          {"m",
           "An extra voxel grid on each plane's points before sampling, so that densely scanned "
@@ -335,6 +339,12 @@ const std::map<std::string, Text>& OptionTexts() {
           "First round only: plane detection's distance threshold and max RMS are multiplied "
           "by this, since wrong extrinsics on a pitched platform warp large planes by "
           "decimetres."}},
+        {"refit_max_rms_growth_m",
+         {"m",
+          "From the third round on, the last round's planes keep their points and are only "
+          "refitted when, at the new estimate, each plane's points fit it within this of the "
+          "RMS they had: they moved almost rigidly, and a detection would find the same points. "
+          "0 = detect every round."}},
         {"beam_groups",
          {"count",
           "Planes are detected per group of adjacent beam elevations of each line, this many "

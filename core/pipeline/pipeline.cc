@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_set>
@@ -212,6 +213,12 @@ std::vector<DetectedPlane> AllPlanes(const std::vector<PlaneDetectionResult>& de
 
 namespace {
 
+// Whether the round detects in beam groups (see PipelineOptions::beam_groups).
+bool BeamSplitInRound(const PipelineOptions& options, int round, bool split_allowed) {
+  return split_allowed && options.beam_groups > 1 &&
+         (options.beam_group_rounds == 0 || round < options.beam_group_rounds);
+}
+
 // One round's planes, for DetectRoundPlanes and the controller alike. `split_allowed`: the run
 // has no manual decisions (they name planes of whole lines). With `previous` (a later round of
 // a run with manual decisions), `*manual` names the previous round's planes and is first
@@ -222,8 +229,7 @@ RoundPlanes FindRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsi
                             ProgressSink* progress) {
   Stopwatch detect_watch;
   RoundPlanes out;
-  out.beam_split = split_allowed && options.beam_groups > 1 &&
-                   (options.beam_group_rounds == 0 || round < options.beam_group_rounds);
+  out.beam_split = BeamSplitInRound(options, round, split_allowed);
   out.detection = options.planes;
   out.association_options = options.association;
   if (round == 0) {
@@ -267,6 +273,50 @@ RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrin
   ManualAssociations given = manual;
   return FindRoundPlanes(clouds, extrinsics, options, round, manual.empty(), &given, nullptr,
                          progress);
+}
+
+std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds,
+                                            const RoundPlanes& previous,
+                                            const Extrinsics& extrinsics, double max_rms_growth_m,
+                                            const ManualAssociations& manual) {
+  Stopwatch refit_watch;
+  RoundPlanes out;
+  out.beam_split = previous.beam_split;
+  out.split = previous.split;
+  out.detection = previous.detection;
+  out.association_options = previous.association_options;
+  out.association_flight_line_of = previous.association_flight_line_of;
+  out.planes = previous.planes;
+  const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
+  std::vector<char> kept(out.planes.size(), 0);
+  ForEachInParallel(out.planes.size(), previous.detection.threads, [&](std::size_t k, std::size_t) {
+    const DetectedPlane& before = previous.planes[k];
+    if (before.point_indices.size() < 3) return;
+    const LineCloud& cloud = CloudOfLine(clouds, previous.FlightLineOf(before.line_id));
+    std::vector<Eigen::Vector3d> x;
+    x.reserve(before.point_indices.size());
+    for (std::uint32_t i : before.point_indices)
+      x.push_back(GeoreferencePoint(cloud.points.at(i), body_from_lidar));
+    std::vector<std::uint32_t> all(x.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+    DetectedPlane& after = out.planes[k];
+    FitPlane(x, all, &after);
+    after.line_id = before.line_id;
+    after.plane_index = before.plane_index;
+    after.point_indices = before.point_indices;
+    kept[k] = after.rms_m <= before.rms_m + max_rms_growth_m &&
+              after.rms_m <= previous.detection.max_rms_m;
+  });
+  for (char k : kept) {
+    if (!k) return std::nullopt;
+  }
+  out.detect_seconds = refit_watch.Seconds();
+  out.refitted = true;
+  Stopwatch associate_watch;
+  out.association =
+      AssociatePlanes(out.planes, out.association_options, manual, out.association_flight_line_of);
+  out.associate_seconds = associate_watch.Seconds();
+  return out;
 }
 
 CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Extrinsics& initial,
@@ -314,9 +364,18 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
     re_pose(current_dt);
+    // From the third round on, the last round's planes are refitted when their points still
+    // fit them as well (PipelineOptions::refit_max_rms_growth_m).
+    std::optional<RoundPlanes> refitted;
+    if (round >= 2 && options.refit_max_rms_growth_m > 0 && !last.beam_split &&
+        !BeamSplitInRound(options, round, manual.empty())) {
+      refitted =
+          RefitRoundPlanes(clouds, last, current, options.refit_max_rms_growth_m, current_manual);
+    }
     RoundPlanes found =
-        FindRoundPlanes(clouds, current, options, round, manual.empty(), &current_manual,
-                        round > 0 ? &last.planes : nullptr, observer);
+        refitted ? std::move(*refitted)
+                 : FindRoundPlanes(clouds, current, options, round, manual.empty(), &current_manual,
+                                   round > 0 ? &last.planes : nullptr, observer);
     detect_s += found.detect_seconds;
     associate_s += found.associate_seconds;
     const std::vector<DetectedPlane>& planes = found.planes;
@@ -387,8 +446,12 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
         re_pose(current_dt);
       }
     }
-    SolverInput input = MakeSolverInput(clouds, planes, association, current, options.sampling,
-                                        found.FlightLineMap());
+    SamplingOptions sampling = options.sampling;
+    if (round == 0 && sampling.first_round_max_points_per_plane > 0) {
+      sampling.max_points_per_plane = sampling.first_round_max_points_per_plane;
+    }
+    SolverInput input =
+        MakeSolverInput(clouds, planes, association, current, sampling, found.FlightLineMap());
     const std::size_t turn_points =
         !angles_settled
             ? 0
@@ -425,6 +488,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     outer.cost = solve.final_cost;
     outer.solver_iterations = static_cast<int>(solve.iterations.size());
     outer.planes_detected = planes.size();
+    outer.planes_refitted = found.refitted;
     outer.groups = association.groups.size();
     outer.points_used = solve.point_count;
     outer.turn_points_used = turn_points;

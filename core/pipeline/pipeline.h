@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,11 @@ namespace boresight {
 
 // Which points of the associated planes feed the solver.
 struct SamplingOptions {
-  int max_points_per_plane = 400;    // per detected plane (one line), evenly spread; 0 = all
+  int max_points_per_plane = 400;  // per detected plane (one line), evenly spread; 0 = all
+  // The first round's cap instead (it solves the angles alone, from planes found with wide
+  // thresholds, to within the later rounds' reach: a quarter of the points cost a quarter of
+  // the time and move its angles by about their 1 sigma); 0 = max_points_per_plane.
+  int first_round_max_points_per_plane = 100;
   double min_point_spacing_m = 0.0;  // extra voxel grid on a plane's points, m; 0 = off
   // Points of the turns between lines (at most turn_max_duration_s long) that lie on the
   // planes found in the lines (within turn_max_distance_m of a group's plane, inside its
@@ -82,6 +87,12 @@ struct PipelineOptions {
   // First round only: association thresholds are multiplied by this, since planes seen with
   // wrong initial extrinsics disagree more (up to ~2x the error on opposite lines).
   double initial_association_factor = 4.0;
+  // From the third round on (the first two detect with other thresholds or extrinsics degrees
+  // off), the last round's planes keep their points and are only refitted when, at the round's
+  // estimate, every plane's points fit it within this of the RMS they had, m: a small change of
+  // the extrinsics moves a line's points almost rigidly, and a detection would find the same
+  // points. 0 = detect every round.
+  double refit_max_rms_growth_m = 0.002;
   // First round only: the plane detection's distance threshold and max RMS are multiplied by
   // this, since wrong extrinsics on a pitched platform warp large planes by decimetres.
   double initial_detection_factor = 4.0;
@@ -244,6 +255,7 @@ struct RoundPlanes {
   AssociationResult association;
   double detect_seconds = 0.0;     // wall time of the detection, s
   double associate_seconds = 0.0;  // wall time of the association, s
+  bool refitted = false;           // the previous round's planes refitted, not detected anew
 
   // The flight line of a plane's line_id (a sub-cloud id when beam_split).
   int FlightLineOf(int cloud_id) const;
@@ -259,6 +271,17 @@ RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrin
                               const PipelineOptions& options, int round = 0,
                               const ManualAssociations& manual = {},
                               ProgressSink* progress = nullptr);
+
+// The `previous` round's planes with the same points, each refitted to its points
+// georeferenced at `extrinsics` (the clouds posed as the round will use them), and associated
+// again (`manual` names planes of the previous round, which keep their ids); nullopt when a
+// plane's points fit it worse than before by more than `max_rms_growth_m` (RMS), or beyond the
+// detection's max_rms_m: then they were deformed, not only moved, and a detection may find
+// other points. The controller's later rounds use it (PipelineOptions::refit_max_rms_growth_m).
+std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds,
+                                            const RoundPlanes& previous,
+                                            const Extrinsics& extrinsics, double max_rms_growth_m,
+                                            const ManualAssociations& manual = {});
 
 // Solver input from the associated planes: sampled points with their poses (and the body's
 // motion, for clouds with a trajectory), and initial plane parameters per group (fitted to the
@@ -320,6 +343,7 @@ struct OuterIteration {
   double cost = 0.0;                 // final cost of this round's solve, m^2
   int solver_iterations = 0;
   std::size_t planes_detected = 0;
+  bool planes_refitted = false;  // the last round's planes refitted, not detected anew
   std::size_t groups = 0;
   std::size_t points_used = 0;
   std::size_t turn_points_used = 0;   // of points_used, from the turns

@@ -160,6 +160,8 @@ const std::vector<Field>& Fields() {
                          &AssociationOptions::min_lines_per_group));
     f.push_back(IntField("sampling.max_points_per_plane", &P::sampling,
                          &SamplingOptions::max_points_per_plane));
+    f.push_back(IntField("sampling.first_round_max_points_per_plane", &P::sampling,
+                         &SamplingOptions::first_round_max_points_per_plane));
     f.push_back(DoubleField("sampling.min_point_spacing_m", &P::sampling,
                             &SamplingOptions::min_point_spacing_m));
     f.push_back(BoolField("sampling.turn_points", &P::sampling, &SamplingOptions::turn_points));
@@ -283,6 +285,11 @@ const std::vector<Field>& Fields() {
                  [](P& o, const std::string& v) {
                    o.initial_detection_factor = ParseDouble("initial_detection_factor", v);
                  }});
+    f.push_back({"refit_max_rms_growth_m",
+                 [](const P& o) { return FormatDouble(o.refit_max_rms_growth_m); },
+                 [](P& o, const std::string& v) {
+                   o.refit_max_rms_growth_m = ParseDouble("refit_max_rms_growth_m", v);
+                 }});
     f.push_back({"beam_groups", [](const P& o) { return std::to_string(o.beam_groups); },
                  [](P& o, const std::string& v) {
                    o.beam_groups = static_cast<int>(ParseInt("beam_groups", v));
@@ -315,7 +322,9 @@ const Field& FindField(const std::string& key) {
 }  // namespace
 
 void SamplingOptions::Check() const {
-  Require(max_points_per_plane >= 0, "sampling.max_points_per_plane must be >= 0");
+  Require(max_points_per_plane >= 0 && first_round_max_points_per_plane >= 0,
+          "sampling.max_points_per_plane and sampling.first_round_max_points_per_plane must be "
+          ">= 0");
   Require(min_point_spacing_m >= 0, "sampling.min_point_spacing_m must be >= 0");
   Require(turn_max_duration_s >= 0 && turn_max_distance_m >= 0,
           "sampling.turn_max_duration_s and sampling.turn_max_distance_m must be >= 0");
@@ -336,6 +345,8 @@ void PipelineOptions::Check() const {
           "outer_tolerance_sigma must be >= 0");
   Require(initial_association_factor >= 1, "initial_association_factor must be >= 1");
   Require(initial_detection_factor >= 1, "initial_detection_factor must be >= 1");
+  Require(refit_max_rms_growth_m >= 0 && std::isfinite(refit_max_rms_growth_m),
+          "refit_max_rms_growth_m must be >= 0 (0 = detect every round)");
   Require(beam_groups >= 1 && beam_groups <= 16, "beam_groups must be in 1..16");
   Require(beam_group_rounds >= 0, "beam_group_rounds must be >= 0");
   // NaN passes no comparison but infinity passes many: every number must be finite.

@@ -182,6 +182,7 @@ CalibrationResult CalibrationResultFromJson(const std::string& text, const std::
     outer.cost = h.Double("cost");
     outer.solver_iterations = h.Int("solver_iterations");
     outer.planes_detected = h.Size("planes_detected");
+    if (h.Has("planes_refitted")) outer.planes_refitted = h.Bool("planes_refitted");
     outer.groups = h.Size("groups");
     outer.points_used = h.Size("points", "points_used");
     outer.residuals = h.Stats("residuals_m", "residuals");

@@ -190,6 +190,7 @@ std::string CalibrationResultToJson(const CalibrationResult& r) {
                             {"cost", Num(h.cost)},
                             {"solver_iterations", h.solver_iterations},
                             {"planes_detected", h.planes_detected},
+                            {"planes_refitted", h.planes_refitted},
                             {"groups", h.groups},
                             {"points", h.points_used},
                             {"turn_points", h.turn_points_used},

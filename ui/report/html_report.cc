@@ -34,7 +34,9 @@ QString DetailHtml(const CalibrationResult& result) {
         "<th>max lever change</th></tr>");
     for (const OuterIteration& h : result.history) {
       html += QStringLiteral("<tr>") + Cell(static_cast<std::size_t>(h.index + 1)) +
-              Cell(h.planes_detected) + Cell(h.groups) + Cell(h.points_used) +
+              Cell(QString::number(h.planes_detected) +
+                   (h.planes_refitted ? QStringLiteral(" (refitted)") : QString())) +
+              Cell(h.groups) + Cell(h.points_used) +
               Cell(static_cast<std::size_t>(h.solver_iterations)) +
               Cell(QString::number(h.cost, 'g', 6)) +
               Cell(QStringLiteral("%1 cm").arg(h.residuals.rms_m * 100, 0, 'f', 2)) +

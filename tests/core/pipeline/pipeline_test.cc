@@ -225,6 +225,101 @@ TEST(Pipeline, BeamGroupsReportFlightLinesOnly) {
   }
 }
 
+// A lever-arm change moves each line's points rigidly: refitted, the planes keep their points
+// and shapes and follow them. A degree of roll blurs what the forward- and backward-looking
+// beams see: the refit refuses.
+TEST(RefitRoundPlanes, KeepsThePointsOfPlanesThatOnlyMoved) {
+  const auto spec = Spec(21u);
+  const auto flight = MakeSyntheticFlight(spec);
+  const PipelineOptions options = FastOptions();
+  const RoundPlanes detected = DetectRoundPlanes(flight.clouds, spec.truth, options, 1);
+  ASSERT_FALSE(detected.beam_split);
+  ASSERT_GT(detected.planes.size(), 4u);
+  ASSERT_FALSE(detected.association.groups.empty());
+
+  Extrinsics moved = spec.truth;
+  moved.x_m += 0.05;
+  moved.z_m -= 0.04;
+  const std::optional<RoundPlanes> refit =
+      RefitRoundPlanes(flight.clouds, detected, moved, options.refit_max_rms_growth_m);
+  ASSERT_TRUE(refit.has_value());
+  EXPECT_TRUE(refit->refitted);
+  ASSERT_EQ(refit->planes.size(), detected.planes.size());
+  double largest_move_m = 0.0;
+  for (std::size_t k = 0; k < detected.planes.size(); ++k) {
+    const DetectedPlane& a = detected.planes[k];
+    const DetectedPlane& b = refit->planes[k];
+    EXPECT_EQ(b.line_id, a.line_id);
+    EXPECT_EQ(b.plane_index, a.plane_index);
+    EXPECT_EQ(b.point_indices, a.point_indices);
+    EXPECT_NEAR(b.rms_m, a.rms_m, 1e-3) << k;
+    EXPECT_GT(std::abs(b.normal_in_local.dot(a.normal_in_local)), std::cos(0.1 * M_PI / 180)) << k;
+    largest_move_m =
+        std::max(largest_move_m, (b.centroid_in_local_m - a.centroid_in_local_m).norm());
+  }
+  EXPECT_GT(largest_move_m, 0.04);  // the planes did follow their points
+  EXPECT_LT(largest_move_m, 0.07);  // by the lever-arm change (6.4 cm)
+  EXPECT_EQ(refit->association.groups.size(), detected.association.groups.size());
+
+  // Refitted where they were found: the same planes.
+  const auto same = RefitRoundPlanes(flight.clouds, detected, spec.truth, 1e-9);
+  ASSERT_TRUE(same.has_value());
+  for (std::size_t k = 0; k < detected.planes.size(); ++k) {
+    EXPECT_NEAR(same->planes[k].offset_m, detected.planes[k].offset_m, 1e-9) << k;
+  }
+
+  Extrinsics tilted = spec.truth;
+  tilted.roll_deg += 1.0;
+  EXPECT_FALSE(RefitRoundPlanes(flight.clouds, detected, tilted, options.refit_max_rms_growth_m)
+                   .has_value());
+}
+
+// The controller refits from the third round on, and gets what detecting every round gets.
+TEST(Pipeline, RefittedRoundsAgreeWithDetectedOnes) {
+  const auto spec = Spec(13u);
+  const auto flight = MakeSyntheticFlight(spec);
+  Extrinsics initial = spec.truth;
+  initial.yaw_deg += 1.0;
+  initial.x_m += 0.05;
+  PipelineOptions options = FastOptions();
+  options.max_outer_iterations = 4;
+  options.outer_tolerance_sigma = 0;  // run the rounds out
+  const CalibrationResult refit = RunCalibrationOnClouds(flight.clouds, initial, options);
+  options.refit_max_rms_growth_m = 0;
+  const CalibrationResult detect = RunCalibrationOnClouds(flight.clouds, initial, options);
+  ASSERT_TRUE(refit.usable) << refit.message;
+  ASSERT_TRUE(detect.usable) << detect.message;
+  ASSERT_GE(refit.history.size(), 3u);
+  EXPECT_FALSE(refit.history[0].planes_refitted);
+  EXPECT_FALSE(refit.history[1].planes_refitted);
+  EXPECT_TRUE(refit.history[2].planes_refitted);
+  for (const OuterIteration& h : detect.history) EXPECT_FALSE(h.planes_refitted);
+  const auto sigma = detect.solve.Sigma();
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_LE(std::abs(refit.estimate[i] - detect.estimate[i]), sigma[i])
+        << Extrinsics::ParameterName(i);
+  }
+}
+
+// The first round's solve takes at most sampling.first_round_max_points_per_plane per plane.
+TEST(Pipeline, FirstRoundTakesItsOwnPointCap) {
+  const auto spec = Spec(13u);
+  const auto flight = MakeSyntheticFlight(spec);
+  PipelineOptions options = FastOptions();
+  options.max_outer_iterations = 1;
+  options.sampling.first_round_max_points_per_plane = 40;
+  const CalibrationResult capped = RunCalibrationOnClouds(flight.clouds, spec.truth, options);
+  options.sampling.first_round_max_points_per_plane = 0;  // = max_points_per_plane (300)
+  const CalibrationResult full = RunCalibrationOnClouds(flight.clouds, spec.truth, options);
+  ASSERT_EQ(capped.history.size(), 1u);
+  ASSERT_EQ(full.history.size(), 1u);
+  ASSERT_EQ(capped.history[0].planes_detected, full.history[0].planes_detected);
+  EXPECT_LE(capped.history[0].points_used, 40 * capped.history[0].planes_detected);
+  EXPECT_GT(full.history[0].points_used, 40 * full.history[0].planes_detected);
+  options.sampling.first_round_max_points_per_plane = -1;
+  EXPECT_THROW(options.Check(), Error);
+}
+
 // The turns' points on the groups, found through a grid over the boxes, are those of a search
 // over every group: the same nearest group, ties to the lower index, points on box faces kept.
 TEST(PointsOnGroups, GridSearchFindsWhatTheSearchOverAllGroupsFinds) {
