@@ -81,51 +81,33 @@ class VoxelIndex {
 
 }  // namespace
 
-// Kept points are stored in chunks of kChunkSize (the first one grows by doubling), so a
-// growing line never copies its points nor holds twice their size.
-constexpr int kChunkBits = 16;
-constexpr std::size_t kChunkSize = std::size_t{1} << kChunkBits;
-constexpr std::size_t kChunkMask = kChunkSize - 1;
-
+// A line's kept points are stored where its cloud will hold them: with a point budget
+// (max_points > 0) the vector is reserved to it at the first point, so it never moves while
+// the line grows (reserved pages that are never written hold no memory), and a line within
+// the budget hands its vector over as it is. Without a budget, or beyond it, it grows by
+// doubling.
 struct LineCloudBuilder::LineState {
-  struct Chunk {
-    std::vector<PosedPoint> points;
-    std::vector<double> times;  // exact time of each point, s
-    void Release() {
-      std::vector<PosedPoint>().swap(points);
-      std::vector<double>().swap(times);
-    }
-  };
-
   LineCloud cloud;  // the line and its raw count; Finish() fills the points
   VoxelIndex voxels;
-  std::vector<Chunk> chunks;
-  std::size_t kept = 0;
+  std::vector<PosedPoint> points;    // kept points, in arrival order
+  std::vector<double> times;         // exact time of each, s
   std::vector<std::uint64_t> order;  // arrival rank of each kept point, once out of order
   bool in_order = true;              // every point so far came at or after the previous one
   double last_time = -std::numeric_limits<double>::infinity();
   std::uint64_t arrivals = 0;  // points posed so far
 
-  PosedPoint& point(std::size_t i) { return chunks[i >> kChunkBits].points[i & kChunkMask]; }
-  double& time(std::size_t i) { return chunks[i >> kChunkBits].times[i & kChunkMask]; }
-  void Append(const PosedPoint& q, double t) {
-    if ((kept & kChunkMask) == 0) {
-      chunks.emplace_back();
-      if (kept > 0) {
-        chunks.back().points.reserve(kChunkSize);
-        chunks.back().times.reserve(kChunkSize);
-      }
+  std::size_t kept() const { return points.size(); }
+  void Append(const PosedPoint& q, double t, std::size_t budget) {
+    if (points.capacity() == 0 && budget > 0) {
+      points.reserve(budget);
+      times.reserve(budget);
     }
-    chunks.back().points.push_back(q);
-    chunks.back().times.push_back(t);
-    ++kept;
+    points.push_back(q);
+    times.push_back(t);
   }
   std::size_t Bytes() const {
-    std::size_t bytes = voxels.Bytes() + order.capacity() * sizeof(std::uint64_t);
-    for (const Chunk& c : chunks) {
-      bytes += c.points.capacity() * sizeof(PosedPoint) + c.times.capacity() * sizeof(double);
-    }
-    return bytes;
+    return voxels.Bytes() + order.capacity() * sizeof(std::uint64_t) +
+           points.size() * sizeof(PosedPoint) + times.size() * sizeof(double);
   }
 };
 
@@ -180,44 +162,47 @@ void LineCloudBuilder::Add(const LidarPoint& point) {
 }
 
 void LineCloudBuilder::PoseOnThreads(const std::function<PoseAtTime()>& make_pose) {
-  const std::size_t threads = ParallelThreads(options_.threads, kMaxPosingThreads);
+  pool_.reset();
+  pool_ = std::make_unique<ThreadPool>(options_.threads, kMaxPosingThreads);
   helper_poses_.clear();
-  for (std::size_t k = 1; k < threads; ++k) helper_poses_.push_back(make_pose());
+  for (std::size_t k = 1; k < pool_->size(); ++k) helper_poses_.push_back(make_pose());
+  if (helper_poses_.empty()) pool_.reset();
 }
 
 void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   constexpr std::ptrdiff_t kMinPointsPerThread = 2048;
   const std::ptrdiff_t n = end - begin;
-  if (helper_poses_.empty() || n < 2 * kMinPointsPerThread) {
+  if (pool_ == nullptr || n < 2 * kMinPointsPerThread) {
     for (const LidarPoint* p = begin; p != end; ++p) Add(*p);
     return;
   }
   // Route and admit in order (the counts, the routing hint), pose on the threads, insert in
   // order: the same calls on each line's state as Add(point) makes, in the same order.
-  std::vector<std::pair<const LidarPoint*, LineState*>> admitted;
-  admitted.reserve(static_cast<std::size_t>(n));
+  std::vector<std::pair<const LidarPoint*, LineState*>>& admitted = admitted_;
+  admitted.clear();
   for (const LidarPoint* p = begin; p != end; ++p) {
     LineState* state = Route(*p);
     if (state != nullptr && Admit(*state, *p)) admitted.emplace_back(p, state);
   }
-  std::vector<Prepared> prepared(admitted.size());
+  if (prepared_.size() < admitted.size()) prepared_.resize(admitted.size());
+  // In more parts than threads, so that a thread that is also reading takes fewer.
   const std::size_t parts = std::min<std::size_t>(
-      helper_poses_.size() + 1,
+      4 * pool_->size(),
       std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
   // Each thread poses with its own pose function (a trajectory cursor is one per thread).
-  ForEachInParallel(parts, static_cast<int>(parts), [&](std::size_t part, std::size_t thread) {
+  pool_->ForEach(parts, [&](std::size_t part, std::size_t thread) {
     PoseAtTime& pose_at = thread == 0 ? local_from_body_at_ : helper_poses_[thread - 1];
     const std::size_t from = admitted.size() * part / parts;
     const std::size_t to = admitted.size() * (part + 1) / parts;
     for (std::size_t i = from; i < to; ++i) {
       const LidarPoint& p = *admitted[i].first;
       const Rigid3d pose = pose_at(p.time_gps_sow);
-      prepared[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
+      prepared_[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
     }
   });
   for (std::size_t i = 0; i < admitted.size(); ++i) {
-    Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared[i].voxel,
-           [&] { return prepared[i].point; });
+    Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared_[i].voxel,
+           [&] { return prepared_[i].point; });
   }
 }
 
@@ -269,31 +254,31 @@ void LineCloudBuilder::Insert(LineState& state, double t, std::uint64_t voxel,
     // From now on ranks and times decide (see the class comment); the points so far came in
     // order, so their ranks are their indices (all below any later arrival).
     state.in_order = false;
-    state.order.resize(state.kept);
+    state.order.resize(state.kept());
     for (std::size_t i = 0; i < state.order.size(); ++i) state.order[i] = i;
   }
   state.last_time = std::max(state.last_time, t);
   const std::uint64_t rank = state.arrivals++;
   if (options_.voxel_size_m > 0) {
     const auto [index, inserted] =
-        state.voxels.Insert(voxel, static_cast<std::uint32_t>(state.kept));
+        state.voxels.Insert(voxel, static_cast<std::uint32_t>(state.kept()));
     if (!inserted) {
       // In order, the voxel's point is never later than this one.
-      if (state.in_order || !(t < state.time(*index))) return;
-      state.point(*index) = make_point();
-      state.time(*index) = t;
+      if (state.in_order || !(t < state.times[*index])) return;
+      state.points[*index] = make_point();
+      state.times[*index] = t;
       state.order[*index] = rank;
       return;
     }
   }
-  state.Append(make_point(), t);
+  state.Append(make_point(), t, options_.max_points);
   if (!state.in_order) state.order.push_back(rank);
 }
 
 std::size_t LineCloudBuilder::kept_points() const {
   std::size_t n = 0;
   for (std::size_t i = 0; i < lines_.size(); ++i) {
-    n += states_[i] != nullptr ? states_[i]->kept : finished_[i].points.size();
+    n += states_[i] != nullptr ? states_[i]->kept() : finished_[i].points.size();
   }
   return n;
 }
@@ -308,34 +293,40 @@ std::size_t LineCloudBuilder::BytesUsed() const {
 
 LineCloud LineCloudBuilder::FinishLine(LineState& state) const {
   state.voxels.Clear();
-  const std::size_t n = state.kept;
-  // Time order: the arrival order when the points came in order, else sorted by (time, rank).
-  std::vector<std::uint32_t> by_time;
-  if (!state.in_order) {
-    by_time.resize(n);
-    for (std::size_t i = 0; i < n; ++i) by_time[i] = static_cast<std::uint32_t>(i);
-    std::sort(by_time.begin(), by_time.end(), [&](std::uint32_t a, std::uint32_t b) {
-      const double ta = state.time(a), tb = state.time(b);
-      return ta < tb || (ta == tb && state.order[a] < state.order[b]);
-    });
-    std::vector<std::uint64_t>().swap(state.order);
-  }
+  const std::size_t n = state.kept();
   // Even thinning in time order to options.max_points keeps the coverage.
   const bool thin = options_.max_points > 0 && n > options_.max_points;
   const std::size_t m = thin ? options_.max_points : n;
   const double step = thin ? static_cast<double>(n) / options_.max_points : 1.0;
   LineCloud cloud = std::move(state.cloud);
-  cloud.points.reserve(m);
-  std::size_t released = 0;  // chunks before this one are freed (in-order only)
-  for (std::size_t k = 0; k < m; ++k) {
-    const std::size_t sorted = thin ? static_cast<std::size_t>(k * step) : k;
-    const std::size_t i = state.in_order ? sorted : by_time[sorted];
-    cloud.points.push_back(state.point(i));
-    for (; state.in_order && released < (i >> kChunkBits); ++released) {
-      state.chunks[released].Release();
+  if (state.in_order) {
+    // Arrival order is time order: the kept points are the cloud's, thinned in place (the
+    // k-th kept comes from at or after k).
+    cloud.points = std::move(state.points);
+    if (thin) {
+      for (std::size_t k = 0; k < m; ++k) {
+        cloud.points[k] = cloud.points[static_cast<std::size_t>(k * step)];
+      }
+      cloud.points.resize(m);
+      cloud.points.shrink_to_fit();
+    }
+  } else {
+    // Sorted by (time, arrival rank).
+    std::vector<std::uint32_t> by_time(n);
+    for (std::size_t i = 0; i < n; ++i) by_time[i] = static_cast<std::uint32_t>(i);
+    std::sort(by_time.begin(), by_time.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const double ta = state.times[a], tb = state.times[b];
+      return ta < tb || (ta == tb && state.order[a] < state.order[b]);
+    });
+    std::vector<std::uint64_t>().swap(state.order);
+    cloud.points.reserve(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t sorted = thin ? static_cast<std::size_t>(k * step) : k;
+      cloud.points.push_back(state.points[by_time[sorted]]);
     }
   }
-  for (auto& chunk : state.chunks) chunk.Release();
+  std::vector<PosedPoint>().swap(state.points);
+  std::vector<double>().swap(state.times);
   cloud.line.point_count = cloud.raw_point_count;
   return cloud;
 }
@@ -376,7 +367,7 @@ void RePoseLineCloud(LineCloud* cloud, double correction_s) {
 }
 
 std::size_t LineCloudBytes(const LineCloud& cloud) {
-  return cloud.points.capacity() * sizeof(PosedPoint);
+  return cloud.points.size() * sizeof(PosedPoint);
 }
 
 void LineCloudOptions::Check() const {

@@ -21,6 +21,7 @@
 #include "core/lidar/lidar_point.h"
 #include "core/nav/trajectory.h"
 #include "core/segmentation/flight_lines.h"
+#include "core/util/parallel.h"
 #include "core/util/progress.h"
 
 namespace boresight {
@@ -201,6 +202,10 @@ class LineCloudBuilder {
   std::vector<double> begin_times_;                 // per line, for routing
   PoseAtTime local_from_body_at_;
   std::vector<PoseAtTime> helper_poses_;  // one per extra posing thread (PoseOnThreads)
+  std::unique_ptr<ThreadPool> pool_;      // the posing threads (PoseOnThreads)
+  // Add(batch)'s scratch, kept between batches (fresh pages per batch cost more than posing).
+  std::vector<std::pair<const LidarPoint*, LineState*>> admitted_;
+  std::vector<Prepared> prepared_;
   Rigid3d initial_body_from_lidar_;
   LineCloudOptions options_;
   int last_line_ = 0;  // routing hint
@@ -209,7 +214,7 @@ class LineCloudBuilder {
   std::uint64_t late_points_ = 0;
 };
 
-// Heap bytes of a cloud's points (capacity), bytes.
+// Bytes of a cloud's points (size; capacity beyond it that was never written holds no memory).
 std::size_t LineCloudBytes(const LineCloud& cloud);
 
 // Builds the cloud of one line from time-sorted raw points [begin, end) (a LineCloudBuilder

@@ -198,7 +198,7 @@ TEST(LineCloudBuilder, MemoryGrowsWithKeptVoxelsNotWithRawPoints) {
   EXPECT_LT(peak_ratio, 1.3) << peak_short << " -> " << peak_long;
   // A few dozen bytes per raw point at most, while building.
   EXPECT_LT(static_cast<double>(peak_long) / raw_long, 20.0);
-  EXPECT_EQ(LineCloudBytes(long_cloud), long_cloud.points.capacity() * sizeof(PosedPoint));
+  EXPECT_EQ(LineCloudBytes(long_cloud), long_cloud.points.size() * sizeof(PosedPoint));
 }
 
 TEST(LineCloudBuilder, LinesFinishedEarlyAreTheSameAndLatePointsAreCounted) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 #include "core/util/progress.h"
 
 namespace boresight {
@@ -157,6 +159,41 @@ TEST(StagedOutputsTest, TemporaryFilesAreHiddenBesideTheTarget) {
   const std::string pid = std::to_string(::getpid());
   EXPECT_EQ(TemporaryPathFor("out/calibration.yaml"), "out/.calibration.yaml.tmp-" + pid);
   EXPECT_EQ(TemporaryPathFor("report.json"), ".report.json.tmp-" + pid);
+}
+
+}  // namespace
+}  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// Every index once, on at most the pool's threads, call after call; the first error comes back
+// after the call and the pool keeps working.
+TEST(ThreadPoolTest, RunsEveryIndexOnceCallAfterCallAndRethrows) {
+  for (int threads : {1, 2, 4}) {
+    ThreadPool pool(threads);
+    ASSERT_EQ(pool.size(), static_cast<std::size_t>(threads));
+    for (std::size_t call = 0; call < 200; ++call) {
+      const std::size_t count = call % 17;
+      std::vector<int> hits(count, 0);
+      pool.ForEach(count, [&](std::size_t i, std::size_t thread) {
+        ++hits[i];
+        ASSERT_LT(thread, pool.size());
+      });
+      for (std::size_t i = 0; i < count; ++i) ASSERT_EQ(hits[i], 1) << threads << " " << call;
+    }
+    std::atomic<int> ran{0};
+    EXPECT_THROW(pool.ForEach(64,
+                              [&](std::size_t i, std::size_t) {
+                                ++ran;
+                                if (i == 3) throw Error("task 3 failed");
+                              }),
+                 Error);
+    EXPECT_LE(ran.load(), 64);
+    std::vector<double> squares(100, 0.0);
+    pool.ForEach(squares.size(), [&](std::size_t i, std::size_t) { squares[i] = double(i * i); });
+    for (std::size_t i = 0; i < squares.size(); ++i) EXPECT_EQ(squares[i], double(i * i));
+  }
 }
 
 }  // namespace
