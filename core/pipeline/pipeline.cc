@@ -164,6 +164,14 @@ void GeoreferenceSubset(const LineCloud& cloud, const std::vector<std::uint32_t>
 
 }  // namespace
 
+SamplingOptions SamplingInRound(const SamplingOptions& options, int round) {
+  SamplingOptions out = options;
+  if (round == 0 && options.first_round_max_points_per_plane > 0) {
+    out.max_points_per_plane = options.first_round_max_points_per_plane;
+  }
+  return out;
+}
+
 void HoldForFirstRound(SolverOptions* options) {
   for (int i = 3; i < 6; ++i) options->fixed[i] = true;
   options->fix_time_offset = true;
@@ -446,12 +454,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
         re_pose(current_dt);
       }
     }
-    SamplingOptions sampling = options.sampling;
-    if (round == 0 && sampling.first_round_max_points_per_plane > 0) {
-      sampling.max_points_per_plane = sampling.first_round_max_points_per_plane;
-    }
     SolverInput input =
-        MakeSolverInput(clouds, planes, association, current, sampling, found.FlightLineMap());
+        MakeSolverInput(clouds, planes, association, current,
+                        SamplingInRound(options.sampling, round), found.FlightLineMap());
     const std::size_t turn_points =
         !angles_settled
             ? 0

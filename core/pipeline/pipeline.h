@@ -266,6 +266,8 @@ struct RoundPlanes {
 // offset and the trajectory correction (its planes come from wide thresholds and angles
 // degrees off; the later rounds solve everything).
 void HoldForFirstRound(SolverOptions* options);
+// The sampling the controller's round uses (the first round's own point cap).
+SamplingOptions SamplingInRound(const SamplingOptions& options, int round);
 
 RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
                               const PipelineOptions& options, int round = 0,

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/util/error.h"
+#include "core/util/memory.h"
 #include "core/util/parallel.h"
 
 namespace boresight {
@@ -40,6 +41,13 @@ class VoxelIndex {
     ++size_;
     return {&values_[slot], true};
   }
+  // Starts loading `key`'s slot into the cache (for a key inserted a few points later).
+  void Prefetch(std::uint64_t key) const {
+    if (keys_.empty()) return;
+    const std::size_t slot = Slot(key);
+    __builtin_prefetch(&keys_[slot]);
+    __builtin_prefetch(&values_[slot]);
+  }
   std::size_t Bytes() const {
     return keys_.capacity() * sizeof(std::uint64_t) + values_.capacity() * sizeof(std::uint32_t);
   }
@@ -56,8 +64,14 @@ class VoxelIndex {
   }
   void Grow() {
     const std::size_t capacity = keys_.empty() ? 1024 : 2 * keys_.size();
-    std::vector<std::uint64_t> old_keys(capacity, kEmpty);
-    std::vector<std::uint32_t> old_values(capacity, 0);
+    std::vector<std::uint64_t> old_keys;
+    std::vector<std::uint32_t> old_values;
+    old_keys.reserve(capacity);
+    old_values.reserve(capacity);
+    AdviseHugePages(old_keys.data(), capacity * sizeof(std::uint64_t));
+    AdviseHugePages(old_values.data(), capacity * sizeof(std::uint32_t));
+    old_keys.assign(capacity, kEmpty);
+    old_values.assign(capacity, 0);
     old_keys.swap(keys_);
     old_values.swap(values_);
     mask_ = capacity - 1;
@@ -101,6 +115,8 @@ struct LineCloudBuilder::LineState {
     if (points.capacity() == 0 && budget > 0) {
       points.reserve(budget);
       times.reserve(budget);
+      AdviseHugePages(points.data(), budget * sizeof(PosedPoint));
+      AdviseHugePages(times.data(), budget * sizeof(double));
     }
     points.push_back(q);
     times.push_back(t);
@@ -200,7 +216,13 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
       prepared_[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
     }
   });
+  // The voxel index is far larger than the cache: each point's slot is fetched a few points
+  // ahead.
+  constexpr std::size_t kPrefetchAhead = 16;
   for (std::size_t i = 0; i < admitted.size(); ++i) {
+    if (i + kPrefetchAhead < admitted.size() && options_.voxel_size_m > 0) {
+      admitted[i + kPrefetchAhead].second->voxels.Prefetch(prepared_[i + kPrefetchAhead].voxel);
+    }
     Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared_[i].voxel,
            [&] { return prepared_[i].point; });
   }

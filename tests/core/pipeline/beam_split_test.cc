@@ -192,8 +192,8 @@ TEST(BeamSplit, FirstRoundIsBitIdenticalToCopiedSubClouds) {
     const AssociationResult groups = AssociatePlanes(
         planes, association, {}, count_flight_lines ? copied.flight_line_of : std::vector<int>{});
     ASSERT_FALSE(groups.groups.empty());
-    SolverInput expected_input =
-        MakeSolverInput(copied.clouds, planes, groups, start, options.sampling);
+    const SamplingOptions sampling = SamplingInRound(options.sampling, 0);  // as the controller
+    SolverInput expected_input = MakeSolverInput(copied.clouds, planes, groups, start, sampling);
     for (SolverPoint& p : expected_input.points) {
       p.line_id = copied.flight_line_of.at(static_cast<std::size_t>(p.line_id));
     }
@@ -209,7 +209,7 @@ TEST(BeamSplit, FirstRoundIsBitIdenticalToCopiedSubClouds) {
       }
     }
     const SolverInput input = MakeSolverInput(clouds, round.planes, round.association, start,
-                                              options.sampling, round.FlightLineMap());
+                                              sampling, round.FlightLineMap());
     ASSERT_EQ(input.points.size(), expected_input.points.size());
     for (std::size_t i = 0; i < input.points.size(); ++i) {
       const SolverPoint& a = input.points[i];
