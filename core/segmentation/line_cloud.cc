@@ -112,14 +112,24 @@ struct LineCloudBuilder::LineState {
 
   std::size_t kept() const { return points.size(); }
   void Append(const PosedPoint& q, double t, std::size_t budget) {
-    if (points.capacity() == 0 && budget > 0) {
-      points.reserve(budget);
-      times.reserve(budget);
-      AdviseHugePages(points.data(), budget * sizeof(PosedPoint));
-      AdviseHugePages(times.data(), budget * sizeof(double));
+    if (points.size() == points.capacity()) {
+      Reserve(points.empty() ? std::max<std::size_t>(budget, 1024) : 2 * points.size());
     }
     points.push_back(q);
     times.push_back(t);
+  }
+  // Moves the points into fresh buffers of `capacity`, backed by huge pages where they can be.
+  void Reserve(std::size_t capacity) {
+    std::vector<PosedPoint> more_points;
+    std::vector<double> more_times;
+    more_points.reserve(capacity);
+    more_times.reserve(capacity);
+    AdviseHugePages(more_points.data(), capacity * sizeof(PosedPoint));
+    AdviseHugePages(more_times.data(), capacity * sizeof(double));
+    more_points.insert(more_points.end(), points.begin(), points.end());
+    more_times.insert(more_times.end(), times.begin(), times.end());
+    points.swap(more_points);
+    times.swap(more_times);
   }
   std::size_t Bytes() const {
     return voxels.Bytes() + order.capacity() * sizeof(std::uint64_t) +
@@ -330,7 +340,8 @@ LineCloud LineCloudBuilder::FinishLine(LineState& state) const {
         cloud.points[k] = cloud.points[static_cast<std::size_t>(k * step)];
       }
       cloud.points.resize(m);
-      cloud.points.shrink_to_fit();
+      // The thinned-out tail's pages go back without a copy.
+      ReleasePages(cloud.points.data() + m, (cloud.points.capacity() - m) * sizeof(PosedPoint));
     }
   } else {
     // Sorted by (time, arrival rank).

@@ -11,4 +11,9 @@ namespace boresight {
 // writes hundreds of megabytes. Only a hint: the contents and the result never change.
 void AdviseHugePages(void* data, std::size_t bytes);
 
+// Gives the whole pages inside [data, data + bytes) back to the kernel (they read as zeros
+// afterwards): for the unused tail of a buffer that stays allocated. Elsewhere than on Linux,
+// nothing.
+void ReleasePages(void* data, std::size_t bytes);
+
 }  // namespace boresight
