@@ -34,3 +34,10 @@ target_link_libraries(boresight_accuracy_sweep PRIVATE boresight_pipeline boresi
 boresight_add_benchmark(boresight_bench_planes SOURCES planes_benchmark.cc
   DEPS boresight_pipeline boresight_sim boresight_flight pcl_common pcl_sample_consensus
        pcl_segmentation)
+
+# Whole calibrations of one flight under several option sets, in turn (a plain program).
+add_executable(boresight_bench_calibrate calibrate_benchmark.cc)
+target_compile_options(boresight_bench_calibrate PRIVATE ${BORESIGHT_WARNINGS})
+target_include_directories(boresight_bench_calibrate PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(boresight_bench_calibrate PRIVATE boresight_pipeline boresight_sim
+  boresight_flight CLI11::CLI11)

@@ -345,9 +345,15 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   }
   result.initial_lidar_time_offset_s = result.lidar_time_offset_s = manifest_offset_s;
   // Poses the clouds at a time offset correction (the same for all).
-  auto re_pose = [&clouds, &turn_clouds](double correction_s) {
-    for (LineCloud& c : clouds) RePoseLineCloud(&c, correction_s);
-    for (LineCloud& c : turn_clouds) RePoseLineCloud(&c, correction_s);
+  // Each cloud on its own thread (line_cloud.threads; the same bits for any count).
+  auto re_pose = [&clouds, &turn_clouds, &options](double correction_s) {
+    ForEachInParallel(
+        clouds.size() + turn_clouds.size(), options.line_cloud.threads,
+        [&](std::size_t k, std::size_t) {
+          RePoseLineCloud(k < clouds.size() ? &clouds[k] : &turn_clouds[k - clouds.size()],
+                          correction_s);
+        },
+        kMaxPosingThreads);
   };
   re_pose(0.0);
   result.software_version = VersionString();
