@@ -287,8 +287,17 @@ std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds
                                             const RoundPlanes& previous,
                                             const Extrinsics& extrinsics, double max_rms_growth_m,
                                             const ManualAssociations& manual) {
+  Require(max_rms_growth_m >= 0, "RefitRoundPlanes: max_rms_growth_m must be >= 0");
   Stopwatch refit_watch;
   RoundPlanes out;
+  // Measured against the detection's RMS, so that refits in a row do not creep.
+  out.detected_rms_m = previous.detected_rms_m;
+  if (!previous.refitted) {
+    out.detected_rms_m.clear();
+    for (const DetectedPlane& p : previous.planes) out.detected_rms_m.push_back(p.rms_m);
+  }
+  Require(out.detected_rms_m.size() == previous.planes.size(),
+          "RefitRoundPlanes: the previous round's planes lack their detected RMS");
   out.beam_split = previous.beam_split;
   out.split = previous.split;
   out.detection = previous.detection;
@@ -312,7 +321,7 @@ std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds
     after.line_id = before.line_id;
     after.plane_index = before.plane_index;
     after.point_indices = before.point_indices;
-    kept[k] = after.rms_m <= before.rms_m + max_rms_growth_m &&
+    kept[k] = after.rms_m <= out.detected_rms_m[k] + max_rms_growth_m &&
               after.rms_m <= previous.detection.max_rms_m;
   });
   for (char k : kept) {

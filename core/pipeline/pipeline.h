@@ -256,6 +256,8 @@ struct RoundPlanes {
   double detect_seconds = 0.0;     // wall time of the detection, s
   double associate_seconds = 0.0;  // wall time of the association, s
   bool refitted = false;           // the previous round's planes refitted, not detected anew
+  // Refitted: each plane's RMS when it was detected (the refit's yardstick), m.
+  std::vector<double> detected_rms_m;
 
   // The flight line of a plane's line_id (a sub-cloud id when beam_split).
   int FlightLineOf(int cloud_id) const;
@@ -277,9 +279,10 @@ RoundPlanes DetectRoundPlanes(const std::vector<LineCloud>& clouds, const Extrin
 // The `previous` round's planes with the same points, each refitted to its points
 // georeferenced at `extrinsics` (the clouds posed as the round will use them), and associated
 // again (`manual` names planes of the previous round, which keep their ids); nullopt when a
-// plane's points fit it worse than before by more than `max_rms_growth_m` (RMS), or beyond the
-// detection's max_rms_m: then they were deformed, not only moved, and a detection may find
-// other points. The controller's later rounds use it (PipelineOptions::refit_max_rms_growth_m).
+// plane's points fit it worse than when it was detected by more than `max_rms_growth_m` (RMS;
+// refits in a row are measured against the detection), or beyond the detection's max_rms_m:
+// then they were deformed, not only moved, and a detection may find other points. The controller's
+// later rounds use it (PipelineOptions::refit_max_rms_growth_m).
 std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds,
                                             const RoundPlanes& previous,
                                             const Extrinsics& extrinsics, double max_rms_growth_m,

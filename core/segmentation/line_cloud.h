@@ -166,7 +166,8 @@ class LineCloudBuilder {
   std::uint64_t points_outside_lines() const { return points_outside_lines_; }
   std::uint64_t late_points() const { return late_points_; }  // for lines finished early
   std::size_t kept_points() const;                            // over all lines, so far
-  // Heap bytes held now: the kept points and the voxel indices (with their spare capacity).
+  // Bytes held now: the kept points written so far (reserved pages not yet written hold no
+  // memory) and the voxel indices (with their spare capacity).
   std::size_t BytesUsed() const;
 
   // One cloud per line, in the constructor's line order (line.point_count = raw_point_count =

@@ -260,6 +260,16 @@ TEST(RefitRoundPlanes, KeepsThePointsOfPlanesThatOnlyMoved) {
   EXPECT_GT(largest_move_m, 0.04);  // the planes did follow their points
   EXPECT_LT(largest_move_m, 0.07);  // by the lever-arm change (6.4 cm)
   EXPECT_EQ(refit->association.groups.size(), detected.association.groups.size());
+  // A refit of a refit is measured against the detection's RMS, not the last refit's.
+  const auto again =
+      RefitRoundPlanes(flight.clouds, *refit, spec.truth, options.refit_max_rms_growth_m);
+  ASSERT_TRUE(again.has_value());
+  ASSERT_EQ(again->detected_rms_m.size(), detected.planes.size());
+  for (std::size_t k = 0; k < detected.planes.size(); ++k) {
+    EXPECT_EQ(refit->detected_rms_m[k], detected.planes[k].rms_m) << k;
+    EXPECT_EQ(again->detected_rms_m[k], detected.planes[k].rms_m) << k;
+  }
+  EXPECT_THROW(RefitRoundPlanes(flight.clouds, detected, moved, -1.0), Error);
 
   // Refitted where they were found: the same planes.
   const auto same = RefitRoundPlanes(flight.clouds, detected, spec.truth, 1e-9);
