@@ -343,7 +343,8 @@ const std::map<std::string, Text>& OptionTexts() {
          {"m",
           "From the third round on, the last round's planes keep their points and are only "
           "refitted when, at the new estimate, each plane's points fit it within this of the "
-          "RMS they had: they moved almost rigidly, and a detection would find the same points. "
+          "RMS they had when detected: they moved almost rigidly, and a detection would find the "
+          "same points. "
           "0 = detect every round."}},
         {"beam_groups",
          {"count",
