@@ -72,11 +72,13 @@ std::string GrossTimeOffsetMessage(double correction_s, double range_s) {
 
 // Separations between flight lines; `flight_line_of` maps plane line ids to the flight lines
 // whose clouds their point indices index (empty: line ids are flight lines). Pairs within one
-// flight line are not reported.
+// flight line are not reported. "Before" poses the points at `before_correction_s` (as
+// RePoseLineCloud would; clouds without a trajectory as they are), "after" as they are posed.
 std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,
                                             const std::vector<DetectedPlane>& planes,
                                             const AssociationResult& association,
-                                            const Extrinsics& before, const Extrinsics& after,
+                                            const Extrinsics& before, double before_correction_s,
+                                            const Extrinsics& after,
                                             const std::vector<int>& flight_line_of) {
   auto flight_line = [&](int id) {
     return flight_line_of.empty() ? id : flight_line_of.at(static_cast<std::size_t>(id));
@@ -95,10 +97,16 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
     std::map<int, std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>> points;
     for (auto& [line, idx] : by_line) {
       const LineCloud& cloud = CloudOfLine(clouds, flight_line(line));
+      const bool re_pose =
+          cloud.trajectory != nullptr && before_correction_s != cloud.time_offset_correction_s;
+      std::optional<Trajectory::Cursor> cursor;
+      if (re_pose) cursor.emplace(*cloud.trajectory);
       auto& xy = points[flight_line(line)];
       for (std::uint32_t i : idx) {
-        xy.first.push_back(GeoreferencePoint(cloud.points[i], b));
-        xy.second.push_back(GeoreferencePoint(cloud.points[i], a));
+        const PosedPoint& p = cloud.points[i];
+        xy.first.push_back(GeoreferencePoint(
+            re_pose ? RePosedPoint(cloud, p, before_correction_s, &*cursor) : p, b));
+        xy.second.push_back(GeoreferencePoint(p, a));
       }
     }
     std::map<int, std::pair<DetectedPlane, DetectedPlane>> fits;
@@ -607,14 +615,8 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   Stopwatch report_watch;
   // Before: the initial extrinsics at the manifest's time offset; after: the calibrated ones at
   // the calibrated offset (the clouds are posed at it now).
-  const std::vector<LinePairSeparation> after =
-      Separations(clouds, last.planes, last.association, current, current, last.FlightLineMap());
-  re_pose(0.0);
-  result.line_pairs =
-      Separations(clouds, last.planes, last.association, initial, initial, last.FlightLineMap());
-  for (std::size_t k = 0; k < result.line_pairs.size() && k < after.size(); ++k) {
-    result.line_pairs[k].mean_after_m = after[k].mean_after_m;
-  }
+  result.line_pairs = Separations(clouds, last.planes, last.association, initial, 0.0, current,
+                                  last.FlightLineMap());
   result.timings.push_back({"detect planes", detect_s});
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});

@@ -386,17 +386,22 @@ std::vector<LineCloud> LineCloudBuilder::Finish() {
 void RePoseLineCloud(LineCloud* cloud, double correction_s) {
   if (cloud->trajectory == nullptr || correction_s == cloud->time_offset_correction_s) return;
   Require(std::isfinite(correction_s), "time offset correction must be finite");
-  const Trajectory& trajectory = *cloud->trajectory;
-  Trajectory::Cursor cursor(trajectory);
-  const double first = trajectory.start_time(), last = trajectory.end_time();
-  const double begin = cloud->line.begin_time_gps_sow + correction_s;
-  for (PosedPoint& p : cloud->points) {
-    const double t = std::clamp(begin + p.time_since_line_start_s, first, last);
-    const Rigid3d pose = cursor.LocalFromBodyAt(t);
-    p.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
-    p.local_from_body_translation_m = pose.translation;
-  }
+  Trajectory::Cursor cursor(*cloud->trajectory);
+  for (PosedPoint& p : cloud->points) p = RePosedPoint(*cloud, p, correction_s, &cursor);
   cloud->time_offset_correction_s = correction_s;
+}
+
+PosedPoint RePosedPoint(const LineCloud& cloud, const PosedPoint& point, double correction_s,
+                        Trajectory::Cursor* cursor) {
+  const Trajectory& trajectory = *cloud.trajectory;
+  const double begin = cloud.line.begin_time_gps_sow + correction_s;
+  const double t = std::clamp(begin + point.time_since_line_start_s, trajectory.start_time(),
+                              trajectory.end_time());
+  const Rigid3d pose = cursor->LocalFromBodyAt(t);
+  PosedPoint p = point;
+  p.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+  p.local_from_body_translation_m = pose.translation;
+  return p;
 }
 
 std::size_t LineCloudBytes(const LineCloud& cloud) {

@@ -122,6 +122,10 @@ struct LineCloud {
 // (a few microseconds), so a re-posed cloud differs from one built at that offset by less than
 // 0.1 mm.
 void RePoseLineCloud(LineCloud* cloud, double correction_s);
+// One point of `cloud` with its pose taken as RePoseLineCloud takes it at `correction_s` (the
+// same bits); `cursor` runs on cloud.trajectory (which must not be null).
+PosedPoint RePosedPoint(const LineCloud& cloud, const PosedPoint& point, double correction_s,
+                        Trajectory::Cursor* cursor);
 
 // Returns local_from_body at a GPS time (seconds of week). Called with non-decreasing times,
 // so implementations may keep a sequential cursor. Must throw Error outside its time span.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -238,6 +239,77 @@ TEST(LineCloudBuilder, RejectsOverlappingOrUnsortedLines) {
   LineCloudOptions bad;
   bad.voxel_size_m = -1.0;
   EXPECT_THROW(LineCloudBuilder({Line(0, 0.0, 1.0)}, Hover, Rigid3d(), bad), Error);
+}
+
+}  // namespace
+}  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// A 20 s trajectory turning and climbing near (47 N, 8 E), 10 records per second.
+std::shared_ptr<const Trajectory> TurningTrajectory() {
+  std::vector<NavRecord> records;
+  for (int k = 0; k <= 200; ++k) {
+    NavRecord r;
+    r.time_gps_sow = 1000.0 + 0.1 * k;
+    r.position = {47.0 * M_PI / 180 + 1e-6 * k, 8.0 * M_PI / 180 + 2e-6 * k, 500.0 + 0.2 * k};
+    r.roll_rad = 0.2 * std::sin(0.3 * k);
+    r.pitch_rad = 0.05 * std::cos(0.2 * k);
+    r.heading_rad = 0.01 * k;
+    records.push_back(r);
+  }
+  return std::make_shared<const Trajectory>(std::move(records), "turning");
+}
+
+// Re-posing a cloud takes each point's pose at its time + the correction, clamped to the
+// trajectory; RePosedPoint gives the same bits point by point, and re-posing back restores the
+// poses the cloud was built with.
+TEST(RePoseLineCloud, TakesThePosesAtTheCorrectedTimeAndRePosedPointAgrees) {
+  const auto trajectory = TurningTrajectory();
+  LineCloud cloud;
+  cloud.line = Line(0, 1002.0, 1019.5);
+  cloud.trajectory = trajectory;
+  Trajectory::Cursor build_cursor(*trajectory);
+  for (int i = 0; i < 500; ++i) {
+    PosedPoint p;
+    p.time_since_line_start_s = static_cast<float>(0.035 * i);
+    const Rigid3d pose = build_cursor.LocalFromBodyAt(1002.0 + p.time_since_line_start_s);
+    p.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+    p.local_from_body_translation_m = pose.translation;
+    p.point_in_lidar_m = Eigen::Vector3f(1.0f + 0.01f * i, -2.0f, 20.0f);
+    cloud.points.push_back(p);
+  }
+  const LineCloud built = cloud;
+  for (const double correction_s : {0.005, -0.02, 3.0}) {  // 3 s: the last points clamp
+    Trajectory::Cursor cursor(*trajectory);
+    std::vector<PosedPoint> one_by_one;
+    for (const PosedPoint& p : built.points) {
+      one_by_one.push_back(RePosedPoint(built, p, correction_s, &cursor));
+    }
+    LineCloud moved = built;
+    RePoseLineCloud(&moved, correction_s);
+    EXPECT_EQ(moved.time_offset_correction_s, correction_s);
+    Trajectory::Cursor check(*trajectory);
+    for (std::size_t i = 0; i < moved.points.size(); ++i) {
+      const PosedPoint& p = moved.points[i];
+      ASSERT_TRUE(p.local_from_body_rotation == one_by_one[i].local_from_body_rotation &&
+                  p.local_from_body_translation_m == one_by_one[i].local_from_body_translation_m)
+          << correction_s << " " << i;
+      const double t =
+          std::min(1002.0 + correction_s + p.time_since_line_start_s, trajectory->end_time());
+      const Rigid3d truth = check.LocalFromBodyAt(t);
+      EXPECT_LT((p.local_from_body_translation_m.vector() - truth.translation).norm(), 1e-3);
+    }
+    RePoseLineCloud(&moved, 0.0);
+    for (std::size_t i = 0; i < moved.points.size(); ++i) {
+      ASSERT_TRUE(moved.points[i].local_from_body_rotation ==
+                      built.points[i].local_from_body_rotation &&
+                  moved.points[i].local_from_body_translation_m ==
+                      built.points[i].local_from_body_translation_m)
+          << i;
+    }
+  }
 }
 
 }  // namespace
