@@ -90,4 +90,11 @@ std::string Sha256OfFile(const std::string& path, const std::atomic<bool>* stop 
 // Lower-case hex SHA-256 of a byte string.
 std::string Sha256OfBytes(const std::string& bytes);
 
+namespace detail {
+// Whether the CPU's SHA instructions are used (x86-64 with SHA, SSSE3 and SSE4.1).
+bool Sha256CpuExtensionsAvailable();
+// Sha256OfBytes with or without them (without: the portable code), for tests.
+std::string Sha256OfBytesWith(const std::string& bytes, bool use_cpu_extensions);
+}  // namespace detail
+
 }  // namespace boresight

@@ -1,9 +1,17 @@
 // SHA-256 (FIPS 180-4), used to record input-file checksums in calibration outputs.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
+#include <immintrin.h>
+#define BORESIGHT_SHA_NI 1
+#endif
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
@@ -26,28 +34,98 @@ constexpr std::array<std::uint32_t, 64> kRoundConstants = {
 
 inline std::uint32_t RotateRight(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
+#ifdef BORESIGHT_SHA_NI
+bool CpuHasShaInstructions() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+  const bool ssse3 = (c & (1u << 9)) != 0, sse41 = (c & (1u << 19)) != 0;
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d)) return false;
+  return ssse3 && sse41 && (b & (1u << 29)) != 0;  // leaf 7 EBX bit 29: SHA
+}
+
+// The x86 SHA extensions: the state as (A, B, E, F) and (C, D, G, H), two rounds per
+// instruction, the message schedule four words at a time.
+__attribute__((target("sha,sse4.1,ssse3"))) void CompressWithShaInstructions(
+    std::uint32_t* state, const unsigned char* blocks, std::size_t count) {
+  const __m128i byte_swap = _mm_set_epi64x(0x0c0d0e0f08090a0bLL, 0x0405060700010203LL);
+  __m128i dcba = _mm_loadu_si128(reinterpret_cast<const __m128i*>(state));
+  __m128i hgfe = _mm_loadu_si128(reinterpret_cast<const __m128i*>(state + 4));
+  dcba = _mm_shuffle_epi32(dcba, 0xB1);                   // lanes B A D C
+  hgfe = _mm_shuffle_epi32(hgfe, 0x1B);                   // lanes H G F E
+  __m128i abef = _mm_alignr_epi8(dcba, hgfe, 8);          // lanes F E B A
+  __m128i cdgh = _mm_blend_epi16(hgfe, dcba, 0xF0);       // lanes H G D C
+  for (std::size_t k = 0; k < count; ++k) {
+    const unsigned char* block = blocks + 64 * k;
+    const __m128i abef_before = abef, cdgh_before = cdgh;
+    __m128i w[16];  // w[i]: message words 4i .. 4i + 3
+    for (int i = 0; i < 16; ++i) {
+      if (i < 4) {
+        w[i] = _mm_shuffle_epi8(
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(block + 16 * i)), byte_swap);
+      } else {
+        w[i] = _mm_sha256msg2_epu32(
+            _mm_add_epi32(_mm_sha256msg1_epu32(w[i - 4], w[i - 3]),
+                          _mm_alignr_epi8(w[i - 1], w[i - 2], 4)),
+            w[i - 1]);
+      }
+      __m128i sum = _mm_add_epi32(
+          w[i], _mm_loadu_si128(reinterpret_cast<const __m128i*>(&kRoundConstants[4 * i])));
+      cdgh = _mm_sha256rnds2_epu32(cdgh, abef, sum);  // two rounds: the new (A, B, E, F)
+      sum = _mm_shuffle_epi32(sum, 0x0E);
+      abef = _mm_sha256rnds2_epu32(abef, cdgh, sum);  // and two more
+    }
+    abef = _mm_add_epi32(abef, abef_before);
+    cdgh = _mm_add_epi32(cdgh, cdgh_before);
+  }
+  const __m128i feba = _mm_shuffle_epi32(abef, 0x1B);  // lanes A B E F
+  const __m128i dchg = _mm_shuffle_epi32(cdgh, 0xB1);  // lanes G H C D
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(state), _mm_blend_epi16(feba, dchg, 0xF0));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(state + 4), _mm_alignr_epi8(dchg, feba, 8));
+}
+#endif
+
+// Whether this CPU has the SHA instructions (computed once).
+bool ShaInstructionsAvailable() {
+#ifdef BORESIGHT_SHA_NI
+  static const bool available = CpuHasShaInstructions();
+  return available;
+#else
+  return false;
+#endif
+}
+
 class Sha256 {
  public:
+  explicit Sha256(bool use_cpu_extensions) : extensions_(use_cpu_extensions) {}
+
   void Add(const unsigned char* data, std::size_t size) {
-    for (std::size_t i = 0; i < size; ++i) {
-      block_[block_size_++] = data[i];
-      if (block_size_ == 64) {
-        Compress();
-        block_size_ = 0;
-      }
-    }
     total_bytes_ += size;
+    if (block_size_ > 0) {  // fill the pending block first
+      const std::size_t take = std::min(size, 64 - block_size_);
+      std::memcpy(block_ + block_size_, data, take);
+      block_size_ += take;
+      data += take;
+      size -= take;
+      if (block_size_ < 64) return;
+      Compress(block_, 1);
+      block_size_ = 0;
+    }
+    const std::size_t whole = size / 64;
+    if (whole > 0) Compress(data, whole);
+    data += 64 * whole;
+    size -= 64 * whole;
+    std::memcpy(block_, data, size);
+    block_size_ = size;
   }
 
   std::string HexDigest() {
     const std::uint64_t total_bits = total_bytes_ * 8;
-    const unsigned char pad_start = 0x80;
-    Add(&pad_start, 1);
-    const unsigned char zero = 0;
-    while (block_size_ != 56) Add(&zero, 1);
-    unsigned char length[8];
-    for (int i = 0; i < 8; ++i) length[i] = static_cast<unsigned char>(total_bits >> (56 - 8 * i));
-    Add(length, 8);
+    unsigned char tail[72] = {0x80};  // the 1 bit, zeros up to 56 mod 64, the length in bits
+    const std::size_t zeros = (block_size_ < 56 ? 56 : 120) - block_size_ - 1;
+    for (int i = 0; i < 8; ++i) {
+      tail[1 + zeros + i] = static_cast<unsigned char>(total_bits >> (56 - 8 * i));
+    }
+    Add(tail, 1 + zeros + 8);
     std::string hex;
     char buffer[9];
     for (std::uint32_t word : state_) {
@@ -58,11 +136,21 @@ class Sha256 {
   }
 
  private:
-  void Compress() {
+  void Compress(const unsigned char* blocks, std::size_t count) {
+#ifdef BORESIGHT_SHA_NI
+    if (extensions_) {
+      CompressWithShaInstructions(state_.data(), blocks, count);
+      return;
+    }
+#endif
+    for (std::size_t k = 0; k < count; ++k) CompressOne(blocks + 64 * k);
+  }
+
+  void CompressOne(const unsigned char* block) {
     std::uint32_t w[64];
     for (int i = 0; i < 16; ++i) {
-      w[i] = (std::uint32_t(block_[4 * i]) << 24) | (std::uint32_t(block_[4 * i + 1]) << 16) |
-             (std::uint32_t(block_[4 * i + 2]) << 8) | std::uint32_t(block_[4 * i + 3]);
+      w[i] = (std::uint32_t(block[4 * i]) << 24) | (std::uint32_t(block[4 * i + 1]) << 16) |
+             (std::uint32_t(block[4 * i + 2]) << 8) | std::uint32_t(block[4 * i + 3]);
     }
     for (int i = 16; i < 64; ++i) {
       const std::uint32_t s0 = RotateRight(w[i - 15], 7) ^ RotateRight(w[i - 15], 18) ^ (w[i - 15] >> 3);
@@ -89,12 +177,25 @@ class Sha256 {
   unsigned char block_[64] = {};
   std::size_t block_size_ = 0;
   std::uint64_t total_bytes_ = 0;
+  bool extensions_ = false;
 };
 
 }  // namespace
 
+namespace detail {
+
+bool Sha256CpuExtensionsAvailable() { return ShaInstructionsAvailable(); }
+
+std::string Sha256OfBytesWith(const std::string& bytes, bool use_cpu_extensions) {
+  Sha256 hash(use_cpu_extensions && ShaInstructionsAvailable());
+  hash.Add(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+  return hash.HexDigest();
+}
+
+}  // namespace detail
+
 std::string Sha256OfBytes(const std::string& bytes) {
-  Sha256 hash;
+  Sha256 hash(ShaInstructionsAvailable());
   hash.Add(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
   return hash.HexDigest();
 }
@@ -102,7 +203,7 @@ std::string Sha256OfBytes(const std::string& bytes) {
 std::string Sha256OfFile(const std::string& path, const std::atomic<bool>* stop) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(FileErrorMessage(path, "cannot open for reading"));
-  Sha256 hash;
+  Sha256 hash(ShaInstructionsAvailable());
   char buffer[1 << 16];
   while (in) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) throw Cancelled{};

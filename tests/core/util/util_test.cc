@@ -8,6 +8,8 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,23 @@ TEST(Sha256Test, MatchesPublishedDigests) {
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(Sha256OfBytes("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
             "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+}
+
+// The CPU's SHA instructions (where it has them) and the portable code agree on every length
+// around the block and padding boundaries and on a few megabytes of random bytes.
+TEST(Sha256Test, CpuInstructionsAndPortableCodeAgree) {
+  std::mt19937 rng(7);
+  std::string bytes;
+  for (int n = 0; n < 300; ++n) {
+    EXPECT_EQ(detail::Sha256OfBytesWith(bytes, true), detail::Sha256OfBytesWith(bytes, false)) << n;
+    bytes.push_back(static_cast<char>(rng()));
+  }
+  std::string big(3 * 1024 * 1024 + 17, '\0');
+  for (char& c : big) c = static_cast<char>(rng());
+  EXPECT_EQ(detail::Sha256OfBytesWith(big, true), detail::Sha256OfBytesWith(big, false));
+  EXPECT_EQ(Sha256OfBytes(big), detail::Sha256OfBytesWith(big, false));
+  std::cout << "SHA instructions " << (detail::Sha256CpuExtensionsAvailable() ? "used" : "absent")
+            << "\n";
 }
 
 TEST(AtomicFileTest, WritesReplacesAndReadsBack) {
