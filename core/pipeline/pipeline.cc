@@ -297,21 +297,15 @@ std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds
                                             const ManualAssociations& manual) {
   Require(max_rms_growth_m >= 0, "RefitRoundPlanes: max_rms_growth_m must be >= 0");
   Stopwatch refit_watch;
-  RoundPlanes out;
+  RoundPlanes out = previous;  // the split, the options and the planes; refitted below
+  out.detections.clear();
   // Measured against the detection's RMS, so that refits in a row do not creep.
-  out.detected_rms_m = previous.detected_rms_m;
   if (!previous.refitted) {
     out.detected_rms_m.clear();
     for (const DetectedPlane& p : previous.planes) out.detected_rms_m.push_back(p.rms_m);
   }
   Require(out.detected_rms_m.size() == previous.planes.size(),
           "RefitRoundPlanes: the previous round's planes lack their detected RMS");
-  out.beam_split = previous.beam_split;
-  out.split = previous.split;
-  out.detection = previous.detection;
-  out.association_options = previous.association_options;
-  out.association_flight_line_of = previous.association_flight_line_of;
-  out.planes = previous.planes;
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
   std::vector<char> kept(out.planes.size(), 0);
   ForEachInParallel(out.planes.size(), previous.detection.threads, [&](std::size_t k, std::size_t) {

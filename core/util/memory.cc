@@ -8,16 +8,26 @@
 #endif
 
 namespace boresight {
+namespace {
+
+#if defined(__linux__)
+// madvise(advice) on the whole `page`-sized pages inside [data, data + bytes), if any. A
+// failure (e.g. no transparent huge pages in this kernel) leaves the memory as it was: these
+// are hints, with nothing to report.
+void AdviseWholePages(void* data, std::size_t bytes, std::uintptr_t page, int advice) {
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t first = (begin + page - 1) & ~(page - 1);
+  const std::uintptr_t last = (begin + bytes) & ~(page - 1);
+  if (data == nullptr || last <= first) return;
+  (void)madvise(reinterpret_cast<void*>(first), last - first, advice);
+}
+#endif
+
+}  // namespace
 
 void AdviseHugePages(void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
-  const auto begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
-  const std::uintptr_t last = (begin + bytes) & ~(kHugePage - 1);
-  if (data == nullptr || last <= first) return;
-  // A failure (no THP in this kernel) leaves ordinary pages: nothing to report.
-  (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  AdviseWholePages(data, bytes, std::uintptr_t{2} << 20, MADV_HUGEPAGE);
 #else
   (void)data;
   (void)bytes;
@@ -26,12 +36,7 @@ void AdviseHugePages(void* data, std::size_t bytes) {
 
 void ReleasePages(void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_DONTNEED)
-  const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const auto begin = reinterpret_cast<std::uintptr_t>(data);
-  const std::uintptr_t first = (begin + page - 1) & ~(page - 1);
-  const std::uintptr_t last = (begin + bytes) & ~(page - 1);
-  if (data == nullptr || last <= first) return;
-  (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_DONTNEED);
+  AdviseWholePages(data, bytes, static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE)), MADV_DONTNEED);
 #else
   (void)data;
   (void)bytes;

@@ -23,38 +23,9 @@ inline std::size_t ParallelThreads(int requested_threads, int at_most = 4) {
                                                          static_cast<std::size_t>(at_most));
 }
 
-// task(i, thread) for i in [0, count) on ParallelThreads(requested_threads) threads, each index
-// once; `thread` (0 .. threads - 1) lets a task reuse per-thread scratch. The first exception
-// is rethrown after all threads stopped (the others then take no new index). Results are the
-// caller's: store them by index for a deterministic order.
-template <typename Task>
-void ForEachInParallel(std::size_t count, int requested_threads, const Task& task,
-                       int at_most = 4) {
-  const std::size_t threads = ParallelThreads(requested_threads, at_most);
-  std::atomic<std::size_t> next{0};
-  std::mutex error_mutex;
-  std::exception_ptr error;
-  auto work = [&](std::size_t thread) {
-    for (std::size_t i = next++; i < count; i = next++) {
-      try {
-        task(i, thread);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = count;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < std::min(threads, count); ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-
-// ForEachInParallel on threads that live as long as the pool, for many small calls (a thread
-// started per call often starts only after the caller has done all the work). The caller is
-// thread 0; ForEach returns when every index is done. One ForEach at a time (not re-entrant).
+// Threads that live as long as the pool, for many small calls (a thread started per call
+// often starts only after the caller has done all the work). The caller is thread 0; ForEach
+// returns when every index is done. One ForEach at a time (not re-entrant).
 class ThreadPool {
  public:
   // ParallelThreads(requested_threads, at_most) threads in all, the caller's included.
@@ -75,7 +46,10 @@ class ThreadPool {
 
   std::size_t size() const { return size_; }
 
-  // task(i, thread) for i in [0, count), as ForEachInParallel.
+  // task(i, thread) for i in [0, count), each index once; `thread` (0 .. size() - 1) lets a
+  // task reuse per-thread scratch. The first exception is rethrown after all threads stopped
+  // (the others then take no new index). Results are the caller's: store them by index for a
+  // deterministic order.
   template <typename Task>
   void ForEach(std::size_t count, const Task& task) {
     if (count == 0) return;
@@ -139,5 +113,17 @@ class ThreadPool {
   std::size_t generation_ = 0;  // calls so far
   bool stop_ = false;
 };
+
+// ThreadPool::ForEach on ParallelThreads(requested_threads, at_most) threads (no more than
+// `count`), started for this call.
+template <typename Task>
+void ForEachInParallel(std::size_t count, int requested_threads, const Task& task,
+                       int at_most = 4) {
+  if (count == 0) return;
+  const int threads =
+      static_cast<int>(std::min(ParallelThreads(requested_threads, at_most), count));
+  ThreadPool pool(threads, threads);
+  pool.ForEach(count, task);
+}
 
 }  // namespace boresight
