@@ -2,6 +2,7 @@
 // Helpers shared by the pipeline's source files (not part of its interface).
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -10,6 +11,28 @@
 #include "core/pipeline/pipeline.h"
 
 namespace boresight::detail {
+
+// Wall time since construction, s.
+class Stopwatch {
+ public:
+  double Seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Whether the round detects in beam groups (see PipelineOptions::beam_groups).
+bool BeamSplitInRound(const PipelineOptions& options, int round, bool split_allowed);
+// One round's planes, for DetectRoundPlanes and the controller alike (pipeline_planes.cc).
+// `split_allowed`: the run has no manual decisions (they name planes of whole lines). With
+// `previous` (a later round of a run with manual decisions), `*manual` names the previous
+// round's planes and is first translated to the new ones (and left translated).
+RoundPlanes FindRoundPlanes(const std::vector<LineCloud>& clouds, const Extrinsics& extrinsics,
+                            const PipelineOptions& options, int round, bool split_allowed,
+                            ManualAssociations* manual, const std::vector<DetectedPlane>* previous,
+                            ProgressSink* progress);
 
 // The cloud of flight line `line_id`; throws Error when there is none.
 const LineCloud& CloudOfLine(const std::vector<LineCloud>& clouds, int line_id);

@@ -1,6 +1,5 @@
 // The beam split (a description of sub-clouds, no copies), and the provenance of a flight's
-// files. One round's planes (DetectRoundPlanes) are found in pipeline.cc, beside the controller
-// that uses the same code.
+// files. One round's planes (DetectRoundPlanes, RefitRoundPlanes) are in pipeline_planes.cc.
 #include <algorithm>
 #include <filesystem>
 
