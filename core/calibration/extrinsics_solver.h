@@ -102,15 +102,19 @@ struct SolverOptions {
   double trajectory_correlation_time_s = 60.0;  // s
   double trajectory_knot_spacing_s = 10.0;      // s
   // With the trajectory correction, the INS attitude as well: a small rotation of the body
-  // about its origin, linear between the same knots, with the same Gauss-Markov prior from
-  // ins_sigma_roll_pitch_deg / ins_sigma_heading_deg (about the local horizontal axes / the
-  // vertical). The part common to the whole flight turns the LiDAR as a boresight error does,
-  // so the prior alone separates them: the angles' covariance then carries that error
-  // (instead of InsAttitudeErrorShare, which is used without it), and an attitude wander in
-  // the turns, where the time offset is seen, is not read as a time offset. Off by default:
-  // measured on `realistic` seed 1 it made yaw less determined (1 sigma 0.0078 -> 0.0150 deg)
-  // and no closer (error -0.020 -> -0.031 deg), with a solve three times as long.
+  // about its origin (body frame, as an INS states its roll and pitch errors), linear between
+  // the same knots, with the same Gauss-Markov prior from ins_sigma_roll_pitch_deg (about the
+  // body's x and y) and, with attitude_correction_heading, ins_sigma_heading_deg (about its
+  // z). The part common to the whole flight turns the LiDAR as a boresight error does, so the
+  // prior alone separates them: those angles' covariance then carries that error (instead of
+  // InsAttitudeErrorShare, which is used for the axes not corrected), and an attitude wander
+  // that differs from line to line is not read as boresight, lever arm or time offset.
+  // Without the heading (the default) the yaw keeps the heading's share: a heading wander
+  // is what a boresight yaw looks like on every line, and estimating it only widens the yaw
+  // (measured on `realistic` seed 1 with all three axes in the local frame: 1 sigma 0.0078 ->
+  // 0.0150 deg, error -0.020 -> -0.031 deg).
   bool attitude_correction = false;
+  bool attitude_correction_heading = false;
   int max_iterations = 50;             // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;   // relative cost change to stop
   double parameter_tolerance = 1e-10;  // relative step to stop

@@ -32,13 +32,23 @@ void FloorNoise::Check() const {
             std::string("information_floor.") + name + " must be finite and >= 0");
   }
   Require(range_sigma_m > 0, "information_floor.range_sigma_m must be > 0");
+  const std::pair<const char*, double> slow[] = {
+      {"slow_position_sigma_m", slow_position_sigma_m},
+      {"slow_roll_pitch_sigma_deg", slow_roll_pitch_sigma_deg},
+      {"slow_heading_sigma_deg", slow_heading_sigma_deg}};
+  for (const auto& [name, v] : slow) {
+    Require(std::isfinite(v) && v >= 0,
+            std::string("information floor: ") + name + " must be finite and >= 0");
+  }
+  Require(!Slow() || (std::isfinite(slow_correlation_time_s) && slow_correlation_time_s > 0),
+          "information floor: the slow INS error's correlation time must be > 0");
 }
 
 InformationFloor::InformationFloor(const std::vector<Eigen::Vector4d>& planes,
                                    const std::vector<Eigen::Vector3d>& plane_centres_m,
                                    const Extrinsics& extrinsics, double time_offset_s,
                                    const std::array<bool, kSolverParameterCount>& fixed,
-                                   const FloorNoise& noise)
+                                   const FloorNoise& noise, double slow_begin_s, double slow_end_s)
     : planes_(planes),
       centres_(plane_centres_m),
       time_offset_s_(time_offset_s),
@@ -80,6 +90,33 @@ InformationFloor::InformationFloor(const std::vector<Eigen::Vector4d>& planes,
   }
   const int n = kP + 3 * static_cast<int>(planes_.size());
   information_ = Eigen::MatrixXd::Zero(n, n);
+  if (!noise.Slow()) return;
+  Require(std::isfinite(slow_begin_s) && std::isfinite(slow_end_s) && slow_end_s >= slow_begin_s,
+          "information floor: the slow INS error needs a time span");
+  const double slow_sigma[6] = {noise.slow_position_sigma_m,
+                                noise.slow_position_sigma_m,
+                                noise.slow_position_sigma_m,
+                                noise.slow_roll_pitch_sigma_deg * kPi / 180.0,
+                                noise.slow_roll_pitch_sigma_deg * kPi / 180.0,
+                                noise.slow_heading_sigma_deg * kPi / 180.0};
+  for (int c = 0; c < 6; ++c) {
+    if (slow_sigma[c] > 0) {
+      slow_component_.push_back(c);
+      slow_sigma_.push_back(slow_sigma[c]);
+    }
+  }
+  const double span = slow_end_s - slow_begin_s;
+  const int intervals =
+      std::min(std::max(1, static_cast<int>(std::ceil(span / kFloorSlowKnotSpacingS))),
+               kFloorMaxSlowKnots - 1);
+  slow_knots_ = intervals + 1;
+  slow_begin_s_ = slow_begin_s;
+  slow_spacing_s_ = span > 0 ? span / intervals : 1.0;
+  slow_phi_ = std::exp(-slow_spacing_s_ / noise.slow_correlation_time_s);
+  const int d = SlowDims();
+  slow_cross_ = Eigen::MatrixXd::Zero(n, d * slow_knots_);
+  slow_diagonal_.assign(static_cast<std::size_t>(slow_knots_), Eigen::MatrixXd::Zero(d, d));
+  slow_upper_.assign(static_cast<std::size_t>(slow_knots_ - 1), Eigen::MatrixXd::Zero(d, d));
 }
 
 void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
@@ -98,11 +135,30 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
     entry.second = m;
     m += 3;
   }
+  // ... then SlowDims() per slow-error knot the record's points lie between.
+  const int d = SlowDims();
+  const int core = m;
+  std::map<int, int> local_of_knot;
+  std::vector<std::pair<int, double>> knot_of_point;  // (knot k, fraction u towards k + 1)
+  if (d > 0) {
+    for (const SolverPoint& p : points) {
+      const double x = (p.time_s - slow_begin_s_) / slow_spacing_s_;
+      const int k = std::clamp(static_cast<int>(std::floor(x)), 0, slow_knots_ - 2);
+      knot_of_point.emplace_back(k, std::clamp(x - k, 0.0, 1.0));
+      local_of_knot.emplace(k, 0);
+      local_of_knot.emplace(k + 1, 0);
+    }
+    for (auto& entry : local_of_knot) {
+      entry.second = m;
+      m += d;
+    }
+  }
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);                      // J^T W J
   Eigen::MatrixXd b = Eigen::MatrixXd::Zero(m, 6);                      // J^T W J_ins
   Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();  // J_ins^T W J_ins
   Eigen::VectorXd row(m);
-  for (const SolverPoint& p : points) {
+  for (std::size_t pi = 0; pi < points.size(); ++pi) {
+    const SolverPoint& p = points[pi];
     const Eigen::Vector3d n = planes_[static_cast<std::size_t>(p.group)].head<3>().normalized();
     const double dt = time_offset_s_ - p.posed_time_offset_s;
     const Eigen::Matrix3d& r_lb = p.local_from_body_rotation;
@@ -124,6 +180,19 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
     row(g) = tangent1_[static_cast<std::size_t>(p.group)].dot(rel);
     row(g + 1) = tangent2_[static_cast<std::size_t>(p.group)].dot(rel);
     row(g + 2) = -1.0;
+    if (d > 0) {
+      // The slow error's effect: a position error e moves x by e; a body rotation theta by
+      // R_lb (theta x moved), so d r / d theta = moved x (R_lb^T n).
+      const Eigen::Vector3d turn = moved.cross(n_body);
+      const auto [k, u] = knot_of_point[pi];
+      const int k0 = local_of_knot.at(k), k1 = local_of_knot.at(k + 1);
+      for (int j = 0; j < d; ++j) {
+        const int c = slow_component_[static_cast<std::size_t>(j)];
+        const double effect = c < 3 ? n(c) : turn(c - 3);
+        row(k0 + j) = (1.0 - u) * effect;
+        row(k1 + j) = u * effect;
+      }
+    }
     // The INS error's effect: a position error e moves x by e, a rotation phi by phi x (x - t).
     Eigen::Matrix<double, 6, 1> ins;
     ins.head<3>() = n;
@@ -144,24 +213,42 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
     a -= b * s.ldlt().solve(b.transpose());
   }
   // Scatter into the flight's information.
-  std::vector<int> global(static_cast<std::size_t>(m));
+  std::vector<int> global(static_cast<std::size_t>(core));
   for (int i = 0; i < kP; ++i) global[static_cast<std::size_t>(i)] = i;
   for (const auto& entry : local_of_group) {
     for (int k = 0; k < 3; ++k)
       global[static_cast<std::size_t>(entry.second + k)] = PlaneColumn(entry.first) + k;
   }
-  for (int i = 0; i < m; ++i) {
-    for (int j = 0; j < m; ++j) {
+  for (int i = 0; i < core; ++i) {
+    for (int j = 0; j < core; ++j) {
       information_(global[static_cast<std::size_t>(i)], global[static_cast<std::size_t>(j)]) +=
           a(i, j);
     }
+  }
+  for (const auto& [k, local] : local_of_knot) {
+    for (int i = 0; i < core; ++i) {
+      slow_cross_.block(global[static_cast<std::size_t>(i)], d * k, 1, d) +=
+          a.block(i, local, 1, d);
+    }
+    slow_diagonal_[static_cast<std::size_t>(k)] += a.block(local, local, d, d);
+    auto next = local_of_knot.find(k + 1);
+    if (next != local_of_knot.end())
+      slow_upper_[static_cast<std::size_t>(k)] += a.block(local, next->second, d, d);
   }
 }
 
 void InformationFloor::Merge(const InformationFloor& other) {
   Require(other.information_.rows() == information_.rows(),
           "information floor: merging a floor of other planes");
+  Require(other.slow_knots_ == slow_knots_ && other.SlowDims() == SlowDims(),
+          "information floor: merging a floor of another slow error");
   information_ += other.information_;
+  if (slow_knots_ > 0) {
+    slow_cross_ += other.slow_cross_;
+    for (std::size_t k = 0; k < slow_diagonal_.size(); ++k)
+      slow_diagonal_[k] += other.slow_diagonal_[k];
+    for (std::size_t k = 0; k < slow_upper_.size(); ++k) slow_upper_[k] += other.slow_upper_[k];
+  }
   points_ += other.points_;
   records_ += other.records_;
 }
@@ -181,19 +268,51 @@ ParameterVector InformationFloor::Sigma() const {
   Eigen::MatrixXd h(f, f);
   for (int i = 0; i < f; ++i)
     for (int j = 0; j < f; ++j) h(i, j) = information_(free[i], free[j]);
-  if (planes > 0) {
-    // Planes without points carry no information and are left out of the Schur complement.
-    std::vector<int> used;
-    for (int k = 0; k < planes; ++k) {
-      if (information_(kP + k, kP + k) > 0) used.push_back(kP + k);
-    }
-    const int u = static_cast<int>(used.size());
-    Eigen::MatrixXd hpp(u, u), hep(f, u);
+  // The nuisance: the planes with points (planes without carry no information and are left
+  // out of the Schur complement), then the slow error's knots with their Gauss-Markov prior.
+  std::vector<int> used;
+  for (int k = 0; k < planes; ++k) {
+    if (information_(kP + k, kP + k) > 0) used.push_back(kP + k);
+  }
+  const int u = static_cast<int>(used.size());
+  const int d = SlowDims();
+  const int nn = u + d * slow_knots_;
+  if (nn > 0) {
+    Eigen::MatrixXd hnn = Eigen::MatrixXd::Zero(nn, nn), hfn(f, nn);
     for (int i = 0; i < u; ++i) {
-      for (int j = 0; j < u; ++j) hpp(i, j) = information_(used[i], used[j]);
-      for (int j = 0; j < f; ++j) hep(j, i) = information_(free[j], used[i]);
+      for (int j = 0; j < u; ++j) hnn(i, j) = information_(used[i], used[j]);
+      for (int j = 0; j < f; ++j) hfn(j, i) = information_(free[j], used[i]);
     }
-    if (u > 0) h -= hep * hpp.ldlt().solve(hep.transpose());
+    if (d > 0) {
+      const int dk = d * slow_knots_;
+      for (int i = 0; i < u; ++i) hnn.block(i, u, 1, dk) = slow_cross_.row(used[i]);
+      hnn.block(u, 0, dk, u) = hnn.block(0, u, u, dk).transpose();
+      for (int j = 0; j < f; ++j) hfn.block(j, u, 1, dk) = slow_cross_.row(free[j]);
+      for (int k = 0; k < slow_knots_; ++k) {
+        hnn.block(u + d * k, u + d * k, d, d) += slow_diagonal_[static_cast<std::size_t>(k)];
+        if (k + 1 < slow_knots_) {
+          const Eigen::MatrixXd& up = slow_upper_[static_cast<std::size_t>(k)];
+          hnn.block(u + d * k, u + d * (k + 1), d, d) += up;
+          hnn.block(u + d * (k + 1), u + d * k, d, d) += up.transpose();
+        }
+      }
+      // The prior: e_0 ~ N(0, s^2), e_k - phi e_k-1 ~ N(0, s^2 (1 - phi^2)), per component.
+      const double phi = slow_phi_;
+      for (int j = 0; j < d; ++j) {
+        const double s2 =
+            slow_sigma_[static_cast<std::size_t>(j)] * slow_sigma_[static_cast<std::size_t>(j)];
+        const double q = 1.0 / (s2 * (1.0 - phi * phi));
+        hnn(u + j, u + j) += 1.0 / s2;
+        for (int k = 1; k < slow_knots_; ++k) {
+          const int i1 = u + d * k + j, i0 = i1 - d;
+          hnn(i1, i1) += q;
+          hnn(i0, i0) += phi * phi * q;
+          hnn(i0, i1) -= phi * q;
+          hnn(i1, i0) -= phi * q;
+        }
+      }
+    }
+    h -= hfn * hnn.ldlt().solve(hfn.transpose());
   }
   // Eigen-decomposition of the scaled information: directions without information (relative
   // eigenvalue below 1e-12) make the parameters they touch undetermined.

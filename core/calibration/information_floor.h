@@ -10,9 +10,14 @@
 //     shared by all points posed from that record and marginalised record by record.
 // Fisher information J^T C^-1 J summed over records (C per record: range noise plus the
 // record's INS error, inverted by the Woodbury identity), the planes then eliminated by the
-// Schur complement; the bound is the inverse. Correlated (slow) INS errors and association
-// mistakes are not in it: the reported sigma is at or above the floor, and far above it says
-// the processing, not the flight, loses information.
+// Schur complement; the bound is the inverse.
+//   - slow INS error (FloorNoise::slow_*, optional): a Gauss-Markov position error (local
+//     frame) and attitude error (body frame) shared by every point within a correlation time,
+//     linear between knots kFloorSlowKnotSpacingS apart over the flight (at most
+//     kFloorMaxSlowKnots), with its prior, marginalised like the planes. Its part common to
+//     the whole flight turns the LiDAR as the boresight does: the angles' floor then holds it.
+// Association mistakes are not in it: the reported sigma is at or above the floor, and far
+// above it says the processing, not the flight, loses information.
 
 #include <Eigen/Core>
 #include <array>
@@ -25,6 +30,8 @@ namespace boresight {
 // A beam hitting its plane at a grazing angle moves the point along the plane, not off it;
 // its weight is capped as if it met the plane at acos(0.1) = 84 deg (|cos incidence|).
 constexpr double kFloorMinBeamIncidence = 0.1;
+constexpr double kFloorSlowKnotSpacingS = 2.0;  // s, or wider to stay within the count below
+constexpr int kFloorMaxSlowKnots = 200;
 
 // Noise of the floor (1 sigma). Defaults: a VLP-16 (range) and a post-processed GNSS/INS per
 // 200 Hz record.
@@ -34,18 +41,30 @@ struct FloorNoise {
   double ins_sigma_vertical_m = 0.03;       // position per record, up, m
   double ins_sigma_roll_pitch_deg = 0.005;  // attitude per record, about the level axes, deg
   double ins_sigma_heading_deg = 0.01;      // attitude per record, about the vertical, deg
-  void Check() const;                       // throws Error for negative or non-finite values
+  // The slow INS error (0 = none; the pipeline sets it from the solver's trajectory options
+  // when the trajectory correction is on): Gauss-Markov, 1 sigma per axis.
+  double slow_position_sigma_m = 0.0;      // local east, north, up, m
+  double slow_roll_pitch_sigma_deg = 0.0;  // about the body's x and y, deg
+  double slow_heading_sigma_deg = 0.0;     // about the body's z, deg
+  double slow_correlation_time_s = 60.0;   // s
+  bool Slow() const {
+    return slow_position_sigma_m > 0 || slow_roll_pitch_sigma_deg > 0 || slow_heading_sigma_deg > 0;
+  }
+  void Check() const;  // throws Error for negative or non-finite values
 };
 
 class InformationFloor {
  public:
   // `planes`: per group (normal, offset) in the local frame; `plane_centres_m`: a point on or
   // near each (conditioning only); the extrinsics and time offset correction to evaluate at;
-  // `fixed`: per solver parameter, fixed ones are known (not in the bound).
+  // `fixed`: per solver parameter, fixed ones are known (not in the bound). With a slow INS
+  // error (noise.Slow()), its knots span [slow_begin_s, slow_end_s] in the points' time
+  // (SolverPoint::time_s); points outside take the nearest end.
   InformationFloor(const std::vector<Eigen::Vector4d>& planes,
                    const std::vector<Eigen::Vector3d>& plane_centres_m,
                    const Extrinsics& extrinsics, double time_offset_s,
-                   const std::array<bool, kSolverParameterCount>& fixed, const FloorNoise& noise);
+                   const std::array<bool, kSolverParameterCount>& fixed, const FloorNoise& noise,
+                   double slow_begin_s = 0.0, double slow_end_s = 0.0);
 
   // The points posed from one trajectory record (they share its INS error); call once per
   // record, in any order. A point's group indexes `planes`.
@@ -57,6 +76,7 @@ class InformationFloor {
   void Merge(const InformationFloor& other);
 
   std::size_t point_count() const { return points_; }
+  int slow_knot_count() const { return slow_knots_; }
   std::size_t record_count() const { return records_; }
 
   // The floor's 1 sigma per solver parameter (deg, m, s): NaN for fixed parameters, infinity
@@ -65,6 +85,7 @@ class InformationFloor {
 
  private:
   int PlaneColumn(int group) const { return kSolverParameterCount + 3 * group; }
+  int SlowDims() const { return static_cast<int>(slow_sigma_.size()); }
 
   std::vector<Eigen::Vector4d> planes_;
   std::vector<Eigen::Vector3d> centres_;
@@ -79,6 +100,15 @@ class InformationFloor {
   bool ins_noise_ = false;
   Eigen::MatrixXd information_;  // 7 + 3 per group
   std::size_t points_ = 0, records_ = 0;
+  // The slow error: its components (0-2 position, 3-5 attitude) and their 1 sigma (m, rad);
+  // knots; the information between the columns above and the knots' (SlowDims() per knot),
+  // and among the knots (a knot meets only its neighbours): diagonal and upper blocks.
+  std::vector<int> slow_component_;
+  std::vector<double> slow_sigma_;
+  int slow_knots_ = 0;
+  double slow_begin_s_ = 0.0, slow_spacing_s_ = 1.0, slow_phi_ = 0.0;
+  Eigen::MatrixXd slow_cross_;
+  std::vector<Eigen::MatrixXd> slow_diagonal_, slow_upper_;
 };
 
 }  // namespace boresight

@@ -131,10 +131,14 @@ class TrajectoryKnots {
     const double attitude_sigma_rad[3] = {DegToRad(options.ins_sigma_roll_pitch_deg),
                                           DegToRad(options.ins_sigma_roll_pitch_deg),
                                           DegToRad(options.ins_sigma_heading_deg)};
-    attitude_ =
-        options.attitude_correction && attitude_sigma_rad[0] > 0 && attitude_sigma_rad[2] > 0;
+    heading_ = options.attitude_correction_heading;
+    attitude_ = options.attitude_correction && attitude_sigma_rad[0] > 0 &&
+                (!heading_ || attitude_sigma_rad[2] > 0);
     for (int a = 0; a < 3 && attitude_; ++a) {
-      attitude_weights_.first[a] = options.point_sigma_m / attitude_sigma_rad[a];
+      // Without the heading, the z axis is held at 0 and out of the covariance; a unit weight
+      // keeps its (data-free) block regular.
+      attitude_weights_.first[a] =
+          a == 2 && !heading_ ? 1.0 : options.point_sigma_m / attitude_sigma_rad[a];
       attitude_weights_.step[a] = attitude_weights_.first[a] / std::sqrt(1.0 - phi_ * phi_);
     }
   }
@@ -146,6 +150,7 @@ class TrajectoryKnots {
   };
   const Weights& position() const { return position_; }  // per m
   bool attitude() const { return attitude_; }
+  bool heading() const { return heading_; }  // the attitude correction's z axis estimated
   const Weights& attitude_weights() const { return attitude_weights_; }  // per rad
   int count() const { return static_cast<int>(times_.size()); }
   const std::vector<double>& times() const { return times_; }
@@ -165,6 +170,7 @@ class TrajectoryKnots {
   double phi_ = 0.0;
   Weights position_;
   bool attitude_ = false;
+  bool heading_ = false;
   Weights attitude_weights_;
 };
 
@@ -212,10 +218,14 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   // The trajectory correction's knots (TrajectoryKnots), or none.
   const TrajectoryKnots knots(points, options);
   const int knot_count = knots.count();
-  std::vector<Eigen::Vector3d> knot_values(knot_count, Eigen::Vector3d::Zero());
-  // The attitude correction's knots (rad), at the same times, or none.
+  // ... then the attitude correction's knots (rad), at the same times, or none. One block of
+  // memory: Ceres orders the parameter blocks of a group by address, so two allocations
+  // could come in either order and the solve would differ in its last bits from run to run.
   const bool attitude = knot_count > 0 && knots.attitude();
-  std::vector<Eigen::Vector3d> attitude_values(attitude ? knot_count : 0, Eigen::Vector3d::Zero());
+  const int attitude_count = attitude ? knot_count : 0;
+  std::vector<Eigen::Vector3d> knot_storage(knot_count + attitude_count, Eigen::Vector3d::Zero());
+  Eigen::Vector3d* const knot_values = knot_storage.data();
+  Eigen::Vector3d* const attitude_values = knot_storage.data() + knot_count;
 
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
@@ -266,9 +276,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
   }
   // The Gauss-Markov prior of each chain of knots, in units of the point noise.
-  auto add_chain_prior = [&](std::vector<Eigen::Vector3d>& values,
+  auto add_chain_prior = [&](Eigen::Vector3d* values, int count,
                              const TrajectoryKnots::Weights& w) {
-    for (std::size_t k = 0; k < values.size(); ++k) {
+    for (int k = 0; k < count; ++k) {
       if (k == 0) {
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
                                      new KnotPriorResidual{{w.first[0], w.first[1], w.first[2]}}),
@@ -281,8 +291,12 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       }
     }
   };
-  add_chain_prior(knot_values, knots.position());
-  add_chain_prior(attitude_values, knots.attitude_weights());
+  add_chain_prior(knot_values, knot_count, knots.position());
+  add_chain_prior(attitude_values, attitude_count, knots.attitude_weights());
+  if (attitude && !knots.heading()) {
+    for (int k = 0; k < attitude_count; ++k)
+      problem.SetManifold(attitude_values[k].data(), new ceres::SubsetManifold(3, {2}));
+  }
   using PlaneManifold =
       ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
   for (int g = 0; g < group_count; ++g) {
@@ -359,7 +373,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   for (int g = 0; g < group_count; ++g) ordering->AddElementToGroup(planes[g].data(), 0);
   ordering->AddElementToGroup(extrinsics, 1);
   for (int k = 0; k < knot_count; ++k) ordering->AddElementToGroup(knot_values[k].data(), 1);
-  for (Eigen::Vector3d& a : attitude_values) ordering->AddElementToGroup(a.data(), 1);
+  for (int k = 0; k < attitude_count; ++k)
+    ordering->AddElementToGroup(attitude_values[k].data(), 1);
   solver_options.linear_solver_ordering.reset(ordering);
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.function_tolerance = options.function_tolerance;
@@ -395,9 +410,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   if (knot_count > 0) {
     result.trajectory.knot_times_s = knots.times();
-    result.trajectory.knot_offsets_m = knot_values;
-    for (const Eigen::Vector3d& a : attitude_values)
-      result.trajectory.knot_attitude_deg.push_back(a * kDegPerRad);
+    result.trajectory.knot_offsets_m.assign(knot_values, knot_values + knot_count);
+    for (int k = 0; k < attitude_count; ++k)
+      result.trajectory.knot_attitude_deg.push_back(attitude_values[k] * kDegPerRad);
   }
   const std::vector<double> residuals = residuals_now();
   result.residuals_after = ResidualStatistics::Of(residuals);
@@ -435,8 +450,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
     if (attitude) {
       const int base = attitude_base + 3 * positions[i].knot;
-      for (int a = 0; a < 3; ++a) row.Push(base + a, j_a0[a]);
-      for (int a = 0; a < 3; ++a) row.Push(base + 3 + a, j_a1[a]);
+      const int axes = knots.heading() ? 3 : 2;
+      for (int a = 0; a < axes; ++a) row.Push(base + a, j_a0[a]);
+      for (int a = 0; a < axes; ++a) row.Push(base + 3 + a, j_a1[a]);
     }
     const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
     const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
@@ -510,7 +526,10 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       result.trajectory.lines.push_back(entry.first);
     }
   }
-  if (!attitude) {  // with the attitude correction, the knots carry that error
+  // The INS attitude error of the axes the attitude correction does not estimate (all three
+  // without it, the yaw without its heading): its share no flight averages away.
+  const bool corrected[3] = {attitude, attitude, attitude && knots.heading()};
+  if (!corrected[0] || !corrected[2]) {
     std::set<int> lines;
     for (const SolverPoint& p : points) lines.insert(p.line_id);
     const auto [first_s, last_s] = TimeSpan(points);
@@ -520,7 +539,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     const double ins[3] = {options.ins_sigma_roll_pitch_deg, options.ins_sigma_roll_pitch_deg,
                            options.ins_sigma_heading_deg};
     for (int k = 0; k < 3; ++k) {
-      if (!fixed[k]) result.covariance(k, k) += ins[k] * ins[k] * share;
+      if (!fixed[k] && !corrected[k]) result.covariance(k, k) += ins[k] * ins[k] * share;
     }
   }
   for (int k = 0; k < kP; ++k) {

@@ -54,15 +54,20 @@ struct PointToPlaneResidual {
     return Evaluate(params, plane, static_cast<const T*>(nullptr), residual);
   }
   // With an INS attitude correction `dtheta` (small rotation of the body about its origin,
-  // local frame, rad; nullptr = none): n . ((I + [dtheta]x) R_lb A q) = (R_lb^T (n + n x
-  // dtheta)) . A q, so the rotated normal takes n's place in the first term.
+  // body frame, rad; nullptr = none): n . (R_lb (I + [dtheta]x) A q) = (m + m x dtheta) . A q
+  // with m = R_lb^T n, so the rotated body-frame normal takes m's place in the first term.
   template <typename T>
   bool Evaluate(const T* params, const T* plane, const T* dtheta, T* residual) const {
-    T normal[3] = {plane[0], plane[1], plane[2]};
+    T m[3];
+    for (int i = 0; i < 3; ++i) {
+      // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
+      m[i] = r_lb(0, i) * plane[0] + r_lb(1, i) * plane[1] + r_lb(2, i) * plane[2];
+    }
     if (dtheta != nullptr) {
-      normal[0] += plane[1] * dtheta[2] - plane[2] * dtheta[1];
-      normal[1] += plane[2] * dtheta[0] - plane[0] * dtheta[2];
-      normal[2] += plane[0] * dtheta[1] - plane[1] * dtheta[0];
+      const T m0[3] = {m[0], m[1], m[2]};
+      m[0] += m0[1] * dtheta[2] - m0[2] * dtheta[1];
+      m[1] += m0[2] * dtheta[0] - m0[0] * dtheta[2];
+      m[2] += m0[0] * dtheta[1] - m0[1] * dtheta[0];
     }
     T r[9];
     RotationFromRpy(params, r);
@@ -75,11 +80,7 @@ struct PointToPlaneResidual {
                         q[1] + dt * (w.z() * q[0] - w.x() * q[2]),
                         q[2] + dt * (w.x() * q[1] - w.y() * q[0])};
     T value = -plane[3];
-    for (int i = 0; i < 3; ++i) {
-      // (R_lb^T n)_i = sum_k R_lb(k, i) n_k
-      const T m = r_lb(0, i) * normal[0] + r_lb(1, i) * normal[1] + r_lb(2, i) * normal[2];
-      value += m * moved[i] + plane[i] * (t(i) + dt * v(i));
-    }
+    for (int i = 0; i < 3; ++i) value += m[i] * moved[i] + plane[i] * (t(i) + dt * v(i));
     residual[0] = value;
     return true;
   }
@@ -99,9 +100,9 @@ struct PointToPlaneResidual {
 //   d/d n = R_lb A q + t + dt v;  d/d offset = -1.
 // With a trajectory correction (with_knots): + n . ((1 - u) c_k + u c_k+1), whose
 // derivatives are (1 - u) n, u n and its value added to d/d n. With an attitude correction
-// as well (with_attitude; parameters 4 and 5): theta = (1 - u) a_k + u a_k+1 turns the body
-// about its origin, y = R_lb A q: m = R_lb^T (n + n x theta) in the terms above, d/d a_k =
-// (1 - u) (y x n), u (y x n), and theta x y added to d/d n.
+// as well (with_attitude; parameters 4 and 5): theta = (1 - u) a_k + u a_k+1 (body frame)
+// turns the body about its origin, m0 = R_lb^T n: m = m0 + m0 x theta in the terms above,
+// d/d a_k = (1 - u) (A q x m0), u (A q x m0), and R_lb (theta x A q) added to d/d n.
 class AnalyticPointToPlane {
  public:
   AnalyticPointToPlane(const SolverPoint& point, double fraction)
@@ -125,7 +126,8 @@ class AnalyticPointToPlane {
       const Eigen::Map<const Eigen::Vector3d> a0(parameters[4]), a1(parameters[5]);
       theta = (1.0 - u_) * a0 + u_ * a1;
     }
-    const Eigen::Vector3d m = f.r_lb.transpose() * (n + n.cross(theta));
+    const Eigen::Vector3d m0 = f.r_lb.transpose() * n;
+    const Eigen::Vector3d m = m0 + m0.cross(theta);
     const Eigen::Vector3d position = f.t + dt * f.v;
     Eigen::Vector3d correction = Eigen::Vector3d::Zero();
     if (with_knots) {
@@ -149,8 +151,7 @@ class AnalyticPointToPlane {
       for (int k = kTimeOffsetIndex + 1; k < kP; ++k) j[k] = 0.0;
     }
     if (jacobians[1] != nullptr) {
-      const Eigen::Vector3d y = f.r_lb * moved;
-      const Eigen::Vector3d d_n = y + theta.cross(y) + position + correction;
+      const Eigen::Vector3d d_n = f.r_lb * (moved + theta.cross(moved)) + position + correction;
       jacobians[1][0] = d_n.x();
       jacobians[1][1] = d_n.y();
       jacobians[1][2] = d_n.z();
@@ -164,11 +165,11 @@ class AnalyticPointToPlane {
       }
     }
     if (with_attitude && (jacobians[4] != nullptr || jacobians[5] != nullptr)) {
-      const Eigen::Vector3d y_cross_n = (f.r_lb * moved).cross(n);
+      const Eigen::Vector3d moved_cross_m0 = moved.cross(m0);
       for (int k = 0; k < 2; ++k) {
         if (jacobians[4 + k] == nullptr) continue;
         const double weight = k == 0 ? 1.0 - u_ : u_;
-        for (int i = 0; i < 3; ++i) jacobians[4 + k][i] = weight * y_cross_n(i);
+        for (int i = 0; i < 3; ++i) jacobians[4 + k][i] = weight * moved_cross_m0(i);
       }
     }
     return true;

@@ -176,6 +176,14 @@ std::string CalibrationToYaml(const CalibrationResult& result) {
     out << YAML::Key << "ins_sigma_roll_pitch_deg" << YAML::Value
         << f.noise.ins_sigma_roll_pitch_deg;
     out << YAML::Key << "ins_sigma_heading_deg" << YAML::Value << f.noise.ins_sigma_heading_deg;
+    if (f.noise.Slow()) {
+      out << YAML::Key << "slow_position_sigma_m" << YAML::Value << f.noise.slow_position_sigma_m;
+      out << YAML::Key << "slow_roll_pitch_sigma_deg" << YAML::Value
+          << f.noise.slow_roll_pitch_sigma_deg;
+      out << YAML::Key << "slow_heading_sigma_deg" << YAML::Value << f.noise.slow_heading_sigma_deg;
+      out << YAML::Key << "slow_correlation_time_s" << YAML::Value
+          << f.noise.slow_correlation_time_s;
+    }
     out << YAML::EndMap;
   }
   out << YAML::Key << "correlation" << YAML::Value << YAML::BeginSeq;
@@ -318,7 +326,11 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
                               {"ins_sigma_horizontal_m", f.noise.ins_sigma_horizontal_m},
                               {"ins_sigma_vertical_m", f.noise.ins_sigma_vertical_m},
                               {"ins_sigma_roll_pitch_deg", f.noise.ins_sigma_roll_pitch_deg},
-                              {"ins_sigma_heading_deg", f.noise.ins_sigma_heading_deg}};
+                              {"ins_sigma_heading_deg", f.noise.ins_sigma_heading_deg},
+                              {"slow_position_sigma_m", f.noise.slow_position_sigma_m},
+                              {"slow_roll_pitch_sigma_deg", f.noise.slow_roll_pitch_sigma_deg},
+                              {"slow_heading_sigma_deg", f.noise.slow_heading_sigma_deg},
+                              {"slow_correlation_time_s", f.noise.slow_correlation_time_s}};
   }
   for (int r = 0; r < 6; ++r) {
     json row = json::array();
@@ -580,9 +592,16 @@ std::string CalibrationResult::BriefReport() const {
   if (information_floor.computed) {
     s << "  [floor]: the best 1 sigma this flight could give (Cramer-Rao bound from "
       << information_floor.points << " points on the planes, range noise " << std::setprecision(1)
-      << information_floor.noise.range_sigma_m * 1000
-      << " mm, INS noise per record); far below the 1 sigma, the processing loses "
-         "information; close to it, only another flight does better.\n";
+      << information_floor.noise.range_sigma_m * 1000 << " mm, INS noise per record";
+    const FloorNoise& n = information_floor.noise;
+    if (n.Slow()) {
+      s << ", and the slow INS error the solver assumes: " << n.slow_position_sigma_m * 100
+        << " cm, " << std::setprecision(3) << n.slow_roll_pitch_sigma_deg << " / "
+        << n.slow_heading_sigma_deg << " deg, " << std::setprecision(0) << n.slow_correlation_time_s
+        << " s";
+    }
+    s << "); far below the 1 sigma, the processing loses information; close to it, only "
+         "another flight does better.\n";
   }
   if (!solve.trajectory.lines.empty()) {
     s << "  INS position correction per line (mean e/n/u, largest, 1 sigma; mm):";

@@ -219,12 +219,18 @@ const std::map<std::string, Text>& OptionTexts() {
           "wander, with more unknowns."}},
         {"solver.attitude_correction",
          {"bool",
-          "With the trajectory correction, estimate the INS attitude's slow wander too, with "
-          "the prior solver.ins_sigma_roll_pitch_deg / solver.ins_sigma_heading_deg and the "
-          "same correlation time: the angles' 1 sigma then carries the part of that wander "
-          "no flight separates from the boresight, and an attitude error in the turns is not "
-          "read as a time offset. Off by default: slower, and on our realistic simulation "
-          "no more accurate."}},
+          "With the trajectory correction, estimate the INS roll and pitch's slow wander too "
+          "(body frame, as an INS states them), with the prior solver.ins_sigma_roll_pitch_deg "
+          "and the same correlation time: roll and pitch's 1 sigma then carries the part of "
+          "that wander no flight separates from the boresight, and a wander that differs "
+          "from line to line is not read as boresight yaw or lever arm. Measured on our "
+          "realistic simulation (seeds 1-5): the largest angle error 0.0188 -> 0.0066 deg; "
+          "the solve about 1.6 times as long."}},
+        {"solver.attitude_correction_heading",
+         {"bool",
+          "With solver.attitude_correction, estimate the heading's wander too (about the "
+          "body's z axis). Off: the yaw keeps the heading's share of solver.ins_sigma_heading_deg, "
+          "since a heading error looks like a boresight yaw on every line."}},
         {"solver.max_iterations", {"count", "Levenberg-Marquardt iterations per solve, at most."}},
         {"solver.function_tolerance",
          {"ratio", "A solve stops when the cost changes relatively less than this."}},
@@ -292,7 +298,11 @@ const std::map<std::string, Text>& OptionTexts() {
           "solver.trajectory_correlation_time_s). With solver.attitude_correction, the prior "
           "of the attitude correction. 0 = off."}},
         {"solver.ins_sigma_heading_deg",
-         {"deg", "The INS heading accuracy, 1 sigma, added to the yaw's variance the same way."}},
+         {"deg",
+          "The INS heading accuracy, 1 sigma, added to the yaw's variance the same way (with "
+          "solver.attitude_correction_heading, the prior of the heading correction). With the "
+          "trajectory correction, the information floor takes both as its slow INS attitude "
+          "error."}},
         // information floor
         {"information_floor.enabled",
          {"bool",

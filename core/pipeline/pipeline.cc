@@ -398,10 +398,10 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     Stopwatch floor_watch;
     std::array<bool, kSolverParameterCount> fixed = options.solver.AllFixed();
     fixed[kTimeOffsetIndex] = !result.solve.time_offset_estimated;
-    result.information_floor =
-        EstimateInformationFloor(clouds, turn_clouds, last.planes, last.association,
-                                 last.FlightLineMap(), last_input, result.solve.planes, current,
-                                 fixed, turn_gate_m, options.floor_noise, options.planes.threads);
+    result.information_floor = EstimateInformationFloor(
+        clouds, turn_clouds, last.planes, last.association, last.FlightLineMap(), last_input,
+        result.solve.planes, current, fixed, turn_gate_m,
+        WithSlowInsError(options.floor_noise, options.solver), options.planes.threads);
     floor_s = floor_watch.Seconds();
     if (observer != nullptr) observer->Update("reporting", -1);
   }

@@ -64,7 +64,8 @@ struct SamplingOptions {
 };
 
 struct PipelineOptions {
-  PipelineOptions() { solver.trajectory_correction = true; }  // real trajectories wander
+  // Real trajectories wander: their position and (with the position) their roll and pitch.
+  PipelineOptions() { solver.trajectory_correction = solver.attitude_correction = true; }
   SegmentationOptions segmentation;
   LineCloudOptions line_cloud;
   PlaneDetectionOptions planes;
@@ -325,6 +326,11 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
 // `input`, the solve's input), each with the INS record nearest its pose time. `planes`: the
 // solved planes per group. Not computed (computed = false) without a trajectory. The clouds
 // are read on `threads` threads (0: one per core, at most 4); the same bits for any count.
+// `noise` with the slow INS error the solver assumes when its trajectory correction is on
+// (solver.trajectory_sigma_m and _correlation_time_s, solver.ins_sigma_roll_pitch_deg and
+// _heading_deg as Gauss-Markov errors), so that the floor and the reported sigma assume the
+// same errors; without the correction, `noise` unchanged.
+FloorNoise WithSlowInsError(FloorNoise noise, const SolverOptions& solver);
 struct InformationFloorEstimate {
   bool computed = false;
   ParameterVector sigma = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());

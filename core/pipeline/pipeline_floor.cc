@@ -2,6 +2,7 @@
 // by the INS record it was posed from.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "core/pipeline/pipeline_internal.h"
@@ -48,6 +49,15 @@ void AddCloud(const LineCloud& cloud, std::vector<std::pair<std::uint32_t, int>>
 
 }  // namespace
 
+FloorNoise WithSlowInsError(FloorNoise noise, const SolverOptions& solver) {
+  if (!solver.trajectory_correction) return noise;
+  noise.slow_position_sigma_m = solver.trajectory_sigma_m;
+  noise.slow_roll_pitch_sigma_deg = solver.ins_sigma_roll_pitch_deg;
+  noise.slow_heading_sigma_deg = solver.ins_sigma_heading_deg;
+  noise.slow_correlation_time_s = solver.trajectory_correlation_time_s;
+  return noise;
+}
+
 InformationFloorEstimate EstimateInformationFloor(
     const std::vector<LineCloud>& clouds, const std::vector<LineCloud>& turn_clouds,
     const std::vector<DetectedPlane>& detected, const AssociationResult& association,
@@ -70,7 +80,16 @@ InformationFloorEstimate EstimateInformationFloor(
     centres.push_back(c - n * (n.dot(c) - planes[g](3)));
   }
   const double time_offset_s = clouds.front().time_offset_correction_s;
-  InformationFloor floor(planes, centres, extrinsics, time_offset_s, fixed, noise);
+  // The slow error's knots span the lines and the turns.
+  double begin_s = std::numeric_limits<double>::infinity();
+  double end_s = -std::numeric_limits<double>::infinity();
+  for (const auto* list : {&clouds, &turn_clouds}) {
+    for (const LineCloud& c : *list) {
+      begin_s = std::min(begin_s, c.line.begin_time_gps_sow);
+      end_s = std::max(end_s, c.line.end_time_gps_sow);
+    }
+  }
+  InformationFloor floor(planes, centres, extrinsics, time_offset_s, fixed, noise, begin_s, end_s);
   // One floor per cloud (the lines, then the turns), each filled on any thread and merged in
   // that order: the same bits whatever the thread count.
   const std::size_t line_count = clouds.size();

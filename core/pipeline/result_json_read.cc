@@ -117,6 +117,12 @@ InformationFloorEstimate ReadFloor(const Reader& f) {
     floor.noise.ins_sigma_vertical_m = n.Double("ins_sigma_vertical_m");
     floor.noise.ins_sigma_roll_pitch_deg = n.Double("ins_sigma_roll_pitch_deg");
     floor.noise.ins_sigma_heading_deg = n.Double("ins_sigma_heading_deg");
+    if (n.Has("slow_position_sigma_m")) {  // written since the floor holds the slow INS error
+      floor.noise.slow_position_sigma_m = n.Double("slow_position_sigma_m");
+      floor.noise.slow_roll_pitch_sigma_deg = n.Double("slow_roll_pitch_sigma_deg");
+      floor.noise.slow_heading_sigma_deg = n.Double("slow_heading_sigma_deg");
+      floor.noise.slow_correlation_time_s = n.Double("slow_correlation_time_s");
+    }
   } else {
     floor.noise.range_sigma_m = f.Double("range_sigma_m");
   }

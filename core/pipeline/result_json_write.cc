@@ -154,15 +154,20 @@ std::string CalibrationResultToJson(const CalibrationResult& r) {
     const InformationFloorEstimate& f = r.information_floor;
     json sigma = json::object();
     for (int i = 0; i < kSolverParameterCount; ++i) sigma[SolverParameterName(i)] = Num(f.sigma(i));
-    o["information_floor"] = {{"sigma", sigma},
-                              {"points", f.points},
-                              {"records", f.records},
-                              {"noise",
-                               {{"range_sigma_m", Num(f.noise.range_sigma_m)},
-                                {"ins_sigma_horizontal_m", Num(f.noise.ins_sigma_horizontal_m)},
-                                {"ins_sigma_vertical_m", Num(f.noise.ins_sigma_vertical_m)},
-                                {"ins_sigma_roll_pitch_deg", Num(f.noise.ins_sigma_roll_pitch_deg)},
-                                {"ins_sigma_heading_deg", Num(f.noise.ins_sigma_heading_deg)}}}};
+    o["information_floor"] = {
+        {"sigma", sigma},
+        {"points", f.points},
+        {"records", f.records},
+        {"noise",
+         {{"range_sigma_m", Num(f.noise.range_sigma_m)},
+          {"ins_sigma_horizontal_m", Num(f.noise.ins_sigma_horizontal_m)},
+          {"ins_sigma_vertical_m", Num(f.noise.ins_sigma_vertical_m)},
+          {"ins_sigma_roll_pitch_deg", Num(f.noise.ins_sigma_roll_pitch_deg)},
+          {"ins_sigma_heading_deg", Num(f.noise.ins_sigma_heading_deg)},
+          {"slow_position_sigma_m", Num(f.noise.slow_position_sigma_m)},
+          {"slow_roll_pitch_sigma_deg", Num(f.noise.slow_roll_pitch_sigma_deg)},
+          {"slow_heading_sigma_deg", Num(f.noise.slow_heading_sigma_deg)},
+          {"slow_correlation_time_s", Num(f.noise.slow_correlation_time_s)}}}};
   }
   {
     const SplitTest& t = r.split_test;

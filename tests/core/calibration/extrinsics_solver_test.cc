@@ -258,13 +258,12 @@ TEST(ExtrinsicsSolver, SlowInsAttitudeErrorWidensTheAngles) {
   for (int k = 3; k < 6; ++k) EXPECT_DOUBLE_EQ(with.covariance(k, k), base.covariance(k, k)) << k;
 }
 
-// The attitude correction: the angles' variance grows, but by no more than the share of the
-// Gauss-Markov wander that the flight's mean keeps (InsAttitudeErrorShare, which takes the
-// wander as inseparable from the boresight; roll and pitch errors turn about the local
-// horizontal axes, which lines of other headings see as other body angles). The reported
-// variance is the largest of three estimates (formal, cluster-robust, jackknife), so the
-// growth of the formal one shows only in part. A slow attitude wander put into the poses is
-// then within 3 sigma.
+// The attitude correction (roll and pitch, body frame): those angles' variance grows, but by
+// no more than the share of the Gauss-Markov wander that the flight's mean keeps
+// (InsAttitudeErrorShare, which takes the wander as inseparable from the boresight). The
+// reported variance is the largest of three estimates (formal, cluster-robust, jackknife), so
+// the growth of the formal one shows only in part. The yaw, whose heading is not corrected,
+// takes the share itself. A slow attitude wander put into the poses is then within 3 sigma.
 TEST(ExtrinsicsSolver, AttitudeCorrectionCarriesTheInsAttitudeWander) {
   const auto spec = RichSpec(2);
   auto [points, planes] = InputFor(spec, 40);
@@ -282,9 +281,9 @@ TEST(ExtrinsicsSolver, AttitudeCorrectionCarriesTheInsAttitudeWander) {
   ASSERT_TRUE(base.usable && with.usable) << with.BriefReport();
   ASSERT_EQ(with.trajectory.knot_attitude_deg.size(), with.trajectory.knot_times_s.size());
   const double share = ShareOf(points, options.trajectory_correlation_time_s);
-  const double heading_growth = with.covariance(2, 2) - base.covariance(2, 2);
-  EXPECT_GT(heading_growth, 0.1 * 0.008 * 0.008 * share);
-  EXPECT_LT(heading_growth, 1.5 * 0.008 * 0.008 * share);
+  EXPECT_NEAR(with.covariance(2, 2) - base.covariance(2, 2), 0.008 * 0.008 * share,
+              0.2 * 0.008 * 0.008 * share);
+  for (const Eigen::Vector3d& a : with.trajectory.knot_attitude_deg) EXPECT_EQ(a.z(), 0.0);
   for (int k = 0; k < 2; ++k) {
     const double growth = with.covariance(k, k) - base.covariance(k, k);
     EXPECT_GT(growth, 0.0) << k;
@@ -308,16 +307,35 @@ TEST(ExtrinsicsSolver, AttitudeCorrectionCarriesTheInsAttitudeWander) {
     t_prev = points[i].time_s;
     for (int a = 0; a < 3; ++a)
       wander[a] = phi * wander[a] + std::sqrt(1.0 - phi * phi) * sigma_rad[a] * unit(rng);
-    // The INS reports R_err^T R_true: the points are posed with that error.
+    // The INS reports R_true R_err^T (an error of its roll, pitch and heading, body frame):
+    // the points are posed with that error.
     const Eigen::Matrix3d error =
         (Eigen::AngleAxisd(wander.norm(), wander.normalized())).toRotationMatrix();
-    points[i].local_from_body_rotation = error.transpose() * points[i].local_from_body_rotation;
+    points[i].local_from_body_rotation = points[i].local_from_body_rotation * error.transpose();
   }
   const SolverResult wandered = SolveExtrinsics(points, planes, start, options);
   ASSERT_TRUE(wandered.usable) << wandered.BriefReport();
   for (int k = 0; k < 6; ++k) {
     EXPECT_LT(std::abs(wandered.estimate[k] - spec.truth[k]), 3.0 * wandered.Sigma()[k]) << k;
   }
+}
+
+// The same input gives the same bits, with every correction on (the knots' memory is
+// allocated anew each time: Ceres orders parameter blocks by address).
+TEST(ExtrinsicsSolver, TwoSolvesWithTheCorrectionsGiveTheSameBits) {
+  const auto spec = RichSpec(2);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  options.trajectory_correction = options.attitude_correction = true;
+  const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+  const SolverResult a = SolveExtrinsics(points, planes, start, options);
+  const SolverResult b = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(a.usable) << a.BriefReport();
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(a.estimate[i], b.estimate[i]) << i;
+    EXPECT_EQ(a.Sigma()[i], b.Sigma()[i]) << i;
+  }
+  EXPECT_EQ(a.time_offset_s, b.time_offset_s);
 }
 
 TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
@@ -516,11 +534,14 @@ TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
   std::mt19937 rng(11);
   std::normal_distribution<double> rate(0.0, 0.2);
   for (SolverPoint& p : points) p.angular_rate_body_radps = {rate(rng), rate(rng), rate(rng)};
-  for (const bool attitude : {false, true}) {
-    SCOPED_TRACE(attitude ? "with the attitude correction" : "position correction only");
+  for (const int attitude : {0, 1, 2}) {
+    SCOPED_TRACE(attitude == 0   ? "position correction only"
+                 : attitude == 1 ? "with the attitude correction"
+                                 : "with the attitude correction and the heading");
     SolverOptions options;
     options.trajectory_correction = true;
-    options.attitude_correction = attitude;
+    options.attitude_correction = attitude > 0;
+    options.attitude_correction_heading = attitude == 2;
     options.trajectory_knot_spacing_s = 30.0;
     const Extrinsics initial = Perturbed(spec.truth, 0.8, 0.04);
     const SolverResult analytic = SolveExtrinsics(points, planes, initial, options);
@@ -530,7 +551,9 @@ TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
     ASSERT_TRUE(automatic.usable) << automatic.BriefReport();
     EXPECT_GT(analytic.trajectory.knot_offsets_m.size(), 2u);
     EXPECT_EQ(analytic.trajectory.knot_attitude_deg.size(),
-              attitude ? analytic.trajectory.knot_offsets_m.size() : 0u);
+              attitude > 0 ? analytic.trajectory.knot_offsets_m.size() : 0u);
+    for (const Eigen::Vector3d& a : analytic.trajectory.knot_attitude_deg)
+      EXPECT_EQ(a.z() != 0.0, attitude == 2);
     for (int i = 0; i < 6; ++i) {
       EXPECT_NEAR(analytic.estimate[i], automatic.estimate[i], 1e-9) << i;
       EXPECT_NEAR(analytic.Sigma()[i], automatic.Sigma()[i], 1e-9 * automatic.Sigma()[i] + 1e-12)

@@ -17,7 +17,7 @@ namespace {
 // from the lever arm and the plane's offset.
 constexpr double kWallX = 10.0;
 
-std::vector<SolverPoint> RecordPoints(bool line_b, double speed_mps) {
+std::vector<SolverPoint> RecordPoints(bool line_b, double speed_mps, double time_s = 0.0) {
   std::vector<SolverPoint> points;
   for (double y : {-1.0, 1.0}) {
     for (double z : {-1.0, 1.0}) {
@@ -32,6 +32,7 @@ std::vector<SolverPoint> RecordPoints(bool line_b, double speed_mps) {
       }
       p.group = 0;
       p.line_id = line_b ? 1 : 0;
+      p.time_s = time_s;
       points.push_back(p);
     }
   }
@@ -138,6 +139,80 @@ TEST(InformationFloor, OneLineCannotDetermineTheLeverArm) {
   EXPECT_TRUE(std::isinf(floor.Sigma()(3)));
 }
 
+// A slow INS position error (Gauss-Markov, sigma_s, tau) along the wall's normal: line A's
+// records at t = 0, line B's at t = 20 s. With the planes free, the points give
+// 2 x + e_A - e_B (e the error at each line), so var x = s^2 / (2 N) + sigma_s^2 (1 - rho) / 2
+// with N points per line and rho = exp(-20 / tau) the errors' correlation.
+TEST(InformationFloor, SlowPositionErrorBetweenTwoLinesMatchesTheHandResult) {
+  const int records = 40;
+  const double gap_s = 20.0, sigma_s = 0.03;
+  auto floor_with = [&](double tau_s) {
+    FloorNoise noise = RangeOnly(0.015);
+    noise.slow_position_sigma_m = sigma_s;
+    noise.slow_correlation_time_s = tau_s;
+    return InformationFloor({Eigen::Vector4d(1, 0, 0, kWallX)}, {Eigen::Vector3d(kWallX, 0, 0)},
+                            Extrinsics{}, 0.0, OnlyFree({3}), noise, 0.0, gap_s);
+  };
+  const double s = PointSigma(0.015);
+  const double n = 4.0 * records;
+  for (double tau_s : {10.0, 60.0, 600.0}) {
+    // Each line filled into its own floor and merged, as the pipeline does per cloud.
+    InformationFloor floor = floor_with(tau_s), line_b = floor_with(tau_s);
+    for (int k = 0; k < records; ++k) {
+      floor.AddRecord(RecordPoints(false, 6, 0.0));
+      line_b.AddRecord(RecordPoints(true, 6, gap_s));
+    }
+    floor.Merge(line_b);
+    EXPECT_EQ(floor.slow_knot_count(), 11);  // 2 s apart
+    const double rho = std::exp(-gap_s / tau_s);
+    const double expected = std::sqrt(s * s / (2 * n) + sigma_s * sigma_s * (1 - rho) / 2);
+    EXPECT_NEAR(floor.Sigma()(3), expected, 1e-6 * expected) << "tau " << tau_s;
+  }
+  // An error that does not change over the flight shifts both lines alike: the wall's
+  // offset takes it, and the floor is that without a slow error.
+  InformationFloor constant = floor_with(1e9), none = WallFloor(OnlyFree({3}), RangeOnly(0.015));
+  for (int k = 0; k < records; ++k) {
+    for (InformationFloor* f : {&constant, &none}) {
+      f->AddRecord(RecordPoints(false, 6, 0.0));
+      f->AddRecord(RecordPoints(true, 6, gap_s));
+    }
+  }
+  EXPECT_NEAR(constant.Sigma()(3), none.Sigma()(3), 1e-4 * none.Sigma()(3));
+}
+
+// A heading error that stays over the flight turns every point about the body's z as a
+// boresight yaw does (no lever arm, level body): no flight separates them, and the yaw's
+// floor is the one without it plus the error, in quadrature. Lines A and C see the wall from
+// 5 m apart, which determines the yaw.
+TEST(InformationFloor, SlowHeadingErrorAddsToTheYawInQuadrature) {
+  auto line_c = [](double time_s) {
+    std::vector<SolverPoint> points = RecordPoints(false, 6, time_s);
+    for (SolverPoint& p : points) {
+      p.local_from_body_translation_m = Eigen::Vector3d(0, 5, 0);
+      p.line_id = 2;
+    }
+    return points;
+  };
+  const double heading_sigma_deg = 0.01;
+  FloorNoise slow = RangeOnly(0.015);
+  slow.slow_heading_sigma_deg = heading_sigma_deg;
+  slow.slow_correlation_time_s = 1e5;
+  InformationFloor with({Eigen::Vector4d(1, 0, 0, kWallX)}, {Eigen::Vector3d(kWallX, 0, 0)},
+                        Extrinsics{}, 0.0, OnlyFree({2}), slow, 0.0, 10.0);
+  InformationFloor without = WallFloor(OnlyFree({2}), RangeOnly(0.015));
+  for (int k = 0; k < 30; ++k) {
+    for (InformationFloor* f : {&with, &without}) {
+      f->AddRecord(RecordPoints(false, 6, 0.0));
+      f->AddRecord(line_c(10.0));
+    }
+  }
+  const double s0 = without.Sigma()(2);
+  ASSERT_TRUE(std::isfinite(s0));
+  EXPECT_GT(s0, 0.0);
+  const double expected = std::sqrt(s0 * s0 + heading_sigma_deg * heading_sigma_deg);
+  EXPECT_NEAR(with.Sigma()(2), expected, 1e-3 * expected);
+}
+
 TEST(InformationFloor, BadInputIsRefused) {
   FloorNoise noise;
   noise.range_sigma_m = 0;
@@ -149,6 +224,13 @@ TEST(InformationFloor, BadInputIsRefused) {
   std::vector<SolverPoint> points = RecordPoints(false, 6);
   points[0].group = 3;
   EXPECT_THROW(floor.AddRecord(points), Error);
+  noise = FloorNoise{};
+  noise.slow_position_sigma_m = 0.03;
+  noise.slow_correlation_time_s = 0;
+  EXPECT_THROW(WallFloor(OnlyFree({3}), noise), Error);
+  noise.slow_correlation_time_s = 60;
+  noise.slow_roll_pitch_sigma_deg = -1;
+  EXPECT_THROW(WallFloor(OnlyFree({3}), noise), Error);
 }
 
 }  // namespace
