@@ -201,6 +201,11 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   md << "### " << scenario << ", seed " << seed << " (scale " << sweep.scale << ")\n\n";
   md << "- simulated: " << Fixed(sim.flight_duration_s, 1) << " s of flight, " << sim.points
      << " returns, " << sim.scene_triangles << " scene triangles\n";
+  md << "- INS attitude error, mean over the flight (turns the LiDAR as a boresight error does): "
+        "roll "
+     << Fixed(sim.mean_ins_roll_error_deg, 4) << ", pitch "
+     << Fixed(sim.mean_ins_pitch_error_deg, 4) << ", heading "
+     << Fixed(sim.mean_ins_heading_error_deg, 4) << " deg\n";
   md << "- loaded: " << flight.points.size() << " points, " << flight.trajectory.size()
      << " trajectory records\n";
   md << "- calibration: " << (result.usable ? "usable" : "NOT usable") << "; "
@@ -212,8 +217,17 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
     std::replace(message.begin(), message.end(), '\n', ' ');
     md << "- message: " << message << "\n";
   }
-  md << "\n| parameter | truth | initial | estimate | error | 1σ | error/σ | determined |\n"
-     << "|---|---:|---:|---:|---:|---:|---:|---|\n";
+  // The information floor beside each 1 sigma (when computed): how far the processing is
+  // from what the flight could give.
+  const InformationFloorEstimate& floor = result.information_floor;
+  auto floor_cells = [&](int i, double sigma, double unit, int decimals) {
+    const double f = floor.computed ? floor.sigma(i) : NAN;
+    if (!std::isfinite(f) || !(f > 0)) return std::string(" - | - |");
+    return " " + Fixed(f * unit, decimals + 1) + " | " + Fixed(sigma / f, 1) + " |";
+  };
+  md << "\n| parameter | truth | initial | estimate | error | 1σ | error/σ | determined | floor 1σ "
+        "| 1σ/floor |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|\n";
   double max_angle_error_deg = 0.0, max_lever_error_m = 0.0, max_error_over_sigma = 0.0;
   std::string undetermined;
   for (int i = 0; i < 6; ++i) {
@@ -239,7 +253,8 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
        << Fixed(initial[i], decimals) << " | " << Fixed(estimate[i], decimals) << " | "
        << Fixed(error, decimals) << " | " << Fixed(sigma, decimals) << " | "
        << (fixed ? "fixed" : Fixed(ratio, 2)) << " | "
-       << (fixed ? "fixed" : (verdict.determined ? "yes" : "no")) << " |\n";
+       << (fixed ? "fixed" : (verdict.determined ? "yes" : "no")) << " |"
+       << floor_cells(i, sigma, 1.0, decimals) << "\n";
   }
   // The LiDAR time offset: truth is what the manifest should have said.
   const double truth_offset_s = -sim_options.clock_offset_s;
@@ -259,7 +274,8 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
        << Fixed(result.lidar_time_offset_s * 1000.0, 3) << " | "
        << Fixed(offset_error_s * 1000.0, 3) << " | " << Fixed(sigma * 1000.0, 3) << " | "
        << (held ? "held" : Fixed(offset_ratio, 2)) << " | "
-       << (held ? "held" : (verdict.determined ? "yes" : "no")) << " |\n";
+       << (held ? "held" : (verdict.determined ? "yes" : "no")) << " |"
+       << floor_cells(kTimeOffsetIndex, sigma, 1000.0, 3) << "\n";
   }
   const double rotation_error_deg = RadToDeg(RotationAngleBetween(
       estimate.ToBodyFromLidar().rotation, truth_e.ToBodyFromLidar().rotation));

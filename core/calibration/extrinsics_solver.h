@@ -109,10 +109,13 @@ struct SolverOptions {
   // prior alone separates them: those angles' covariance then carries that error (instead of
   // InsAttitudeErrorShare, which is used for the axes not corrected), and an attitude wander
   // that differs from line to line is not read as boresight, lever arm or time offset.
-  // Without the heading (the default) the yaw keeps the heading's share: a heading wander
-  // is what a boresight yaw looks like on every line, and estimating it only widens the yaw
-  // (measured on `realistic` seed 1 with all three axes in the local frame: 1 sigma 0.0078 ->
-  // 0.0150 deg, error -0.020 -> -0.031 deg).
+  // Without the heading the yaw keeps the heading's share (InsAttitudeErrorShare); with it,
+  // a heading wander in the turns, where a heading error looks like the time offset times
+  // the turn rate, is not read as a time offset. Both off here, on in PipelineOptions.
+  // Measured on `realistic` seeds 1-5: roll and pitch alone, the largest angle error 0.0188 ->
+  // 0.0066 deg but seed 4's time offset 3.6 sigma off (+0.26 ms); with the heading, every
+  // error within 2.5 sigma (time offset within 0.15 ms, the yaw's 1 sigma at the information
+  // floor) and the largest angle error 0.0166 deg (yaw, 2.5 sigma).
   bool attitude_correction = false;
   bool attitude_correction_heading = false;
   int max_iterations = 50;             // Levenberg-Marquardt iterations

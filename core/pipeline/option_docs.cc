@@ -224,13 +224,17 @@ const std::map<std::string, Text>& OptionTexts() {
           "and the same correlation time: roll and pitch's 1 sigma then carries the part of "
           "that wander no flight separates from the boresight, and a wander that differs "
           "from line to line is not read as boresight yaw or lever arm. Measured on our "
-          "realistic simulation (seeds 1-5): the largest angle error 0.0188 -> 0.0066 deg; "
+          "realistic simulation (seeds 1-5, roll and pitch alone): the largest angle error "
+          "0.0188 -> 0.0066 deg; "
           "the solve about 1.6 times as long."}},
         {"solver.attitude_correction_heading",
          {"bool",
           "With solver.attitude_correction, estimate the heading's wander too (about the "
-          "body's z axis). Off: the yaw keeps the heading's share of solver.ins_sigma_heading_deg, "
-          "since a heading error looks like a boresight yaw on every line."}},
+          "body's z axis, prior solver.ins_sigma_heading_deg): in a turn a heading error looks "
+          "like the time offset times the turn rate. Off: the yaw keeps the heading's share "
+          "and the time offset reads the turns' heading wander as its own (on our realistic "
+          "simulation, seeds 1-5: on, every error within 2.5 sigma and the time offset within "
+          "0.15 ms; off, one time offset 3.6 sigma off)."}},
         {"solver.max_iterations", {"count", "Levenberg-Marquardt iterations per solve, at most."}},
         {"solver.function_tolerance",
          {"ratio", "A solve stops when the cost changes relatively less than this."}},

@@ -64,8 +64,11 @@ struct SamplingOptions {
 };
 
 struct PipelineOptions {
-  // Real trajectories wander: their position and (with the position) their roll and pitch.
-  PipelineOptions() { solver.trajectory_correction = solver.attitude_correction = true; }
+  // Real trajectories wander: their position and attitude.
+  PipelineOptions() {
+    solver.trajectory_correction = solver.attitude_correction = true;
+    solver.attitude_correction_heading = true;
+  }
   SegmentationOptions segmentation;
   LineCloudOptions line_cloud;
   PlaneDetectionOptions planes;

@@ -112,6 +112,11 @@ std::string TruthYaml(const SimulationOptions& options, const FlightPath& path,
       << FormatDouble(options.clock_offset_s);
   out << YAML::Key << "correct_lidar_time_offset_s" << YAML::Value
       << FormatDouble(0.0 - options.clock_offset_s);
+  out << YAML::Key << "mean_ins_attitude_error_deg" << YAML::Value << YAML::Flow << YAML::BeginMap
+      << YAML::Key << "roll_deg" << YAML::Value << FormatDouble(summary.mean_ins_roll_error_deg)
+      << YAML::Key << "pitch_deg" << YAML::Value << FormatDouble(summary.mean_ins_pitch_error_deg)
+      << YAML::Key << "heading_deg" << YAML::Value
+      << FormatDouble(summary.mean_ins_heading_error_deg) << YAML::EndMap;
   out << YAML::Key << "local_origin" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
       << "latitude_deg" << YAML::Value << FormatDouble(options.latitude_deg) << YAML::Key
       << "longitude_deg" << YAML::Value << FormatDouble(options.longitude_deg) << YAML::Key
@@ -416,6 +421,8 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
   if (drift_on) {
     for (int k = 0; k < 6; ++k) drift[k] = drift_rng.Gaussian(drift_sigmas[k]);
   }
+  double attitude_error_sum[3] = {0, 0, 0};
+  std::size_t attitude_error_count = 0;
   for (std::int64_t i = first; i <= last; ++i) {
     const double sow = static_cast<double>(i) / rate;
     const double t = sow - base.start_gps_sow;
@@ -438,6 +445,10 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
     const Eigen::Matrix3d nav_from_local =
         frame.LocalFromNavRotation(r.position.latitude_rad, r.position.longitude_rad).transpose();
     const Eigen::Vector3d rph = RollPitchYawFromRotation(nav_from_local * pose.local_from_body);
+    if (t >= 0.0 && t <= duration_s) {
+      for (int k = 0; k < 3; ++k) attitude_error_sum[k] += noise[3 + k] + drift[3 + k];
+      ++attitude_error_count;
+    }
     r.roll_rad = rph[0] + noise[3] + drift[3];
     r.pitch_rad = rph[1] + noise[4] + drift[4];
     r.heading_rad = WrapAngleRad(rph[2] + noise[5] + drift[5]);
@@ -446,6 +457,12 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
     r.acceleration_body_mps2 = pose.local_from_body.transpose() * pose.acceleration_local_mps2;
     r.angular_rate_body_radps = pose.angular_rate_body_radps;
     records.push_back(r);
+  }
+  if (attitude_error_count > 0) {
+    const double n = static_cast<double>(attitude_error_count);
+    summary.mean_ins_roll_error_deg = RadToDeg(attitude_error_sum[0] / n);
+    summary.mean_ins_pitch_error_deg = RadToDeg(attitude_error_sum[1] / n);
+    summary.mean_ins_heading_error_deg = RadToDeg(attitude_error_sum[2] / n);
   }
   WriteSbet(summary.sbet_path, records);
   summary.sbet_records = records.size();

@@ -181,6 +181,12 @@ struct SimulationSummary {
   int scene_triangles = 0;
   double flight_duration_s = 0.0;  // simulated flight time, s
   double wall_time_s = 0.0;        // time the simulation took, s
+  // The INS attitude error (white noise and wander) averaged over the flight's records, deg:
+  // the part of it that turns every line's LiDAR alike is a boresight error no processing
+  // separates (truth.yaml: derived.mean_ins_attitude_error_deg).
+  double mean_ins_roll_error_deg = 0.0;
+  double mean_ins_pitch_error_deg = 0.0;
+  double mean_ins_heading_error_deg = 0.0;
   std::string BriefReport() const;
 };
 

@@ -484,6 +484,39 @@ TEST(SimulatorTest, InsNoiseHasItsSigmaWhiteOrCorrelated) {
   }
 }
 
+// The summary's mean INS attitude error is the mean of what the SBET's roll, pitch and heading
+// differ by from an error-free run of the same flight, over the flight's records.
+TEST(SimulatorTest, MeanInsAttitudeErrorIsTheSbetsMeanError) {
+  SimulationOptions options = SmallFlight(5);
+  options.max_duration_s = 3.0;
+  options.ins_sigma_horizontal_m = options.ins_sigma_vertical_m = 0.0;
+  options.ins_sigma_roll_pitch_deg = options.ins_sigma_heading_deg = 0.0;
+  const SimulationSummary clean = SimulateFlight(options, FreshDir("attitude_clean"));
+  options.ins_sigma_roll_pitch_deg = 0.005;  // white
+  options.ins_drift_sigma_heading_deg = 0.01;
+  const SimulationSummary noisy = SimulateFlight(options, FreshDir("attitude_noisy"));
+  const std::vector<NavRecord> a = ReadSbet(clean.sbet_path), b = ReadSbet(noisy.sbet_path);
+  ASSERT_EQ(a.size(), b.size());
+  const double start = TimeBase(options).start_gps_sow;
+  double sum[3] = {0, 0, 0};
+  int n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double t = a[i].time_gps_sow - start;
+    if (t < 0 || t > noisy.flight_duration_s) continue;
+    sum[0] += b[i].roll_rad - a[i].roll_rad;
+    sum[1] += b[i].pitch_rad - a[i].pitch_rad;
+    sum[2] += WrapAngleRad(b[i].heading_rad - a[i].heading_rad);
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  EXPECT_NEAR(noisy.mean_ins_roll_error_deg, RadToDeg(sum[0] / n), 1e-9);
+  EXPECT_NEAR(noisy.mean_ins_pitch_error_deg, RadToDeg(sum[1] / n), 1e-9);
+  EXPECT_NEAR(noisy.mean_ins_heading_error_deg, RadToDeg(sum[2] / n), 1e-9);
+  EXPECT_GT(std::abs(noisy.mean_ins_heading_error_deg), 1e-4);  // a wander, not averaged away
+  EXPECT_EQ(clean.mean_ins_roll_error_deg, 0.0);
+  EXPECT_EQ(clean.mean_ins_heading_error_deg, 0.0);
+}
+
 TEST(SimulatorTest, LineBiasIsConstantOnEachLine) {
   SimulationOptions options = SmallFlight(4);
   options.max_duration_s = 8.0;  // lines 0 and 1 and the turn between them
