@@ -126,19 +126,21 @@ class TrajectoryKnots {
       position_.first[a] = first_weight;
       position_.step[a] = step_weight;
     }
-    // The attitude error about the local frame's horizontal axes (roll and pitch) and its
-    // vertical (heading), with the position's correlation time.
+    // The attitude error about the body's x and y (roll and pitch) and its z (heading), with
+    // the position's correlation time. An axis with a zero sigma, or the heading without
+    // attitude_correction_heading, is held at 0 and kept out of the covariance; a unit weight
+    // keeps its (data-free) prior regular.
     const double attitude_sigma_rad[3] = {DegToRad(options.ins_sigma_roll_pitch_deg),
                                           DegToRad(options.ins_sigma_roll_pitch_deg),
                                           DegToRad(options.ins_sigma_heading_deg)};
-    heading_ = options.attitude_correction_heading;
-    attitude_ = options.attitude_correction && attitude_sigma_rad[0] > 0 &&
-                (!heading_ || attitude_sigma_rad[2] > 0);
+    for (int a = 0; a < 3; ++a) {
+      estimated_[a] = options.attitude_correction && attitude_sigma_rad[a] > 0 &&
+                      (a < 2 || options.attitude_correction_heading);
+      attitude_ = attitude_ || estimated_[a];
+    }
     for (int a = 0; a < 3 && attitude_; ++a) {
-      // Without the heading, the z axis is held at 0 and out of the covariance; a unit weight
-      // keeps its (data-free) block regular.
       attitude_weights_.first[a] =
-          a == 2 && !heading_ ? 1.0 : options.point_sigma_m / attitude_sigma_rad[a];
+          estimated_[a] ? options.point_sigma_m / attitude_sigma_rad[a] : 1.0;
       attitude_weights_.step[a] = attitude_weights_.first[a] / std::sqrt(1.0 - phi_ * phi_);
     }
   }
@@ -150,7 +152,8 @@ class TrajectoryKnots {
   };
   const Weights& position() const { return position_; }  // per m
   bool attitude() const { return attitude_; }
-  bool heading() const { return heading_; }  // the attitude correction's z axis estimated
+  // Whether the attitude correction estimates body axis a (x, y, z).
+  bool estimated(int a) const { return attitude_ && estimated_[a]; }
   const Weights& attitude_weights() const { return attitude_weights_; }  // per rad
   int count() const { return static_cast<int>(times_.size()); }
   const std::vector<double>& times() const { return times_; }
@@ -170,7 +173,7 @@ class TrajectoryKnots {
   double phi_ = 0.0;
   Weights position_;
   bool attitude_ = false;
-  bool heading_ = false;
+  bool estimated_[3] = {false, false, false};
   Weights attitude_weights_;
 };
 
@@ -293,9 +296,13 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   };
   add_chain_prior(knot_values, knot_count, knots.position());
   add_chain_prior(attitude_values, attitude_count, knots.attitude_weights());
-  if (attitude && !knots.heading()) {
+  std::vector<int> held_axes;
+  for (int a = 0; a < 3 && attitude; ++a) {
+    if (!knots.estimated(a)) held_axes.push_back(a);
+  }
+  if (!held_axes.empty()) {
     for (int k = 0; k < attitude_count; ++k)
-      problem.SetManifold(attitude_values[k].data(), new ceres::SubsetManifold(3, {2}));
+      problem.SetManifold(attitude_values[k].data(), new ceres::SubsetManifold(3, held_axes));
   }
   using PlaneManifold =
       ceres::ProductManifold<ceres::SphereManifold<3>, ceres::EuclideanManifold<1>>;
@@ -450,9 +457,12 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
     if (attitude) {
       const int base = attitude_base + 3 * positions[i].knot;
-      const int axes = knots.heading() ? 3 : 2;
-      for (int a = 0; a < axes; ++a) row.Push(base + a, j_a0[a]);
-      for (int a = 0; a < axes; ++a) row.Push(base + 3 + a, j_a1[a]);
+      for (int a = 0; a < 3; ++a) {
+        if (knots.estimated(a)) row.Push(base + a, j_a0[a]);
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (knots.estimated(a)) row.Push(base + 3 + a, j_a1[a]);
+      }
     }
     const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
     const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
@@ -528,7 +538,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   // The INS attitude error of the axes the attitude correction does not estimate (all three
   // without it, the yaw without its heading): its share no flight averages away.
-  const bool corrected[3] = {attitude, attitude, attitude && knots.heading()};
+  const bool corrected[3] = {knots.estimated(0), knots.estimated(1), knots.estimated(2)};
   if (!corrected[0] || !corrected[2]) {
     std::set<int> lines;
     for (const SolverPoint& p : points) lines.insert(p.line_id);

@@ -338,6 +338,26 @@ TEST(ExtrinsicsSolver, TwoSolvesWithTheCorrectionsGiveTheSameBits) {
   EXPECT_EQ(a.time_offset_s, b.time_offset_s);
 }
 
+// An axis whose INS sigma is 0 is exact: held at 0, while the others are still corrected.
+TEST(ExtrinsicsSolver, AttitudeCorrectionHoldsAnExactAxis) {
+  const auto spec = RichSpec(2);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  options.trajectory_correction = options.attitude_correction = true;
+  options.attitude_correction_heading = true;
+  options.ins_sigma_heading_deg = 0.0;
+  const SolverResult result =
+      SolveExtrinsics(points, planes, Perturbed(spec.truth, 0.5, 0.05), options);
+  ASSERT_TRUE(result.usable) << result.BriefReport();
+  ASSERT_FALSE(result.trajectory.knot_attitude_deg.empty());
+  double largest_level = 0.0;
+  for (const Eigen::Vector3d& a : result.trajectory.knot_attitude_deg) {
+    EXPECT_EQ(a.z(), 0.0);
+    largest_level = std::max({largest_level, std::abs(a.x()), std::abs(a.y())});
+  }
+  EXPECT_GT(largest_level, 0.0);
+}
+
 TEST(ExtrinsicsSolver, CleanDataLosesAlmostNoPoints) {
   const auto spec = RichSpec(2);
   auto [points, planes] = InputFor(spec, 40);
