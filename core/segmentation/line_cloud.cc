@@ -450,12 +450,15 @@ void GeoreferenceLine(const LineCloud& cloud, const Rigid3d& body_from_lidar,
   }
 }
 
+std::size_t DisplayPointCount(const LineCloud& cloud, std::size_t stride) {
+  if (stride == 0) stride = 1;
+  return (cloud.points.size() + stride - 1) / stride;
+}
+
 void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from_lidar,
                                 const Eigen::Vector3d& origin_in_local_m, std::size_t stride,
-                                std::vector<Eigen::Vector3f>* points_m) {
+                                Eigen::Vector3f* out) {
   if (stride == 0) stride = 1;
-  points_m->clear();
-  points_m->reserve(cloud.points.size() / stride + 1);
   const Eigen::Matrix3d r = body_from_lidar.rotation;
   const Eigen::Vector3d t = body_from_lidar.translation;
   for (std::size_t i = 0; i < cloud.points.size(); i += stride) {
@@ -463,8 +466,15 @@ void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from
     const Eigen::Vector3d x = p.local_from_body_rotation.toRotationMatrix() *
                                   (r * p.point_in_lidar_m.cast<double>() + t) +
                               p.local_from_body_translation_m.vector() - origin_in_local_m;
-    points_m->push_back(x.cast<float>());
+    *out++ = x.cast<float>();
   }
+}
+
+void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from_lidar,
+                                const Eigen::Vector3d& origin_in_local_m, std::size_t stride,
+                                std::vector<Eigen::Vector3f>* points_m) {
+  points_m->resize(DisplayPointCount(cloud, stride));
+  GeoreferenceLineForDisplay(cloud, body_from_lidar, origin_in_local_m, stride, points_m->data());
 }
 
 }  // namespace boresight

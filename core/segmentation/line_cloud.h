@@ -238,6 +238,12 @@ void GeoreferenceLine(const LineCloud& cloud, const Rigid3d& body_from_lidar,
 void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from_lidar,
                                 const Eigen::Vector3d& origin_in_local_m, std::size_t stride,
                                 std::vector<Eigen::Vector3f>* points_m);
+// ... into out[0, DisplayPointCount(cloud, stride)) (the caller sizes it), so that the lines
+// of a display can be filled side by side.
+std::size_t DisplayPointCount(const LineCloud& cloud, std::size_t stride);
+void GeoreferenceLineForDisplay(const LineCloud& cloud, const Rigid3d& body_from_lidar,
+                                const Eigen::Vector3d& origin_in_local_m, std::size_t stride,
+                                Eigen::Vector3f* out);
 // One point.
 inline Eigen::Vector3d GeoreferencePoint(const PosedPoint& p, const Rigid3d& body_from_lidar) {
   return p.local_from_body_rotation.toRotationMatrix() *

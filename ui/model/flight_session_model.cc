@@ -14,6 +14,7 @@
 #include "core/pipeline/calibration_io.h"
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 #include "ui/model/session_file.h"
 #include "ui/model/strip_qa_model.h"
 #include "ui/worker/session_worker.h"
@@ -278,14 +279,17 @@ std::vector<Eigen::Vector3f> FlightSessionModel::DisplayPositions(
     const Extrinsics& extrinsics) const {
   std::vector<Eigen::Vector3f> all;
   if (!flight_) return all;
-  all.reserve(display_.points_m.size());
+  // Each line into its own slice, the lines side by side (the same values in any order).
+  const std::vector<LineCloud>& clouds = *flight_->clouds;
+  std::vector<std::size_t> begin(clouds.size() + 1, 0);
+  for (std::size_t c = 0; c < clouds.size(); ++c)
+    begin[c + 1] = begin[c] + DisplayPointCount(clouds[c], display_stride_[c]);
+  all.resize(begin.back());
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  std::vector<Eigen::Vector3f> line;
-  for (std::size_t c = 0; c < flight_->clouds->size(); ++c) {
-    GeoreferenceLineForDisplay((*flight_->clouds)[c], body_from_lidar, display_origin_m_,
-                               display_stride_[c], &line);
-    all.insert(all.end(), line.begin(), line.end());
-  }
+  ForEachInParallel(clouds.size(), 0, [&](std::size_t c, std::size_t) {
+    GeoreferenceLineForDisplay(clouds[c], body_from_lidar, display_origin_m_, display_stride_[c],
+                               all.data() + begin[c]);
+  });
   return all;
 }
 
