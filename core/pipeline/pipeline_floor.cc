@@ -91,9 +91,12 @@ InformationFloorEstimate EstimateInformationFloor(
   }
   InformationFloor floor(planes, centres, extrinsics, time_offset_s, fixed, noise, begin_s, end_s);
   // One floor per cloud (the lines, then the turns), each filled on any thread and merged in
-  // that order: the same bits whatever the thread count.
+  // that order: the same bits whatever the thread count. A few at a time, as each holds the
+  // information of the slow error's knots.
   const std::size_t line_count = clouds.size();
-  std::vector<InformationFloor> per_cloud(line_count + turn_clouds.size(), floor);
+  const std::size_t cloud_count = line_count + turn_clouds.size();
+  const InformationFloor empty = floor;
+  constexpr std::size_t kFloorsAtOnce = 8;
   const auto index = detail::PlaneIndex(detected);
   // The lines: each associated plane's inliers, in its flight line's cloud.
   auto add_line = [&](const LineCloud& cloud, InformationFloor* out) {
@@ -121,14 +124,18 @@ InformationFloorEstimate EstimateInformationFloor(
     }
     AddCloud(turn, std::move(points), out);
   };
-  ForEachInParallel(per_cloud.size(), threads, [&](std::size_t k, std::size_t) {
-    if (k < line_count) {
-      add_line(clouds[k], &per_cloud[k]);
-    } else {
-      add_turn(turn_clouds[k - line_count], &per_cloud[k]);
-    }
-  });
-  for (const InformationFloor& part : per_cloud) floor.Merge(part);
+  for (std::size_t first = 0; first < cloud_count; first += kFloorsAtOnce) {
+    std::vector<InformationFloor> part(std::min(kFloorsAtOnce, cloud_count - first), empty);
+    ForEachInParallel(part.size(), threads, [&](std::size_t j, std::size_t) {
+      const std::size_t k = first + j;
+      if (k < line_count) {
+        add_line(clouds[k], &part[j]);
+      } else {
+        add_turn(turn_clouds[k - line_count], &part[j]);
+      }
+    });
+    for (const InformationFloor& p : part) floor.Merge(p);
+  }
   estimate.computed = true;
   estimate.sigma = floor.Sigma();
   estimate.points = floor.point_count();
