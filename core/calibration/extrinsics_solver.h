@@ -104,8 +104,10 @@ struct SolverOptions {
   // With the trajectory correction, the INS attitude as well: a small rotation of the body
   // about its origin (body frame, as an INS states its roll and pitch errors), linear between
   // the same knots, with the same Gauss-Markov prior from ins_sigma_roll_pitch_deg (about the
-  // body's x and y) and, with attitude_correction_heading, ins_sigma_heading_deg (about its
-  // z). The part common to the whole flight turns the LiDAR as a boresight error does, so the
+  // body's x and y) and, with attitude_correction_heading, ins_sigma_heading_deg (about its z,
+  // not the local vertical: about the vertical, its flight mean would no longer be exactly a
+  // boresight yaw, and on `realistic` seeds 1, 4, 5 the yaw's 1 sigma doubled, its errors
+  // -0.040 / -0.002 / +0.017 deg). The part common to the whole flight turns the LiDAR as a boresight error does, so the
   // prior alone separates them: those angles' covariance then carries that error (instead of
   // InsAttitudeErrorShare, which is used for the axes not corrected), and an attitude wander
   // that differs from line to line is not read as boresight, lever arm or time offset.
@@ -216,7 +218,7 @@ struct TrajectoryCorrection {
   std::vector<Eigen::Vector3d> knot_offsets_m;  // c at each knot, m
   std::vector<double> knot_sigma_m;             // largest per-axis 1 sigma at each knot, m
   // The attitude correction at each knot (SolverOptions::attitude_correction; empty without):
-  // a small rotation of the body about its origin, local frame axes, deg.
+  // a small rotation of the body about its origin, body frame (x, y, z), deg.
   std::vector<Eigen::Vector3d> knot_attitude_deg;
   struct Line {
     int line_id = 0;
