@@ -107,11 +107,11 @@ struct SolverOptions {
   // body's x and y) and, with attitude_correction_heading, ins_sigma_heading_deg (about its z,
   // not the local vertical: about the vertical, its flight mean would no longer be exactly a
   // boresight yaw, and on `realistic` seeds 1, 4, 5 the yaw's 1 sigma doubled, its errors
-  // -0.040 / -0.002 / +0.017 deg). The part common to the whole flight turns the LiDAR as a boresight error does, so the
-  // prior alone separates them: those angles' covariance then carries that error (instead of
-  // InsAttitudeErrorShare, which is used for the axes not corrected), and an attitude wander
-  // that differs from line to line is not read as boresight, lever arm or time offset.
-  // Without the heading the yaw keeps the heading's share (InsAttitudeErrorShare); with it,
+  // -0.040 / -0.002 / +0.017 deg). The part common to the whole flight turns the LiDAR as a
+  // boresight error does, so the prior alone separates them: those angles' covariance then carries
+  // that error (instead of InsAttitudeErrorShare, which is used for the axes not corrected), and an
+  // attitude wander that differs from line to line is not read as boresight, lever arm or time
+  // offset. Without the heading the yaw keeps the heading's share (InsAttitudeErrorShare); with it,
   // a heading wander in the turns, where a heading error looks like the time offset times
   // the turn rate, is not read as a time offset. Both off here, on in PipelineOptions.
   // Measured on `realistic` seeds 1-5: roll and pitch alone, the largest angle error 0.0188 ->
