@@ -148,6 +148,18 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
                 dz = cloud[a].z - cloud[b].z;
     return dx * dx + dy * dy + dz * dz <= tolerance2;
   };
+  // Whether every point of two cells already belongs to one piece: then no pair of them can
+  // join anything more (most cell pairs, once a plane's cells have grown together).
+  auto one_piece = [&](std::pair<std::size_t, std::size_t> r1,
+                       std::pair<std::size_t, std::size_t> r2) {
+    const int root = find(keyed[r1.first].second);
+    for (const auto& r : {r1, r2}) {
+      for (std::size_t k = r.first; k < r.second; ++k) {
+        if (find(keyed[k].second) != root) return false;
+      }
+    }
+    return true;
+  };
   for (const auto& [key, r] : range) {
     const pcl::PointXYZ& any = cloud[keyed[r.first].second];
     for (int dx = -1; dx <= 1; ++dx) {
@@ -156,7 +168,7 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
           const std::uint64_t other = cell(any, dx, dy, dz);
           if (other < key) continue;  // each pair of cells once
           const auto it = range.find(other);
-          if (it == range.end()) continue;
+          if (it == range.end() || one_piece(r, it->second)) continue;
           for (std::size_t a = r.first; a < r.second; ++a) {
             for (std::size_t b = other == key ? a + 1 : it->second.first; b < it->second.second;
                  ++b) {
