@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "core/calibration/solver_problem.h"
@@ -21,25 +22,20 @@ constexpr int kP = kSolverParameterCount;
 }  // namespace
 
 void FloorNoise::Check() const {
-  const std::pair<const char*, double> values[] = {
-      {"range_sigma_m", range_sigma_m},
-      {"ins_sigma_horizontal_m", ins_sigma_horizontal_m},
-      {"ins_sigma_vertical_m", ins_sigma_vertical_m},
-      {"ins_sigma_roll_pitch_deg", ins_sigma_roll_pitch_deg},
-      {"ins_sigma_heading_deg", ins_sigma_heading_deg}};
-  for (const auto& [name, v] : values) {
-    Require(std::isfinite(v) && v >= 0,
-            std::string("information_floor.") + name + " must be finite and >= 0");
+  // The per-record sigmas are options (information_floor.*); the slow ones the pipeline sets.
+  const std::tuple<const char*, const char*, double> values[] = {
+      {"information_floor.", "range_sigma_m", range_sigma_m},
+      {"information_floor.", "ins_sigma_horizontal_m", ins_sigma_horizontal_m},
+      {"information_floor.", "ins_sigma_vertical_m", ins_sigma_vertical_m},
+      {"information_floor.", "ins_sigma_roll_pitch_deg", ins_sigma_roll_pitch_deg},
+      {"information_floor.", "ins_sigma_heading_deg", ins_sigma_heading_deg},
+      {"information floor: ", "slow_position_sigma_m", slow_position_sigma_m},
+      {"information floor: ", "slow_roll_pitch_sigma_deg", slow_roll_pitch_sigma_deg},
+      {"information floor: ", "slow_heading_sigma_deg", slow_heading_sigma_deg}};
+  for (const auto& [prefix, name, v] : values) {
+    Require(std::isfinite(v) && v >= 0, std::string(prefix) + name + " must be finite and >= 0");
   }
   Require(range_sigma_m > 0, "information_floor.range_sigma_m must be > 0");
-  const std::pair<const char*, double> slow[] = {
-      {"slow_position_sigma_m", slow_position_sigma_m},
-      {"slow_roll_pitch_sigma_deg", slow_roll_pitch_sigma_deg},
-      {"slow_heading_sigma_deg", slow_heading_sigma_deg}};
-  for (const auto& [name, v] : slow) {
-    Require(std::isfinite(v) && v >= 0,
-            std::string("information floor: ") + name + " must be finite and >= 0");
-  }
   Require(!Slow() || (std::isfinite(slow_correlation_time_s) && slow_correlation_time_s > 0),
           "information floor: the slow INS error's correlation time must be > 0");
 }

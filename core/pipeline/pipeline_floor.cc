@@ -124,9 +124,10 @@ InformationFloorEstimate EstimateInformationFloor(
     }
     AddCloud(turn, std::move(points), out);
   };
+  ThreadPool pool(threads);
   for (std::size_t first = 0; first < cloud_count; first += kFloorsAtOnce) {
     std::vector<InformationFloor> part(std::min(kFloorsAtOnce, cloud_count - first), empty);
-    ForEachInParallel(part.size(), threads, [&](std::size_t j, std::size_t) {
+    pool.ForEach(part.size(), [&](std::size_t j, std::size_t) {
       const std::size_t k = first + j;
       if (k < line_count) {
         add_line(clouds[k], &part[j]);
