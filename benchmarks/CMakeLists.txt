@@ -35,6 +35,10 @@ boresight_add_benchmark(boresight_bench_planes SOURCES planes_benchmark.cc
   DEPS boresight_pipeline boresight_sim boresight_flight pcl_common pcl_sample_consensus
        pcl_segmentation)
 
+# The LiDAR pass (decoding, posing, voxel thinning) stage by stage on one flight.
+boresight_add_benchmark(boresight_bench_line_clouds SOURCES line_cloud_benchmark.cc
+  DEPS boresight_pipeline boresight_sim boresight_flight)
+
 # Whole calibrations of one flight under several option sets, in turn (a plain program).
 add_executable(boresight_bench_calibrate calibrate_benchmark.cc)
 target_compile_options(boresight_bench_calibrate PRIVATE ${BORESIGHT_WARNINGS})

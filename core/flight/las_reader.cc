@@ -68,34 +68,44 @@ void CrsFromGeoKeys(const std::string& directory, const std::string& doubles, La
     }
     return false;
   };
-  double model = 0, projected = 0, projection = 0, geographic = 0, datum = 0, ellipsoid = 0,
-         semi_major = 0, inverse_flattening = 0, vertical = 0;
-  const bool has_model = value(1024, &model);
-  const bool has_projected = value(3072, &projected);
-  value(3074, &projection);
-  const bool has_geographic = value(2048, &geographic);
-  value(2050, &datum);
-  value(2056, &ellipsoid);
+  // A code key is a SHORT; one read from the doubles table that is not a whole number in
+  // 0..65535 becomes -1, a code no CRS has.
+  auto code = [&](std::uint16_t id, int* number) -> bool {
+    double v = 0;
+    if (!value(id, &v)) return false;
+    *number =
+        (std::isfinite(v) && v >= 0 && v <= 65535 && v == std::floor(v)) ? static_cast<int>(v) : -1;
+    return true;
+  };
+  int model = 0, projected = 0, projection = 0, geographic = 0, datum = 0, ellipsoid = 0,
+      vertical = 0;
+  double semi_major = 0, inverse_flattening = 0;
+  const bool has_model = code(1024, &model);
+  const bool has_projected = code(3072, &projected);
+  code(3074, &projection);
+  const bool has_geographic = code(2048, &geographic);
+  code(2050, &datum);
+  code(2056, &ellipsoid);
   value(2057, &semi_major);
   value(2059, &inverse_flattening);
-  const bool has_vertical = value(4096, &vertical);
+  const bool has_vertical = code(4096, &vertical);
   header->crs_source = "GeoTIFF keys";
   const bool wgs84 = (has_geographic && (geographic == 4326 || geographic == 4979)) ||
                      datum == 6326 || ellipsoid == 7030 ||
                      IsWgs84Ellipsoid(semi_major, inverse_flattening) ||
                      (!has_geographic && datum == 0 && ellipsoid == 0 && semi_major == 0);
   if (has_vertical && vertical != 32767 && vertical != 5030 && vertical != 4979) {
-    header->crs_problem = "vertical CRS EPSG:" + std::to_string(static_cast<int>(vertical)) +
-                          " (only ellipsoidal heights are read)";
+    header->crs_problem =
+        "vertical CRS EPSG:" + std::to_string(vertical) + " (only ellipsoidal heights are read)";
     return;
   }
   int epsg = 0;
   if ((has_model && model == 3) || (!has_model && has_geographic && geographic == 4978)) {
     epsg = 4978;
   } else if (has_projected && projected != 32767) {
-    epsg = static_cast<int>(projected);
+    epsg = projected;
   } else if (has_projected || (has_model && model == 1)) {
-    const int p = static_cast<int>(projection);  // 160zz: UTM zone zz north, 161zz: south
+    const int p = projection;  // 160zz: UTM zone zz north, 161zz: south
     if (p >= 16001 && p <= 16060 && wgs84) epsg = 32600 + p - 16000;
     if (p >= 16101 && p <= 16160 && wgs84) epsg = 32700 + p - 16100;
     if (epsg == 0) {
@@ -104,7 +114,7 @@ void CrsFromGeoKeys(const std::string& directory, const std::string& doubles, La
       return;
     }
   } else if (has_geographic) {
-    epsg = geographic == 32767 && wgs84 ? 4326 : static_cast<int>(geographic);
+    epsg = geographic == 32767 && wgs84 ? 4326 : geographic;
   } else {
     header->crs_source.clear();
     return;

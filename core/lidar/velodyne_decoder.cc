@@ -16,6 +16,49 @@ namespace {
 
 constexpr int kMaxPrescanDataPackets = 33;
 
+// Sine and cosine of every whole azimuth in centidegrees, 0..36000 (a block's azimuth).
+struct SinCosTable {
+  std::vector<double> sin, cos;
+};
+// FiringTimeOffsetUs of every block and channel, per model and return mode.
+struct FiringTimes {
+  double offset_us[kVelodyneBlocksPerPacket][kVelodyneChannelsPerBlock];
+};
+const FiringTimes& FiringTimesOf(VelodyneModel model, bool dual) {
+  static const std::array<FiringTimes, 6> tables = [] {
+    std::array<FiringTimes, 6> t{};
+    const VelodyneModel models[3] = {VelodyneModel::kVlp16, VelodyneModel::kVlp32c,
+                                     VelodyneModel::kHdl32e};
+    for (int m = 0; m < 3; ++m) {
+      for (int d = 0; d < 2; ++d) {
+        for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
+          for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
+            t[2 * m + d].offset_us[b][c] = FiringTimeOffsetUs(models[m], d == 1, b, c);
+          }
+        }
+      }
+    }
+    return t;
+  }();
+  const int m = model == VelodyneModel::kVlp16 ? 0 : model == VelodyneModel::kVlp32c ? 1 : 2;
+  return tables[2 * m + (dual ? 1 : 0)];
+}
+
+const SinCosTable& SinCosOfCentidegrees() {
+  static const SinCosTable table = [] {
+    SinCosTable t;
+    t.sin.resize(36001);
+    t.cos.resize(36001);
+    for (int k = 0; k <= 36000; ++k) {
+      const double a = DegToRad(k * 0.01);
+      t.sin[k] = std::sin(a);
+      t.cos[k] = std::cos(a);
+    }
+    return t;
+  }();
+  return table;
+}
+
 std::string Hex8(unsigned v) {
   char buf[8];
   std::snprintf(buf, sizeof(buf), "0x%02x", v & 0xFF);
@@ -140,10 +183,19 @@ Eigen::Vector3d VelodyneCalibration::PointInLidar(int laser_id, double azimuth_d
                                                   double sin_vertical) const {
   const VelodyneLaserCorrection& l = lasers.at(static_cast<std::size_t>(laser_id));
   const double a = DegToRad(azimuth_deg - l.rotation_deg);
+  return PointInLidarAt(laser_id, std::cos(a), std::sin(a), raw_distance, cos_vertical,
+                        sin_vertical);
+}
+
+Eigen::Vector3d VelodyneCalibration::PointInLidarAt(int laser_id, double cos_azimuth,
+                                                    double sin_azimuth, std::uint16_t raw_distance,
+                                                    double cos_vertical,
+                                                    double sin_vertical) const {
+  const VelodyneLaserCorrection& l = lasers[static_cast<std::size_t>(laser_id)];
   const double d = raw_distance * distance_unit_m + l.distance_m;
   const double xy = d * cos_vertical - l.vertical_offset_m * sin_vertical;
-  return Eigen::Vector3d(xy * std::sin(a) - l.horizontal_offset_m * std::cos(a),
-                         xy * std::cos(a) + l.horizontal_offset_m * std::sin(a),
+  return Eigen::Vector3d(xy * sin_azimuth - l.horizontal_offset_m * cos_azimuth,
+                         xy * cos_azimuth + l.horizontal_offset_m * sin_azimuth,
                          d * sin_vertical + l.vertical_offset_m);
 }
 
@@ -437,7 +489,11 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
 
   const double block_period = BlockPeriodUs(model);
   const int num_lasers = NumLasers(model);
-  // The vertical angles' cosine and sine once per packet, not per return.
+  // Per packet: each laser's vertical cosine and sine, and each channel's azimuth step from
+  // its block (a firing's time offset in its block is the channel's alone) less the laser's
+  // rotation correction, with its cosine and sine. A return's azimuth is then its block's
+  // (whole centidegrees: a table) plus its channel's step, its sine and cosine one angle sum:
+  // two sincos per channel and packet instead of one per return.
   std::array<double, 32> cos_vertical{}, sin_vertical{};
   const int tabled = std::min({num_lasers, static_cast<int>(cos_vertical.size()),
                                static_cast<int>(calibration.lasers.size())});
@@ -446,20 +502,39 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
     cos_vertical[laser] = std::cos(v);
     sin_vertical[laser] = std::sin(v);
   }
+  std::array<double, kVelodyneChannelsPerBlock> step_centideg{}, cos_step{}, sin_step{};
+  std::array<int, kVelodyneChannelsPerBlock> laser_of_channel{};
+  {
+    const double t0 = FiringTimeOffsetUs(model, dual, 0, 0);
+    for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
+      laser_of_channel[c] = LaserIdOfChannel(model, c);
+      double adjustment =
+          azimuth_diff * ((FiringTimeOffsetUs(model, dual, 0, c) - t0) / block_period);
+      if (options.round_azimuth_like_veloview) adjustment = std::round(adjustment);
+      step_centideg[c] = adjustment;
+      const int laser = LaserIdOfChannel(model, c);
+      if (laser >= tabled) continue;
+      const double d = DegToRad(adjustment * 0.01 -
+                                calibration.lasers[static_cast<std::size_t>(laser)].rotation_deg);
+      cos_step[c] = std::cos(d);
+      sin_step[c] = std::sin(d);
+    }
+  }
+  const SinCosTable& block_angles = SinCosOfCentidegrees();
+  const FiringTimes& firing_times = FiringTimesOf(model, dual);
+  packet->returns.reserve(kVelodyneBlocksPerPacket * kVelodyneChannelsPerBlock);
   for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
     const std::uint8_t* block = p + b * kVelodyneBlockBytes;
-    const double block_t0 = FiringTimeOffsetUs(model, dual, b, 0);
     const int block_az = packet->block_azimuth_centideg[b];
+    const double cos_block = block_angles.cos[block_az], sin_block = block_angles.sin[block_az];
     for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
       const std::uint16_t raw = ReadU16Le(block + 4 + 3 * c);
       if (raw == 0) continue;
-      const int laser = LaserIdOfChannel(model, c);
+      const int laser = laser_of_channel[c];
       if (laser >= num_lasers) continue;
       const std::uint8_t reflectivity = block[4 + 3 * c + 2];
-      const double t_offset = FiringTimeOffsetUs(model, dual, b, c);
-      double adjustment = azimuth_diff * ((t_offset - block_t0) / block_period);
-      if (options.round_azimuth_like_veloview) adjustment = std::round(adjustment);
-      double az_centideg = block_az + adjustment;
+      const double t_offset = firing_times.offset_us[b][c];
+      double az_centideg = block_az + step_centideg[c];
       while (az_centideg >= 36000.0) az_centideg -= 36000.0;
       VelodyneReturn r;
       r.time_us_past_hour = us + t_offset;
@@ -467,10 +542,16 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
       if (t >= kSecondsPerWeek) t -= kSecondsPerWeek;
       r.time_gps_sow = t;
       r.azimuth_deg = static_cast<float>(az_centideg * 0.01);
-      const Eigen::Vector3d point =
-          laser < tabled ? calibration.PointInLidar(laser, az_centideg * 0.01, raw,
-                                                    cos_vertical[laser], sin_vertical[laser])
-                         : calibration.PointInLidar(laser, az_centideg * 0.01, raw);
+      Eigen::Vector3d point;
+      if (laser < tabled) {
+        // sin(A + d), cos(A + d) from the block's A and the channel's d.
+        const double sin_a = sin_block * cos_step[c] + cos_block * sin_step[c];
+        const double cos_a = cos_block * cos_step[c] - sin_block * sin_step[c];
+        point = calibration.PointInLidarAt(laser, cos_a, sin_a, raw, cos_vertical[laser],
+                                           sin_vertical[laser]);
+      } else {
+        point = calibration.PointInLidar(laser, az_centideg * 0.01, raw);
+      }
       r.point_in_lidar_m = point.cast<float>();
       r.distance_m = static_cast<float>(raw * calibration.distance_unit_m +
                                         calibration.lasers[laser].distance_m);

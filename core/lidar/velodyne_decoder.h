@@ -62,6 +62,11 @@ struct VelodyneCalibration {
   // takes them once per packet).
   Eigen::Vector3d PointInLidar(int laser_id, double azimuth_deg, std::uint16_t raw_distance,
                                double cos_vertical, double sin_vertical) const;
+  // ... with the cosine and sine of the corrected azimuth (firing azimuth - rotCorrection_)
+  // taken too; laser_id must be in range.
+  Eigen::Vector3d PointInLidarAt(int laser_id, double cos_azimuth, double sin_azimuth,
+                                 std::uint16_t raw_distance, double cos_vertical,
+                                 double sin_vertical) const;
 };
 
 struct VelodyneDecoderOptions {

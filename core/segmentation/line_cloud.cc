@@ -1,99 +1,17 @@
 #include "core/segmentation/line_cloud.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <utility>
 
+#include "core/segmentation/voxel_index.h"
 #include "core/util/error.h"
 #include "core/util/memory.h"
 #include "core/util/parallel.h"
 
 namespace boresight {
-namespace {
-
-// 21 bits per axis (+-1048576 voxels): at 0.05 m that is +-52 km around the origin.
-std::uint64_t VoxelKey(const Eigen::Vector3d& x, double inv_size) {
-  auto axis = [&](double v) {
-    const std::int64_t k = static_cast<std::int64_t>(std::floor(v * inv_size)) + (1 << 20);
-    return static_cast<std::uint64_t>(
-        std::min<std::int64_t>(std::max<std::int64_t>(k, 0), (1 << 21) - 1));
-  };
-  return axis(x.x()) | (axis(x.y()) << 21) | (axis(x.z()) << 42);
-}
-
-// Voxel key -> index of the voxel's point: open addressing, linear probing, load <= 0.7.
-// Two flat arrays: 12 bytes per slot, 17-34 bytes per voxel (far less than a node-based map).
-class VoxelIndex {
- public:
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // VoxelKey never makes it
-
-  // The value stored for `key`, or stores `value` there; second = true when it was stored.
-  std::pair<std::uint32_t*, bool> Insert(std::uint64_t key, std::uint32_t value) {
-    if (10 * (size_ + 1) > 7 * keys_.size()) Grow();
-    std::size_t slot = Slot(key);
-    while (keys_[slot] != kEmpty) {
-      if (keys_[slot] == key) return {&values_[slot], false};
-      slot = (slot + 1) & mask_;
-    }
-    keys_[slot] = key;
-    values_[slot] = value;
-    ++size_;
-    return {&values_[slot], true};
-  }
-  // Starts loading `key`'s slot into the cache (for a key inserted a few points later).
-  void Prefetch(std::uint64_t key) const {
-    if (keys_.empty()) return;
-    const std::size_t slot = Slot(key);
-    __builtin_prefetch(&keys_[slot]);
-    __builtin_prefetch(&values_[slot]);
-  }
-  std::size_t Bytes() const {
-    return keys_.capacity() * sizeof(std::uint64_t) + values_.capacity() * sizeof(std::uint32_t);
-  }
-  void Clear() {
-    std::vector<std::uint64_t>().swap(keys_);
-    std::vector<std::uint32_t>().swap(values_);
-    size_ = 0;
-    mask_ = 0;
-  }
-
- private:
-  std::size_t Slot(std::uint64_t key) const {
-    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
-  }
-  void Grow() {
-    const std::size_t capacity = keys_.empty() ? 1024 : 2 * keys_.size();
-    std::vector<std::uint64_t> old_keys;
-    std::vector<std::uint32_t> old_values;
-    old_keys.reserve(capacity);
-    old_values.reserve(capacity);
-    AdviseHugePages(old_keys.data(), capacity * sizeof(std::uint64_t));
-    AdviseHugePages(old_values.data(), capacity * sizeof(std::uint32_t));
-    old_keys.assign(capacity, kEmpty);
-    old_values.assign(capacity, 0);
-    old_keys.swap(keys_);
-    old_values.swap(values_);
-    mask_ = capacity - 1;
-    shift_ = 64;
-    for (std::size_t c = capacity; c > 1; c >>= 1) --shift_;
-    for (std::size_t i = 0; i < old_keys.size(); ++i) {
-      if (old_keys[i] == kEmpty) continue;
-      std::size_t slot = Slot(old_keys[i]);
-      while (keys_[slot] != kEmpty) slot = (slot + 1) & mask_;
-      keys_[slot] = old_keys[i];
-      values_[slot] = old_values[i];
-    }
-  }
-
-  std::vector<std::uint64_t> keys_;
-  std::vector<std::uint32_t> values_;
-  std::size_t size_ = 0;
-  std::size_t mask_ = 0;
-  int shift_ = 64;
-};
-
-}  // namespace
 
 // A line's kept points are stored where its cloud will hold them: with a point budget
 // (max_points > 0) the vector is reserved to it at the first point, so it never moves while
@@ -198,12 +116,13 @@ void LineCloudBuilder::PoseOnThreads(const std::function<PoseAtTime()>& make_pos
 void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   constexpr std::ptrdiff_t kMinPointsPerThread = 2048;
   const std::ptrdiff_t n = end - begin;
-  if (pool_ == nullptr || n < 2 * kMinPointsPerThread) {
+  if (n < 64) {
     for (const LidarPoint* p = begin; p != end; ++p) Add(*p);
     return;
   }
-  // Route and admit in order (the counts, the routing hint), pose on the threads, insert in
-  // order: the same calls on each line's state as Add(point) makes, in the same order.
+  // Route and admit in order (the counts, the routing hint), pose (on the threads, if there
+  // are some and enough points), insert in order with the voxels' slots fetched ahead: the
+  // same calls on each line's state as Add(point) makes, in the same order.
   std::vector<std::pair<const LidarPoint*, LineState*>>& admitted = admitted_;
   admitted.clear();
   for (const LidarPoint* p = begin; p != end; ++p) {
@@ -211,21 +130,26 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
     if (state != nullptr && Admit(*state, *p)) admitted.emplace_back(p, state);
   }
   if (prepared_.size() < admitted.size()) prepared_.resize(admitted.size());
-  // In more parts than threads, so that a thread that is also reading takes fewer.
-  const std::size_t parts = std::min<std::size_t>(
-      4 * pool_->size(),
-      std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
-  // Each thread poses with its own pose function (a trajectory cursor is one per thread).
-  pool_->ForEach(parts, [&](std::size_t part, std::size_t thread) {
-    PoseAtTime& pose_at = thread == 0 ? local_from_body_at_ : helper_poses_[thread - 1];
-    const std::size_t from = admitted.size() * part / parts;
-    const std::size_t to = admitted.size() * (part + 1) / parts;
+  auto prepare = [&](PoseAtTime& pose_at, std::size_t from, std::size_t to) {
     for (std::size_t i = from; i < to; ++i) {
       const LidarPoint& p = *admitted[i].first;
       const Rigid3d pose = pose_at(p.time_gps_sow);
       prepared_[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
     }
-  });
+  };
+  if (pool_ == nullptr || n < 2 * kMinPointsPerThread) {
+    prepare(local_from_body_at_, 0, admitted.size());
+  } else {
+    // In more parts than threads, so that a thread that is also reading takes fewer. Each
+    // thread poses with its own pose function (a trajectory cursor is one per thread).
+    const std::size_t parts = std::min<std::size_t>(
+        4 * pool_->size(),
+        std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
+    pool_->ForEach(parts, [&](std::size_t part, std::size_t thread) {
+      prepare(thread == 0 ? local_from_body_at_ : helper_poses_[thread - 1],
+              admitted.size() * part / parts, admitted.size() * (part + 1) / parts);
+    });
+  }
   // The voxel index is far larger than the cache: each point's slot is fetched a few points
   // ahead.
   constexpr std::size_t kPrefetchAhead = 16;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <random>
 #include <tuple>
@@ -170,6 +171,57 @@ TEST(LineCloudBuilder, KeepsAllPointsWithoutAVoxelGridAndDropsOutOfRange) {
   ASSERT_EQ(clouds.size(), 1u);
   EXPECT_EQ(clouds[0].raw_point_count, points.size());
   EXPECT_EQ(clouds[0].points.size(), points.size() - 1);
+}
+
+TEST(LineCloudBuilder, KeepsTheEarliestPointOfEveryVoxelAsABruteForceGridDoes) {
+  // Points over a 40 m x 40 m x 6 m box around the local origin (negative and positive voxel
+  // indices, dense and sparse parts, many 4x4x4 bricks), in time order, every 5th a tie.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-20.0, 20.0), h(-3.0, 3.0), dense(-1.0, 1.0);
+  const Rigid3d extrinsics{RotationZ(0.3), Eigen::Vector3d(0.1, -0.2, 0.05)};
+  LidarPoints points;
+  for (int i = 0; i < 60000; ++i) {
+    LidarPoint p;
+    p.time_gps_sow = i % 5 == 4 ? points.back().time_gps_sow : 1e-4 * i;
+    const Eigen::Vector3d local = i % 3 == 0
+                                      ? Eigen::Vector3d(dense(rng), dense(rng), 0.5 * dense(rng))
+                                      : Eigen::Vector3d(u(rng), u(rng), h(rng));
+    const Rigid3d body_from_lidar_inverse = extrinsics.Inverse();
+    p.point_in_lidar_m =
+        (body_from_lidar_inverse * (Hover(p.time_gps_sow).Inverse() * local)).cast<float>();
+    p.laser_id = static_cast<std::uint8_t>(i % 16);
+    points.push_back(p);
+  }
+  LineCloudOptions options;
+  options.voxel_size_m = 0.25;
+  options.max_points = 0;
+  options.min_range_m = 0.0;
+  options.max_range_m = 1000.0;
+  LineCloudBuilder builder({Line(0, 0.0, 10.0)}, Hover, extrinsics, options);
+  for (std::size_t b = 0; b < points.size(); b += 7000) {
+    builder.Add(points.data() + b, points.data() + std::min(points.size(), b + 7000));
+  }
+  const LineCloud cloud = std::move(builder.Finish().front());
+  // The reference: the first point of each voxel, the voxel taken as the builder takes it.
+  std::map<std::tuple<std::int64_t, std::int64_t, std::int64_t>, std::size_t> first;
+  std::vector<std::size_t> expected;
+  const double inverse_size = 1.0 / options.voxel_size_m;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d x =
+        Hover(points[i].time_gps_sow) * (extrinsics * points[i].point_in_lidar_m.cast<double>());
+    const auto key = std::make_tuple(static_cast<std::int64_t>(std::floor(x.x() * inverse_size)),
+                                     static_cast<std::int64_t>(std::floor(x.y() * inverse_size)),
+                                     static_cast<std::int64_t>(std::floor(x.z() * inverse_size)));
+    if (first.emplace(key, i).second) expected.push_back(i);
+  }
+  ASSERT_GT(expected.size(), 20000u);  // most of the sparse part, few of the dense part
+  ASSERT_LT(expected.size(), 50000u);
+  ASSERT_EQ(cloud.points.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const LidarPoint& p = points[expected[k]];
+    ASSERT_EQ(cloud.points[k].point_in_lidar_m, p.point_in_lidar_m) << "kept point " << k;
+    ASSERT_EQ(cloud.points[k].time_since_line_start_s, static_cast<float>(p.time_gps_sow));
+  }
 }
 
 TEST(LineCloudBuilder, MemoryGrowsWithKeptVoxelsNotWithRawPoints) {
