@@ -29,25 +29,44 @@ struct LineCloudBuilder::LineState {
   std::uint64_t arrivals = 0;  // points posed so far
 
   std::size_t kept() const { return points.size(); }
-  void Append(const PosedPoint& q, double t, std::size_t budget) {
+  std::size_t populated_bytes = 0;  // of points' buffer, asked of the populator so far
+
+  // With a populator, the pages a few MiB ahead of the last point are faulted in on its
+  // thread (fresh pages had been a third of the pass's critical path).
+  void Append(const PosedPoint& q, double t, std::size_t budget, PagePopulator* populator) {
     if (points.size() == points.capacity()) {
+      if (populator != nullptr) populator->Wait();  // the old buffer goes
       Reserve(points.empty() ? std::max<std::size_t>(budget, 1024) : 2 * points.size());
+      populated_bytes = 0;
     }
     points.push_back(q);
     times.push_back(t);
+    if (populator == nullptr) return;
+    constexpr std::size_t kChunkBytes = std::size_t{4} << 20, kAheadBytes = std::size_t{8} << 20;
+    const std::size_t written = points.size() * sizeof(PosedPoint);
+    const std::size_t capacity = points.capacity() * sizeof(PosedPoint);
+    if (written + kAheadBytes > populated_bytes && populated_bytes < capacity) {
+      const std::size_t next = std::min(capacity, std::max(populated_bytes, written) + kChunkBytes);
+      populator->Populate(reinterpret_cast<char*>(points.data()) + populated_bytes,
+                          next - populated_bytes);
+      populated_bytes = next;
+    }
   }
   // Moves the points into fresh buffers of `capacity`, backed by huge pages where they can be.
+  // (The times keep their buffer when it is large enough: a finished line's, recycled.)
   void Reserve(std::size_t capacity) {
     std::vector<PosedPoint> more_points;
-    std::vector<double> more_times;
     more_points.reserve(capacity);
-    more_times.reserve(capacity);
     AdviseHugePages(more_points.data(), capacity * sizeof(PosedPoint));
-    AdviseHugePages(more_times.data(), capacity * sizeof(double));
     more_points.insert(more_points.end(), points.begin(), points.end());
-    more_times.insert(more_times.end(), times.begin(), times.end());
     points.swap(more_points);
-    times.swap(more_times);
+    if (times.capacity() < capacity) {
+      std::vector<double> more_times;
+      more_times.reserve(capacity);
+      AdviseHugePages(more_times.data(), capacity * sizeof(double));
+      more_times.insert(more_times.end(), times.begin(), times.end());
+      times.swap(more_times);
+    }
   }
   std::size_t Bytes() const {
     return voxels.Bytes() + order.capacity() * sizeof(std::uint64_t) +
@@ -110,7 +129,11 @@ void LineCloudBuilder::PoseOnThreads(const std::function<PoseAtTime()>& make_pos
   pool_ = std::make_unique<ThreadPool>(options_.threads, kMaxPosingThreads);
   helper_poses_.clear();
   for (std::size_t k = 1; k < pool_->size(); ++k) helper_poses_.push_back(make_pose());
-  if (helper_poses_.empty()) pool_.reset();
+  if (helper_poses_.empty()) {
+    pool_.reset();
+  } else if (populator_ == nullptr) {
+    populator_ = std::make_unique<PagePopulator>();
+  }
 }
 
 void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
@@ -214,6 +237,13 @@ void LineCloudBuilder::Insert(LineState& state, double t, std::uint64_t voxel,
     for (std::size_t i = 0; i < state.order.size(); ++i) state.order[i] = i;
   }
   state.last_time = std::max(state.last_time, t);
+  if (state.arrivals == 0 && !spare_buffers_.empty()) {
+    // A finished line's voxel index and times, their pages already faulted in (fresh pages
+    // had cost a fifth of the pass).
+    state.voxels = std::move(spare_buffers_.back().voxels);
+    state.times = std::move(spare_buffers_.back().times);
+    spare_buffers_.pop_back();
+  }
   const std::uint64_t rank = state.arrivals++;
   if (options_.voxel_size_m > 0) {
     const auto [index, inserted] =
@@ -227,7 +257,7 @@ void LineCloudBuilder::Insert(LineState& state, double t, std::uint64_t voxel,
       return;
     }
   }
-  state.Append(make_point(), t, options_.max_points);
+  state.Append(make_point(), t, options_.max_points, populator_.get());
   if (!state.in_order) state.order.push_back(rank);
 }
 
@@ -244,17 +274,20 @@ std::size_t LineCloudBuilder::BytesUsed() const {
   for (std::size_t i = 0; i < lines_.size(); ++i) {
     bytes += states_[i] != nullptr ? states_[i]->Bytes() : LineCloudBytes(finished_[i]);
   }
+  for (const SpareBuffers& spare : spare_buffers_) {
+    bytes += spare.voxels.Bytes() + spare.times.capacity() * sizeof(double);
+  }
   return bytes;
 }
 
-LineCloud LineCloudBuilder::FinishLine(LineState& state) const {
-  state.voxels.Clear();
+LineCloud LineCloudBuilder::FinishLine(LineState& state) {
   const std::size_t n = state.kept();
   // Even thinning in time order to options.max_points keeps the coverage.
   const bool thin = options_.max_points > 0 && n > options_.max_points;
   const std::size_t m = thin ? options_.max_points : n;
   const double step = thin ? static_cast<double>(n) / options_.max_points : 1.0;
   LineCloud cloud = std::move(state.cloud);
+  if (populator_ != nullptr) populator_->Wait();  // nothing is faulted in behind our back
   if (state.in_order) {
     // Arrival order is time order: the kept points are the cloud's, thinned in place (the
     // k-th kept comes from at or after k).
@@ -264,9 +297,9 @@ LineCloud LineCloudBuilder::FinishLine(LineState& state) const {
         cloud.points[k] = cloud.points[static_cast<std::size_t>(k * step)];
       }
       cloud.points.resize(m);
-      // The thinned-out tail's pages go back without a copy.
-      ReleasePages(cloud.points.data() + m, (cloud.points.capacity() - m) * sizeof(PosedPoint));
     }
+    // The unused tail's pages (thinned out, or faulted in ahead) go back without a copy.
+    ReleasePages(cloud.points.data() + m, (cloud.points.capacity() - m) * sizeof(PosedPoint));
   } else {
     // Sorted by (time, arrival rank).
     std::vector<std::uint32_t> by_time(n);
@@ -283,7 +316,9 @@ LineCloud LineCloudBuilder::FinishLine(LineState& state) const {
     }
   }
   std::vector<PosedPoint>().swap(state.points);
-  std::vector<double>().swap(state.times);
+  state.voxels.Reset();
+  state.times.clear();
+  spare_buffers_.push_back({std::move(state.voxels), std::move(state.times)});
   cloud.line.point_count = cloud.raw_point_count;
   return cloud;
 }
@@ -301,6 +336,7 @@ std::vector<LineCloud> LineCloudBuilder::Finish() {
   }
   lines_.clear();
   states_.clear();
+  spare_buffers_.clear();
   finished_.clear();
   begin_times_.clear();
   last_line_ = 0;

@@ -21,6 +21,8 @@
 #include "core/lidar/lidar_point.h"
 #include "core/nav/trajectory.h"
 #include "core/segmentation/flight_lines.h"
+#include "core/segmentation/voxel_index.h"
+#include "core/util/memory.h"
 #include "core/util/parallel.h"
 #include "core/util/progress.h"
 
@@ -199,15 +201,24 @@ class LineCloudBuilder {
   void Insert(LineState& state, double time_gps_sow, std::uint64_t voxel,
               const MakePointFn& make_point);
   int LineOf(double time_gps_sow);
-  LineCloud FinishLine(LineState& state) const;
+  LineCloud FinishLine(LineState& state);
 
   std::vector<FlightLine> lines_;                   // for routing
   std::vector<std::unique_ptr<LineState>> states_;  // per line; null once finished
-  std::vector<LineCloud> finished_;                 // per line, once finished early
-  std::vector<double> begin_times_;                 // per line, for routing
+  // Finished lines' voxel indices and time buffers, emptied, for the lines still to start.
+  struct SpareBuffers {
+    VoxelIndex voxels;
+    std::vector<double> times;
+  };
+  std::vector<SpareBuffers> spare_buffers_;
+  std::vector<LineCloud> finished_;  // per line, once finished early
+  std::vector<double> begin_times_;  // per line, for routing
   PoseAtTime local_from_body_at_;
   std::vector<PoseAtTime> helper_poses_;  // one per extra posing thread (PoseOnThreads)
   std::unique_ptr<ThreadPool> pool_;      // the posing threads (PoseOnThreads)
+  // Faults in the kept points' pages ahead of them (PoseOnThreads; a thread of its own).
+  // Declared after the states, so that it stops before their buffers go.
+  std::unique_ptr<PagePopulator> populator_;
   // Add(batch)'s scratch, kept between batches (fresh pages per batch cost more than posing).
   std::vector<std::pair<const LidarPoint*, LineState*>> admitted_;
   std::vector<Prepared> prepared_;

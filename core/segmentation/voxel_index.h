@@ -56,6 +56,14 @@ class VoxelIndex {
            blocks_.capacity() * sizeof(std::uint32_t);
   }
   void Clear() { *this = VoxelIndex(); }
+  // Empty, keeping the memory (pages already faulted in) for the next line.
+  void Reset() {
+    std::fill(brick_keys_.begin(), brick_keys_.end(), kEmpty);
+    blocks_.clear();
+    cache_.fill(CacheEntry());
+    bricks_ = 0;
+  }
+  bool empty() const { return bricks_ == 0; }
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no brick id is all ones

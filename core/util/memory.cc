@@ -1,5 +1,6 @@
 #include "core/util/memory.h"
 
+#include <cerrno>
 #include <cstdint>
 
 #if defined(__linux__)
@@ -40,6 +41,63 @@ void ReleasePages(void* data, std::size_t bytes) {
 #else
   (void)data;
   (void)bytes;
+#endif
+}
+
+PagePopulator::~PagePopulator() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    ranges_.clear();
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void PagePopulator::Populate(void* data, std::size_t bytes) {
+#if defined(__linux__)
+  if (data == nullptr || bytes == 0) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (unsupported_) return;
+  ranges_.emplace_back(static_cast<char*>(data), bytes);
+  if (!thread_.joinable()) thread_ = std::thread([this] { Run(); });
+  changed_.notify_all();
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+void PagePopulator::Wait() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return ranges_.empty() && !busy_; });
+}
+
+void PagePopulator::Run() {
+#if defined(__linux__)
+  constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE (Linux 5.14)
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    changed_.wait(lock, [&] { return stop_ || !ranges_.empty(); });
+    if (stop_) return;
+    const auto [data, bytes] = ranges_.front();
+    ranges_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    const auto begin = reinterpret_cast<std::uintptr_t>(data) & ~(page - 1);
+    const auto end = reinterpret_cast<std::uintptr_t>(data) + bytes;
+    const bool refused =
+        madvise(reinterpret_cast<void*>(begin), end - begin, kPopulateWrite) != 0 &&
+        errno == EINVAL;
+    lock.lock();
+    busy_ = false;
+    if (refused) {
+      unsupported_ = true;
+      ranges_.clear();
+    }
+    changed_.notify_all();
+  }
 #endif
 }
 

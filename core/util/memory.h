@@ -1,7 +1,12 @@
 #pragma once
 // Hints about large buffers that are filled once, front to back.
 
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <utility>
 
 namespace boresight {
 
@@ -15,5 +20,32 @@ void AdviseHugePages(void* data, std::size_t bytes);
 // afterwards): for the unused tail of a buffer that stays allocated. Elsewhere than on Linux,
 // nothing.
 void ReleasePages(void* data, std::size_t bytes);
+
+// Faults in the pages of ranges a writer will soon write, on a thread of its own (Linux
+// madvise MADV_POPULATE_WRITE, kernel 5.14+; elsewhere, or where the kernel refuses it,
+// nothing happens): the kernel zeroes fresh pages on another core instead of in the writer's
+// page faults. Contents never change. Populate() queues a range and returns at once; Wait()
+// returns once every queued range is done: call it before the memory is freed or released.
+class PagePopulator {
+ public:
+  PagePopulator() = default;
+  ~PagePopulator();
+  PagePopulator(const PagePopulator&) = delete;
+  PagePopulator& operator=(const PagePopulator&) = delete;
+
+  void Populate(void* data, std::size_t bytes);
+  void Wait();
+
+ private:
+  void Run();
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::pair<char*, std::size_t>> ranges_;
+  bool busy_ = false;
+  bool stop_ = false;
+  bool unsupported_ = false;  // the kernel refused: later ranges are dropped
+  std::thread thread_;        // started by the first range
+};
 
 }  // namespace boresight

@@ -1,6 +1,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 
 #include "core/util/atomic_file.h"
 #include "core/util/error.h"
+#include "core/util/memory.h"
 #include "core/util/parallel.h"
 #include "core/util/progress.h"
 
@@ -188,6 +190,45 @@ namespace {
 
 // Every index once, on at most the pool's threads, call after call; the first error comes back
 // after the call and the pool keeps working.
+// Pages of an anonymous mapping that are resident (mincore).
+std::size_t ResidentPages(void* data, std::size_t bytes) {
+  const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  std::vector<unsigned char> resident((bytes + page - 1) / page);
+  if (mincore(data, bytes, resident.data()) != 0) return 0;
+  return static_cast<std::size_t>(
+      std::count_if(resident.begin(), resident.end(), [](unsigned char r) { return r & 1; }));
+}
+
+TEST(PagePopulatorTest, FaultsInTheQueuedRangesAndLeavesTheContents) {
+  const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  const std::size_t bytes = 4096 * page;
+  void* mapping = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(mapping, MAP_FAILED);
+  auto* data = static_cast<unsigned char*>(mapping);
+  data[0] = 7;  // one page written by hand
+  data[3000 * page] = 9;
+  EXPECT_EQ(ResidentPages(data, bytes), 2u);
+  {
+    PagePopulator populator;
+    populator.Populate(data + 1, 1000 * page);  // not page-aligned: its first page too
+    populator.Populate(data + 2000 * page, 2000 * page);
+    populator.Wait();
+    const std::size_t resident = ResidentPages(data, bytes);
+    if (resident == 2u) {
+      munmap(mapping, bytes);
+      GTEST_SKIP() << "this kernel does not populate pages (MADV_POPULATE_WRITE, Linux 5.14+)";
+    }
+    EXPECT_GE(resident, 3001u);         // pages 0..1000 and 2000..3999
+    EXPECT_LE(resident, 3001u + 512u);  // and not much more (a huge page at most each side)
+    EXPECT_EQ(data[0], 7);
+    EXPECT_EQ(data[3000 * page], 9);
+    EXPECT_EQ(data[1500 * page], 0);
+    populator.Populate(nullptr, 10);  // nothing
+    populator.Populate(data, 0);
+  }  // the thread stops with the populator
+  munmap(mapping, bytes);
+}
+
 TEST(ThreadPoolTest, RunsEveryIndexOnceCallAfterCallAndRethrows) {
   for (int threads : {1, 2, 4}) {
     ThreadPool pool(threads);
