@@ -121,6 +121,7 @@ LineCloudBuilder::LineState* LineCloudBuilder::Route(const LidarPoint& point) {
 }
 
 void LineCloudBuilder::Add(const LidarPoint& point) {
+  InsertPending();
   if (LineState* state = Route(point)) AddToLine(*state, point);
 }
 
@@ -152,42 +153,66 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
     LineState* state = Route(*p);
     if (state != nullptr && Admit(*state, *p)) admitted.emplace_back(p, state);
   }
-  if (prepared_.size() < admitted.size()) prepared_.resize(admitted.size());
+  std::vector<Prepared>& prepared = prepared_[1 - pending_buffer_];
+  if (prepared.size() < admitted.size()) prepared.resize(admitted.size());
   auto prepare = [&](PoseAtTime& pose_at, std::size_t from, std::size_t to) {
     for (std::size_t i = from; i < to; ++i) {
       const LidarPoint& p = *admitted[i].first;
       const Rigid3d pose = pose_at(p.time_gps_sow);
-      prepared_[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose)};
+      prepared[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose), p.time_gps_sow,
+                     admitted[i].second};
     }
   };
   if (pool_ == nullptr || n < 2 * kMinPointsPerThread) {
+    InsertPending();
     prepare(local_from_body_at_, 0, admitted.size());
-  } else {
-    // In more parts than threads, so that a thread that is also reading takes fewer. Each
-    // thread poses with its own pose function (a trajectory cursor is one per thread).
-    const std::size_t parts = std::min<std::size_t>(
-        4 * pool_->size(),
-        std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
-    pool_->ForEach(parts, [&](std::size_t part, std::size_t thread) {
-      prepare(thread == 0 ? local_from_body_at_ : helper_poses_[thread - 1],
-              admitted.size() * part / parts, admitted.size() * (part + 1) / parts);
-    });
+    InsertPrepared(prepared, admitted.size());
+    return;
   }
+  // With threads, a batch is posed while the one before it goes into the grids (one task of
+  // the same call, on one thread): posing no longer waits for the inserting, nor the other
+  // way round. In more parts than threads, so that a thread that is also reading takes fewer.
+  // Each thread poses with its own pose function (a trajectory cursor is one per thread).
+  const std::size_t parts = std::min<std::size_t>(
+      4 * pool_->size(),
+      std::max<std::size_t>(1, admitted.size() / static_cast<std::size_t>(kMinPointsPerThread)));
+  const std::size_t first_part = pending_count_ > 0 ? 1 : 0;
+  pool_->ForEach(first_part + parts, [&](std::size_t task, std::size_t thread) {
+    if (task < first_part) {
+      InsertPrepared(prepared_[pending_buffer_], pending_count_);
+      return;
+    }
+    const std::size_t part = task - first_part;
+    prepare(thread == 0 ? local_from_body_at_ : helper_poses_[thread - 1],
+            admitted.size() * part / parts, admitted.size() * (part + 1) / parts);
+  });
+  pending_buffer_ = 1 - pending_buffer_;
+  pending_count_ = admitted.size();
+}
+
+void LineCloudBuilder::InsertPrepared(const std::vector<Prepared>& prepared, std::size_t count) {
   // The voxel index is far larger than the cache: each point's slot is fetched a few points
   // ahead.
   constexpr std::size_t kPrefetchAhead = 16;
-  for (std::size_t i = 0; i < admitted.size(); ++i) {
-    if (i + kPrefetchAhead < admitted.size() && options_.voxel_size_m > 0) {
-      admitted[i + kPrefetchAhead].second->voxels.Prefetch(prepared_[i + kPrefetchAhead].voxel);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (i + kPrefetchAhead < count && options_.voxel_size_m > 0) {
+      prepared[i + kPrefetchAhead].state->voxels.Prefetch(prepared[i + kPrefetchAhead].voxel);
     }
-    Insert(*admitted[i].second, admitted[i].first->time_gps_sow, prepared_[i].voxel,
-           [&] { return prepared_[i].point; });
+    Insert(*prepared[i].state, prepared[i].time_gps_sow, prepared[i].voxel,
+           [&] { return prepared[i].point; });
   }
+}
+
+void LineCloudBuilder::InsertPending() {
+  if (pending_count_ == 0) return;
+  InsertPrepared(prepared_[pending_buffer_], pending_count_);
+  pending_count_ = 0;
 }
 
 void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
   for (std::size_t i = 0; i < lines_.size() && lines_[i].end_time_gps_sow < time_gps_sow; ++i) {
     if (states_[i] == nullptr) continue;
+    InsertPending();  // only when a line is finished, so that batches keep overlapping
     finished_[i] = FinishLine(*states_[i]);
     states_[i].reset();
   }
@@ -324,6 +349,7 @@ LineCloud LineCloudBuilder::FinishLine(LineState& state) {
 }
 
 std::vector<LineCloud> LineCloudBuilder::Finish() {
+  InsertPending();
   std::vector<LineCloud> clouds;
   clouds.reserve(lines_.size());
   for (std::size_t i = 0; i < lines_.size(); ++i) {

@@ -154,7 +154,9 @@ class LineCloudBuilder {
 
   void Add(const LidarPoint& point);
   // A batch: with PoseOnThreads, the poses of its points in the lines are taken on several
-  // threads, then the points go into the grids in order, as Add(point) puts them.
+  // threads, and the points go into the grids in order, as Add(point) puts them, while the
+  // next batch is posed (in the next Add, or in FinishLinesBefore when it finishes a line, or
+  // in Finish).
   void Add(const LidarPoint* begin, const LidarPoint* end);
   // Poses batches on options.threads threads (0: one per core, at most kMaxPosingThreads),
   // each with a pose function of its own from `make_pose` (a trajectory cursor is one per
@@ -171,7 +173,8 @@ class LineCloudBuilder {
   std::uint64_t points_added() const { return points_added_; }
   std::uint64_t points_outside_lines() const { return points_outside_lines_; }
   std::uint64_t late_points() const { return late_points_; }  // for lines finished early
-  std::size_t kept_points() const;                            // over all lines, so far
+  // Over all lines, so far (with PoseOnThreads, but for the last batch).
+  std::size_t kept_points() const;
   // Bytes held now: the kept points written so far (reserved pages not yet written hold no
   // memory) and the voxel indices (with their spare capacity).
   std::size_t BytesUsed() const;
@@ -193,7 +196,13 @@ class LineCloudBuilder {
   struct Prepared {
     PosedPoint point;
     std::uint64_t voxel = 0;
+    double time_gps_sow = 0.0;
+    LineState* state = nullptr;
   };
+  // Puts prepared[0, count) into their grids, in order.
+  void InsertPrepared(const std::vector<Prepared>& prepared, std::size_t count);
+  // Inserts the batch posed by the last Add(batch) on threads, if it has not been.
+  void InsertPending();
   bool Admit(LineState& state, const LidarPoint& point) const;
   PosedPoint MakePoint(const LineState& state, const LidarPoint& point, const Rigid3d& pose) const;
   std::uint64_t VoxelOf(const LidarPoint& point, const Rigid3d& pose) const;
@@ -221,7 +230,11 @@ class LineCloudBuilder {
   std::unique_ptr<PagePopulator> populator_;
   // Add(batch)'s scratch, kept between batches (fresh pages per batch cost more than posing).
   std::vector<std::pair<const LidarPoint*, LineState*>> admitted_;
-  std::vector<Prepared> prepared_;
+  // Two batches' posed points: with posing threads, the last batch's wait in
+  // prepared_[pending_buffer_] (pending_count_ of them) while the next one is posed.
+  std::vector<Prepared> prepared_[2];
+  int pending_buffer_ = 0;
+  std::size_t pending_count_ = 0;
   Rigid3d initial_body_from_lidar_;
   LineCloudOptions options_;
   int last_line_ = 0;  // routing hint
