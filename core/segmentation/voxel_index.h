@@ -53,7 +53,7 @@ class VoxelIndex {
   std::size_t Bytes() const {
     return brick_keys_.capacity() * sizeof(std::uint64_t) +
            brick_blocks_.capacity() * sizeof(std::uint32_t) +
-           blocks_.capacity() * sizeof(std::uint32_t);
+           blocks_written_ * sizeof(std::uint32_t);
   }
   void Clear() { *this = VoxelIndex(); }
   // Empty, keeping the memory (pages already faulted in) for the next line.
@@ -102,6 +102,7 @@ class VoxelIndex {
         blocks_.swap(more);
       }
       blocks_.resize(blocks_.size() + kBrickVoxels, kNone);
+      blocks_written_ = std::max(blocks_written_, blocks_.size());
     }
     cached = {brick, brick_blocks_[slot]};
     return cached.block;
@@ -131,6 +132,8 @@ class VoxelIndex {
   std::vector<std::uint32_t> blocks_;        // kBrickVoxels values per block
   std::array<CacheEntry, kCacheSize> cache_;
   std::size_t bricks_ = 0;
+  // The most values blocks_ has held (its pages written; the capacity beyond holds nothing).
+  std::size_t blocks_written_ = 0;
   std::size_t mask_ = 0;
 };
 
