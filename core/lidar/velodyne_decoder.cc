@@ -20,6 +20,21 @@ constexpr int kMaxPrescanDataPackets = 33;
 struct SinCosTable {
   std::vector<double> sin, cos;
 };
+const SinCosTable& SinCosOfCentidegrees() {
+  static const SinCosTable table = [] {
+    SinCosTable t;
+    t.sin.resize(36001);
+    t.cos.resize(36001);
+    for (int k = 0; k <= 36000; ++k) {
+      const double a = DegToRad(k * 0.01);
+      t.sin[k] = std::sin(a);
+      t.cos[k] = std::cos(a);
+    }
+    return t;
+  }();
+  return table;
+}
+
 // FiringTimeOffsetUs of every block and channel, per model and return mode.
 struct FiringTimes {
   double offset_us[kVelodyneBlocksPerPacket][kVelodyneChannelsPerBlock];
@@ -42,21 +57,6 @@ const FiringTimes& FiringTimesOf(VelodyneModel model, bool dual) {
   }();
   const int m = model == VelodyneModel::kVlp16 ? 0 : model == VelodyneModel::kVlp32c ? 1 : 2;
   return tables[2 * m + (dual ? 1 : 0)];
-}
-
-const SinCosTable& SinCosOfCentidegrees() {
-  static const SinCosTable table = [] {
-    SinCosTable t;
-    t.sin.resize(36001);
-    t.cos.resize(36001);
-    for (int k = 0; k <= 36000; ++k) {
-      const double a = DegToRad(k * 0.01);
-      t.sin[k] = std::sin(a);
-      t.cos[k] = std::cos(a);
-    }
-    return t;
-  }();
-  return table;
 }
 
 std::string Hex8(unsigned v) {
@@ -512,7 +512,7 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
           azimuth_diff * ((FiringTimeOffsetUs(model, dual, 0, c) - t0) / block_period);
       if (options.round_azimuth_like_veloview) adjustment = std::round(adjustment);
       step_centideg[c] = adjustment;
-      const int laser = LaserIdOfChannel(model, c);
+      const int laser = laser_of_channel[c];
       if (laser >= tabled) continue;
       const double d = DegToRad(adjustment * 0.01 -
                                 calibration.lasers[static_cast<std::size_t>(laser)].rotation_deg);

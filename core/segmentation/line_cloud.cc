@@ -145,8 +145,8 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
     return;
   }
   // Route and admit in order (the counts, the routing hint), pose (on the threads, if there
-  // are some and enough points), insert in order with the voxels' slots fetched ahead: the
-  // same calls on each line's state as Add(point) makes, in the same order.
+  // are some and enough points), insert in order with the voxels' slots fetched ahead: each
+  // line's grid gets the same insertions as Add(point) makes, in the same order.
   std::vector<std::pair<const LidarPoint*, LineState*>>& admitted = admitted_;
   admitted.clear();
   for (const LidarPoint* p = begin; p != end; ++p) {

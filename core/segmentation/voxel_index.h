@@ -18,9 +18,9 @@ namespace boresight {
 // (+-1048576 voxels; at 0.05 m that is +-52 km around the origin).
 inline std::uint64_t VoxelKey(const Eigen::Vector3d& x, double inv_size) {
   auto axis = [&](double v) {
-    const std::int64_t k = static_cast<std::int64_t>(std::floor(v * inv_size)) + (1 << 20);
-    return static_cast<std::uint64_t>(
-        std::min<std::int64_t>(std::max<std::int64_t>(k, 0), (1 << 21) - 1));
+    // Clamped before the conversion (a NaN goes to the lowest voxel).
+    const double k = std::floor(v * inv_size) + (1 << 20);
+    return static_cast<std::uint64_t>(k >= 0.0 ? std::min(k, double{(1 << 21) - 1}) : 0.0);
   };
   return axis(x.x()) | (axis(x.y()) << 21) | (axis(x.z()) << 42);
 }
@@ -55,7 +55,6 @@ class VoxelIndex {
            brick_blocks_.capacity() * sizeof(std::uint32_t) +
            blocks_written_ * sizeof(std::uint32_t);
   }
-  void Clear() { *this = VoxelIndex(); }
   // Empty, keeping the memory (pages already faulted in) for the next line.
   void Reset() {
     std::fill(brick_keys_.begin(), brick_keys_.end(), kEmpty);
@@ -63,7 +62,6 @@ class VoxelIndex {
     cache_.fill(CacheEntry());
     bricks_ = 0;
   }
-  bool empty() const { return bricks_ == 0; }
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no brick id is all ones
