@@ -35,25 +35,6 @@ std::uint64_t FileBytes(const std::string& path) {
   return static_cast<std::uint64_t>(std::filesystem::file_size(path));
 }
 
-void ReadBytes(benchmark::State& state, const std::string& path) {
-  std::vector<char> buffer(1 << 20);
-  std::uint64_t total = 0;
-  for (auto _ : state) {
-    std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (file == nullptr) {
-      state.SkipWithError(("cannot open " + path).c_str());
-      return;
-    }
-    std::size_t got = 0;
-    while ((got = std::fread(buffer.data(), 1, buffer.size(), file)) > 0) {
-      total += got;
-      benchmark::DoNotOptimize(buffer.data());
-    }
-    std::fclose(file);
-  }
-  state.SetBytesProcessed(static_cast<std::int64_t>(total));
-}
-
 void PcapFraming(benchmark::State& state, const std::string& path) {
   std::uint64_t records = 0, udp_bytes = 0;
   try {
@@ -144,7 +125,7 @@ bool ParseArgs(int argc, char** argv) {
 std::vector<bench::Ratio> Register() {
   for (const std::string& path : g_captures) {
     const std::string stem = Stem(path);
-    benchmark::RegisterBenchmark(("read_bytes/" + stem).c_str(), ReadBytes, path);
+    benchmark::RegisterBenchmark(("read_bytes/" + stem).c_str(), bench::ReadFileBytes, path);
     benchmark::RegisterBenchmark(("pcap_framing/" + stem).c_str(), PcapFraming, path);
     benchmark::RegisterBenchmark(("decode/" + stem).c_str(), Decode, path);
   }

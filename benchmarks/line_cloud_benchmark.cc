@@ -78,23 +78,7 @@ void CountItems(benchmark::State& state, std::uint64_t points) {
 }
 
 void ReadBytes(benchmark::State& state) {
-  const std::string& path = GetSetup().flight.manifest.lidar.path;
-  std::vector<char> buffer(1 << 20);
-  std::uint64_t total = 0;
-  for (auto _ : state) {
-    std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (file == nullptr) {
-      state.SkipWithError(("cannot open " + path).c_str());
-      return;
-    }
-    std::size_t got = 0;
-    while ((got = std::fread(buffer.data(), 1, buffer.size(), file)) > 0) {
-      total += got;
-      benchmark::DoNotOptimize(buffer.data());
-    }
-    std::fclose(file);
-  }
-  state.SetBytesProcessed(static_cast<std::int64_t>(total));
+  bench::ReadFileBytes(state, GetSetup().flight.manifest.lidar.path);
 }
 
 void Decode(benchmark::State& state) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "core/util/error.h"
 
@@ -95,6 +96,25 @@ int RunWithRatios(int argc, char** argv,
 } catch (const Error& e) {
   std::fprintf(stderr, "error: %s\n", e.what());
   return 1;
+}
+
+void ReadFileBytes(benchmark::State& state, const std::string& path) {
+  std::vector<char> buffer(1 << 20);
+  std::uint64_t total = 0;
+  for (auto _ : state) {
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (file == nullptr) {
+      state.SkipWithError(("cannot open " + path).c_str());
+      return;
+    }
+    std::size_t got = 0;
+    while ((got = std::fread(buffer.data(), 1, buffer.size(), file)) > 0) {
+      total += got;
+      benchmark::DoNotOptimize(buffer.data());
+    }
+    std::fclose(file);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(total));
 }
 
 double PeakRssMiB() {

@@ -6,6 +6,8 @@
 // filtered out (or failed) are only counted as skipped. Every Google Benchmark flag works as usual
 // (--benchmark_filter, --benchmark_repetitions, --benchmark_out=file.json, ...).
 
+#include <benchmark/benchmark.h>
+
 #include <functional>
 #include <string>
 #include <vector>
@@ -33,5 +35,9 @@ int RunWithRatios(int argc, char** argv,
 
 // Process peak resident set size (getrusage), MiB.
 double PeakRssMiB();
+
+// A baseline benchmark body: reads the file at `path` whole with fread, 1 MiB at a time
+// (page cache warm after the first pass), bytes_per_second set.
+void ReadFileBytes(benchmark::State& state, const std::string& path);
 
 }  // namespace boresight::bench

@@ -35,30 +35,6 @@ const SinCosTable& SinCosOfCentidegrees() {
   return table;
 }
 
-// FiringTimeOffsetUs of every block and channel, per model and return mode.
-struct FiringTimes {
-  double offset_us[kVelodyneBlocksPerPacket][kVelodyneChannelsPerBlock];
-};
-const FiringTimes& FiringTimesOf(VelodyneModel model, bool dual) {
-  static const std::array<FiringTimes, 6> tables = [] {
-    std::array<FiringTimes, 6> t{};
-    const VelodyneModel models[3] = {VelodyneModel::kVlp16, VelodyneModel::kVlp32c,
-                                     VelodyneModel::kHdl32e};
-    for (int m = 0; m < 3; ++m) {
-      for (int d = 0; d < 2; ++d) {
-        for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
-          for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
-            t[2 * m + d].offset_us[b][c] = FiringTimeOffsetUs(models[m], d == 1, b, c);
-          }
-        }
-      }
-    }
-    return t;
-  }();
-  const int m = model == VelodyneModel::kVlp16 ? 0 : model == VelodyneModel::kVlp32c ? 1 : 2;
-  return tables[2 * m + (dual ? 1 : 0)];
-}
-
 std::string Hex8(unsigned v) {
   char buf[8];
   std::snprintf(buf, sizeof(buf), "0x%02x", v & 0xFF);
@@ -521,7 +497,7 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
     }
   }
   const SinCosTable& block_angles = SinCosOfCentidegrees();
-  const FiringTimes& firing_times = FiringTimesOf(model, dual);
+  const VelodyneFiringTimes& firing_times = FiringTimeTable(model, dual);
   packet->returns.reserve(kVelodyneBlocksPerPacket * kVelodyneChannelsPerBlock);
   for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
     const std::uint8_t* block = p + b * kVelodyneBlockBytes;

@@ -1,6 +1,7 @@
 #include "core/lidar/velodyne_packet.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 
 namespace boresight {
@@ -93,6 +94,26 @@ double FiringTimeOffsetUs(VelodyneModel model, bool dual_return, int block, int 
       return kVlp32cBlockPeriodUs * firing_block + kVlp32cFiringPeriodUs * (channel / 2);
   }
   return 0.0;
+}
+
+const VelodyneFiringTimes& FiringTimeTable(VelodyneModel model, bool dual) {
+  static const std::array<VelodyneFiringTimes, 6> tables = [] {
+    std::array<VelodyneFiringTimes, 6> t{};
+    const VelodyneModel models[3] = {VelodyneModel::kVlp16, VelodyneModel::kVlp32c,
+                                     VelodyneModel::kHdl32e};
+    for (int m = 0; m < 3; ++m) {
+      for (int d = 0; d < 2; ++d) {
+        for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
+          for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
+            t[2 * m + d].offset_us[b][c] = FiringTimeOffsetUs(models[m], d == 1, b, c);
+          }
+        }
+      }
+    }
+    return t;
+  }();
+  const int m = model == VelodyneModel::kVlp16 ? 0 : model == VelodyneModel::kVlp32c ? 1 : 2;
+  return tables[2 * m + (dual ? 1 : 0)];
 }
 
 double Vlp16FiringTimeOffsetUs(int block, int sequence, int laser, bool dual_return) {

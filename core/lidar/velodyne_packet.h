@@ -68,6 +68,12 @@ constexpr double kVlp32cBlockPeriodUs = 55.296;
 
 // Time of the firing of `channel` (0..31) in `block` (0..11) after the packet timestamp, us.
 double FiringTimeOffsetUs(VelodyneModel model, bool dual_return, int block, int channel);
+// FiringTimeOffsetUs of every block and channel, tabled once per model and return mode (the
+// decoder's per-return lookup).
+struct VelodyneFiringTimes {
+  double offset_us[kVelodyneBlocksPerPacket][kVelodyneChannelsPerBlock];
+};
+const VelodyneFiringTimes& FiringTimeTable(VelodyneModel model, bool dual_return);
 // VLP-16 convenience: sequence 0..1, laser 0..15 (channel = 16 * sequence + laser).
 double Vlp16FiringTimeOffsetUs(int block, int sequence, int laser, bool dual_return = false);
 // Time from one firing block to the next distinct one (the azimuth step's time), us.
