@@ -1,6 +1,8 @@
 // The LiDAR pass of a calibration, stage by stage, on one flight in the same process: how many
 // raw returns per CPU second each added step leaves (items_per_second is per CPU second, so on
-// one thread it is "per core"):
+// one thread it is "per core"); sensor_points_per_s counts the sensor's points as its data
+// sheet does (every measurement slot of a Velodyne data packet, 384 each, with or without a
+// return: a VLP-16 makes 3e5 a second), per CPU second as well:
 //   read_bytes        fread of the LiDAR file (page cache warm)             baseline
 //   decode            StreamFlightPoints, points only counted (decoding, the time offset, the
 //                     trajectory-span filter)
@@ -30,6 +32,7 @@
 
 #include "benchmarks/ratio_main.h"
 #include "core/flight/flight.h"
+#include "core/lidar/velodyne_packet.h"
 #include "core/pipeline/pipeline.h"
 #include "core/segmentation/flight_lines.h"
 #include "core/segmentation/line_cloud.h"
@@ -70,11 +73,21 @@ const Setup& GetSetup() {
   return *setup;
 }
 
-// Raw returns the reader delivers (what the other benchmarks count per second).
-void CountItems(benchmark::State& state, std::uint64_t points) {
+// The sensor's measurement slots in one read: a Velodyne data packet's 12 blocks x 32
+// channels, returns or not; for other formats (sweeps, messages) the returns themselves.
+std::uint64_t SensorPoints(const FlightLoadStats& stats) {
+  if (!stats.lidar.data_unit.empty()) return stats.lidar.points;
+  return stats.lidar.data_packets * kVelodyneBlocksPerPacket * kVelodyneChannelsPerBlock;
+}
+
+// Raw returns the reader delivers (what the other benchmarks count per second), and the
+// sensor points of all iterations' reads.
+void CountItems(benchmark::State& state, std::uint64_t points, std::uint64_t sensor_points) {
   state.SetItemsProcessed(static_cast<std::int64_t>(points));
   state.counters["returns"] =
       benchmark::Counter(static_cast<double>(points) / static_cast<double>(state.iterations()));
+  state.counters["sensor_points_per_s"] =
+      benchmark::Counter(static_cast<double>(sensor_points), benchmark::Counter::kIsRate);
 }
 
 void ReadBytes(benchmark::State& state) {
@@ -83,54 +96,55 @@ void ReadBytes(benchmark::State& state) {
 
 void Decode(benchmark::State& state) {
   const Setup& s = GetSetup();
-  std::uint64_t points = 0;
+  std::uint64_t points = 0, sensor_points = 0;
   for (auto _ : state) {
-    StreamFlightPoints(s.flight.manifest, s.flight.trajectory, LoadFlightOptions{},
-                       [&](const LidarPoints& batch) { points += batch.size(); });
+    sensor_points +=
+        SensorPoints(StreamFlightPoints(s.flight.manifest, s.flight.trajectory, LoadFlightOptions{},
+                                        [&](const LidarPoints& batch) { points += batch.size(); }));
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(
       state.iterations() * std::filesystem::file_size(s.flight.manifest.lidar.path)));
-  CountItems(state, points);
+  CountItems(state, points, sensor_points);
 }
 
 void DecodePose(benchmark::State& state) {
   const Setup& s = GetSetup();
-  std::uint64_t points = 0;
+  std::uint64_t points = 0, sensor_points = 0;
   double sum = 0.0;
   for (auto _ : state) {
     Trajectory::Cursor cursor(s.flight.trajectory);
-    StreamFlightPoints(s.flight.manifest, s.flight.trajectory, LoadFlightOptions{},
-                       [&](const LidarPoints& batch) {
-                         for (const LidarPoint& p : batch) {
-                           const Rigid3d pose = cursor.LocalFromBodyAt(p.time_gps_sow);
-                           sum += (pose * p.point_in_lidar_m.cast<double>()).x();
-                         }
-                         points += batch.size();
-                       });
+    sensor_points += SensorPoints(StreamFlightPoints(
+        s.flight.manifest, s.flight.trajectory, LoadFlightOptions{}, [&](const LidarPoints& batch) {
+          for (const LidarPoint& p : batch) {
+            const Rigid3d pose = cursor.LocalFromBodyAt(p.time_gps_sow);
+            sum += (pose * p.point_in_lidar_m.cast<double>()).x();
+          }
+          points += batch.size();
+        }));
   }
   benchmark::DoNotOptimize(sum);
-  CountItems(state, points);
+  CountItems(state, points, sensor_points);
 }
 
 void DecodePoseThin(benchmark::State& state) {
   const Setup& s = GetSetup();
   LineCloudOptions options = s.options.line_cloud;
   options.threads = 1;
-  std::uint64_t points = 0, kept = 0;
+  std::uint64_t points = 0, kept = 0, sensor_points = 0;
   for (auto _ : state) {
     Trajectory::Cursor cursor(s.flight.trajectory);
     LineCloudBuilder builder(
         s.spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
         s.flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options);
-    StreamFlightPoints(
+    sensor_points += SensorPoints(StreamFlightPoints(
         s.flight.manifest, s.flight.trajectory, LoadFlightOptions{}, [&](const LidarPoints& batch) {
           builder.Add(batch.data(), batch.data() + batch.size());
           points += batch.size();
           builder.FinishLinesBefore(batch.front().time_gps_sow - kStreamLineFinishLagS);
-        });
+        }));
     for (const LineCloud& cloud : builder.Finish()) kept += cloud.points.size();
   }
-  CountItems(state, points);
+  CountItems(state, points, sensor_points);
   state.counters["kept"] =
       benchmark::Counter(static_cast<double>(kept) / static_cast<double>(state.iterations()));
 }
@@ -229,7 +243,7 @@ void InsertKeys(benchmark::State& state) {
 
 void Streamed(benchmark::State& state) {
   const Setup& s = GetSetup();
-  std::uint64_t points = 0;
+  std::uint64_t points = 0, sensor_points = 0;
   for (auto _ : state) {
     Trajectory::Cursor cursor(s.flight.trajectory);
     LineCloudBuilder builder(
@@ -240,15 +254,15 @@ void Streamed(benchmark::State& state) {
         return cursor.LocalFromBodyAt(t);
       });
     });
-    StreamFlightPointsOnWorker(
+    sensor_points += SensorPoints(StreamFlightPointsOnWorker(
         s.flight.manifest, s.flight.trajectory, LoadFlightOptions{}, [&](const LidarPoints& batch) {
           builder.Add(batch.data(), batch.data() + batch.size());
           points += batch.size();
           builder.FinishLinesBefore(batch.front().time_gps_sow - kStreamLineFinishLagS);
-        });
+        }));
     benchmark::DoNotOptimize(builder.Finish());
   }
-  CountItems(state, points);
+  CountItems(state, points, sensor_points);
 }
 
 std::vector<bench::Ratio> Register() {

@@ -12,6 +12,7 @@
 #include <QFileInfo>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -93,6 +94,17 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   }
   shown_extrinsics_->setEnabled(false);
   view_bar->addWidget(shown_extrinsics_);
+  view_bar->addSpacing(12);
+  view_bar->addWidget(new QLabel(tr("Draw"), view_box));
+  display_budget_ = new QComboBox(view_box);
+  display_budget_->setObjectName("displayBudget");
+  for (int points : {300000, 1000000, 2000000}) {
+    display_budget_->addItem(tr("%1 points").arg(QLocale().toString(points)), points);
+  }
+  display_budget_->setToolTip(
+      tr("At most this many of the line clouds' points are drawn (evenly thinned). While an "
+         "extrinsic slider moves, a cloud too large to redraw at once is previewed thinned."));
+  view_bar->addWidget(display_budget_);
   view_bar->addStretch(1);
   view_layout->addLayout(view_bar);
   cloud_view_ = new CloudView(view_box);
@@ -252,8 +264,26 @@ void MainWindow::ConnectModel() {
       shown_extrinsics_->setCurrentIndex(0);
     }
     cloud_view_->UpdatePositions(model_->display_cloud().points_m);
-    tuning_panel_->SetGeoreferenceTime(model_->last_georeference_ms(),
-                                       model_->display_cloud().points_m.size());
+    awaited_draw_ = AwaitedDraw::kMove;
+  });
+  connect(model_, &FlightSessionModel::displayPreviewMoved, this, [this] {
+    cloud_view_->ShowPreview(model_->preview_positions(), model_->preview_display_index());
+    awaited_draw_ = AwaitedDraw::kPreview;
+  });
+  // Each draw of the whole cloud sets the slider preview's stride; the draw after a move
+  // shows the move's cost in the panel.
+  connect(cloud_view_->vtk_widget(), &VtkViewWidget::rendered, this, [this] {
+    const double draw_ms = cloud_view_->vtk_widget()->last_render_ms();
+    if (!cloud_view_->showing_preview()) model_->SetLastDrawMs(draw_ms);
+    if (awaited_draw_ == AwaitedDraw::kMove && !cloud_view_->showing_preview()) {
+      tuning_panel_->SetRedrawTime(model_->last_georeference_ms(), draw_ms,
+                                   cloud_view_->drawn_points(), cloud_view_->drawn_points(), false);
+    } else if (awaited_draw_ == AwaitedDraw::kPreview && cloud_view_->showing_preview()) {
+      tuning_panel_->SetRedrawTime(model_->last_preview_georeference_ms(), draw_ms,
+                                   cloud_view_->preview_points(), cloud_view_->drawn_points(),
+                                   true);
+    }
+    awaited_draw_ = AwaitedDraw::kNone;
   });
   connect(model_, &FlightSessionModel::selectionChanged, this, [this] {
     cloud_view_->SetSelectedPlane(model_->selected_plane());
@@ -310,7 +340,7 @@ void MainWindow::ConnectModel() {
 
   // Widgets -> model.
   connect(tuning_panel_, &TuningPanel::extrinsicsEdited, model_,
-          &FlightSessionModel::SetExtrinsics);
+          &FlightSessionModel::EditExtrinsics);
   connect(tuning_panel_, &TuningPanel::optionsEdited, this, [this] {
     PipelineOptions options = model_->options();
     tuning_panel_->ApplyTo(&options);
@@ -327,6 +357,13 @@ void MainWindow::ConnectModel() {
   });
   connect(shown_extrinsics_, qOverload<int>(&QComboBox::currentIndexChanged), this,
           [this](int index) { ShowCalibratedCloud(index == 1); });
+  {
+    const int shown = display_budget_->findData(static_cast<int>(model_->max_display_points()));
+    if (shown >= 0) display_budget_->setCurrentIndex(shown);
+  }
+  connect(display_budget_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] {
+    model_->SetMaxDisplayPoints(static_cast<std::size_t>(display_budget_->currentData().toInt()));
+  });
   connect(cloud_view_, &CloudView::pointPicked, this,
           [this](int index, Qt::KeyboardModifiers modifiers) {
             if (profile_view_->picking()) {  // the profile's ends, in the local frame

@@ -7,6 +7,7 @@
 
 #include <QApplication>
 #include <QChartView>
+#include <QComboBox>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
@@ -215,7 +216,6 @@ TEST_F(StudioTest, DemoFlightShowsCloudTrajectoryAndLines) {
 TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
   CloudView* view = window_->cloud_view();
   const std::vector<Eigen::Vector3f> before = view->cloud().points_m;
-  const int renders_before = view->vtk_widget()->render_count();
   const QImage image_before = view->vtk_widget()->GrabFramebuffer();
   const Extrinsics extrinsics_before = model()->extrinsics();
 
@@ -223,7 +223,14 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
   QSlider* slider = yaw->slider();
   slider->setValue(slider->value() + slider->maximum() / 10);  // +1 deg of yaw (10 deg span)
   EXPECT_NEAR(model()->extrinsics().yaw_deg, extrinsics_before.yaw_deg + 1.0, 0.02);
-  ASSERT_TRUE(WaitUntil([&] { return view->vtk_widget()->render_count() > renders_before; }, 2000));
+  // The whole cloud moves (at once, or after a preview once the slider rests) and is drawn.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        return !model()->preview_pending() && !view->showing_preview() &&
+               window_->tuning_panel()->redraw_time_text().startsWith("moved");
+      },
+      3000))
+      << window_->tuning_panel()->redraw_time_text().toStdString();
   const std::vector<Eigen::Vector3f>& after = view->cloud().points_m;
   ASSERT_EQ(after.size(), before.size());
   double max_move = 0.0;
@@ -247,25 +254,91 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
 }
 
-// The same with two million points drawn (the display budget): a measurement printed
-// for the notes, with a bound only against a hang (software OpenGL under xvfb is slower than a
-// laptop's GPU).
-TEST_F(StudioTest, ExtrinsicSliderRedrawsTwoMillionPoints) {
+// Two million points drawn (the display budget). A move of the whole cloud is
+// measured; when it takes longer than the preview budget (software OpenGL under xvfb: about
+// half a second), a slider move draws a thinned preview first, which must cost less than the
+// whole redraw and put its points where the whole cloud goes, and the whole cloud follows once
+// the slider rests. The times are printed for the notes.
+TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   CloudView* view = window_->cloud_view();
-  model()->SetMaxDisplayPoints(2000000);
+  QComboBox* budget = window_->findChild<QComboBox*>("displayBudget");
+  ASSERT_NE(budget, nullptr);
+  budget->setCurrentIndex(budget->findData(2000000));
+  ASSERT_EQ(model()->max_display_points(), 2000000u);
   ASSERT_TRUE(WaitUntil([&] { return view->drawn_points() > 1000000u; }, 10000))
       << view->drawn_points() << " points drawn";
-  const int renders_before = view->vtk_widget()->render_count();
+
+  struct Draw {
+    bool preview;
+    std::size_t points;
+    double ms;
+  };
+  std::vector<Draw> draws;
+  QObject guard;
+  QObject::connect(view->vtk_widget(), &VtkViewWidget::rendered, &guard, [&] {
+    draws.push_back({view->showing_preview(),
+                     view->showing_preview() ? view->preview_points() : view->drawn_points(),
+                     view->vtk_widget()->last_render_ms()});
+  });
+  // A programmatic move (not a slider edit) moves the whole cloud at once.
+  Extrinsics moved = model()->extrinsics();
+  moved.roll_deg += 0.2;
+  model()->SetExtrinsics(moved);
+  ASSERT_TRUE(WaitUntil([&] { return !draws.empty(); }, 5000));
+  ASSERT_FALSE(draws.back().preview);
+  const double full_ms = model()->last_georeference_ms() + draws.back().ms;
+  const std::size_t stride = model()->preview_stride();
+  std::printf("2M budget: moved %zu points in %.1f ms (georeferencing %.1f + drawing %.1f)\n",
+              view->drawn_points(), full_ms, model()->last_georeference_ms(), draws.back().ms);
+  EXPECT_EQ(stride, full_ms > FlightSessionModel::kPreviewBudgetMs
+                        ? static_cast<std::size_t>(
+                              std::ceil(full_ms / FlightSessionModel::kPreviewBudgetMs))
+                        : 1u);
+
+  draws.clear();
   SliderSpin* yaw = window_->tuning_panel()->extrinsic_slider(2);
   QSlider* slider = yaw->slider();
   slider->setValue(slider->value() + slider->maximum() / 10);
-  ASSERT_TRUE(WaitUntil([&] { return view->vtk_widget()->render_count() > renders_before; }, 5000));
-  std::printf("2M budget: re-georeferenced %zu points in %.2f ms, rendered in %.2f ms\n",
-              view->drawn_points(), model()->last_georeference_ms(),
-              view->vtk_widget()->last_render_ms());
-  EXPECT_LT(model()->last_georeference_ms() + view->vtk_widget()->last_render_ms(), 3000.0);
+  ASSERT_TRUE(WaitUntil(
+      [&] { return !draws.empty() && !draws.back().preview && !model()->preview_pending(); },
+      10000));
+  // The whole cloud at the new extrinsics, drawn last.
+  const std::vector<Eigen::Vector3f> expected = model()->DisplayPositions(model()->extrinsics());
+  ASSERT_EQ(view->cloud().points_m.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); i += 1009) {
+    ASSERT_EQ(view->cloud().points_m[i], expected[i]) << i;
+  }
+  EXPECT_TRUE(window_->tuning_panel()->redraw_time_text().startsWith("moved"));
+  if (stride == 1) {
+    EXPECT_EQ(draws.size(), 1u);
+    model()->ResetExtrinsics();
+    budget->setCurrentIndex(budget->findData(300000));
+    GTEST_SKIP() << "the whole cloud moves within the budget here: no preview";
+  }
+  ASSERT_GE(draws.size(), 2u);
+  EXPECT_TRUE(draws.front().preview);
+  const double preview_ms = model()->last_preview_georeference_ms() + draws.front().ms;
+  std::printf(
+      "2M budget: preview of %zu points (1 in %zu) in %.1f ms (georeferencing %.1f + "
+      "drawing %.1f)\n",
+      draws.front().points, stride, preview_ms, model()->last_preview_georeference_ms(),
+      draws.front().ms);
+  EXPECT_LT(preview_ms, full_ms);
+  const std::size_t lines = model()->flight()->clouds->size();
+  EXPECT_LE(draws.front().points, expected.size() / stride + lines);
+  EXPECT_GE(draws.front().points + lines, expected.size() / stride);
+  // The preview's points sit where the whole cloud's same points went.
+  const std::vector<std::uint32_t>& index = model()->preview_display_index();
+  const std::vector<Eigen::Vector3f>& preview = model()->preview_positions();
+  ASSERT_EQ(index.size(), preview.size());
+  for (std::size_t i = 0; i < index.size(); i += 101) {
+    ASSERT_LT(index[i], expected.size());
+    ASSERT_EQ(preview[i], expected[index[i]]) << i;
+  }
+
   model()->ResetExtrinsics();
-  model()->SetMaxDisplayPoints(300000);
+  budget->setCurrentIndex(budget->findData(300000));
+  ASSERT_EQ(model()->max_display_points(), 300000u);
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
 }
 

@@ -7,6 +7,7 @@
 #include <QTimer>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <set>
@@ -74,6 +75,10 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   detect_timer_->setSingleShot(true);
   detect_timer_->setInterval(auto_detect_delay_ms());
   connect(detect_timer_, &QTimer::timeout, this, &FlightSessionModel::RequestDetection);
+  preview_settle_timer_ = new QTimer(this);
+  preview_settle_timer_->setSingleShot(true);
+  preview_settle_timer_->setInterval(kPreviewSettleMs);
+  connect(preview_settle_timer_, &QTimer::timeout, this, [this] { MoveDisplay(); });
 }
 
 FlightSessionModel::~FlightSessionModel() {
@@ -251,15 +256,62 @@ void FlightSessionModel::SetOptions(const PipelineOptions& options) {
 
 void FlightSessionModel::SetExtrinsics(const Extrinsics& extrinsics) {
   extrinsics_ = extrinsics;
-  if (flight_ && !display_.points_m.empty()) {
-    const auto start = std::chrono::steady_clock::now();
-    display_.points_m = DisplayPositions(extrinsics_);
-    last_georeference_ms_ =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    emit displayMoved();
-  }
+  MoveDisplay();
   emit extrinsicsChanged();
   ScheduleDetection();
+}
+
+void FlightSessionModel::EditExtrinsics(const Extrinsics& extrinsics) {
+  const std::size_t stride = preview_stride();
+  if (stride <= 1 || !flight_) {
+    SetExtrinsics(extrinsics);
+    return;
+  }
+  extrinsics_ = extrinsics;
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<LineCloud>& clouds = *flight_->clouds;
+  std::vector<std::size_t> begin(clouds.size() + 1, 0);
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    begin[c + 1] = begin[c] + DisplayPointCount(clouds[c], display_stride_[c] * stride);
+  }
+  preview_positions_.resize(begin.back());
+  preview_index_.resize(begin.back());
+  const Rigid3d body_from_lidar = extrinsics_.ToBodyFromLidar();
+  ForEachInParallel(clouds.size(), 0, [&](std::size_t c, std::size_t) {
+    GeoreferenceLineForDisplay(clouds[c], body_from_lidar, display_origin_m_,
+                               display_stride_[c] * stride, preview_positions_.data() + begin[c]);
+    for (std::size_t j = 0; j < begin[c + 1] - begin[c]; ++j) {
+      preview_index_[begin[c] + j] =
+          static_cast<std::uint32_t>(display_line_begin_[c] + j * stride);
+    }
+  });
+  last_preview_georeference_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  emit displayPreviewMoved();
+  preview_settle_timer_->start();
+  emit extrinsicsChanged();
+  ScheduleDetection();
+}
+
+void FlightSessionModel::SetLastDrawMs(double draw_ms) { last_draw_ms_ = std::max(0.0, draw_ms); }
+
+std::size_t FlightSessionModel::preview_stride() const {
+  const double cost_ms = last_full_georeference_ms_ + last_draw_ms_;
+  if (display_.points_m.empty() || cost_ms <= kPreviewBudgetMs) return 1;
+  return static_cast<std::size_t>(std::ceil(cost_ms / kPreviewBudgetMs));
+}
+
+bool FlightSessionModel::preview_pending() const { return preview_settle_timer_->isActive(); }
+
+void FlightSessionModel::MoveDisplay() {
+  preview_settle_timer_->stop();
+  if (!flight_ || display_.points_m.empty()) return;
+  const auto start = std::chrono::steady_clock::now();
+  display_.points_m = DisplayPositions(extrinsics_);
+  last_georeference_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  last_full_georeference_ms_ = last_georeference_ms_;
+  emit displayMoved();
 }
 
 void FlightSessionModel::ResetExtrinsics() { SetExtrinsics(reference_extrinsics()); }
@@ -322,7 +374,11 @@ void FlightSessionModel::RebuildDisplay(bool reset_camera) {
     }
   }
   display_line_begin_.push_back(display_.line_id.size());
+  preview_settle_timer_->stop();
+  const auto start = std::chrono::steady_clock::now();
   display_.points_m = DisplayPositions(extrinsics_);
+  last_full_georeference_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   display_.plane_id.assign(display_.points_m.size(), -1);
   display_.group_id.assign(display_.points_m.size(), -1);
   RefreshPlaneAttributes();

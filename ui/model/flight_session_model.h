@@ -10,6 +10,7 @@
 #include <QElapsedTimer>
 #include <QObject>
 #include <QString>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -98,6 +99,24 @@ class FlightSessionModel : public QObject {
   // Re-georeferences the display subset with `extrinsics` (does not change the session).
   std::vector<Eigen::Vector3f> DisplayPositions(const Extrinsics& extrinsics) const;
 
+  // --- the slider's preview ------------------------------------------------------------------
+  // An interactive edit (the tuning panel): as SetExtrinsics, but when the whole display took
+  // longer than kPreviewBudgetMs to move (its last georeferencing + draw, SetLastDrawMs), only
+  // every preview_stride()-th display point is moved at once (displayPreviewMoved), and the
+  // whole display once the extrinsics have rested for kPreviewSettleMs (displayMoved).
+  void EditExtrinsics(const Extrinsics& extrinsics);
+  static constexpr double kPreviewBudgetMs = 80.0;
+  static constexpr int kPreviewSettleMs = 150;
+  // The view's time to draw the whole display cloud, ms (sets the preview's stride).
+  void SetLastDrawMs(double draw_ms);
+  // 1 = no preview (the whole display fits the budget).
+  std::size_t preview_stride() const;
+  const std::vector<Eigen::Vector3f>& preview_positions() const { return preview_positions_; }
+  // The display index of each preview position.
+  const std::vector<std::uint32_t>& preview_display_index() const { return preview_index_; }
+  double last_preview_georeference_ms() const { return last_preview_georeference_ms_; }
+  bool preview_pending() const;  // a preview is shown, the whole display not yet moved
+
   // --- selection and planes ------------------------------------------------------------------
   int selected_line() const { return selected_line_; }
   void SelectLine(int line_id);  // -1 clears
@@ -161,6 +180,7 @@ class FlightSessionModel : public QObject {
   void flightLoaded();
   void displayChanged(bool reset_camera);  // the cloud's attributes or point set changed
   void displayMoved();                     // the positions only (extrinsic slider)
+  void displayPreviewMoved();              // preview_positions() (EditExtrinsics)
   void planesChanged();
   void optionsChanged();
   void extrinsicsChanged();
@@ -201,6 +221,8 @@ class FlightSessionModel : public QObject {
   void OnCancelled(int job, const QString& what);
   void OnWorkerStopped(int job);
   void RebuildDisplay(bool reset_camera);
+  // The whole display to extrinsics_ (displayMoved); ends a preview.
+  void MoveDisplay();
   void RefreshPlaneAttributes();
   void Reassociate();
   void ScheduleDetection();
@@ -242,6 +264,12 @@ class FlightSessionModel : public QObject {
   Eigen::Vector3d display_origin_m_ = Eigen::Vector3d::Zero();
   DisplayCloud display_;
   double last_georeference_ms_ = 0.0;
+  double last_full_georeference_ms_ = 0.0;  // of the whole display
+  double last_draw_ms_ = 0.0;               // of the whole display
+  std::vector<Eigen::Vector3f> preview_positions_;
+  std::vector<std::uint32_t> preview_index_;
+  double last_preview_georeference_ms_ = 0.0;
+  QTimer* preview_settle_timer_ = nullptr;
   int selected_line_ = -1;
   int selected_plane_ = -1;
   std::vector<int> picked_planes_;

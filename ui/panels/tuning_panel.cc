@@ -6,6 +6,7 @@
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLocale>
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QVBoxLayout>
@@ -191,11 +192,24 @@ Extrinsics TuningPanel::extrinsics() const {
 
 bool TuningPanel::auto_detect() const { return auto_detect_->isChecked(); }
 
-void TuningPanel::SetGeoreferenceTime(double milliseconds, std::size_t points) {
-  timing_->setText(tr("re-georeferenced %1 points in %2 ms")
-                       .arg(static_cast<qulonglong>(points))
-                       .arg(milliseconds, 0, 'f', 1));
+void TuningPanel::SetRedrawTime(double georeference_ms, double draw_ms, std::size_t points,
+                                std::size_t display_points, bool preview) {
+  const QLocale locale;
+  const QString cost = tr("%1 ms (georeferencing %2 + drawing %3)")
+                           .arg(georeference_ms + draw_ms, 0, 'f', 0)
+                           .arg(georeference_ms, 0, 'f', 0)
+                           .arg(draw_ms, 0, 'f', 0);
+  if (preview) {
+    timing_->setText(tr("moving: %1 of %2 points in %3; all once the slider rests")
+                         .arg(locale.toString(static_cast<qulonglong>(points)),
+                              locale.toString(static_cast<qulonglong>(display_points)), cost));
+  } else {
+    timing_->setText(
+        tr("moved %1 points in %2").arg(locale.toString(static_cast<qulonglong>(points)), cost));
+  }
 }
+
+QString TuningPanel::redraw_time_text() const { return timing_->text(); }
 
 void TuningPanel::SetState(bool has_flight, bool busy) {
   detect_button_->setEnabled(has_flight && !busy);

@@ -32,7 +32,11 @@ class TuningPanel : public QWidget {
   void ApplyTo(PipelineOptions* options) const;
   Extrinsics extrinsics() const;
   bool auto_detect() const;
-  void SetGeoreferenceTime(double milliseconds, std::size_t points);
+  // The last slider move's cost: `points` re-georeferenced and drawn; a preview draws
+  // `points` of `display_points` while the slider moves.
+  void SetRedrawTime(double georeference_ms, double draw_ms, std::size_t points,
+                     std::size_t display_points, bool preview);
+  QString redraw_time_text() const;
   // Detect planes needs an open flight and no running job; the extrinsics are those of an open
   // flight (without one they show the defaults, greyed).
   void SetState(bool has_flight, bool busy);

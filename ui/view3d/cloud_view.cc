@@ -103,6 +103,25 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   cloud_actor_->GetProperty()->LightingOff();
   view_->renderer()->AddActor(cloud_actor_);
 
+  preview_points_ = vtkSmartPointer<vtkPoints>::New();
+  preview_points_->SetDataTypeToFloat();
+  preview_colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  preview_colors_->SetNumberOfComponents(3);
+  preview_data_ = vtkSmartPointer<vtkPolyData>::New();
+  preview_data_->SetPoints(preview_points_);
+  preview_data_->GetPointData()->SetScalars(preview_colors_);
+  auto preview_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  preview_mapper->SetInputData(preview_data_);
+  preview_mapper->SetColorModeToDirectScalars();
+  preview_mapper->SetScalarModeToUsePointData();
+  preview_actor_ = vtkSmartPointer<vtkActor>::New();
+  preview_actor_->SetMapper(preview_mapper);
+  preview_actor_->GetProperty()->SetPointSize(2.0);
+  preview_actor_->GetProperty()->LightingOff();
+  preview_actor_->PickableOff();
+  preview_actor_->VisibilityOff();
+  view_->renderer()->AddActor(preview_actor_);
+
   trajectory_data_ = vtkSmartPointer<vtkPolyData>::New();
   auto trajectory_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
   trajectory_mapper->SetInputData(trajectory_data_);
@@ -155,6 +174,7 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
 CloudView::~CloudView() = default;
 
 void CloudView::SetCloud(const DisplayCloud& cloud, bool reset_camera) {
+  EndPreview();
   cloud_ = cloud;
   const vtkIdType n = static_cast<vtkIdType>(cloud_.points_m.size());
   points_->SetNumberOfPoints(n);
@@ -176,6 +196,7 @@ void CloudView::SetCloud(const DisplayCloud& cloud, bool reset_camera) {
 
 bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
   if (points_m.size() != cloud_.points_m.size()) return false;
+  EndPreview();
   cloud_.points_m = points_m;
   auto* data = static_cast<float*>(points_->GetVoidPointer(0));
   for (std::size_t i = 0; i < points_m.size(); ++i) {
@@ -188,6 +209,45 @@ bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
   if (color_mode_ == ColorMode::kHeight) Recolor();
   view_->RequestRender();
   return true;
+}
+
+void CloudView::ShowPreview(const std::vector<Eigen::Vector3f>& positions_m,
+                            const std::vector<std::uint32_t>& display_index) {
+  const std::size_t n = std::min(positions_m.size(), display_index.size());
+  preview_points_->SetNumberOfPoints(static_cast<vtkIdType>(n));
+  preview_colors_->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  auto* xyz = static_cast<float*>(preview_points_->GetVoidPointer(0));
+  unsigned char* rgb = preview_colors_->GetPointer(0);
+  const unsigned char* cloud_rgb = colors_->GetPointer(0);
+  const std::size_t cloud_n = static_cast<std::size_t>(colors_->GetNumberOfTuples());
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      xyz[3 * i + c] = positions_m[i][c];
+      rgb[3 * i + c] = display_index[i] < cloud_n ? cloud_rgb[3 * display_index[i] + c] : 128;
+    }
+  }
+  preview_points_->Modified();
+  preview_colors_->Modified();
+  if (n != preview_count_ || preview_data_->GetVerts() == nullptr) {
+    auto verts = vtkSmartPointer<vtkCellArray>::New();
+    verts->AllocateExact(1, static_cast<vtkIdType>(n));
+    verts->InsertNextCell(static_cast<vtkIdType>(n));
+    for (std::size_t i = 0; i < n; ++i) verts->InsertCellPoint(static_cast<vtkIdType>(i));
+    preview_data_->SetVerts(verts);
+    preview_count_ = n;
+  }
+  preview_data_->Modified();
+  showing_preview_ = true;
+  cloud_actor_->VisibilityOff();
+  preview_actor_->VisibilityOn();
+  view_->RequestRender();
+}
+
+void CloudView::EndPreview() {
+  if (!showing_preview_) return;
+  showing_preview_ = false;
+  preview_actor_->VisibilityOff();
+  cloud_actor_->VisibilityOn();
 }
 
 void CloudView::SetTrajectory(const DisplayTrajectory& trajectory) {

@@ -56,6 +56,14 @@ class CloudView : public QWidget {
   // Moves the points only (same count and attributes as the last SetCloud); the fast path for
   // extrinsic sliders. Returns false (and does nothing) on a size mismatch.
   bool UpdatePositions(const std::vector<Eigen::Vector3f>& points_m);
+  // Draws some of the display cloud's points at new positions (with the colours of the
+  // display points `display_index` names) in place of the whole cloud, until the next
+  // UpdatePositions or SetCloud: the extrinsic slider's preview of a cloud too large to
+  // redraw while it moves. Indices out of range are drawn grey.
+  void ShowPreview(const std::vector<Eigen::Vector3f>& positions_m,
+                   const std::vector<std::uint32_t>& display_index);
+  bool showing_preview() const { return showing_preview_; }
+  std::size_t preview_points() const { return preview_count_; }
   void SetTrajectory(const DisplayTrajectory& trajectory);
   // The profile's section as a rectangle outline in plan (corners relative to the view
   // origin, m), drawn just above the cloud; an empty vector hides it.
@@ -78,6 +86,7 @@ class CloudView : public QWidget {
  private:
   void Recolor();
   void UpdateStatus();
+  void EndPreview();
   void OnClicked(const QPoint& position, Qt::KeyboardModifiers modifiers);
 
   VtkViewWidget* view_ = nullptr;
@@ -90,6 +99,12 @@ class CloudView : public QWidget {
   vtkSmartPointer<vtkPolyData> cloud_data_;
   vtkSmartPointer<vtkUnsignedCharArray> colors_;
   vtkSmartPointer<vtkActor> cloud_actor_;
+  vtkSmartPointer<vtkPoints> preview_points_;
+  vtkSmartPointer<vtkUnsignedCharArray> preview_colors_;
+  vtkSmartPointer<vtkPolyData> preview_data_;
+  vtkSmartPointer<vtkActor> preview_actor_;
+  std::size_t preview_count_ = 0;
+  bool showing_preview_ = false;
   vtkSmartPointer<vtkPolyData> trajectory_data_;
   vtkSmartPointer<vtkActor> trajectory_actor_;
   vtkSmartPointer<vtkPolyData> section_data_;
