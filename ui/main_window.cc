@@ -1,6 +1,7 @@
 #include "ui/main_window.h"
 
 #include <QAction>
+#include <QActionGroup>
 #include <QApplication>
 #include <QChartView>
 #include <QCloseEvent>
@@ -12,7 +13,6 @@
 #include <QFileInfo>
 #include <QHBoxLayout>
 #include <QLabel>
-#include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -88,23 +88,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   shown_extrinsics_->setToolTip(
       tr("Georeference the cloud with the initial (tuned) extrinsics "
          "or with the last calibration: before / after."));
+  shown_extrinsics_->setEnabled(false);
+  view_bar->addWidget(shown_extrinsics_);
   for (QComboBox* combo : {color_mode_, shown_extrinsics_}) {
     combo->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
     combo->setMinimumContentsLength(8);
   }
-  shown_extrinsics_->setEnabled(false);
-  view_bar->addWidget(shown_extrinsics_);
-  view_bar->addSpacing(12);
-  view_bar->addWidget(new QLabel(tr("Draw"), view_box));
-  display_budget_ = new QComboBox(view_box);
-  display_budget_->setObjectName("displayBudget");
-  for (int points : {300000, 1000000, 2000000}) {
-    display_budget_->addItem(tr("%1 points").arg(QLocale().toString(points)), points);
-  }
-  display_budget_->setToolTip(
-      tr("At most this many of the line clouds' points are drawn (evenly thinned). While an "
-         "extrinsic slider moves, a cloud too large to redraw at once is previewed thinned."));
-  view_bar->addWidget(display_budget_);
   view_bar->addStretch(1);
   view_layout->addLayout(view_bar);
   cloud_view_ = new CloudView(view_box);
@@ -215,6 +204,24 @@ void MainWindow::BuildMenus() {
   file->addSeparator();
   QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
   quit->setShortcut(QKeySequence::Quit);
+
+  // How many of the line clouds' points the 3D view draws (evenly thinned).
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  auto* budget = new QActionGroup(this);
+  for (int points : {300000, 1000000, 2000000}) {
+    QAction* action =
+        view->addAction(points < 1000000 ? tr("Draw %1 k points").arg(points / 1000)
+                                         : tr("Draw %1 M points").arg(points / 1000000));
+    action->setObjectName(QString("drawPoints%1").arg(points));
+    action->setCheckable(true);
+    action->setChecked(static_cast<std::size_t>(points) == model_->max_display_points());
+    action->setStatusTip(
+        tr("While an extrinsic slider moves, a cloud too large to redraw at once is previewed "
+           "thinned, and drawn whole once the slider rests."));
+    budget->addAction(action);
+    connect(action, &QAction::triggered, this,
+            [this, points] { model_->SetMaxDisplayPoints(static_cast<std::size_t>(points)); });
+  }
 
   QMenu* calibration = menuBar()->addMenu(tr("&Calibration"));
   detect_action_ =
@@ -357,13 +364,6 @@ void MainWindow::ConnectModel() {
   });
   connect(shown_extrinsics_, qOverload<int>(&QComboBox::currentIndexChanged), this,
           [this](int index) { ShowCalibratedCloud(index == 1); });
-  {
-    const int shown = display_budget_->findData(static_cast<int>(model_->max_display_points()));
-    if (shown >= 0) display_budget_->setCurrentIndex(shown);
-  }
-  connect(display_budget_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this] {
-    model_->SetMaxDisplayPoints(static_cast<std::size_t>(display_budget_->currentData().toInt()));
-  });
   connect(cloud_view_, &CloudView::pointPicked, this,
           [this](int index, Qt::KeyboardModifiers modifiers) {
             if (profile_view_->picking()) {  // the profile's ends, in the local frame

@@ -125,7 +125,6 @@ class MainWindow : public QMainWindow {
   QSplitter* splitter_ = nullptr;
   QComboBox* color_mode_ = nullptr;
   QComboBox* shown_extrinsics_ = nullptr;
-  QComboBox* display_budget_ = nullptr;  // how many points the 3D view draws
   // The draw the view's next `rendered` reports: after a slider move or its preview.
   enum class AwaitedDraw { kNone, kMove, kPreview };
   AwaitedDraw awaited_draw_ = AwaitedDraw::kNone;

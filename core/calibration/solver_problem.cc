@@ -230,18 +230,36 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   Eigen::Vector3d* const knot_values = knot_storage.data();
   Eigen::Vector3d* const attitude_values = knot_storage.data() + knot_count;
 
+  // The points' cost functions and their one loss function are owned here, not by the
+  // problem: Ceres counts the references of what it owns in a hash map, one entry per point
+  // (with the problem's checks, a tenth of a solve had gone to building and freeing it).
+  // Declared before the problem, so that they outlive it.
+  std::unique_ptr<ceres::LossFunction> loss_function;
+  if (options.loss == RobustLoss::kHuber) {
+    loss_function = std::make_unique<ceres::HuberLoss>(options.loss_scale_m);
+  }
+  if (options.loss == RobustLoss::kCauchy) {
+    loss_function = std::make_unique<ceres::CauchyLoss>(options.loss_scale_m);
+  }
+  std::vector<std::unique_ptr<ceres::CostFunction>> point_costs;
+  point_costs.reserve(points.size());
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   std::vector<ceres::CostFunction*> cost_functions;
   cost_functions.reserve(points.size());
+  // The priors' cost functions, owned here as well.
+  std::vector<std::unique_ptr<ceres::CostFunction>> other_costs;
+  auto own = [&other_costs](ceres::CostFunction* cost) {
+    other_costs.emplace_back(cost);
+    return cost;
+  };
   std::vector<TrajectoryKnots::Position> positions(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const SolverPoint& p = points[i];
-    ceres::LossFunction* loss = nullptr;
-    const double s = options.loss_scale_m;
-    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(s);
-    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(s);
+    ceres::LossFunction* const loss = loss_function.get();
     if (attitude) {
       positions[i] = knots.PositionOf(p.time_s);
       const int k = positions[i].knot;
@@ -252,6 +270,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
               : new ceres::AutoDiffCostFunction<AttitudeCorrectedPointToPlaneResidual, 1, kP, 4, 3,
                                                 3, 3, 3>(
                     new AttitudeCorrectedPointToPlaneResidual(p, positions[i].fraction));
+      point_costs.emplace_back(cost);
       cost_functions.push_back(cost);
       problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
                                knot_values[k].data(), knot_values[k + 1].data(),
@@ -264,6 +283,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                     new CorrectedPointToPlaneCost(p, positions[i].fraction))
               : new ceres::AutoDiffCostFunction<CorrectedPointToPlaneResidual, 1, kP, 4, 3, 3>(
                     new CorrectedPointToPlaneResidual(p, positions[i].fraction));
+      point_costs.emplace_back(cost);
       cost_functions.push_back(cost);
       problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
                                knot_values[positions[i].knot].data(),
@@ -274,6 +294,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
               ? static_cast<ceres::CostFunction*>(new PointToPlaneCost(p))
               : new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(
                     new PointToPlaneResidual(p));
+      point_costs.emplace_back(cost);
       cost_functions.push_back(cost);
       problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
     }
@@ -283,13 +304,13 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                              const TrajectoryKnots::Weights& w) {
     for (int k = 0; k < count; ++k) {
       if (k == 0) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
-                                     new KnotPriorResidual{{w.first[0], w.first[1], w.first[2]}}),
+        problem.AddResidualBlock(own(new ceres::AutoDiffCostFunction<KnotPriorResidual, 3, 3>(
+                                     new KnotPriorResidual{{w.first[0], w.first[1], w.first[2]}})),
                                  nullptr, values[0].data());
       } else {
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
-                new KnotStepResidual{knots.phi(), {w.step[0], w.step[1], w.step[2]}}),
+            own(new ceres::AutoDiffCostFunction<KnotStepResidual, 3, 3, 3>(
+                new KnotStepResidual{knots.phi(), {w.step[0], w.step[1], w.step[2]}})),
             nullptr, values[k - 1].data(), values[k].data());
       }
     }
@@ -336,8 +357,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     priors.push_back({i, center, options.point_sigma_m / sigma});
   }
   for (const ParameterPriorResidual& prior : priors) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ParameterPriorResidual, 1, kP>(
-                                 new ParameterPriorResidual(prior)),
+    problem.AddResidualBlock(own(new ceres::AutoDiffCostFunction<ParameterPriorResidual, 1, kP>(
+                                 new ParameterPriorResidual(prior))),
                              nullptr, extrinsics);
   }
   std::vector<int> fixed_indices;

@@ -5,9 +5,9 @@
 #include <vtkCoordinate.h>
 #include <vtkRenderer.h>
 
+#include <QAction>
 #include <QApplication>
 #include <QChartView>
-#include <QComboBox>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
@@ -261,9 +261,12 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
 // the slider rests. The times are printed for the notes.
 TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   CloudView* view = window_->cloud_view();
-  QComboBox* budget = window_->findChild<QComboBox*>("displayBudget");
-  ASSERT_NE(budget, nullptr);
-  budget->setCurrentIndex(budget->findData(2000000));
+  QAction* draw_2m = window_->findChild<QAction*>("drawPoints2000000");
+  QAction* draw_300k = window_->findChild<QAction*>("drawPoints300000");
+  ASSERT_NE(draw_2m, nullptr);
+  ASSERT_NE(draw_300k, nullptr);
+  EXPECT_TRUE(draw_300k->isChecked());
+  draw_2m->trigger();
   ASSERT_EQ(model()->max_display_points(), 2000000u);
   ASSERT_TRUE(WaitUntil([&] { return view->drawn_points() > 1000000u; }, 10000))
       << view->drawn_points() << " points drawn";
@@ -312,7 +315,7 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   if (stride == 1) {
     EXPECT_EQ(draws.size(), 1u);
     model()->ResetExtrinsics();
-    budget->setCurrentIndex(budget->findData(300000));
+    draw_300k->trigger();
     GTEST_SKIP() << "the whole cloud moves within the budget here: no preview";
   }
   ASSERT_GE(draws.size(), 2u);
@@ -337,7 +340,7 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   }
 
   model()->ResetExtrinsics();
-  budget->setCurrentIndex(budget->findData(300000));
+  draw_300k->trigger();
   ASSERT_EQ(model()->max_display_points(), 300000u);
   ASSERT_TRUE(WaitUntil([&] { return Idle(model()); }, 60000));
 }
