@@ -230,9 +230,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   Eigen::Vector3d* const knot_values = knot_storage.data();
   Eigen::Vector3d* const attitude_values = knot_storage.data() + knot_count;
 
-  // The points' cost functions and their one loss function are owned here, not by the
-  // problem: Ceres counts the references of what it owns in a hash map, one entry per point
-  // (with the problem's checks, a tenth of a solve had gone to building and freeing it).
+  // The points' cost functions and the loss function are owned here, not by the problem:
+  // Ceres counts the references of what it owns in a hash map, one entry per residual block.
   // Declared before the problem, so that they outlive it.
   std::unique_ptr<ceres::LossFunction> loss_function;
   if (options.loss == RobustLoss::kHuber) {
@@ -243,61 +242,86 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   std::vector<std::unique_ptr<ceres::CostFunction>> point_costs;
   point_costs.reserve(points.size());
+  std::vector<std::unique_ptr<ceres::CostFunction>> other_costs;  // the blocks and the priors
+  auto own = [&other_costs](ceres::CostFunction* cost) {
+    other_costs.emplace_back(cost);
+    return cost;
+  };
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  std::vector<ceres::CostFunction*> cost_functions;
+  std::vector<ceres::CostFunction*> cost_functions;  // of each point
   cost_functions.reserve(points.size());
-  // The priors' cost functions, owned here as well.
-  std::vector<std::unique_ptr<ceres::CostFunction>> other_costs;
-  auto own = [&other_costs](ceres::CostFunction* cost) {
-    other_costs.emplace_back(cost);
-    return cost;
-  };
   std::vector<TrajectoryKnots::Position> positions(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const SolverPoint& p = points[i];
-    ceres::LossFunction* const loss = loss_function.get();
+    ceres::CostFunction* cost = nullptr;
     if (attitude) {
       positions[i] = knots.PositionOf(p.time_s);
-      const int k = positions[i].knot;
-      ceres::CostFunction* cost =
-          options.analytic_derivatives
-              ? static_cast<ceres::CostFunction*>(
-                    new AttitudeCorrectedPointToPlaneCost(p, positions[i].fraction))
-              : new ceres::AutoDiffCostFunction<AttitudeCorrectedPointToPlaneResidual, 1, kP, 4, 3,
-                                                3, 3, 3>(
-                    new AttitudeCorrectedPointToPlaneResidual(p, positions[i].fraction));
-      point_costs.emplace_back(cost);
-      cost_functions.push_back(cost);
-      problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
-                               knot_values[k].data(), knot_values[k + 1].data(),
-                               attitude_values[k].data(), attitude_values[k + 1].data());
+      cost = options.analytic_derivatives
+                 ? static_cast<ceres::CostFunction*>(
+                       new AttitudeCorrectedPointToPlaneCost(p, positions[i].fraction))
+                 : new ceres::AutoDiffCostFunction<AttitudeCorrectedPointToPlaneResidual, 1, kP, 4,
+                                                   3, 3, 3, 3>(
+                       new AttitudeCorrectedPointToPlaneResidual(p, positions[i].fraction));
     } else if (knot_count > 0) {
       positions[i] = knots.PositionOf(p.time_s);
-      ceres::CostFunction* cost =
-          options.analytic_derivatives
-              ? static_cast<ceres::CostFunction*>(
-                    new CorrectedPointToPlaneCost(p, positions[i].fraction))
-              : new ceres::AutoDiffCostFunction<CorrectedPointToPlaneResidual, 1, kP, 4, 3, 3>(
-                    new CorrectedPointToPlaneResidual(p, positions[i].fraction));
-      point_costs.emplace_back(cost);
-      cost_functions.push_back(cost);
-      problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data(),
-                               knot_values[positions[i].knot].data(),
-                               knot_values[positions[i].knot + 1].data());
+      cost = options.analytic_derivatives
+                 ? static_cast<ceres::CostFunction*>(
+                       new CorrectedPointToPlaneCost(p, positions[i].fraction))
+                 : new ceres::AutoDiffCostFunction<CorrectedPointToPlaneResidual, 1, kP, 4, 3, 3>(
+                       new CorrectedPointToPlaneResidual(p, positions[i].fraction));
     } else {
-      ceres::CostFunction* cost =
-          options.analytic_derivatives
-              ? static_cast<ceres::CostFunction*>(new PointToPlaneCost(p))
-              : new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(
-                    new PointToPlaneResidual(p));
-      point_costs.emplace_back(cost);
-      cost_functions.push_back(cost);
-      problem.AddResidualBlock(cost, loss, extrinsics, planes[p.group].data());
+      cost = options.analytic_derivatives
+                 ? static_cast<ceres::CostFunction*>(new PointToPlaneCost(p))
+                 : new ceres::AutoDiffCostFunction<PointToPlaneResidual, 1, kP, 4>(
+                       new PointToPlaneResidual(p));
     }
+    point_costs.emplace_back(cost);
+    cost_functions.push_back(cost);
+  }
+  // The parameter blocks of point i: the extrinsics, its plane, with the trajectory
+  // correction its knots.
+  auto params_of = [&](std::size_t i, double** params) {
+    params[0] = extrinsics;
+    params[1] = planes[points[i].group].data();
+    if (knot_count > 0) {
+      params[2] = knot_values[positions[i].knot].data();
+      params[3] = knot_values[positions[i].knot + 1].data();
+    }
+    if (attitude) {
+      params[4] = attitude_values[positions[i].knot].data();
+      params[5] = attitude_values[positions[i].knot + 1].data();
+    }
+  };
+  const int blocks_per_point = attitude ? 6 : knot_count > 0 ? 4 : 2;
+  // Points with the same parameter blocks (plane, knot interval) share a residual block of up
+  // to kPointsPerResidualBlock rows, in their order: a residual block per point had spent most
+  // of a solve in Ceres' per-block bookkeeping.
+  constexpr std::size_t kPointsPerResidualBlock = 64;
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto key = [&](std::size_t i) {
+    return std::make_pair(points[i].group, knot_count > 0 ? positions[i].knot : 0);
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  for (std::size_t begin = 0; begin < order.size();) {
+    std::size_t end = begin + 1;
+    while (end < order.size() && end - begin < kPointsPerResidualBlock &&
+           key(order[end]) == key(order[begin])) {
+      ++end;
+    }
+    std::vector<const ceres::CostFunction*> members;
+    members.reserve(end - begin);
+    for (std::size_t k = begin; k < end; ++k) members.push_back(cost_functions[order[k]]);
+    double* params[6];
+    params_of(order[begin], params);
+    problem.AddResidualBlock(own(new RobustPointsCost(std::move(members), loss_function.get())),
+                             nullptr, params, blocks_per_point);
+    begin = end;
   }
   // The Gauss-Markov prior of each chain of knots, in units of the point noise.
   auto add_chain_prior = [&](Eigen::Vector3d* values, int count,
@@ -372,22 +396,10 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
 
   // Plain residuals before.
-  auto params_of = [&](std::size_t i, const double** params) {
-    params[0] = extrinsics;
-    params[1] = planes[points[i].group].data();
-    if (knot_count > 0) {
-      params[2] = knot_values[positions[i].knot].data();
-      params[3] = knot_values[positions[i].knot + 1].data();
-    }
-    if (attitude) {
-      params[4] = attitude_values[positions[i].knot].data();
-      params[5] = attitude_values[positions[i].knot + 1].data();
-    }
-  };
   auto residuals_now = [&]() {
     std::vector<double> r(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
-      const double* params[6];
+      double* params[6];
       params_of(i, params);
       cost_functions[i]->Evaluate(params, &r[i], nullptr);
     }
@@ -461,7 +473,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   SparseRow row;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const int g = points[i].group;
-    const double* params[6];
+    double* params[6];
     params_of(i, params);
     double r;
     double j_e[kP], j_plane[4], j_k0[3], j_k1[3], j_a0[3], j_a1[3];

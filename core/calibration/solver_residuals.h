@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
 
@@ -306,6 +308,56 @@ struct KnotStepResidual {
     for (int i = 0; i < 3; ++i) residual[i] = T(weight[i]) * (knot[i] - T(phi) * previous[i]);
     return true;
   }
+};
+
+// Several points' residuals as one residual block, each point robust on its own: the points
+// share their parameter blocks (the same plane and knots), `points` are their one-residual
+// cost functions, and `loss` (null: none) is applied per point as the residual
+// sign(r) sqrt(rho(r^2)), so that the block's cost is the points' 0.5 sum rho(r^2) and its
+// gradient is theirs (Ceres applies a loss to a block's squared norm, not per row). The Gauss-
+// Newton weight of a point beyond Huber's bend is then b / (2|r| - b) rather than b / |r|:
+// another path to the same minimum. Owns neither the points nor the loss.
+class RobustPointsCost : public ceres::CostFunction {
+ public:
+  RobustPointsCost(std::vector<const ceres::CostFunction*> points, const ceres::LossFunction* loss)
+      : points_(std::move(points)), loss_(loss) {
+    set_num_residuals(static_cast<int>(points_.size()));
+    *mutable_parameter_block_sizes() = points_.front()->parameter_block_sizes();
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const std::vector<int>& sizes = parameter_block_sizes();
+    const int blocks = static_cast<int>(sizes.size());
+    double* rows[8] = {};
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
+        rows[b] = jacobians[b] != nullptr ? jacobians[b] + i * sizes[b] : nullptr;
+      }
+      if (!points_[i]->Evaluate(parameters, residuals + i, jacobians != nullptr ? rows : nullptr)) {
+        return false;
+      }
+      if (loss_ == nullptr) continue;
+      const double r = residuals[i], a = std::abs(r);
+      double rho[3];
+      loss_->Evaluate(r * r, rho);
+      double residual_scale = std::sqrt(rho[1]), jacobian_scale = residual_scale;
+      if (a > 0 && rho[0] > 0) {
+        const double root = std::sqrt(rho[0]);
+        residual_scale = root / a;
+        jacobian_scale = rho[1] * a / root;
+      }
+      residuals[i] *= residual_scale;
+      for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
+        if (rows[b] == nullptr) continue;
+        for (int k = 0; k < sizes[b]; ++k) rows[b][k] *= jacobian_scale;
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::vector<const ceres::CostFunction*> points_;
+  const ceres::LossFunction* loss_;
 };
 
 }  // namespace boresight::detail

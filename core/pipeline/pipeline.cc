@@ -266,7 +266,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
                                           found.FlightLineMap());
       AddTurnPoints(turn_clouds, current, options.sampling,
                     std::max(kTimeOffsetScanGateFactor * turn_gate_m, kTimeOffsetScanGateMinM),
-                    &loose);
+                    &loose, options.planes.threads);
       const TimeOffsetScan scan = ScanTimeOffset(
           loose.points, loose.initial_planes, current, current_dt,
           options.solver.time_offset_range_s,
@@ -282,9 +282,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
         MakeSolverInput(clouds, planes, association, current,
                         SamplingInRound(options.sampling, round), found.FlightLineMap());
     const std::size_t turn_points =
-        !angles_settled
-            ? 0
-            : AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input);
+        !angles_settled ? 0
+                        : AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input,
+                                        options.planes.threads);
     SolverResult solve = SolveExtrinsics(input.points, input.initial_planes, current,
                                          solver_options, callback, current_dt);
     solve_s += solve_watch.Seconds();

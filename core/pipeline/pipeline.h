@@ -309,10 +309,11 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const std::vector<int>& flight_line_of = {});
 // Adds the points of `turns` that lie on the groups' planes (SamplingOptions::turn_points;
 // `max_distance_m` > 0), georeferenced with `extrinsics`; each point's line_id is its turn's.
-// Returns how many were added.
+// Returns how many were added. The turns' points are matched on `threads` threads (0: one
+// per core, at most 4); the same points for any count.
 std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
-                          const SamplingOptions& options, double max_distance_m,
-                          SolverInput* input);
+                          const SamplingOptions& options, double max_distance_m, SolverInput* input,
+                          int threads = 0);
 
 // One solve from `initial` (MakeSolverInput + SolveExtrinsics; `flight_line_of` as there).
 // Throws Error when there are no associated planes.

@@ -117,7 +117,9 @@ InformationFloorEstimate EstimateInformationFloor(
   // The turns: their points on the groups' planes.
   auto add_turn = [&](const LineCloud& turn, InformationFloor* out) {
     if (turn.trajectory == nullptr) return;
-    const auto on_plane = detail::PointsOnGroups(turn, boxes, planes, extrinsics, turn_gate_m);
+    // One thread: the floor's clouds are already spread over the threads.
+    const auto on_plane =
+        detail::PointsOnGroups(turn, boxes, planes, extrinsics, turn_gate_m, /*threads=*/1);
     std::vector<std::pair<std::uint32_t, int>> points;
     for (std::size_t g = 0; g < on_plane.size(); ++g) {
       for (std::uint32_t i : on_plane[g]) points.emplace_back(i, static_cast<int>(g));

@@ -47,11 +47,12 @@ SolverPoint ToSolverPoint(const LineCloud& cloud, const PosedPoint& p, int group
 std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& points,
                                             std::size_t group_count, const Extrinsics& extrinsics);
 // Per group, the indices of `cloud`'s points inside its box and within `max_distance_m` of
-// its plane (the nearest such plane when several), georeferenced with `extrinsics`.
+// its plane (the nearest such plane when several), georeferenced with `extrinsics`; on
+// `threads` threads (0: one per core, at most 4), the same lists for any count.
 std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
-    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
-    double max_distance_m);
+    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics, double max_distance_m,
+    int threads = 0);
 
 // A number as GetPipelineOption writes it ("0.070000000000000007") in the shortest text that
 // reads back as the same double ("0.07"); integers and other text as they are.

@@ -7,6 +7,7 @@
 
 #include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace boresight {
 
@@ -128,26 +129,44 @@ class GroupBoxGrid {
 
 std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
-    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics,
-    double max_distance_m) {
+    const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics, double max_distance_m,
+    int threads) {
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
   const GroupBoxGrid grid(boxes);
-  std::vector<std::vector<std::uint32_t>> on_plane(planes.size());
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3d x = GeoreferencePoint(cloud.points[i], body_from_lidar);
-    int best = -1;
-    double best_distance = max_distance_m;
-    for (const int g : grid.Candidates(x)) {
-      const std::size_t k = static_cast<std::size_t>(g);
-      if (!boxes[k].contains(x)) continue;
-      const double d = std::abs(planes[k].head<3>().dot(x) - planes[k](3));
-      if (d < best_distance) {
-        best_distance = d;
-        best = g;
+  // In chunks of the cloud, each chunk's lists in index order, joined in chunk order: the
+  // same lists for any thread count.
+  constexpr std::size_t kChunkPoints = 1 << 16;
+  const std::size_t n = cloud.points.size();
+  const std::size_t chunks = (n + kChunkPoints - 1) / kChunkPoints;
+  std::vector<std::vector<std::vector<std::uint32_t>>> per_chunk(
+      chunks, std::vector<std::vector<std::uint32_t>>(planes.size()));
+  ForEachInParallel(chunks, threads, [&](std::size_t c, std::size_t) {
+    std::vector<std::vector<std::uint32_t>>& on_plane = per_chunk[c];
+    for (std::size_t i = c * kChunkPoints; i < std::min(n, (c + 1) * kChunkPoints); ++i) {
+      const Eigen::Vector3d x = GeoreferencePoint(cloud.points[i], body_from_lidar);
+      int best = -1;
+      double best_distance = max_distance_m;
+      for (const int g : grid.Candidates(x)) {
+        const std::size_t k = static_cast<std::size_t>(g);
+        if (!boxes[k].contains(x)) continue;
+        const double d = std::abs(planes[k].head<3>().dot(x) - planes[k](3));
+        if (d < best_distance) {
+          best_distance = d;
+          best = g;
+        }
       }
+      if (best >= 0)
+        on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
     }
-    if (best >= 0)
-      on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+  });
+  std::vector<std::vector<std::uint32_t>> on_plane(planes.size());
+  for (std::size_t g = 0; g < planes.size(); ++g) {
+    std::size_t count = 0;
+    for (const auto& chunk : per_chunk) count += chunk[g].size();
+    on_plane[g].reserve(count);
+    for (const auto& chunk : per_chunk) {
+      on_plane[g].insert(on_plane[g].end(), chunk[g].begin(), chunk[g].end());
+    }
   }
   return on_plane;
 }
@@ -155,8 +174,8 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
 }  // namespace detail
 
 std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
-                          const SamplingOptions& options, double max_distance_m,
-                          SolverInput* input) {
+                          const SamplingOptions& options, double max_distance_m, SolverInput* input,
+                          int threads) {
   options.Check();
   if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
   const std::size_t groups = input->initial_planes.size();
@@ -164,8 +183,8 @@ std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics&
       detail::GroupBoxes(input->points, groups, extrinsics);
   std::size_t added = 0;
   for (const LineCloud& turn : turns) {
-    const std::vector<std::vector<std::uint32_t>> on_plane =
-        detail::PointsOnGroups(turn, box, input->initial_planes, extrinsics, max_distance_m);
+    const std::vector<std::vector<std::uint32_t>> on_plane = detail::PointsOnGroups(
+        turn, box, input->initial_planes, extrinsics, max_distance_m, threads);
     for (std::size_t g = 0; g < groups; ++g) {
       for (std::uint32_t i : EvenlySpread(on_plane[g], options.max_points_per_plane)) {
         input->points.push_back(
