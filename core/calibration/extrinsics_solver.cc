@@ -62,6 +62,8 @@ void SolverOptions::Check() const {
               extrinsics_step_tolerance_s >= 0,
           "solver.extrinsics_step_tolerance_deg, _m and _s must be >= 0 (0 = off)");
   Require(num_threads >= 1, "solver.num_threads must be >= 1");
+  Require(points_per_residual_block >= 1 && points_per_residual_block <= 4096,
+          "solver.points_per_residual_block must be in 1..4096");
   Require(cluster_duration_s > 0, "solver.cluster_duration_s must be > 0");
   Require(jackknife_min_blocks >= 2, "solver.jackknife_min_blocks must be >= 2");
   Require(max_sigma_angle_deg > 0, "solver.max_sigma_angle_deg must be > 0");

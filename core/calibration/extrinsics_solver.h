@@ -134,6 +134,10 @@ struct SolverOptions {
   // Point-to-plane Jacobians written out (true) or by Ceres' automatic differentiation (false:
   // the reference they are tested and benchmarked against; 3-4x slower).
   bool analytic_derivatives = true;
+  // Points with the same plane and knots share a residual block of up to this many rows, each
+  // robust on its own (RobustPointsCost); 1 gives each point its own block with Ceres' loss
+  // (the path before: the same minimum, 2-3x slower).
+  int points_per_residual_block = 64;
   double cluster_duration_s = 2.0;  // covariance clusters split a line this often, s
   bool jackknife = true;            // covariance also from leaving out one line of a plane
   // ... when there are at least this many (plane group, line) blocks: with fewer (the thesis

@@ -297,10 +297,19 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
   };
   const int blocks_per_point = attitude ? 6 : knot_count > 0 ? 4 : 2;
+  if (options.points_per_residual_block <= 1) {
+    // A residual block per point, with Ceres' loss.
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      double* params[6];
+      params_of(i, params);
+      problem.AddResidualBlock(cost_functions[i], loss_function.get(), params, blocks_per_point);
+    }
+  }
   // Points with the same parameter blocks (plane, knot interval) share a residual block of up
-  // to kPointsPerResidualBlock rows, in their order: a residual block per point had spent most
-  // of a solve in Ceres' per-block bookkeeping.
-  constexpr std::size_t kPointsPerResidualBlock = 64;
+  // to points_per_residual_block rows, in their order: a residual block per point had spent
+  // most of a solve in Ceres' per-block bookkeeping.
+  const std::size_t points_per_block =
+      static_cast<std::size_t>(std::max(1, options.points_per_residual_block));
   std::vector<std::size_t> order(points.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   auto key = [&](std::size_t i) {
@@ -308,9 +317,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   };
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-  for (std::size_t begin = 0; begin < order.size();) {
+  for (std::size_t begin = 0; points_per_block > 1 && begin < order.size();) {
     std::size_t end = begin + 1;
-    while (end < order.size() && end - begin < kPointsPerResidualBlock &&
+    while (end < order.size() && end - begin < points_per_block &&
            key(order[end]) == key(order[begin])) {
       ++end;
     }

@@ -9,6 +9,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -310,18 +311,19 @@ struct KnotStepResidual {
   }
 };
 
-// Several points' residuals as one residual block, each point robust on its own: the points
-// share their parameter blocks (the same plane and knots), `points` are their one-residual
-// cost functions, and `loss` (null: none) is applied per point as the residual
-// sign(r) sqrt(rho(r^2)), so that the block's cost is the points' 0.5 sum rho(r^2) and its
-// gradient is theirs (Ceres applies a loss to a block's squared norm, not per row). The Gauss-
-// Newton weight of a point beyond Huber's bend is then b / (2|r| - b) rather than b / |r|:
-// another path to the same minimum. Owns neither the points nor the loss.
+// Several points' residuals as one residual block, each point robust on its own as Ceres
+// makes a one-row block robust: the points share their parameter blocks (the same plane and
+// knots), `points` are their one-residual cost functions, and `loss` (null: none) is applied
+// per point (Ceres applies a block's loss to its squared norm, not per row). Each point's row
+// is sqrt(rho') r with the Jacobian sqrt(rho') J (Ceres' correction for rho'' <= 0, as with
+// Huber and Cauchy), and one more row, sqrt(sum of rho - rho' r^2) with a zero Jacobian, makes
+// the block's cost the points' 0.5 sum rho(r^2): the same cost, gradient and Gauss-Newton
+// model as a block per point. Owns neither the points nor the loss.
 class RobustPointsCost : public ceres::CostFunction {
  public:
   RobustPointsCost(std::vector<const ceres::CostFunction*> points, const ceres::LossFunction* loss)
       : points_(std::move(points)), loss_(loss) {
-    set_num_residuals(static_cast<int>(points_.size()));
+    set_num_residuals(static_cast<int>(points_.size()) + (loss_ != nullptr ? 1 : 0));
     *mutable_parameter_block_sizes() = points_.front()->parameter_block_sizes();
   }
   bool Evaluate(double const* const* parameters, double* residuals,
@@ -329,27 +331,32 @@ class RobustPointsCost : public ceres::CostFunction {
     const std::vector<int>& sizes = parameter_block_sizes();
     const int blocks = static_cast<int>(sizes.size());
     double* rows[8] = {};
-    for (std::size_t i = 0; i < points_.size(); ++i) {
+    double rest = 0.0;  // sum of rho - rho' r^2
+    for (std::size_t i = 0; i <= points_.size(); ++i) {
       for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
         rows[b] = jacobians[b] != nullptr ? jacobians[b] + i * sizes[b] : nullptr;
+      }
+      if (i == points_.size()) {
+        if (loss_ == nullptr) break;
+        residuals[i] = std::sqrt(std::max(0.0, rest));
+        for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
+          if (rows[b] != nullptr) std::fill(rows[b], rows[b] + sizes[b], 0.0);
+        }
+        break;
       }
       if (!points_[i]->Evaluate(parameters, residuals + i, jacobians != nullptr ? rows : nullptr)) {
         return false;
       }
       if (loss_ == nullptr) continue;
-      const double r = residuals[i], a = std::abs(r);
+      const double s = residuals[i] * residuals[i];
       double rho[3];
-      loss_->Evaluate(r * r, rho);
-      double residual_scale = std::sqrt(rho[1]), jacobian_scale = residual_scale;
-      if (a > 0 && rho[0] > 0) {
-        const double root = std::sqrt(rho[0]);
-        residual_scale = root / a;
-        jacobian_scale = rho[1] * a / root;
-      }
-      residuals[i] *= residual_scale;
+      loss_->Evaluate(s, rho);
+      const double scale = std::sqrt(rho[1]);
+      rest += rho[0] - rho[1] * s;
+      residuals[i] *= scale;
       for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
         if (rows[b] == nullptr) continue;
-        for (int k = 0; k < sizes[b]; ++k) rows[b][k] *= jacobian_scale;
+        for (int k = 0; k < sizes[b]; ++k) rows[b][k] *= scale;
       }
     }
     return true;

@@ -259,6 +259,11 @@ const std::map<std::string, Text>& OptionTexts() {
          {"bool",
           "Point-to-plane derivatives written out (true) or by Ceres' automatic "
           "differentiation (false: the same solve, 3-4x slower; for checking)."}},
+        {"solver.points_per_residual_block",
+         {"count",
+          "Points on the same plane (and trajectory-correction knots) share a residual block of "
+          "up to this many, each with its own robust loss; 1 gives every point its own block, as "
+          "before (the same minimum, slower)."}},
         {"solver.jackknife",
          {"bool",
           "Also estimate the uncertainty by leaving out one (plane group, line) block at a "

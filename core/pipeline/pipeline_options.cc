@@ -222,6 +222,8 @@ const std::vector<Field>& Fields() {
     f.push_back(BoolField("solver.jackknife", &P::solver, &SolverOptions::jackknife));
     f.push_back(
         BoolField("solver.analytic_derivatives", &P::solver, &SolverOptions::analytic_derivatives));
+    f.push_back(IntField("solver.points_per_residual_block", &P::solver,
+                         &SolverOptions::points_per_residual_block));
     f.push_back(
         IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
     f.push_back(
