@@ -585,6 +585,43 @@ TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
   }
 }
 
+// Points sharing a residual block (solver.points_per_residual_block) take the steps a block
+// per point takes, outliers and the trajectory correction included: the same solve to
+// rounding.
+TEST(ExtrinsicsSolver, PointsInSharedBlocksGiveTheSolveOfABlockPerPoint) {
+  const auto spec = RichSpec(1);
+  auto [points, planes] = InputFor(spec, 40);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (SolverPoint& p : points) {
+    if (u(rng) < 0.03) p.point_in_lidar_m *= 1.0 + 0.3 * u(rng) / p.point_in_lidar_m.norm();
+  }
+  for (const bool correction : {false, true}) {
+    SCOPED_TRACE(correction ? "with the trajectory correction" : "without");
+    SolverOptions options;
+    options.trajectory_correction = correction;
+    options.trajectory_knot_spacing_s = 30.0;
+    const Extrinsics start = Perturbed(spec.truth, 1.0, 0.05);
+    options.points_per_residual_block = 1;
+    const SolverResult per_point = SolveExtrinsics(points, planes, start, options);
+    options.points_per_residual_block = 64;
+    const SolverResult shared = SolveExtrinsics(points, planes, start, options);
+    ASSERT_TRUE(per_point.usable) << per_point.BriefReport();
+    ASSERT_TRUE(shared.usable) << shared.BriefReport();
+    EXPECT_EQ(shared.iterations.size(), per_point.iterations.size());
+    EXPECT_EQ(shared.outliers_rejected, per_point.outliers_rejected);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(shared.estimate[i], per_point.estimate[i], 1e-9) << i;
+      EXPECT_NEAR(shared.Sigma()[i], per_point.Sigma()[i], 1e-9 * per_point.Sigma()[i]) << i;
+    }
+    EXPECT_NEAR(shared.time_offset_s, per_point.time_offset_s, 1e-12);
+    EXPECT_NEAR(shared.final_cost, per_point.final_cost, 1e-9 * per_point.final_cost);
+  }
+  SolverOptions bad;
+  bad.points_per_residual_block = 0;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
 TEST(ExtrinsicsSolverTimeOffset, BadOptionsAreRefusedWithTheirKey) {
   SolverOptions options;
   options.time_offset_prior.enabled = true;

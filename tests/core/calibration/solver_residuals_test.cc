@@ -1,0 +1,104 @@
+#include "core/calibration/solver_residuals.h"
+
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace boresight::detail {
+namespace {
+
+// J^T J of a Ceres Jacobian with `columns` columns.
+Eigen::MatrixXd Normal(const ceres::CRSMatrix& j) {
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(j.num_rows, j.num_cols);
+  for (int r = 0; r < j.num_rows; ++r) {
+    for (int k = j.rows[r]; k < j.rows[r + 1]; ++k) dense(r, j.cols[k]) = j.values[k];
+  }
+  return dense.transpose() * dense;
+}
+
+// A block of points on one plane gives Ceres the cost, gradient and Gauss-Newton matrix of a
+// block per point with the same robust loss, outliers included (the solver relies on it to
+// take the same steps).
+TEST(RobustPointsCost, HasTheCostGradientAndGaussNewtonModelOfABlockPerPoint) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<SolverPoint> points(40);
+  for (SolverPoint& p : points) {
+    p.point_in_lidar_m = Eigen::Vector3d(20 * u(rng), 20 * u(rng), -30 + 5 * u(rng));
+    p.local_from_body_rotation =
+        Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d(u(rng), u(rng), 1).normalized())
+            .toRotationMatrix();
+    p.local_from_body_translation_m = Eigen::Vector3d(50 * u(rng), 50 * u(rng), 40);
+    p.velocity_local_mps = Eigen::Vector3d(6 * u(rng), 6 * u(rng), 0.5 * u(rng));
+    p.angular_rate_body_radps = Eigen::Vector3d(0.2 * u(rng), 0.2 * u(rng), 0.3 * u(rng));
+  }
+  double extrinsics[kP] = {0.02, -0.01, 0.03, 0.1, -0.05, 0.2, 0.003};
+  // Each point moved along the plane's normal to a residual of -20..20 cm: on both sides of
+  // Huber's 5 cm bend.
+  const Eigen::Vector3d normal = Eigen::Vector3d(0.1, -0.2, 1.0).normalized();
+  double plane[4] = {normal.x(), normal.y(), normal.z(), 1.5};
+  for (SolverPoint& p : points) {
+    double r = 0.0;
+    const double* params[2] = {extrinsics, plane};
+    PointToPlaneCost(p).Evaluate(params, &r, nullptr);
+    p.local_from_body_translation_m += (0.2 * u(rng) - r) * normal;
+  }
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<const ceres::CostFunction*> members;
+  for (const SolverPoint& p : points) {
+    costs.push_back(std::make_unique<PointToPlaneCost>(p));
+    members.push_back(costs.back().get());
+  }
+  ceres::HuberLoss loss(0.05);
+  ceres::Problem::Options options;
+  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem per_point(options), grouped(options);
+  for (const auto& cost : costs) per_point.AddResidualBlock(cost.get(), &loss, extrinsics, plane);
+  RobustPointsCost block(members, &loss);
+  grouped.AddResidualBlock(&block, nullptr, extrinsics, plane);
+
+  int inliers = 0, outliers = 0;
+  for (const SolverPoint& p : points) {
+    double r = 0.0;
+    const double* params[2] = {extrinsics, plane};
+    PointToPlaneCost(p).Evaluate(params, &r, nullptr);
+    (std::abs(r) <= 0.05 ? inliers : outliers)++;
+  }
+  ASSERT_GT(inliers, 2);
+  ASSERT_GT(outliers, 10);
+
+  double cost_a = 0, cost_b = 0;
+  std::vector<double> gradient_a, gradient_b;
+  ceres::CRSMatrix jacobian_a, jacobian_b;
+  per_point.Evaluate(ceres::Problem::EvaluateOptions(), &cost_a, nullptr, &gradient_a, &jacobian_a);
+  grouped.Evaluate(ceres::Problem::EvaluateOptions(), &cost_b, nullptr, &gradient_b, &jacobian_b);
+  EXPECT_NEAR(cost_b, cost_a, 1e-12 * cost_a);
+  ASSERT_EQ(gradient_b.size(), gradient_a.size());
+  for (std::size_t k = 0; k < gradient_a.size(); ++k) {
+    EXPECT_NEAR(gradient_b[k], gradient_a[k], 1e-10 * (1.0 + std::abs(gradient_a[k]))) << k;
+  }
+  const Eigen::MatrixXd normal_a = Normal(jacobian_a), normal_b = Normal(jacobian_b);
+  ASSERT_EQ(normal_b.rows(), normal_a.rows());
+  EXPECT_LT((normal_b - normal_a).norm(), 1e-10 * normal_a.norm());
+  EXPECT_EQ(jacobian_b.num_rows, static_cast<int>(points.size()) + 1);  // + the rest of rho
+
+  // Without a loss, the block is the points' rows as they are.
+  RobustPointsCost plain(members, nullptr);
+  EXPECT_EQ(plain.num_residuals(), static_cast<int>(points.size()));
+  std::vector<double> r(points.size());
+  const double* params[2] = {extrinsics, plane};
+  ASSERT_TRUE(plain.Evaluate(params, r.data(), nullptr));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    double expected = 0.0;
+    costs[i]->Evaluate(params, &expected, nullptr);
+    EXPECT_EQ(r[i], expected) << i;
+  }
+}
+
+}  // namespace
+}  // namespace boresight::detail
