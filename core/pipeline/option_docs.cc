@@ -132,8 +132,9 @@ const std::map<std::string, Text>& OptionTexts() {
           "few dozen draws. 0 draws from the whole line (the thesis's way, slower)."}},
         {"planes.threads",
          {"count",
-          "Lines detected at once (and lines read at once for the information floor); 0 = "
-          "one per core (at most 4). The results are the same whatever the count."}},
+          "Lines detected at once (and lines read at once for the information floor, and "
+          "threads matching the turns' points to the planes); 0 = one per core (at most 4). "
+          "The results are the same whatever the count."}},
         // association
         {"association.max_normal_angle_deg",
          {"deg",
