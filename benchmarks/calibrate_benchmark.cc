@@ -10,8 +10,8 @@
 //
 // Without --config: `today` (the defaults), `one_thread` (line_cloud.threads=1,
 // planes.threads=1) and `baseline` (one thread, and the solver's, the first round's and the
-// later rounds' shortcuts off: the engine before this round's speed work, as far as options
-// reach; the line clouds' storage changed with no option).
+// later rounds' shortcuts off, a residual block per point: the engine before this round's speed
+// work, as far as options reach; the line clouds' storage changed with no option).
 
 #include <sys/resource.h>
 
@@ -90,7 +90,8 @@ std::vector<Config> DefaultConfigs() {
           ParseConfig("baseline:" + threads +
                       ",solver.extrinsics_step_tolerance_deg=0,solver.extrinsics_step_tolerance_m=0"
                       ",solver.extrinsics_step_tolerance_s=0"
-                      ",sampling.first_round_max_points_per_plane=0,refit_max_rms_growth_m=0")};
+                      ",sampling.first_round_max_points_per_plane=0,refit_max_rms_growth_m=0"
+                      ",solver.points_per_residual_block=1")};
 }
 
 bool SameBits(const CalibrationResult& a, const CalibrationResult& b) {
