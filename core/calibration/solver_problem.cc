@@ -304,33 +304,34 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       params_of(i, params);
       problem.AddResidualBlock(cost_functions[i], loss_function.get(), params, blocks_per_point);
     }
-  }
-  // Points with the same parameter blocks (plane, knot interval) share a residual block of up
-  // to points_per_residual_block rows, in their order: a residual block per point had spent
-  // most of a solve in Ceres' per-block bookkeeping.
-  const std::size_t points_per_block =
-      static_cast<std::size_t>(std::max(1, options.points_per_residual_block));
-  std::vector<std::size_t> order(points.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  auto key = [&](std::size_t i) {
-    return std::make_pair(points[i].group, knot_count > 0 ? positions[i].knot : 0);
-  };
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-  for (std::size_t begin = 0; points_per_block > 1 && begin < order.size();) {
-    std::size_t end = begin + 1;
-    while (end < order.size() && end - begin < points_per_block &&
-           key(order[end]) == key(order[begin])) {
-      ++end;
+  } else {
+    // Points with the same parameter blocks (plane, knot interval) share a residual block of
+    // up to points_per_residual_block rows, in their order: a residual block per point had
+    // spent most of a solve in Ceres' per-block bookkeeping.
+    const std::size_t points_per_block =
+        static_cast<std::size_t>(options.points_per_residual_block);
+    auto key = [&](std::size_t i) {
+      return std::make_pair(points[i].group, knot_count > 0 ? positions[i].knot : 0);
+    };
+    std::vector<std::size_t> order(points.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+    for (std::size_t begin = 0; begin < order.size();) {
+      std::size_t end = begin + 1;
+      while (end < order.size() && end - begin < points_per_block &&
+             key(order[end]) == key(order[begin])) {
+        ++end;
+      }
+      std::vector<const ceres::CostFunction*> members;
+      members.reserve(end - begin);
+      for (std::size_t k = begin; k < end; ++k) members.push_back(cost_functions[order[k]]);
+      double* params[6];
+      params_of(order[begin], params);
+      problem.AddResidualBlock(own(new RobustPointsCost(std::move(members), loss_function.get())),
+                               nullptr, params, blocks_per_point);
+      begin = end;
     }
-    std::vector<const ceres::CostFunction*> members;
-    members.reserve(end - begin);
-    for (std::size_t k = begin; k < end; ++k) members.push_back(cost_functions[order[k]]);
-    double* params[6];
-    params_of(order[begin], params);
-    problem.AddResidualBlock(own(new RobustPointsCost(std::move(members), loss_function.get())),
-                             nullptr, params, blocks_per_point);
-    begin = end;
   }
   // The Gauss-Markov prior of each chain of knots, in units of the point noise.
   auto add_chain_prior = [&](Eigen::Vector3d* values, int count,

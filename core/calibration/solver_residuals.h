@@ -330,21 +330,18 @@ class RobustPointsCost : public ceres::CostFunction {
                 double** jacobians) const override {
     const std::vector<int>& sizes = parameter_block_sizes();
     const int blocks = static_cast<int>(sizes.size());
+    // Row `row` of each parameter block's Jacobian (row-major), or null where Ceres asks none.
     double* rows[8] = {};
+    auto point_rows = [&](std::size_t row) {
+      for (int b = 0; b < blocks; ++b) {
+        rows[b] = jacobians[b] != nullptr ? jacobians[b] + row * sizes[b] : nullptr;
+      }
+      return rows;
+    };
     double rest = 0.0;  // sum of rho - rho' r^2
-    for (std::size_t i = 0; i <= points_.size(); ++i) {
-      for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
-        rows[b] = jacobians[b] != nullptr ? jacobians[b] + i * sizes[b] : nullptr;
-      }
-      if (i == points_.size()) {
-        if (loss_ == nullptr) break;
-        residuals[i] = std::sqrt(std::max(0.0, rest));
-        for (int b = 0; b < blocks && jacobians != nullptr; ++b) {
-          if (rows[b] != nullptr) std::fill(rows[b], rows[b] + sizes[b], 0.0);
-        }
-        break;
-      }
-      if (!points_[i]->Evaluate(parameters, residuals + i, jacobians != nullptr ? rows : nullptr)) {
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      if (!points_[i]->Evaluate(parameters, residuals + i,
+                                jacobians != nullptr ? point_rows(i) : nullptr)) {
         return false;
       }
       if (loss_ == nullptr) continue;
@@ -358,6 +355,14 @@ class RobustPointsCost : public ceres::CostFunction {
         if (rows[b] == nullptr) continue;
         for (int k = 0; k < sizes[b]; ++k) rows[b][k] *= scale;
       }
+    }
+    if (loss_ == nullptr) return true;
+    const std::size_t last = points_.size();
+    residuals[last] = std::sqrt(std::max(0.0, rest));
+    if (jacobians == nullptr) return true;
+    point_rows(last);
+    for (int b = 0; b < blocks; ++b) {
+      if (rows[b] != nullptr) std::fill(rows[b], rows[b] + sizes[b], 0.0);
     }
     return true;
   }
