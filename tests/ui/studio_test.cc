@@ -293,14 +293,19 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   const std::size_t stride = model()->preview_stride();
   std::printf("2M budget: moved %zu points in %.1f ms (georeferencing %.1f + drawing %.1f)\n",
               view->drawn_points(), full_ms, model()->last_georeference_ms(), draws.back().ms);
-  EXPECT_EQ(stride, full_ms > FlightSessionModel::kPreviewBudgetMs
-                        ? static_cast<std::size_t>(
-                              std::ceil(full_ms / FlightSessionModel::kPreviewBudgetMs))
-                        : 1u);
+  // The stride fits the measured cost into the budget (within one: another draw, e.g. of
+  // planes found meanwhile, may have been measured last).
+  const double expected_stride =
+      std::max(1.0, std::ceil(full_ms / FlightSessionModel::kPreviewBudgetMs));
+  EXPECT_NEAR(static_cast<double>(stride), expected_stride, 1.0);
+  if (full_ms > 2 * FlightSessionModel::kPreviewBudgetMs) {
+    EXPECT_GT(stride, 1u);
+  }
 
   draws.clear();
   SliderSpin* yaw = window_->tuning_panel()->extrinsic_slider(2);
   QSlider* slider = yaw->slider();
+  const std::size_t edit_stride = model()->preview_stride();  // what the edit will use
   slider->setValue(slider->value() + slider->maximum() / 10);
   ASSERT_TRUE(WaitUntil(
       [&] { return !draws.empty() && !draws.back().preview && !model()->preview_pending(); },
@@ -312,7 +317,7 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
     ASSERT_EQ(view->cloud().points_m[i], expected[i]) << i;
   }
   EXPECT_TRUE(window_->tuning_panel()->redraw_time_text().startsWith("moved"));
-  if (stride == 1) {
+  if (edit_stride == 1) {
     EXPECT_EQ(draws.size(), 1u);
     model()->ResetExtrinsics();
     draw_300k->trigger();
@@ -324,12 +329,12 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   std::printf(
       "2M budget: preview of %zu points (1 in %zu) in %.1f ms (georeferencing %.1f + "
       "drawing %.1f)\n",
-      draws.front().points, stride, preview_ms, model()->last_preview_georeference_ms(),
+      draws.front().points, edit_stride, preview_ms, model()->last_preview_georeference_ms(),
       draws.front().ms);
   EXPECT_LT(preview_ms, full_ms);
   const std::size_t lines = model()->flight()->clouds->size();
-  EXPECT_LE(draws.front().points, expected.size() / stride + lines);
-  EXPECT_GE(draws.front().points + lines, expected.size() / stride);
+  EXPECT_LE(draws.front().points, expected.size() / edit_stride + lines);
+  EXPECT_GE(draws.front().points + lines, expected.size() / edit_stride);
   // The preview's points sit where the whole cloud's same points went.
   const std::vector<std::uint32_t>& index = model()->preview_display_index();
   const std::vector<Eigen::Vector3f>& preview = model()->preview_positions();
