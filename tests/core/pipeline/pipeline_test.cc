@@ -380,6 +380,12 @@ TEST(PointsOnGroups, GridSearchFindsWhatTheSearchOverAllGroupsFinds) {
   EXPECT_GT(total, 1000u);  // the case has points on planes to find
   EXPECT_TRUE(expected[7].empty());
   EXPECT_EQ(found, expected);
+  // In chunks on threads (four chunks here), the same lists for any thread count.
+  for (int threads : {1, 3}) {
+    EXPECT_EQ(detail::PointsOnGroups(cloud, boxes, planes, Extrinsics{}, max_distance_m, threads),
+              expected)
+        << threads << " threads";
+  }
 }
 
 TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
