@@ -235,7 +235,7 @@ bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
 PosedPoint LineCloudBuilder::MakePoint(const LineState& state, const LidarPoint& p,
                                        const Rigid3d& pose) const {
   PosedPoint q;
-  q.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
+  q.local_from_body_rotation.SetFromRotationMatrix(pose.rotation);
   q.local_from_body_translation_m = pose.translation;
   q.point_in_lidar_m = p.point_in_lidar_m;
   q.time_since_line_start_s =

@@ -43,6 +43,16 @@ class CompactRotation {
     wxyz_[3] = static_cast<float>(n.z());
     return *this;
   }
+  // The rotation of an orthonormal matrix, stored without renormalising (the quaternion of
+  // such a matrix is unit to ~1e-16, far below single precision's 6e-8: the same floats as
+  // the normalised one but for a rounding tie): the posing pass stores one per kept point.
+  void SetFromRotationMatrix(const Eigen::Matrix3d& rotation) {
+    const Eigen::Quaterniond q(rotation);
+    wxyz_[0] = static_cast<float>(q.w());
+    wxyz_[1] = static_cast<float>(q.x());
+    wxyz_[2] = static_cast<float>(q.y());
+    wxyz_[3] = static_cast<float>(q.z());
+  }
   Eigen::Quaterniond quaternion() const {
     return Eigen::Quaterniond(wxyz_[0], wxyz_[1], wxyz_[2], wxyz_[3]).normalized();
   }
