@@ -118,6 +118,8 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   extrinsics_layout->addLayout(buttons);
   timing_ = new QLabel(extrinsics);
   timing_->setObjectName("georeferenceTiming");
+  // Wrapped, so that a long line never widens the panel past its sliders.
+  timing_->setWordWrap(true);
   extrinsics_layout->addWidget(timing_);
   layout->addWidget(extrinsics);
 
