@@ -261,6 +261,12 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
 // the slider rests. The times are printed for the notes.
 TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   CloudView* view = window_->cloud_view();
+  // No detection after the moves: its new plane colours would redraw the cloud in between.
+  model()->SetAutoDetect(false);
+  struct RestoreAutoDetect {
+    FlightSessionModel* model;
+    ~RestoreAutoDetect() { model->SetAutoDetect(true); }
+  } restore{model()};
   QAction* draw_2m = window_->findChild<QAction*>("drawPoints2000000");
   QAction* draw_300k = window_->findChild<QAction*>("drawPoints300000");
   ASSERT_NE(draw_2m, nullptr);
