@@ -4,7 +4,7 @@ set(CMAKE_AUTOMOC ON)
 
 add_library(boresight_ui STATIC
   main_window.cc main_window.h main_window_files.cc
-  model/flight_session_model.cc model/flight_session_model.h
+  model/flight_session_model.cc model/flight_session_model.h model/flight_session_display.cc
   model/manual_decisions.cc
   model/model_files.cc
   model/session_file.cc model/session_file.h

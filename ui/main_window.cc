@@ -7,15 +7,10 @@
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDockWidget>
-#include <QDragEnterEvent>
-#include <QDropEvent>
-#include <QFileDialog>
-#include <QFileInfo>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
-#include <QMimeData>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QScreen>
@@ -46,18 +41,12 @@
 namespace boresight::ui {
 
 namespace {
-constexpr int kMaxRecent = 8;
-const char* kRecentKey = "recentFlights";
 // QSettings keys of the window's layout.
 const char* kWindowGroup = "window";
 const char* kGeometryKey = "geometry";
 const char* kStateKey = "state";
 const char* kSplitterKey = "splitter";
 const char* kTabKey = "tab";
-
-bool IsSessionPath(const QString& path) {
-  return path.endsWith(QStringLiteral(".json"), Qt::CaseInsensitive);
-}
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -539,69 +528,6 @@ void MainWindow::ShowMessage(const QString& title, const QString& text, bool err
   box->setAttribute(Qt::WA_DeleteOnClose);
   box->setModal(false);
   box->show();
-}
-
-// --- opening ---------------------------------------------------------------------------------
-
-void MainWindow::OpenInitial(const QString& path, bool demo) {
-  if (!path.isEmpty()) {
-    OpenPath(path);
-    return;
-  }
-  if (!demo) {
-    const QStringList recent = RecentFlights();
-    if (!recent.isEmpty() && QFileInfo::exists(recent.front())) {
-      model_->OpenFlight(recent.front());
-      return;
-    }
-  }
-  model_->OpenDemo();
-}
-
-void MainWindow::OpenPath(const QString& path) {
-  if (IsSessionPath(path)) {
-    model_->OpenSession(path);
-  } else {
-    model_->OpenFlight(path);
-  }
-}
-
-void MainWindow::OpenDialog() {
-  const QString path = QFileDialog::getOpenFileName(
-      this, tr("Open flight manifest"), QString(),
-      tr("Flight manifests (*.yaml *.yml);;Sessions (*.json);;All files (*)"));
-  if (!path.isEmpty()) OpenPath(path);
-}
-
-QStringList MainWindow::RecentFlights() const {
-  return QSettings().value(kRecentKey).toStringList();
-}
-
-void MainWindow::AddRecentFlight(const QString& path) {
-  QStringList recent = RecentFlights();
-  recent.removeAll(path);
-  recent.prepend(path);
-  while (recent.size() > kMaxRecent) recent.removeLast();
-  QSettings().setValue(kRecentKey, recent);
-  RebuildRecentMenu();
-}
-
-void MainWindow::RebuildRecentMenu() {
-  recent_menu_->clear();
-  const QStringList recent = RecentFlights();
-  for (const QString& path : recent) {
-    recent_menu_->addAction(path, this, [this, path] { OpenPath(path); });
-  }
-  recent_menu_->setEnabled(!recent.isEmpty());
-}
-
-void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
-  if (event->mimeData()->hasUrls()) event->acceptProposedAction();
-}
-
-void MainWindow::dropEvent(QDropEvent* event) {
-  const QList<QUrl> urls = event->mimeData()->urls();
-  if (!urls.isEmpty() && urls.front().isLocalFile()) OpenPath(urls.front().toLocalFile());
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {

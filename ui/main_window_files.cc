@@ -1,9 +1,16 @@
-// MainWindow: the File menu's dialogs that write files (session, calibration, points) and
-// the HTML report with its pictures.
+// MainWindow: opening flights and sessions (dialog, recent flights, drag and drop), the File
+// menu's dialogs that write files (session, calibration, points) and the HTML report with its
+// pictures.
 #include <QComboBox>
+#include <QDragEnterEvent>
+#include <QDropEvent>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QInputDialog>
+#include <QMenu>
 #include <QMessageBox>
+#include <QMimeData>
+#include <QSettings>
 #include <QStatusBar>
 
 #include "core/util/error.h"
@@ -18,6 +25,78 @@
 #include "ui/view3d/vtk_view_widget.h"
 
 namespace boresight::ui {
+
+namespace {
+constexpr int kMaxRecent = 8;
+const char* kRecentKey = "recentFlights";
+
+bool IsSessionPath(const QString& path) {
+  return path.endsWith(QStringLiteral(".json"), Qt::CaseInsensitive);
+}
+}  // namespace
+
+// --- opening ---------------------------------------------------------------------------------
+
+void MainWindow::OpenInitial(const QString& path, bool demo) {
+  if (!path.isEmpty()) {
+    OpenPath(path);
+    return;
+  }
+  if (!demo) {
+    const QStringList recent = RecentFlights();
+    if (!recent.isEmpty() && QFileInfo::exists(recent.front())) {
+      model_->OpenFlight(recent.front());
+      return;
+    }
+  }
+  model_->OpenDemo();
+}
+
+void MainWindow::OpenPath(const QString& path) {
+  if (IsSessionPath(path)) {
+    model_->OpenSession(path);
+  } else {
+    model_->OpenFlight(path);
+  }
+}
+
+void MainWindow::OpenDialog() {
+  const QString path = QFileDialog::getOpenFileName(
+      this, tr("Open flight manifest"), QString(),
+      tr("Flight manifests (*.yaml *.yml);;Sessions (*.json);;All files (*)"));
+  if (!path.isEmpty()) OpenPath(path);
+}
+
+QStringList MainWindow::RecentFlights() const {
+  return QSettings().value(kRecentKey).toStringList();
+}
+
+void MainWindow::AddRecentFlight(const QString& path) {
+  QStringList recent = RecentFlights();
+  recent.removeAll(path);
+  recent.prepend(path);
+  while (recent.size() > kMaxRecent) recent.removeLast();
+  QSettings().setValue(kRecentKey, recent);
+  RebuildRecentMenu();
+}
+
+void MainWindow::RebuildRecentMenu() {
+  recent_menu_->clear();
+  const QStringList recent = RecentFlights();
+  for (const QString& path : recent) {
+    recent_menu_->addAction(path, this, [this, path] { OpenPath(path); });
+  }
+  recent_menu_->setEnabled(!recent.isEmpty());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+  if (event->mimeData()->hasUrls()) event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+  const QList<QUrl> urls = event->mimeData()->urls();
+  if (!urls.isEmpty() && urls.front().isLocalFile()) OpenPath(urls.front().toLocalFile());
+}
 
 // --- saving ----------------------------------------------------------------------------------
 

@@ -480,12 +480,12 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
   }
   std::array<double, kVelodyneChannelsPerBlock> step_centideg{}, cos_step{}, sin_step{};
   std::array<int, kVelodyneChannelsPerBlock> laser_of_channel{};
+  const VelodyneFiringTimes& firing_times = FiringTimeTable(model, dual);
   {
-    const double t0 = FiringTimeOffsetUs(model, dual, 0, 0);
+    const double t0 = firing_times.offset_us[0][0];
     for (int c = 0; c < kVelodyneChannelsPerBlock; ++c) {
       laser_of_channel[c] = LaserIdOfChannel(model, c);
-      double adjustment =
-          azimuth_diff * ((FiringTimeOffsetUs(model, dual, 0, c) - t0) / block_period);
+      double adjustment = azimuth_diff * ((firing_times.offset_us[0][c] - t0) / block_period);
       if (options.round_azimuth_like_veloview) adjustment = std::round(adjustment);
       step_centideg[c] = adjustment;
       const int laser = laser_of_channel[c];
@@ -497,7 +497,6 @@ void DecodeVelodyneDataPacket(const std::uint8_t* p, VelodyneModel model,
     }
   }
   const SinCosTable& block_angles = SinCosOfCentidegrees();
-  const VelodyneFiringTimes& firing_times = FiringTimeTable(model, dual);
   packet->returns.reserve(kVelodyneBlocksPerPacket * kVelodyneChannelsPerBlock);
   for (int b = 0; b < kVelodyneBlocksPerPacket; ++b) {
     const std::uint8_t* block = p + b * kVelodyneBlockBytes;

@@ -223,6 +223,10 @@ class FlightSessionModel : public QObject {
   void RebuildDisplay(bool reset_camera);
   // The whole display to extrinsics_ (displayMoved); ends a preview.
   void MoveDisplay();
+  // Every `stride`-th display point of each line georeferenced with `extrinsics` (1: the whole
+  // display), the lines side by side; `*milliseconds`: the time it took.
+  std::vector<Eigen::Vector3f> GeoreferenceDisplay(const Extrinsics& extrinsics, std::size_t stride,
+                                                   double* milliseconds) const;
   void RefreshPlaneAttributes();
   void Reassociate();
   void ScheduleDetection();
@@ -264,8 +268,7 @@ class FlightSessionModel : public QObject {
   Eigen::Vector3d display_origin_m_ = Eigen::Vector3d::Zero();
   DisplayCloud display_;
   double last_georeference_ms_ = 0.0;
-  double last_full_georeference_ms_ = 0.0;  // of the whole display
-  double last_draw_ms_ = 0.0;               // of the whole display
+  double last_draw_ms_ = 0.0;  // of the whole display
   std::vector<Eigen::Vector3f> preview_positions_;
   std::vector<std::uint32_t> preview_index_;
   double last_preview_georeference_ms_ = 0.0;

@@ -72,6 +72,35 @@ void RampColor(double t, unsigned char rgb[3]) {
   }
 }
 
+// Points with per-point RGB colours, drawn unlit as 2-pixel dots: `data` takes `points` and
+// `colors`, and the returned actor (added to `renderer`) draws it.
+vtkSmartPointer<vtkActor> AddPointActor(vtkRenderer* renderer, vtkPolyData* data, vtkPoints* points,
+                                        vtkUnsignedCharArray* colors) {
+  points->SetDataTypeToFloat();
+  colors->SetNumberOfComponents(3);
+  data->SetPoints(points);
+  data->GetPointData()->SetScalars(colors);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(data);
+  mapper->SetColorModeToDirectScalars();
+  mapper->SetScalarModeToUsePointData();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetPointSize(2.0);
+  actor->GetProperty()->LightingOff();
+  renderer->AddActor(actor);
+  return actor;
+}
+
+// One vertex cell holding points 0..n-1.
+vtkSmartPointer<vtkCellArray> VertexOfEveryPoint(vtkIdType n) {
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  verts->AllocateExact(1, n);
+  verts->InsertNextCell(n);
+  for (vtkIdType i = 0; i < n; ++i) verts->InsertCellPoint(i);
+  return verts;
+}
+
 }  // namespace
 
 CloudView::CloudView(QWidget* parent) : QWidget(parent) {
@@ -86,41 +115,18 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   layout->addWidget(status_);
 
   points_ = vtkSmartPointer<vtkPoints>::New();
-  points_->SetDataTypeToFloat();
   colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  colors_->SetNumberOfComponents(3);
   colors_->SetName("colors");
   cloud_data_ = vtkSmartPointer<vtkPolyData>::New();
-  cloud_data_->SetPoints(points_);
-  cloud_data_->GetPointData()->SetScalars(colors_);
-  auto cloud_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  cloud_mapper->SetInputData(cloud_data_);
-  cloud_mapper->SetColorModeToDirectScalars();
-  cloud_mapper->SetScalarModeToUsePointData();
-  cloud_actor_ = vtkSmartPointer<vtkActor>::New();
-  cloud_actor_->SetMapper(cloud_mapper);
-  cloud_actor_->GetProperty()->SetPointSize(2.0);
-  cloud_actor_->GetProperty()->LightingOff();
-  view_->renderer()->AddActor(cloud_actor_);
+  cloud_actor_ = AddPointActor(view_->renderer(), cloud_data_, points_, colors_);
 
   preview_points_ = vtkSmartPointer<vtkPoints>::New();
-  preview_points_->SetDataTypeToFloat();
   preview_colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  preview_colors_->SetNumberOfComponents(3);
   preview_data_ = vtkSmartPointer<vtkPolyData>::New();
-  preview_data_->SetPoints(preview_points_);
-  preview_data_->GetPointData()->SetScalars(preview_colors_);
-  auto preview_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  preview_mapper->SetInputData(preview_data_);
-  preview_mapper->SetColorModeToDirectScalars();
-  preview_mapper->SetScalarModeToUsePointData();
-  preview_actor_ = vtkSmartPointer<vtkActor>::New();
-  preview_actor_->SetMapper(preview_mapper);
-  preview_actor_->GetProperty()->SetPointSize(2.0);
-  preview_actor_->GetProperty()->LightingOff();
+  preview_actor_ =
+      AddPointActor(view_->renderer(), preview_data_, preview_points_, preview_colors_);
   preview_actor_->PickableOff();
   preview_actor_->VisibilityOff();
-  view_->renderer()->AddActor(preview_actor_);
 
   trajectory_data_ = vtkSmartPointer<vtkPolyData>::New();
   auto trajectory_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
@@ -183,11 +189,7 @@ void CloudView::SetCloud(const DisplayCloud& cloud, bool reset_camera) {
     points_->SetPoint(i, p.x(), p.y(), p.z());
   }
   points_->Modified();
-  auto verts = vtkSmartPointer<vtkCellArray>::New();
-  verts->AllocateExact(1, n);
-  verts->InsertNextCell(n);
-  for (vtkIdType i = 0; i < n; ++i) verts->InsertCellPoint(i);
-  cloud_data_->SetVerts(verts);
+  cloud_data_->SetVerts(VertexOfEveryPoint(n));
   Recolor();
   if (reset_camera) ResetCamera();
   UpdateStatus();
@@ -229,11 +231,7 @@ void CloudView::ShowPreview(const std::vector<Eigen::Vector3f>& positions_m,
   preview_points_->Modified();
   preview_colors_->Modified();
   if (n != preview_count_ || preview_data_->GetVerts() == nullptr) {
-    auto verts = vtkSmartPointer<vtkCellArray>::New();
-    verts->AllocateExact(1, static_cast<vtkIdType>(n));
-    verts->InsertNextCell(static_cast<vtkIdType>(n));
-    for (std::size_t i = 0; i < n; ++i) verts->InsertCellPoint(static_cast<vtkIdType>(i));
-    preview_data_->SetVerts(verts);
+    preview_data_->SetVerts(VertexOfEveryPoint(static_cast<vtkIdType>(n)));
     preview_count_ = n;
   }
   preview_data_->Modified();
