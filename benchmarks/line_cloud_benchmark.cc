@@ -134,7 +134,7 @@ void DecodePoseThin(benchmark::State& state) {
   for (auto _ : state) {
     Trajectory::Cursor cursor(s.flight.trajectory);
     LineCloudBuilder builder(
-        s.spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
+        s.spans, [&cursor](double t) { return cursor.LocalPoseAt(t); },
         s.flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options);
     sensor_points += SensorPoints(StreamFlightPoints(
         s.flight.manifest, s.flight.trajectory, LoadFlightOptions{}, [&](const LidarPoints& batch) {
@@ -247,11 +247,11 @@ void Streamed(benchmark::State& state) {
   for (auto _ : state) {
     Trajectory::Cursor cursor(s.flight.trajectory);
     LineCloudBuilder builder(
-        s.spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
+        s.spans, [&cursor](double t) { return cursor.LocalPoseAt(t); },
         s.flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), s.options.line_cloud);
     builder.PoseOnThreads([&s] {
       return PoseAtTime([cursor = Trajectory::Cursor(s.flight.trajectory)](double t) mutable {
-        return cursor.LocalFromBodyAt(t);
+        return cursor.LocalPoseAt(t);
       });
     });
     sensor_points += SensorPoints(StreamFlightPointsOnWorker(

@@ -68,6 +68,21 @@ struct Rigid3d {
   }
 };
 
+// A pose with its rotation also as a unit quaternion (either sign). A trajectory's
+// interpolation makes the quaternion first, and a line cloud stores one per point: converting
+// the matrix back had been a tenth of the LiDAR pass.
+struct PoseWithQuaternion {
+  Rigid3d pose;
+  Eigen::Quaterniond rotation_quaternion = Eigen::Quaterniond::Identity();
+
+  PoseWithQuaternion() = default;
+  // The quaternion from the matrix (Eigen's conversion).
+  PoseWithQuaternion(const Rigid3d& p)  // NOLINT: implicit by design
+      : pose(p), rotation_quaternion(p.rotation) {}
+  PoseWithQuaternion(const Rigid3d& p, const Eigen::Quaterniond& q)
+      : pose(p), rotation_quaternion(q) {}
+};
+
 // Attitude of the INS body in the NED frame at its position: R_nav_from_body.
 Eigen::Matrix3d NavFromBodyRotation(double roll_rad, double pitch_rad, double heading_rad);
 

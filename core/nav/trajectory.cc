@@ -232,10 +232,14 @@ std::size_t Trajectory::IntervalAt(double t) const {
   return k;
 }
 
-Rigid3d Trajectory::Interpolate(std::size_t k, double t) const {
+PoseWithQuaternion Trajectory::Interpolate(std::size_t k, double t) const {
+  auto node_quaternion = [&](std::size_t i) {
+    const double* q = nodes_[i].quaternion_wxyz;
+    return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  };
   const double t0 = times_[k];
-  if (t == t0) return local_from_body_[k];
-  if (t == times_[k + 1]) return local_from_body_[k + 1];
+  if (t == t0) return {local_from_body_[k], node_quaternion(k)};
+  if (t == times_[k + 1]) return {local_from_body_[k + 1], node_quaternion(k + 1)};
   const Node& a = nodes_[k];
   if (a.gap_to_next) ThrowInGap(k, t);
   const Node& b = nodes_[k + 1];
@@ -250,16 +254,19 @@ Rigid3d Trajectory::Interpolate(std::size_t k, double t) const {
   }
   const double* qa = a.quaternion_wxyz;
   const double* qb = b.quaternion_wxyz;
-  Rigid3d pose;
-  pose.rotation = MatrixFromUnitQuaternion(wa * qa[0] + wb * qb[0], wa * qa[1] + wb * qb[1],
-                                           wa * qa[2] + wb * qb[2], wa * qa[3] + wb * qb[3]);
+  PoseWithQuaternion out;
+  out.rotation_quaternion =
+      Eigen::Quaterniond(wa * qa[0] + wb * qb[0], wa * qa[1] + wb * qb[1],
+                         wa * qa[2] + wb * qb[2], wa * qa[3] + wb * qb[3]);
+  const Eigen::Quaterniond& q = out.rotation_quaternion;
+  out.pose.rotation = MatrixFromUnitQuaternion(q.w(), q.x(), q.y(), q.z());
   const Eigen::Vector3d& pa = local_from_body_[k].translation;
   const Eigen::Vector3d& pb = local_from_body_[k + 1].translation;
-  pose.translation = pa + s * (pb - pa);
-  return pose;
+  out.pose.translation = pa + s * (pb - pa);
+  return out;
 }
 
-Rigid3d Trajectory::LocalFromBodyAt(double t) const { return Interpolate(IntervalAt(t), t); }
+Rigid3d Trajectory::LocalFromBodyAt(double t) const { return Interpolate(IntervalAt(t), t).pose; }
 
 Trajectory::Motion Trajectory::MotionAt(double t) const {
   Motion m;
@@ -290,7 +297,7 @@ Trajectory::Motion Trajectory::MotionAt(double t) const {
   return m;
 }
 
-Rigid3d Trajectory::Cursor::LocalFromBodyAt(double t) {
+PoseWithQuaternion Trajectory::Cursor::LocalPoseAt(double t) {
   const Trajectory& tr = *trajectory_;
   const std::vector<double>& times = tr.times_;
   std::size_t k = interval_;

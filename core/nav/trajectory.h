@@ -117,7 +117,9 @@ class Trajectory {
   class Cursor {
    public:
     explicit Cursor(const Trajectory& trajectory) : trajectory_(&trajectory) {}
-    Rigid3d LocalFromBodyAt(double time_gps_sow);
+    Rigid3d LocalFromBodyAt(double time_gps_sow) { return LocalPoseAt(time_gps_sow).pose; }
+    // The same pose with the quaternion the interpolation made it from.
+    PoseWithQuaternion LocalPoseAt(double time_gps_sow);
 
    private:
     const Trajectory* trajectory_;
@@ -141,7 +143,7 @@ class Trajectory {
   void Build();
   [[noreturn]] void ThrowOutside(double time_gps_sow) const;
   [[noreturn]] void ThrowInGap(std::size_t k, double time_gps_sow) const;
-  Rigid3d Interpolate(std::size_t k, double time_gps_sow) const;
+  PoseWithQuaternion Interpolate(std::size_t k, double time_gps_sow) const;
 
   std::vector<NavRecord> records_;
   std::vector<Eigen::Vector3d> velocity_local_mps_;  // per record, local frame

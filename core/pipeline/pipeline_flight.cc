@@ -266,7 +266,7 @@ std::vector<LineCloud> BuildLineClouds(const Flight& flight, const std::vector<F
     }
     const IndexRange range = PointRangeOfLine(flight.points.size(), TimeOf(flight), lines[l]);
     Trajectory::Cursor cursor(flight.trajectory);
-    const PoseAtTime pose = [&cursor](double t) { return cursor.LocalFromBodyAt(t); };
+    const PoseAtTime pose = [&cursor](double t) { return cursor.LocalPoseAt(t); };
     const LidarPoint* base = flight.points.data();
     clouds.push_back(BuildLineCloud(lines[l], base + range.begin, base + range.end, pose, initial,
                                     options, progress));
@@ -359,11 +359,11 @@ PreparedFlight PrepareFlightFile(const std::string& manifest_path, const Pipelin
     });
   }
   LineCloudBuilder builder(
-      spans, [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
+      spans, [&cursor](double t) { return cursor.LocalPoseAt(t); },
       flight.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
   builder.PoseOnThreads([&flight] {
     return PoseAtTime([cursor = Trajectory::Cursor(flight.trajectory)](double t) mutable {
-      return cursor.LocalFromBodyAt(t);
+      return cursor.LocalPoseAt(t);
     });
   });
   LineCloudSummary& summary = out.line_clouds;

@@ -158,8 +158,8 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
   auto prepare = [&](PoseAtTime& pose_at, std::size_t from, std::size_t to) {
     for (std::size_t i = from; i < to; ++i) {
       const LidarPoint& p = *admitted[i].first;
-      const Rigid3d pose = pose_at(p.time_gps_sow);
-      prepared[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose), p.time_gps_sow,
+      const PoseWithQuaternion pose = pose_at(p.time_gps_sow);
+      prepared[i] = {MakePoint(*admitted[i].second, p, pose), VoxelOf(p, pose.pose), p.time_gps_sow,
                      admitted[i].second};
     }
   };
@@ -191,15 +191,29 @@ void LineCloudBuilder::Add(const LidarPoint* begin, const LidarPoint* end) {
 }
 
 void LineCloudBuilder::InsertPrepared(const std::vector<Prepared>& prepared, std::size_t count) {
-  // The voxel index is far larger than the cache: each point's slot is fetched a few points
-  // ahead.
-  constexpr std::size_t kPrefetchAhead = 16;
+  // The voxel index is far larger than the cache: each point's brick is looked up in the table
+  // a few points ahead (its table slot fetched further ahead still), and its voxel's slot
+  // fetched while the points before it go in.
+  constexpr std::size_t kTableAhead = 16, kSlotAhead = 8;
+  const bool voxels = options_.voxel_size_m > 0;
+  std::array<std::size_t, kSlotAhead> slots{};  // ring: the located slots of [i, i + kSlotAhead)
+  auto locate = [&](std::size_t j) {
+    VoxelIndex& index = prepared[j].state->voxels;
+    slots[j % kSlotAhead] = index.Locate(prepared[j].voxel);
+    index.PrefetchSlot(slots[j % kSlotAhead]);
+  };
+  if (voxels) {
+    for (std::size_t j = 0; j < std::min(count, kSlotAhead); ++j) locate(j);
+  }
   for (std::size_t i = 0; i < count; ++i) {
-    if (i + kPrefetchAhead < count && options_.voxel_size_m > 0) {
-      prepared[i + kPrefetchAhead].state->voxels.Prefetch(prepared[i + kPrefetchAhead].voxel);
+    const std::size_t slot = slots[i % kSlotAhead];
+    if (voxels) {
+      if (i + kTableAhead < count) {
+        prepared[i + kTableAhead].state->voxels.Prefetch(prepared[i + kTableAhead].voxel);
+      }
+      if (i + kSlotAhead < count) locate(i + kSlotAhead);
     }
-    Insert(*prepared[i].state, prepared[i].time_gps_sow, prepared[i].voxel,
-           [&] { return prepared[i].point; });
+    Insert(*prepared[i].state, prepared[i].time_gps_sow, slot, [&] { return prepared[i].point; });
   }
 }
 
@@ -220,23 +234,32 @@ void LineCloudBuilder::FinishLinesBefore(double time_gps_sow) {
 
 void LineCloudBuilder::AddToLine(LineState& state, const LidarPoint& p) {
   if (!Admit(state, p)) return;
-  const Rigid3d pose = local_from_body_at_(p.time_gps_sow);
+  const PoseWithQuaternion pose = local_from_body_at_(p.time_gps_sow);
+  const std::size_t slot =
+      options_.voxel_size_m > 0 ? state.voxels.Locate(VoxelOf(p, pose.pose)) : 0;
   // The posed point is made only when kept (most points fall in a voxel already taken).
-  Insert(state, p.time_gps_sow, VoxelOf(p, pose), [&] { return MakePoint(state, p, pose); });
+  Insert(state, p.time_gps_sow, slot, [&] { return MakePoint(state, p, pose); });
 }
 
-bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) const {
-  ++state.cloud.raw_point_count;
+bool LineCloudBuilder::Admit(LineState& state, const LidarPoint& p) {
+  if (state.cloud.raw_point_count++ == 0 && !spare_buffers_.empty()) {
+    // A finished line's voxel index and times, their pages already faulted in (fresh pages
+    // had cost a fifth of the pass). Taken here, in arrival order, before any of the line's
+    // voxels is located.
+    state.voxels = std::move(spare_buffers_.back().voxels);
+    state.times = std::move(spare_buffers_.back().times);
+    spare_buffers_.pop_back();
+  }
   const double r2 = p.point_in_lidar_m.cast<double>().squaredNorm();
   return r2 >= options_.min_range_m * options_.min_range_m &&
          r2 <= options_.max_range_m * options_.max_range_m && std::isfinite(r2);
 }
 
 PosedPoint LineCloudBuilder::MakePoint(const LineState& state, const LidarPoint& p,
-                                       const Rigid3d& pose) const {
+                                       const PoseWithQuaternion& pose) const {
   PosedPoint q;
-  q.local_from_body_rotation.SetFromRotationMatrix(pose.rotation);
-  q.local_from_body_translation_m = pose.translation;
+  q.local_from_body_rotation.SetFromUnitQuaternion(pose.rotation_quaternion);
+  q.local_from_body_translation_m = pose.pose.translation;
   q.point_in_lidar_m = p.point_in_lidar_m;
   q.time_since_line_start_s =
       static_cast<float>(p.time_gps_sow - state.cloud.line.begin_time_gps_sow);
@@ -252,7 +275,7 @@ std::uint64_t LineCloudBuilder::VoxelOf(const LidarPoint& p, const Rigid3d& pose
 }
 
 template <typename MakePointFn>
-void LineCloudBuilder::Insert(LineState& state, double t, std::uint64_t voxel,
+void LineCloudBuilder::Insert(LineState& state, double t, std::size_t slot,
                               const MakePointFn& make_point) {
   if (state.in_order && t < state.last_time) {
     // From now on ranks and times decide (see the class comment); the points so far came in
@@ -262,17 +285,10 @@ void LineCloudBuilder::Insert(LineState& state, double t, std::uint64_t voxel,
     for (std::size_t i = 0; i < state.order.size(); ++i) state.order[i] = i;
   }
   state.last_time = std::max(state.last_time, t);
-  if (state.arrivals == 0 && !spare_buffers_.empty()) {
-    // A finished line's voxel index and times, their pages already faulted in (fresh pages
-    // had cost a fifth of the pass).
-    state.voxels = std::move(spare_buffers_.back().voxels);
-    state.times = std::move(spare_buffers_.back().times);
-    spare_buffers_.pop_back();
-  }
   const std::uint64_t rank = state.arrivals++;
   if (options_.voxel_size_m > 0) {
     const auto [index, inserted] =
-        state.voxels.Insert(voxel, static_cast<std::uint32_t>(state.kept()));
+        state.voxels.InsertAt(slot, static_cast<std::uint32_t>(state.kept()));
     if (!inserted) {
       // In order, the voxel's point is never later than this one.
       if (state.in_order || !(t < state.times[*index])) return;
@@ -383,10 +399,10 @@ PosedPoint RePosedPoint(const LineCloud& cloud, const PosedPoint& point, double 
   const double begin = cloud.line.begin_time_gps_sow + correction_s;
   const double t = std::clamp(begin + point.time_since_line_start_s, trajectory.start_time(),
                               trajectory.end_time());
-  const Rigid3d pose = cursor->LocalFromBodyAt(t);
+  const PoseWithQuaternion pose = cursor->LocalPoseAt(t);
   PosedPoint p = point;
-  p.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
-  p.local_from_body_translation_m = pose.translation;
+  p.local_from_body_rotation.SetFromUnitQuaternion(pose.rotation_quaternion);
+  p.local_from_body_translation_m = pose.pose.translation;
   return p;
 }
 

@@ -28,30 +28,27 @@
 
 namespace boresight {
 
-// local_from_body's rotation stored as a single-precision unit quaternion (16 bytes). Read
-// back in double and renormalised: the rotation is within ~1e-7 rad (2e-5 m at 100 m range)
-// of the one stored.
+// local_from_body's rotation stored as a single-precision unit quaternion (16 bytes), its sign
+// chosen so that w >= 0 (q and -q are the same rotation: stored this way, a rotation has one
+// form whichever sign it came with). Read back in double and renormalised: the rotation is
+// within ~1e-7 rad (2e-5 m at 100 m range) of the one stored.
 class CompactRotation {
  public:
   CompactRotation() = default;
   CompactRotation(const Eigen::Quaterniond& q) { *this = q; }  // NOLINT: implicit by design
   CompactRotation& operator=(const Eigen::Quaterniond& q) {
-    const Eigen::Quaterniond n = q.normalized();
-    wxyz_[0] = static_cast<float>(n.w());
-    wxyz_[1] = static_cast<float>(n.x());
-    wxyz_[2] = static_cast<float>(n.y());
-    wxyz_[3] = static_cast<float>(n.z());
+    SetFromUnitQuaternion(q.normalized());
     return *this;
   }
-  // The rotation of an orthonormal matrix, stored without renormalising (the quaternion of
-  // such a matrix is unit to ~1e-16, far below single precision's 6e-8: the same floats as
-  // the normalised one but for a rounding tie): the posing pass stores one per kept point.
-  void SetFromRotationMatrix(const Eigen::Matrix3d& rotation) {
-    const Eigen::Quaterniond q(rotation);
-    wxyz_[0] = static_cast<float>(q.w());
-    wxyz_[1] = static_cast<float>(q.x());
-    wxyz_[2] = static_cast<float>(q.y());
-    wxyz_[3] = static_cast<float>(q.z());
+  // A quaternion already unit to ~1e-16 (a trajectory's interpolation, or a matrix's, is;
+  // single precision is 6e-8), stored without renormalising: the posing pass stores one per
+  // kept point.
+  void SetFromUnitQuaternion(const Eigen::Quaterniond& q) {
+    const double sign = q.w() < 0.0 ? -1.0 : 1.0;
+    wxyz_[0] = static_cast<float>(sign * q.w());
+    wxyz_[1] = static_cast<float>(sign * q.x());
+    wxyz_[2] = static_cast<float>(sign * q.y());
+    wxyz_[3] = static_cast<float>(sign * q.z());
   }
   Eigen::Quaterniond quaternion() const {
     return Eigen::Quaterniond(wxyz_[0], wxyz_[1], wxyz_[2], wxyz_[3]).normalized();
@@ -139,9 +136,11 @@ void RePoseLineCloud(LineCloud* cloud, double correction_s);
 PosedPoint RePosedPoint(const LineCloud& cloud, const PosedPoint& point, double correction_s,
                         Trajectory::Cursor* cursor);
 
-// Returns local_from_body at a GPS time (seconds of week). Called with non-decreasing times,
-// so implementations may keep a sequential cursor. Must throw Error outside its time span.
-using PoseAtTime = std::function<Rigid3d(double time_gps_sow)>;
+// Returns local_from_body at a GPS time (seconds of week), with its rotation's quaternion
+// (Trajectory::Cursor::LocalPoseAt; a function that returns a Rigid3d gets the quaternion
+// converted from its matrix). Called with non-decreasing times, so implementations may keep a
+// sequential cursor. Must throw Error outside its time span.
+using PoseAtTime = std::function<PoseWithQuaternion(double time_gps_sow)>;
 
 // Builds the clouds of several lines in one pass over raw points that come in any order (a
 // recording streamed from its reader): each point is routed by its time to the line whose
@@ -200,9 +199,9 @@ class LineCloudBuilder {
   // already finished (a late point).
   LineState* Route(const LidarPoint& point);
   void AddToLine(LineState& state, const LidarPoint& point);
-  // AddToLine in steps: Admit counts the point and says whether its range keeps it; MakePoint
-  // and VoxelOf make its posed point and voxel key (any thread); Insert puts it into the grid,
-  // calling make_point() only if it is kept.
+  // AddToLine in steps: Admit counts the point (the first of a line takes a spare index) and says
+  // whether its range keeps it; MakePoint and VoxelOf make its posed point and voxel key (any
+  // thread); Insert puts it into the grid, calling make_point() only if it is kept.
   struct Prepared {
     PosedPoint point;
     std::uint64_t voxel = 0;
@@ -213,11 +212,13 @@ class LineCloudBuilder {
   void InsertPrepared(const std::vector<Prepared>& prepared, std::size_t count);
   // Inserts the batch posed by the last Add(batch) on threads, if it has not been.
   void InsertPending();
-  bool Admit(LineState& state, const LidarPoint& point) const;
-  PosedPoint MakePoint(const LineState& state, const LidarPoint& point, const Rigid3d& pose) const;
+  bool Admit(LineState& state, const LidarPoint& point);
+  PosedPoint MakePoint(const LineState& state, const LidarPoint& point,
+                       const PoseWithQuaternion& pose) const;
   std::uint64_t VoxelOf(const LidarPoint& point, const Rigid3d& pose) const;
+  // `slot`: the point's voxel in state.voxels (VoxelIndex::Locate; unused without voxels).
   template <typename MakePointFn>
-  void Insert(LineState& state, double time_gps_sow, std::uint64_t voxel,
+  void Insert(LineState& state, double time_gps_sow, std::size_t slot,
               const MakePointFn& make_point);
   int LineOf(double time_gps_sow);
   LineCloud FinishLine(LineState& state);

@@ -39,12 +39,23 @@ class VoxelIndex {
   // The value stored for `key`, or stores `value` there; second = true when it was stored.
   // The pointer is valid until the next Insert.
   std::pair<std::uint32_t*, bool> Insert(std::uint64_t key, std::uint32_t value) {
-    std::uint32_t& v = blocks_[BlockOf(BrickOf(key)) * kBrickVoxels + InBrick(key)];
+    return InsertAt(Locate(key), value);
+  }
+  // Insert in two steps, for a caller that finds a key's place a few points ahead of storing
+  // there: Locate makes the key's brick block (all empty) if it has none and returns the key's
+  // slot, which stays valid until Reset; PrefetchSlot starts loading it into the cache (the
+  // blocks are far larger than the cache); InsertAt is Insert at that slot.
+  std::size_t Locate(std::uint64_t key) {
+    return BlockOf(BrickOf(key)) * kBrickVoxels + InBrick(key);
+  }
+  void PrefetchSlot(std::size_t slot) const { __builtin_prefetch(&blocks_[slot], 1); }
+  std::pair<std::uint32_t*, bool> InsertAt(std::size_t slot, std::uint32_t value) {
+    std::uint32_t& v = blocks_[slot];
     if (v != kNone) return {&v, false};
     v = value;
     return {&v, true};
   }
-  // Starts loading the table slot of `key`'s brick into the cache (for a key inserted a few
+  // Starts loading the table slot of `key`'s brick into the cache (for a key located a few
   // points later).
   void Prefetch(std::uint64_t key) const {
     if (brick_keys_.empty()) return;

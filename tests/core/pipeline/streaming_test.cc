@@ -54,7 +54,7 @@ TEST(Streaming, SameCloudsAsTheInMemoryPath) {
   Trajectory::Cursor cursor(header.trajectory);
   LineCloudBuilder builder(
       SegmentFlightLines(header.trajectory.records(), options.segmentation).lines,
-      [&cursor](double t) { return cursor.LocalFromBodyAt(t); },
+      [&cursor](double t) { return cursor.LocalPoseAt(t); },
       header.manifest.initial_body_from_lidar.ToBodyFromLidar(), options.line_cloud);
   std::size_t peak_bytes = 0;
   const FlightLoadStats stats = StreamFlightPoints(

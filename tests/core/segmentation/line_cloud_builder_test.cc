@@ -326,9 +326,10 @@ TEST(RePoseLineCloud, TakesThePosesAtTheCorrectedTimeAndRePosedPointAgrees) {
   for (int i = 0; i < 500; ++i) {
     PosedPoint p;
     p.time_since_line_start_s = static_cast<float>(0.035 * i);
-    const Rigid3d pose = build_cursor.LocalFromBodyAt(1002.0 + p.time_since_line_start_s);
-    p.local_from_body_rotation = Eigen::Quaterniond(pose.rotation);
-    p.local_from_body_translation_m = pose.translation;
+    const PoseWithQuaternion pose =
+        build_cursor.LocalPoseAt(1002.0 + p.time_since_line_start_s);  // as the builder poses
+    p.local_from_body_rotation.SetFromUnitQuaternion(pose.rotation_quaternion);
+    p.local_from_body_translation_m = pose.pose.translation;
     p.point_in_lidar_m = Eigen::Vector3f(1.0f + 0.01f * i, -2.0f, 20.0f);
     cloud.points.push_back(p);
   }

@@ -117,7 +117,7 @@ TEST(LineCloud, VoxelThinningKeepsRawPointsAndGeoreferencesExactly) {
     const PosedPoint& p = cloud.points[i];
     const double t = line.begin_time_gps_sow + p.time_since_line_start_s;
     const Eigen::Vector3d expected =
-        pose(t) * (e.ToBodyFromLidar() * p.point_in_lidar_m.cast<double>());
+        pose(t).pose * (e.ToBodyFromLidar() * p.point_in_lidar_m.cast<double>());
     EXPECT_LT((x[i] - expected).norm(), 1e-3);  // time stored as float offset
     EXPECT_LT((x[i] - GeoreferencePoint(p, e.ToBodyFromLidar())).norm(), 1e-12);
   }
