@@ -263,7 +263,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
       // truth over many rounds. A scan over the whole search range with points matched
       // loosely starts it near the truth.
       SolverInput loose = MakeSolverInput(clouds, planes, association, current, options.sampling,
-                                          found.FlightLineMap());
+                                          found.FlightLineMap(), options.planes.threads);
       AddTurnPoints(turn_clouds, current, options.sampling,
                     std::max(kTimeOffsetScanGateFactor * turn_gate_m, kTimeOffsetScanGateMinM),
                     &loose, options.planes.threads);
@@ -278,9 +278,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
         re_pose(current_dt);
       }
     }
-    SolverInput input =
-        MakeSolverInput(clouds, planes, association, current,
-                        SamplingInRound(options.sampling, round), found.FlightLineMap());
+    SolverInput input = MakeSolverInput(clouds, planes, association, current,
+                                        SamplingInRound(options.sampling, round),
+                                        found.FlightLineMap(), options.planes.threads);
     const std::size_t turn_points =
         !angles_settled ? 0
                         : AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input,

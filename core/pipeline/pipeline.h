@@ -297,7 +297,8 @@ std::optional<RoundPlanes> RefitRoundPlanes(const std::vector<LineCloud>& clouds
 // group's points georeferenced with `extrinsics`).
 // `flight_line_of`: per plane line_id, the flight line whose cloud its point_indices index
 // (RoundPlanes::FlightLineMap() of split planes); empty = line ids are flight lines. The
-// points' SolverPoint::line_id is the flight line.
+// points' SolverPoint::line_id is the flight line. The groups are taken on `threads` threads
+// (0: one per core, at most 4); the same input for any count.
 struct SolverInput {
   std::vector<SolverPoint> points;
   std::vector<Eigen::Vector4d> initial_planes;  // per group: normal, offset
@@ -306,7 +307,7 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const std::vector<DetectedPlane>& planes,
                             const AssociationResult& association, const Extrinsics& extrinsics,
                             const SamplingOptions& options,
-                            const std::vector<int>& flight_line_of = {});
+                            const std::vector<int>& flight_line_of = {}, int threads = 0);
 // Adds the points of `turns` that lie on the groups' planes (SamplingOptions::turn_points;
 // `max_distance_m` > 0), georeferenced with `extrinsics`; each point's line_id is its turn's.
 // Returns how many were added. The turns' points are matched on `threads` threads (0: one

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_set>
+#include <utility>
 
 #include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
@@ -25,6 +25,36 @@ std::vector<std::uint32_t> EvenlySpread(const std::vector<std::uint32_t>& indice
     out.push_back(indices[static_cast<std::size_t>(k)]);
   }
   return out;
+}
+
+// The plane's points (in their order) that are the first in their cell of a grid of
+// `spacing_m` (local frame, from the plane's centroid), georeferenced with `body_from_lidar`.
+// Sorted by cell rather than hashed: a plane holds up to millions of points.
+std::vector<std::uint32_t> FirstPointPerCell(const LineCloud& cloud, const DetectedPlane& plane,
+                                             const Rigid3d& body_from_lidar, double spacing_m) {
+  const double inv = 1.0 / spacing_m;
+  auto axis = [&](double v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
+           0x1FFFFF;
+  };
+  const std::vector<std::uint32_t>& indices = plane.point_indices;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> cell_of(indices.size());  // cell, rank
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const Eigen::Vector3d p =
+        GeoreferencePoint(cloud.points[indices[k]], body_from_lidar) - plane.centroid_in_local_m;
+    cell_of[k] = {axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42,
+                  static_cast<std::uint32_t>(k)};
+  }
+  std::sort(cell_of.begin(), cell_of.end());
+  std::vector<std::uint32_t> first_ranks;
+  for (std::size_t k = 0; k < cell_of.size(); ++k) {
+    if (k == 0 || cell_of[k].first != cell_of[k - 1].first)
+      first_ranks.push_back(cell_of[k].second);
+  }
+  std::sort(first_ranks.begin(), first_ranks.end());
+  std::vector<std::uint32_t> chosen(first_ranks.size());
+  for (std::size_t k = 0; k < first_ranks.size(); ++k) chosen[k] = indices[first_ranks[k]];
+  return chosen;
 }
 
 }  // namespace
@@ -182,15 +212,21 @@ std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics&
   const std::vector<Eigen::AlignedBox3d> box =
       detail::GroupBoxes(input->points, groups, extrinsics);
   std::size_t added = 0;
+  std::vector<std::vector<SolverPoint>> per_group(groups);
   for (const LineCloud& turn : turns) {
     const std::vector<std::vector<std::uint32_t>> on_plane = detail::PointsOnGroups(
         turn, box, input->initial_planes, extrinsics, max_distance_m, threads);
-    for (std::size_t g = 0; g < groups; ++g) {
+    // Each group's points on any thread, joined in group order.
+    ForEachInParallel(groups, threads, [&](std::size_t g, std::size_t) {
+      per_group[g].clear();
       for (std::uint32_t i : EvenlySpread(on_plane[g], options.max_points_per_plane)) {
-        input->points.push_back(
+        per_group[g].push_back(
             detail::ToSolverPoint(turn, turn.points[i], static_cast<int>(g), turn.line.id));
-        ++added;
       }
+    });
+    for (const std::vector<SolverPoint>& points : per_group) {
+      input->points.insert(input->points.end(), points.begin(), points.end());
+      added += points.size();
     }
   }
   return added;
@@ -199,8 +235,8 @@ std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics&
 SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
                             const std::vector<DetectedPlane>& planes,
                             const AssociationResult& association, const Extrinsics& extrinsics,
-                            const SamplingOptions& options,
-                            const std::vector<int>& flight_line_of) {
+                            const SamplingOptions& options, const std::vector<int>& flight_line_of,
+                            int threads) {
   options.Check();
   auto flight_line = [&](int id) {
     if (flight_line_of.empty()) return id;
@@ -209,39 +245,30 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
     }
     return flight_line_of[static_cast<std::size_t>(id)];
   };
-  SolverInput input;
   const auto index = PlaneIndex(planes);
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  for (const PlaneGroup& g : association.groups) {
-    const int group = static_cast<int>(input.initial_planes.size());
+  // Each group on its own (any thread), joined in group order: the same input for any count.
+  struct GroupInput {
+    std::vector<SolverPoint> points;
+    Eigen::Vector4d plane = Eigen::Vector4d::Zero();
+  };
+  std::vector<GroupInput> per_group(association.groups.size());
+  ForEachInParallel(per_group.size(), threads, [&](std::size_t group, std::size_t) {
+    GroupInput& out = per_group[group];
     std::vector<Eigen::Vector3d> x;
-    for (const PlaneRef& r : g.members) {
+    for (const PlaneRef& r : association.groups[group].members) {
       auto it = index.find(r);
       if (it == index.end()) throw Error("association names a plane that was not detected");
       const DetectedPlane& plane = *it->second;
       const int line = flight_line(r.line_id);
       const LineCloud& cloud = CloudOfLine(clouds, line);
-      std::vector<std::uint32_t> chosen;
-      if (options.min_point_spacing_m > 0) {
-        std::unordered_set<std::uint64_t> occupied;
-        const double inv = 1.0 / options.min_point_spacing_m;
-        for (std::uint32_t i : plane.point_indices) {
-          const Eigen::Vector3d p =
-              GeoreferencePoint(cloud.points[i], body_from_lidar) - plane.centroid_in_local_m;
-          auto axis = [&](double v) {
-            return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) +
-                                              (1 << 20)) &
-                   0x1FFFFF;
-          };
-          if (occupied.insert(axis(p.x()) | axis(p.y()) << 21 | axis(p.z()) << 42).second)
-            chosen.push_back(i);
-        }
-      } else {
-        chosen = plane.point_indices;
-      }
+      const std::vector<std::uint32_t> chosen =
+          options.min_point_spacing_m > 0
+              ? FirstPointPerCell(cloud, plane, body_from_lidar, options.min_point_spacing_m)
+              : plane.point_indices;
       for (std::uint32_t i : EvenlySpread(chosen, options.max_points_per_plane)) {
         const PosedPoint& p = cloud.points[i];
-        input.points.push_back(detail::ToSolverPoint(cloud, p, group, line));
+        out.points.push_back(detail::ToSolverPoint(cloud, p, static_cast<int>(group), line));
         x.push_back(GeoreferencePoint(p, body_from_lidar));
       }
     }
@@ -249,8 +276,16 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
     for (std::size_t k = 0; k < x.size(); ++k) all[k] = static_cast<std::uint32_t>(k);
     DetectedPlane fit;
     FitPlane(x, all, &fit);
-    input.initial_planes.push_back(Eigen::Vector4d(fit.normal_in_local.x(), fit.normal_in_local.y(),
-                                                   fit.normal_in_local.z(), fit.offset_m));
+    out.plane = Eigen::Vector4d(fit.normal_in_local.x(), fit.normal_in_local.y(),
+                                fit.normal_in_local.z(), fit.offset_m);
+  });
+  SolverInput input;
+  std::size_t count = 0;
+  for (const GroupInput& g : per_group) count += g.points.size();
+  input.points.reserve(count);
+  for (const GroupInput& g : per_group) {
+    input.points.insert(input.points.end(), g.points.begin(), g.points.end());
+    input.initial_planes.push_back(g.plane);
   }
   return input;
 }

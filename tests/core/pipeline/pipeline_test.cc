@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -386,6 +387,67 @@ TEST(PointsOnGroups, GridSearchFindsWhatTheSearchOverAllGroupsFinds) {
               expected)
         << threads << " threads";
   }
+}
+
+TEST(MakeSolverInput, IsTheSameForAnyThreadCountAndKeepsTheFirstPointPerSpacingCell) {
+  const auto spec = Spec(5u);
+  const auto flight = MakeSyntheticFlight(spec);
+  const PipelineOptions options = FastOptions();
+  const RoundPlanes round = DetectRoundPlanes(flight.clouds, spec.truth, options, 1);
+  ASSERT_GE(round.association.groups.size(), 3u);
+  SamplingOptions sampling = options.sampling;
+  sampling.min_point_spacing_m = 0.5;
+  sampling.max_points_per_plane = 0;  // every point the spacing keeps
+  const SolverInput one = MakeSolverInput(flight.clouds, round.planes, round.association,
+                                          spec.truth, sampling, round.FlightLineMap(), 1);
+  ASSERT_GT(one.points.size(), 1000u);
+  for (int threads : {2, 3}) {
+    const SolverInput many = MakeSolverInput(flight.clouds, round.planes, round.association,
+                                             spec.truth, sampling, round.FlightLineMap(), threads);
+    ASSERT_EQ(many.points.size(), one.points.size()) << threads;
+    for (std::size_t i = 0; i < one.points.size(); ++i) {
+      const SolverPoint& a = many.points[i];
+      const SolverPoint& b = one.points[i];
+      ASSERT_TRUE(a.point_in_lidar_m == b.point_in_lidar_m && a.time_s == b.time_s &&
+                  a.group == b.group && a.line_id == b.line_id &&
+                  a.local_from_body_rotation == b.local_from_body_rotation)
+          << threads << " threads, point " << i;
+    }
+    EXPECT_EQ(many.initial_planes, one.initial_planes) << threads;
+  }
+  // The spacing keeps, of each plane's points in their order, the first in each cell of
+  // 0.5 m from the plane's centroid: the rule written out with a set, on the first group.
+  const Rigid3d body_from_lidar = spec.truth.ToBodyFromLidar();
+  std::vector<std::pair<int, double>> expected;  // line, time of each kept point
+  for (const PlaneRef& r : round.association.groups[0].members) {
+    const DetectedPlane* plane = nullptr;
+    for (const DetectedPlane& p : round.planes) {
+      if (p.line_id == r.line_id && p.plane_index == r.plane_index) plane = &p;
+    }
+    ASSERT_NE(plane, nullptr);
+    const int line = round.FlightLineMap().empty()
+                         ? r.line_id
+                         : round.FlightLineMap()[static_cast<std::size_t>(r.line_id)];
+    const LineCloud& cloud = detail::CloudOfLine(flight.clouds, line);
+    std::set<std::array<std::int64_t, 3>> seen;
+    for (std::uint32_t i : plane->point_indices) {
+      const Eigen::Vector3d x =
+          GeoreferencePoint(cloud.points[i], body_from_lidar) - plane->centroid_in_local_m;
+      const std::array<std::int64_t, 3> cell = {static_cast<std::int64_t>(std::floor(x.x() / 0.5)),
+                                                static_cast<std::int64_t>(std::floor(x.y() / 0.5)),
+                                                static_cast<std::int64_t>(std::floor(x.z() / 0.5))};
+      if (seen.insert(cell).second) {
+        expected.emplace_back(
+            line, cloud.line.begin_time_gps_sow + cloud.points[i].time_since_line_start_s);
+      }
+    }
+  }
+  std::vector<std::pair<int, double>> kept;
+  for (const SolverPoint& p : one.points) {
+    if (p.group == 0) kept.emplace_back(p.line_id, p.time_s);
+  }
+  EXPECT_GT(kept.size(), 50u);
+  EXPECT_EQ(kept, expected);
 }
 
 TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
