@@ -94,10 +94,12 @@ PipelineOptions MakePipelineOptions(const SweepOptions& sweep) {
     options = PipelineOptionsFromYaml(ReadWholeFile(sweep.pipeline_options_file),
                                       sweep.pipeline_options_file);
   }
+  std::vector<std::pair<std::string, std::string>> overrides;
   for (const std::string& kv : sweep.pipeline_sets) {
     const auto [key, value] = SplitKeyValue(kv, "--set");
-    SetPipelineOption(&options, key, value);
+    overrides.emplace_back(key, value);
   }
+  SetPipelineOverrides(&options, overrides);
   options.Check();
   return options;
 }

@@ -79,7 +79,7 @@ Config ParseConfig(const std::string& text) {
       c.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     }
   }
-  for (const auto& [key, value] : c.sets) SetPipelineOption(&c.options, key, value);
+  SetPipelineOverrides(&c.options, c.sets);
   c.options.Check();
   return c;
 }

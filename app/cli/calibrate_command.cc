@@ -106,13 +106,15 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     if (!args->options_file.empty()) {
       options = PipelineOptionsFromYaml(ReadWholeFile(args->options_file), args->options_file);
     }
+    std::vector<std::pair<std::string, std::string>> overrides;
     for (const std::string& kv : args->sets) {
       const auto eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) {
         throw Error("--set expects key=value, got '" + kv + "'");
       }
-      SetPipelineOption(&options, kv.substr(0, eq), kv.substr(eq + 1));
+      overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     }
+    SetPipelineOverrides(&options, overrides);
     try {
       options.Check();
     } catch (const Error& e) {

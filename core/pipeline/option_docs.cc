@@ -211,9 +211,13 @@ const std::map<std::string, Text>& OptionTexts() {
         {"solver.trajectory_sigma_m",
          {"m",
           "The slow INS position error per axis, 1 sigma: larger lets the correction absorb "
-          "more and leaves the lever arm less determined."}},
+          "more and leaves the lever arm less determined. A manifest's "
+          "trajectory.position_error_sigma_m replaces it (trajectory_prior_from_manifest)."}},
         {"solver.trajectory_correlation_time_s",
-         {"s", "How long the INS position error takes to wander (Gauss-Markov correlation time)."}},
+         {"s",
+          "How long the INS position error takes to wander (Gauss-Markov correlation time). A "
+          "manifest's trajectory.position_error_correlation_time_s replaces it "
+          "(trajectory_prior_from_manifest)."}},
         {"solver.trajectory_knot_spacing_s",
          {"s",
           "The correction is linear between knots this far apart: shorter follows faster "
@@ -379,6 +383,12 @@ const std::map<std::string, Text>& OptionTexts() {
           "In rounds split by beam, a plane group needs planes of "
           "association.min_lines_per_group distinct flight lines; false lets beam groups of "
           "one flight line make a group."}},
+        {"trajectory_prior_from_manifest",
+         {"bool",
+          "Where the manifest states trajectory.position_error_sigma_m or "
+          "position_error_correlation_time_s, they replace solver.trajectory_sigma_m and "
+          "solver.trajectory_correlation_time_s (an error of 0 turns the correction off). false "
+          "keeps the options' values; `--set` of either option turns it off by itself."}},
     };
     const char* angle_names[3] = {"roll", "pitch", "yaw"};
     for (int i = 0; i < 6; ++i) {

@@ -13,6 +13,7 @@
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/pipeline_internal.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -132,21 +133,6 @@ struct FlightClouds {
   std::vector<LineCloud> turns;
 };
 
-// The options with the trajectory's stated slow position error, when the manifest states it:
-// the trajectory correction's prior, and off for an error of 0 (solver.trajectory_correction
-// = false in the options turns it off whatever the manifest says).
-PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, PipelineOptions options) {
-  if (trajectory.position_error_sigma_m >= 0) {
-    options.solver.trajectory_correction =
-        options.solver.trajectory_correction && trajectory.position_error_sigma_m > 0;
-    if (trajectory.position_error_sigma_m > 0)
-      options.solver.trajectory_sigma_m = trajectory.position_error_sigma_m;
-  }
-  if (trajectory.position_error_correlation_time_s > 0)
-    options.solver.trajectory_correlation_time_s = trajectory.position_error_correlation_time_s;
-  return options;
-}
-
 // The clouds' point counts and bytes in `summary` (its streaming fields are left alone).
 void SummariseClouds(const std::vector<LineCloud>& clouds, LineCloudSummary* summary) {
   summary->raw_points = summary->kept_points = summary->bytes = 0;
@@ -187,8 +173,8 @@ CalibrationResult CalibrateLines(const FlightManifest& manifest,
   SummariseClouds(clouds, summary);
   observer->Start("detect planes");  // includes splitting the clouds by beam
   result = RunCalibrationOnClouds(std::move(clouds), manifest.initial_body_from_lidar,
-                                  WithTrajectoryQuality(manifest.trajectory, options), manual,
-                                  observer, std::move(built.turns));
+                                  detail::WithTrajectoryQuality(manifest.trajectory, options),
+                                  manual, observer, std::move(built.turns));
   observer->End();
   result.lines = lines;
   result.inputs = std::move(inputs);
@@ -450,5 +436,24 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
   const Extrinsics initial = flight.manifest.initial_body_from_lidar;
   return CalibratePreparedFlight(std::move(flight), initial, options, manual, observer);
 }
+
+namespace detail {
+
+// The manifest's error is the trajectory correction's prior, and an error of 0 turns it off
+// (solver.trajectory_correction = false in the options turns it off whatever the manifest says).
+PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, PipelineOptions options) {
+  if (!options.trajectory_prior_from_manifest) return options;
+  if (trajectory.position_error_sigma_m >= 0) {
+    options.solver.trajectory_correction =
+        options.solver.trajectory_correction && trajectory.position_error_sigma_m > 0;
+    if (trajectory.position_error_sigma_m > 0)
+      options.solver.trajectory_sigma_m = trajectory.position_error_sigma_m;
+  }
+  if (trajectory.position_error_correlation_time_s > 0)
+    options.solver.trajectory_correlation_time_s = trajectory.position_error_correlation_time_s;
+  return options;
+}
+
+}  // namespace detail
 
 }  // namespace boresight

@@ -58,4 +58,8 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
 // reads back as the same double ("0.07"); integers and other text as they are.
 std::string ShortestNumberText(const std::string& text);
 
+// The options with the trajectory's stated slow position error, when the manifest states it
+// and options.trajectory_prior_from_manifest (pipeline_flight.cc).
+PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, PipelineOptions options);
+
 }  // namespace boresight::detail

@@ -311,6 +311,14 @@ const std::vector<Field>& Fields() {
                    o.split_groups_count_flight_lines =
                        ParseBool("split_groups_count_flight_lines", v);
                  }});
+    f.push_back({"trajectory_prior_from_manifest",
+                 [](const P& o) {
+                   return std::string(o.trajectory_prior_from_manifest ? "true" : "false");
+                 },
+                 [](P& o, const std::string& v) {
+                   o.trajectory_prior_from_manifest =
+                       ParseBool("trajectory_prior_from_manifest", v);
+                 }});
     return f;
   }();
   return fields;
@@ -376,6 +384,18 @@ void SetPipelineOption(PipelineOptions* options, const std::string& key, const s
 
 std::string GetPipelineOption(const PipelineOptions& options, const std::string& key) {
   return FindField(key).get(options);
+}
+
+void SetPipelineOverrides(PipelineOptions* options,
+                          const std::vector<std::pair<std::string, std::string>>& key_values) {
+  bool prior_asked = false, prior_key_given = false;
+  for (const auto& [key, value] : key_values) {
+    SetPipelineOption(options, key, value);
+    prior_asked = prior_asked || key == "solver.trajectory_sigma_m" ||
+                  key == "solver.trajectory_correlation_time_s";
+    prior_key_given = prior_key_given || key == "trajectory_prior_from_manifest";
+  }
+  if (prior_asked && !prior_key_given) options->trajectory_prior_from_manifest = false;
 }
 
 namespace {

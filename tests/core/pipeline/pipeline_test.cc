@@ -450,6 +450,41 @@ TEST(MakeSolverInput, IsTheSameForAnyThreadCountAndKeepsTheFirstPointPerSpacingC
   EXPECT_EQ(kept, expected);
 }
 
+TEST(PipelineOptions, AnOverrideOfTheTrajectoryPriorIsUsedInsteadOfTheManifests) {
+  TrajectorySource stated;
+  stated.position_error_sigma_m = 0.03;
+  stated.position_error_correlation_time_s = 90.0;
+  // Without overrides the manifest's values are the prior.
+  PipelineOptions defaults;
+  SetPipelineOverrides(&defaults, {{"planes.seed", "7"}});
+  EXPECT_TRUE(defaults.trajectory_prior_from_manifest);
+  PipelineOptions used = detail::WithTrajectoryQuality(stated, defaults);
+  EXPECT_EQ(used.solver.trajectory_sigma_m, 0.03);
+  EXPECT_EQ(used.solver.trajectory_correlation_time_s, 90.0);
+  // An override of either key is the prior, whatever the manifest states.
+  for (const std::string key :
+       {"solver.trajectory_sigma_m", "solver.trajectory_correlation_time_s"}) {
+    PipelineOptions asked;
+    SetPipelineOverrides(&asked, {{key, "0.06"}});
+    EXPECT_FALSE(asked.trajectory_prior_from_manifest) << key;
+    used = detail::WithTrajectoryQuality(stated, asked);
+    EXPECT_EQ(GetPipelineOption(used, key), GetPipelineOption(asked, key)) << key;
+    EXPECT_TRUE(used.solver.trajectory_correction) << key;
+  }
+  // ... unless the overrides say otherwise themselves, in either order.
+  PipelineOptions both;
+  SetPipelineOverrides(
+      &both, {{"trajectory_prior_from_manifest", "true"}, {"solver.trajectory_sigma_m", "0.06"}});
+  EXPECT_TRUE(both.trajectory_prior_from_manifest);
+  EXPECT_EQ(detail::WithTrajectoryQuality(stated, both).solver.trajectory_sigma_m, 0.03);
+  // A stated error of 0 turns the correction off, unless the options keep their own prior.
+  stated.position_error_sigma_m = 0.0;
+  EXPECT_FALSE(detail::WithTrajectoryQuality(stated, defaults).solver.trajectory_correction);
+  PipelineOptions kept;
+  kept.trajectory_prior_from_manifest = false;
+  EXPECT_TRUE(detail::WithTrajectoryQuality(stated, kept).solver.trajectory_correction);
+}
+
 TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
   PipelineOptions options;
   SetPipelineOption(&options, "planes.distance_threshold_m", "0.05");
