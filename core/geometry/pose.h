@@ -69,8 +69,8 @@ struct Rigid3d {
 };
 
 // A pose with its rotation also as a unit quaternion (either sign). A trajectory's
-// interpolation makes the quaternion first, and a line cloud stores one per point: converting
-// the matrix back had been a tenth of the LiDAR pass.
+// interpolation makes the quaternion first, and a line cloud stores one per point (converting
+// the matrix back had been the largest cost of making a posed point).
 struct PoseWithQuaternion {
   Rigid3d pose;
   Eigen::Quaterniond rotation_quaternion = Eigen::Quaterniond::Identity();
