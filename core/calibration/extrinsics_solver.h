@@ -144,6 +144,11 @@ struct SolverOptions {
   // flight has 3 planes in 2 lines) leaving one out removes a large share of the data and the
   // jackknife is far too cautious.
   int jackknife_min_blocks = 20;
+  // Covariance also from leaving out one whole line (or turn) at a time: an INS error is
+  // shared by every plane a line sees, which a (plane group, line) block does not leave out.
+  // Used with at least jackknife_min_lines lines and turns.
+  bool jackknife_lines = true;
+  int jackknife_min_lines = 6;
   double max_sigma_angle_deg = 0.02;  // larger 1 sigma: angle "not determined", deg
   // larger 1 sigma: lever arm "not determined" (no better than a careful tape measure), m
   double max_sigma_lever_m = 0.015;

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -129,50 +130,74 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   const double cluster_count = static_cast<double>(clusters_.size());
   if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
 
-  // Delete-one-(plane, line) jackknife: the step of the parameters when one line's points of
-  // one plane are left out (one Newton step from the solution with that plane re-fitted to
-  // the rest), Var = (C - 1) / C * sum (d - mean)(d - mean)^T over the C blocks. Unlike the
-  // sandwich it sees the error a plane's own fit hides when the plane is seen in few lines.
-  Eigen::MatrixXd jackknife = Eigen::MatrixXd::Zero(n_, n_);
-  if (settings_.jackknife &&
-      blocks_.size() >= static_cast<std::size_t>(settings_.jackknife_min_blocks)) {
-    std::vector<int> known;  // free and determined parameters
-    for (int k = 0; k < n_; ++k) {
-      if (!fixed[k] && !out.singular[k]) known.push_back(k);
+  // Delete-one jackknife: the step of the parameters when a set of (plane, line) blocks is
+  // left out (one Newton step from the solution with each plane re-fitted to the rest),
+  // Var = (C - 1) / C * sum (d - mean)(d - mean)^T over the C sets. One block at a time, it
+  // sees the error a plane's own fit hides when the plane is seen in few lines; one line at a
+  // time (all its blocks), an error shared by every plane of the line (the INS's).
+  std::vector<int> known;  // free and determined parameters
+  for (int k = 0; k < n_; ++k) {
+    if (!fixed[k] && !out.singular[k]) known.push_back(k);
+  }
+  const int m = static_cast<int>(known.size());
+  auto step_without = [&](const std::vector<const PlaneLineBlock*>& left_out) {
+    // schur without the blocks: schur + sum over their planes of
+    //   h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T  (ep, pp: the plane without the block)
+    Eigen::MatrixXd back = Eigen::MatrixXd::Zero(n_, n_);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_);
+    for (const PlaneLineBlock* b : left_out) {
+      const int g = b->group;
+      const Eigen::MatrixXd ep = h_ep_[g] - b->h_ep;
+      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b->h_pp);
+      rhs += b->b_e - ep * (pp_inv * b->b_p);
+      back +=
+          h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b->h_ee - ep * pp_inv * ep.transpose();
     }
-    const int m = static_cast<int>(known.size());
+    Eigen::MatrixXd s(m, m);
+    Eigen::VectorXd r(m);
+    for (int a = 0; a < m; ++a) {
+      r(a) = rhs(known[a]);
+      for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]) + back(known[a], known[c]);
+    }
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(n_);
+    if (m > 0) {
+      const Eigen::VectorXd x = s.ldlt().solve(r);
+      for (int a = 0; a < m; ++a) step(known[a]) = x(a);
+    }
+    return step;
+  };
+  auto jackknife_of = [&](const std::vector<std::vector<const PlaneLineBlock*>>& sets) {
     std::vector<Eigen::VectorXd> steps;
-    steps.reserve(blocks_.size());
-    for (const auto& [key, b] : blocks_) {
-      const int g = b.group;
-      const Eigen::MatrixXd ep = h_ep_[g] - b.h_ep;
-      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b.h_pp);
-      const Eigen::VectorXd rhs = b.b_e - ep * (pp_inv * b.b_p);
-      Eigen::MatrixXd s(m, m);
-      Eigen::VectorXd r(m);
-      // schur without the block: schur + h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T
-      const Eigen::MatrixXd back =
-          h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b.h_ee - ep * pp_inv * ep.transpose();
-      for (int a = 0; a < m; ++a) {
-        r(a) = rhs(known[a]);
-        for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]) + back(known[a], known[c]);
-      }
-      Eigen::VectorXd step = Eigen::VectorXd::Zero(n_);
-      if (m > 0) {
-        const Eigen::VectorXd x = s.ldlt().solve(r);
-        for (int a = 0; a < m; ++a) step(known[a]) = x(a);
-      }
-      steps.push_back(step);
-    }
+    steps.reserve(sets.size());
+    for (const auto& set : sets) steps.push_back(step_without(set));
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(n_);
     for (const auto& d : steps) mean += d;
     mean /= static_cast<double>(steps.size());
-    for (const auto& d : steps) jackknife += (d - mean) * (d - mean).transpose();
-    jackknife *= (static_cast<double>(steps.size()) - 1.0) / static_cast<double>(steps.size());
+    Eigen::MatrixXd var = Eigen::MatrixXd::Zero(n_, n_);
+    for (const auto& d : steps) var += (d - mean) * (d - mean).transpose();
+    return Eigen::MatrixXd(
+        var * ((static_cast<double>(steps.size()) - 1.0) / static_cast<double>(steps.size())));
+  };
+  Eigen::MatrixXd jackknife = Eigen::MatrixXd::Zero(n_, n_);
+  if (settings_.jackknife &&
+      blocks_.size() >= static_cast<std::size_t>(settings_.jackknife_min_blocks)) {
+    std::vector<std::vector<const PlaneLineBlock*>> one_each;
+    for (const auto& [key, b] : blocks_) one_each.push_back({&b});
+    jackknife = jackknife_of(one_each);
+  }
+  Eigen::MatrixXd line_jackknife = Eigen::MatrixXd::Zero(n_, n_);
+  if (settings_.jackknife && settings_.jackknife_lines) {
+    std::map<int, std::vector<const PlaneLineBlock*>> by_line;  // blocks_ is keyed (group, line)
+    for (const auto& [key, b] : blocks_) by_line[key.second].push_back(&b);
+    if (by_line.size() >= static_cast<std::size_t>(settings_.jackknife_min_lines)) {
+      std::vector<std::vector<const PlaneLineBlock*>> lines;
+      for (const auto& [line, set] : by_line) lines.push_back(set);
+      line_jackknife = jackknife_of(lines);
+    }
   }
   Eigen::VectorXd inflate = Eigen::VectorXd::Ones(n_);
   for (int k = 0; k < n_; ++k) {
-    const double robust = std::max(sandwich(k, k), jackknife(k, k));
+    const double robust = std::max({sandwich(k, k), jackknife(k, k), line_jackknife(k, k)});
     if (formal(k, k) > 0 && robust > formal(k, k)) inflate(k) = std::sqrt(robust / formal(k, k));
   }
   out.covariance = inflate.asDiagonal() * formal * inflate.asDiagonal();

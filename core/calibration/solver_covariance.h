@@ -4,7 +4,8 @@
 // solution (internal to the calibration layer; see extrinsics_solver.h for the method):
 //   formal     sigma0^2 (Schur complement of the IRLS normal matrix)^-1
 //   sandwich   cluster-robust, one cluster per (plane group, line, cluster_duration_s slot)
-//   jackknife  delete-one-(plane group, line), one Newton step from the solution
+//   jackknife  delete-one-(plane group, line), one Newton step from the solution; with
+//              jackknife_lines also delete-one-line (all of a line's blocks at once)
 // Each parameter's variance is the largest of the three (the formal correlations kept).
 
 #include <Eigen/Core>
@@ -20,6 +21,8 @@ struct CovarianceSettings {
   double cluster_duration_s = 2.0;
   bool jackknife = true;
   int jackknife_min_blocks = 20;
+  bool jackknife_lines = true;  // also delete-one-line (every plane group of one line)
+  int jackknife_min_lines = 6;
 };
 
 // Global parameters touched by one residual: their indices and Jacobian entries (reported

@@ -277,6 +277,13 @@ const std::map<std::string, Text>& OptionTexts() {
          {"count",
           "The jackknife needs at least this many (plane group, line) blocks: with fewer, "
           "leaving one out removes so much data that it is far too cautious."}},
+        {"solver.jackknife_lines",
+         {"bool",
+          "Also leave out one whole line or turn at a time (every plane it sees): an INS error "
+          "is shared by all of them. Each reported 1 sigma is then the largest of four "
+          "estimates."}},
+        {"solver.jackknife_min_lines",
+         {"count", "The line jackknife needs at least this many lines and turns."}},
         {"solver.max_sigma_angle_deg",
          {"deg", "An angle with a larger 1 sigma is reported as not determined."}},
         {"solver.max_sigma_lever_m",

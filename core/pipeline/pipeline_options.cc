@@ -226,6 +226,9 @@ const std::vector<Field>& Fields() {
                          &SolverOptions::points_per_residual_block));
     f.push_back(
         IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
+    f.push_back(BoolField("solver.jackknife_lines", &P::solver, &SolverOptions::jackknife_lines));
+    f.push_back(
+        IntField("solver.jackknife_min_lines", &P::solver, &SolverOptions::jackknife_min_lines));
     f.push_back(
         DoubleField("solver.max_sigma_angle_deg", &P::solver, &SolverOptions::max_sigma_angle_deg));
     f.push_back(
