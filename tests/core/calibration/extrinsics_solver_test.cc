@@ -205,6 +205,67 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
   EXPECT_GT(rms(z_without), 1.5 * rms(z_jackknife));
 }
 
+// An error common to every point of one line (an INS position error while the line was flown):
+// the delete-one-line jackknife (solver.jackknife_lines) leaves the whole line out. Its 1 sigma
+// is never below the others', it is honest here, and it is not used below jackknife_min_lines.
+// (Here the (plane, line) jackknife alone is nearly as honest; on `realistic`, whose INS
+// wander acts on the turns' points, it was not: see the README's Status.)
+TEST(ExtrinsicsSolver, LineJackknifeSigmaCoversErrorsSharedByEveryPlaneOfALine) {
+  const auto spec = RichSpec(3);
+  const SolverInputs clean = InputFor(spec, 60);
+  std::set<int> lines;
+  for (const SolverPoint& p : clean.points) lines.insert(p.line_id);
+  ASSERT_EQ(lines.size(), 4u);  // below the default jackknife_min_lines: lowered here
+  std::vector<double> z_lines, z_blocks;
+  int larger = 0;  // sigmas the line jackknife made larger
+  for (unsigned draw = 1; draw <= 12; ++draw) {
+    std::mt19937 rng(200 + draw);
+    std::normal_distribution<double> offset(0.0, 0.01);  // m, per axis
+    std::map<int, Eigen::Vector3d> shift;
+    for (int line : lines) shift[line] = Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+    std::vector<SolverPoint> points = clean.points;
+    for (SolverPoint& p : points) p.local_from_body_translation_m += shift[p.line_id];
+    SolverOptions options;
+    options.ins_sigma_roll_pitch_deg = 0.0;  // only the data's own spread
+    options.ins_sigma_heading_deg = 0.0;
+    options.jackknife_min_lines = 4;
+    const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+    ASSERT_TRUE(options.jackknife && options.jackknife_lines);  // the defaults
+    const SolverResult with = SolveExtrinsics(points, clean.planes, start, options);
+    options.jackknife_lines = false;
+    const SolverResult blocks = SolveExtrinsics(points, clean.planes, start, options);
+    ASSERT_TRUE(with.usable && blocks.usable) << with.BriefReport();
+    const auto sigma_with = with.Sigma(), sigma_blocks = blocks.Sigma();
+    if (draw == 1) {
+      options.jackknife_lines = true;
+      options.jackknife_min_lines = 5;  // more than the flight's lines: not used
+      const auto sigma_few = SolveExtrinsics(points, clean.planes, start, options).Sigma();
+      for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(sigma_few[i], sigma_blocks[i]) << i;
+    }
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_GE(sigma_with[i], sigma_blocks[i]) << i;  // the largest of the estimates
+      if (sigma_with[i] > sigma_blocks[i]) ++larger;
+      if (!with.observability.parameters[i].determined) continue;
+      EXPECT_NEAR(with.estimate[i], blocks.estimate[i], 1e-9);  // only the sigma differs
+      const double error = with.estimate[i] - spec.truth[i];
+      z_lines.push_back(error / sigma_with[i]);
+      z_blocks.push_back(error / sigma_blocks[i]);
+    }
+  }
+  auto rms = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return std::sqrt(s / static_cast<double>(v.size()));
+  };
+  ASSERT_GE(z_lines.size(), 30u);
+  std::cout << "rms error/sigma over " << z_lines.size() << " parameter estimates: " << rms(z_lines)
+            << " with the line jackknife, " << rms(z_blocks)
+            << " with the (plane, line) one alone; " << larger << " sigmas larger\n";
+  EXPECT_LT(rms(z_lines), 1.5);  // honest: errors of about one sigma
+  EXPECT_GT(rms(z_lines), 0.4);  // and not absurdly cautious
+  EXPECT_GE(larger, 12);         // and it is the largest estimate for some parameters
+}
+
 // The INS attitude error's share that stays in the angles, by hand: 1 / lines when it is
 // independent per line; the variance of a Gauss-Markov mean, (2 r)(1 - r (1 - e^(-1/r))) with
 // r = tau / T, when it wanders slowly.
