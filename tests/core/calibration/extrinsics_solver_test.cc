@@ -9,56 +9,16 @@
 #include <set>
 
 #include "core/util/error.h"
+#include "tests/core/calibration/solver_inputs.h"
 #include "tests/core/calibration/synthetic_flight.h"
 
 namespace boresight {
 namespace {
 
+using testing::InputFor;
+using testing::Perturbed;
 using testing::RichSpec;
-
-// Solver input with the true association: every `stride`-th point, plane parameters from
-// the true surfaces, slightly perturbed.
-struct SolverInputs {
-  std::vector<SolverPoint> points;
-  std::vector<Eigen::Vector4d> planes;
-};
-SolverInputs InputFor(const testing::SyntheticFlightSpec& spec, int stride) {
-  const testing::SyntheticFlight flight = testing::MakeSyntheticFlight(spec);
-  SolverInputs in;
-  std::mt19937 rng(7);
-  std::normal_distribution<double> small(0.0, 0.01);
-  for (const auto& r : spec.surfaces) {
-    Eigen::Vector3d n = r.Normal() + Eigen::Vector3d(small(rng), small(rng), small(rng));
-    n.normalize();
-    in.planes.push_back(Eigen::Vector4d(n.x(), n.y(), n.z(), n.dot(r.corner) + 0.1));
-  }
-  for (std::size_t l = 0; l < flight.clouds.size(); ++l) {
-    const auto& cloud = flight.clouds[l];
-    for (std::size_t i = 0; i < cloud.points.size(); i += stride) {
-      const PosedPoint& p = cloud.points[i];
-      SolverPoint sp;
-      sp.point_in_lidar_m = p.point_in_lidar_m.cast<double>();
-      sp.local_from_body_rotation = p.local_from_body_rotation.toRotationMatrix();
-      sp.local_from_body_translation_m = p.local_from_body_translation_m;
-      sp.group = flight.surface_of_point[l][i];
-      sp.line_id = cloud.line.id;
-      sp.time_s = p.time_since_line_start_s + 100.0 * l;
-      in.points.push_back(sp);
-    }
-  }
-  return in;
-}
-
-Extrinsics Perturbed(const Extrinsics& truth, double angle_deg, double lever_m) {
-  Extrinsics e = truth;
-  e.roll_deg -= angle_deg;
-  e.pitch_deg += angle_deg;
-  e.yaw_deg -= angle_deg;
-  e.x_m -= lever_m;
-  e.y_m += lever_m;
-  e.z_m -= lever_m;
-  return e;
-}
+using testing::SolverInputs;
 
 TEST(ExtrinsicsSolver, RecoversTruthWithHonestSigmaOnSeveralSeeds) {
   for (unsigned seed : {1u, 2u, 3u}) {
@@ -143,127 +103,6 @@ TEST(ExtrinsicsSolver, RejectsWronglyAssociatedPoints) {
   ASSERT_GT(clean.iterations.size(), 1u);
   for (std::size_t k = 1; k < clean.iterations.size(); ++k)
     EXPECT_GT(clean.iterations[k].iteration, clean.iterations[k - 1].iteration);
-}
-
-// An error common to the points of one plane in one line (an INS error while the plane was in
-// view, a plane's drawing slightly off): neither the formal covariance nor the 2-s cluster
-// sandwich sees it, the delete-one-(plane, line) jackknife does.
-TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
-  const auto spec = RichSpec(3);
-  const SolverInputs clean = InputFor(spec, 60);
-  std::vector<double> z_jackknife, z_without;
-  for (unsigned draw = 1; draw <= 8; ++draw) {
-    std::mt19937 rng(100 + draw);
-    std::normal_distribution<double> offset(0.0, 0.01);  // m, per axis
-    std::map<std::pair<int, int>, Eigen::Vector3d> shift;
-    std::vector<SolverPoint> points = clean.points;
-    for (SolverPoint& p : points) {
-      auto it = shift.find({p.group, p.line_id});
-      if (it == shift.end())
-        it = shift
-                 .emplace(std::make_pair(p.group, p.line_id),
-                          Eigen::Vector3d(offset(rng), offset(rng), offset(rng)))
-                 .first;
-      p.local_from_body_translation_m += it->second;
-    }
-    SolverOptions options;
-    options.ins_sigma_roll_pitch_deg = 0.0;  // only the data's own spread
-    options.ins_sigma_heading_deg = 0.0;
-    const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
-    const SolverResult with = SolveExtrinsics(points, clean.planes, start, options);
-    options.jackknife = false;
-    const SolverResult without = SolveExtrinsics(points, clean.planes, start, options);
-    ASSERT_TRUE(with.usable && without.usable) << with.BriefReport();
-    const auto sigma_with = with.Sigma(), sigma_without = without.Sigma();
-    if (draw == 1) {
-      // With fewer (plane, line) blocks than jackknife_min_blocks it is not used.
-      options.jackknife = true;
-      options.jackknife_min_blocks = 1000;
-      const auto sigma_few = SolveExtrinsics(points, clean.planes, start, options).Sigma();
-      for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(sigma_few[i], sigma_without[i]) << i;
-    }
-    for (int i = 0; i < 6; ++i) {
-      if (!with.observability.parameters[i].determined) continue;
-      // Both solves end at the same estimate; only the reported sigma differs.
-      EXPECT_NEAR(with.estimate[i], without.estimate[i], 1e-9);
-      const double error = with.estimate[i] - spec.truth[i];
-      z_jackknife.push_back(error / sigma_with[i]);
-      z_without.push_back(error / sigma_without[i]);
-    }
-  }
-  auto rms = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x * x;
-    return std::sqrt(s / static_cast<double>(v.size()));
-  };
-  ASSERT_GE(z_jackknife.size(), 30u);
-  std::cout << "rms error/sigma over " << z_jackknife.size()
-            << " parameter estimates: " << rms(z_jackknife) << " with the jackknife, "
-            << rms(z_without) << " without\n";
-  EXPECT_LT(rms(z_jackknife), 1.5);  // honest: errors of about one sigma
-  EXPECT_GT(rms(z_jackknife), 0.4);  // and not absurdly cautious
-  EXPECT_GT(rms(z_without), 1.5 * rms(z_jackknife));
-}
-
-// An error common to every point of one line (an INS position error while the line was flown):
-// the delete-one-line jackknife (solver.jackknife_lines) leaves the whole line out. Its 1 sigma
-// is never below the others', it is honest here, and it is not used below jackknife_min_lines.
-// (Here the (plane, line) jackknife alone is nearly as honest; on `realistic`, whose INS
-// wander acts on the turns' points, it was not: see the README's Status.)
-TEST(ExtrinsicsSolver, LineJackknifeSigmaCoversErrorsSharedByEveryPlaneOfALine) {
-  const auto spec = RichSpec(3);
-  const SolverInputs clean = InputFor(spec, 60);
-  std::set<int> lines;
-  for (const SolverPoint& p : clean.points) lines.insert(p.line_id);
-  ASSERT_EQ(lines.size(), 4u);  // below the default jackknife_min_lines: lowered here
-  std::vector<double> z_lines, z_blocks;
-  int larger = 0;  // sigmas the line jackknife made larger
-  for (unsigned draw = 1; draw <= 12; ++draw) {
-    std::mt19937 rng(200 + draw);
-    std::normal_distribution<double> offset(0.0, 0.01);  // m, per axis
-    std::map<int, Eigen::Vector3d> shift;
-    for (int line : lines) shift[line] = Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
-    std::vector<SolverPoint> points = clean.points;
-    for (SolverPoint& p : points) p.local_from_body_translation_m += shift[p.line_id];
-    SolverOptions options;
-    options.ins_sigma_roll_pitch_deg = 0.0;  // only the data's own spread
-    options.ins_sigma_heading_deg = 0.0;
-    options.jackknife_min_lines = 4;
-    const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
-    ASSERT_TRUE(options.jackknife && options.jackknife_lines);  // the defaults
-    const SolverResult with = SolveExtrinsics(points, clean.planes, start, options);
-    options.jackknife_lines = false;
-    const SolverResult blocks = SolveExtrinsics(points, clean.planes, start, options);
-    ASSERT_TRUE(with.usable && blocks.usable) << with.BriefReport();
-    const auto sigma_with = with.Sigma(), sigma_blocks = blocks.Sigma();
-    if (draw == 1) {
-      options.jackknife_lines = true;
-      options.jackknife_min_lines = 5;  // more than the flight's lines: not used
-      const auto sigma_few = SolveExtrinsics(points, clean.planes, start, options).Sigma();
-      for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(sigma_few[i], sigma_blocks[i]) << i;
-    }
-    for (int i = 0; i < 6; ++i) {
-      EXPECT_GE(sigma_with[i], sigma_blocks[i]) << i;  // the largest of the estimates
-      if (sigma_with[i] > sigma_blocks[i]) ++larger;
-      if (!with.observability.parameters[i].determined) continue;
-      EXPECT_NEAR(with.estimate[i], blocks.estimate[i], 1e-9);  // only the sigma differs
-      const double error = with.estimate[i] - spec.truth[i];
-      z_lines.push_back(error / sigma_with[i]);
-      z_blocks.push_back(error / sigma_blocks[i]);
-    }
-  }
-  auto rms = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x * x;
-    return std::sqrt(s / static_cast<double>(v.size()));
-  };
-  ASSERT_GE(z_lines.size(), 30u);
-  std::cout << "rms error/sigma over " << z_lines.size() << " parameter estimates: " << rms(z_lines)
-            << " with the line jackknife, " << rms(z_blocks)
-            << " with the (plane, line) one alone; " << larger << " sigmas larger\n";
-  EXPECT_LT(rms(z_lines), 1.5);  // honest: errors of about one sigma
-  EXPECT_GT(rms(z_lines), 0.4);  // and not absurdly cautious
-  EXPECT_GE(larger, 12);         // and it is the largest estimate for some parameters
 }
 
 // The INS attitude error's share that stays in the angles, by hand: 1 / lines when it is
