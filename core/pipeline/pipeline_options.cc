@@ -65,6 +65,11 @@ Field BoolField(const std::string& key, T PipelineOptions::*section, bool T::*me
       [=](const PipelineOptions& o) { return std::string(o.*section.*member ? "true" : "false"); },
       [=](PipelineOptions& o, const std::string& v) { o.*section.*member = ParseBool(key, v); }};
 }
+// A top-level flag of PipelineOptions.
+Field BoolField(const std::string& key, bool PipelineOptions::*member) {
+  return {key, [=](const PipelineOptions& o) { return std::string(o.*member ? "true" : "false"); },
+          [=](PipelineOptions& o, const std::string& v) { o.*member = ParseBool(key, v); }};
+}
 
 // "<base>.enabled", "<base>.value_<unit>", "<base>.sigma_<unit>" of the prior `prior_of`
 // picks (a generic lambda, called on const and non-const options).
@@ -246,11 +251,7 @@ const std::vector<Field>& Fields() {
                             &SolverOptions::ins_sigma_roll_pitch_deg));
     f.push_back(DoubleField("solver.ins_sigma_heading_deg", &P::solver,
                             &SolverOptions::ins_sigma_heading_deg));
-    f.push_back({"information_floor.enabled",
-                 [](const P& o) { return o.information_floor ? "true" : "false"; },
-                 [](P& o, const std::string& v) {
-                   o.information_floor = ParseBool("information_floor.enabled", v);
-                 }});
+    f.push_back(BoolField("information_floor.enabled", &P::information_floor));
     f.push_back(DoubleField("information_floor.range_sigma_m", &P::floor_noise,
                             &FloorNoise::range_sigma_m));
     f.push_back(DoubleField("information_floor.ins_sigma_horizontal_m", &P::floor_noise,
@@ -261,8 +262,7 @@ const std::vector<Field>& Fields() {
                             &FloorNoise::ins_sigma_roll_pitch_deg));
     f.push_back(DoubleField("information_floor.ins_sigma_heading_deg", &P::floor_noise,
                             &FloorNoise::ins_sigma_heading_deg));
-    f.push_back({"split_test", [](const P& o) { return o.split_test ? "true" : "false"; },
-                 [](P& o, const std::string& v) { o.split_test = ParseBool("split_test", v); }});
+    f.push_back(BoolField("split_test", &P::split_test));
     f.push_back({"max_outer_iterations",
                  [](const P& o) { return std::to_string(o.max_outer_iterations); },
                  [](P& o, const std::string& v) {
@@ -306,22 +306,8 @@ const std::vector<Field>& Fields() {
                  [](P& o, const std::string& v) {
                    o.beam_group_rounds = static_cast<int>(ParseInt("beam_group_rounds", v));
                  }});
-    f.push_back({"split_groups_count_flight_lines",
-                 [](const P& o) {
-                   return std::string(o.split_groups_count_flight_lines ? "true" : "false");
-                 },
-                 [](P& o, const std::string& v) {
-                   o.split_groups_count_flight_lines =
-                       ParseBool("split_groups_count_flight_lines", v);
-                 }});
-    f.push_back({"trajectory_prior_from_manifest",
-                 [](const P& o) {
-                   return std::string(o.trajectory_prior_from_manifest ? "true" : "false");
-                 },
-                 [](P& o, const std::string& v) {
-                   o.trajectory_prior_from_manifest =
-                       ParseBool("trajectory_prior_from_manifest", v);
-                 }});
+    f.push_back(BoolField("split_groups_count_flight_lines", &P::split_groups_count_flight_lines));
+    f.push_back(BoolField("trajectory_prior_from_manifest", &P::trajectory_prior_from_manifest));
     return f;
   }();
   return fields;

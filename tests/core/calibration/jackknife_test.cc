@@ -21,6 +21,12 @@ using testing::Perturbed;
 using testing::RichSpec;
 using testing::SolverInputs;
 
+double RootMeanSquare(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
 // An error common to the points of one plane in one line (an INS error while the plane was in
 // view, a plane's drawing slightly off): neither the formal covariance nor the 2-s cluster
 // sandwich sees it, the delete-one-(plane, line) jackknife does.
@@ -67,18 +73,13 @@ TEST(ExtrinsicsSolver, JackknifeSigmaCoversErrorsSharedByAPlaneInALine) {
       z_without.push_back(error / sigma_without[i]);
     }
   }
-  auto rms = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x * x;
-    return std::sqrt(s / static_cast<double>(v.size()));
-  };
   ASSERT_GE(z_jackknife.size(), 30u);
   std::cout << "rms error/sigma over " << z_jackknife.size()
-            << " parameter estimates: " << rms(z_jackknife) << " with the jackknife, "
-            << rms(z_without) << " without\n";
-  EXPECT_LT(rms(z_jackknife), 1.5);  // honest: errors of about one sigma
-  EXPECT_GT(rms(z_jackknife), 0.4);  // and not absurdly cautious
-  EXPECT_GT(rms(z_without), 1.5 * rms(z_jackknife));
+            << " parameter estimates: " << RootMeanSquare(z_jackknife) << " with the jackknife, "
+            << RootMeanSquare(z_without) << " without\n";
+  EXPECT_LT(RootMeanSquare(z_jackknife), 1.5);  // honest: errors of about one sigma
+  EXPECT_GT(RootMeanSquare(z_jackknife), 0.4);  // and not absurdly cautious
+  EXPECT_GT(RootMeanSquare(z_without), 1.5 * RootMeanSquare(z_jackknife));
 }
 
 // An error common to every point of one line (an INS position error while the line was flown):
@@ -128,18 +129,14 @@ TEST(ExtrinsicsSolver, LineJackknifeSigmaCoversErrorsSharedByEveryPlaneOfALine) 
       z_blocks.push_back(error / sigma_blocks[i]);
     }
   }
-  auto rms = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x * x;
-    return std::sqrt(s / static_cast<double>(v.size()));
-  };
   ASSERT_GE(z_lines.size(), 30u);
-  std::cout << "rms error/sigma over " << z_lines.size() << " parameter estimates: " << rms(z_lines)
-            << " with the line jackknife, " << rms(z_blocks)
-            << " with the (plane, line) one alone; " << larger << " sigmas larger\n";
-  EXPECT_LT(rms(z_lines), 1.5);  // honest: errors of about one sigma
-  EXPECT_GT(rms(z_lines), 0.4);  // and not absurdly cautious
-  EXPECT_GE(larger, 12);         // and it is the largest estimate for some parameters
+  std::cout << "rms error/sigma over " << z_lines.size()
+            << " parameter estimates: " << RootMeanSquare(z_lines) << " with the line jackknife, "
+            << RootMeanSquare(z_blocks) << " with the (plane, line) one alone; " << larger
+            << " sigmas larger\n";
+  EXPECT_LT(RootMeanSquare(z_lines), 1.5);  // honest: errors of about one sigma
+  EXPECT_GT(RootMeanSquare(z_lines), 0.4);  // and not absurdly cautious
+  EXPECT_GE(larger, 12);                    // and it is the largest estimate for some parameters
 }
 
 }  // namespace
