@@ -14,6 +14,8 @@ add_library(boresight_ui STATIC
   worker/session_worker.cc worker/session_worker.h
   view3d/vtk_view_widget.cc view3d/vtk_view_widget.h
   view3d/cloud_view.cc view3d/cloud_view.h
+  view3d/point_splat.cc view3d/point_splat.h
+  view3d/splat_cloud_prop.cc view3d/splat_cloud_prop.h
   charts/heading_chart.cc charts/heading_chart.h
   charts/convergence_chart.cc charts/convergence_chart.h
   charts/difference_map_view.cc charts/difference_map_view.h

@@ -255,10 +255,11 @@ TEST_F(StudioTest, ExtrinsicSliderRedrawsTheCloudQuickly) {
 }
 
 // Two million points drawn (the display budget). A move of the whole cloud is
-// measured; when it takes longer than the preview budget (software OpenGL under xvfb: about
-// half a second), a slider move draws a thinned preview first, which must cost less than the
-// whole redraw and put its points where the whole cloud goes, and the whole cloud follows once
-// the slider rests. The times are printed for the notes.
+// measured and printed for the notes. A slider move draws a thinned preview first when the
+// whole move took longer than the preview budget (a slow machine); the budget is set below
+// the measured move here so that the preview is exercised: it must cost less than the whole
+// redraw and put its points where the whole cloud goes, and the whole cloud follows once the
+// slider rests.
 TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
   CloudView* view = window_->cloud_view();
   // No detection after the moves: its new plane colours would redraw the cloud in between.
@@ -308,6 +309,12 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
     EXPECT_GT(stride, 1u);
   }
 
+  // A budget of a quarter of the measured move: a preview of about 1 point in 4.
+  struct RestoreBudget {
+    FlightSessionModel* model;
+    ~RestoreBudget() { model->SetPreviewBudgetMs(FlightSessionModel::kPreviewBudgetMs); }
+  } restore_budget{model()};
+  model()->SetPreviewBudgetMs(std::max(0.5, full_ms / 4));
   draws.clear();
   SliderSpin* yaw = window_->tuning_panel()->extrinsic_slider(2);
   QSlider* slider = yaw->slider();
@@ -323,12 +330,7 @@ TEST_F(StudioTest, ExtrinsicSliderPreviewsTwoMillionPointsAndThenDrawsThemAll) {
     ASSERT_EQ(view->cloud().points_m[i], expected[i]) << i;
   }
   EXPECT_TRUE(window_->tuning_panel()->redraw_time_text().startsWith("moved"));
-  if (edit_stride == 1) {
-    EXPECT_EQ(draws.size(), 1u);
-    model()->ResetExtrinsics();
-    draw_300k->trigger();
-    GTEST_SKIP() << "the whole cloud moves within the budget here: no preview";
-  }
+  ASSERT_GT(edit_stride, 1u);
   ASSERT_GE(draws.size(), 2u);
   EXPECT_TRUE(draws.front().preview);
   const double preview_ms = model()->last_preview_georeference_ms() + draws.front().ms;

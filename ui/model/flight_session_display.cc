@@ -176,8 +176,12 @@ void FlightSessionModel::SetLastDrawMs(double draw_ms) { last_draw_ms_ = std::ma
 
 std::size_t FlightSessionModel::preview_stride() const {
   const double cost_ms = last_georeference_ms_ + last_draw_ms_;
-  if (display_.points_m.empty() || cost_ms <= kPreviewBudgetMs) return 1;
-  return static_cast<std::size_t>(std::ceil(cost_ms / kPreviewBudgetMs));
+  if (display_.points_m.empty() || cost_ms <= preview_budget_ms_) return 1;
+  return static_cast<std::size_t>(std::ceil(cost_ms / preview_budget_ms_));
+}
+
+void FlightSessionModel::SetPreviewBudgetMs(double budget_ms) {
+  preview_budget_ms_ = budget_ms > 0.0 ? budget_ms : kPreviewBudgetMs;
 }
 
 bool FlightSessionModel::preview_pending() const { return preview_settle_timer_->isActive(); }

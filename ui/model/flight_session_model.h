@@ -101,12 +101,15 @@ class FlightSessionModel : public QObject {
 
   // --- the slider's preview ------------------------------------------------------------------
   // An interactive edit (the tuning panel): as SetExtrinsics, but when the whole display took
-  // longer than kPreviewBudgetMs to move (its last georeferencing + draw, SetLastDrawMs), only
-  // every preview_stride()-th display point is moved at once (displayPreviewMoved), and the
-  // whole display once the extrinsics have rested for kPreviewSettleMs (displayMoved).
+  // longer than preview_budget_ms() to move (its last georeferencing + draw, SetLastDrawMs),
+  // only every preview_stride()-th display point is moved at once (displayPreviewMoved), and
+  // the whole display once the extrinsics have rested for kPreviewSettleMs (displayMoved).
   void EditExtrinsics(const Extrinsics& extrinsics);
   static constexpr double kPreviewBudgetMs = 80.0;
   static constexpr int kPreviewSettleMs = 150;
+  // kPreviewBudgetMs unless set (> 0).
+  void SetPreviewBudgetMs(double budget_ms);
+  double preview_budget_ms() const { return preview_budget_ms_; }
   // The view's time to draw the whole display cloud, ms (sets the preview's stride).
   void SetLastDrawMs(double draw_ms);
   // 1 = no preview (the whole display fits the budget).
@@ -269,6 +272,7 @@ class FlightSessionModel : public QObject {
   DisplayCloud display_;
   double last_georeference_ms_ = 0.0;
   double last_draw_ms_ = 0.0;  // of the whole display
+  double preview_budget_ms_ = kPreviewBudgetMs;
   std::vector<Eigen::Vector3f> preview_positions_;
   std::vector<std::uint32_t> preview_index_;
   double last_preview_georeference_ms_ = 0.0;

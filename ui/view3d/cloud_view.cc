@@ -9,7 +9,6 @@
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkOrientationMarkerWidget.h>
 #include <vtkPointData.h>
-#include <vtkPointPicker.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
@@ -23,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ui/view3d/splat_cloud_prop.h"
 #include "ui/view3d/vtk_view_widget.h"
 
 namespace boresight::ui {
@@ -72,33 +72,14 @@ void RampColor(double t, unsigned char rgb[3]) {
   }
 }
 
-// Points with per-point RGB colours, drawn unlit as 2-pixel dots: `data` takes `points` and
-// `colors`, and the returned actor (added to `renderer`) draws it.
-vtkSmartPointer<vtkActor> AddPointActor(vtkRenderer* renderer, vtkPolyData* data, vtkPoints* points,
-                                        vtkUnsignedCharArray* colors) {
-  points->SetDataTypeToFloat();
-  colors->SetNumberOfComponents(3);
-  data->SetPoints(points);
-  data->GetPointData()->SetScalars(colors);
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(data);
-  mapper->SetColorModeToDirectScalars();
-  mapper->SetScalarModeToUsePointData();
-  auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
-  actor->GetProperty()->SetPointSize(2.0);
-  actor->GetProperty()->LightingOff();
-  renderer->AddActor(actor);
-  return actor;
-}
-
-// One vertex cell holding points 0..n-1.
-vtkSmartPointer<vtkCellArray> VertexOfEveryPoint(vtkIdType n) {
-  auto verts = vtkSmartPointer<vtkCellArray>::New();
-  verts->AllocateExact(1, n);
-  verts->InsertNextCell(n);
-  for (vtkIdType i = 0; i < n; ++i) verts->InsertCellPoint(i);
-  return verts;
+// Puts `points_m` into `prop` as its positions.
+void CopyPositions(const std::vector<Eigen::Vector3f>& points_m, SplatCloudProp* prop) {
+  std::vector<float>& xyz = prop->positions();
+  xyz.resize(3 * points_m.size());
+  for (std::size_t i = 0; i < points_m.size(); ++i) {
+    for (int c = 0; c < 3; ++c) xyz[3 * i + c] = points_m[i][c];
+  }
+  prop->PointsModified();
 }
 
 }  // namespace
@@ -114,19 +95,12 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);  // never widens the view
   layout->addWidget(status_);
 
-  points_ = vtkSmartPointer<vtkPoints>::New();
-  colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  colors_->SetName("colors");
-  cloud_data_ = vtkSmartPointer<vtkPolyData>::New();
-  cloud_actor_ = AddPointActor(view_->renderer(), cloud_data_, points_, colors_);
-
-  preview_points_ = vtkSmartPointer<vtkPoints>::New();
-  preview_colors_ = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  preview_data_ = vtkSmartPointer<vtkPolyData>::New();
-  preview_actor_ =
-      AddPointActor(view_->renderer(), preview_data_, preview_points_, preview_colors_);
-  preview_actor_->PickableOff();
-  preview_actor_->VisibilityOff();
+  // The cloud, and the slider's preview in its place while it is shown: 2-pixel dots.
+  cloud_prop_ = vtkSmartPointer<SplatCloudProp>::New();
+  view_->renderer()->AddViewProp(cloud_prop_);
+  preview_prop_ = vtkSmartPointer<SplatCloudProp>::New();
+  preview_prop_->VisibilityOff();
+  view_->renderer()->AddViewProp(preview_prop_);
 
   trajectory_data_ = vtkSmartPointer<vtkPolyData>::New();
   auto trajectory_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
@@ -169,10 +143,6 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent) {
   });
   view_->renderer()->ResetCamera();
 
-  picker_ = vtkSmartPointer<vtkPointPicker>::New();
-  picker_->SetTolerance(0.005);
-  picker_->PickFromListOn();
-  picker_->AddPickList(cloud_actor_);
   connect(view_, &VtkViewWidget::clicked, this, &CloudView::OnClicked);
   UpdateStatus();
 }
@@ -182,14 +152,7 @@ CloudView::~CloudView() = default;
 void CloudView::SetCloud(const DisplayCloud& cloud, bool reset_camera) {
   EndPreview();
   cloud_ = cloud;
-  const vtkIdType n = static_cast<vtkIdType>(cloud_.points_m.size());
-  points_->SetNumberOfPoints(n);
-  for (vtkIdType i = 0; i < n; ++i) {
-    const Eigen::Vector3f& p = cloud_.points_m[i];
-    points_->SetPoint(i, p.x(), p.y(), p.z());
-  }
-  points_->Modified();
-  cloud_data_->SetVerts(VertexOfEveryPoint(n));
+  CopyPositions(cloud_.points_m, cloud_prop_);
   Recolor();
   if (reset_camera) ResetCamera();
   UpdateStatus();
@@ -200,14 +163,7 @@ bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
   if (points_m.size() != cloud_.points_m.size()) return false;
   EndPreview();
   cloud_.points_m = points_m;
-  auto* data = static_cast<float*>(points_->GetVoidPointer(0));
-  for (std::size_t i = 0; i < points_m.size(); ++i) {
-    data[3 * i + 0] = points_m[i].x();
-    data[3 * i + 1] = points_m[i].y();
-    data[3 * i + 2] = points_m[i].z();
-  }
-  points_->Modified();
-  cloud_data_->Modified();
+  CopyPositions(points_m, cloud_prop_);
   if (color_mode_ == ColorMode::kHeight) Recolor();
   view_->RequestRender();
   return true;
@@ -216,36 +172,33 @@ bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
 void CloudView::ShowPreview(const std::vector<Eigen::Vector3f>& positions_m,
                             const std::vector<std::uint32_t>& display_index) {
   const std::size_t n = std::min(positions_m.size(), display_index.size());
-  preview_points_->SetNumberOfPoints(static_cast<vtkIdType>(n));
-  preview_colors_->SetNumberOfTuples(static_cast<vtkIdType>(n));
-  auto* xyz = static_cast<float*>(preview_points_->GetVoidPointer(0));
-  unsigned char* rgb = preview_colors_->GetPointer(0);
-  const unsigned char* cloud_rgb = colors_->GetPointer(0);
-  const std::size_t cloud_n = static_cast<std::size_t>(colors_->GetNumberOfTuples());
+  std::vector<float>& xyz = preview_prop_->positions();
+  std::vector<std::uint8_t>& rgb = preview_prop_->colors();
+  xyz.resize(3 * n);
+  rgb.resize(3 * n);
+  const std::vector<std::uint8_t>& cloud_rgb = cloud_prop_->colors();
+  const std::size_t cloud_n = cloud_rgb.size() / 3;
   for (std::size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
       xyz[3 * i + c] = positions_m[i][c];
       rgb[3 * i + c] = display_index[i] < cloud_n ? cloud_rgb[3 * display_index[i] + c] : 128;
     }
   }
-  preview_points_->Modified();
-  preview_colors_->Modified();
-  if (n != preview_count_ || preview_data_->GetVerts() == nullptr) {
-    preview_data_->SetVerts(VertexOfEveryPoint(static_cast<vtkIdType>(n)));
-    preview_count_ = n;
-  }
-  preview_data_->Modified();
+  preview_prop_->PointsModified();
+  preview_prop_->ColorsModified();
+  preview_display_index_.assign(display_index.begin(), display_index.begin() + n);
+  preview_count_ = n;
   showing_preview_ = true;
-  cloud_actor_->VisibilityOff();
-  preview_actor_->VisibilityOn();
+  cloud_prop_->VisibilityOff();
+  preview_prop_->VisibilityOn();
   view_->RequestRender();
 }
 
 void CloudView::EndPreview() {
   if (!showing_preview_) return;
   showing_preview_ = false;
-  preview_actor_->VisibilityOff();
-  cloud_actor_->VisibilityOn();
+  preview_prop_->VisibilityOff();
+  cloud_prop_->VisibilityOn();
 }
 
 void CloudView::SetTrajectory(const DisplayTrajectory& trajectory) {
@@ -322,7 +275,7 @@ void CloudView::ResetCamera() {
   vtkRenderer* renderer = view_->renderer();
   if (!cloud_.points_m.empty()) {
     double bounds[6];
-    cloud_data_->GetBounds(bounds);
+    std::copy(cloud_prop_->GetBounds(), cloud_prop_->GetBounds() + 6, bounds);
     // An oblique view from the south-west, above.
     vtkCamera* camera = renderer->GetActiveCamera();
     const double cx = 0.5 * (bounds[0] + bounds[1]);
@@ -341,7 +294,8 @@ void CloudView::ResetCamera() {
 
 void CloudView::Recolor() {
   const std::size_t n = cloud_.points_m.size();
-  colors_->SetNumberOfTuples(static_cast<vtkIdType>(n));
+  std::vector<std::uint8_t>& colors = cloud_prop_->colors();
+  colors.resize(3 * n);
   float z_min = 0.0f, z_max = 1.0f;
   if (color_mode_ == ColorMode::kHeight && n > 0) {
     // Robust range: 2nd and 98th percentiles of a sample.
@@ -353,7 +307,7 @@ void CloudView::Recolor() {
     z_max = sample[std::min(sample.size() - 1, sample.size() * 98 / 100)];
     if (z_max <= z_min) z_max = z_min + 1.0f;
   }
-  unsigned char* out = colors_->GetPointer(0);
+  std::uint8_t* out = colors.data();
   for (std::size_t i = 0; i < n; ++i) {
     unsigned char rgb[3] = {128, 128, 128};
     switch (color_mode_) {
@@ -385,8 +339,7 @@ void CloudView::Recolor() {
       out[3 * i + c] = static_cast<unsigned char>(v);
     }
   }
-  colors_->Modified();
-  cloud_data_->Modified();
+  cloud_prop_->ColorsModified();
 }
 
 void CloudView::UpdateStatus() {
@@ -402,12 +355,20 @@ void CloudView::UpdateStatus() {
 
 void CloudView::OnClicked(const QPoint& position, Qt::KeyboardModifiers modifiers) {
   if (cloud_.points_m.empty()) return;
+  // The point drawn nearest the click, within half a percent of the window's diagonal.
   const double ratio = view_->devicePixelRatioF();
-  const double x = position.x() * ratio;
-  const double y = (view_->height() - 1 - position.y()) * ratio;
-  if (picker_->Pick(x, y, 0.0, view_->renderer()) == 0) return;
-  const vtkIdType id = picker_->GetPointId();
-  if (id < 0 || id >= static_cast<vtkIdType>(cloud_.points_m.size())) return;
+  const int x = static_cast<int>(position.x() * ratio);
+  const int y = static_cast<int>((view_->height() - 1 - position.y()) * ratio);
+  const QSize size = view_->PixelSize();
+  const int radius = std::max(3, static_cast<int>(0.005 * std::hypot(size.width(), size.height())));
+  long id = -1;
+  if (showing_preview_) {
+    const long preview = preview_prop_->PickPoint(x, y, radius);
+    if (preview >= 0) id = preview_display_index_[static_cast<std::size_t>(preview)];
+  } else {
+    id = cloud_prop_->PickPoint(x, y, radius);
+  }
+  if (id < 0 || id >= static_cast<long>(cloud_.points_m.size())) return;
   emit pointPicked(static_cast<int>(id), modifiers);
 }
 

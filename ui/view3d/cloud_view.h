@@ -1,7 +1,9 @@
 #pragma once
 // The 3D view of a flight: the georeferenced (display-decimated) cloud, the trajectory as a
 // polyline coloured by flight line, and picking. Holds no flight logic: it draws the arrays it
-// is given (DisplayCloud) and reports which point was clicked.
+// is given (DisplayCloud) and reports which point was clicked. The cloud is drawn on the CPU
+// (SplatCloudProp): a software OpenGL, on a machine without a GPU, would take half a second
+// for two million points.
 
 #include <vtkSmartPointer.h>
 
@@ -12,14 +14,12 @@
 
 class QLabel;
 class vtkActor;
-class vtkPoints;
 class vtkPolyData;
-class vtkUnsignedCharArray;
-class vtkPointPicker;
 class vtkOrientationMarkerWidget;
 
 namespace boresight::ui {
 
+class SplatCloudProp;
 class VtkViewWidget;
 
 enum class ColorMode { kFlightLine, kPlane, kGroup, kHeight, kIntensity };
@@ -95,21 +95,15 @@ class CloudView : public QWidget {
   ColorMode color_mode_ = ColorMode::kFlightLine;
   int selected_line_ = -1;
   int selected_plane_ = -1;
-  vtkSmartPointer<vtkPoints> points_;
-  vtkSmartPointer<vtkPolyData> cloud_data_;
-  vtkSmartPointer<vtkUnsignedCharArray> colors_;
-  vtkSmartPointer<vtkActor> cloud_actor_;
-  vtkSmartPointer<vtkPoints> preview_points_;
-  vtkSmartPointer<vtkUnsignedCharArray> preview_colors_;
-  vtkSmartPointer<vtkPolyData> preview_data_;
-  vtkSmartPointer<vtkActor> preview_actor_;
+  vtkSmartPointer<SplatCloudProp> cloud_prop_;
+  vtkSmartPointer<SplatCloudProp> preview_prop_;
+  std::vector<std::uint32_t> preview_display_index_;  // the display point of each preview point
   std::size_t preview_count_ = 0;
   bool showing_preview_ = false;
   vtkSmartPointer<vtkPolyData> trajectory_data_;
   vtkSmartPointer<vtkActor> trajectory_actor_;
   vtkSmartPointer<vtkPolyData> section_data_;
   vtkSmartPointer<vtkActor> section_actor_;
-  vtkSmartPointer<vtkPointPicker> picker_;
   vtkSmartPointer<vtkOrientationMarkerWidget> orientation_marker_;
   bool orientation_marker_initialized_ = false;
 };

@@ -38,6 +38,8 @@ class VtkViewWidget : public QWidget {
   QImage GrabFramebuffer();
   // Milliseconds the last RenderNow() took.
   double last_render_ms() const { return last_render_ms_; }
+  // The widget's size in device pixels (the render window's).
+  QSize PixelSize() const;
   // Number of completed renders (tests wait on it).
   int render_count() const { return render_count_; }
 
@@ -63,7 +65,6 @@ class VtkViewWidget : public QWidget {
  private:
   bool EnsureWindowAttached();
   void SetEventPosition(const QPoint& pos, Qt::KeyboardModifiers modifiers);
-  QSize PixelSize() const;
 
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkRenderWindow> render_window_;

@@ -1,0 +1,90 @@
+#pragma once
+// The 3D view's point cloud as a VTK prop drawn by PointSplatter: each render splats the
+// points with the active camera on the CPU and draws the image, with its depth, as one quad
+// over the renderer's viewport. The trajectory and other actors are hidden behind nearer
+// points as they would be behind OpenGL points, and a click picks the point drawn under it.
+
+#include <vtkProp.h>
+#include <vtkSmartPointer.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "ui/view3d/point_splat.h"
+
+class vtkOpenGLQuadHelper;
+class vtkTextureObject;
+
+namespace boresight::ui {
+
+class SplatCloudProp : public vtkProp {
+ public:
+  static SplatCloudProp* New();
+  vtkTypeMacro(SplatCloudProp, vtkProp)
+
+      // The points (x, y, z floats per point, world frame) and their colours (r, g, b bytes per
+      // point). After changing either in place, call PointsModified or ColorsModified.
+      std::vector<float>& positions() {
+    return positions_;
+  }
+  std::vector<std::uint8_t>& colors() { return colors_; }
+  std::size_t point_count() const { return positions_.size() / 3; }
+  void PointsModified();
+  void ColorsModified();
+  void SetDotSize(int pixels);
+
+  // The index of the point drawn nearest pixel (x, y) (window pixels, y up, within the
+  // renderer's viewport) in the last render, within `radius_px`; -1 when none.
+  long PickPoint(int x, int y, int radius_px) const;
+  // The last render's time spent splatting and uploading the image, ms.
+  double last_splat_ms() const { return last_splat_ms_; }
+
+  // vtkProp
+  double* GetBounds() override;
+  int RenderOpaqueGeometry(vtkViewport* viewport) override;
+  vtkTypeBool HasTranslucentPolygonalGeometry() override { return 0; }
+  void ReleaseGraphicsResources(vtkWindow* window) override;
+
+ protected:
+  SplatCloudProp();
+  ~SplatCloudProp() override;
+
+ private:
+  SplatCloudProp(const SplatCloudProp&) = delete;
+  void operator=(const SplatCloudProp&) = delete;
+
+  std::vector<float> positions_;
+  std::vector<std::uint8_t> colors_;
+  int dot_px_ = 2;
+  std::uint64_t points_version_ = 1, colors_version_ = 1;
+
+  // What the last splat was made from (and the colours of the last upload).
+  struct Splatted {
+    std::array<double, 16> world_to_clip{};
+    int width = 0, height = 0, dot_px = 0;
+    std::uint64_t points_version = 0;
+    bool operator==(const Splatted& o) const {
+      return world_to_clip == o.world_to_clip && width == o.width && height == o.height &&
+             dot_px == o.dot_px && points_version == o.points_version;
+    }
+  };
+  Splatted splatted_;
+  std::uint64_t uploaded_colors_version_ = 0;
+  bool uploaded_ = false;
+  int viewport_x_ = 0, viewport_y_ = 0;  // the last render's viewport origin, window pixels
+
+  std::uint64_t bounds_version_ = 0;
+  double bounds_[6] = {0, 0, 0, 0, 0, 0};
+
+  PointSplatter splatter_;
+  SplatImage image_;
+  std::vector<std::uint32_t> rgba_;
+  std::vector<float> depth_;
+  vtkSmartPointer<vtkTextureObject> color_texture_, depth_texture_;
+  std::unique_ptr<vtkOpenGLQuadHelper> quad_;
+  double last_splat_ms_ = 0.0;
+};
+
+}  // namespace boresight::ui
