@@ -32,8 +32,9 @@ target_link_libraries(boresight_accuracy_sweep PRIVATE boresight_pipeline boresi
 
 # Plane detection on a simulated line (links the engine).
 boresight_add_benchmark(boresight_bench_planes SOURCES planes_benchmark.cc
+  plane_detection_before_local_consensus.cc
   DEPS boresight_pipeline boresight_sim boresight_flight pcl_common pcl_sample_consensus
-       pcl_segmentation)
+       pcl_segmentation pcl_search pcl_kdtree)
 
 # The LiDAR pass (decoding, posing, voxel thinning) stage by stage on one flight.
 boresight_add_benchmark(boresight_bench_line_clouds SOURCES line_cloud_benchmark.cc

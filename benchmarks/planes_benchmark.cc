@@ -8,7 +8,10 @@
 //   detect/ransac/first_round ... with the initial guess and the first round's threshold
 //                             (PipelineOptions::initial_detection_factor)
 //   detect/ransac/truth_whole_consensus  baseline: the same with planes.consensus_cell_m = 0
-//                             (models drawn from the whole line: the path before local cells)
+//                             (models drawn from the whole line, today's connected pieces)
+//   detect/ransac/truth_before_local_consensus  baseline: the detection before local consensus
+//                             (whole line, PCL kd-tree clustering; see
+//                             plane_detection_before_local_consensus.h)
 //   thesis_sacsegmentation    baseline: the thesis's detection, PCL SACSegmentation (RANSAC,
 //                             7 cm, 500 iterations) extracting planes one after another from
 //                             the whole line cloud (no thinning, no splitting into pieces)
@@ -31,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "benchmarks/plane_detection_before_local_consensus.h"
 #include "benchmarks/ratio_main.h"
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
@@ -94,12 +98,20 @@ void Georeference(benchmark::State& state, const Case* c) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(c->cloud.points.size()));
 }
 
-void Detect(benchmark::State& state, const Case* c, const std::vector<Eigen::Vector3d>* points,
-            PlaneDetectionOptions options) {
+using DetectFunction = PlaneDetectionResult (*)(const std::vector<Eigen::Vector3d>&, int,
+                                                const PlaneDetectionOptions&);
+
+PlaneDetectionResult DetectToday(const std::vector<Eigen::Vector3d>& points, int line_id,
+                                 const PlaneDetectionOptions& options) {
+  return DetectPlanes(points, line_id, options);
+}
+
+void DetectWith(benchmark::State& state, const Case* c, const std::vector<Eigen::Vector3d>* points,
+                const PlaneDetectionOptions& options, DetectFunction detect) {
   PlaneDetectionResult result;
   try {
     for (auto _ : state) {
-      result = DetectPlanes(*points, c->cloud.line.id, options);
+      result = detect(*points, c->cloud.line.id, options);
     }
   } catch (const Error& e) {
     state.SkipWithError(e.what());
@@ -112,6 +124,17 @@ void Detect(benchmark::State& state, const Case* c, const std::vector<Eigen::Vec
   state.counters["points"] = static_cast<double>(points->size());
   state.counters["in_planes"] = static_cast<double>(result.points_in_planes);
   state.counters["rms_mm"] = result.planes.empty() ? 0 : 1000 * rms / result.planes.size();
+}
+
+void Detect(benchmark::State& state, const Case* c, const std::vector<Eigen::Vector3d>* points,
+            PlaneDetectionOptions options) {
+  DetectWith(state, c, points, options, DetectToday);
+}
+
+void DetectBeforeLocalConsensus(benchmark::State& state, const Case* c,
+                                const std::vector<Eigen::Vector3d>* points,
+                                PlaneDetectionOptions options) {
+  DetectWith(state, c, points, options, bench::DetectPlanesBeforeLocalConsensus);
 }
 
 // The thesis's plane detection (section 4.4): SACSegmentation on the whole line cloud, the
@@ -200,6 +223,9 @@ std::vector<bench::Ratio> Register() {
   benchmark::RegisterBenchmark("detect/ransac/truth_whole_consensus", Detect, &c, &c.points_truth,
                                whole)
       ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("detect/ransac/truth_before_local_consensus",
+                               DetectBeforeLocalConsensus, &c, &c.points_truth, defaults)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("thesis_sacsegmentation", ThesisDetect, &c, &c.points_truth,
                                defaults)
       ->Unit(benchmark::kMillisecond)
@@ -207,6 +233,10 @@ std::vector<bench::Ratio> Register() {
   ratios.push_back({"detect/ransac/truth", "detect/ransac/truth_whole_consensus",
                     "items_per_second",
                     "local consensus relative to drawing models from the whole line"});
+  ratios.push_back({"detect/ransac/truth", "detect/ransac/truth_before_local_consensus",
+                    "items_per_second",
+                    "detection relative to the path before local consensus (whole line, "
+                    "kd-tree clustering)"});
   ratios.push_back({"detect/ransac/truth", "thesis_sacsegmentation", "items_per_second",
                     "detection relative to the thesis's SACSegmentation on the whole line"});
   benchmark::RegisterBenchmark("detect/ransac/initial", Detect, &c, &c.points_initial, defaults)
