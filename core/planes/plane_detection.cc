@@ -12,6 +12,7 @@
 #include <pcl/sample_consensus/sac_model_plane.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -84,6 +85,65 @@ std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> ConfiguredEstimator(
 
 // Local consensus: refits of a cell's model on its inliers among the whole line, at most.
 constexpr int kMaxGlobalRefits = 4;
+
+// The indices of `cloud`'s points closer than `threshold_m` to the plane `coefficients`
+// (a, b, c, d: unit normal and offset): PCL's SampleConsensusModelPlane::selectWithinDistance
+// with the same arithmetic (the same inliers), without its per-inlier distance list. A model
+// of another size selects nothing.
+void SelectWithinDistance(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                          const Eigen::VectorXf& coefficients, double threshold_m,
+                          pcl::Indices* inliers) {
+  inliers->clear();
+  if (coefficients.size() != 4) return;
+  const Eigen::Vector4f plane = coefficients.head<4>();
+  const int n = static_cast<int>(cloud.size());
+  inliers->resize(cloud.size());
+  int* out = inliers->data();
+  int count = 0;
+  for (int i = 0; i < n; ++i) {
+    const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(i)];
+    const Eigen::Vector4f pt(p.x, p.y, p.z, 1.0f);
+    out[count] = i;
+    count += std::abs(plane.dot(pt)) < threshold_m ? 1 : 0;
+  }
+  inliers->resize(static_cast<std::size_t>(count));
+}
+
+// A set of voxel keys (below 2^63) for the first point per voxel: open addressing with linear
+// probing in a power-of-two table at most half full (a node-based hash map had taken most of
+// the detection's own time on a line of a million points).
+class VoxelKeySet {
+ public:
+  explicit VoxelKeySet(std::size_t at_most) {
+    std::size_t size = 16;
+    while (size < 2 * at_most) size *= 2;
+    slots_.assign(size, kEmpty);
+    mask_ = size - 1;
+  }
+  // True when `key` was not in the set (and is now).
+  bool Insert(std::uint64_t key) {
+    for (std::size_t s = Hash(key) & mask_;; s = (s + 1) & mask_) {
+      if (slots_[s] == key) return false;
+      if (slots_[s] == kEmpty) {
+        slots_[s] = key;
+        return true;
+      }
+    }
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  static std::size_t Hash(std::uint64_t key) {
+    key ^= key >> 31;
+    key *= 0x9E3779B97F4A7C15ull;
+    return static_cast<std::size_t>(key ^ (key >> 29));
+  }
+  std::vector<std::uint64_t> slots_;
+  std::size_t mask_ = 0;
+};
+
+// Far enough beyond a plane's slab that rounding cannot put a cell's point inside it, m.
+constexpr double kSlabMargin = 1e-3;
 
 // Runs the sample consensus on `cloud` and refits its model by least squares on its inliers
 // there. False when the estimator finds no plane with at least `min_points` inliers.
@@ -212,8 +272,12 @@ class SeedCells {
               << 32 |
           static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(q.y())));
       auto it = index.emplace(key, static_cast<int>(members_.size())).first;
-      if (it->second == static_cast<int>(members_.size())) members_.emplace_back();
+      if (it->second == static_cast<int>(members_.size())) {
+        members_.emplace_back();
+        bounds_.emplace_back();
+      }
       members_[it->second].push_back(i);
+      bounds_[it->second].extend(points[i] - origin);
       cell_of_[i] = it->second;
     }
     alive_.assign(members_.size(), 0);
@@ -235,13 +299,48 @@ class SeedCells {
   const std::vector<std::uint32_t>& Members(int cell) const { return members_[cell]; }
   void Remove(std::uint32_t point) { --alive_[cell_of_[point]]; }
   void Failed(int cell) { ++failures_[cell]; }
+  int count() const { return static_cast<int>(members_.size()); }
+  std::size_t alive(int cell) const { return alive_[cell]; }
+  // The bounds of the cell's candidates relative to the detection's origin, m.
+  const Eigen::AlignedBox3d& bounds(int cell) const { return bounds_[cell]; }
 
  private:
   std::vector<int> cell_of_;                         // by point index, -1 = not a candidate
   std::vector<std::vector<std::uint32_t>> members_;  // point indices, ascending
-  std::vector<std::size_t> alive_;                   // remaining candidates per cell
-  std::vector<int> failures_;                        // per cell: fits that gave no plane
+  std::vector<Eigen::AlignedBox3d> bounds_;
+  std::vector<std::size_t> alive_;  // remaining candidates per cell
+  std::vector<int> failures_;       // per cell: fits that gave no plane
 };
+
+// SelectWithinDistance among the pool of a local-consensus detection, looking only at the cells
+// whose candidates' bounds reach the plane's slab: the pool positions (`pool_position`, by
+// point index) of the pool's points (`in_pool`) closer than `threshold_m` to the plane, in
+// ascending order, which are the inliers a scan of the whole pool (`cloud`) finds.
+void SelectNearPlane(const SeedCells& cells, const std::vector<char>& in_pool,
+                     const std::vector<std::uint32_t>& pool_position,
+                     const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                     const Eigen::VectorXf& coefficients, double threshold_m,
+                     pcl::Indices* inliers) {
+  inliers->clear();
+  if (coefficients.size() != 4) return;
+  const Eigen::Vector4f plane = coefficients.head<4>();
+  const Eigen::Vector3d normal = plane.head<3>().cast<double>();
+  for (int c = 0; c < cells.count(); ++c) {
+    if (cells.alive(c) == 0) continue;
+    const Eigen::AlignedBox3d& box = cells.bounds(c);
+    const double nearest =
+        std::abs(normal.dot(box.center()) + plane[3]) - normal.cwiseAbs().dot(0.5 * box.sizes());
+    if (nearest >= threshold_m + kSlabMargin) continue;
+    for (std::uint32_t i : cells.Members(c)) {
+      if (!in_pool[i]) continue;
+      const int position = static_cast<int>(pool_position[i]);
+      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(position)];
+      const Eigen::Vector4f pt(p.x, p.y, p.z, 1.0f);
+      if (std::abs(plane.dot(pt)) < threshold_m) inliers->push_back(position);
+    }
+  }
+  std::sort(inliers->begin(), inliers->end());
+}
 
 }  // namespace
 
@@ -369,7 +468,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
   std::vector<std::uint32_t> remaining;
   remaining.reserve(points.size());
   if (options.voxel_size_m > 0) {
-    std::unordered_map<std::uint64_t, std::uint32_t> voxel;
+    VoxelKeySet voxels(points.size());
     const double inv = 1.0 / options.voxel_size_m;
     for (std::uint32_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector3d q = (points[i] - origin) * inv;
@@ -378,7 +477,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
                0x1FFFFF;
       };
       const std::uint64_t key = axis(q.x()) | axis(q.y()) << 21 | axis(q.z()) << 42;
-      if (voxel.emplace(key, i).second) remaining.push_back(i);
+      if (voxels.Insert(key)) remaining.push_back(i);
     }
   } else {
     remaining.resize(points.size());
@@ -391,16 +490,27 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
   const bool local = options.consensus_cell_m > 0;
   std::unique_ptr<SeedCells> cells;
   std::vector<char> in_pool;
+  std::vector<std::uint32_t> pool_position;  // by point index: its place in `remaining`
   if (local) {
     cells = std::make_unique<SeedCells>(points, remaining, origin, options.consensus_cell_m);
     in_pool.assign(points.size(), 0);
-    for (std::uint32_t i : remaining) in_pool[i] = 1;
+    pool_position.assign(points.size(), 0);
+    for (std::size_t k = 0; k < remaining.size(); ++k) {
+      in_pool[remaining[k]] = 1;
+      pool_position[remaining[k]] = static_cast<std::uint32_t>(k);
+    }
   }
   auto to_pcl = [&](std::uint32_t i) {
     const Eigen::Vector3d q = points[i] - origin;
     return pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()),
                          static_cast<float>(q.z()));
   };
+
+  // The pool as PCL points (relative to the origin, single precision), in the order of
+  // `remaining`: compacted with it as planes take their inliers.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize(remaining.size());
+  for (std::size_t k = 0; k < remaining.size(); ++k) (*cloud)[k] = to_pcl(remaining[k]);
 
   int attempts = 0;
   int failed_in_a_row = 0;
@@ -420,9 +530,6 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     }
     const std::size_t planes_before = result.planes.size();
     const std::uint32_t attempt_seed = options.seed + static_cast<std::uint32_t>(attempts);
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    cloud->resize(remaining.size());
-    for (std::size_t k = 0; k < remaining.size(); ++k) (*cloud)[k] = to_pcl(remaining[k]);
     pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr model;
     Eigen::VectorXf coefficients;
     pcl::Indices inliers;
@@ -444,7 +551,8 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
         continue;
       }
       model.reset(new SeededPlaneModel(cloud, attempt_seed));
-      model->selectWithinDistance(coefficients, options.distance_threshold_m, inliers);
+      SelectNearPlane(*cells, in_pool, pool_position, *cloud, coefficients,
+                      options.distance_threshold_m, &inliers);
       // Refitted on all its inliers and inliers again while that gains points (a plane larger
       // than the cell, slightly bent or warped by wrong extrinsics, is taken as a whole-line
       // fit would take it).
@@ -452,7 +560,8 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
         Eigen::VectorXf refined;
         pcl::Indices more;
         model->optimizeModelCoefficients(inliers, coefficients, refined);
-        model->selectWithinDistance(refined, options.distance_threshold_m, more);
+        SelectNearPlane(*cells, in_pool, pool_position, *cloud, refined,
+                        options.distance_threshold_m, &more);
         const bool gained = more.size() > inliers.size();
         inliers.swap(more);
         coefficients = refined;
@@ -472,7 +581,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
         // Least-squares refit of the model on its inliers, then inliers again.
         Eigen::VectorXf refined;
         model->optimizeModelCoefficients(inliers, coefficients, refined);
-        model->selectWithinDistance(refined, options.distance_threshold_m, inliers);
+        SelectWithinDistance(*cloud, refined, options.distance_threshold_m, &inliers);
       }
       if (inliers.size() < static_cast<std::size_t>(options.min_points)) break;
     }
@@ -506,9 +615,14 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
     for (int k : inliers) used[k] = 1;
     std::vector<std::uint32_t> next;
     next.reserve(remaining.size() - inliers.size());
+    std::size_t kept = 0;
     for (std::size_t k = 0; k < remaining.size(); ++k) {
-      if (!used[k]) next.push_back(remaining[k]);
+      if (used[k]) continue;
+      if (local) pool_position[remaining[k]] = static_cast<std::uint32_t>(kept);
+      next.push_back(remaining[k]);
+      (*cloud)[kept++] = (*cloud)[k];
     }
+    cloud->resize(kept);
     if (local) {
       for (int k : inliers) {
         in_pool[remaining[k]] = 0;
