@@ -156,6 +156,37 @@ TEST(PlaneDetection, CellsWithoutPlanesAreDroppedAndThePlaneBesideThemIsFound) {
   EXPECT_LE(progress.fractions.size(), 9u * kCellMaxFailedFits + 2);
 }
 
+// A model drawn in one cell takes its inliers from every cell the plane crosses, and only
+// those: a tilted 60 m x 60 m face over 36 cells (the inliers are selected in the cells its
+// slab reaches) is one plane of all its points; a parallel face 1 m above it, in the same
+// cells, is another.
+TEST(PlaneDetection, AModelTakesItsInliersFromEveryCellThePlaneCrosses) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<Eigen::Vector3d> points;
+  for (int layer = 0; layer < 2; ++layer) {
+    for (int i = 0; i < 150; ++i) {
+      for (int j = 0; j < 150; ++j) {
+        const double x = 0.4 * i, y = 0.4 * j;
+        points.emplace_back(x, y, 0.25 * x - 0.1 * y + layer * 1.0 + noise(rng));
+      }
+    }
+  }
+  PlaneDetectionOptions options;
+  options.voxel_size_m = 0;
+  ASSERT_EQ(options.consensus_cell_m, 10.0);
+  const PlaneDetectionResult result = DetectPlanes(points, 0, options);
+  ASSERT_EQ(result.planes.size(), 2u) << result.BriefReport();
+  const std::size_t per_face = 150 * 150;
+  for (const DetectedPlane& plane : result.planes) {
+    EXPECT_GE(plane.point_indices.size(), per_face * 999 / 1000);
+    // All from one face: indices below per_face are the lower face's.
+    const bool lower = plane.point_indices.front() < per_face;
+    EXPECT_EQ(plane.point_indices.back() < per_face, lower);
+    EXPECT_GT(plane.extent_minor_m, 55.0);  // the whole face (its principal axes may be diagonal)
+  }
+}
+
 TEST(PlaneAssociation, MatchesEachPlaneWithItsCounterpartOnly) {
   const auto planes = TwoLines();
   ASSERT_EQ(planes.size(), 8u);
