@@ -20,12 +20,18 @@
 #include <memory>
 #include <numeric>
 #include <sstream>
-#include <unordered_map>
 
+#include "core/planes/plane_detection_grids.h"
 #include "core/util/error.h"
 
 namespace boresight {
 namespace {
+
+using detail::ConnectedPieces;
+using detail::SeedCells;
+using detail::SelectNearPlane;
+using detail::SelectWithinDistance;
+using detail::VoxelKeySet;
 
 std::string Upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -86,65 +92,6 @@ std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> ConfiguredEstimator(
 // Local consensus: refits of a cell's model on its inliers among the whole line, at most.
 constexpr int kMaxGlobalRefits = 4;
 
-// The indices of `cloud`'s points closer than `threshold_m` to the plane `coefficients`
-// (a, b, c, d: unit normal and offset): PCL's SampleConsensusModelPlane::selectWithinDistance
-// with the same arithmetic (the same inliers), without its per-inlier distance list. A model
-// of another size selects nothing.
-void SelectWithinDistance(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                          const Eigen::VectorXf& coefficients, double threshold_m,
-                          pcl::Indices* inliers) {
-  inliers->clear();
-  if (coefficients.size() != 4) return;
-  const Eigen::Vector4f plane = coefficients.head<4>();
-  const int n = static_cast<int>(cloud.size());
-  inliers->resize(cloud.size());
-  int* out = inliers->data();
-  int count = 0;
-  for (int i = 0; i < n; ++i) {
-    const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(i)];
-    const Eigen::Vector4f pt(p.x, p.y, p.z, 1.0f);
-    out[count] = i;
-    count += std::abs(plane.dot(pt)) < threshold_m ? 1 : 0;
-  }
-  inliers->resize(static_cast<std::size_t>(count));
-}
-
-// A set of voxel keys (below 2^63) for the first point per voxel: open addressing with linear
-// probing in a power-of-two table at most half full (a node-based hash map had taken most of
-// the detection's own time on a line of a million points).
-class VoxelKeySet {
- public:
-  explicit VoxelKeySet(std::size_t at_most) {
-    std::size_t size = 16;
-    while (size < 2 * at_most) size *= 2;
-    slots_.assign(size, kEmpty);
-    mask_ = size - 1;
-  }
-  // True when `key` was not in the set (and is now).
-  bool Insert(std::uint64_t key) {
-    for (std::size_t s = Hash(key) & mask_;; s = (s + 1) & mask_) {
-      if (slots_[s] == key) return false;
-      if (slots_[s] == kEmpty) {
-        slots_[s] = key;
-        return true;
-      }
-    }
-  }
-
- private:
-  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  static std::size_t Hash(std::uint64_t key) {
-    key ^= key >> 31;
-    key *= 0x9E3779B97F4A7C15ull;
-    return static_cast<std::size_t>(key ^ (key >> 29));
-  }
-  std::vector<std::uint64_t> slots_;
-  std::size_t mask_ = 0;
-};
-
-// Far enough beyond a plane's slab that rounding cannot put a cell's point inside it, m.
-constexpr double kSlabMargin = 1e-3;
-
 // Runs the sample consensus on `cloud` and refits its model by least squares on its inliers
 // there. False when the estimator finds no plane with at least `min_points` inliers.
 bool ConsensusPlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
@@ -163,183 +110,6 @@ bool ConsensusPlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
   }
   return coefficients->size() == 4 &&
          inliers->size() >= static_cast<std::size_t>(options.min_points);
-}
-
-// The connected pieces of `cloud`: points closer than `tolerance_m` are connected (as PCL's
-// Euclidean cluster extraction, found through a grid of cells of that side). Pieces of fewer
-// than `min_size` points are left out; each piece's indices ascend.
-std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                                              double tolerance_m, std::size_t min_size) {
-  const std::size_t n = cloud.size();
-  const float tolerance2 = static_cast<float>(tolerance_m * tolerance_m);
-  const double inv = 1.0 / tolerance_m;
-  auto cell = [&](const pcl::PointXYZ& p, int dx, int dy, int dz) {
-    auto axis = [](double v, int d) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + d + (1 << 20)) &
-             0x1FFFFF;
-    };
-    return axis(p.x * inv, dx) | axis(p.y * inv, dy) << 21 | axis(p.z * inv, dz) << 42;
-  };
-  // Points sorted by cell (`keyed`); each cell's range in it.
-  std::vector<std::pair<std::uint64_t, int>> keyed(n);
-  for (std::size_t i = 0; i < n; ++i) keyed[i] = {cell(cloud[i], 0, 0, 0), static_cast<int>(i)};
-  std::sort(keyed.begin(), keyed.end());
-  std::unordered_map<std::uint64_t, std::pair<std::size_t, std::size_t>> range;
-  range.reserve(n);
-  for (std::size_t b = 0; b < n;) {
-    std::size_t e = b + 1;
-    while (e < n && keyed[e].first == keyed[b].first) ++e;
-    range.emplace(keyed[b].first, std::make_pair(b, e));
-    b = e;
-  }
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
-  auto unite = [&](int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  };
-  auto close = [&](int a, int b) {
-    const float dx = cloud[a].x - cloud[b].x, dy = cloud[a].y - cloud[b].y,
-                dz = cloud[a].z - cloud[b].z;
-    return dx * dx + dy * dy + dz * dz <= tolerance2;
-  };
-  // Whether every point of two cells already belongs to one piece: then no pair of them can
-  // join anything more (most cell pairs, once a plane's cells have grown together).
-  auto one_piece = [&](std::pair<std::size_t, std::size_t> r1,
-                       std::pair<std::size_t, std::size_t> r2) {
-    const int root = find(keyed[r1.first].second);
-    for (const auto& r : {r1, r2}) {
-      for (std::size_t k = r.first; k < r.second; ++k) {
-        if (find(keyed[k].second) != root) return false;
-      }
-    }
-    return true;
-  };
-  for (const auto& [key, r] : range) {
-    const pcl::PointXYZ& any = cloud[keyed[r.first].second];
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const std::uint64_t other = cell(any, dx, dy, dz);
-          if (other < key) continue;  // each pair of cells once
-          const auto it = range.find(other);
-          if (it == range.end() || one_piece(r, it->second)) continue;
-          for (std::size_t a = r.first; a < r.second; ++a) {
-            for (std::size_t b = other == key ? a + 1 : it->second.first; b < it->second.second;
-                 ++b) {
-              if (close(keyed[a].second, keyed[b].second)) {
-                unite(keyed[a].second, keyed[b].second);
-              }
-            }
-          }
-        }
-      }
-    }
-  }
-  std::unordered_map<int, std::size_t> piece_of_root;
-  std::vector<std::vector<int>> pieces;
-  for (std::size_t i = 0; i < n; ++i) {
-    const int root = find(static_cast<int>(i));
-    auto it = piece_of_root.emplace(root, pieces.size()).first;
-    if (it->second == pieces.size()) pieces.emplace_back();
-    pieces[it->second].push_back(static_cast<int>(i));
-  }
-  pieces.erase(std::remove_if(pieces.begin(), pieces.end(),
-                              [&](const std::vector<int>& p) { return p.size() < min_size; }),
-               pieces.end());
-  return pieces;
-}
-
-// The candidates grouped by square cells of the local horizontal plane (local consensus):
-// the cell with the most remaining candidates seeds the next plane.
-class SeedCells {
- public:
-  SeedCells(const std::vector<Eigen::Vector3d>& points,
-            const std::vector<std::uint32_t>& candidates, const Eigen::Vector3d& origin,
-            double cell_m)
-      : cell_of_(points.size(), -1) {
-    std::unordered_map<std::uint64_t, int> index;
-    for (std::uint32_t i : candidates) {
-      const Eigen::Vector3d q = (points[i] - origin) / cell_m;
-      const std::uint64_t key =
-          static_cast<std::uint64_t>(
-              static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(q.x()))))
-              << 32 |
-          static_cast<std::uint32_t>(static_cast<std::int32_t>(std::floor(q.y())));
-      auto it = index.emplace(key, static_cast<int>(members_.size())).first;
-      if (it->second == static_cast<int>(members_.size())) {
-        members_.emplace_back();
-        bounds_.emplace_back();
-      }
-      members_[it->second].push_back(i);
-      bounds_[it->second].extend(points[i] - origin);
-      cell_of_[i] = it->second;
-    }
-    alive_.assign(members_.size(), 0);
-    for (std::size_t c = 0; c < members_.size(); ++c) alive_[c] = members_[c].size();
-    failures_.assign(members_.size(), 0);
-  }
-  // The cell with the most remaining candidates (the first such cell on ties), -1 when none
-  // that has failed fewer than kCellMaxFailedFits times has `min_points`.
-  int Best(std::size_t min_points) const {
-    int best = -1;
-    for (std::size_t c = 0; c < alive_.size(); ++c) {
-      if (failures_[c] < kCellMaxFailedFits && alive_[c] >= min_points &&
-          (best < 0 || alive_[c] > alive_[best])) {
-        best = static_cast<int>(c);
-      }
-    }
-    return best;
-  }
-  const std::vector<std::uint32_t>& Members(int cell) const { return members_[cell]; }
-  void Remove(std::uint32_t point) { --alive_[cell_of_[point]]; }
-  void Failed(int cell) { ++failures_[cell]; }
-  int count() const { return static_cast<int>(members_.size()); }
-  std::size_t alive(int cell) const { return alive_[cell]; }
-  // The bounds of the cell's candidates relative to the detection's origin, m.
-  const Eigen::AlignedBox3d& bounds(int cell) const { return bounds_[cell]; }
-
- private:
-  std::vector<int> cell_of_;                         // by point index, -1 = not a candidate
-  std::vector<std::vector<std::uint32_t>> members_;  // point indices, ascending
-  std::vector<Eigen::AlignedBox3d> bounds_;
-  std::vector<std::size_t> alive_;  // remaining candidates per cell
-  std::vector<int> failures_;       // per cell: fits that gave no plane
-};
-
-// SelectWithinDistance among the pool of a local-consensus detection, looking only at the cells
-// whose candidates' bounds reach the plane's slab: the pool positions (`pool_position`, by
-// point index) of the pool's points (`in_pool`) closer than `threshold_m` to the plane, in
-// ascending order, which are the inliers a scan of the whole pool (`cloud`) finds.
-void SelectNearPlane(const SeedCells& cells, const std::vector<char>& in_pool,
-                     const std::vector<std::uint32_t>& pool_position,
-                     const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                     const Eigen::VectorXf& coefficients, double threshold_m,
-                     pcl::Indices* inliers) {
-  inliers->clear();
-  if (coefficients.size() != 4) return;
-  const Eigen::Vector4f plane = coefficients.head<4>();
-  const Eigen::Vector3d normal = plane.head<3>().cast<double>();
-  for (int c = 0; c < cells.count(); ++c) {
-    if (cells.alive(c) == 0) continue;
-    const Eigen::AlignedBox3d& box = cells.bounds(c);
-    const double nearest =
-        std::abs(normal.dot(box.center()) + plane[3]) - normal.cwiseAbs().dot(0.5 * box.sizes());
-    if (nearest >= threshold_m + kSlabMargin) continue;
-    for (std::uint32_t i : cells.Members(c)) {
-      if (!in_pool[i]) continue;
-      const int position = static_cast<int>(pool_position[i]);
-      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(position)];
-      const Eigen::Vector4f pt(p.x, p.y, p.z, 1.0f);
-      if (std::abs(plane.dot(pt)) < threshold_m) inliers->push_back(position);
-    }
-  }
-  std::sort(inliers->begin(), inliers->end());
 }
 
 }  // namespace
