@@ -54,9 +54,10 @@ class VoxelKeySet {
 constexpr double kSlabMargin = 1e-3;
 
 // The indices of `cloud`'s points closer than `threshold_m` to the plane `coefficients`
-// (a, b, c, d: unit normal and offset): PCL's SampleConsensusModelPlane::selectWithinDistance
-// with the same arithmetic (the same inliers), without its per-inlier distance list. A model
-// of another size selects nothing.
+// (a, b, c, d: unit normal and offset), computed as PCL's
+// SampleConsensusModelPlane::selectWithinDistance computes them but without its per-inlier
+// distance list (the demo's and recommended's calibrations are the same bits with either). A
+// model of another size selects nothing.
 void SelectWithinDistance(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                           const Eigen::VectorXf& coefficients, double threshold_m,
                           pcl::Indices* inliers);
