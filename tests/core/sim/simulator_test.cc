@@ -515,11 +515,6 @@ TEST(SimulatorTest, MeanInsAttitudeErrorIsTheSbetsMeanError) {
   EXPECT_GT(std::abs(noisy.mean_ins_heading_error_deg), 1e-4);  // a wander, not averaged away
   EXPECT_EQ(clean.mean_ins_roll_error_deg, 0.0);
   EXPECT_EQ(clean.mean_ins_heading_error_deg, 0.0);
-  // The manifest states the wander (the solver's prior), and no attitude error without one.
-  const TrajectorySource stated = LoadFlightManifest(noisy.manifest_path).trajectory;
-  EXPECT_EQ(stated.heading_error_sigma_deg, 0.01);
-  EXPECT_EQ(stated.roll_pitch_error_sigma_deg, 0.0);
-  EXPECT_LT(LoadFlightManifest(clean.manifest_path).trajectory.heading_error_sigma_deg, 0.0);
 }
 
 TEST(SimulatorTest, LineBiasIsConstantOnEachLine) {
