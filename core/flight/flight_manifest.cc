@@ -296,12 +296,11 @@ FlightManifest LoadFlightManifest(const std::string& path) {
       m.initial_body_from_lidar = m.production_body_from_lidar;
     }
 
-    const YAML::Node trajectory =
-        p.Map(root, "trajectory", "trajectory", true,
-              {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s",
-               "roll_pitch_error_sigma_deg", "heading_error_sigma_deg", "origin", "time_system",
-               "utc_offset_h", "topic", "orientation_topic", "parent_frame", "child_frame",
-               "preset", "columns", "time_type", "angle_units", "skip_lines", "crs"});
+    const YAML::Node trajectory = p.Map(
+        root, "trajectory", "trajectory", true,
+        {"path", "format", "position_error_sigma_m", "position_error_correlation_time_s", "origin",
+         "time_system", "utc_offset_h", "topic", "orientation_topic", "parent_frame", "child_frame",
+         "preset", "columns", "time_type", "angle_units", "skip_lines", "crs"});
     p.Read(trajectory, "position_error_sigma_m", "trajectory.position_error_sigma_m", "a number",
            false, &m.trajectory.position_error_sigma_m);
     if (trajectory["position_error_sigma_m"].IsDefined() &&
@@ -317,16 +316,6 @@ FlightManifest LoadFlightManifest(const std::string& path) {
           std::isfinite(m.trajectory.position_error_correlation_time_s))) {
       p.Fail(ManifestParser::Line(trajectory["position_error_correlation_time_s"]),
              "trajectory.position_error_correlation_time_s", "must be a time > 0 s");
-    }
-    for (const auto& [key, value] :
-         {std::pair<const char*, double*>{"roll_pitch_error_sigma_deg",
-                                          &m.trajectory.roll_pitch_error_sigma_deg},
-          {"heading_error_sigma_deg", &m.trajectory.heading_error_sigma_deg}}) {
-      const std::string full = std::string("trajectory.") + key;
-      p.Read(trajectory, key, full, "a number", false, value);
-      if (trajectory[key].IsDefined() && !(*value >= 0 && *value < 5)) {
-        p.Fail(ManifestParser::Line(trajectory[key]), full, "must be >= 0 and below 5 deg");
-      }
     }
     m.trajectory.format = p.ReadString(trajectory, "format", "trajectory.format", true);
     p.CheckOneOf(trajectory, "format", "trajectory.format", m.trajectory.format,

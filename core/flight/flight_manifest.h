@@ -51,8 +51,6 @@
 //     position_error_sigma_m: 0.03 # optional: the trajectory's slowly wandering position
 //                                  # error, 1 sigma per axis (0: none, e.g. a simulation)
 //     position_error_correlation_time_s: 60  # optional: how long that error takes to change
-//     roll_pitch_error_sigma_deg: 0.005  # optional: the slow attitude error, 1 sigma, with the
-//     heading_error_sigma_deg: 0.01      # same correlation time (0: none)
 //   time:
 //     leap_seconds: 18             # GPS - UTC, s
 //     lidar_time_offset_s: 0.0     # added to LiDAR times to put them on the trajectory's base
@@ -114,10 +112,6 @@ struct TrajectorySource {
   // Negative: not stated (the options' values apply).
   double position_error_sigma_m = -1.0;
   double position_error_correlation_time_s = -1.0;
-  // ... and its stated slow attitude error (the attitude correction's prior,
-  // SolverOptions::ins_sigma_*): 1 sigma about the level axes and about the vertical, deg.
-  double roll_pitch_error_sigma_deg = -1.0;
-  double heading_error_sigma_deg = -1.0;
   // Pose files (pose-text, pose-3x4-text): the geodetic origin of their local ENU frame, the
   // time system of numeric times, the UTC offset of clock-time stamps.
   bool has_origin = false;

@@ -84,14 +84,6 @@ void SaveFlightManifest(const FlightManifest& m, const std::string& path) {
     out << YAML::Key << "position_error_sigma_m" << YAML::Value
         << m.trajectory.position_error_sigma_m;
   }
-  if (m.trajectory.roll_pitch_error_sigma_deg >= 0) {
-    out << YAML::Key << "roll_pitch_error_sigma_deg" << YAML::Value
-        << m.trajectory.roll_pitch_error_sigma_deg;
-  }
-  if (m.trajectory.heading_error_sigma_deg >= 0) {
-    out << YAML::Key << "heading_error_sigma_deg" << YAML::Value
-        << m.trajectory.heading_error_sigma_deg;
-  }
   if (m.trajectory.format == "ascii") {
     const AsciiColumnMap& a = m.trajectory.ascii;
     if (!a.preset.empty()) out << YAML::Key << "preset" << YAML::Value << a.preset;

@@ -317,15 +317,13 @@ const std::map<std::string, Text>& OptionTexts() {
           "trajectory correction (and without solver.attitude_correction) the variance of a "
           "Gauss-Markov error's mean over the flight (correlation time "
           "solver.trajectory_correlation_time_s). With solver.attitude_correction, the prior "
-          "of the attitude correction. 0 = off. A manifest's "
-          "trajectory.roll_pitch_error_sigma_deg replaces it (trajectory_prior_from_manifest)."}},
+          "of the attitude correction. 0 = off."}},
         {"solver.ins_sigma_heading_deg",
          {"deg",
           "The INS heading accuracy, 1 sigma, added to the yaw's variance the same way (with "
           "solver.attitude_correction_heading, the prior of the heading correction). With the "
           "trajectory correction, the information floor takes both as its slow INS attitude "
-          "error. A manifest's trajectory.heading_error_sigma_deg replaces it "
-          "(trajectory_prior_from_manifest)."}},
+          "error."}},
         // information floor
         {"information_floor.enabled",
          {"bool",
@@ -394,12 +392,10 @@ const std::map<std::string, Text>& OptionTexts() {
           "one flight line make a group."}},
         {"trajectory_prior_from_manifest",
          {"bool",
-          "Where the manifest states trajectory.position_error_sigma_m, "
-          "position_error_correlation_time_s, roll_pitch_error_sigma_deg or "
-          "heading_error_sigma_deg, they replace solver.trajectory_sigma_m, "
-          "solver.trajectory_correlation_time_s, solver.ins_sigma_roll_pitch_deg and "
-          "solver.ins_sigma_heading_deg (a position error of 0 turns the correction off). false "
-          "keeps the options' values; `--set` of any of these options turns it off by itself."}},
+          "Where the manifest states trajectory.position_error_sigma_m or "
+          "position_error_correlation_time_s, they replace solver.trajectory_sigma_m and "
+          "solver.trajectory_correlation_time_s (an error of 0 turns the correction off). false "
+          "keeps the options' values; `--set` of either option turns it off by itself."}},
     };
     const char* angle_names[3] = {"roll", "pitch", "yaw"};
     for (int i = 0; i < 6; ++i) {

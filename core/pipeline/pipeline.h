@@ -114,10 +114,9 @@ struct PipelineOptions {
   bool split_groups_count_flight_lines = true;
   // The manifest's trajectory.position_error_sigma_m and position_error_correlation_time_s,
   // where it states them, replace solver.trajectory_sigma_m and
-  // solver.trajectory_correlation_time_s (and an error of 0 turns the correction off), and its
-  // trajectory.roll_pitch_error_sigma_deg and heading_error_sigma_deg replace
-  // solver.ins_sigma_roll_pitch_deg and solver.ins_sigma_heading_deg. false keeps these
-  // options' values. SetPipelineOverrides turns it off for a targeted override of any of them.
+  // solver.trajectory_correlation_time_s (and an error of 0 turns the correction off). false
+  // keeps these options' values. SetPipelineOverrides turns it off for a targeted override of
+  // either.
   bool trajectory_prior_from_manifest = true;
 
   void Check() const;
@@ -131,9 +130,9 @@ std::vector<std::string> PipelineOptionKeys();
 void SetPipelineOption(PipelineOptions* options, const std::string& key, const std::string& value);
 std::string GetPipelineOption(const PipelineOptions& options, const std::string& key);
 // key=value overrides given one by one (the CLI's --set): SetPipelineOption in order, and an
-// override of solver.trajectory_sigma_m, solver.trajectory_correlation_time_s or
-// solver.ins_sigma_* also sets trajectory_prior_from_manifest = false, unless the overrides
-// set that key themselves, so that the value asked for is the one used.
+// override of solver.trajectory_sigma_m or solver.trajectory_correlation_time_s also sets
+// trajectory_prior_from_manifest = false, unless the overrides set that key themselves, so
+// that the value asked for is the one used.
 void SetPipelineOverrides(PipelineOptions* options,
                           const std::vector<std::pair<std::string, std::string>>& key_values);
 // Nested YAML mapping: sections as mappings, fields as scalars. `with_descriptions`: each key

@@ -440,8 +440,7 @@ CalibrationResult CalibrateFlightFile(const std::string& manifest_path,
 namespace detail {
 
 // The manifest's error is the trajectory correction's prior, and an error of 0 turns it off
-// (solver.trajectory_correction = false in the options turns it off whatever the manifest says);
-// its attitude errors are the INS attitude sigmas (an axis stated 0 is held).
+// (solver.trajectory_correction = false in the options turns it off whatever the manifest says).
 PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, PipelineOptions options) {
   if (!options.trajectory_prior_from_manifest) return options;
   if (trajectory.position_error_sigma_m >= 0) {
@@ -452,10 +451,6 @@ PipelineOptions WithTrajectoryQuality(const TrajectorySource& trajectory, Pipeli
   }
   if (trajectory.position_error_correlation_time_s > 0)
     options.solver.trajectory_correlation_time_s = trajectory.position_error_correlation_time_s;
-  if (trajectory.roll_pitch_error_sigma_deg >= 0)
-    options.solver.ins_sigma_roll_pitch_deg = trajectory.roll_pitch_error_sigma_deg;
-  if (trajectory.heading_error_sigma_deg >= 0)
-    options.solver.ins_sigma_heading_deg = trajectory.heading_error_sigma_deg;
   return options;
 }
 

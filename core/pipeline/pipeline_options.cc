@@ -381,8 +381,7 @@ void SetPipelineOverrides(PipelineOptions* options,
   for (const auto& [key, value] : key_values) {
     SetPipelineOption(options, key, value);
     prior_asked = prior_asked || key == "solver.trajectory_sigma_m" ||
-                  key == "solver.trajectory_correlation_time_s" ||
-                  key == "solver.ins_sigma_roll_pitch_deg" || key == "solver.ins_sigma_heading_deg";
+                  key == "solver.trajectory_correlation_time_s";
     prior_key_given = prior_key_given || key == "trajectory_prior_from_manifest";
   }
   if (prior_asked && !prior_key_given) options->trajectory_prior_from_manifest = false;

@@ -495,11 +495,6 @@ SimulationSummary SimulateFlight(const SimulationOptions& options, const std::st
         : options.ins_correlation_time_s > 0 ? options.ins_correlation_time_s
                                              : 1e6;  // a bias per line: constant
   }
-  // ... and its slow attitude error, stated when it wanders (same correlation time).
-  if (options.ins_drift_sigma_roll_pitch_deg > 0 || options.ins_drift_sigma_heading_deg > 0) {
-    manifest.trajectory.roll_pitch_error_sigma_deg = options.ins_drift_sigma_roll_pitch_deg;
-    manifest.trajectory.heading_error_sigma_deg = options.ins_drift_sigma_heading_deg;
-  }
   manifest.leap_seconds = options.leap_seconds;
   manifest.lidar_time_offset_s = 0.0;  // the user does not know the LiDAR clock's offset
   manifest.initial_body_from_lidar = options.initial_body_from_lidar;

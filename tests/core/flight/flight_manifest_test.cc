@@ -207,26 +207,6 @@ TEST_F(FlightManifestTest, TrajectoryErrorIsOptionalAndChecked) {
               AllOf(HasSubstr("trajectory.position_error_sigma_m"), HasSubstr(">= 0")));
   EXPECT_THAT(ErrorOf(Replace(stated, "time_s: 90", "time_s: 0")),
               AllOf(HasSubstr("trajectory.position_error_correlation_time_s"), HasSubstr("> 0 s")));
-  // The stated attitude error: unstated is negative; read, saved and read back; checked.
-  EXPECT_LT(m.trajectory.roll_pitch_error_sigma_deg, 0);
-  EXPECT_LT(m.trajectory.heading_error_sigma_deg, 0);
-  const std::string attitude =
-      Replace(stated, "  position_error_correlation_time_s: 90\n",
-              "  position_error_correlation_time_s: 90\n  roll_pitch_error_sigma_deg: 0.004\n"
-              "  heading_error_sigma_deg: 0\n");
-  const FlightManifest a = LoadFlightManifest(Write(attitude));
-  EXPECT_DOUBLE_EQ(a.trajectory.roll_pitch_error_sigma_deg, 0.004);
-  EXPECT_DOUBLE_EQ(a.trajectory.heading_error_sigma_deg, 0.0);
-  SaveFlightManifest(a, path);
-  const FlightManifest a_back = LoadFlightManifest(path);
-  EXPECT_DOUBLE_EQ(a_back.trajectory.roll_pitch_error_sigma_deg, 0.004);
-  EXPECT_DOUBLE_EQ(a_back.trajectory.heading_error_sigma_deg, 0.0);
-  EXPECT_THAT(ErrorOf(Replace(attitude, "roll_pitch_error_sigma_deg: 0.004",
-                              "roll_pitch_error_sigma_deg: -0.1")),
-              AllOf(HasSubstr("trajectory.roll_pitch_error_sigma_deg"), HasSubstr(">= 0")));
-  EXPECT_THAT(
-      ErrorOf(Replace(attitude, "heading_error_sigma_deg: 0", "heading_error_sigma_deg: x")),
-      HasSubstr("trajectory.heading_error_sigma_deg"));
 }
 
 TEST_F(FlightManifestTest, SyntaxErrorsAndMissingManifest) {

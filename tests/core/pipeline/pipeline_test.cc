@@ -477,16 +477,6 @@ TEST(PipelineOptions, AnOverrideOfTheTrajectoryPriorIsUsedInsteadOfTheManifests)
       &both, {{"trajectory_prior_from_manifest", "true"}, {"solver.trajectory_sigma_m", "0.06"}});
   EXPECT_TRUE(both.trajectory_prior_from_manifest);
   EXPECT_EQ(detail::WithTrajectoryQuality(stated, both).solver.trajectory_sigma_m, 0.03);
-  // The stated attitude error is the INS attitude sigma, unless an override asks for one.
-  stated.roll_pitch_error_sigma_deg = 0.004;
-  stated.heading_error_sigma_deg = 0.0;
-  used = detail::WithTrajectoryQuality(stated, defaults);
-  EXPECT_EQ(used.solver.ins_sigma_roll_pitch_deg, 0.004);
-  EXPECT_EQ(used.solver.ins_sigma_heading_deg, 0.0);
-  PipelineOptions heading;
-  SetPipelineOverrides(&heading, {{"solver.ins_sigma_heading_deg", "0.02"}});
-  EXPECT_FALSE(heading.trajectory_prior_from_manifest);
-  EXPECT_EQ(detail::WithTrajectoryQuality(stated, heading).solver.ins_sigma_heading_deg, 0.02);
   // A stated error of 0 turns the correction off, unless the options keep their own prior.
   stated.position_error_sigma_m = 0.0;
   EXPECT_FALSE(detail::WithTrajectoryQuality(stated, defaults).solver.trajectory_correction);
