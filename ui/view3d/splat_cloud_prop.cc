@@ -14,7 +14,6 @@
 #include <vtk_glew.h>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 
 namespace boresight::ui {
@@ -75,7 +74,6 @@ int SplatCloudProp::RenderOpaqueGeometry(vtkViewport* viewport) {
   if (renderer == nullptr || point_count() == 0) return 0;
   auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
   if (window == nullptr) return 0;
-  const auto start = std::chrono::steady_clock::now();
 
   Splatted key;
   renderer->GetTiledSizeAndOrigin(&key.width, &key.height, &viewport_x_, &viewport_y_);
@@ -141,8 +139,6 @@ int SplatCloudProp::RenderOpaqueGeometry(vtkViewport* viewport) {
   quad_->Render();
   depth_texture_->Deactivate();
   color_texture_->Deactivate();
-  last_splat_ms_ =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return 1;
 }
 

@@ -38,8 +38,6 @@ class SplatCloudProp : public vtkProp {
   // The index of the point drawn nearest pixel (x, y) (window pixels, y up, within the
   // renderer's viewport) in the last render, within `radius_px`; -1 when none.
   long PickPoint(int x, int y, int radius_px) const;
-  // The last render's time spent splatting and uploading the image, ms.
-  double last_splat_ms() const { return last_splat_ms_; }
 
   // vtkProp
   double* GetBounds() override;
@@ -84,7 +82,6 @@ class SplatCloudProp : public vtkProp {
   std::vector<float> depth_;
   vtkSmartPointer<vtkTextureObject> color_texture_, depth_texture_;
   std::unique_ptr<vtkOpenGLQuadHelper> quad_;
-  double last_splat_ms_ = 0.0;
 };
 
 }  // namespace boresight::ui
