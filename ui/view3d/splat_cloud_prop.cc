@@ -14,7 +14,6 @@
 #include <vtk_glew.h>
 
 #include <algorithm>
-#include <limits>
 
 namespace boresight::ui {
 
