@@ -22,6 +22,9 @@ boresight_add_benchmark(boresight_bench_nav SOURCES trajectory_benchmark.cc DEPS
 boresight_add_benchmark(boresight_bench_flight SOURCES flight_load_benchmark.cc
   DEPS boresight_flight)
 boresight_add_benchmark(boresight_bench_sim SOURCES sim_benchmark.cc DEPS boresight_sim)
+# The studio's CPU point renderer (Qt- and VTK-free, so built without the GUI too).
+boresight_add_benchmark(boresight_bench_splat
+  SOURCES splat_benchmark.cc ${PROJECT_SOURCE_DIR}/ui/view3d/point_splat.cc)
 
 # End-to-end accuracy of the calibration on simulated flights (a plain program).
 add_executable(boresight_accuracy_sweep accuracy_sweep.cc)
