@@ -2,9 +2,9 @@
 // Draws a point cloud as square dots into a depth-tested image on the CPU: the 3D view's cloud
 // renderer (SplatCloudProp puts the image into the VTK scene). A software OpenGL (Mesa's
 // llvmpipe, on machines without a GPU) takes about 0.3 µs per point whatever the window size,
-// half a second for the 2 M points the view can show; this takes about 14 ns per point on one
-// core of the 2-core machine it was measured on (1.75 M points: 24 ms, 12.5 ms on two). Free
-// of Qt and VTK.
+// half a second for the 2 M points the view can show; this takes about 12 ns per point on one
+// core (boresight_bench_splat: 2 M points, 23 ms on one thread, 12 ms on two). Free of Qt and
+// VTK.
 
 #include <cstddef>
 #include <cstdint>
