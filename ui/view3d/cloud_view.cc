@@ -5,10 +5,8 @@
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
-#include <vtkFloatArray.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkOrientationMarkerWidget.h>
-#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
@@ -72,14 +70,10 @@ void RampColor(double t, unsigned char rgb[3]) {
   }
 }
 
-// Puts `points_m` into `prop` as its positions.
-void CopyPositions(const std::vector<Eigen::Vector3f>& points_m, SplatCloudProp* prop) {
-  std::vector<float>& xyz = prop->positions();
-  xyz.resize(3 * points_m.size());
-  for (std::size_t i = 0; i < points_m.size(); ++i) {
-    for (int c = 0; c < 3; ++c) xyz[3 * i + c] = points_m[i][c];
-  }
-  prop->PointsModified();
+// `prop` draws `points_m` (which must outlive it or be given again).
+void DrawPoints(const std::vector<Eigen::Vector3f>& points_m, SplatCloudProp* prop) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "x, y, z floats in a row");
+  prop->SetPoints(points_m.empty() ? nullptr : points_m.front().data(), points_m.size());
 }
 
 }  // namespace
@@ -152,7 +146,7 @@ CloudView::~CloudView() = default;
 void CloudView::SetCloud(const DisplayCloud& cloud, bool reset_camera) {
   EndPreview();
   cloud_ = cloud;
-  CopyPositions(cloud_.points_m, cloud_prop_);
+  DrawPoints(cloud_.points_m, cloud_prop_);
   Recolor();
   if (reset_camera) ResetCamera();
   UpdateStatus();
@@ -163,7 +157,7 @@ bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
   if (points_m.size() != cloud_.points_m.size()) return false;
   EndPreview();
   cloud_.points_m = points_m;
-  CopyPositions(points_m, cloud_prop_);
+  DrawPoints(cloud_.points_m, cloud_prop_);
   if (color_mode_ == ColorMode::kHeight) Recolor();
   view_->RequestRender();
   return true;
@@ -172,19 +166,17 @@ bool CloudView::UpdatePositions(const std::vector<Eigen::Vector3f>& points_m) {
 void CloudView::ShowPreview(const std::vector<Eigen::Vector3f>& positions_m,
                             const std::vector<std::uint32_t>& display_index) {
   const std::size_t n = std::min(positions_m.size(), display_index.size());
-  std::vector<float>& xyz = preview_prop_->positions();
+  preview_points_m_.assign(positions_m.begin(), positions_m.begin() + n);
   std::vector<std::uint8_t>& rgb = preview_prop_->colors();
-  xyz.resize(3 * n);
   rgb.resize(3 * n);
   const std::vector<std::uint8_t>& cloud_rgb = cloud_prop_->colors();
   const std::size_t cloud_n = cloud_rgb.size() / 3;
   for (std::size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
-      xyz[3 * i + c] = positions_m[i][c];
       rgb[3 * i + c] = display_index[i] < cloud_n ? cloud_rgb[3 * display_index[i] + c] : 128;
     }
   }
-  preview_prop_->PointsModified();
+  DrawPoints(preview_points_m_, preview_prop_);
   preview_prop_->ColorsModified();
   preview_display_index_.assign(display_index.begin(), display_index.begin() + n);
   preview_count_ = n;
@@ -275,7 +267,8 @@ void CloudView::ResetCamera() {
   vtkRenderer* renderer = view_->renderer();
   if (!cloud_.points_m.empty()) {
     double bounds[6];
-    std::copy(cloud_prop_->GetBounds(), cloud_prop_->GetBounds() + 6, bounds);
+    const double* cloud_bounds = cloud_prop_->GetBounds();
+    std::copy(cloud_bounds, cloud_bounds + 6, bounds);
     // An oblique view from the south-west, above.
     vtkCamera* camera = renderer->GetActiveCamera();
     const double cx = 0.5 * (bounds[0] + bounds[1]);

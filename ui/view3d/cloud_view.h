@@ -97,6 +97,7 @@ class CloudView : public QWidget {
   int selected_plane_ = -1;
   vtkSmartPointer<SplatCloudProp> cloud_prop_;
   vtkSmartPointer<SplatCloudProp> preview_prop_;
+  std::vector<Eigen::Vector3f> preview_points_m_;     // what preview_prop_ draws
   std::vector<std::uint32_t> preview_display_index_;  // the display point of each preview point
   std::size_t preview_count_ = 0;
   bool showing_preview_ = false;

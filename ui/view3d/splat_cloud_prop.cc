@@ -22,7 +22,9 @@ vtkStandardNewMacro(SplatCloudProp);
 SplatCloudProp::SplatCloudProp() = default;
 SplatCloudProp::~SplatCloudProp() = default;
 
-void SplatCloudProp::PointsModified() {
+void SplatCloudProp::SetPoints(const float* xyz, std::size_t count) {
+  positions_ = xyz;
+  count_ = xyz != nullptr ? count : 0;
   ++points_version_;
   Modified();
 }
@@ -86,8 +88,8 @@ int SplatCloudProp::RenderOpaqueGeometry(vtkViewport* viewport) {
   key.points_version = points_version_;
   const bool splat = !(key == splatted_) || !uploaded_;
   if (splat) {
-    splatter_.Splat(positions_.data(), point_count(), key.world_to_clip.data(), key.width,
-                    key.height, key.dot_px, &image_);
+    splatter_.Splat(positions_, point_count(), key.world_to_clip.data(), key.width, key.height,
+                    key.dot_px, &image_);
     splatted_ = key;
   }
   if (color_texture_ == nullptr) {

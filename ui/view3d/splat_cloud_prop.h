@@ -22,16 +22,13 @@ namespace boresight::ui {
 class SplatCloudProp : public vtkProp {
  public:
   static SplatCloudProp* New();
-  vtkTypeMacro(SplatCloudProp, vtkProp)
 
-      // The points (x, y, z floats per point, world frame) and their colours (r, g, b bytes per
-      // point). After changing either in place, call PointsModified or ColorsModified.
-      std::vector<float>& positions() {
-    return positions_;
-  }
+  // The points to draw: `count` x, y, z floats in a row (world frame), kept alive and
+  // unchanged by the caller until the next SetPoints (call it again after changing them).
+  void SetPoints(const float* xyz, std::size_t count);
+  std::size_t point_count() const { return count_; }
+  // Their colours (r, g, b bytes per point); after changing them, call ColorsModified.
   std::vector<std::uint8_t>& colors() { return colors_; }
-  std::size_t point_count() const { return positions_.size() / 3; }
-  void PointsModified();
   void ColorsModified();
   void SetDotSize(int pixels);
 
@@ -53,7 +50,8 @@ class SplatCloudProp : public vtkProp {
   SplatCloudProp(const SplatCloudProp&) = delete;
   void operator=(const SplatCloudProp&) = delete;
 
-  std::vector<float> positions_;
+  const float* positions_ = nullptr;  // the caller's (SetPoints)
+  std::size_t count_ = 0;
   std::vector<std::uint8_t> colors_;
   int dot_px_ = 2;
   std::uint64_t points_version_ = 1, colors_version_ = 1;
@@ -82,6 +80,12 @@ class SplatCloudProp : public vtkProp {
   std::vector<float> depth_;
   vtkSmartPointer<vtkTextureObject> color_texture_, depth_texture_;
   std::unique_ptr<vtkOpenGLQuadHelper> quad_;
+
+  // The macro takes no semicolon, which clang-format would misread.
+  // clang-format off
+ public:
+  vtkTypeMacro(SplatCloudProp, vtkProp)
 };
+// clang-format on
 
 }  // namespace boresight::ui
