@@ -61,7 +61,7 @@ void SolverOptions::Check() const {
   Require(extrinsics_step_tolerance_deg >= 0 && extrinsics_step_tolerance_m >= 0 &&
               extrinsics_step_tolerance_s >= 0,
           "solver.extrinsics_step_tolerance_deg, _m and _s must be >= 0 (0 = off)");
-  Require(num_threads >= 1, "solver.num_threads must be >= 1");
+  Require(num_threads >= 0, "solver.num_threads must be >= 0 (0 = one per core)");
   Require(points_per_residual_block >= 1 && points_per_residual_block <= 4096,
           "solver.points_per_residual_block must be in 1..4096");
   Require(cluster_duration_s > 0, "solver.cluster_duration_s must be > 0");

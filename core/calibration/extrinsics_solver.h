@@ -130,7 +130,9 @@ struct SolverOptions {
   double extrinsics_step_tolerance_deg = 1e-5;  // deg
   double extrinsics_step_tolerance_m = 1e-5;    // m
   double extrinsics_step_tolerance_s = 1e-7;    // s
-  int num_threads = 1;                          // Ceres threads (1 keeps results bit-identical)
+  // Threads that evaluate the points' residuals and Jacobians (ParallelPointsEvaluation; 0 = one
+  // per core, at most 4); Ceres itself runs on one: the same bits for any count.
+  int num_threads = 0;
   // Point-to-plane Jacobians written out (true) or by Ceres' automatic differentiation (false:
   // the reference they are tested and benchmarked against; 3-4x slower).
   bool analytic_derivatives = true;

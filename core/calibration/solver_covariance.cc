@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/util/parallel.h"
+
 namespace boresight::detail {
 
 Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
@@ -167,9 +169,10 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     return step;
   };
   auto jackknife_of = [&](const std::vector<std::vector<const PlaneLineBlock*>>& sets) {
-    std::vector<Eigen::VectorXd> steps;
-    steps.reserve(sets.size());
-    for (const auto& set : sets) steps.push_back(step_without(set));
+    // Each set on any thread, summed in set order: the same bits for any thread count.
+    std::vector<Eigen::VectorXd> steps(sets.size());
+    ForEachInParallel(sets.size(), settings_.threads,
+                      [&](std::size_t i, std::size_t) { steps[i] = step_without(sets[i]); });
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(n_);
     for (const auto& d : steps) mean += d;
     mean /= static_cast<double>(steps.size());

@@ -23,6 +23,7 @@ struct CovarianceSettings {
   int jackknife_min_blocks = 20;
   bool jackknife_lines = true;  // also delete-one-line (every plane group of one line)
   int jackknife_min_lines = 6;
+  int threads = 0;  // the jackknife's left-out sets at once (0: one per core, at most 4)
 };
 
 // Global parameters touched by one residual: their indices and Jacobian entries (reported

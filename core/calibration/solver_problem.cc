@@ -17,6 +17,7 @@
 #include "core/calibration/solver_residuals.h"
 #include "core/calibration/trajectory_knots.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace boresight::detail {
 namespace {
@@ -163,10 +164,21 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     other_costs.emplace_back(cost);
     return cost;
   };
+  // The points' blocks (points_per_residual_block > 1), evaluated on `threads` threads by
+  // ParallelPointsEvaluation when there are more than one. Declared before the problem.
+  std::vector<RobustPointsCost*> point_blocks;
+  const int threads = static_cast<int>(ParallelThreads(options.num_threads));
+  std::unique_ptr<ParallelPointsEvaluation> parallel_evaluation;
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  // Ceres asks for the evaluation callback when the problem is made, the blocks come later:
+  // it is set up empty and given them below.
+  if (threads > 1 && options.points_per_residual_block > 1) {
+    parallel_evaluation = std::make_unique<ParallelPointsEvaluation>(threads);
+    problem_options.evaluation_callback = parallel_evaluation.get();
+  }
   ceres::Problem problem(problem_options);
   std::vector<TrajectoryKnots::Position> positions(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -241,10 +253,13 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       for (std::size_t k = begin; k < end; ++k) members.push_back(point_costs[order[k]].get());
       double* params[6];
       params_of(order[begin], params);
-      problem.AddResidualBlock(own(new RobustPointsCost(std::move(members), loss_function.get())),
-                               nullptr, params, blocks_per_point);
+      auto* block = new RobustPointsCost(std::move(members), loss_function.get());
+      block->SetParameterBlocks(std::vector<double*>(params, params + blocks_per_point));
+      point_blocks.push_back(block);
+      problem.AddResidualBlock(own(block), nullptr, params, blocks_per_point);
       begin = end;
     }
+    if (parallel_evaluation) parallel_evaluation->SetBlocks(point_blocks);
   }
   // The Gauss-Markov prior of each chain of knots, in units of the point noise.
   auto add_chain_prior = [&](Eigen::Vector3d* values, int count,
@@ -318,16 +333,28 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     problem.SetManifold(extrinsics, new ceres::SubsetManifold(kP, fixed_indices));
   }
 
-  // Plain residuals before.
+  // Points in chunks on `threads` threads, each result stored by index: the same bits for any
+  // count.
+  constexpr std::size_t kChunkPoints = 4096;
+  auto for_each_point = [&](std::size_t begin, std::size_t end, const auto& task) {
+    const std::size_t chunks = (end - begin + kChunkPoints - 1) / kChunkPoints;
+    ForEachInParallel(chunks, threads, [&](std::size_t c, std::size_t) {
+      for (std::size_t i = begin + c * kChunkPoints;
+           i < std::min(end, begin + (c + 1) * kChunkPoints); ++i) {
+        task(i);
+      }
+    });
+  };
   auto residuals_now = [&]() {
     std::vector<double> r(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) {
+    for_each_point(0, points.size(), [&](std::size_t i) {
       double* params[6];
       params_of(i, params);
       point_costs[i]->Evaluate(params, &r[i], nullptr);
-    }
+    });
     return r;
   };
+  // Plain residuals before.
   result.residuals_before = ResidualStatistics::Of(residuals_now());
 
   ceres::Solver::Options solver_options;
@@ -343,7 +370,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.parameter_tolerance = options.parameter_tolerance;
   solver_options.gradient_tolerance = 1e-14;
-  solver_options.num_threads = options.num_threads;
+  solver_options.num_threads = 1;  // more would change the bits (ParallelPointsEvaluation)
   solver_options.update_state_every_iteration = true;
   solver_options.logging_type = ceres::SILENT;
   bool cancelled = false;
@@ -392,18 +419,34 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   settings.jackknife_min_blocks = options.jackknife_min_blocks;
   settings.jackknife_lines = options.jackknife_lines;
   settings.jackknife_min_lines = options.jackknife_min_lines;
+  settings.threads = threads;
   CovarianceAccumulator accumulator(global_count, group_count, settings);
   std::vector<Eigen::Vector3d> b1(group_count), b2(group_count);
   for (int g = 0; g < group_count; ++g) TangentBasis(planes[g].head<3>(), &b1[g], &b2[g]);
-  SparseRow row;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const int g = points[i].group;
-    double* params[6];
-    params_of(i, params);
+  // Each point's residual and Jacobians, a batch at a time on the threads, then added to the
+  // accumulator in point order.
+  struct PointJacobian {
     double r;
     double j_e[kP], j_plane[4], j_k0[3], j_k1[3], j_a0[3], j_a1[3];
-    double* jac[6] = {j_e, j_plane, j_k0, j_k1, j_a0, j_a1};
-    point_costs[i]->Evaluate(params, &r, jac);
+  };
+  constexpr std::size_t kBatchPoints = 16 * kChunkPoints;
+  std::vector<PointJacobian> batch(std::min(points.size(), kBatchPoints));
+  SparseRow row;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (i % kBatchPoints == 0) {
+      for_each_point(i, std::min(points.size(), i + kBatchPoints), [&](std::size_t k) {
+        PointJacobian& pj = batch[k - i];
+        double* params[6];
+        params_of(k, params);
+        double* jac[6] = {pj.j_e, pj.j_plane, pj.j_k0, pj.j_k1, pj.j_a0, pj.j_a1};
+        point_costs[k]->Evaluate(params, &pj.r, jac);
+      });
+    }
+    const PointJacobian& pj = batch[i % kBatchPoints];
+    const int g = points[i].group;
+    const double r = pj.r;
+    const double *j_e = pj.j_e, *j_plane = pj.j_plane, *j_k0 = pj.j_k0, *j_k1 = pj.j_k1;
+    const double *j_a0 = pj.j_a0, *j_a1 = pj.j_a1;
     row.Clear();
     for (int k = 0; k < kP; ++k) {
       if (!fixed[k]) row.Push(k, j_e[k] * ToSolverUnits(k));

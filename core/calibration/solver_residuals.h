@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
+#include "core/util/parallel.h"
 
 namespace boresight::detail {
 
@@ -319,6 +320,11 @@ struct KnotStepResidual {
 // Huber and Cauchy), and one more row, sqrt(sum of rho - rho' r^2) with a zero Jacobian, makes
 // the block's cost the points' 0.5 sum rho(r^2): the same cost, gradient and Gauss-Newton
 // model as a block per point. Owns neither the points nor the loss.
+//
+// Evaluated on several threads (ParallelPointsEvaluation): Prepare() computes the block at the
+// values its parameter blocks hold (SetParameterBlocks) on any thread, and Evaluate() copies
+// that result when Ceres asks at the same values (compared, not assumed) and computes anew
+// otherwise. Either way the same bits.
 class RobustPointsCost : public ceres::CostFunction {
  public:
   RobustPointsCost(std::vector<const ceres::CostFunction*> points, const ceres::LossFunction* loss)
@@ -328,6 +334,63 @@ class RobustPointsCost : public ceres::CostFunction {
   }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
+    if (prepared_ && PreparedAt(parameters) && (jacobians == nullptr || prepared_jacobians_)) {
+      std::copy(cache_residuals_.begin(), cache_residuals_.end(), residuals);
+      if (jacobians == nullptr) return true;
+      const std::vector<int>& sizes = parameter_block_sizes();
+      std::size_t offset = 0;
+      for (std::size_t b = 0; b < sizes.size(); ++b) {
+        const std::size_t count = static_cast<std::size_t>(num_residuals() * sizes[b]);
+        if (jacobians[b] != nullptr) {
+          std::copy(cache_jacobians_.begin() + offset, cache_jacobians_.begin() + offset + count,
+                    jacobians[b]);
+        }
+        offset += count;
+      }
+      return true;
+    }
+    return Compute(parameters, residuals, jacobians);
+  }
+
+  // The parameter blocks this block was added to the problem with (for Prepare).
+  void SetParameterBlocks(std::vector<double*> blocks) { blocks_ = std::move(blocks); }
+  // Computes the block at the values its parameter blocks hold now (with the Jacobians or
+  // without) for the next Evaluate() at them. Any thread; one call per block at a time.
+  void Prepare(bool jacobians) {
+    const std::vector<int>& sizes = parameter_block_sizes();
+    cache_values_.clear();
+    for (std::size_t b = 0; b < sizes.size(); ++b) {
+      cache_values_.insert(cache_values_.end(), blocks_[b], blocks_[b] + sizes[b]);
+    }
+    cache_residuals_.resize(static_cast<std::size_t>(num_residuals()));
+    std::vector<double*> jacobian_blocks(sizes.size(), nullptr);
+    if (jacobians) {
+      std::size_t total = 0;
+      for (const int size : sizes) total += static_cast<std::size_t>(num_residuals() * size);
+      cache_jacobians_.resize(total);
+      std::size_t offset = 0;
+      for (std::size_t b = 0; b < sizes.size(); ++b) {
+        jacobian_blocks[b] = cache_jacobians_.data() + offset;
+        offset += static_cast<std::size_t>(num_residuals() * sizes[b]);
+      }
+    }
+    prepared_ = Compute(blocks_.data(), cache_residuals_.data(),
+                        jacobians ? jacobian_blocks.data() : nullptr);
+    prepared_jacobians_ = prepared_ && jacobians;
+  }
+
+ private:
+  bool PreparedAt(double const* const* parameters) const {
+    const std::vector<int>& sizes = parameter_block_sizes();
+    std::size_t k = 0;
+    for (std::size_t b = 0; b < sizes.size(); ++b) {
+      for (int i = 0; i < sizes[b]; ++i, ++k) {
+        if (parameters[b][i] != cache_values_[k]) return false;
+      }
+    }
+    return true;
+  }
+  bool Compute(double const* const* parameters, double* residuals, double** jacobians) const {
     const std::vector<int>& sizes = parameter_block_sizes();
     const int blocks = static_cast<int>(sizes.size());
     // Row `row` of each parameter block's Jacobian (row-major), or null where Ceres asks none.
@@ -367,9 +430,42 @@ class RobustPointsCost : public ceres::CostFunction {
     return true;
   }
 
- private:
   std::vector<const ceres::CostFunction*> points_;
   const ceres::LossFunction* loss_;
+  std::vector<double*> blocks_;  // SetParameterBlocks
+  // Prepare's result: the parameter values it was computed at, its residuals and Jacobians
+  // (per parameter block, row-major, one after the other).
+  std::vector<double> cache_values_, cache_residuals_, cache_jacobians_;
+  bool prepared_ = false, prepared_jacobians_ = false;
+};
+
+// Ceres' evaluation callback that computes every RobustPointsCost block on a pool of threads
+// before Ceres reads them one by one on its single thread: each block writes only its own
+// cache and Ceres sums in its fixed order, so a solve gives the same bits on any thread count
+// (unlike Ceres' own threads, whose sums depend on how the blocks fall on the threads).
+class ParallelPointsEvaluation : public ceres::EvaluationCallback {
+ public:
+  explicit ParallelPointsEvaluation(int threads) : pool_(threads, threads) {}
+  // The blocks to compute (before the solve).
+  void SetBlocks(std::vector<RobustPointsCost*> blocks) { blocks_ = std::move(blocks); }
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override {
+    if (!new_evaluation_point && (prepared_jacobians_ || !evaluate_jacobians)) return;
+    // A few blocks per task: one task per block would spend its time on the shared counter.
+    constexpr std::size_t kBlocksPerTask = 16;
+    const std::size_t tasks = (blocks_.size() + kBlocksPerTask - 1) / kBlocksPerTask;
+    pool_.ForEach(tasks, [&](std::size_t task, std::size_t) {
+      const std::size_t end = std::min(blocks_.size(), (task + 1) * kBlocksPerTask);
+      for (std::size_t b = task * kBlocksPerTask; b < end; ++b) {
+        blocks_[b]->Prepare(evaluate_jacobians);
+      }
+    });
+    prepared_jacobians_ = evaluate_jacobians;
+  }
+
+ private:
+  std::vector<RobustPointsCost*> blocks_;
+  ThreadPool pool_;
+  bool prepared_jacobians_ = false;
 };
 
 }  // namespace boresight::detail

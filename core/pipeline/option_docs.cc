@@ -254,8 +254,9 @@ const std::map<std::string, Text>& OptionTexts() {
         {"solver.extrinsics_step_tolerance_s", {"s", "The time-offset part of that stop."}},
         {"solver.num_threads",
          {"count",
-          "Ceres threads. 1 keeps results bit-identical between runs and machines; more is "
-          "faster on large problems."}},
+          "Threads that evaluate the point-to-plane residuals and their Jacobians for Ceres "
+          "(whose own linear algebra runs on one thread); 0 = one per core (at most 4). The "
+          "results are the same bits whatever the count."}},
         {"solver.cluster_duration_s",
          {"s",
           "For the uncertainty, a line's points are split into clusters this long whose errors "

@@ -238,6 +238,33 @@ TEST(ExtrinsicsSolver, TwoSolvesWithTheCorrectionsGiveTheSameBits) {
   EXPECT_EQ(a.time_offset_s, b.time_offset_s);
 }
 
+// The points' residuals are evaluated on several threads (ParallelPointsEvaluation) and the
+// covariance's jackknife likewise: the same bits on 1, 2 and 3 threads, every correction on.
+TEST(ExtrinsicsSolver, SameBitsOnAnyThreadCount) {
+  const auto spec = RichSpec(3);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  options.trajectory_correction = options.attitude_correction = true;
+  options.attitude_correction_heading = true;
+  options.jackknife_min_blocks = 2;
+  const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+  options.num_threads = 1;
+  const SolverResult one = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(one.usable) << one.BriefReport();
+  for (const int threads : {2, 3}) {
+    options.num_threads = threads;
+    const SolverResult other = SolveExtrinsics(points, planes, start, options);
+    for (int i = 0; i < 6; ++i)
+      EXPECT_EQ(other.estimate[i], one.estimate[i]) << threads << " " << i;
+    EXPECT_EQ(other.time_offset_s, one.time_offset_s) << threads;
+    EXPECT_EQ(other.covariance, one.covariance) << threads;
+    EXPECT_EQ(other.final_cost, one.final_cost) << threads;
+    EXPECT_EQ(other.iterations.size(), one.iterations.size()) << threads;
+    ASSERT_EQ(other.planes.size(), one.planes.size());
+    for (std::size_t g = 0; g < one.planes.size(); ++g) EXPECT_EQ(other.planes[g], one.planes[g]);
+  }
+}
+
 // An axis whose INS sigma is 0 is exact: held at 0, while the others are still corrected.
 TEST(ExtrinsicsSolver, AttitudeCorrectionHoldsAnExactAxis) {
   const auto spec = RichSpec(2);

@@ -100,5 +100,56 @@ TEST(RobustPointsCost, HasTheCostGradientAndGaussNewtonModelOfABlockPerPoint) {
   }
 }
 
+// A prepared block (ParallelPointsEvaluation) hands Ceres what it computed at the values its
+// parameter blocks held, and computes anew at any other values: the same bits either way.
+TEST(RobustPointsCost, PreparedResultIsUsedOnlyAtTheValuesItWasComputedAt) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<const ceres::CostFunction*> members;
+  for (int i = 0; i < 30; ++i) {
+    SolverPoint p;
+    p.point_in_lidar_m = Eigen::Vector3d(20 * u(rng), 20 * u(rng), -30 + 5 * u(rng));
+    p.local_from_body_translation_m = Eigen::Vector3d(50 * u(rng), 50 * u(rng), 40 + u(rng));
+    p.velocity_local_mps = Eigen::Vector3d(6 * u(rng), 6 * u(rng), 0.0);
+    costs.push_back(std::make_unique<PointToPlaneCost>(p));
+    members.push_back(costs.back().get());
+  }
+  ceres::HuberLoss loss(0.05);
+  double extrinsics[kP] = {0.02, -0.01, 0.03, 0.1, -0.05, 0.2, 0.003};
+  double plane[4] = {0.0, 0.0, 1.0, 10.0};
+  RobustPointsCost fresh(members, &loss), prepared(members, &loss);
+  prepared.SetParameterBlocks({extrinsics, plane});
+  const int rows = fresh.num_residuals();
+  auto evaluate = [&](const RobustPointsCost& block, std::vector<double>* r,
+                      std::vector<double>* j_e, std::vector<double>* j_p) {
+    r->assign(rows, 0.0);
+    j_e->assign(rows * kP, 0.0);
+    j_p->assign(rows * 4, 0.0);
+    double* jacobians[2] = {j_e->data(), j_p->data()};
+    const double* params[2] = {extrinsics, plane};
+    ASSERT_TRUE(block.Evaluate(params, r->data(), jacobians));
+  };
+  std::vector<double> r_a, e_a, p_a, r_b, e_b, p_b;
+  prepared.Prepare(true);
+  evaluate(fresh, &r_a, &e_a, &p_a);
+  evaluate(prepared, &r_b, &e_b, &p_b);
+  EXPECT_EQ(r_a, r_b);
+  EXPECT_EQ(e_a, e_b);
+  EXPECT_EQ(p_a, p_b);
+  // The parameters moved after Prepare: not the stale result.
+  const std::vector<double> stale = r_b;
+  plane[3] += 0.01;
+  evaluate(fresh, &r_a, &e_a, &p_a);
+  evaluate(prepared, &r_b, &e_b, &p_b);
+  EXPECT_EQ(r_a, r_b);
+  EXPECT_EQ(p_a, p_b);
+  EXPECT_NE(r_b, stale);
+  // Prepared without the Jacobians, asked for them: computed.
+  prepared.Prepare(false);
+  evaluate(prepared, &r_b, &e_b, &p_b);
+  EXPECT_EQ(e_a, e_b);
+}
+
 }  // namespace
 }  // namespace boresight::detail
