@@ -9,9 +9,9 @@
 //       [--runs 3] [--config NAME:key=value,key=value ...] [--out results.md]
 //
 // Without --config: `today` (the defaults), `one_thread` (line_cloud.threads=1,
-// planes.threads=1) and `baseline` (one thread, and the solver's, the first round's and the
-// later rounds' shortcuts off, a residual block per point: the engine before this round's speed
-// work, as far as options reach; the line clouds' storage changed with no option).
+// planes.threads=1, solver.num_threads=1) and `baseline` (one thread, and the solver's, the first
+// round's and the later rounds' shortcuts off, a residual block per point: the engine before this
+// round's speed work, as far as options reach; the line clouds' storage changed with no option).
 
 #include <sys/resource.h>
 
@@ -85,7 +85,7 @@ Config ParseConfig(const std::string& text) {
 }
 
 std::vector<Config> DefaultConfigs() {
-  const std::string threads = "line_cloud.threads=1,planes.threads=1";
+  const std::string threads = "line_cloud.threads=1,planes.threads=1,solver.num_threads=1";
   return {ParseConfig("today"), ParseConfig("one_thread:" + threads),
           ParseConfig("baseline:" + threads +
                       ",solver.extrinsics_step_tolerance_deg=0,solver.extrinsics_step_tolerance_m=0"
