@@ -363,7 +363,7 @@ class RobustPointsCost : public ceres::CostFunction {
       cache_values_.insert(cache_values_.end(), blocks_[b], blocks_[b] + sizes[b]);
     }
     cache_residuals_.resize(static_cast<std::size_t>(num_residuals()));
-    std::vector<double*> jacobian_blocks(sizes.size(), nullptr);
+    double* jacobian_blocks[8] = {};  // as many parameter blocks as Compute takes
     if (jacobians) {
       std::size_t total = 0;
       for (const int size : sizes) total += static_cast<std::size_t>(num_residuals() * size);
@@ -374,8 +374,8 @@ class RobustPointsCost : public ceres::CostFunction {
         offset += static_cast<std::size_t>(num_residuals() * sizes[b]);
       }
     }
-    prepared_ = Compute(blocks_.data(), cache_residuals_.data(),
-                        jacobians ? jacobian_blocks.data() : nullptr);
+    prepared_ =
+        Compute(blocks_.data(), cache_residuals_.data(), jacobians ? jacobian_blocks : nullptr);
     prepared_jacobians_ = prepared_ && jacobians;
   }
 

@@ -80,13 +80,15 @@ SplitTest RunSplitTest(const std::vector<SolverPoint>& points, const SolverResul
       return out;
     }
   }
-  // The two solves are independent: one per core.
+  // The two solves are independent: one per core, each on one thread (the same bits).
   SolverResult halves[2];
   std::string errors[2];
+  SolverOptions half_options = options;
+  half_options.num_threads = 1;
   ForEachInParallel(2, 0, [&](std::size_t k, std::size_t) {
     try {
-      halves[k] = SolveExtrinsics(made[k].points, made[k].planes, solve.estimate, options, nullptr,
-                                  solve.time_offset_s);
+      halves[k] = SolveExtrinsics(made[k].points, made[k].planes, solve.estimate, half_options,
+                                  nullptr, solve.time_offset_s);
     } catch (const Error& e) {
       errors[k] = e.what();
     }
