@@ -202,17 +202,28 @@ struct ParameterVerdict {
   bool determined = true;
   double sigma = 0.0;               // 1 sigma, deg or m (infinity when not determined at all)
   double variance_inflation = 1.0;  // sigma(all free) / sigma(others known)
-  int most_correlated_with = -1;    // parameter index (roll..z), or -1
-  double correlation = 0.0;         // with that parameter
-  std::string advice;               // a sentence for the surveyor, empty when determined
+  // Formal sigma with the trajectory correction free / with the INS trajectory taken as exact
+  // (1 without the correction): what the INS wander the solver allows for costs.
+  double trajectory_inflation = 1.0;
+  int most_correlated_with = -1;  // parameter index (roll..z), or -1
+  double correlation = 0.0;       // with that parameter
+  std::string advice;             // a sentence for the surveyor, empty when determined
+  // A sentence when trajectory_inflation >= kTrajectoryLimitedInflation (else empty): the INS
+  // trajectory, more than the flight's geometry, limits this parameter.
+  std::string trajectory_note;
 };
+
+// From this trajectory_inflation on, a parameter's verdict says the INS trajectory limits it.
+constexpr double kTrajectoryLimitedInflation = 2.0;
 
 struct ObservabilityReport {
   std::array<ParameterVerdict, kSolverParameterCount> parameters;  // roll .. z, time offset
   ParameterVector normal_eigenvalues = ParameterVector::Zero();
   ParameterMatrix normal_eigenvectors = ParameterMatrix::Zero();
   double condition_number = 0.0;  // of the scaled normal matrix of the free parameters
-  std::string Summary() const;    // one line per undetermined parameter, or "all determined"
+  // One line per undetermined parameter (or "all determined"), then each trajectory_note and
+  // what narrows them.
+  std::string Summary() const;
 };
 
 struct ResidualStatistics {
@@ -315,10 +326,13 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
                              double initial_time_offset_s = 0.0);
 
 // Verdict per parameter from the Schur-complement normal matrix (free parameters only;
-// deg, m and s) and the covariance. Exposed for tests.
+// deg, m and s; the trajectory correction's knots marginalised) and the covariance. With
+// `normal_exact_trajectory` (the same matrix with the knots held instead), each verdict's
+// trajectory_inflation compares the two. Exposed for tests.
 ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
                                          const ParameterMatrix& covariance,
                                          const std::array<bool, kSolverParameterCount>& fixed,
-                                         const SolverOptions& options);
+                                         const SolverOptions& options,
+                                         const ParameterMatrix* normal_exact_trajectory = nullptr);
 
 }  // namespace boresight

@@ -68,6 +68,55 @@ std::string AdviceFor(int i, const ParameterVerdict& v) {
   return s.str();
 }
 
+// The sentence for a parameter the INS trajectory's allowed wander limits (see
+// ParameterVerdict::trajectory_note).
+std::string TrajectoryNoteFor(int i, double inflation) {
+  std::ostringstream s;
+  s.precision(2);
+  s << kParameterWords[i] << ": its formal 1 sigma is " << inflation
+    << " times what an exact INS trajectory would give";
+  if (i == 2) {
+    s << " (turning the whole survey about the vertical moves the points as a slowly wandering "
+         "INS position would, 0.01 deg being 1.7 cm 100 m from the survey's centre, and only "
+         "the changes of the UAV's tilt tell the two apart: the bank in the turns, lines at "
+         "other pitches)";
+  }
+  s << ".";
+  return s.str();
+}
+
+// The diagonal of the inverse of `normal` over the free parameters (scaled; directions without
+// information give infinity), NaN for fixed ones.
+ParameterVector FreeInverseDiagonal(const ParameterMatrix& normal, const std::array<bool, kP>& fixed) {
+  ParameterVector out = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::vector<int> free;
+  for (int i = 0; i < kP; ++i) {
+    if (!fixed[i]) free.push_back(i);
+  }
+  const int n = static_cast<int>(free.size());
+  if (n == 0) return out;
+  Eigen::MatrixXd s(n, n);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
+  Eigen::VectorXd d(n);
+  for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
+  for (int a = 0; a < n; ++a) {
+    double v = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double e = eig.eigenvectors()(a, k);
+      if (eig.eigenvalues()(k) > 1e-10) {
+        v += e * e / eig.eigenvalues()(k);
+      } else if (std::abs(e) > 0.1) {  // as CovarianceAccumulator::Finish calls it singular
+        v = std::numeric_limits<double>::infinity();
+        break;
+      }
+    }
+    out(free[a]) = d(a) > 0 ? v * d(a) * d(a) : std::numeric_limits<double>::infinity();
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ObservabilityReport::Summary() const {
@@ -76,14 +125,35 @@ std::string ObservabilityReport::Summary() const {
     if (!parameters[i].determined && !parameters[i].advice.empty())
       out += parameters[i].advice + "\n";
   }
-  return out.empty() ? "all free parameters are determined by this flight\n" : out;
+  if (out.empty()) out = "all free parameters are determined by this flight\n";
+  bool limited = false;
+  for (int i = 0; i < kP; ++i) {
+    if (parameters[i].trajectory_note.empty()) continue;
+    out += parameters[i].trajectory_note + "\n";
+    limited = true;
+  }
+  if (limited) {
+    out +=
+        "The INS wander the solver allows for (the manifest's "
+        "trajectory.position_error_sigma_m, and solver.ins_sigma_* with the attitude "
+        "correction) takes up what the flight shows of these: a better trajectory narrows them "
+        "(post-processed against a nearby base station, ground control), and so does stating "
+        "a smaller wander when the INS is known to be better.\n";
+  }
+  return out;
 }
 
 ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
                                          const ParameterMatrix& covariance,
                                          const std::array<bool, kP>& fixed,
-                                         const SolverOptions& options) {
+                                         const SolverOptions& options,
+                                         const ParameterMatrix* normal_exact_trajectory) {
   ObservabilityReport report;
+  ParameterVector inverse_free, inverse_exact;
+  if (normal_exact_trajectory != nullptr) {
+    inverse_free = FreeInverseDiagonal(normal, fixed);
+    inverse_exact = FreeInverseDiagonal(*normal_exact_trajectory, fixed);
+  }
   std::vector<int> free;
   for (int i = 0; i < kP; ++i) {
     if (!fixed[i]) free.push_back(i);
@@ -129,6 +199,10 @@ ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
       }
     }
     v.correlation = best;
+    if (normal_exact_trajectory != nullptr && inverse_exact(i) > 0 &&
+        std::isfinite(inverse_exact(i)) && std::isfinite(inverse_free(i))) {
+      v.trajectory_inflation = std::sqrt(inverse_free(i) / inverse_exact(i));
+    }
     const double limit = IsAngle(i)  ? options.max_sigma_angle_deg
                          : IsTime(i) ? options.max_sigma_time_offset_s
                                      : options.max_sigma_lever_m;
@@ -154,6 +228,8 @@ ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
   for (int i = 0; i < kP; ++i) {
     ParameterVerdict& v = report.parameters[i];
     if (!fixed[i] && !v.determined) v.advice = AdviceFor(i, v);
+    if (!fixed[i] && v.determined && v.trajectory_inflation >= kTrajectoryLimitedInflation)
+      v.trajectory_note = TrajectoryNoteFor(i, v.trajectory_inflation);
   }
   return report;
 }

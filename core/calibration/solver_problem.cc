@@ -568,15 +568,18 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     }
   }
   // The solver parameters' information with the knots marginalised as well.
-  ParameterMatrix normal = cov.schur.topLeftCorner<kP, kP>();
+  const ParameterMatrix normal_exact_trajectory = cov.schur.topLeftCorner<kP, kP>();
+  ParameterMatrix normal = normal_exact_trajectory;
   if (knot_count > 0) {
     const int knot_parameters = global_count - kP;
     const Eigen::MatrixXd s_gc = cov.schur.topRightCorner(kP, knot_parameters);
     const Eigen::MatrixXd s_cc = cov.schur.bottomRightCorner(knot_parameters, knot_parameters);
     normal -= s_gc * s_cc.ldlt().solve(s_gc.transpose());
   }
-  result.observability =
-      AnalyzeObservability(normal / std::max(sigma0_sq, 1e-30), result.covariance, fixed, options);
+  const ParameterMatrix exact = normal_exact_trajectory / std::max(sigma0_sq, 1e-30);
+  result.observability = AnalyzeObservability(normal / std::max(sigma0_sq, 1e-30),
+                                              result.covariance, fixed, options,
+                                              knot_count > 0 ? &exact : nullptr);
   result.usable = !cancelled && std::isfinite(result.sigma0_m);
   for (int k = 0; k < 6; ++k) {
     if (!std::isfinite(result.estimate[k])) result.usable = false;

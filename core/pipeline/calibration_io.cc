@@ -294,7 +294,9 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
         {"most_correlated_with",
          v.most_correlated_with >= 0 ? json(SolverParameterName(v.most_correlated_with)) : json()},
         {"correlation", Number(v.correlation)},
-        {"advice", v.advice}};
+        {"advice", v.advice},
+        {"trajectory_inflation", Number(v.trajectory_inflation)},
+        {"trajectory_note", v.trajectory_note}};
     j["observability"]["normal_eigenvalues"].push_back(
         result.solve.observability.normal_eigenvalues(i));
   }
@@ -308,7 +310,9 @@ std::string CalibrationReportJson(const CalibrationResult& result) {
                  {"fixed", time.fixed},
                  {"initial_lidar_time_offset_s", time.initial_lidar_time_offset_s},
                  {"correlation_with_x_m", Number(time.correlation_with_x)},
-                 {"advice", v.advice}};
+                 {"advice", v.advice},
+                 {"trajectory_inflation", Number(v.trajectory_inflation)},
+                 {"trajectory_note", v.trajectory_note}};
     if (!result.lidar_clock_check.empty())
       j["time"]["lidar_clock_check"] = result.lidar_clock_check;
   }

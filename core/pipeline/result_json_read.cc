@@ -87,6 +87,10 @@ SolverResult ReadSolve(const Reader& o) {
       p.Fail("most_correlated_with", "is not a parameter index");
     v.correlation = p.Double("correlation");
     v.advice = p.String("advice");
+    if (p.Has("trajectory_inflation")) {  // since the INS trajectory's share is reported
+      v.trajectory_inflation = p.Double("trajectory_inflation");
+      v.trajectory_note = p.String("trajectory_note");
+    }
   }
   obs.Matrix("normal_eigenvalues", &s.observability.normal_eigenvalues);
   obs.Matrix("normal_eigenvectors", &s.observability.normal_eigenvectors);

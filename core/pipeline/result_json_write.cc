@@ -124,9 +124,11 @@ json Solve(const SolverResult& s) {
     parameters.push_back({{"determined", v.determined},
                           {"sigma", Num(v.sigma)},
                           {"variance_inflation", Num(v.variance_inflation)},
+                          {"trajectory_inflation", Num(v.trajectory_inflation)},
                           {"most_correlated_with", v.most_correlated_with},
                           {"correlation", Num(v.correlation)},
-                          {"advice", v.advice}});
+                          {"advice", v.advice},
+                          {"trajectory_note", v.trajectory_note}});
   }
   o["observability"] = {{"parameters", parameters},
                         {"normal_eigenvalues", Rows(s.observability.normal_eigenvalues)},

@@ -86,7 +86,7 @@ QString ResultTableHtml(const CalibrationResult& result) {
                 .arg(QString::fromLatin1(kNames[i]), FormatParameter(i, InitialOf(result, i)),
                      FormatParameter(i, EstimateOf(result, i)), Sigma(i, SigmaOf(result, i)),
                      FloorText(i, FloorOf(result, i)), held ? QObject::tr("held") : Verdict(v),
-                     QString::fromStdString(v.advice).toHtmlEscaped());
+                     QString::fromStdString(v.advice + v.trajectory_note).toHtmlEscaped());
   }
   html += QStringLiteral("</table>");
   return html;
@@ -220,7 +220,7 @@ void ResultsPanel::SetResult(const CalibrationResult& result) {
         i, kChange,
         new QTableWidgetItem(FormatValue(i, EstimateOf(result, i) - InitialOf(result, i))));
     auto* verdict = new QTableWidgetItem(held ? tr("held") : v.determined ? tr("yes") : tr("NO"));
-    verdict->setToolTip(QString::fromStdString(v.advice));
+    verdict->setToolTip(QString::fromStdString(v.advice + v.trajectory_note));
     verdict->setForeground(v.determined ? QColor(30, 130, 50) : QColor(200, 60, 40));
     table_->setItem(i, kVerdict, verdict);
   }

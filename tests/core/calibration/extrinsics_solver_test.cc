@@ -321,6 +321,68 @@ TEST(ExtrinsicsSolver, UndeterminedLeverArmIsReported) {
   EXPECT_NE(result.observability.Summary().find("not determined"), std::string::npos);
 }
 
+// trajectory_inflation by hand: the formal sigma with the knots marginalised over the formal
+// sigma with them held. Yaw's information 16 times smaller once marginalised gives 4, and the
+// note for it; a parameter below kTrajectoryLimitedInflation gets none; without the exact
+// matrix every inflation is 1.
+TEST(ExtrinsicsSolverObservability, TrajectoryInflationByHand) {
+  ParameterMatrix exact = ParameterMatrix::Identity() * 1e8;
+  exact(3, 4) = exact(4, 3) = 0.5e8;  // x and y correlated: inverse diagonal 4/3 * 1e-8
+  ParameterMatrix marginal = exact;
+  marginal(2, 2) = exact(2, 2) / 16.0;  // yaw alone loses information
+  marginal(4, 4) = exact(4, 4) * 0.75;  // y less: inverse diagonal x 1.5e-8, y 2e-8
+  const ParameterMatrix covariance = ParameterMatrix::Identity() * 1e-8;
+  const std::array<bool, kSolverParameterCount> fixed{};
+  const SolverOptions options;
+  const ObservabilityReport with = AnalyzeObservability(marginal, covariance, fixed, options, &exact);
+  EXPECT_NEAR(with.parameters[2].trajectory_inflation, 4.0, 1e-9);
+  EXPECT_NEAR(with.parameters[3].trajectory_inflation, std::sqrt(1.5 / (4.0 / 3.0)), 1e-9);
+  EXPECT_NEAR(with.parameters[4].trajectory_inflation, std::sqrt(2.0 / (4.0 / 3.0)), 1e-9);
+  EXPECT_NEAR(with.parameters[0].trajectory_inflation, 1.0, 1e-12);
+  EXPECT_NE(with.parameters[2].trajectory_note.find("yaw: its formal 1 sigma is 4 times"),
+            std::string::npos)
+      << with.parameters[2].trajectory_note;
+  for (int i = 0; i < kSolverParameterCount; ++i) {
+    if (i != 2) EXPECT_TRUE(with.parameters[i].trajectory_note.empty()) << i;
+  }
+  EXPECT_NE(with.Summary().find("trajectory.position_error_sigma_m"), std::string::npos);
+  const ObservabilityReport without = AnalyzeObservability(marginal, covariance, fixed, options);
+  for (int i = 0; i < kSolverParameterCount; ++i) {
+    EXPECT_EQ(without.parameters[i].trajectory_inflation, 1.0) << i;
+    EXPECT_TRUE(without.parameters[i].trajectory_note.empty()) << i;
+  }
+  EXPECT_EQ(without.Summary().find("trajectory.position_error_sigma_m"), std::string::npos);
+}
+
+// From the solver: with the trajectory correction's knots held by a tight prior the INS
+// trajectory costs nothing (inflation 1); with a loose one (5 cm) the lever arm's formal
+// sigma grows (a constant shift per line is a lever-arm signature): at least one parameter is
+// trajectory-limited (21 times here); without the correction
+// every inflation is exactly 1.
+TEST(ExtrinsicsSolver, TrajectoryInflationFollowsTheCorrectionsFreedom) {
+  const auto spec = RichSpec(2);
+  auto [points, planes] = InputFor(spec, 40);
+  SolverOptions options;
+  const Extrinsics start = Perturbed(spec.truth, 0.5, 0.05);
+  const SolverResult off = SolveExtrinsics(points, planes, start, options);
+  options.trajectory_correction = true;
+  options.attitude_correction = false;
+  options.trajectory_sigma_m = 1e-6;
+  const SolverResult held = SolveExtrinsics(points, planes, start, options);
+  options.trajectory_sigma_m = 0.05;
+  const SolverResult loose = SolveExtrinsics(points, planes, start, options);
+  ASSERT_TRUE(off.usable && held.usable && loose.usable) << loose.BriefReport();
+  double largest = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(off.observability.parameters[i].trajectory_inflation, 1.0) << i;
+    EXPECT_NEAR(held.observability.parameters[i].trajectory_inflation, 1.0, 1e-3) << i;
+    const double inflation = loose.observability.parameters[i].trajectory_inflation;
+    EXPECT_GE(inflation, 1.0 - 1e-9) << i;
+    largest = std::max(largest, inflation);
+  }
+  EXPECT_GT(largest, 2.0) << loose.BriefReport();
+}
+
 TEST(ExtrinsicsSolver, PriorPullsUndeterminedComponent) {
   auto spec = RichSpec(6);
   spec.surfaces.resize(1);

@@ -76,6 +76,8 @@ CalibrationResult FullResult() {
     v.most_correlated_with = (i + 3) % kSolverParameterCount;
     v.correlation = -0.84;
     v.advice = i == 5 ? "fly a second height" : "";
+    v.trajectory_inflation = 1.25 + i;
+    v.trajectory_note = i == 2 ? "yaw: its formal 1 sigma is 3.2 times" : "";
   }
   s.covariance(5, 5) = kInf;
   s.observability.condition_number = 46.03;
@@ -154,6 +156,9 @@ TEST(ResultJson, RoundTripIsLossless) {
   EXPECT_EQ(back.solve.trajectory.knot_offsets_m[0], original.solve.trajectory.knot_offsets_m[0]);
   EXPECT_EQ(back.solve.trajectory.lines.at(0).line_id, 2);
   EXPECT_EQ(back.solve.observability.parameters[5].advice, "fly a second height");
+  EXPECT_EQ(back.solve.observability.parameters[2].trajectory_inflation, 3.25);
+  EXPECT_EQ(back.solve.observability.parameters[2].trajectory_note,
+            "yaw: its formal 1 sigma is 3.2 times");
   EXPECT_TRUE(std::isnan(back.information_floor.sigma(6)));
   EXPECT_EQ(back.information_floor.noise.ins_sigma_heading_deg, 0.02);
   EXPECT_TRUE(std::isnan(back.history[0].scanned_lidar_time_offset_s));
@@ -238,6 +243,8 @@ TEST(ResultJson, ReadsTheResultOfVersion2Sessions) {
   EXPECT_EQ(r.inputs.at(0).size_bytes, 59941272u);
   EXPECT_EQ(r.timings.at(0).peak_rss_bytes, 0u);
   EXPECT_EQ(r.information_floor.sigma(3), 1e-3);
+  EXPECT_EQ(r.solve.observability.parameters[2].trajectory_inflation, 1.0);  // not in the file
+  EXPECT_TRUE(r.solve.observability.parameters[2].trajectory_note.empty());
   EXPECT_TRUE(std::isnan(r.information_floor.sigma(6)));
   EXPECT_EQ(r.options.max_outer_iterations, 4);
   // Six-parameter matrices of files older than the time offset fill the leading block.
