@@ -87,7 +87,8 @@ std::string TrajectoryNoteFor(int i, double inflation) {
 
 // The diagonal of the inverse of `normal` over the free parameters (scaled; directions without
 // information give infinity), NaN for fixed ones.
-ParameterVector FreeInverseDiagonal(const ParameterMatrix& normal, const std::array<bool, kP>& fixed) {
+ParameterVector FreeInverseDiagonal(const ParameterMatrix& normal,
+                                    const std::array<bool, kP>& fixed) {
   ParameterVector out = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());
   std::vector<int> free;
   for (int i = 0; i < kP; ++i) {

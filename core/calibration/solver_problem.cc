@@ -577,9 +577,9 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     normal -= s_gc * s_cc.ldlt().solve(s_gc.transpose());
   }
   const ParameterMatrix exact = normal_exact_trajectory / std::max(sigma0_sq, 1e-30);
-  result.observability = AnalyzeObservability(normal / std::max(sigma0_sq, 1e-30),
-                                              result.covariance, fixed, options,
-                                              knot_count > 0 ? &exact : nullptr);
+  result.observability =
+      AnalyzeObservability(normal / std::max(sigma0_sq, 1e-30), result.covariance, fixed, options,
+                           knot_count > 0 ? &exact : nullptr);
   result.usable = !cancelled && std::isfinite(result.sigma0_m);
   for (int k = 0; k < 6; ++k) {
     if (!std::isfinite(result.estimate[k])) result.usable = false;

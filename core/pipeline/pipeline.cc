@@ -256,6 +256,11 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
                            clouds.front().trajectory != nullptr;
     double scanned_dt = std::numeric_limits<double>::quiet_NaN();
     const double round_start_dt = current_dt;
+    // The scan's input, reused for the solve when the scan leaves the offset where it was
+    // (the same line points; the turns' matches narrowed to the solve's gate).
+    std::optional<SolverInput> scan_input;
+    std::size_t scan_line_points = 0;
+    TurnMatches scan_matches;
     if (time_free) {
       // The turns' points are matched to the planes at the current offset, and a wrong offset
       // moves them by decimetres (26 m/s at 50 m in a 30 deg/s turn: 13 cm for 5 ms): the
@@ -264,9 +269,13 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
       // loosely starts it near the truth.
       SolverInput loose = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                           found.FlightLineMap(), options.planes.threads);
-      AddTurnPoints(turn_clouds, current, options.sampling,
-                    std::max(kTimeOffsetScanGateFactor * turn_gate_m, kTimeOffsetScanGateMinM),
-                    &loose, options.planes.threads);
+      scan_line_points = loose.points.size();
+      scan_matches = MatchTurnPoints(
+          turn_clouds, current, options.sampling,
+          std::max(kTimeOffsetScanGateFactor * turn_gate_m, kTimeOffsetScanGateMinM), loose,
+          options.planes.threads);
+      AddMatchedTurnPoints(turn_clouds, scan_matches, options.sampling, &loose,
+                           options.planes.threads);
       const TimeOffsetScan scan = ScanTimeOffset(
           loose.points, loose.initial_planes, current, current_dt,
           options.solver.time_offset_range_s,
@@ -276,15 +285,24 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
         current_dt = scan.time_offset_s;
         scanned_dt = current_dt;
         re_pose(current_dt);
+      } else if (scan_matches.max_distance_m >= turn_gate_m) {
+        // Not re-posed, and from round 1 on the sampling is the same (SamplingInRound).
+        loose.points.resize(scan_line_points);
+        scan_input = std::move(loose);
       }
     }
-    SolverInput input = MakeSolverInput(clouds, planes, association, current,
-                                        SamplingInRound(options.sampling, round),
-                                        found.FlightLineMap(), options.planes.threads);
-    const std::size_t turn_points =
-        !angles_settled ? 0
-                        : AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input,
-                                        options.planes.threads);
+    SolverInput input = scan_input ? std::move(*scan_input)
+                                   : MakeSolverInput(clouds, planes, association, current,
+                                                     SamplingInRound(options.sampling, round),
+                                                     found.FlightLineMap(), options.planes.threads);
+    std::size_t turn_points = 0;
+    if (scan_input) {
+      turn_points = AddMatchedTurnPoints(turn_clouds, scan_matches.Within(turn_gate_m),
+                                         options.sampling, &input, options.planes.threads);
+    } else if (angles_settled) {
+      turn_points = AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input,
+                                  options.planes.threads);
+    }
     SolverResult solve = SolveExtrinsics(input.points, input.initial_planes, current,
                                          solver_options, callback, current_dt);
     solve_s += solve_watch.Seconds();

@@ -48,11 +48,12 @@ std::vector<Eigen::AlignedBox3d> GroupBoxes(const std::vector<SolverPoint>& poin
                                             std::size_t group_count, const Extrinsics& extrinsics);
 // Per group, the indices of `cloud`'s points inside its box and within `max_distance_m` of
 // its plane (the nearest such plane when several), georeferenced with `extrinsics`; on
-// `threads` threads (0: one per core, at most 4), the same lists for any count.
+// `threads` threads (0: one per core, at most 4), the same lists for any count. With
+// `distances_m`, each listed point's distance to its plane as well (m), list by list.
 std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics, double max_distance_m,
-    int threads = 0);
+    int threads = 0, std::vector<std::vector<double>>* distances_m = nullptr);
 
 // A number as GetPipelineOption writes it ("0.070000000000000007") in the shortest text that
 // reads back as the same double ("0.07"); integers and other text as they are.

@@ -160,7 +160,7 @@ class GroupBoxGrid {
 std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const LineCloud& cloud, const std::vector<Eigen::AlignedBox3d>& boxes,
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics, double max_distance_m,
-    int threads) {
+    int threads, std::vector<std::vector<double>>* distances_m) {
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
   const GroupBoxGrid grid(boxes);
   // In chunks of the cloud, each chunk's lists in index order, joined in chunk order: the
@@ -170,6 +170,8 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
   const std::size_t chunks = (n + kChunkPoints - 1) / kChunkPoints;
   std::vector<std::vector<std::vector<std::uint32_t>>> per_chunk(
       chunks, std::vector<std::vector<std::uint32_t>>(planes.size()));
+  std::vector<std::vector<std::vector<double>>> per_chunk_m(
+      distances_m != nullptr ? chunks : 0, std::vector<std::vector<double>>(planes.size()));
   ForEachInParallel(chunks, threads, [&](std::size_t c, std::size_t) {
     std::vector<std::vector<std::uint32_t>>& on_plane = per_chunk[c];
     for (std::size_t i = c * kChunkPoints; i < std::min(n, (c + 1) * kChunkPoints); ++i) {
@@ -185,8 +187,10 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
           best = g;
         }
       }
-      if (best >= 0)
-        on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+      if (best < 0) continue;
+      on_plane[static_cast<std::size_t>(best)].push_back(static_cast<std::uint32_t>(i));
+      if (distances_m != nullptr)
+        per_chunk_m[c][static_cast<std::size_t>(best)].push_back(best_distance);
     }
   });
   std::vector<std::vector<std::uint32_t>> on_plane(planes.size());
@@ -198,24 +202,70 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
       on_plane[g].insert(on_plane[g].end(), chunk[g].begin(), chunk[g].end());
     }
   }
+  if (distances_m != nullptr) {
+    distances_m->assign(planes.size(), {});
+    for (std::size_t g = 0; g < planes.size(); ++g) {
+      (*distances_m)[g].reserve(on_plane[g].size());
+      for (const auto& chunk : per_chunk_m)
+        (*distances_m)[g].insert((*distances_m)[g].end(), chunk[g].begin(), chunk[g].end());
+    }
+  }
   return on_plane;
 }
 
 }  // namespace detail
 
-std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
-                          const SamplingOptions& options, double max_distance_m, SolverInput* input,
-                          int threads) {
+TurnMatches TurnMatches::Within(double gate_m) const {
+  if (gate_m > max_distance_m) throw Error("turn points matched within a gate cannot widen it");
+  TurnMatches out;
+  out.max_distance_m = gate_m;
+  out.indices.resize(indices.size());
+  out.distances_m.resize(indices.size());
+  for (std::size_t t = 0; t < indices.size(); ++t) {
+    out.indices[t].resize(indices[t].size());
+    out.distances_m[t].resize(indices[t].size());
+    for (std::size_t g = 0; g < indices[t].size(); ++g) {
+      // The nearest plane within the wide gate is the nearest within the narrow one when it
+      // is close enough (the comparison PointsOnGroups makes), and none is otherwise.
+      for (std::size_t k = 0; k < indices[t][g].size(); ++k) {
+        if (!(distances_m[t][g][k] < gate_m)) continue;
+        out.indices[t][g].push_back(indices[t][g][k]);
+        out.distances_m[t][g].push_back(distances_m[t][g][k]);
+      }
+    }
+  }
+  return out;
+}
+
+TurnMatches MatchTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                            const SamplingOptions& options, double max_distance_m,
+                            const SolverInput& input, int threads) {
   options.Check();
-  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
+  TurnMatches matches;
+  matches.max_distance_m = max_distance_m;
+  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return matches;
+  const std::size_t groups = input.initial_planes.size();
+  const std::vector<Eigen::AlignedBox3d> box = detail::GroupBoxes(input.points, groups, extrinsics);
+  matches.indices.resize(turns.size());
+  matches.distances_m.resize(turns.size());
+  for (std::size_t t = 0; t < turns.size(); ++t) {
+    matches.indices[t] = detail::PointsOnGroups(turns[t], box, input.initial_planes, extrinsics,
+                                                max_distance_m, threads, &matches.distances_m[t]);
+  }
+  return matches;
+}
+
+std::size_t AddMatchedTurnPoints(const std::vector<LineCloud>& turns, const TurnMatches& matches,
+                                 const SamplingOptions& options, SolverInput* input, int threads) {
+  Require(matches.indices.empty() || matches.indices.size() == turns.size(),
+          "turn points matched for other turns");
   const std::size_t groups = input->initial_planes.size();
-  const std::vector<Eigen::AlignedBox3d> box =
-      detail::GroupBoxes(input->points, groups, extrinsics);
   std::size_t added = 0;
   std::vector<std::vector<SolverPoint>> per_group(groups);
-  for (const LineCloud& turn : turns) {
-    const std::vector<std::vector<std::uint32_t>> on_plane = detail::PointsOnGroups(
-        turn, box, input->initial_planes, extrinsics, max_distance_m, threads);
+  for (std::size_t t = 0; t < matches.indices.size(); ++t) {
+    const LineCloud& turn = turns[t];
+    const std::vector<std::vector<std::uint32_t>>& on_plane = matches.indices[t];
+    Require(on_plane.size() == groups, "turn points matched for other plane groups");
     // Each group's points on any thread, joined in group order.
     ForEachInParallel(groups, threads, [&](std::size_t g, std::size_t) {
       per_group[g].clear();
@@ -230,6 +280,14 @@ std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics&
     }
   }
   return added;
+}
+
+std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                          const SamplingOptions& options, double max_distance_m, SolverInput* input,
+                          int threads) {
+  const TurnMatches matches =
+      MatchTurnPoints(turns, extrinsics, options, max_distance_m, *input, threads);
+  return AddMatchedTurnPoints(turns, matches, options, input, threads);
 }
 
 SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,

@@ -334,7 +334,8 @@ TEST(ExtrinsicsSolverObservability, TrajectoryInflationByHand) {
   const ParameterMatrix covariance = ParameterMatrix::Identity() * 1e-8;
   const std::array<bool, kSolverParameterCount> fixed{};
   const SolverOptions options;
-  const ObservabilityReport with = AnalyzeObservability(marginal, covariance, fixed, options, &exact);
+  const ObservabilityReport with =
+      AnalyzeObservability(marginal, covariance, fixed, options, &exact);
   EXPECT_NEAR(with.parameters[2].trajectory_inflation, 4.0, 1e-9);
   EXPECT_NEAR(with.parameters[3].trajectory_inflation, std::sqrt(1.5 / (4.0 / 3.0)), 1e-9);
   EXPECT_NEAR(with.parameters[4].trajectory_inflation, std::sqrt(2.0 / (4.0 / 3.0)), 1e-9);
@@ -355,10 +356,9 @@ TEST(ExtrinsicsSolverObservability, TrajectoryInflationByHand) {
 }
 
 // From the solver: with the trajectory correction's knots held by a tight prior the INS
-// trajectory costs nothing (inflation 1); with a loose one (5 cm) the lever arm's formal
-// sigma grows (a constant shift per line is a lever-arm signature): at least one parameter is
-// trajectory-limited (21 times here); without the correction
-// every inflation is exactly 1.
+// trajectory costs nothing (inflation 1); with a loose one (5 cm) the formal sigmas grow (a
+// constant shift per line is a lever-arm signature), at least one to the note's threshold
+// (21 times here); without the correction every inflation is exactly 1.
 TEST(ExtrinsicsSolver, TrajectoryInflationFollowsTheCorrectionsFreedom) {
   const auto spec = RichSpec(2);
   auto [points, planes] = InputFor(spec, 40);

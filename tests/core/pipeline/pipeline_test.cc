@@ -387,6 +387,26 @@ TEST(PointsOnGroups, GridSearchFindsWhatTheSearchOverAllGroupsFinds) {
               expected)
         << threads << " threads";
   }
+  // Matched within a wider gate with their distances, then narrowed (TurnMatches::Within, as
+  // a round reuses its time-offset scan's matches): the same lists as matching anew.
+  TurnMatches wide;
+  wide.max_distance_m = 2.0 * max_distance_m;
+  wide.distances_m.resize(1);
+  wide.indices.push_back(detail::PointsOnGroups(cloud, boxes, planes, Extrinsics{},
+                                                wide.max_distance_m, 2, &wide.distances_m[0]));
+  ASSERT_EQ(wide.distances_m[0].size(), planes.size());
+  std::size_t wide_total = 0;
+  for (std::size_t g = 0; g < planes.size(); ++g) {
+    ASSERT_EQ(wide.distances_m[0][g].size(), wide.indices[0][g].size());
+    wide_total += wide.indices[0][g].size();
+    for (std::size_t k = 0; k < wide.indices[0][g].size(); ++k) {
+      const Eigen::Vector3d x = GeoreferencePoint(cloud.points[wide.indices[0][g][k]], identity);
+      EXPECT_EQ(wide.distances_m[0][g][k], std::abs(planes[g].head<3>().dot(x) - planes[g](3)));
+    }
+  }
+  EXPECT_GT(wide_total, total);  // the wider gate matches more
+  EXPECT_EQ(wide.Within(max_distance_m).indices.at(0), expected);
+  EXPECT_THROW(wide.Within(3.0 * max_distance_m), Error);
 }
 
 TEST(MakeSolverInput, IsTheSameForAnyThreadCountAndKeepsTheFirstPointPerSpacingCell) {
