@@ -100,7 +100,7 @@ struct SolverOptions {
   bool trajectory_correction = false;
   double trajectory_sigma_m = 0.03;             // per axis, 1 sigma, m
   double trajectory_correlation_time_s = 60.0;  // s
-  double trajectory_knot_spacing_s = 10.0;      // s
+  double trajectory_knot_spacing_s = 5.0;       // s (a twelfth of the correlation time above)
   // With the trajectory correction, the INS attitude as well: a small rotation of the body
   // about its origin (body frame, as an INS states its roll and pitch errors), linear between
   // the same knots, with the same Gauss-Markov prior from ins_sigma_roll_pitch_deg (about the

@@ -221,7 +221,8 @@ const std::map<std::string, Text>& OptionTexts() {
         {"solver.trajectory_knot_spacing_s",
          {"s",
           "The correction is linear between knots this far apart: shorter follows faster "
-          "wander, with more unknowns."}},
+          "wander, with more unknowns. About a twelfth of the correlation time: at 10 s "
+          "(60 s wander) the wander left between the knots moved the yaw twice as far."}},
         {"solver.attitude_correction",
          {"bool",
           "With the trajectory correction, estimate the INS roll and pitch's slow wander too "

@@ -291,14 +291,17 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
         scan_input = std::move(loose);
       }
     }
-    SolverInput input = scan_input ? std::move(*scan_input)
-                                   : MakeSolverInput(clouds, planes, association, current,
-                                                     SamplingInRound(options.sampling, round),
-                                                     found.FlightLineMap(), options.planes.threads);
+    const bool reuse_scan_input = scan_input.has_value();
+    SolverInput input = reuse_scan_input
+                            ? std::move(*scan_input)
+                            : MakeSolverInput(clouds, planes, association, current,
+                                              SamplingInRound(options.sampling, round),
+                                              found.FlightLineMap(), options.planes.threads);
     std::size_t turn_points = 0;
-    if (scan_input) {
+    if (reuse_scan_input) {
       turn_points = AddMatchedTurnPoints(turn_clouds, scan_matches.Within(turn_gate_m),
                                          options.sampling, &input, options.planes.threads);
+      scan_matches = TurnMatches{};  // its memory is the solve's
     } else if (angles_settled) {
       turn_points = AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input,
                                   options.planes.threads);
