@@ -323,8 +323,8 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
 // Adds the points of `turns` that lie on the groups' planes (SamplingOptions::turn_points;
 // `max_distance_m` > 0), georeferenced with `extrinsics`; each point's line_id is its turn's.
 // Returns how many were added. The turns' points are matched on `threads` threads (0: one
-// per core, at most 4); the same points for any count. (MatchTurnPoints, then
-// AddMatchedTurnPoints.)
+// per core, at most 4); the same points for any count. (As MatchTurnPoints, then
+// AddMatchedTurnPoints, would add them, holding one turn's matches at a time.)
 std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
                           const SamplingOptions& options, double max_distance_m, SolverInput* input,
                           int threads = 0);

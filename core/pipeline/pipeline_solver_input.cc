@@ -255,39 +255,57 @@ TurnMatches MatchTurnPoints(const std::vector<LineCloud>& turns, const Extrinsic
   return matches;
 }
 
+namespace {
+
+// Adds one turn's matched points to `input`, each group's evenly spread to the cap on any
+// thread, joined in group order; returns how many.
+std::size_t AddTurn(const LineCloud& turn, const std::vector<std::vector<std::uint32_t>>& on_plane,
+                    const SamplingOptions& options, SolverInput* input, int threads) {
+  const std::size_t groups = input->initial_planes.size();
+  Require(on_plane.size() == groups, "turn points matched for other plane groups");
+  std::vector<std::vector<SolverPoint>> per_group(groups);
+  ForEachInParallel(groups, threads, [&](std::size_t g, std::size_t) {
+    for (std::uint32_t i : EvenlySpread(on_plane[g], options.max_points_per_plane)) {
+      per_group[g].push_back(
+          detail::ToSolverPoint(turn, turn.points[i], static_cast<int>(g), turn.line.id));
+    }
+  });
+  std::size_t added = 0;
+  for (const std::vector<SolverPoint>& points : per_group) {
+    input->points.insert(input->points.end(), points.begin(), points.end());
+    added += points.size();
+  }
+  return added;
+}
+
+}  // namespace
+
 std::size_t AddMatchedTurnPoints(const std::vector<LineCloud>& turns, const TurnMatches& matches,
                                  const SamplingOptions& options, SolverInput* input, int threads) {
   Require(matches.indices.empty() || matches.indices.size() == turns.size(),
           "turn points matched for other turns");
-  const std::size_t groups = input->initial_planes.size();
   std::size_t added = 0;
-  std::vector<std::vector<SolverPoint>> per_group(groups);
-  for (std::size_t t = 0; t < matches.indices.size(); ++t) {
-    const LineCloud& turn = turns[t];
-    const std::vector<std::vector<std::uint32_t>>& on_plane = matches.indices[t];
-    Require(on_plane.size() == groups, "turn points matched for other plane groups");
-    // Each group's points on any thread, joined in group order.
-    ForEachInParallel(groups, threads, [&](std::size_t g, std::size_t) {
-      per_group[g].clear();
-      for (std::uint32_t i : EvenlySpread(on_plane[g], options.max_points_per_plane)) {
-        per_group[g].push_back(
-            detail::ToSolverPoint(turn, turn.points[i], static_cast<int>(g), turn.line.id));
-      }
-    });
-    for (const std::vector<SolverPoint>& points : per_group) {
-      input->points.insert(input->points.end(), points.begin(), points.end());
-      added += points.size();
-    }
-  }
+  for (std::size_t t = 0; t < matches.indices.size(); ++t)
+    added += AddTurn(turns[t], matches.indices[t], options, input, threads);
   return added;
 }
 
 std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
                           const SamplingOptions& options, double max_distance_m, SolverInput* input,
                           int threads) {
-  const TurnMatches matches =
-      MatchTurnPoints(turns, extrinsics, options, max_distance_m, *input, threads);
-  return AddMatchedTurnPoints(turns, matches, options, input, threads);
+  options.Check();
+  if (!options.turn_points || turns.empty() || !(max_distance_m > 0)) return 0;
+  // One turn at a time: only its matches are held.
+  const std::vector<Eigen::AlignedBox3d> box =
+      detail::GroupBoxes(input->points, input->initial_planes.size(), extrinsics);
+  std::size_t added = 0;
+  for (const LineCloud& turn : turns) {
+    added += AddTurn(turn,
+                     detail::PointsOnGroups(turn, box, input->initial_planes, extrinsics,
+                                            max_distance_m, threads),
+                     options, input, threads);
+  }
+  return added;
 }
 
 SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
