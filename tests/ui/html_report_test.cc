@@ -95,6 +95,22 @@ TEST(HtmlReportTest, ResultsPanelShowsTheLidarClockCheck) {
       "<li>LiDAR clock: $GPRMC fixes: 58 compared, 0.0 m (median) from the trajectory</li>")));
 }
 
+// A parameter the INS trajectory limits says so in the report's table (its advice column) and
+// in the results panel's quality text, the summary's closing sentence included.
+TEST(HtmlReportTest, TheInsTrajectorysShareReachesTheReportAndThePanel) {
+  testing::EnsureApplication();
+  CalibrationResult result = ResultWithCorrection();
+  const QString note = QStringLiteral("yaw: its formal 1 sigma is 6.4 times what an exact INS");
+  EXPECT_FALSE(ResultTableHtml(result).contains(note));
+  EXPECT_FALSE(QualityHtml(result).contains(QStringLiteral("trajectory.position_error_sigma_m")));
+  result.solve.observability.parameters[2].trajectory_inflation = 6.4;
+  result.solve.observability.parameters[2].trajectory_note = note.toStdString();
+  EXPECT_TRUE(ResultTableHtml(result).contains(note));
+  EXPECT_TRUE(QualityHtml(result).contains(note));
+  EXPECT_TRUE(QualityHtml(result).contains(QStringLiteral("trajectory.position_error_sigma_m")));
+  EXPECT_TRUE(BuildHtmlReport(result, QStringLiteral("flight.yaml"), {}).contains(note));
+}
+
 TEST(HtmlReportTest, NoCorrectionNoPlot) {
   testing::EnsureApplication();
   CalibrationResult result = ResultWithCorrection();
