@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
+#include "core/calibration/solver_covariance.h"
 #include "core/calibration/solver_problem.h"
 
 // The verdict per parameter: determined or not, and what to fly when not.
@@ -85,35 +86,18 @@ std::string TrajectoryNoteFor(int i, double inflation) {
   return s.str();
 }
 
-// The diagonal of the inverse of `normal` over the free parameters (scaled; directions without
-// information give infinity), NaN for fixed ones.
+// The diagonal of the inverse of `normal` over the free parameters (FreePseudoInverse; a
+// parameter without information gives infinity), NaN for fixed ones.
 ParameterVector FreeInverseDiagonal(const ParameterMatrix& normal,
                                     const std::array<bool, kP>& fixed) {
-  ParameterVector out = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());
-  std::vector<int> free;
+  const std::vector<bool> held(fixed.begin(), fixed.end());
+  std::vector<bool> singular;
+  const Eigen::MatrixXd inverse = detail::FreePseudoInverse(normal, held, &singular);
+  ParameterVector out;
   for (int i = 0; i < kP; ++i) {
-    if (!fixed[i]) free.push_back(i);
-  }
-  const int n = static_cast<int>(free.size());
-  if (n == 0) return out;
-  Eigen::MatrixXd s(n, n);
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
-  Eigen::VectorXd d(n);
-  for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
-  for (int a = 0; a < n; ++a) {
-    double v = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double e = eig.eigenvectors()(a, k);
-      if (eig.eigenvalues()(k) > 1e-10) {
-        v += e * e / eig.eigenvalues()(k);
-      } else if (std::abs(e) > 0.1) {  // as CovarianceAccumulator::Finish calls it singular
-        v = std::numeric_limits<double>::infinity();
-        break;
-      }
-    }
-    out(free[a]) = d(a) > 0 ? v * d(a) * d(a) : std::numeric_limits<double>::infinity();
+    out(i) = fixed[i]      ? std::numeric_limits<double>::quiet_NaN()
+             : singular[i] ? std::numeric_limits<double>::infinity()
+                           : inverse(i, i);
   }
   return out;
 }

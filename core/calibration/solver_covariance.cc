@@ -19,6 +19,45 @@ Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
+Eigen::MatrixXd FreePseudoInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
+                                  std::vector<bool>* singular) {
+  const int n_ = static_cast<int>(normal.rows());
+  std::vector<int> free;
+  for (int k = 0; k < n_; ++k) {
+    if (!fixed[k]) free.push_back(k);
+  }
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd schur_inv = Eigen::MatrixXd::Zero(n_, n_);
+  singular->assign(n_, false);
+  if (n > 0) {
+    Eigen::MatrixXd s(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
+    Eigen::VectorXd d(n);
+    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
+    Eigen::VectorXd inv(n);
+    for (int a = 0; a < n; ++a) {
+      if (eig.eigenvalues()(a) > 1e-10 && d(a) > 0) {
+        inv(a) = 1.0 / eig.eigenvalues()(a);
+      } else {
+        inv(a) = 0.0;
+        for (int b = 0; b < n; ++b) {
+          if (std::abs(eig.eigenvectors()(b, a)) > 0.1) (*singular)[free[b]] = true;
+        }
+      }
+    }
+    for (int a = 0; a < n; ++a) {
+      if (d(a) == 0) (*singular)[free[a]] = true;
+    }
+    const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
+                                  eig.eigenvectors().transpose() * d.asDiagonal();
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
+  }
+  return schur_inv;
+}
+
 CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
                                              const CovarianceSettings& settings)
     : n_(global_count),
@@ -87,39 +126,7 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   }
 
   // Inverse over the free parameters; directions without information get infinite variance.
-  std::vector<int> free;
-  for (int k = 0; k < n_; ++k) {
-    if (!fixed[k]) free.push_back(k);
-  }
-  const int n = static_cast<int>(free.size());
-  Eigen::MatrixXd schur_inv = Eigen::MatrixXd::Zero(n_, n_);
-  out.singular.assign(n_, false);
-  if (n > 0) {
-    Eigen::MatrixXd s(n, n);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) s(a, b) = schur(free[a], free[b]);
-    Eigen::VectorXd d(n);
-    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
-    Eigen::VectorXd inv(n);
-    for (int a = 0; a < n; ++a) {
-      if (eig.eigenvalues()(a) > 1e-10 && d(a) > 0) {
-        inv(a) = 1.0 / eig.eigenvalues()(a);
-      } else {
-        inv(a) = 0.0;
-        for (int b = 0; b < n; ++b) {
-          if (std::abs(eig.eigenvectors()(b, a)) > 0.1) out.singular[free[b]] = true;
-        }
-      }
-    }
-    for (int a = 0; a < n; ++a) {
-      if (d(a) == 0) out.singular[free[a]] = true;
-    }
-    const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
-                                  eig.eigenvectors().transpose() * d.asDiagonal();
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
-  }
+  const Eigen::MatrixXd schur_inv = FreePseudoInverse(schur, fixed, &out.singular);
   const double sigma0_sq = std::isfinite(out.sigma0_m) ? out.sigma0_m * out.sigma0_m : 0.0;
   const Eigen::MatrixXd formal = sigma0_sq * schur_inv;
 

@@ -86,6 +86,12 @@ class CovarianceAccumulator {
   double weighted_sum2_ = 0.0;
 };
 
+// The pseudo-inverse of `normal` over its free parameters (`fixed` ones' rows and columns
+// 0), scaled to a unit diagonal first; eigenvalues below 1e-10 are left out, and `singular`
+// (resized) marks the free parameters in such a direction.
+Eigen::MatrixXd FreePseudoInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
+                                  std::vector<bool>* singular);
+
 // Of a symmetric positive semi-definite 3x3 matrix; directions below 1e-12 of the largest
 // singular value count as empty.
 Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m);
