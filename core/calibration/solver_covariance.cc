@@ -85,16 +85,24 @@ void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vecto
   c.p += w * r * jp;
   if (settings_.jackknife) {
     PlaneLineBlock& b = blocks_[{g, line}];
-    if (b.h_ee.size() == 0) {
-      b.h_ee = Eigen::MatrixXd::Zero(n_, n_);
+    if (b.h_ep.size() == 0) {
+      b.local_of.assign(static_cast<std::size_t>(n_), -1);
       b.h_ep = Eigen::MatrixXd::Zero(n_, 3);
       b.b_e = Eigen::VectorXd::Zero(n_);
     }
     b.group = g;
+    int local[64];
+    std::vector<int> more;  // a row wider than the stack's
+    int* l = local;
+    if (m > 64) {
+      more.resize(m);
+      l = more.data();
+    }
+    for (std::size_t a = 0; a < m; ++a) l[a] = b.Local(global.index[a]);
     for (std::size_t a = 0; a < m; ++a) {
       const int ia = global.index[a];
       const double va = w * global.value[a];
-      for (std::size_t k = 0; k < m; ++k) b.h_ee(ia, global.index[k]) += va * global.value[k];
+      for (std::size_t k = 0; k < m; ++k) b.h_ss(l[a], l[k]) += va * global.value[k];
       b.h_ep.row(ia) += va * jp.transpose();
       b.b_e(ia) += va * r;
     }
@@ -104,6 +112,28 @@ void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vecto
 }
 
 void CovarianceAccumulator::AddInformation(int i, int j, double value) { h_ee_(i, j) += value; }
+
+int CovarianceAccumulator::PlaneLineBlock::Local(int global_index) {
+  int& at = local_of[static_cast<std::size_t>(global_index)];
+  if (at < 0) {
+    at = static_cast<int>(support.size());
+    support.push_back(global_index);
+    const Eigen::Index t = static_cast<Eigen::Index>(support.size());
+    h_ss.conservativeResize(t, t);
+    h_ss.row(t - 1).setZero();
+    h_ss.col(t - 1).setZero();
+  }
+  return at;
+}
+
+Eigen::MatrixXd CovarianceAccumulator::PlaneLineBlock::DenseHee(int count) const {
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(count, count);
+  for (std::size_t a = 0; a < support.size(); ++a)
+    for (std::size_t b = 0; b < support.size(); ++b)
+      dense(support[a], support[b]) =
+          h_ss(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+  return dense;
+}
 
 CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bool>& fixed,
                                                             double dof) const {
@@ -151,7 +181,8 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   const int m = static_cast<int>(known.size());
   auto step_without = [&](const std::vector<const PlaneLineBlock*>& left_out) {
     // schur without the blocks: schur + sum over their planes of
-    //   h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T  (ep, pp: the plane without the block)
+    //   h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T  (ep, pp: the plane without the block;
+    //   b.h_ee the block's h_ss, laid out over every parameter)
     Eigen::MatrixXd back = Eigen::MatrixXd::Zero(n_, n_);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_);
     for (const PlaneLineBlock* b : left_out) {
@@ -159,8 +190,8 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
       const Eigen::MatrixXd ep = h_ep_[g] - b->h_ep;
       const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b->h_pp);
       rhs += b->b_e - ep * (pp_inv * b->b_p);
-      back +=
-          h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b->h_ee - ep * pp_inv * ep.transpose();
+      back += h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b->DenseHee(n_) -
+              ep * pp_inv * ep.transpose();
     }
     Eigen::MatrixXd s(m, m);
     Eigen::VectorXd r(m);

@@ -69,7 +69,14 @@ class CovarianceAccumulator {
   };
   struct PlaneLineBlock {
     int group = 0;
-    Eigen::MatrixXd h_ee;
+    // The block's own information among the global parameters its points touch (a line's
+    // knots, not the flight's): `support` in the order first touched, `local_of` a global
+    // index's place in it (-1: untouched), h_ss over it.
+    std::vector<int> support;
+    std::vector<int> local_of;
+    Eigen::MatrixXd h_ss;
+    int Local(int global_index);                // its place, added when new
+    Eigen::MatrixXd DenseHee(int count) const;  // h_ss in the global count x count layout
     Eigen::MatrixXd h_ep;
     Eigen::Matrix3d h_pp = Eigen::Matrix3d::Zero();
     Eigen::VectorXd b_e;
