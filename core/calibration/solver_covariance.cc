@@ -21,14 +21,14 @@ Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
 
 Eigen::MatrixXd FreePseudoInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
                                   std::vector<bool>* singular) {
-  const int n_ = static_cast<int>(normal.rows());
+  const int count = static_cast<int>(normal.rows());
   std::vector<int> free;
-  for (int k = 0; k < n_; ++k) {
+  for (int k = 0; k < count; ++k) {
     if (!fixed[k]) free.push_back(k);
   }
   const int n = static_cast<int>(free.size());
-  Eigen::MatrixXd schur_inv = Eigen::MatrixXd::Zero(n_, n_);
-  singular->assign(n_, false);
+  Eigen::MatrixXd schur_inv = Eigen::MatrixXd::Zero(count, count);
+  singular->assign(count, false);
   if (n > 0) {
     Eigen::MatrixXd s(n, n);
     for (int a = 0; a < n; ++a)
