@@ -2,10 +2,12 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/util/parallel.h"
 
@@ -206,11 +208,77 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     }
     return step;
   };
+  // One block left out changes the known parameters' matrix S by a term of low rank,
+  //   U W U^T, U = [h_ep (3) | ep (3) | the block's support (t)], W = diag(h_pp^-1, -pp^-1, -h_ss)
+  // (the sum above), so its step is y - Z (I + W U^T Z)^-1 W U^T y with y = S^-1 r and
+  // Z = S^-1 U (Woodbury, with W not inverted): from one inverse of S instead of a solve of
+  // S + U W U^T per block. Used while 6 + t stays below a third of the known parameters.
+  // S over the known parameters, and its inverse (scaled to a unit diagonal for it).
+  Eigen::MatrixXd s_known, s_inv;
+  std::vector<int> place(static_cast<std::size_t>(n_), -1);  // a parameter's place in known
+  if (settings_.low_rank_jackknife && m > 0) {
+    Eigen::MatrixXd& s = s_known;
+    s.resize(m, m);
+    for (int a = 0; a < m; ++a)
+      for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]);
+    Eigen::VectorXd d(m);
+    for (int a = 0; a < m; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 1.0;
+    const Eigen::MatrixXd scaled = d.asDiagonal() * s * d.asDiagonal();
+    s_inv = d.asDiagonal() * scaled.ldlt().solve(Eigen::MatrixXd::Identity(m, m)) * d.asDiagonal();
+    for (int a = 0; a < m; ++a) place[static_cast<std::size_t>(known[a])] = a;
+  }
+  auto step_without_one = [&](const PlaneLineBlock& b) -> std::optional<Eigen::VectorXd> {
+    std::vector<std::pair<int, int>> support;  // (place in known, place in the block)
+    for (std::size_t j = 0; j < b.support.size(); ++j) {
+      const int at = place[static_cast<std::size_t>(b.support[j])];
+      if (at >= 0) support.emplace_back(at, static_cast<int>(j));
+    }
+    const int t = static_cast<int>(support.size());
+    const int k = 6 + t;
+    if (s_inv.size() == 0 || 3 * k >= m) return std::nullopt;
+    const int g = b.group;
+    const Eigen::MatrixXd ep = h_ep_[g] - b.h_ep;
+    const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b.h_pp);
+    const Eigen::VectorXd rhs = b.b_e - ep * (pp_inv * b.b_p);
+    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(m, k);
+    Eigen::VectorXd r(m);
+    for (int a = 0; a < m; ++a) {
+      u.row(a).head<3>() = h_ep_[g].row(known[a]);
+      u.row(a).segment<3>(3) = ep.row(known[a]);
+      r(a) = rhs(known[a]);
+    }
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(k, k);
+    w.topLeftCorner<3, 3>() = h_pp_inv[g];
+    w.block<3, 3>(3, 3) = -pp_inv;
+    for (int i = 0; i < t; ++i) {
+      u(support[i].first, 6 + i) = 1.0;
+      for (int j = 0; j < t; ++j) w(6 + i, 6 + j) = -b.h_ss(support[i].second, support[j].second);
+    }
+    Eigen::MatrixXd z(m, k);
+    z.leftCols<6>() = s_inv * u.leftCols<6>();
+    for (int i = 0; i < t; ++i) z.col(6 + i) = s_inv.col(support[i].first);
+    const Eigen::PartialPivLU<Eigen::MatrixXd> inner(Eigen::MatrixXd::Identity(k, k) +
+                                                     w * (u.transpose() * z));
+    auto solve = [&](const Eigen::VectorXd& rr) -> Eigen::VectorXd {
+      const Eigen::VectorXd y = s_inv * rr;
+      return y - z * inner.solve(w * (u.transpose() * y));
+    };
+    // One step of iterative refinement against S + U W U^T itself: the explicit inverse loses
+    // digits where S is ill-conditioned, the refined step is as good as a solve.
+    Eigen::VectorXd x = solve(r);
+    x += solve(r - s_known * x - u * (w * (u.transpose() * x)));
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(n_);
+    for (int a = 0; a < m; ++a) step(known[a]) = x(a);
+    return step;
+  };
   auto jackknife_of = [&](const std::vector<std::vector<const PlaneLineBlock*>>& sets) {
     // Each set on any thread, summed in set order: the same bits for any thread count.
     std::vector<Eigen::VectorXd> steps(sets.size());
-    ForEachInParallel(sets.size(), settings_.threads,
-                      [&](std::size_t i, std::size_t) { steps[i] = step_without(sets[i]); });
+    ForEachInParallel(sets.size(), settings_.threads, [&](std::size_t i, std::size_t) {
+      std::optional<Eigen::VectorXd> low_rank;
+      if (sets[i].size() == 1) low_rank = step_without_one(*sets[i].front());
+      steps[i] = low_rank ? std::move(*low_rank) : step_without(sets[i]);
+    });
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(n_);
     for (const auto& d : steps) mean += d;
     mean /= static_cast<double>(steps.size());

@@ -24,6 +24,9 @@ struct CovarianceSettings {
   bool jackknife_lines = true;  // also delete-one-line (every plane group of one line)
   int jackknife_min_lines = 6;
   int threads = 0;  // the jackknife's left-out sets at once (0: one per core, at most 4)
+  // A left-out block's step from one inverse and a low-rank update where its rank is small
+  // (false: a solve per block, as before; the same steps to rounding).
+  bool low_rank_jackknife = true;
 };
 
 // Global parameters touched by one residual: their indices and Jacobian entries (reported

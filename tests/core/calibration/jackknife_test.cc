@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
+#include "core/calibration/solver_covariance.h"
 #include "tests/core/calibration/solver_inputs.h"
 #include "tests/core/calibration/synthetic_flight.h"
 
@@ -141,3 +142,53 @@ TEST(ExtrinsicsSolver, LineJackknifeSigmaCoversErrorsSharedByEveryPlaneOfALine) 
 
 }  // namespace
 }  // namespace boresight
+
+namespace boresight::detail {
+namespace {
+
+// The left-out blocks' steps from one inverse and a low-rank update give the covariance of a
+// solve per block, to rounding: 7 parameters and 40 knots (3 each), 8 planes seen in 8 lines,
+// each line touching 4 of the knots, so that a block's rank (6 + its 19 parameters) is below
+// a third of the 127 and the low-rank path is taken.
+TEST(CovarianceAccumulator, LowRankJackknifeGivesTheSolvePerBlock) {
+  constexpr int kKnots = 40, kGroups = 8, kLines = 8, kPointsPerBlock = 60;
+  const int n = 7 + 3 * kKnots;
+  std::mt19937 rng(17);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  CovarianceSettings direct;
+  direct.threads = 1;
+  direct.low_rank_jackknife = false;
+  CovarianceSettings low_rank = direct;
+  low_rank.low_rank_jackknife = true;
+  CovarianceAccumulator a(n, kGroups, direct), b(n, kGroups, low_rank);
+  SparseRow row;
+  for (int g = 0; g < kGroups; ++g) {
+    for (int line = 0; line < kLines; ++line) {
+      for (int p = 0; p < kPointsPerBlock; ++p) {
+        row.Clear();
+        for (int i = 0; i < 7; ++i) row.Push(i, unit(rng));
+        const int knot = 5 * line + p % 4;  // the line's span: knots 5 line .. 5 line + 3
+        for (int c = 0; c < 3; ++c) row.Push(7 + 3 * knot + c, unit(rng));
+        const Eigen::Vector3d jp(unit(rng), unit(rng), 1.0);
+        const double r = 0.01 * unit(rng);
+        const double time_s = 10.0 * line + 0.1 * p;
+        a.AddPoint(row, jp, r, 1.0, g, line, time_s);
+        b.AddPoint(row, jp, r, 1.0, g, line, time_s);
+      }
+    }
+  }
+  for (int k = 7; k < n; ++k) {  // the knots' prior
+    a.AddInformation(k, k, 4.0);
+    b.AddInformation(k, k, 4.0);
+  }
+  const std::vector<bool> fixed(static_cast<std::size_t>(n), false);
+  const double dof = kGroups * kLines * kPointsPerBlock - n - 3.0 * kGroups;
+  const CovarianceAccumulator::Result ra = a.Finish(fixed, dof), rb = b.Finish(fixed, dof);
+  const double scale = ra.covariance.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT((ra.covariance - rb.covariance).cwiseAbs().maxCoeff(), 1e-9 * scale);
+  EXPECT_FALSE(ra.covariance == rb.covariance);  // the low-rank path did run
+}
+
+}  // namespace
+}  // namespace boresight::detail
