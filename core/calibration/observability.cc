@@ -86,13 +86,12 @@ std::string TrajectoryNoteFor(int i, double inflation) {
   return s.str();
 }
 
-// The diagonal of the inverse of `normal` over the free parameters (FreePseudoInverse; a
+// The diagonal of the pseudo-inverse of a normal matrix (ScaledFreeEigen::PseudoInverse; a
 // parameter without information gives infinity), NaN for fixed ones.
-ParameterVector FreeInverseDiagonal(const ParameterMatrix& normal,
+ParameterVector FreeInverseDiagonal(const detail::ScaledFreeEigen& normal,
                                     const std::array<bool, kP>& fixed) {
-  const std::vector<bool> held(fixed.begin(), fixed.end());
   std::vector<bool> singular;
-  const Eigen::MatrixXd inverse = detail::FreePseudoInverse(normal, held, &singular);
+  const Eigen::MatrixXd inverse = normal.PseudoInverse(kP, &singular);
   ParameterVector out;
   for (int i = 0; i < kP; ++i) {
     out(i) = fixed[i]      ? std::numeric_limits<double>::quiet_NaN()
@@ -134,31 +133,24 @@ ObservabilityReport AnalyzeObservability(const ParameterMatrix& normal,
                                          const SolverOptions& options,
                                          const ParameterMatrix* normal_exact_trajectory) {
   ObservabilityReport report;
+  const std::vector<bool> held(fixed.begin(), fixed.end());
+  const detail::ScaledFreeEigen scaled(normal, held);
   ParameterVector inverse_free, inverse_exact;
   if (normal_exact_trajectory != nullptr) {
-    inverse_free = FreeInverseDiagonal(normal, fixed);
-    inverse_exact = FreeInverseDiagonal(*normal_exact_trajectory, fixed);
+    inverse_free = FreeInverseDiagonal(scaled, fixed);
+    inverse_exact =
+        FreeInverseDiagonal(detail::ScaledFreeEigen(*normal_exact_trajectory, held), fixed);
   }
-  std::vector<int> free;
-  for (int i = 0; i < kP; ++i) {
-    if (!fixed[i]) free.push_back(i);
-  }
+  const std::vector<int>& free = scaled.free;
   const int n = static_cast<int>(free.size());
   if (n > 0) {
-    Eigen::MatrixXd s(n, n);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
-    Eigen::VectorXd d(n);
-    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
-    const Eigen::MatrixXd scaled = d.asDiagonal() * s * d.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
-    const Eigen::VectorXd ev = eig.eigenvalues();
+    const Eigen::VectorXd ev = scaled.eig.eigenvalues();
     report.condition_number =
         ev(0) > 0 ? ev(n - 1) / ev(0) : std::numeric_limits<double>::infinity();
     for (int a = 0; a < n; ++a) {
       report.normal_eigenvalues(free[a]) = ev(a);
       for (int b = 0; b < n; ++b)
-        report.normal_eigenvectors(free[b], free[a]) = eig.eigenvectors()(b, a);
+        report.normal_eigenvectors(free[b], free[a]) = scaled.eig.eigenvectors()(b, a);
     }
   }
   for (int i = 0; i < kP; ++i) {

@@ -21,43 +21,44 @@ Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
-Eigen::MatrixXd FreePseudoInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
-                                  std::vector<bool>* singular) {
-  const int count = static_cast<int>(normal.rows());
-  std::vector<int> free;
-  for (int k = 0; k < count; ++k) {
+ScaledFreeEigen::ScaledFreeEigen(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed) {
+  for (int k = 0; k < static_cast<int>(normal.rows()); ++k) {
     if (!fixed[k]) free.push_back(k);
   }
   const int n = static_cast<int>(free.size());
-  Eigen::MatrixXd schur_inv = Eigen::MatrixXd::Zero(count, count);
+  if (n == 0) return;
+  Eigen::MatrixXd s(n, n);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
+  d.resize(n);
+  for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
+  eig.compute(d.asDiagonal() * s * d.asDiagonal());
+}
+
+Eigen::MatrixXd ScaledFreeEigen::PseudoInverse(int count, std::vector<bool>* singular) const {
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(count, count);
   singular->assign(count, false);
-  if (n > 0) {
-    Eigen::MatrixXd s(n, n);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) s(a, b) = normal(free[a], free[b]);
-    Eigen::VectorXd d(n);
-    for (int a = 0; a < n; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 0.0;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * s * d.asDiagonal());
-    Eigen::VectorXd inv(n);
-    for (int a = 0; a < n; ++a) {
-      if (eig.eigenvalues()(a) > 1e-10 && d(a) > 0) {
-        inv(a) = 1.0 / eig.eigenvalues()(a);
-      } else {
-        inv(a) = 0.0;
-        for (int b = 0; b < n; ++b) {
-          if (std::abs(eig.eigenvectors()(b, a)) > 0.1) (*singular)[free[b]] = true;
-        }
+  if (n == 0) return inverse;
+  Eigen::VectorXd inv(n);
+  for (int a = 0; a < n; ++a) {
+    if (eig.eigenvalues()(a) > 1e-10 && d(a) > 0) {
+      inv(a) = 1.0 / eig.eigenvalues()(a);
+    } else {
+      inv(a) = 0.0;
+      for (int b = 0; b < n; ++b) {
+        if (std::abs(eig.eigenvectors()(b, a)) > 0.1) (*singular)[free[b]] = true;
       }
     }
-    for (int a = 0; a < n; ++a) {
-      if (d(a) == 0) (*singular)[free[a]] = true;
-    }
-    const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
-                                  eig.eigenvectors().transpose() * d.asDiagonal();
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) schur_inv(free[a], free[b]) = s_inv(a, b);
   }
-  return schur_inv;
+  for (int a = 0; a < n; ++a) {
+    if (d(a) == 0) (*singular)[free[a]] = true;
+  }
+  const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
+                                eig.eigenvectors().transpose() * d.asDiagonal();
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) inverse(free[a], free[b]) = s_inv(a, b);
+  return inverse;
 }
 
 CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
@@ -158,7 +159,7 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   }
 
   // Inverse over the free parameters; directions without information get infinite variance.
-  const Eigen::MatrixXd schur_inv = FreePseudoInverse(schur, fixed, &out.singular);
+  const Eigen::MatrixXd schur_inv = ScaledFreeEigen(schur, fixed).PseudoInverse(n_, &out.singular);
   const double sigma0_sq = std::isfinite(out.sigma0_m) ? out.sigma0_m * out.sigma0_m : 0.0;
   const Eigen::MatrixXd formal = sigma0_sq * schur_inv;
 

@@ -9,6 +9,7 @@
 // Each parameter's variance is the largest of the three (the formal correlations kept).
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <cstddef>
 #include <map>
 #include <tuple>
@@ -96,11 +97,19 @@ class CovarianceAccumulator {
   double weighted_sum2_ = 0.0;
 };
 
-// The pseudo-inverse of `normal` over its free parameters (`fixed` ones' rows and columns
-// 0), scaled to a unit diagonal first; eigenvalues below 1e-10 are left out, and `singular`
-// (resized) marks the free parameters in such a direction.
-Eigen::MatrixXd FreePseudoInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
-                                  std::vector<bool>* singular);
+// A normal matrix over its free parameters (not `fixed`), scaled to a unit diagonal (d: one
+// over the square root of each diagonal entry, 0 where it is not positive), and the scaled
+// matrix's eigen decomposition.
+struct ScaledFreeEigen {
+  ScaledFreeEigen(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed);
+  std::vector<int> free;  // the free parameters' indices, in order
+  Eigen::VectorXd d;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
+  // The pseudo-inverse over the free parameters in the `count` x `count` layout (fixed ones'
+  // rows and columns 0); eigenvalues below 1e-10 are left out, and `singular` (resized to
+  // `count`) marks the free parameters in such a direction.
+  Eigen::MatrixXd PseudoInverse(int count, std::vector<bool>* singular) const;
+};
 
 // Of a symmetric positive semi-definite 3x3 matrix; directions below 1e-12 of the largest
 // singular value count as empty.

@@ -260,7 +260,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     // (the same line points; the turns' matches narrowed to the solve's gate).
     std::optional<SolverInput> scan_input;
     std::size_t scan_line_points = 0;
-    TurnMatches scan_matches;
+    detail::TurnMatches scan_matches;
     if (time_free) {
       // The turns' points are matched to the planes at the current offset, and a wrong offset
       // moves them by decimetres (26 m/s at 50 m in a 30 deg/s turn: 13 cm for 5 ms): the
@@ -270,12 +270,12 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
       SolverInput loose = MakeSolverInput(clouds, planes, association, current, options.sampling,
                                           found.FlightLineMap(), options.planes.threads);
       scan_line_points = loose.points.size();
-      scan_matches = MatchTurnPoints(
+      scan_matches = detail::MatchTurnPoints(
           turn_clouds, current, options.sampling,
           std::max(kTimeOffsetScanGateFactor * turn_gate_m, kTimeOffsetScanGateMinM), loose,
           options.planes.threads);
-      AddMatchedTurnPoints(turn_clouds, scan_matches, options.sampling, &loose,
-                           options.planes.threads);
+      detail::AddMatchedTurnPoints(turn_clouds, scan_matches, options.sampling, &loose,
+                                   options.planes.threads);
       const TimeOffsetScan scan = ScanTimeOffset(
           loose.points, loose.initial_planes, current, current_dt,
           options.solver.time_offset_range_s,
@@ -299,9 +299,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
                                               found.FlightLineMap(), options.planes.threads);
     std::size_t turn_points = 0;
     if (reuse_scan_input) {
-      turn_points = AddMatchedTurnPoints(turn_clouds, scan_matches.Within(turn_gate_m),
-                                         options.sampling, &input, options.planes.threads);
-      scan_matches = TurnMatches{};  // its memory is the solve's
+      turn_points = detail::AddMatchedTurnPoints(turn_clouds, scan_matches.Within(turn_gate_m),
+                                                 options.sampling, &input, options.planes.threads);
+      scan_matches = detail::TurnMatches{};  // its memory is the solve's
     } else if (angles_settled) {
       turn_points = AddTurnPoints(turn_clouds, current, options.sampling, turn_gate_m, &input,
                                   options.planes.threads);

@@ -323,30 +323,11 @@ SolverInput MakeSolverInput(const std::vector<LineCloud>& clouds,
 // Adds the points of `turns` that lie on the groups' planes (SamplingOptions::turn_points;
 // `max_distance_m` > 0), georeferenced with `extrinsics`; each point's line_id is its turn's.
 // Returns how many were added. The turns' points are matched on `threads` threads (0: one
-// per core, at most 4); the same points for any count. (As MatchTurnPoints, then
-// AddMatchedTurnPoints, would add them, holding one turn's matches at a time.)
+// per core, at most 4); the same points for any count, holding one turn's matches at a time
+// (detail::MatchTurnPoints and AddMatchedTurnPoints do it in two steps).
 std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
                           const SamplingOptions& options, double max_distance_m, SolverInput* input,
                           int threads = 0);
-
-// The turns' points on the groups' planes of a solver input (its line points set the groups'
-// boxes), before any cap: per turn, per group, the point indices and their distances to the
-// plane (m), all within max_distance_m.
-struct TurnMatches {
-  double max_distance_m = 0.0;
-  std::vector<std::vector<std::vector<std::uint32_t>>> indices;  // [turn][group]
-  std::vector<std::vector<std::vector<double>>> distances_m;     // the same shape
-  // The matches a smaller gate would have made, the same lists as matching anew.
-  TurnMatches Within(double max_distance_m) const;
-};
-TurnMatches MatchTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
-                            const SamplingOptions& options, double max_distance_m,
-                            const SolverInput& input, int threads = 0);
-// Adds the matched points to `input`, at most SamplingOptions::max_points_per_plane per turn
-// and group, evenly spread; returns how many.
-std::size_t AddMatchedTurnPoints(const std::vector<LineCloud>& turns, const TurnMatches& matches,
-                                 const SamplingOptions& options, SolverInput* input,
-                                 int threads = 0);
 
 // One solve from `initial` (MakeSolverInput + SolveExtrinsics; `flight_line_of` as there).
 // Throws Error when there are no associated planes.

@@ -55,6 +55,25 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
     const std::vector<Eigen::Vector4d>& planes, const Extrinsics& extrinsics, double max_distance_m,
     int threads = 0, std::vector<std::vector<double>>* distances_m = nullptr);
 
+// The turns' points on the groups' planes of a solver input (its line points set the groups'
+// boxes), before any cap: per turn, per group, the point indices and their distances to the
+// plane (m), all within max_distance_m.
+struct TurnMatches {
+  double max_distance_m = 0.0;
+  std::vector<std::vector<std::vector<std::uint32_t>>> indices;  // [turn][group]
+  std::vector<std::vector<std::vector<double>>> distances_m;     // the same shape
+  // The matches a smaller gate would have made, the same lists as matching anew.
+  TurnMatches Within(double max_distance_m) const;
+};
+TurnMatches MatchTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
+                            const SamplingOptions& options, double max_distance_m,
+                            const SolverInput& input, int threads = 0);
+// Adds the matched points to `input`, at most SamplingOptions::max_points_per_plane per turn
+// and group, evenly spread; returns how many.
+std::size_t AddMatchedTurnPoints(const std::vector<LineCloud>& turns, const TurnMatches& matches,
+                                 const SamplingOptions& options, SolverInput* input,
+                                 int threads = 0);
+
 // A number as GetPipelineOption writes it ("0.070000000000000007") in the shortest text that
 // reads back as the same double ("0.07"); integers and other text as they are.
 std::string ShortestNumberText(const std::string& text);

@@ -213,8 +213,6 @@ std::vector<std::vector<std::uint32_t>> PointsOnGroups(
   return on_plane;
 }
 
-}  // namespace detail
-
 TurnMatches TurnMatches::Within(double gate_m) const {
   if (gate_m > max_distance_m) throw Error("turn points matched within a gate cannot widen it");
   TurnMatches out;
@@ -290,6 +288,8 @@ std::size_t AddMatchedTurnPoints(const std::vector<LineCloud>& turns, const Turn
   return added;
 }
 
+}  // namespace detail
+
 std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics& extrinsics,
                           const SamplingOptions& options, double max_distance_m, SolverInput* input,
                           int threads) {
@@ -300,10 +300,10 @@ std::size_t AddTurnPoints(const std::vector<LineCloud>& turns, const Extrinsics&
       detail::GroupBoxes(input->points, input->initial_planes.size(), extrinsics);
   std::size_t added = 0;
   for (const LineCloud& turn : turns) {
-    added += AddTurn(turn,
-                     detail::PointsOnGroups(turn, box, input->initial_planes, extrinsics,
-                                            max_distance_m, threads),
-                     options, input, threads);
+    added += detail::AddTurn(turn,
+                             detail::PointsOnGroups(turn, box, input->initial_planes, extrinsics,
+                                                    max_distance_m, threads),
+                             options, input, threads);
   }
   return added;
 }

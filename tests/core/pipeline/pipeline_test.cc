@@ -389,7 +389,7 @@ TEST(PointsOnGroups, GridSearchFindsWhatTheSearchOverAllGroupsFinds) {
   }
   // Matched within a wider gate with their distances, then narrowed (TurnMatches::Within, as
   // a round reuses its time-offset scan's matches): the same lists as matching anew.
-  TurnMatches wide;
+  detail::TurnMatches wide;
   wide.max_distance_m = 2.0 * max_distance_m;
   wide.distances_m.resize(1);
   wide.indices.push_back(detail::PointsOnGroups(cloud, boxes, planes, Extrinsics{},
