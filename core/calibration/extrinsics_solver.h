@@ -66,6 +66,26 @@ struct SolverPoint {
   int group = 0;                     // plane group index, 0 .. group_count-1
   int line_id = 0;                   // flight line
   double time_s = 0.0;               // time within the flight (any origin), s; for clustering
+  // The point's weight against a lone point's; SolveOnce multiplies it by the share of the
+  // INS record noise it shares with the plane's other points (SolverOptions::record_noise).
+  double weight = 1.0;
+};
+
+// The INS's white noise per trajectory record (the information floor's, FloorNoise), which
+// every point posed from that record shares: the points of one plane group and line within
+// one record's time carry the same error along the plane's normal, so with m of them each
+// counts (r^2 + s^2) / (r^2 + m s^2) of a lone point (r: the point's own noise, s: the
+// record's error along the normal at the point), and together they count as one observation
+// of their mean, as the generalised least squares would weigh them. A record spacing of 0
+// turns it off.
+struct RecordNoise {
+  double record_spacing_s = 0.0;  // the trajectory's record spacing, s; 0 = off
+  double range_sigma_m = 0.015;   // a point's own noise along the normal, m
+  double horizontal_m = 0.02;     // per record, local east and north, m
+  double vertical_m = 0.03;       // per record, local up, m
+  double roll_pitch_deg = 0.005;  // per record, about the local level axes, deg
+  double heading_deg = 0.01;      // per record, about the local vertical, deg
+  bool on() const { return record_spacing_s > 0; }
 };
 
 // A prior value +- sigma on one lever-arm component.
@@ -107,19 +127,25 @@ struct SolverOptions {
   // body's x and y) and, with attitude_correction_heading, ins_sigma_heading_deg (about its z,
   // not the local vertical: about the vertical, its flight mean would no longer be exactly a
   // boresight yaw, and on `realistic` seeds 1, 4, 5 the yaw's 1 sigma doubled, its errors
-  // -0.040 / -0.002 / +0.017 deg). The part common to the whole flight turns the LiDAR as a
-  // boresight error does, so the prior alone separates them: those angles' covariance then carries
-  // that error (instead of InsAttitudeErrorShare, which is used for the axes not corrected), and an
-  // attitude wander that differs from line to line is not read as boresight, lever arm or time
-  // offset. Without the heading the yaw keeps the heading's share (InsAttitudeErrorShare); with it,
-  // a heading wander in the turns, where a heading error looks like the time offset times
-  // the turn rate, is not read as a time offset. Both off here, on in PipelineOptions.
-  // Measured on `realistic` seeds 1-5: roll and pitch alone, the largest angle error 0.0188 ->
-  // 0.0066 deg but seed 4's time offset 3.6 sigma off (+0.26 ms); with the heading, every
-  // error within 2.5 sigma (time offset within 0.15 ms, the yaw's 1 sigma at the information
+  // -0.040 / -0.002 / +0.017 deg; again with knots 5 s apart, seeds 1-15: the yaw's floor
+  // 0.0065 -> 0.0053 deg, but its error rms 0.0048 -> 0.0065 deg). The part common to the whole
+  // flight turns the LiDAR as a boresight error does, so the prior alone separates them: those
+  // angles' covariance then carries that error (instead of InsAttitudeErrorShare, which is used for
+  // the axes not corrected), and an attitude wander that differs from line to line is not read as
+  // boresight, lever arm or time offset. Without the heading the yaw keeps the heading's share
+  // (InsAttitudeErrorShare); with it, a heading wander in the turns, where a heading error looks
+  // like the time offset times the turn rate, is not read as a time offset. Both off here, on in
+  // PipelineOptions. Measured on `realistic` seeds 1-5: roll and pitch alone, the largest angle
+  // error 0.0188 -> 0.0066 deg but seed 4's time offset 3.6 sigma off (+0.26 ms); with the heading,
+  // every error within 2.5 sigma (time offset within 0.15 ms, the yaw's 1 sigma at the information
   // floor) and the largest angle error 0.0166 deg (yaw, 2.5 sigma).
   bool attitude_correction = false;
   bool attitude_correction_heading = false;
+  // Weigh the points that share an INS record as one observation (RecordNoise). Off here;
+  // on in PipelineOptions, which takes the noise from its information floor's and the
+  // spacing from the trajectory (record_noise, below).
+  bool record_noise_weighting = false;
+  RecordNoise record_noise;
   int max_iterations = 50;             // Levenberg-Marquardt iterations
   double function_tolerance = 1e-10;   // relative cost change to stop
   double parameter_tolerance = 1e-10;  // relative step to stop

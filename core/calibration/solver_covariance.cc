@@ -70,7 +70,8 @@ CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
       h_pp_(group_count, Eigen::Matrix3d::Zero()) {}
 
 void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vector3d& jp, double r,
-                                     double w, int g, int line, double time_s) {
+                                     double w, int g, int line, double time_s,
+                                     double point_weight) {
   const std::size_t m = global.index.size();
   for (std::size_t a = 0; a < m; ++a) {
     const int ia = global.index[a];
@@ -79,7 +80,7 @@ void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vecto
     h_ep_[g].row(ia) += va * jp.transpose();
   }
   h_pp_[g] += w * jp * jp.transpose();
-  weighted_sum2_ += w * r * r;
+  weighted_sum2_ += w * r * r / point_weight;
   const long slot = static_cast<long>(std::floor(time_s / settings_.cluster_duration_s));
   ClusterScore& c = clusters_[{g, line, slot}];
   if (c.e.size() == 0) c.e = Eigen::VectorXd::Zero(n_);

@@ -50,9 +50,11 @@ class CovarianceAccumulator {
   CovarianceAccumulator(int global_count, int group_count, const CovarianceSettings& settings);
 
   // One point's residual r (m) with robust weight w, its global row and its plane Jacobian in
-  // the plane's tangent space (two normal directions, offset).
+  // the plane's tangent space (two normal directions, offset). `point_weight`: the point's own
+  // weight (SolverPoint::weight), already in r and the Jacobians; sigma0 is that of the
+  // points' distances (r / sqrt(point_weight)), a lone point's noise.
   void AddPoint(const SparseRow& global, const Eigen::Vector3d& plane, double r, double w,
-                int group, int line, double time_s);
+                int group, int line, double time_s, double point_weight = 1.0);
   // A prior's information on parameter pairs (reported units): h(i, j) += value.
   void AddInformation(int i, int j, double value);
 

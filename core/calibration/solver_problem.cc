@@ -181,8 +181,19 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   ceres::Problem problem(problem_options);
   std::vector<TrajectoryKnots::Position> positions(points.size());
+  // Each point's weight: its own, times its share of the INS record noise (RecordNoise).
+  std::vector<double> weights =
+      options.record_noise_weighting
+          ? RecordNoiseWeights(points, initial_planes, initial, options.record_noise)
+          : std::vector<double>(points.size(), 1.0);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const SolverPoint& p = points[i];
+    Require(std::isfinite(points[i].weight) && points[i].weight > 0,
+            "solver: a point's weight must be finite and > 0");
+    weights[i] *= points[i].weight;
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    SolverPoint p = points[i];
+    p.weight = weights[i];
     ceres::CostFunction* cost = nullptr;
     if (attitude) {
       positions[i] = knots.PositionOf(p.time_s);
@@ -351,6 +362,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       double* params[6];
       params_of(i, params);
       point_costs[i]->Evaluate(params, &r[i], nullptr);
+      r[i] /= std::sqrt(weights[i]);  // the distance
     });
     return r;
   };
@@ -468,7 +480,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
     const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
     const double w = RobustWeight(options.loss, options.loss_scale_m, r);
-    accumulator.AddPoint(row, jp, r, w, g, points[i].line_id, points[i].time_s);
+    accumulator.AddPoint(row, jp, r, w, g, points[i].line_id, points[i].time_s, weights[i]);
   }
   for (const ParameterPriorResidual& p : priors) {
     // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).

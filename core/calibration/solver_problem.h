@@ -21,6 +21,14 @@ inline const char* UnitOf(int i) { return IsAngle(i) ? " deg" : IsTime(i) ? " s"
 // space in the solver and the information floor).
 void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2);
 
+// Each point's share of a lone point's weight for the INS record noise it shares with the
+// other points of its plane group and line in one record's time (RecordNoise): one per point,
+// all 1 when `noise` is off. `planes` are the groups' planes (local frame), `body_from_lidar`
+// the extrinsics the points are georeferenced with (record_noise_weights.cc).
+std::vector<double> RecordNoiseWeights(const std::vector<SolverPoint>& points,
+                                       const std::vector<Eigen::Vector4d>& planes,
+                                       const Extrinsics& extrinsics, const RecordNoise& noise);
+
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
                        const Extrinsics& initial, double initial_time_offset_s,

@@ -51,15 +51,20 @@ struct PointToPlaneResidual {
         t(point.local_from_body_translation_m),
         v(point.velocity_local_mps),
         w(point.angular_rate_body_radps),
-        posed_dt(point.posed_time_offset_s) {}
+        posed_dt(point.posed_time_offset_s),
+        sqrt_weight(std::sqrt(point.weight)) {}
 
+  // The weighted residual (sqrt(weight) times the distance).
   template <typename T>
   bool operator()(const T* params, const T* plane, T* residual) const {
-    return Evaluate(params, plane, static_cast<const T*>(nullptr), residual);
+    Evaluate(params, plane, static_cast<const T*>(nullptr), residual);
+    residual[0] *= T(sqrt_weight);
+    return true;
   }
-  // With an INS attitude correction `dtheta` (small rotation of the body about its origin,
-  // body frame, rad; nullptr = none): n . (R_lb (I + [dtheta]x) A q) = (m + m x dtheta) . A q
-  // with m = R_lb^T n, so the rotated body-frame normal takes m's place in the first term.
+  // The distance, unweighted. With an INS attitude correction `dtheta` (small rotation of the
+  // body about its origin, body frame, rad; nullptr = none): n . (R_lb (I + [dtheta]x) A q) = (m +
+  // m x dtheta) . A q with m = R_lb^T n, so the rotated body-frame normal takes m's place in the
+  // first term.
   template <typename T>
   bool Evaluate(const T* params, const T* plane, const T* dtheta, T* residual) const {
     T m[3];
@@ -95,6 +100,7 @@ struct PointToPlaneResidual {
   Eigen::Vector3d v;
   Eigen::Vector3d w;
   double posed_dt;
+  double sqrt_weight;  // of SolverPoint::weight
 };
 
 // PointToPlaneResidual with its Jacobians written out. With u = R_bl p, q = u + lever,
@@ -106,7 +112,8 @@ struct PointToPlaneResidual {
 // derivatives are (1 - u) n, u n and its value added to d/d n. With an attitude correction
 // as well (with_attitude; parameters 4 and 5): theta = (1 - u) a_k + u a_k+1 (body frame)
 // turns the body about its origin, m0 = R_lb^T n: m = m0 + m0 x theta in the terms above,
-// d/d a_k = (1 - u) (A q x m0), u (A q x m0), and R_lb (theta x A q) added to d/d n.
+// d/d a_k = (1 - u) (A q x m0), u (A q x m0), and R_lb (theta x A q) added to d/d n. The
+// residual and every derivative are then times sqrt(SolverPoint::weight).
 class AnalyticPointToPlane {
   // Every point of a solve evaluates at the same angles: the rotation and the yaw's sine and
   // cosine, kept per thread for the last angles seen (the same bits as computing them anew;
@@ -157,33 +164,34 @@ class AnalyticPointToPlane {
       const Eigen::Map<const Eigen::Vector3d> c0(parameters[2]), c1(parameters[3]);
       correction = (1.0 - u_) * c0 + u_ * c1;
     }
-    residual[0] = m.dot(moved) + n.dot(position + correction) - plane[3];
+    const double sw = f.sqrt_weight;
+    residual[0] = sw * (m.dot(moved) + n.dot(position + correction) - plane[3]);
     if (jacobians == nullptr) return true;
     if (jacobians[0] != nullptr) {
       const Eigen::Vector3d a = m + dt * m.cross(f.w);
       const double cy = cache.cos_yaw, sy = cache.sin_yaw;
       const Eigen::Vector3d roll_axis(r[0], r[3], r[6]), pitch_axis(-sy, cy, 0.0);
       double* j = jacobians[0];
-      j[0] = a.dot(roll_axis.cross(rotated));
-      j[1] = a.dot(pitch_axis.cross(rotated));
-      j[2] = a.dot(Eigen::Vector3d::UnitZ().cross(rotated));
-      j[3] = a.x();
-      j[4] = a.y();
-      j[5] = a.z();
-      j[kTimeOffsetIndex] = m.dot(w_cross_q) + n.dot(f.v);
+      j[0] = sw * a.dot(roll_axis.cross(rotated));
+      j[1] = sw * a.dot(pitch_axis.cross(rotated));
+      j[2] = sw * a.dot(Eigen::Vector3d::UnitZ().cross(rotated));
+      j[3] = sw * a.x();
+      j[4] = sw * a.y();
+      j[5] = sw * a.z();
+      j[kTimeOffsetIndex] = sw * (m.dot(w_cross_q) + n.dot(f.v));
       for (int k = kTimeOffsetIndex + 1; k < kP; ++k) j[k] = 0.0;
     }
     if (jacobians[1] != nullptr) {
       const Eigen::Vector3d d_n = f.r_lb * (moved + theta.cross(moved)) + position + correction;
-      jacobians[1][0] = d_n.x();
-      jacobians[1][1] = d_n.y();
-      jacobians[1][2] = d_n.z();
-      jacobians[1][3] = -1.0;
+      jacobians[1][0] = sw * d_n.x();
+      jacobians[1][1] = sw * d_n.y();
+      jacobians[1][2] = sw * d_n.z();
+      jacobians[1][3] = -sw;
     }
     if (with_knots) {
       for (int k = 0; k < 2; ++k) {
         if (jacobians[2 + k] == nullptr) continue;
-        const double weight = k == 0 ? 1.0 - u_ : u_;
+        const double weight = sw * (k == 0 ? 1.0 - u_ : u_);
         for (int i = 0; i < 3; ++i) jacobians[2 + k][i] = weight * n(i);
       }
     }
@@ -191,7 +199,7 @@ class AnalyticPointToPlane {
       const Eigen::Vector3d moved_cross_m0 = moved.cross(m0);
       for (int k = 0; k < 2; ++k) {
         if (jacobians[4 + k] == nullptr) continue;
-        const double weight = k == 0 ? 1.0 - u_ : u_;
+        const double weight = sw * (k == 0 ? 1.0 - u_ : u_);
         for (int i = 0; i < 3; ++i) jacobians[4 + k][i] = weight * moved_cross_m0(i);
       }
     }
@@ -262,10 +270,11 @@ struct CorrectedPointToPlaneResidual {
   template <typename T>
   bool operator()(const T* params, const T* plane, const T* knot0, const T* knot1,
                   T* residual) const {
-    base(params, plane, residual);
+    base.Evaluate(params, plane, static_cast<const T*>(nullptr), residual);
     for (int i = 0; i < 3; ++i) {
       residual[0] += plane[i] * ((1.0 - u) * knot0[i] + u * knot1[i]);
     }
+    residual[0] *= T(base.sqrt_weight);
     return true;
   }
   PointToPlaneResidual base;
@@ -285,6 +294,7 @@ struct AttitudeCorrectedPointToPlaneResidual {
     for (int i = 0; i < 3; ++i) {
       residual[0] += plane[i] * ((1.0 - u) * knot0[i] + u * knot1[i]);
     }
+    residual[0] *= T(base.sqrt_weight);
     return true;
   }
   PointToPlaneResidual base;

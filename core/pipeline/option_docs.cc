@@ -241,6 +241,13 @@ const std::map<std::string, Text>& OptionTexts() {
           "and the time offset reads the turns' heading wander as its own (on our realistic "
           "simulation, seeds 1-5: on, every error within 2.5 sigma and the time offset within "
           "0.15 ms; off, one time offset 3.6 sigma off)."}},
+        {"solver.record_noise_weighting",
+         {"bool",
+          "Weigh the points of one plane and line posed from the same INS record as one "
+          "observation of their mean: they share that record's error (the noise per record "
+          "information_floor.ins_sigma_* states, against information_floor.range_sigma_m). "
+          "Off: each counts as if its error were its own, and the planes seen in bursts, a "
+          "few records per scanner turn, weigh as if they had been seen far more often."}},
         {"solver.max_iterations", {"count", "Levenberg-Marquardt iterations per solve, at most."}},
         {"solver.function_tolerance",
          {"ratio", "A solve stops when the cost changes relatively less than this."}},

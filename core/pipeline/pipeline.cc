@@ -236,6 +236,9 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     const bool angles_settled =
         round > 0 && result.history.back().max_angle_change_deg <= kSettledMaxAngleChangeDeg;
     SolverOptions solver_options = options.solver;
+    solver_options.record_noise =
+        RecordNoiseOf(options.floor_noise, options.solver,
+                      clouds.empty() ? nullptr : clouds.front().trajectory.get());
     if (!angles_settled) {
       solver_options.fix_time_offset = true;
       solver_options.trajectory_correction = false;

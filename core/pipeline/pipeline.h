@@ -68,6 +68,7 @@ struct PipelineOptions {
   PipelineOptions() {
     solver.trajectory_correction = solver.attitude_correction = true;
     solver.attitude_correction_heading = true;
+    solver.record_noise_weighting = true;
   }
   SegmentationOptions segmentation;
   LineCloudOptions line_cloud;
@@ -349,6 +350,11 @@ SolverResult SolveCalibration(const std::vector<LineCloud>& clouds,
 // _heading_deg as Gauss-Markov errors), so that the floor and the reported sigma assume the
 // same errors; without the correction, `noise` unchanged.
 FloorNoise WithSlowInsError(FloorNoise noise, const SolverOptions& solver);
+// The solver's INS record noise (SolverOptions::record_noise): the floor's noise per record,
+// at the trajectory's record spacing (its span over its records); off without
+// solver.record_noise_weighting or a trajectory of two records.
+RecordNoise RecordNoiseOf(const FloorNoise& noise, const SolverOptions& solver,
+                          const Trajectory* trajectory);
 struct InformationFloorEstimate {
   bool computed = false;
   ParameterVector sigma = ParameterVector::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -58,6 +58,19 @@ FloorNoise WithSlowInsError(FloorNoise noise, const SolverOptions& solver) {
   return noise;
 }
 
+RecordNoise RecordNoiseOf(const FloorNoise& noise, const SolverOptions& solver,
+                          const Trajectory* trajectory) {
+  RecordNoise out;
+  if (!solver.record_noise_weighting || trajectory == nullptr || trajectory->size() < 2) return out;
+  out.record_spacing_s = trajectory->duration_s() / static_cast<double>(trajectory->size() - 1);
+  out.range_sigma_m = noise.range_sigma_m;
+  out.horizontal_m = noise.ins_sigma_horizontal_m;
+  out.vertical_m = noise.ins_sigma_vertical_m;
+  out.roll_pitch_deg = noise.ins_sigma_roll_pitch_deg;
+  out.heading_deg = noise.ins_sigma_heading_deg;
+  return out;
+}
+
 InformationFloorEstimate EstimateInformationFloor(
     const std::vector<LineCloud>& clouds, const std::vector<LineCloud>& turn_clouds,
     const std::vector<DetectedPlane>& detected, const AssociationResult& association,

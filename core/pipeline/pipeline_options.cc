@@ -210,6 +210,8 @@ const std::vector<Field>& Fields() {
         BoolField("solver.attitude_correction", &P::solver, &SolverOptions::attitude_correction));
     f.push_back(BoolField("solver.attitude_correction_heading", &P::solver,
                           &SolverOptions::attitude_correction_heading));
+    f.push_back(BoolField("solver.record_noise_weighting", &P::solver,
+                          &SolverOptions::record_noise_weighting));
     f.push_back(IntField("solver.max_iterations", &P::solver, &SolverOptions::max_iterations));
     f.push_back(
         DoubleField("solver.function_tolerance", &P::solver, &SolverOptions::function_tolerance));
