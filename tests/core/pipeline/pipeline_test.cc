@@ -505,6 +505,36 @@ TEST(PipelineOptions, AnOverrideOfTheTrajectoryPriorIsUsedInsteadOfTheManifests)
   EXPECT_TRUE(detail::WithTrajectoryQuality(stated, kept).solver.trajectory_correction);
 }
 
+// The solver weighs the points that share an INS record with the floor's noise per record, at
+// the trajectory's record spacing; off with the option or without a trajectory.
+TEST(PipelineOptions, TheRecordNoiseComesFromTheFloorsNoiseAndTheTrajectorysSpacing) {
+  std::vector<NavRecord> records(201);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    records[i].time_gps_sow = 1000.0 + 0.005 * static_cast<double>(i);  // 200 Hz
+    records[i].position.latitude_rad = 0.8;
+    records[i].position.longitude_rad = 0.2 + 1e-8 * static_cast<double>(i);
+    records[i].position.height_m = 100.0;
+  }
+  const Trajectory trajectory(records, "test");
+  PipelineOptions options;
+  EXPECT_TRUE(options.solver.record_noise_weighting);
+  options.floor_noise.range_sigma_m = 0.012;
+  options.floor_noise.ins_sigma_horizontal_m = 0.021;
+  options.floor_noise.ins_sigma_vertical_m = 0.031;
+  options.floor_noise.ins_sigma_roll_pitch_deg = 0.004;
+  options.floor_noise.ins_sigma_heading_deg = 0.009;
+  const RecordNoise noise = RecordNoiseOf(options.floor_noise, options.solver, &trajectory);
+  EXPECT_NEAR(noise.record_spacing_s, 0.005, 1e-12);
+  EXPECT_EQ(noise.range_sigma_m, 0.012);
+  EXPECT_EQ(noise.horizontal_m, 0.021);
+  EXPECT_EQ(noise.vertical_m, 0.031);
+  EXPECT_EQ(noise.roll_pitch_deg, 0.004);
+  EXPECT_EQ(noise.heading_deg, 0.009);
+  EXPECT_FALSE(RecordNoiseOf(options.floor_noise, options.solver, nullptr).on());
+  SetPipelineOption(&options, "solver.record_noise_weighting", "false");
+  EXPECT_FALSE(RecordNoiseOf(options.floor_noise, options.solver, &trajectory).on());
+}
+
 TEST(PipelineOptions, RoundTripThroughYamlAndSet) {
   PipelineOptions options;
   SetPipelineOption(&options, "planes.distance_threshold_m", "0.05");
