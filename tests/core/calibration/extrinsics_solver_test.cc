@@ -534,7 +534,8 @@ TEST(ExtrinsicsSolverTimeOffset, HeldWhenFixedOrWithoutMotion) {
 }
 
 // The written-out Jacobians against Ceres' automatic differentiation of the same residual:
-// every term in play (time offset with velocity and angular rate, trajectory correction).
+// every term in play (time offset with velocity and angular rate, trajectory correction,
+// points of their own weights).
 TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
   auto spec = RichSpec(2);
   spec.lines[2].speed_mps = 12.0;
@@ -543,6 +544,9 @@ TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
   std::mt19937 rng(11);
   std::normal_distribution<double> rate(0.0, 0.2);
   for (SolverPoint& p : points) p.angular_rate_body_radps = {rate(rng), rate(rng), rate(rng)};
+  // Points of their own weights (SolverPoint::weight), 0.25-1, in both derivatives.
+  std::uniform_real_distribution<double> weight(0.25, 1.0);
+  for (SolverPoint& p : points) p.weight = weight(rng);
   for (const int attitude : {0, 1, 2}) {
     SCOPED_TRACE(attitude == 0   ? "position correction only"
                  : attitude == 1 ? "with the attitude correction"
