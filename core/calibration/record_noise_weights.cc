@@ -4,6 +4,7 @@
 #include <tuple>
 
 #include "core/calibration/solver_problem.h"
+#include "core/util/error.h"
 
 namespace boresight::detail {
 
@@ -48,6 +49,21 @@ std::vector<double> RecordNoiseWeights(const std::vector<SolverPoint>& points,
     const Eigen::Vector3d lever = arm.cross(n);  // d (n . x) / d phi
     const double s2 = n.cwiseAbs2().dot(position_var) + lever.cwiseAbs2().dot(rotation_var);
     if (s2 > 0) weights[i] = (r2 + s2) / (r2 + m * s2);
+  }
+  return weights;
+}
+
+std::vector<double> PointWeights(const std::vector<SolverPoint>& points,
+                                 const std::vector<Eigen::Vector4d>& planes,
+                                 const Extrinsics& extrinsics, const SolverOptions& options) {
+  std::vector<double> weights =
+      options.record_noise_weighting
+          ? RecordNoiseWeights(points, planes, extrinsics, options.record_noise)
+          : std::vector<double>(points.size(), 1.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Require(std::isfinite(points[i].weight) && points[i].weight > 0,
+            "solver: a point's weight must be finite and > 0");
+    weights[i] *= points[i].weight;
   }
   return weights;
 }

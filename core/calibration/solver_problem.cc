@@ -181,16 +181,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   ceres::Problem problem(problem_options);
   std::vector<TrajectoryKnots::Position> positions(points.size());
-  // Each point's weight: its own, times its share of the INS record noise (RecordNoise).
-  std::vector<double> weights =
-      options.record_noise_weighting
-          ? RecordNoiseWeights(points, initial_planes, initial, options.record_noise)
-          : std::vector<double>(points.size(), 1.0);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    Require(std::isfinite(points[i].weight) && points[i].weight > 0,
-            "solver: a point's weight must be finite and > 0");
-    weights[i] *= points[i].weight;
-  }
+  const std::vector<double> weights = PointWeights(points, initial_planes, initial, options);
   for (std::size_t i = 0; i < points.size(); ++i) {
     SolverPoint p = points[i];
     p.weight = weights[i];

@@ -29,6 +29,12 @@ std::vector<double> RecordNoiseWeights(const std::vector<SolverPoint>& points,
                                        const std::vector<Eigen::Vector4d>& planes,
                                        const Extrinsics& extrinsics, const RecordNoise& noise);
 
+// Each point's weight in the solve: its own (SolverPoint::weight, checked finite and > 0),
+// times its RecordNoiseWeights share with options.record_noise_weighting.
+std::vector<double> PointWeights(const std::vector<SolverPoint>& points,
+                                 const std::vector<Eigen::Vector4d>& planes,
+                                 const Extrinsics& extrinsics, const SolverOptions& options);
+
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
                        const Extrinsics& initial, double initial_time_offset_s,
