@@ -7,6 +7,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <utility>
 #include <vector>
 
@@ -31,7 +34,7 @@ inline std::uint64_t VoxelKey(const Eigen::Vector3d& x, double inv_size) {
 // brick of the same laser's last one, and the last bricks found are kept in a small cache, so
 // most inserts touch memory already in cache (a hash of the whole key put every return in a
 // random cache line, and those misses had been most of the thinning's cost). A brick holds
-// 7-17 kept voxels on the simulated flights: 17-40 bytes per voxel with the table.
+// 7-17 kept voxels on the simulated flights: 17-46 bytes per voxel with the table.
 class VoxelIndex {
  public:
   static constexpr std::uint32_t kNone = ~std::uint32_t{0};  // an empty voxel of a block
@@ -48,9 +51,9 @@ class VoxelIndex {
   std::size_t Locate(std::uint64_t key) {
     return BlockOf(BrickOf(key)) * kBrickVoxels + InBrick(key);
   }
-  void PrefetchSlot(std::size_t slot) const { __builtin_prefetch(&blocks_[slot], 1); }
+  void PrefetchSlot(std::size_t slot) const { __builtin_prefetch(&Value(slot), 1); }
   std::pair<std::uint32_t*, bool> InsertAt(std::size_t slot, std::uint32_t value) {
-    std::uint32_t& v = blocks_[slot];
+    std::uint32_t& v = Value(slot);
     if (v != kNone) return {&v, false};
     v = value;
     return {&v, true};
@@ -58,19 +61,17 @@ class VoxelIndex {
   // Starts loading the table slot of `key`'s brick into the cache (for a key located a few
   // points later).
   void Prefetch(std::uint64_t key) const {
-    if (brick_keys_.empty()) return;
-    __builtin_prefetch(&brick_keys_[Slot(BrickOf(key))]);
+    if (table_.empty()) return;
+    __builtin_prefetch(&table_[Slot(BrickOf(key))]);
   }
   std::size_t Bytes() const {
-    return brick_keys_.capacity() * sizeof(std::uint64_t) +
-           brick_blocks_.capacity() * sizeof(std::uint32_t) +
-           blocks_written_ * sizeof(std::uint32_t);
+    return table_.capacity() * sizeof(BrickEntry) +
+           bricks_written_ * kBrickVoxels * sizeof(std::uint32_t);
   }
   // Empty, keeping the memory (pages already faulted in) for the next line.
   void Reset() {
-    std::fill(brick_keys_.begin(), brick_keys_.end(), kEmpty);
-    blocks_.clear();
-    cache_.fill(CacheEntry());
+    std::fill(table_.begin(), table_.end(), BrickEntry());
+    cache_.fill(BrickEntry());
     bricks_ = 0;
   }
 
@@ -78,6 +79,12 @@ class VoxelIndex {
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // no brick id is all ones
   static constexpr std::size_t kBrickVoxels = 64;
   static constexpr std::size_t kCacheSize = 64;  // recent bricks (a VLP-32 has 32 lasers)
+  // The blocks are stored in chunks of 2 MiB (from the second on a huge page each, where the
+  // kernel gives them): a new chunk when the last is full, so that growing never copies a block
+  // (the doubling of one buffer had been a fifth of a line cloud's first pass, half of it the
+  // copy's fresh pages).
+  static constexpr int kChunkBits = 19;
+  static constexpr std::size_t kChunkValues = std::size_t{1} << kChunkBits;
 
   static std::uint64_t BrickOf(std::uint64_t key) {
     constexpr std::uint64_t kAxis = (1u << 21) - 1;  // VoxelKey: 21 bits per axis
@@ -91,58 +98,63 @@ class VoxelIndex {
     return static_cast<std::size_t>((brick * 0x9E3779B97F4A7C15ull) >> 20);
   }
   std::size_t Slot(std::uint64_t brick) const { return Hash(brick) & mask_; }
+  std::uint32_t& Value(std::size_t slot) const {
+    return chunks_[slot >> kChunkBits].get()[slot & (kChunkValues - 1)];
+  }
 
   // The block of `brick`, made (all empty) if it has none yet.
   std::size_t BlockOf(std::uint64_t brick) {
-    CacheEntry& cached = cache_[Hash(brick) % kCacheSize];
+    BrickEntry& cached = cache_[Hash(brick) % kCacheSize];
     if (cached.brick == brick) return cached.block;
-    if (2 * (bricks_ + 1) > brick_keys_.size()) Grow();
+    if (2 * (bricks_ + 1) > table_.size()) Grow();
     std::size_t slot = Slot(brick);
-    while (brick_keys_[slot] != kEmpty && brick_keys_[slot] != brick) slot = (slot + 1) & mask_;
-    if (brick_keys_[slot] == kEmpty) {
-      brick_keys_[slot] = brick;
-      brick_blocks_[slot] = static_cast<std::uint32_t>(bricks_++);
-      if (blocks_.size() == blocks_.capacity()) {
-        // Doubling by hand, so that the new buffer can ask for huge pages.
-        std::vector<std::uint32_t> more;
-        more.reserve(std::max<std::size_t>(64 * kBrickVoxels, 2 * blocks_.size()));
-        AdviseHugePages(more.data(), more.capacity() * sizeof(std::uint32_t));
-        more.assign(blocks_.begin(), blocks_.end());
-        blocks_.swap(more);
+    while (table_[slot].brick != kEmpty && table_[slot].brick != brick) slot = (slot + 1) & mask_;
+    BrickEntry& entry = table_[slot];
+    if (entry.brick == kEmpty) {
+      const std::size_t block = bricks_++;
+      entry = {brick, static_cast<std::uint32_t>(block)};
+      if ((block * kBrickVoxels >> kChunkBits) == chunks_.size()) {
+        constexpr std::size_t kBytes = kChunkValues * sizeof(std::uint32_t);
+        void* chunk = std::aligned_alloc(kBytes, kBytes);
+        if (chunk == nullptr) throw std::bad_alloc();
+        // The first in small pages: a small line faults in only the few it writes.
+        if (!chunks_.empty()) AdviseHugePages(chunk, kBytes);
+        chunks_.emplace_back(static_cast<std::uint32_t*>(chunk));
       }
-      blocks_.resize(blocks_.size() + kBrickVoxels, kNone);
-      blocks_written_ = std::max(blocks_written_, blocks_.size());
+      std::fill_n(&Value(block * kBrickVoxels), kBrickVoxels, kNone);
+      bricks_written_ = std::max(bricks_written_, bricks_);
     }
-    cached = {brick, brick_blocks_[slot]};
+    cached = entry;
     return cached.block;
   }
   void Grow() {
-    const std::size_t capacity = brick_keys_.empty() ? 1024 : 2 * brick_keys_.size();
-    std::vector<std::uint64_t> old_keys(capacity, kEmpty);
-    std::vector<std::uint32_t> old_blocks(capacity, 0);
-    old_keys.swap(brick_keys_);
-    old_blocks.swap(brick_blocks_);
+    const std::size_t capacity = table_.empty() ? 1024 : 2 * table_.size();
+    std::vector<BrickEntry> old(capacity);
+    old.swap(table_);
     mask_ = capacity - 1;
-    for (std::size_t i = 0; i < old_keys.size(); ++i) {
-      if (old_keys[i] == kEmpty) continue;
-      std::size_t slot = Slot(old_keys[i]);
-      while (brick_keys_[slot] != kEmpty) slot = (slot + 1) & mask_;
-      brick_keys_[slot] = old_keys[i];
-      brick_blocks_[slot] = old_blocks[i];
+    for (const BrickEntry& e : old) {
+      if (e.brick == kEmpty) continue;
+      std::size_t slot = Slot(e.brick);
+      while (table_[slot].brick != kEmpty) slot = (slot + 1) & mask_;
+      table_[slot] = e;
     }
   }
 
-  struct CacheEntry {
+  // A brick and its block's number: a slot of the hash table (one cache line holds both, so a
+  // lookup misses the cache once) and of the cache of recent bricks.
+  struct BrickEntry {
     std::uint64_t brick = kEmpty;
     std::uint32_t block = 0;
   };
-  std::vector<std::uint64_t> brick_keys_;    // per table slot: the brick, or kEmpty
-  std::vector<std::uint32_t> brick_blocks_;  // per table slot: its block's number
-  std::vector<std::uint32_t> blocks_;        // kBrickVoxels values per block
-  std::array<CacheEntry, kCacheSize> cache_;
-  std::size_t bricks_ = 0;
-  // The most values blocks_ has held (its pages written; the capacity beyond holds nothing).
-  std::size_t blocks_written_ = 0;
+  std::vector<BrickEntry> table_;  // open addressing; brick kEmpty: a free slot
+  struct FreeChunk {
+    void operator()(std::uint32_t* chunk) const { std::free(chunk); }
+  };
+  std::vector<std::unique_ptr<std::uint32_t, FreeChunk>> chunks_;
+  std::array<BrickEntry, kCacheSize> cache_;
+  std::size_t bricks_ = 0;  // blocks in use
+  // The most blocks in use so far (their pages written; the chunks beyond hold nothing).
+  std::size_t bricks_written_ = 0;
   std::size_t mask_ = 0;
 };
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/segmentation/line_cloud.h"
+#include "core/segmentation/voxel_index.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -221,6 +222,36 @@ TEST(LineCloudBuilder, KeepsTheEarliestPointOfEveryVoxelAsABruteForceGridDoes) {
     const LidarPoint& p = points[expected[k]];
     ASSERT_EQ(cloud.points[k].point_in_lidar_m, p.point_in_lidar_m) << "kept point " << k;
     ASSERT_EQ(cloud.points[k].time_since_line_start_s, static_cast<float>(p.time_gps_sow));
+  }
+}
+
+TEST(VoxelIndex, StoresOneValuePerKeyAcrossManyBricksAndAfterAReset) {
+  // Keys over 40 000 bricks (a brick's 64 values come 8192 bricks to a 2 MiB chunk, so five
+  // chunks) in random order, each key twice: the first insert stores, the second finds it.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-200.0, 200.0), h(-10.0, 10.0);
+  std::vector<std::uint64_t> keys;
+  std::map<std::uint64_t, std::uint32_t> reference;
+  for (int i = 0; i < 120000; ++i) {
+    const std::uint64_t key = VoxelKey(Eigen::Vector3d(u(rng), u(rng), h(rng)), 1.0);
+    keys.push_back(key);
+    reference.emplace(key, static_cast<std::uint32_t>(reference.size()));
+  }
+  VoxelIndex index;
+  for (int pass = 0; pass < 2; ++pass) {  // the second after a Reset, on the same memory
+    std::map<std::uint64_t, std::uint32_t> stored;
+    for (const std::uint64_t key : keys) {
+      const std::uint32_t next = static_cast<std::uint32_t>(stored.size());
+      const auto [value, inserted] = index.Insert(key, next);
+      ASSERT_EQ(inserted, stored.count(key) == 0) << "key " << key;
+      if (inserted) stored.emplace(key, next);
+      ASSERT_EQ(*value, stored.at(key));
+      ASSERT_EQ(*value, reference.at(key));
+    }
+    ASSERT_EQ(stored.size(), reference.size());
+    // 40 000 bricks' blocks at least (the index counts its bytes for the memory report).
+    EXPECT_GT(index.Bytes(), std::size_t{40000} * 64 * sizeof(std::uint32_t));
+    index.Reset();
   }
 }
 
