@@ -285,6 +285,14 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
       estimate.x_m - truth_e.x_m, estimate.y_m - truth_e.y_m, estimate.z_m - truth_e.z_m);
   md << "\nRotation error (angle of R_est^T R_true): " << Fixed(rotation_error_deg, 4)
      << " deg; lever-arm error norm: " << Fixed(lever_error_norm_m * 100.0, 2) << " cm.\n";
+  // A constant INS heading error turns a level body's points as a boresight yaw does: the yaw
+  // error less what the INS's own mean heading error explains (error + mean: est - truth runs
+  // opposite to the INS's error).
+  const double yaw_error_deg = RadToDeg(WrapAngleRad(DegToRad(estimate.yaw_deg - truth_e.yaw_deg)));
+  const double yaw_beyond_ins_deg = yaw_error_deg + sim.mean_ins_heading_error_deg;
+  md << "Yaw error with the INS's mean heading error added: " << Fixed(yaw_beyond_ins_deg, 4)
+     << " deg (a constant INS heading error moves the points of level lines exactly as a "
+        "boresight yaw does).\n";
 
   md << "\n| stage | wall s |\n|---|---:|\n";
   for (const auto& [name, seconds] : stages)
@@ -302,7 +310,8 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   row << "| " << scenario << " | " << seed << " | " << (result.usable ? "yes" : "no") << " | "
       << Fixed(rotation_error_deg, 4) << " | " << Fixed(max_angle_error_deg, 4) << " | "
       << Fixed(max_lever_error_m * 100.0, 2) << " | " << Fixed(offset_error_s * 1000.0, 3) << " | "
-      << Fixed(max_error_over_sigma, 2) << " | " << (undetermined.empty() ? "-" : undetermined)
+      << Fixed(max_error_over_sigma, 2) << " | " << Fixed(yaw_error_deg, 4) << " | "
+      << Fixed(yaw_beyond_ins_deg, 4) << " | " << (undetermined.empty() ? "-" : undetermined)
       << " | " << Fixed(total_s, 1) << " | " << Fixed(rss_after_calibrate, 0) << " |";
   return {md.str(), row.str()};
 }
@@ -340,7 +349,7 @@ pid_t StartJob(const SweepOptions& sweep, const Job& job) {
     }
     std::replace(what.begin(), what.end(), '\n', ' ');
     payload = "| " + job.scenario + " | " + std::to_string(job.seed) +
-              " | error | | | | | | | | |\n### " + job.scenario + ", seed " +
+              " | error | | | | | | | | | | |\n### " + job.scenario + ", seed " +
               std::to_string(job.seed) + "\n\nfailed: " + what + "\n\n";
     code = 3;
   }
@@ -367,10 +376,10 @@ RunReport FinishJob(const Job& job, int status) {
     const std::string why = WIFSIGNALED(status)
                                 ? "killed by signal " + std::to_string(WTERMSIG(status))
                                 : "exited with code " + std::to_string(WEXITSTATUS(status));
-    return {
-        "### " + job.scenario + ", seed " + std::to_string(job.seed) + "\n\ncrashed: " + why +
-            "\n\n",
-        "| " + job.scenario + " | " + std::to_string(job.seed) + " | crashed | | | | | | | | |"};
+    return {"### " + job.scenario + ", seed " + std::to_string(job.seed) + "\n\ncrashed: " + why +
+                "\n\n",
+            "| " + job.scenario + " | " + std::to_string(job.seed) +
+                " | crashed | | | | | | | | | | |"};
   }
   return {payload.substr(newline + 1), payload.substr(0, newline)};
 }
@@ -515,9 +524,9 @@ int Main(int argc, char** argv) {
     std::ostringstream summary;
     summary << "## Summary\n\n"
             << "| scenario | seed | usable | rotation error deg | max angle error deg | max lever "
-               "error cm | time offset error ms | max error/σ | not determined | wall s | peak RSS "
-               "MiB |\n"
-            << "|---|---:|---|---:|---:|---:|---:|---:|---|---:|---:|\n";
+               "error cm | time offset error ms | max error/σ | yaw error deg | yaw error + INS "
+               "mean heading error deg | not determined | wall s | peak RSS MiB |\n"
+            << "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n";
     for (const RunReport& r : reports) summary << r.summary_row << "\n";
     summary << "\n";
     std::cout << summary.str() << std::flush;
