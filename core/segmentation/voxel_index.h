@@ -7,9 +7,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <memory>
-#include <new>
 #include <utility>
 #include <vector>
 
@@ -99,7 +96,8 @@ class VoxelIndex {
   }
   std::size_t Slot(std::uint64_t brick) const { return Hash(brick) & mask_; }
   std::uint32_t& Value(std::size_t slot) const {
-    return chunks_[slot >> kChunkBits].get()[slot & (kChunkValues - 1)];
+    return static_cast<std::uint32_t*>(
+        chunks_[slot >> kChunkBits].data())[slot & (kChunkValues - 1)];
   }
 
   // The block of `brick`, made (all empty) if it has none yet.
@@ -114,12 +112,8 @@ class VoxelIndex {
       const std::size_t block = bricks_++;
       entry = {brick, static_cast<std::uint32_t>(block)};
       if ((block * kBrickVoxels >> kChunkBits) == chunks_.size()) {
-        constexpr std::size_t kBytes = kChunkValues * sizeof(std::uint32_t);
-        void* chunk = std::aligned_alloc(kBytes, kBytes);
-        if (chunk == nullptr) throw std::bad_alloc();
         // The first in small pages: a small line faults in only the few it writes.
-        if (!chunks_.empty()) AdviseHugePages(chunk, kBytes);
-        chunks_.emplace_back(static_cast<std::uint32_t*>(chunk));
+        chunks_.emplace_back(kChunkValues * sizeof(std::uint32_t), !chunks_.empty());
       }
       std::fill_n(&Value(block * kBrickVoxels), kBrickVoxels, kNone);
       bricks_written_ = std::max(bricks_written_, bricks_);
@@ -147,10 +141,7 @@ class VoxelIndex {
     std::uint32_t block = 0;
   };
   std::vector<BrickEntry> table_;  // open addressing; brick kEmpty: a free slot
-  struct FreeChunk {
-    void operator()(std::uint32_t* chunk) const { std::free(chunk); }
-  };
-  std::vector<std::unique_ptr<std::uint32_t, FreeChunk>> chunks_;
+  std::vector<PageBlock> chunks_;
   std::array<BrickEntry, kCacheSize> cache_;
   std::size_t bricks_ = 0;  // blocks in use
   // The most blocks in use so far (their pages written; the chunks beyond hold nothing).

@@ -2,6 +2,10 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -42,6 +46,55 @@ void ReleasePages(void* data, std::size_t bytes) {
   (void)data;
   (void)bytes;
 #endif
+}
+
+namespace {
+constexpr std::uintptr_t kHugePageBytes = std::uintptr_t{2} << 20;
+}  // namespace
+
+PageBlock::PageBlock(std::size_t bytes, bool huge_pages) : bytes_(bytes) {
+  if (bytes == 0) return;
+#if defined(__linux__)
+  // Mapped with one huge page to spare, then trimmed to the aligned part.
+  const std::size_t mapped = bytes + kHugePageBytes;
+  void* region = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (region == MAP_FAILED) throw std::bad_alloc();
+  const auto begin = reinterpret_cast<std::uintptr_t>(region);
+  const std::uintptr_t aligned = (begin + kHugePageBytes - 1) & ~(kHugePageBytes - 1);
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const std::uintptr_t end = (aligned + bytes + page - 1) & ~(page - 1);
+  if (aligned > begin) munmap(region, aligned - begin);
+  if (begin + mapped > end) munmap(reinterpret_cast<void*>(end), begin + mapped - end);
+  data_ = reinterpret_cast<void*>(aligned);
+#else
+  data_ = std::aligned_alloc(kHugePageBytes, (bytes + kHugePageBytes - 1) & ~(kHugePageBytes - 1));
+  if (data_ == nullptr) throw std::bad_alloc();
+  std::memset(data_, 0, bytes);
+#endif
+  if (huge_pages) AdviseHugePages(data_, bytes);
+}
+
+PageBlock::~PageBlock() { Release(); }
+
+void PageBlock::Release() {
+  if (data_ == nullptr) return;
+#if defined(__linux__)
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  munmap(data_, (bytes_ + page - 1) & ~(page - 1));
+#else
+  std::free(data_);
+#endif
+  data_ = nullptr;
+  bytes_ = 0;
+}
+
+PageBlock& PageBlock::operator=(PageBlock&& other) noexcept {
+  if (this != &other) {
+    Release();
+    data_ = std::exchange(other.data_, nullptr);
+    bytes_ = std::exchange(other.bytes_, 0);
+  }
+  return *this;
 }
 
 PagePopulator::~PagePopulator() {

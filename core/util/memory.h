@@ -21,6 +21,29 @@ void AdviseHugePages(void* data, std::size_t bytes);
 // nothing.
 void ReleasePages(void* data, std::size_t bytes);
 
+// `bytes` of zeroed memory straight from the kernel, aligned to 2 MiB, given back to the kernel
+// when destroyed (memory from the C heap can stay with the process after it is freed; a line
+// cloud's voxel index takes and frees hundreds of MiB). With `huge_pages`, AdviseHugePages on
+// it. Throws std::bad_alloc when the kernel has no memory to give. Move-only.
+class PageBlock {
+ public:
+  PageBlock() = default;
+  PageBlock(std::size_t bytes, bool huge_pages);
+  ~PageBlock();
+  PageBlock(PageBlock&& other) noexcept { *this = std::move(other); }
+  PageBlock& operator=(PageBlock&& other) noexcept;
+  PageBlock(const PageBlock&) = delete;
+  PageBlock& operator=(const PageBlock&) = delete;
+
+  void* data() const { return data_; }
+  std::size_t bytes() const { return bytes_; }
+
+ private:
+  void Release();
+  void* data_ = nullptr;
+  std::size_t bytes_ = 0;
+};
+
 // Faults in the pages of ranges a writer will soon write, on a thread of its own (Linux
 // madvise MADV_POPULATE_WRITE, kernel 5.14+; elsewhere, or where the kernel refuses it,
 // nothing happens): the kernel zeroes fresh pages on another core instead of in the writer's

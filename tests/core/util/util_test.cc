@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -227,6 +229,33 @@ TEST(PagePopulatorTest, FaultsInTheQueuedRangesAndLeavesTheContents) {
     populator.Populate(data, 0);
   }  // the thread stops with the populator
   munmap(mapping, bytes);
+}
+
+TEST(PageBlockTest, IsZeroedAlignedAndGoesBackToTheKernelWhenDestroyed) {
+  const std::size_t page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+  const std::size_t bytes = (std::size_t{5} << 20) + 3;  // not a whole number of pages
+  PageBlock block(bytes, true);
+  ASSERT_NE(block.data(), nullptr);
+  EXPECT_EQ(block.bytes(), bytes);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(block.data()) % (std::uintptr_t{2} << 20), 0u);
+  auto* data = static_cast<unsigned char*>(block.data());
+  EXPECT_EQ(std::count(data, data + bytes, 0), static_cast<std::ptrdiff_t>(bytes));
+  data[0] = 1;
+  data[bytes - 1] = 2;  // the last byte is writable
+  // Moved: the memory goes with it, once.
+  PageBlock moved = std::move(block);
+  EXPECT_EQ(block.data(), nullptr);
+  EXPECT_EQ(moved.data(), data);
+  EXPECT_EQ(data[bytes - 1], 2);
+  PageBlock other(page, false);
+  other = std::move(moved);
+  EXPECT_EQ(other.data(), data);
+  // Destroyed: its pages are no longer mapped (mincore fails with ENOMEM on unmapped memory).
+  other = PageBlock();
+  unsigned char resident = 0;
+  EXPECT_NE(mincore(data, page, &resident), 0);
+  EXPECT_EQ(errno, ENOMEM);
+  EXPECT_EQ(PageBlock(0, false).data(), nullptr);
 }
 
 TEST(ThreadPoolTest, RunsEveryIndexOnceCallAfterCallAndRethrows) {
