@@ -13,11 +13,12 @@
 
 namespace boresight {
 
-// A line's kept points are stored where its cloud will hold them: with a point budget
-// (max_points > 0) the vector is reserved to it at the first point, so it never moves while
-// the line grows (reserved pages that are never written hold no memory), and a line within
-// the budget hands its vector over as it is. Without a budget, or beyond it, it grows by
-// doubling.
+// A line's kept points are stored where its cloud will hold them: the vector is reserved at
+// the first point to the point budget (max_points) or, once a line has finished, to what the
+// densest line so far would keep over this one's span, whichever is larger; so it mostly never
+// moves while the line grows (reserved pages that are never written hold no memory), and a
+// line within the budget hands its vector over as it is. Beyond that it grows to what its rate
+// so far needs to its end.
 struct LineCloudBuilder::LineState {
   LineCloud cloud;  // the line and its raw count; Finish() fills the points
   VoxelIndex voxels;
@@ -33,10 +34,11 @@ struct LineCloudBuilder::LineState {
 
   // With a populator, the pages a few MiB ahead of the last point are faulted in on its
   // thread (fresh pages had been a third of the pass's critical path).
-  void Append(const PosedPoint& q, double t, std::size_t budget, PagePopulator* populator) {
+  // `first_capacity`: the room the first point reserves.
+  void Append(const PosedPoint& q, double t, std::size_t first_capacity, PagePopulator* populator) {
     if (points.size() == points.capacity()) {
       if (populator != nullptr) populator->Wait();  // the old buffer goes
-      Reserve(points.empty() ? std::max<std::size_t>(budget, 1024) : 2 * points.size());
+      Reserve(points.empty() ? std::max<std::size_t>(first_capacity, 1024) : GrownCapacity(t));
       populated_bytes = 0;
     }
     points.push_back(q);
@@ -51,6 +53,16 @@ struct LineCloudBuilder::LineState {
                           next - populated_bytes);
       populated_bytes = next;
     }
+  }
+  // Room for the points to the line's end at their rate so far (and a tenth more), at least
+  // twice those so far: a line beyond its budget is copied once, not at every doubling (the
+  // copies had been a fifteenth of a ten-minute flight's CPU time).
+  std::size_t GrownCapacity(double t) const {
+    const double n = static_cast<double>(points.size());
+    const double elapsed = t - cloud.line.begin_time_gps_sow;
+    const double span = cloud.line.end_time_gps_sow - cloud.line.begin_time_gps_sow;
+    if (!(elapsed > 0.0) || !(span > elapsed)) return 2 * points.size();
+    return static_cast<std::size_t>(std::clamp(1.1 * n * span / elapsed, 2.0 * n, 64.0 * n));
   }
   // Moves the points into fresh buffers of `capacity`, backed by huge pages where they can be.
   // (The times keep their buffer when it is large enough: a finished line's, recycled.)
@@ -298,7 +310,8 @@ void LineCloudBuilder::Insert(LineState& state, double t, std::size_t slot,
       return;
     }
   }
-  state.Append(make_point(), t, options_.max_points, populator_.get());
+  state.Append(make_point(), t, state.points.empty() ? FirstCapacity(state.cloud.line) : 0,
+               populator_.get());
   if (!state.in_order) state.order.push_back(rank);
 }
 
@@ -321,8 +334,16 @@ std::size_t LineCloudBuilder::BytesUsed() const {
   return bytes;
 }
 
+std::size_t LineCloudBuilder::FirstCapacity(const FlightLine& line) const {
+  const double span = line.end_time_gps_sow - line.begin_time_gps_sow;
+  const double expected = 1.1 * kept_per_s_ * std::max(span, 0.0);
+  return std::max(options_.max_points, static_cast<std::size_t>(std::min(expected, 1e9)));
+}
+
 LineCloud LineCloudBuilder::FinishLine(LineState& state) {
   const std::size_t n = state.kept();
+  const double span = state.cloud.line.end_time_gps_sow - state.cloud.line.begin_time_gps_sow;
+  if (span > 0.0) kept_per_s_ = std::max(kept_per_s_, static_cast<double>(n) / span);
   // Even thinning in time order to options.max_points keeps the coverage.
   const bool thin = options_.max_points > 0 && n > options_.max_points;
   const std::size_t m = thin ? options_.max_points : n;

@@ -222,6 +222,8 @@ class LineCloudBuilder {
               const MakePointFn& make_point);
   int LineOf(double time_gps_sow);
   LineCloud FinishLine(LineState& state);
+  // The room a line's kept points are first given (see LineState).
+  std::size_t FirstCapacity(const FlightLine& line) const;
 
   std::vector<FlightLine> lines_;                   // for routing
   std::vector<std::unique_ptr<LineState>> states_;  // per line; null once finished
@@ -231,6 +233,7 @@ class LineCloudBuilder {
     std::vector<double> times;
   };
   std::vector<SpareBuffers> spare_buffers_;
+  double kept_per_s_ = 0.0;          // the most kept points per second of span of a finished line
   std::vector<LineCloud> finished_;  // per line, once finished early
   std::vector<double> begin_times_;  // per line, for routing
   PoseAtTime local_from_body_at_;
