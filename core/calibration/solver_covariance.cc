@@ -130,15 +130,6 @@ int CovarianceAccumulator::PlaneLineBlock::Local(int global_index) {
   return at;
 }
 
-Eigen::MatrixXd CovarianceAccumulator::PlaneLineBlock::DenseHee(int count) const {
-  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(count, count);
-  for (std::size_t a = 0; a < support.size(); ++a)
-    for (std::size_t b = 0; b < support.size(); ++b)
-      dense(support[a], support[b]) =
-          h_ss(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
-  return dense;
-}
-
 CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bool>& fixed,
                                                             double dof) const {
   const int group_count = static_cast<int>(h_pp_.size());
@@ -164,12 +155,27 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   const double sigma0_sq = std::isfinite(out.sigma0_m) ? out.sigma0_m * out.sigma0_m : 0.0;
   const Eigen::MatrixXd formal = sigma0_sq * schur_inv;
 
-  // Cluster-robust (sandwich) covariance.
-  Eigen::MatrixXd sandwich = Eigen::MatrixXd::Zero(n_, n_);
-  for (const auto& [key, c] : clusters_) {
-    const Eigen::VectorXd u = schur_inv * (c.e - h_ep_[c.group] * (h_pp_inv[c.group] * c.p));
-    sandwich += u * u.transpose();
+  // Cluster-robust (sandwich) covariance: schur_inv (sum over clusters of v v^T) schur_inv,
+  // v = the cluster's score with its plane marginalised. The scores go in chunks of columns
+  // into one rank update (a product per cluster had been the larger part of Finish).
+  Eigen::MatrixXd scores = Eigen::MatrixXd::Zero(n_, n_);
+  {
+    constexpr int kChunk = 256;
+    Eigen::MatrixXd v(n_, kChunk);
+    int filled = 0;
+    auto flush = [&] {
+      if (filled == 0) return;
+      scores.selfadjointView<Eigen::Lower>().rankUpdate(v.leftCols(filled));
+      filled = 0;
+    };
+    for (const auto& [key, c] : clusters_) {
+      v.col(filled++) = c.e - h_ep_[c.group] * (h_pp_inv[c.group] * c.p);
+      if (filled == kChunk) flush();
+    }
+    flush();
   }
+  const Eigen::MatrixXd scores_inv = scores.selfadjointView<Eigen::Lower>() * schur_inv;
+  Eigen::MatrixXd sandwich = schur_inv * scores_inv;
   const double cluster_count = static_cast<double>(clusters_.size());
   if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
 
@@ -183,26 +189,44 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     if (!fixed[k] && !out.singular[k]) known.push_back(k);
   }
   const int m = static_cast<int>(known.size());
+  std::vector<int> place(static_cast<std::size_t>(n_), -1);  // a parameter's place in known
+  for (int a = 0; a < m; ++a) place[static_cast<std::size_t>(known[a])] = a;
   auto step_without = [&](const std::vector<const PlaneLineBlock*>& left_out) {
-    // schur without the blocks: schur + sum over their planes of
-    //   h_ep h_pp^-1 h_ep^T - b.h_ee - ep pp^-1 ep^T  (ep, pp: the plane without the block;
-    //   b.h_ee the block's h_ss, laid out over every parameter)
-    Eigen::MatrixXd back = Eigen::MatrixXd::Zero(n_, n_);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_);
-    for (const PlaneLineBlock* b : left_out) {
-      const int g = b->group;
-      const Eigen::MatrixXd ep = h_ep_[g] - b->h_ep;
-      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b->h_pp);
-      rhs += b->b_e - ep * (pp_inv * b->b_p);
-      back += h_ep_[g] * h_pp_inv[g] * h_ep_[g].transpose() - b->DenseHee(n_) -
-              ep * pp_inv * ep.transpose();
-    }
+    // S (schur over the known parameters) without the blocks: S + sum over their planes of
+    //   h_ep h_pp^-1 h_ep^T - ep pp^-1 ep^T - b.h_ss  (ep, pp: the plane without the block;
+    //   b.h_ss over the block's support); the first two terms of all blocks as one product
+    //   A W A^T, A = [h_ep | ep] per block, W = diag(h_pp^-1, -pp^-1).
+    const int count = static_cast<int>(left_out.size());
     Eigen::MatrixXd s(m, m);
-    Eigen::VectorXd r(m);
-    for (int a = 0; a < m; ++a) {
-      r(a) = rhs(known[a]);
-      for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]) + back(known[a], known[c]);
+    for (int a = 0; a < m; ++a)
+      for (int c = 0; c < m; ++c) s(a, c) = schur(known[a], known[c]);
+    Eigen::MatrixXd sides(m, 6 * count), weighted(m, 6 * count);
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(m);
+    for (int j = 0; j < count; ++j) {
+      const PlaneLineBlock& b = *left_out[static_cast<std::size_t>(j)];
+      const int g = b.group;
+      const Eigen::MatrixXd ep = h_ep_[g] - b.h_ep;
+      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b.h_pp);
+      const Eigen::VectorXd rhs = b.b_e - ep * (pp_inv * b.b_p);
+      for (int a = 0; a < m; ++a) {
+        r(a) += rhs(known[a]);
+        sides.block<1, 3>(a, 6 * j) = h_ep_[g].row(known[a]);
+        sides.block<1, 3>(a, 6 * j + 3) = ep.row(known[a]);
+      }
+      weighted.middleCols<3>(6 * j) = sides.middleCols<3>(6 * j) * h_pp_inv[g];
+      weighted.middleCols<3>(6 * j + 3) = -sides.middleCols<3>(6 * j + 3) * pp_inv;
+      for (std::size_t x = 0; x < b.support.size(); ++x) {
+        const int px = place[static_cast<std::size_t>(b.support[x])];
+        if (px < 0) continue;
+        for (std::size_t y = 0; y < b.support.size(); ++y) {
+          const int py = place[static_cast<std::size_t>(b.support[y])];
+          if (py >= 0) {
+            s(px, py) -= b.h_ss(static_cast<Eigen::Index>(x), static_cast<Eigen::Index>(y));
+          }
+        }
+      }
     }
+    s.noalias() += weighted * sides.transpose();
     Eigen::VectorXd step = Eigen::VectorXd::Zero(n_);
     if (m > 0) {
       const Eigen::VectorXd x = s.ldlt().solve(r);
@@ -217,7 +241,6 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
   // S + U W U^T per block. Used while 6 + t stays below a third of the known parameters.
   // S over the known parameters, and its inverse (scaled to a unit diagonal for it).
   Eigen::MatrixXd s_known, s_inv;
-  std::vector<int> place(static_cast<std::size_t>(n_), -1);  // a parameter's place in known
   if (settings_.low_rank_jackknife && m > 0) {
     Eigen::MatrixXd& s = s_known;
     s.resize(m, m);
@@ -227,7 +250,6 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     for (int a = 0; a < m; ++a) d(a) = s(a, a) > 0 ? 1.0 / std::sqrt(s(a, a)) : 1.0;
     const Eigen::MatrixXd scaled = d.asDiagonal() * s * d.asDiagonal();
     s_inv = d.asDiagonal() * scaled.ldlt().solve(Eigen::MatrixXd::Identity(m, m)) * d.asDiagonal();
-    for (int a = 0; a < m; ++a) place[static_cast<std::size_t>(known[a])] = a;
   }
   auto step_without_one = [&](const PlaneLineBlock& b) -> std::optional<Eigen::VectorXd> {
     std::vector<std::pair<int, int>> support;  // (place in known, place in the block)

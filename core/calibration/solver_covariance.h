@@ -81,8 +81,7 @@ class CovarianceAccumulator {
     std::vector<int> support;
     std::vector<int> local_of;
     Eigen::MatrixXd h_ss;
-    int Local(int global_index);                // its place, added when new
-    Eigen::MatrixXd DenseHee(int count) const;  // h_ss in the global count x count layout
+    int Local(int global_index);  // its place, added when new
     Eigen::MatrixXd h_ep;
     Eigen::Matrix3d h_pp = Eigen::Matrix3d::Zero();
     Eigen::VectorXd b_e;
