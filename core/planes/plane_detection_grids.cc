@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <unordered_map>
 
@@ -83,25 +84,54 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
   const std::size_t n = cloud.size();
   const float tolerance2 = static_cast<float>(tolerance_m * tolerance_m);
   const double inv = 1.0 / tolerance_m;
-  auto cell = [&](const pcl::PointXYZ& p, int dx, int dy, int dz) {
-    auto axis = [](double v, int d) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + d + (1 << 20)) &
-             0x1FFFFF;
-    };
-    return axis(p.x * inv, dx) | axis(p.y * inv, dy) << 21 | axis(p.z * inv, dz) << 42;
+  constexpr std::uint64_t kAxis = 0x1FFFFF;  // 21 bits per axis
+  auto axis = [&](float v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
+           kAxis;
   };
-  // Points sorted by cell (`keyed`); each cell's range in it.
+  // Points sorted by cell (`keyed`); the cells in key order, each with its range in `keyed`.
   std::vector<std::pair<std::uint64_t, int>> keyed(n);
-  for (std::size_t i = 0; i < n; ++i) keyed[i] = {cell(cloud[i], 0, 0, 0), static_cast<int>(i)};
+  for (std::size_t i = 0; i < n; ++i) {
+    const pcl::PointXYZ& p = cloud[i];
+    keyed[i] = {axis(p.x) | axis(p.y) << 21 | axis(p.z) << 42, static_cast<int>(i)};
+  }
   std::sort(keyed.begin(), keyed.end());
-  std::unordered_map<std::uint64_t, std::pair<std::size_t, std::size_t>> range;
-  range.reserve(n);
+  struct Cell {
+    std::uint64_t key;
+    std::size_t begin, end;
+  };
+  std::vector<Cell> cells;
   for (std::size_t b = 0; b < n;) {
     std::size_t e = b + 1;
     while (e < n && keyed[e].first == keyed[b].first) ++e;
-    range.emplace(keyed[b].first, std::make_pair(b, e));
+    cells.push_back({keyed[b].first, b, e});
     b = e;
   }
+  // The cells by key: open addressing, linear probing, load <= 0.5 (slot: cell index + 1).
+  std::size_t table_size = 16;
+  while (table_size < 2 * cells.size()) table_size *= 2;
+  const std::size_t mask = table_size - 1;
+  auto slot_of = [&](std::uint64_t key) {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 17) & mask;
+  };
+  std::vector<std::uint32_t> table(table_size, 0);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    std::size_t slot = slot_of(cells[c].key);
+    while (table[slot] != 0) slot = (slot + 1) & mask;
+    table[slot] = static_cast<std::uint32_t>(c + 1);
+  }
+  auto find_cell = [&](std::uint64_t key) -> const Cell* {
+    for (std::size_t slot = slot_of(key); table[slot] != 0; slot = (slot + 1) & mask) {
+      const Cell& c = cells[table[slot] - 1];
+      if (c.key == key) return &c;
+    }
+    return nullptr;
+  };
+  // The points in cell order (a cell's points side by side in memory), and the union-find over
+  // those places.
+  std::vector<pcl::PointXYZ> in_order(n);
+  for (std::size_t k = 0; k < n; ++k)
+    in_order[k] = cloud[static_cast<std::size_t>(keyed[k].second)];
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int i) {
@@ -113,51 +143,82 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
     b = find(b);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   };
-  auto close = [&](int a, int b) {
-    const float dx = cloud[a].x - cloud[b].x, dy = cloud[a].y - cloud[b].y,
-                dz = cloud[a].z - cloud[b].z;
+  auto close = [&](std::size_t a, std::size_t b) {
+    const pcl::PointXYZ &p = in_order[a], &q = in_order[b];
+    const float dx = p.x - q.x, dy = p.y - q.y, dz = p.z - q.z;
     return dx * dx + dy * dy + dz * dz <= tolerance2;
   };
-  // Whether every point of two cells already belongs to one piece: then no pair of them can
-  // join anything more (most cell pairs, once a plane's cells have grown together).
-  auto one_piece = [&](std::pair<std::size_t, std::size_t> r1,
-                       std::pair<std::size_t, std::size_t> r2) {
-    const int root = find(keyed[r1.first].second);
-    for (const auto& r : {r1, r2}) {
-      for (std::size_t k = r.first; k < r.second; ++k) {
-        if (find(keyed[k].second) != root) return false;
+  // First each cell's own pairs; then a cell whose points all joined one piece is `whole`,
+  // and stays so (pieces only merge).
+  std::vector<char> whole(cells.size(), 0);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const Cell& cell = cells[c];
+    for (std::size_t a = cell.begin; a < cell.end; ++a) {
+      for (std::size_t b = a + 1; b < cell.end; ++b) {
+        if (close(a, b)) unite(static_cast<int>(a), static_cast<int>(b));
+      }
+    }
+    const int root = find(static_cast<int>(cell.begin));
+    whole[c] = 1;
+    for (std::size_t k = cell.begin + 1; k < cell.end && whole[c]; ++k) {
+      whole[c] = find(static_cast<int>(k)) == root;
+    }
+  }
+  // Then each pair of neighbouring cells (26 neighbours, each pair once). Two whole cells in
+  // different pieces need one close pair to join, so their scan stops at the first; other
+  // pairs are scanned in full unless every point of both is already in one piece.
+  auto one_piece = [&](const Cell& c1, const Cell& c2) {
+    const int root = find(static_cast<int>(c1.begin));
+    for (const Cell* c : {&c1, &c2}) {
+      for (std::size_t k = c->begin; k < c->end; ++k) {
+        if (find(static_cast<int>(k)) != root) return false;
       }
     }
     return true;
   };
-  for (const auto& [key, r] : range) {
-    const pcl::PointXYZ& any = cloud[keyed[r.first].second];
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const std::uint64_t other = cell(any, dx, dy, dz);
-          if (other < key) continue;  // each pair of cells once
-          const auto it = range.find(other);
-          if (it == range.end() || one_piece(r, it->second)) continue;
-          for (std::size_t a = r.first; a < r.second; ++a) {
-            for (std::size_t b = other == key ? a + 1 : it->second.first; b < it->second.second;
-                 ++b) {
-              if (close(keyed[a].second, keyed[b].second)) {
-                unite(keyed[a].second, keyed[b].second);
-              }
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const Cell& cell = cells[c];
+    const std::uint64_t x = cell.key & kAxis, y = (cell.key >> 21) & kAxis, z = cell.key >> 42;
+    for (std::uint64_t dz = 0; dz < 3; ++dz) {
+      for (std::uint64_t dy = 0; dy < 3; ++dy) {
+        for (std::uint64_t dx = 0; dx < 3; ++dx) {
+          // (v + d - 1) mod 2^21: the neighbour's key as the cells' keys wrap.
+          const std::uint64_t other = ((x + dx + kAxis) & kAxis) |
+                                      ((y + dy + kAxis) & kAxis) << 21 |
+                                      ((z + dz + kAxis) & kAxis) << 42;
+          if (other <= cell.key) continue;
+          const Cell* near = find_cell(other);
+          if (near == nullptr) continue;
+          const bool both_whole = whole[c] && whole[static_cast<std::size_t>(near - cells.data())];
+          if (both_whole ? find(static_cast<int>(cell.begin)) == find(static_cast<int>(near->begin))
+                         : one_piece(cell, *near)) {
+            continue;
+          }
+          bool joined = false;
+          for (std::size_t a = cell.begin; a < cell.end && !joined; ++a) {
+            for (std::size_t b = near->begin; b < near->end; ++b) {
+              if (!close(a, b)) continue;
+              unite(static_cast<int>(a), static_cast<int>(b));
+              if ((joined = both_whole)) break;
             }
           }
         }
       }
     }
   }
-  std::unordered_map<int, std::size_t> piece_of_root;
+  // Pieces in the order of their first point, each point's index ascending.
+  std::vector<int> place_of(n);
+  for (std::size_t k = 0; k < n; ++k)
+    place_of[static_cast<std::size_t>(keyed[k].second)] = static_cast<int>(k);
+  std::vector<int> piece_of_root(n, -1);
   std::vector<std::vector<int>> pieces;
   for (std::size_t i = 0; i < n; ++i) {
-    const int root = find(static_cast<int>(i));
-    auto it = piece_of_root.emplace(root, pieces.size()).first;
-    if (it->second == pieces.size()) pieces.emplace_back();
-    pieces[it->second].push_back(static_cast<int>(i));
+    int& piece = piece_of_root[static_cast<std::size_t>(find(place_of[i]))];
+    if (piece < 0) {
+      piece = static_cast<int>(pieces.size());
+      pieces.emplace_back();
+    }
+    pieces[static_cast<std::size_t>(piece)].push_back(static_cast<int>(i));
   }
   pieces.erase(std::remove_if(pieces.begin(), pieces.end(),
                               [&](const std::vector<int>& p) { return p.size() < min_size; }),
