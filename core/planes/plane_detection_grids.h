@@ -28,6 +28,9 @@ class VoxelKeySet {
     slots_.assign(size, kEmpty);
     mask_ = size - 1;
   }
+  // Starts loading the slot `key` will be looked up in (for an Insert a few keys later: the
+  // set is far larger than the cache, and its slots are read at random).
+  void Prefetch(std::uint64_t key) const { __builtin_prefetch(&slots_[Hash(key) & mask_], 1); }
   // True when `key` was not in the set (and is now).
   bool Insert(std::uint64_t key) {
     for (std::size_t s = Hash(key) & mask_;; s = (s + 1) & mask_) {
