@@ -174,8 +174,8 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     }
     flush();
   }
-  const Eigen::MatrixXd scores_inv = scores.selfadjointView<Eigen::Lower>() * schur_inv;
-  Eigen::MatrixXd sandwich = schur_inv * scores_inv;
+  const Eigen::MatrixXd scores_by_inverse = scores.selfadjointView<Eigen::Lower>() * schur_inv;
+  Eigen::MatrixXd sandwich = schur_inv * scores_by_inverse;
   const double cluster_count = static_cast<double>(clusters_.size());
   if (cluster_count > 1) sandwich *= cluster_count / (cluster_count - 1.0);
 

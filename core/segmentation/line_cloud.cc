@@ -55,14 +55,14 @@ struct LineCloudBuilder::LineState {
     }
   }
   // Room for the points to the line's end at their rate so far (and a tenth more), at least
-  // twice those so far: a line beyond its budget is copied once, not at every doubling (the
-  // copies had been a fifteenth of a ten-minute flight's CPU time).
+  // twice and at most eight times those so far: a line beyond its budget is copied once, not at
+  // every doubling (the copies had been a fifteenth of a ten-minute flight's CPU time).
   std::size_t GrownCapacity(double t) const {
     const double n = static_cast<double>(points.size());
     const double elapsed = t - cloud.line.begin_time_gps_sow;
     const double span = cloud.line.end_time_gps_sow - cloud.line.begin_time_gps_sow;
     if (!(elapsed > 0.0) || !(span > elapsed)) return 2 * points.size();
-    return static_cast<std::size_t>(std::clamp(1.1 * n * span / elapsed, 2.0 * n, 64.0 * n));
+    return static_cast<std::size_t>(std::clamp(1.1 * n * span / elapsed, 2.0 * n, 8.0 * n));
   }
   // Moves the points into fresh buffers of `capacity`, backed by huge pages where they can be.
   // (The times keep their buffer when it is large enough: a finished line's, recycled.)
@@ -337,7 +337,11 @@ std::size_t LineCloudBuilder::BytesUsed() const {
 std::size_t LineCloudBuilder::FirstCapacity(const FlightLine& line) const {
   const double span = line.end_time_gps_sow - line.begin_time_gps_sow;
   const double expected = 1.1 * kept_per_s_ * std::max(span, 0.0);
-  return std::max(options_.max_points, static_cast<std::size_t>(std::min(expected, 1e9)));
+  // At most 8 times the budget (or 8 Mi points without one): an address range the kernel
+  // grants whatever the line's span.
+  const double at_most =
+      8.0 * static_cast<double>(std::max<std::size_t>(options_.max_points, 1 << 20));
+  return std::max(options_.max_points, static_cast<std::size_t>(std::min(expected, at_most)));
 }
 
 LineCloud LineCloudBuilder::FinishLine(LineState& state) {
