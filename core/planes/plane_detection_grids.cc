@@ -76,7 +76,18 @@ void SelectNearPlane(const SeedCells& cells, const std::vector<char>& in_pool,
       if (std::abs(plane.dot(pt)) < threshold_m) inliers->push_back(position);
     }
   }
-  std::sort(inliers->begin(), inliers->end());
+  // In ascending order: a few are sorted; many (a sixteenth of the pool or more) are marked
+  // and read back in one pass over the pool, which is cheaper than sorting them.
+  if (inliers->size() * 16 < cloud.size()) {
+    std::sort(inliers->begin(), inliers->end());
+    return;
+  }
+  std::vector<char> marked(cloud.size(), 0);
+  for (int position : *inliers) marked[static_cast<std::size_t>(position)] = 1;
+  inliers->clear();
+  for (std::size_t k = 0; k < marked.size(); ++k) {
+    if (marked[k]) inliers->push_back(static_cast<int>(k));
+  }
 }
 
 std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXYZ>& cloud,
