@@ -232,10 +232,12 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
      << "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|\n";
   double max_angle_error_deg = 0.0, max_lever_error_m = 0.0, max_error_over_sigma = 0.0;
   std::string undetermined;
+  double yaw_error_deg = 0.0;
   for (int i = 0; i < 6; ++i) {
     const bool angle = i < 3;
     const double error = angle ? RadToDeg(WrapAngleRad(DegToRad(estimate[i] - truth_e[i])))
                                : estimate[i] - truth_e[i];
+    if (i == 2) yaw_error_deg = error;
     const ParameterVerdict& verdict = result.solve.observability.parameters[i];
     const double sigma = verdict.sigma;
     const double ratio = sigma > 0.0 ? std::abs(error) / sigma : INFINITY;
@@ -288,7 +290,6 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   // A constant INS heading error turns a level body's points as a boresight yaw does: the yaw
   // error less what the INS's own mean heading error explains (error + mean: est - truth runs
   // opposite to the INS's error).
-  const double yaw_error_deg = RadToDeg(WrapAngleRad(DegToRad(estimate.yaw_deg - truth_e.yaw_deg)));
   const double yaw_beyond_ins_deg = yaw_error_deg + sim.mean_ins_heading_error_deg;
   md << "Yaw error with the INS's mean heading error added: " << Fixed(yaw_beyond_ins_deg, 4)
      << " deg (a constant INS heading error moves the points of level lines exactly as a "

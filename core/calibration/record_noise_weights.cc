@@ -33,11 +33,10 @@ std::vector<double> RecordNoiseWeights(const std::vector<SolverPoint>& points,
   // The record's error along the normal at each point: its position error, and its rotation
   // phi about the local axes moving the point by phi x (x - t).
   const Rigid3d body_from_lidar = extrinsics.ToBodyFromLidar();
-  const double to_rad = kPi / 180.0;
   const Eigen::Vector3d position_var(noise.horizontal_m * noise.horizontal_m,
                                      noise.horizontal_m * noise.horizontal_m,
                                      noise.vertical_m * noise.vertical_m);
-  const double rp = noise.roll_pitch_deg * to_rad, h = noise.heading_deg * to_rad;
+  const double rp = DegToRad(noise.roll_pitch_deg), h = DegToRad(noise.heading_deg);
   const Eigen::Vector3d rotation_var(rp * rp, rp * rp, h * h);
   const double r2 = noise.range_sigma_m * noise.range_sigma_m;
   for (std::size_t i = 0; i < points.size(); ++i) {

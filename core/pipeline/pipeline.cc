@@ -193,6 +193,11 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   SolverInput last_input;             // ... and its solve's input
   SolverOptions last_solver_options;  // ... and options
   double detect_s = 0, associate_s = 0, solve_s = 0;
+  // The noise a record shares among its points (solver.record_noise_weighting), the same every
+  // round.
+  const RecordNoise record_noise =
+      RecordNoiseOf(options.floor_noise, options.solver,
+                    clouds.empty() ? nullptr : clouds.front().trajectory.get());
   for (int round = 0; round < options.max_outer_iterations; ++round) {
     if (observer != nullptr && observer->IsCancelRequested()) throw Cancelled{};
     re_pose(current_dt);
@@ -236,9 +241,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
     const bool angles_settled =
         round > 0 && result.history.back().max_angle_change_deg <= kSettledMaxAngleChangeDeg;
     SolverOptions solver_options = options.solver;
-    solver_options.record_noise =
-        RecordNoiseOf(options.floor_noise, options.solver,
-                      clouds.empty() ? nullptr : clouds.front().trajectory.get());
+    solver_options.record_noise = record_noise;
     if (!angles_settled) {
       solver_options.fix_time_offset = true;
       solver_options.trajectory_correction = false;

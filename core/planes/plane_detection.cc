@@ -240,14 +240,10 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
   if (options.voxel_size_m > 0) {
     VoxelKeySet voxels(points.size());
     const double inv = 1.0 / options.voxel_size_m;
-    auto axis = [](double v) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + (1 << 20)) &
-             0x1FFFFF;
-    };
     std::vector<std::uint64_t> keys(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector3d q = (points[i] - origin) * inv;
-      keys[i] = axis(q.x()) | axis(q.y()) << 21 | axis(q.z()) << 42;
+      keys[i] = detail::CellKey(q.x(), q.y(), q.z());
     }
     constexpr std::size_t kAhead = 16;  // each key's slot fetched this many inserts before
     for (std::size_t i = 0; i < std::min(kAhead, keys.size()); ++i) voxels.Prefetch(keys[i]);

@@ -95,16 +95,12 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
   const std::size_t n = cloud.size();
   const float tolerance2 = static_cast<float>(tolerance_m * tolerance_m);
   const double inv = 1.0 / tolerance_m;
-  constexpr std::uint64_t kAxis = 0x1FFFFF;  // 21 bits per axis
-  auto axis = [&](float v) {
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v * inv)) + (1 << 20)) &
-           kAxis;
-  };
+  constexpr std::uint64_t kAxis = kCellAxisMask;
   // Points sorted by cell (`keyed`); the cells in key order, each with its range in `keyed`.
   std::vector<std::pair<std::uint64_t, int>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) {
     const pcl::PointXYZ& p = cloud[i];
-    keyed[i] = {axis(p.x) | axis(p.y) << 21 | axis(p.z) << 42, static_cast<int>(i)};
+    keyed[i] = {CellKey(p.x * inv, p.y * inv, p.z * inv), static_cast<int>(i)};
   }
   std::sort(keyed.begin(), keyed.end());
   struct Cell {

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -16,6 +17,17 @@
 #include "core/planes/plane_detection.h"
 
 namespace boresight::detail {
+
+// The key of the cell holding a point whose coordinates are already in cells (coordinate /
+// cell size): 21 bits per axis, wrapping at +-2^20 cells.
+constexpr std::uint64_t kCellAxisMask = 0x1FFFFF;
+inline std::uint64_t CellAxis(double v) {
+  return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v)) + (1 << 20)) &
+         kCellAxisMask;
+}
+inline std::uint64_t CellKey(double x, double y, double z) {
+  return CellAxis(x) | CellAxis(y) << 21 | CellAxis(z) << 42;
+}
 
 // A set of voxel keys (below 2^63) for the first point per voxel: open addressing with linear
 // probing in a power-of-two table at most half full (a node-based hash map had taken most of
