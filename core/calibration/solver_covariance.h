@@ -25,9 +25,14 @@ struct CovarianceSettings {
   bool jackknife_lines = true;  // also delete-one-line (every plane group of one line)
   int jackknife_min_lines = 6;
   int threads = 0;  // the jackknife's left-out sets at once (0: one per core, at most 4)
-  // A left-out block's step from one inverse and a low-rank update where its rank is small
-  // (false: a solve per block, as before; the same steps to rounding).
+  // A left-out set's step (one block, or one line's blocks) from one inverse and a low-rank
+  // update where its rank is small (false: a solve per set; the same steps to rounding).
   bool low_rank_jackknife = true;
+  // Global parameters from this index on (the trajectory correction's knots, which their
+  // priors make positive definite) are eliminated first, by a Cholesky factorization, and
+  // only the leading ones' Schur complement is eigen-decomposed (FreeInverse); 0: one eigen
+  // decomposition of them all.
+  int knots_begin = 0;
 };
 
 // Global parameters touched by one residual: their indices and Jacobian entries (reported
@@ -62,7 +67,10 @@ class CovarianceAccumulator {
     Eigen::MatrixXd schur;       // global normal matrix with the planes marginalised
     Eigen::MatrixXd covariance;  // the reported one (largest of the three, per parameter)
     std::vector<bool> singular;  // free parameters without information
-    double sigma0_m = 0.0;       // a-posteriori residual sigma
+    // Each global parameter's variance by the three estimates (reported units; 0 where one
+    // did not run): the covariance's diagonal is the largest of them and the formal one.
+    Eigen::VectorXd sandwich_variance, jackknife_variance, line_jackknife_variance;
+    double sigma0_m = 0.0;  // a-posteriori residual sigma
   };
   // `fixed`: per global parameter; `dof`: points minus unknowns.
   Result Finish(const std::vector<bool>& fixed, double dof) const;
@@ -111,6 +119,15 @@ struct ScaledFreeEigen {
   // `count`) marks the free parameters in such a direction.
   Eigen::MatrixXd PseudoInverse(int count, std::vector<bool>* singular) const;
 };
+
+// ScaledFreeEigen(normal, fixed).PseudoInverse(count, singular), to rounding where the
+// leading parameters [0, knots_begin) are not singular, with the parameters from knots_begin
+// on eliminated first by a Cholesky factorization (falls back to the eigen decomposition of
+// them all when that block is not positive definite, or when knots_begin <= 0). An eigen
+// decomposition of 800 parameters takes half a second; this a tenth of that. `threads`: for
+// the knots' inverse, in column chunks (the same bits for any count).
+Eigen::MatrixXd FreeInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
+                            int knots_begin, int threads, std::vector<bool>* singular);
 
 // Of a symmetric positive semi-definite 3x3 matrix; directions below 1e-12 of the largest
 // singular value count as empty.

@@ -423,6 +423,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   settings.jackknife_lines = options.jackknife_lines;
   settings.jackknife_min_lines = options.jackknife_min_lines;
   settings.threads = threads;
+  settings.knots_begin = kP;
   CovarianceAccumulator accumulator(global_count, group_count, settings);
   std::vector<Eigen::Vector3d> b1(group_count), b2(group_count);
   for (int g = 0; g < group_count; ++g) TangentBasis(planes[g].head<3>(), &b1[g], &b2[g]);

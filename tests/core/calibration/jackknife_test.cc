@@ -146,12 +146,13 @@ TEST(ExtrinsicsSolver, LineJackknifeSigmaCoversErrorsSharedByEveryPlaneOfALine) 
 namespace boresight::detail {
 namespace {
 
-// The left-out blocks' steps from one inverse and a low-rank update give the covariance of a
-// solve per block, to rounding: 7 parameters and 40 knots (3 each), 8 planes seen in 8 lines,
-// each line touching 4 of the knots, so that a block's rank (6 + its 19 parameters) is below
-// a third of the 127 and the low-rank path is taken.
+// The left-out sets' steps from one inverse and a low-rank update give the covariance of a
+// solve per set, to rounding: 7 parameters and 100 knots (3 each), 8 planes seen in 8 lines,
+// each line touching 4 of the knots, so that a block's rank (6 + its 19 parameters) and a
+// line's (6 per plane + the same 19) are below a third of the 307 and the low-rank path is
+// taken for both.
 TEST(CovarianceAccumulator, LowRankJackknifeGivesTheSolvePerBlock) {
-  constexpr int kKnots = 40, kGroups = 8, kLines = 8, kPointsPerBlock = 60;
+  constexpr int kKnots = 100, kGroups = 8, kLines = 8, kPointsPerBlock = 60;
   const int n = 7 + 3 * kKnots;
   std::mt19937 rng(17);
   std::normal_distribution<double> unit(0.0, 1.0);
@@ -187,7 +188,99 @@ TEST(CovarianceAccumulator, LowRankJackknifeGivesTheSolvePerBlock) {
   const double scale = ra.covariance.cwiseAbs().maxCoeff();
   ASSERT_GT(scale, 0.0);
   EXPECT_LT((ra.covariance - rb.covariance).cwiseAbs().maxCoeff(), 1e-9 * scale);
-  EXPECT_FALSE(ra.covariance == rb.covariance);  // the low-rank path did run
+  const double jackknife_scale = ra.jackknife_variance.cwiseAbs().maxCoeff();
+  ASSERT_GT(jackknife_scale, 0.0);
+  EXPECT_LT((ra.jackknife_variance - rb.jackknife_variance).cwiseAbs().maxCoeff(),
+            1e-9 * jackknife_scale);
+  EXPECT_FALSE(ra.jackknife_variance == rb.jackknife_variance);  // the low-rank path did run
+  const double line_scale = ra.line_jackknife_variance.cwiseAbs().maxCoeff();
+  ASSERT_GT(line_scale, 0.0);
+  EXPECT_LT((ra.line_jackknife_variance - rb.line_jackknife_variance).cwiseAbs().maxCoeff(),
+            1e-9 * line_scale);
+  EXPECT_FALSE(ra.line_jackknife_variance == rb.line_jackknife_variance);
+}
+
+}  // namespace
+}  // namespace boresight::detail
+
+namespace boresight::detail {
+namespace {
+
+// A normal matrix like a solve's: 7 leading parameters (the extrinsics and the time offset)
+// and 60 knots with a chain prior, from random rows; `lead_without_information` leaves one
+// leading parameter out of every row (a parameter the flight does not see).
+Eigen::MatrixXd RandomNormal(int lead_without_information, unsigned seed) {
+  constexpr int kLead = 7, kKnots = 60;
+  const int n = kLead + 3 * kKnots;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);
+  for (int row = 0; row < 4000; ++row) {
+    Eigen::VectorXd j = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < kLead; ++i) j(i) = i == lead_without_information ? 0.0 : unit(rng);
+    const int knot = row % kKnots;
+    for (int c = 0; c < 3; ++c) j(kLead + 3 * knot + c) = 0.01 * unit(rng);
+    h += j * j.transpose();
+  }
+  for (int k = kLead; k < n; ++k) h(k, k) += 4.0;  // the knots' prior
+  return h;
+}
+
+TEST(FreeInverse, KnotsEliminatedFirstGiveTheEigenPseudoInverse) {
+  const Eigen::MatrixXd h = RandomNormal(-1, 5);
+  std::vector<bool> fixed(static_cast<std::size_t>(h.rows()), false);
+  fixed[2] = true;  // a fixed leading parameter: its rows and columns zero in both
+  std::vector<bool> singular_eigen, singular_knots;
+  const Eigen::MatrixXd expected =
+      ScaledFreeEigen(h, fixed).PseudoInverse(static_cast<int>(h.rows()), &singular_eigen);
+  for (const int threads : {1, 2}) {
+    const Eigen::MatrixXd inverse = FreeInverse(h, fixed, 7, threads, &singular_knots);
+    EXPECT_EQ(singular_knots, singular_eigen);
+    const double scale = expected.cwiseAbs().maxCoeff();
+    EXPECT_LT((inverse - expected).cwiseAbs().maxCoeff(), 1e-9 * scale);
+    EXPECT_EQ(inverse.row(2).cwiseAbs().maxCoeff(), 0.0);
+    // The inverse's product with the free block is the identity there.
+    std::vector<int> free;
+    for (int k = 0; k < h.rows(); ++k) {
+      if (!fixed[k]) free.push_back(k);
+    }
+    Eigen::MatrixXd hf(free.size(), free.size()), xf(free.size(), free.size());
+    for (std::size_t a = 0; a < free.size(); ++a)
+      for (std::size_t b = 0; b < free.size(); ++b) {
+        hf(a, b) = h(free[a], free[b]);
+        xf(a, b) = inverse(free[a], free[b]);
+      }
+    EXPECT_LT((hf * xf - Eigen::MatrixXd::Identity(hf.rows(), hf.cols())).cwiseAbs().maxCoeff(),
+              1e-8);
+  }
+  // The same bits on one thread and on two.
+  std::vector<bool> unused;
+  EXPECT_TRUE(FreeInverse(h, fixed, 7, 1, &unused) == FreeInverse(h, fixed, 7, 2, &unused));
+}
+
+TEST(FreeInverse, MarksALeadingParameterWithoutInformationAsTheEigenPathDoes) {
+  const Eigen::MatrixXd h = RandomNormal(4, 9);
+  const std::vector<bool> fixed(static_cast<std::size_t>(h.rows()), false);
+  std::vector<bool> singular_eigen, singular_knots;
+  (void)ScaledFreeEigen(h, fixed).PseudoInverse(static_cast<int>(h.rows()), &singular_eigen);
+  const Eigen::MatrixXd inverse = FreeInverse(h, fixed, 7, 2, &singular_knots);
+  ASSERT_TRUE(singular_eigen[4]);
+  EXPECT_EQ(singular_knots, singular_eigen);
+  EXPECT_EQ(inverse(4, 4), 0.0);
+}
+
+TEST(FreeInverse, FallsBackToTheEigenPathWhenTheKnotsAreNotDefinite) {
+  Eigen::MatrixXd h = RandomNormal(-1, 11);
+  h.row(20).setZero();  // a knot without information and without its prior
+  h.col(20).setZero();
+  const std::vector<bool> fixed(static_cast<std::size_t>(h.rows()), false);
+  std::vector<bool> singular_eigen, singular_knots;
+  const Eigen::MatrixXd expected =
+      ScaledFreeEigen(h, fixed).PseudoInverse(static_cast<int>(h.rows()), &singular_eigen);
+  const Eigen::MatrixXd inverse = FreeInverse(h, fixed, 7, 2, &singular_knots);
+  EXPECT_TRUE(singular_knots[20]);
+  EXPECT_EQ(singular_knots, singular_eigen);
+  EXPECT_TRUE(inverse == expected);
 }
 
 }  // namespace
