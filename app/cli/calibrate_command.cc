@@ -87,7 +87,9 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     bool print_options = false;
   };
   auto args = std::make_shared<Args>();
-  sub->add_option("flight", args->manifest, "flight manifest (flight.yaml)")->required();
+  sub->add_option("flight", args->manifest,
+                  "flight manifest (flight.yaml, or the folder holding it)")
+      ->required();
   sub->add_option("--out", args->out, "calibration file to write (calibration.yaml)")->required();
   sub->add_option("--report", args->report, "JSON report to write (everything a plot needs)");
   sub->add_option("--options", args->options_file, "YAML file with pipeline options");

@@ -55,7 +55,9 @@ void AddExportCommand(CLI::App& app, int* exit_code) {
     bool with_turns = false;
   };
   auto args = std::make_shared<Args>();
-  sub->add_option("flight", args->manifest, "flight manifest (flight.yaml)")->required();
+  sub->add_option("flight", args->manifest,
+                  "flight manifest (flight.yaml, or the folder holding it)")
+      ->required();
   sub->add_option("--calibration", args->calibration,
                   "calibration.yaml from boresight calibrate (its extrinsics, time offset and "
                   "flight-line options are used)")

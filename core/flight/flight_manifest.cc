@@ -170,14 +170,21 @@ const std::vector<std::string>& LidarModels() {
   return models;
 }
 
-FlightManifest LoadFlightManifest(const std::string& path) {
+FlightManifest LoadFlightManifest(const std::string& given_path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    throw Error(FileErrorMessage(path, fs::is_directory(path, ec)
-                                           ? "is a folder, not a flight manifest (give its "
-                                             "flight.yaml)"
-                                           : "flight manifest not found"));
+  std::string path = given_path;
+  if (fs::is_directory(given_path, ec)) {
+    // A flight's folder stands for its flight.yaml.
+    const fs::path inside = fs::path(given_path) / "flight.yaml";
+    if (!fs::is_regular_file(inside, ec)) {
+      throw Error(FileErrorMessage(given_path,
+                                   "is a folder without a flight.yaml (give the "
+                                   "flight manifest's path)"));
+    }
+    path = inside.string();
   }
+  if (!fs::is_regular_file(path, ec))
+    throw Error(FileErrorMessage(path, "flight manifest not found"));
   const std::string text = ReadWholeFile(path);
   YAML::Node root;
   try {

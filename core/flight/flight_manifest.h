@@ -145,8 +145,9 @@ struct FlightManifest {
   double production_lidar_time_offset_s = 0.0;  // pose taken at LAS time + this, s
 };
 
-// Reads and checks a manifest; makes its paths absolute. Throws Error naming the file and the
-// key that is missing, has the wrong type or value, or names a file that does not exist.
+// Reads and checks a manifest (`path`: the manifest, or a folder holding its flight.yaml);
+// makes its paths absolute. Throws Error naming the file and the key that is missing, has the
+// wrong type or value, or names a file that does not exist.
 FlightManifest LoadFlightManifest(const std::string& path);
 
 // Writes `manifest` to `path` atomically. Paths inside the manifest's folder are written

@@ -94,6 +94,29 @@ TEST_F(FlightManifestTest, LoadsTheDocumentedExample) {
   EXPECT_EQ(m.manifest_path, (folder_ / "flight.yaml").string());
 }
 
+TEST_F(FlightManifestTest, AFlightsFolderStandsForItsFlightYaml) {
+  Write(Valid());
+  const FlightManifest m = LoadFlightManifest(folder_.string());
+  EXPECT_EQ(m.manifest_path, (folder_ / "flight.yaml").string());
+  EXPECT_EQ(m.lidar.path, (folder_ / "lidar.pcap").string());
+  // A folder without one is named, and so is what to give instead.
+  try {
+    LoadFlightManifest((folder_ / "data").string());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr((folder_ / "data").string()),
+                                HasSubstr("is a folder without a flight.yaml")));
+  }
+  // Errors inside the manifest name the manifest, not the folder.
+  Write(Replace(Valid(), "format: sbet", "format: nonsense"));
+  try {
+    LoadFlightManifest(folder_.string());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr((folder_ / "flight.yaml").string()));
+  }
+}
+
 TEST_F(FlightManifestTest, OptionalKeysTakeDefaults) {
   const FlightManifest m = LoadFlightManifest(
       Write("boresight_flight: 1\nlidar: {path: lidar.pcap, format: velodyne-pcap}\n"
