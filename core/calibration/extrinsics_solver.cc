@@ -226,9 +226,10 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
                              double initial_time_offset_s) {
   options.Check();
   Require(std::isfinite(initial_time_offset_s), "solver: the initial time offset must be finite");
-  SolverResult result =
-      detail::SolveOnce(points, initial_planes, initial, initial_time_offset_s, options, callback);
-  if (options.outlier_rejection_sigma <= 0) return result;
+  if (options.outlier_rejection_sigma <= 0) {
+    return detail::SolveOnce(points, initial_planes, initial, initial_time_offset_s, options,
+                             callback);
+  }
   // Points beyond k robust sigmas of the latest solve (wrongly associated pieces, edges) are
   // left out and the solve repeated from its result, a few times, re-admitting points that
   // fit again; never a group's last points.
@@ -237,34 +238,48 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
     again.has_stabilizing_center = true;
     again.stabilizing_center = initial;
   }
-  std::vector<SolverIteration> iterations = result.iterations;
-  const double initial_cost = result.initial_cost;
-  const ResidualStatistics residuals_before = result.residuals_before;
-  std::vector<char> kept_before(points.size(), 1);
-  for (int pass = 0; pass < kMaxOutlierPasses; ++pass) {
-    if (result.cancelled || !std::isfinite(result.final_cost)) break;
-    const Rigid3d body_from_lidar = result.estimate.ToBodyFromLidar();
+  // A solve is the last when it keeps the points it was given, is the last pass allowed, was
+  // cancelled or failed: only its covariance is computed (IsFinalSolve). Asked as each solve's
+  // Ceres run ends, the split also gives the next solve's points (`keep`, `limit`).
+  std::vector<char> kept_before(points.size(), 1);  // the points of the solve running
+  std::vector<char> keep;
+  double limit = 0.0;
+  int solve_index = 0;
+  bool final_solve = true;  // stays true when a solve fails before asking
+  const detail::IsFinalSolve is_final = [&](const SolverResult& r) {
+    final_solve = solve_index == kMaxOutlierPasses || r.cancelled || !std::isfinite(r.final_cost);
+    if (final_solve) return true;
+    const Rigid3d body_from_lidar = r.estimate.ToBodyFromLidar();
     std::vector<double> abs_r(points.size());
     for (std::size_t i = 0; i < points.size(); ++i)
-      abs_r[i] = std::abs(PointToPlaneDistance(
-          points[i], body_from_lidar, result.planes[points[i].group], result.time_offset_s));
+      abs_r[i] = std::abs(PointToPlaneDistance(points[i], body_from_lidar,
+                                               r.planes[points[i].group], r.time_offset_s));
     std::vector<double> sorted = abs_r;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double limit =
-        std::max(options.outlier_rejection_sigma * 1.4826 * sorted[sorted.size() / 2],
-                 options.outlier_floor_m);
+    limit = std::max(options.outlier_rejection_sigma * 1.4826 * sorted[sorted.size() / 2],
+                     options.outlier_floor_m);
     std::vector<int> kept_per_group(initial_planes.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i)
       kept_per_group[points[i].group] += abs_r[i] <= limit;
-    std::vector<char> keep(points.size(), 0);
+    keep.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      keep[i] = abs_r[i] <= limit || kept_per_group[points[i].group] < 3;
+    final_solve = keep == kept_before;
+    return final_solve;
+  };
+  SolverResult result = detail::SolveOnce(points, initial_planes, initial, initial_time_offset_s,
+                                          options, callback, is_final);
+  std::vector<SolverIteration> iterations = result.iterations;
+  const double initial_cost = result.initial_cost;
+  const ResidualStatistics residuals_before = result.residuals_before;
+  while (!final_solve) {
+    kept_before = keep;
+    const double limit_used = limit;
     std::vector<SolverPoint> kept;
     kept.reserve(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
-      keep[i] = abs_r[i] <= limit || kept_per_group[points[i].group] < 3;
       if (keep[i]) kept.push_back(points[i]);
     }
-    if (keep == kept_before) break;
-    kept_before = keep;
     const int offset = iterations.empty() ? 0 : iterations.back().iteration + 1;
     const SolverIterationCallback renumbered = [&](const SolverIteration& it) {
       if (!callback) return true;
@@ -272,15 +287,17 @@ SolverResult SolveExtrinsics(const std::vector<SolverPoint>& points,
       shifted.iteration += offset;
       return callback(shifted);
     };
+    ++solve_index;
+    final_solve = true;
     SolverResult next = detail::SolveOnce(kept, result.planes, result.estimate,
-                                          result.time_offset_s, again, renumbered);
+                                          result.time_offset_s, again, renumbered, is_final);
     for (SolverIteration& it : next.iterations) {
       it.iteration += offset;
       iterations.push_back(it);
     }
     result = std::move(next);
     result.outliers_rejected = points.size() - kept.size();
-    result.outlier_limit_m = limit;
+    result.outlier_limit_m = limit_used;
   }
   result.iterations = std::move(iterations);
   result.initial = initial;

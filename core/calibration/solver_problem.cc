@@ -99,7 +99,8 @@ double RobustWeight(RobustLoss loss, double scale, double r) {
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
                        const Extrinsics& initial, double initial_time_offset_s,
-                       const SolverOptions& options, const SolverIterationCallback& callback) {
+                       const SolverOptions& options, const SolverIterationCallback& callback,
+                       const IsFinalSolve& is_final) {
   const int group_count = static_cast<int>(initial_planes.size());
   Require(!points.empty(), "solver: no points on associated planes");
   Require(group_count > 0, "solver: no plane groups");
@@ -409,6 +410,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   const std::vector<double> residuals = residuals_now();
   result.residuals_after = ResidualStatistics::Of(residuals);
+  if (is_final && !is_final(result)) return result;  // no covariance: an outlier pass's
 
   // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
   // Global parameters: the kP solver parameters (deg, m, s), then 3 per knot (m), then with

@@ -4,6 +4,7 @@
 // the given start, then its covariance (solver_covariance.h) and observability. The outlier
 // passes around it are SolveExtrinsics' (extrinsics_solver.h).
 
+#include <functional>
 #include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
@@ -35,9 +36,17 @@ std::vector<double> PointWeights(const std::vector<SolverPoint>& points,
                                  const std::vector<Eigen::Vector4d>& planes,
                                  const Extrinsics& extrinsics, const SolverOptions& options);
 
+// Whether a solve's result is the one returned (its covariance is wanted), asked once Ceres
+// has finished: the estimate, time offset, planes, costs and residuals are set.
+using IsFinalSolve = std::function<bool(const SolverResult&)>;
+
+// One Ceres solve and, unless `is_final` says the result is not the one returned, its
+// covariance, observability and usable verdict (a result without them, usable false, must
+// not leave the solver).
 SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const std::vector<Eigen::Vector4d>& initial_planes,
                        const Extrinsics& initial, double initial_time_offset_s,
-                       const SolverOptions& options, const SolverIterationCallback& callback);
+                       const SolverOptions& options, const SolverIterationCallback& callback,
+                       const IsFinalSolve& is_final = nullptr);
 
 }  // namespace boresight::detail

@@ -96,37 +96,43 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
   const float tolerance2 = static_cast<float>(tolerance_m * tolerance_m);
   const double inv = 1.0 / tolerance_m;
   constexpr std::uint64_t kAxis = kCellAxisMask;
-  // Points sorted by cell (`keyed`); the cells in key order, each with its range in `keyed`.
-  std::vector<std::pair<std::uint64_t, int>> keyed(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const pcl::PointXYZ& p = cloud[i];
-    keyed[i] = {CellKey(p.x * inv, p.y * inv, p.z * inv), static_cast<int>(i)};
-  }
-  std::sort(keyed.begin(), keyed.end());
+  // The cells in the order their first point comes, found by key in an open-addressing table
+  // (linear probing, load <= 0.5; slot: cell index + 1), and the points grouped by cell with a
+  // counting sort: the pieces do not depend on the cells' order (sorting the points by key
+  // had been 2.4 % of a ten-minute flight's CPU samples).
   struct Cell {
     std::uint64_t key;
     std::size_t begin, end;
   };
   std::vector<Cell> cells;
-  for (std::size_t b = 0; b < n;) {
-    std::size_t e = b + 1;
-    while (e < n && keyed[e].first == keyed[b].first) ++e;
-    cells.push_back({keyed[b].first, b, e});
-    b = e;
-  }
-  // The cells by key: open addressing, linear probing, load <= 0.5 (slot: cell index + 1).
   std::size_t table_size = 16;
-  while (table_size < 2 * cells.size()) table_size *= 2;
+  while (table_size < 2 * n) table_size *= 2;
   const std::size_t mask = table_size - 1;
   auto slot_of = [&](std::uint64_t key) {
     return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 17) & mask;
   };
   std::vector<std::uint32_t> table(table_size, 0);
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    std::size_t slot = slot_of(cells[c].key);
-    while (table[slot] != 0) slot = (slot + 1) & mask;
-    table[slot] = static_cast<std::uint32_t>(c + 1);
+  std::vector<std::uint32_t> cell_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const pcl::PointXYZ& p = cloud[i];
+    const std::uint64_t key = CellKey(p.x * inv, p.y * inv, p.z * inv);
+    std::size_t slot = slot_of(key);
+    while (table[slot] != 0 && cells[table[slot] - 1].key != key) slot = (slot + 1) & mask;
+    if (table[slot] == 0) {
+      cells.push_back({key, 0, 0});
+      table[slot] = static_cast<std::uint32_t>(cells.size());
+    }
+    cell_of[i] = table[slot] - 1;
+    ++cells[cell_of[i]].end;  // the count, for now
   }
+  std::size_t filled = 0;
+  for (Cell& c : cells) {
+    c.begin = filled;
+    filled += c.end;
+    c.end = c.begin;  // the next place to fill
+  }
+  std::vector<int> order(n);  // place -> the point's index in `cloud`
+  for (std::size_t i = 0; i < n; ++i) order[cells[cell_of[i]].end++] = static_cast<int>(i);
   auto find_cell = [&](std::uint64_t key) -> const Cell* {
     for (std::size_t slot = slot_of(key); table[slot] != 0; slot = (slot + 1) & mask) {
       const Cell& c = cells[table[slot] - 1];
@@ -137,8 +143,7 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
   // The points in cell order (a cell's points side by side in memory), and the union-find over
   // those places.
   std::vector<pcl::PointXYZ> in_order(n);
-  for (std::size_t k = 0; k < n; ++k)
-    in_order[k] = cloud[static_cast<std::size_t>(keyed[k].second)];
+  for (std::size_t k = 0; k < n; ++k) in_order[k] = cloud[static_cast<std::size_t>(order[k])];
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int i) {
@@ -216,7 +221,7 @@ std::vector<std::vector<int>> ConnectedPieces(const pcl::PointCloud<pcl::PointXY
   // Pieces in the order of their first point, each point's index ascending.
   std::vector<int> place_of(n);
   for (std::size_t k = 0; k < n; ++k)
-    place_of[static_cast<std::size_t>(keyed[k].second)] = static_cast<int>(k);
+    place_of[static_cast<std::size_t>(order[k])] = static_cast<int>(k);
   std::vector<int> piece_of_root(n, -1);
   std::vector<std::vector<int>> pieces;
   for (std::size_t i = 0; i < n; ++i) {
