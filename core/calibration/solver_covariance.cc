@@ -21,6 +21,34 @@ Eigen::Matrix3d PseudoInverse3(const Eigen::Matrix3d& m) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
+namespace {
+
+// One over each eigenvalue of a scaled normal matrix, 0 below 1e-10; the parameters
+// (`index[b]`) with a component above 0.1 in such a direction, and those without any
+// information (scale d 0), are marked in `singular`.
+Eigen::VectorXd InverseEigenvalues(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig,
+                                   const std::vector<int>& index, const Eigen::VectorXd& d,
+                                   std::vector<bool>* singular) {
+  const int n = static_cast<int>(index.size());
+  Eigen::VectorXd inv(n);
+  for (int a = 0; a < n; ++a) {
+    if (eig.eigenvalues()(a) > 1e-10) {
+      inv(a) = 1.0 / eig.eigenvalues()(a);
+      continue;
+    }
+    inv(a) = 0.0;
+    for (int b = 0; b < n; ++b) {
+      if (std::abs(eig.eigenvectors()(b, a)) > 0.1) (*singular)[index[b]] = true;
+    }
+  }
+  for (int a = 0; a < n; ++a) {
+    if (d(a) == 0) (*singular)[index[a]] = true;
+  }
+  return inv;
+}
+
+}  // namespace
+
 ScaledFreeEigen::ScaledFreeEigen(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed) {
   for (int k = 0; k < static_cast<int>(normal.rows()); ++k) {
     if (!fixed[k]) free.push_back(k);
@@ -40,20 +68,7 @@ Eigen::MatrixXd ScaledFreeEigen::PseudoInverse(int count, std::vector<bool>* sin
   Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(count, count);
   singular->assign(count, false);
   if (n == 0) return inverse;
-  Eigen::VectorXd inv(n);
-  for (int a = 0; a < n; ++a) {
-    if (eig.eigenvalues()(a) > 1e-10) {
-      inv(a) = 1.0 / eig.eigenvalues()(a);
-    } else {
-      inv(a) = 0.0;
-      for (int b = 0; b < n; ++b) {
-        if (std::abs(eig.eigenvectors()(b, a)) > 0.1) (*singular)[free[b]] = true;
-      }
-    }
-  }
-  for (int a = 0; a < n; ++a) {
-    if (d(a) == 0) (*singular)[free[a]] = true;
-  }
+  const Eigen::VectorXd inv = InverseEigenvalues(eig, free, d, singular);
   const Eigen::MatrixXd s_inv = d.asDiagonal() * eig.eigenvectors() * inv.asDiagonal() *
                                 eig.eigenvectors().transpose() * d.asDiagonal();
   for (int a = 0; a < n; ++a)
@@ -97,20 +112,7 @@ Eigen::MatrixXd FreeInverse(const Eigen::MatrixXd& normal, const std::vector<boo
   Eigen::MatrixXd p = Eigen::MatrixXd::Zero(nl, nl);
   if (nl > 0) {
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
-    Eigen::VectorXd inv(nl);
-    for (int a = 0; a < nl; ++a) {
-      if (eig.eigenvalues()(a) > 1e-10) {
-        inv(a) = 1.0 / eig.eigenvalues()(a);
-      } else {
-        inv(a) = 0.0;
-        for (int b = 0; b < nl; ++b) {
-          if (std::abs(eig.eigenvectors()(b, a)) > 0.1) (*singular)[lead[b]] = true;
-        }
-      }
-    }
-    for (int a = 0; a < nl; ++a) {
-      if (d(a) == 0) (*singular)[lead[a]] = true;
-    }
+    const Eigen::VectorXd inv = InverseEigenvalues(eig, lead, d.head(nl), singular);
     p = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
   }
   // [P, -P G^T; -G P, C^-1 + G P G^T]; C^-1 in column chunks of a fixed width on the threads
