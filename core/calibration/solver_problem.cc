@@ -410,7 +410,7 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   }
   const std::vector<double> residuals = residuals_now();
   result.residuals_after = ResidualStatistics::Of(residuals);
-  if (is_final && !is_final(result)) return result;  // no covariance: an outlier pass's
+  if (is_final && !is_final(result)) return result;  // an outlier pass: no covariance
 
   // --- covariance: Schur complement of the IRLS normal matrix, planes marginalised --------
   // Global parameters: the kP solver parameters (deg, m, s), then 3 per knot (m), then with
