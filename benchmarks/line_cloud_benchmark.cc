@@ -195,6 +195,9 @@ class FlatVoxelHash {
     ++size_;
     return {&values_[slot], true};
   }
+  std::size_t Bytes() const {
+    return keys_.capacity() * sizeof(std::uint64_t) + values_.capacity() * sizeof(std::uint32_t);
+  }
 
  private:
   std::size_t Slot(std::uint64_t key) const {
@@ -226,7 +229,7 @@ class FlatVoxelHash {
 template <typename Index>
 void InsertKeys(benchmark::State& state) {
   const auto& keys = KeysPerSpan();
-  std::uint64_t inserts = 0, kept = 0;
+  std::uint64_t inserts = 0, kept = 0, bytes = 0;
   for (auto _ : state) {
     for (const std::vector<std::uint64_t>& span : keys) {
       Index index;
@@ -234,11 +237,15 @@ void InsertKeys(benchmark::State& state) {
       for (std::uint64_t key : span) n += index.Insert(key, n).second ? 1 : 0;
       kept += n;
       inserts += span.size();
+      bytes += index.Bytes();
     }
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(inserts));
   state.counters["kept"] =
       benchmark::Counter(static_cast<double>(kept) / static_cast<double>(state.iterations()));
+  state.counters["bytes_per_kept"] =  // the index's memory per kept voxel
+      benchmark::Counter(static_cast<double>(bytes) /
+                         static_cast<double>(std::max<std::uint64_t>(kept, 1)));
 }
 
 void Streamed(benchmark::State& state) {
