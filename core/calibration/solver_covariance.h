@@ -123,9 +123,9 @@ struct ScaledFreeEigen {
 // ScaledFreeEigen(normal, fixed).PseudoInverse(count, singular), to rounding where the
 // leading parameters [0, knots_begin) are not singular, with the parameters from knots_begin
 // on eliminated first by a Cholesky factorization (falls back to the eigen decomposition of
-// them all when that block is not positive definite, or when knots_begin <= 0). An eigen
-// decomposition of 800 parameters takes half a second; this a tenth of that. `threads`: for
-// the knots' inverse, in column chunks (the same bits for any count).
+// them all when that block is not positive definite, or when knots_begin <= 0). With 823
+// parameters (a ten-minute flight's) the eigen decomposition took 0.54 s, this 0.06-0.1 s.
+// `threads`: for the knots' inverse, in column chunks (the same bits for any count).
 Eigen::MatrixXd FreeInverse(const Eigen::MatrixXd& normal, const std::vector<bool>& fixed,
                             int knots_begin, int threads, std::vector<bool>* singular);
 
