@@ -149,9 +149,12 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
       m += d;
     }
   }
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);                      // J^T W J
-  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(m, 6);                      // J^T W J_ins
-  Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();  // J_ins^T W J_ins
+  // Each point's row of J and of J_ins, weighted by sqrt(w): the record's J^T W J, J^T W J_ins
+  // and J_ins^T W J_ins as three products after the loop (a rank-one update per point had
+  // been a tenth of a calibration's CPU time).
+  const Eigen::Index rows = static_cast<Eigen::Index>(points.size());
+  Eigen::MatrixXd weighted_j = Eigen::MatrixXd::Zero(rows, m);
+  Eigen::Matrix<double, Eigen::Dynamic, 6> weighted_ins(rows, 6);
   Eigen::VectorXd row(m);
   for (std::size_t pi = 0; pi < points.size(); ++pi) {
     const SolverPoint& p = points[pi];
@@ -198,12 +201,15 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
     const double incidence =
         range > 0 ? std::max(std::abs(n.dot(beam_local) / range), kFloorMinBeamIncidence) : 1.0;
     const double sigma = noise_.range_sigma_m * incidence;
-    const double w = 1.0 / (sigma * sigma);
-    a.selfadjointView<Eigen::Lower>().rankUpdate(row, w);
-    b.noalias() += (w * row) * ins.transpose();
-    c.noalias() += (w * ins) * ins.transpose();
+    const Eigen::Index at = static_cast<Eigen::Index>(pi);
+    weighted_j.row(at) = row.transpose() / sigma;  // sqrt(w) = 1 / sigma
+    weighted_ins.row(at) = ins.transpose() / sigma;
   }
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, m);  // J^T W J
+  a.selfadjointView<Eigen::Lower>().rankUpdate(weighted_j.transpose());
   a = a.selfadjointView<Eigen::Lower>();
+  const Eigen::MatrixXd b = weighted_j.transpose() * weighted_ins;                // J^T W J_ins
+  const Eigen::Matrix<double, 6, 6> c = weighted_ins.transpose() * weighted_ins;  // J_ins^T W J_ins
   if (ins_noise_) {
     const Eigen::Matrix<double, 6, 6> s = ins_information_ + c;
     a -= b * s.ldlt().solve(b.transpose());
