@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -51,7 +52,14 @@ class CompactRotation {
     wxyz_[3] = static_cast<float>(sign * q.z());
   }
   Eigen::Quaterniond quaternion() const {
-    return Eigen::Quaterniond(wxyz_[0], wxyz_[1], wxyz_[2], wxyz_[3]).normalized();
+    // One division for the norm and four products (Eigen's normalized() divides each of the
+    // four: a third of a georeferenced point's time).
+    const double w = wxyz_[0], x = wxyz_[1], y = wxyz_[2], z = wxyz_[3];
+    const double squared_norm = w * w + x * x + y * y + z * z;
+    if (!(squared_norm > 0.0)) return Eigen::Quaterniond(w, x, y, z);
+    const double inverse_norm = 1.0 / std::sqrt(squared_norm);
+    return Eigen::Quaterniond(w * inverse_norm, x * inverse_norm, y * inverse_norm,
+                              z * inverse_norm);
   }
   Eigen::Matrix3d toRotationMatrix() const { return quaternion().toRotationMatrix(); }
   bool operator==(const CompactRotation& o) const {
