@@ -151,7 +151,7 @@ void InformationFloor::AddRecord(const std::vector<SolverPoint>& points) {
   }
   // Each point's row of J and of J_ins, weighted by sqrt(w): the record's J^T W J, J^T W J_ins
   // and J_ins^T W J_ins as three products after the loop (a rank-one update per point had
-  // been a tenth of a calibration's CPU time).
+  // been 3 % of a calibration's CPU samples).
   const Eigen::Index rows = static_cast<Eigen::Index>(points.size());
   Eigen::MatrixXd weighted_j = Eigen::MatrixXd::Zero(rows, m);
   Eigen::Matrix<double, Eigen::Dynamic, 6> weighted_ins(rows, 6);

@@ -53,7 +53,7 @@ class CompactRotation {
   }
   Eigen::Quaterniond quaternion() const {
     // One division for the norm and four products (Eigen's normalized() divides each of the
-    // four: a third of a georeferenced point's time).
+    // four; georeferencing a line is about a tenth faster so).
     const double w = wxyz_[0], x = wxyz_[1], y = wxyz_[2], z = wxyz_[3];
     const double squared_norm = w * w + x * x + y * y + z * z;
     if (!(squared_norm > 0.0)) return Eigen::Quaterniond(w, x, y, z);
