@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "core/planes/plane_detection_grids.h"
+#include "core/planes/plane_model.h"
 #include "core/util/error.h"
 
 namespace boresight {
@@ -29,6 +30,7 @@ namespace {
 
 using detail::ConnectedPieces;
 using detail::SeedCells;
+using detail::SeededPlaneModel;
 using detail::SelectNearPlane;
 using detail::SelectWithinDistance;
 using detail::VoxelKeySet;
@@ -37,16 +39,6 @@ std::string Upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return s;
 }
-
-// The plane model with an explicit seed (PCL seeds its generator with a constant or the
-// clock; the generator is a protected member).
-class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
- public:
-  SeededPlaneModel(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, std::uint32_t seed)
-      : pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, false) {
-    rng_alg_.seed(seed);
-  }
-};
 
 std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> MakeEstimator(
     SacMethod method, const pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr& model) {

@@ -1,4 +1,6 @@
 // The plane detection's spatial helpers (internal to the planes layer), against brute force.
+#include "core/planes/plane_detection_grids.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,7 @@
 #include <random>
 #include <vector>
 
-#include "core/planes/plane_detection_grids.h"
+#include "core/planes/plane_model.h"
 
 namespace boresight {
 namespace {
@@ -66,6 +68,57 @@ TEST(ConnectedPieces, AreTheComponentsABruteForceSearchFinds) {
     ASSERT_GE(expected.size(), 4u) << "seed " << seed;  // two planes, strays, the pairs
     EXPECT_EQ(pieces, expected) << "seed " << seed;
   }
+}
+
+}  // namespace
+}  // namespace boresight
+
+namespace boresight {
+namespace {
+
+// The detection's plane model counts the points within a distance as PCL's own plane model
+// does, to the point: random clouds of planes and strays, random models and index subsets,
+// the threshold often exactly a point's distance as PCL computes it (a count that sums the
+// dot product in another order differs there).
+TEST(SeededPlaneModel, CountsThePointsPclsPlaneModelCounts) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-40.0f, 40.0f), noise(-0.1f, 0.1f), unit(-1.0f, 1.0f);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (int i = 0; i < 20000; ++i) {
+    const float x = u(rng), y = u(rng);
+    const float z = i % 3 == 0 ? u(rng) : (i % 3 == 1 ? noise(rng) : 0.3f * x + noise(rng));
+    cloud->push_back(pcl::PointXYZ(x, y, z));
+  }
+  for (int i = 0; i < 50; ++i) cloud->push_back(pcl::PointXYZ(float(i), 0.0f, 0.05f));  // on 0.05
+  detail::SeededPlaneModel model(cloud, 3);
+  pcl::SampleConsensusModelPlane<pcl::PointXYZ> pcl_model(cloud, false);
+  pcl::Indices subset;
+  for (std::size_t i = 0; i < cloud->size(); i += 3) subset.push_back(static_cast<int>(i));
+  int checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Vector3f n(unit(rng), unit(rng), unit(rng));
+    if (trial % 4 == 0) n = Eigen::Vector3f(0.0f, 0.0f, 1.0f);
+    n.normalize();
+    Eigen::VectorXf coefficients(4);
+    coefficients << n.x(), n.y(), n.z(), trial % 4 == 0 ? 0.0f : noise(rng);
+    if (trial % 2 == 1) {
+      model.setIndices(subset);
+      pcl_model.setIndices(subset);
+    }
+    double threshold = trial % 4 == 0 ? 0.05 : 0.01 + 0.1 * std::abs(unit(rng));
+    if (trial % 4 >= 2) {
+      std::vector<double> distances;
+      pcl_model.getDistancesToModel(coefficients, distances);
+      threshold = distances[static_cast<std::size_t>(trial) % distances.size()];
+    }
+    const std::size_t expected = pcl_model.countWithinDistance(coefficients, threshold);
+    EXPECT_EQ(model.countWithinDistance(coefficients, threshold), expected) << "trial " << trial;
+    checked += expected > 0 ? 1 : 0;
+  }
+  EXPECT_GT(checked, 150);  // most models count some points
+  Eigen::VectorXf invalid(3);
+  invalid << 0.0f, 0.0f, 1.0f;
+  EXPECT_EQ(model.countWithinDistance(invalid, 0.1), 0u);
 }
 
 }  // namespace

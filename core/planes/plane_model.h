@@ -1,0 +1,46 @@
+#pragma once
+// The plane model the detection's sample consensus runs on (internal to the planes layer;
+// plane_detection.cc uses it): PCL's plane model with an explicit seed and a faster count of
+// the points within a distance.
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace boresight::detail {
+
+class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
+ public:
+  // PCL seeds its generator with a constant or the clock; the generator is a protected member.
+  SeededPlaneModel(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, std::uint32_t seed)
+      : pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, false) {
+    rng_alg_.seed(seed);
+  }
+
+  // PCL's count, with its float arithmetic, |(a x + c z) + (b y + d)| < threshold, as its
+  // four-wide dot product sums: the same count. PCL's own loop copies each point through the
+  // stack into a vector, and the copy stalls the load that follows (store forwarding): it
+  // had been 4 % of a calibration's CPU samples.
+  std::size_t countWithinDistance(const Eigen::VectorXf& coefficients,
+                                  const double threshold) const override {
+    if (!isModelValid(coefficients)) return 0;
+    const float a = coefficients[0], b = coefficients[1], c = coefficients[2];
+    const float d = coefficients[3];
+    const pcl::PointCloud<pcl::PointXYZ>& cloud = *input_;
+    std::size_t count = 0;
+    for (const auto index : *indices_) {
+      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(index)];
+      const float ax = a * p.x, by = b * p.y, cz = c * p.z;
+      const float distance = std::abs((ax + cz) + (by + d));
+      count += static_cast<double>(distance) < threshold ? 1 : 0;
+    }
+    return count;
+  }
+};
+
+}  // namespace boresight::detail
