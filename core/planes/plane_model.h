@@ -1,7 +1,7 @@
 #pragma once
 // The plane model the detection's sample consensus runs on (internal to the planes layer;
-// plane_detection.cc uses it): PCL's plane model with an explicit seed and a faster count of
-// the points within a distance.
+// plane_detection.cc uses it): PCL's plane model with an explicit seed, and a faster count of
+// the points within a distance and of the points' distances.
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace boresight::detail {
 
@@ -40,6 +41,21 @@ class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
       count += static_cast<double>(distance) < threshold ? 1 : 0;
     }
     return count;
+  }
+  // PCL's distances, with the same arithmetic (MSAC, LMedS and MLESAC score a model by them);
+  // an invalid model leaves `distances` as it was, as PCL's does.
+  void getDistancesToModel(const Eigen::VectorXf& coefficients,
+                           std::vector<double>& distances) const override {
+    if (!isModelValid(coefficients)) return;
+    const float a = coefficients[0], b = coefficients[1], c = coefficients[2];
+    const float d = coefficients[3];
+    const pcl::PointCloud<pcl::PointXYZ>& cloud = *input_;
+    distances.resize(indices_->size());
+    for (std::size_t i = 0; i < indices_->size(); ++i) {
+      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>((*indices_)[i])];
+      const float ax = a * p.x, by = b * p.y, cz = c * p.z;
+      distances[i] = std::abs((ax + cz) + (by + d));
+    }
   }
 };
 

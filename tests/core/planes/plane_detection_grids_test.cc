@@ -76,11 +76,11 @@ TEST(ConnectedPieces, AreTheComponentsABruteForceSearchFinds) {
 namespace boresight {
 namespace {
 
-// The detection's plane model counts the points within a distance as PCL's own plane model
-// does, to the point: random clouds of planes and strays, random models and index subsets,
-// the threshold often exactly a point's distance as PCL computes it (a count that sums the
-// dot product in another order differs there).
-TEST(SeededPlaneModel, CountsThePointsPclsPlaneModelCounts) {
+// The detection's plane model counts the points within a distance, and gives their distances,
+// as PCL's own plane model does, to the point and the bit: random clouds of planes and strays,
+// random models and index subsets, the threshold often exactly a point's distance as PCL computes
+// it (a count that sums the dot product in another order differs there).
+TEST(SeededPlaneModel, CountsAndMeasuresAsPclsPlaneModelDoes) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-40.0f, 40.0f), noise(-0.1f, 0.1f), unit(-1.0f, 1.0f);
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
@@ -113,6 +113,10 @@ TEST(SeededPlaneModel, CountsThePointsPclsPlaneModelCounts) {
     }
     const std::size_t expected = pcl_model.countWithinDistance(coefficients, threshold);
     EXPECT_EQ(model.countWithinDistance(coefficients, threshold), expected) << "trial " << trial;
+    std::vector<double> distances, pcl_distances;
+    model.getDistancesToModel(coefficients, distances);
+    pcl_model.getDistancesToModel(coefficients, pcl_distances);
+    EXPECT_TRUE(distances == pcl_distances) << "trial " << trial;
     checked += expected > 0 ? 1 : 0;
   }
   EXPECT_GT(checked, 150);  // most models count some points
