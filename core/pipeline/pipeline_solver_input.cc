@@ -114,6 +114,7 @@ class GroupBoxGrid {
     origin_ = all.min();
     const Eigen::Vector2d size = all.sizes();
     cell_m_ = std::max({size.x() / kMaxCellsPerAxis, size.y() / kMaxCellsPerAxis, kMinCellM});
+    inverse_cell_m_ = 1.0 / cell_m_;
     columns_ = static_cast<int>(size.x() / cell_m_) + 1;
     rows_ = static_cast<int>(size.y() / cell_m_) + 1;
     cells_.resize(static_cast<std::size_t>(columns_) * static_cast<std::size_t>(rows_));
@@ -127,10 +128,13 @@ class GroupBoxGrid {
     }
   }
   // The groups whose box's horizontal extent covers the cell of `x` (none outside the grid).
+  // A point's cell and a box's cells come from the same monotonic map (a product with the
+  // inverse cell size: a division per axis had been a fifth of the turn points' matching), so
+  // every box that contains a point is among its cell's.
   const std::vector<int>& Candidates(const Eigen::Vector3d& x) const {
     if (cells_.empty()) return none_;
-    const double cx = std::floor((x.x() - origin_.x()) / cell_m_);
-    const double cy = std::floor((x.y() - origin_.y()) / cell_m_);
+    const double cx = std::floor((x.x() - origin_.x()) * inverse_cell_m_);
+    const double cy = std::floor((x.y() - origin_.y()) * inverse_cell_m_);
     if (!(cx >= 0 && cx < columns_ && cy >= 0 && cy < rows_)) return none_;
     return cells_[Cell(static_cast<int>(cx), static_cast<int>(cy))];
   }
@@ -139,17 +143,19 @@ class GroupBoxGrid {
   static constexpr double kMaxCellsPerAxis = 256.0;
   static constexpr double kMinCellM = 2.0;
   int Column(double x) const {
-    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_m_)), 0, columns_ - 1);
+    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) * inverse_cell_m_)), 0,
+                      columns_ - 1);
   }
   int Row(double y) const {
-    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_m_)), 0, rows_ - 1);
+    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) * inverse_cell_m_)), 0,
+                      rows_ - 1);
   }
   std::size_t Cell(int c, int r) const {
     return static_cast<std::size_t>(r) * static_cast<std::size_t>(columns_) +
            static_cast<std::size_t>(c);
   }
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
-  double cell_m_ = 1.0;
+  double cell_m_ = 1.0, inverse_cell_m_ = 1.0;
   int columns_ = 0, rows_ = 0;
   std::vector<std::vector<int>> cells_;
   std::vector<int> none_;
