@@ -19,10 +19,8 @@ void SelectWithinDistance(const pcl::PointCloud<pcl::PointXYZ>& cloud,
   int* out = inliers->data();
   int count = 0;
   for (int i = 0; i < n; ++i) {
-    const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(i)];
-    const Eigen::Vector4f pt(p.x, p.y, p.z, 1.0f);
     out[count] = i;
-    count += std::abs(plane.dot(pt)) < threshold_m ? 1 : 0;
+    count += PlaneDistanceAsPcl(plane, cloud[static_cast<std::size_t>(i)]) < threshold_m ? 1 : 0;
   }
   inliers->resize(static_cast<std::size_t>(count));
 }
@@ -71,9 +69,8 @@ void SelectNearPlane(const SeedCells& cells, const std::vector<char>& in_pool,
     for (std::uint32_t i : cells.Members(c)) {
       if (!in_pool[i]) continue;
       const int position = static_cast<int>(pool_position[i]);
-      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(position)];
-      const Eigen::Vector4f pt(p.x, p.y, p.z, 1.0f);
-      if (std::abs(plane.dot(pt)) < threshold_m) inliers->push_back(position);
+      if (PlaneDistanceAsPcl(plane, cloud[static_cast<std::size_t>(position)]) < threshold_m)
+        inliers->push_back(position);
     }
   }
   // In ascending order: a few are sorted; many (a sixteenth of the pool or more) are marked

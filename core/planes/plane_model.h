@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/planes/plane_detection_grids.h"
+
 namespace boresight::detail {
 
 class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
@@ -23,21 +25,17 @@ class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
     rng_alg_.seed(seed);
   }
 
-  // PCL's count, with its float arithmetic, |(a x + c z) + (b y + d)| < threshold, as its
-  // four-wide dot product sums: the same count. PCL's own loop copies each point through the
-  // stack into a vector, and the copy stalls the load that follows (store forwarding): it
-  // had been 4 % of a calibration's CPU samples.
+  // PCL's count (PlaneDistanceAsPcl(...) < threshold): the same count. PCL's own loop copies
+  // each point through the stack into a vector, and the copy stalls the load that follows
+  // (store forwarding): it had been 4 % of a calibration's CPU samples.
   std::size_t countWithinDistance(const Eigen::VectorXf& coefficients,
                                   const double threshold) const override {
     if (!isModelValid(coefficients)) return 0;
-    const float a = coefficients[0], b = coefficients[1], c = coefficients[2];
-    const float d = coefficients[3];
+    const Eigen::Vector4f plane = coefficients.head<4>();
     const pcl::PointCloud<pcl::PointXYZ>& cloud = *input_;
     std::size_t count = 0;
     for (const auto index : *indices_) {
-      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>(index)];
-      const float ax = a * p.x, by = b * p.y, cz = c * p.z;
-      const float distance = std::abs((ax + cz) + (by + d));
+      const float distance = PlaneDistanceAsPcl(plane, cloud[static_cast<std::size_t>(index)]);
       count += static_cast<double>(distance) < threshold ? 1 : 0;
     }
     return count;
@@ -47,15 +45,11 @@ class SeededPlaneModel : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
   void getDistancesToModel(const Eigen::VectorXf& coefficients,
                            std::vector<double>& distances) const override {
     if (!isModelValid(coefficients)) return;
-    const float a = coefficients[0], b = coefficients[1], c = coefficients[2];
-    const float d = coefficients[3];
+    const Eigen::Vector4f plane = coefficients.head<4>();
     const pcl::PointCloud<pcl::PointXYZ>& cloud = *input_;
     distances.resize(indices_->size());
-    for (std::size_t i = 0; i < indices_->size(); ++i) {
-      const pcl::PointXYZ& p = cloud[static_cast<std::size_t>((*indices_)[i])];
-      const float ax = a * p.x, by = b * p.y, cz = c * p.z;
-      distances[i] = std::abs((ax + cz) + (by + d));
-    }
+    for (std::size_t i = 0; i < indices_->size(); ++i)
+      distances[i] = PlaneDistanceAsPcl(plane, cloud[static_cast<std::size_t>((*indices_)[i])]);
   }
 };
 
