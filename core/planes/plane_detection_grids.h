@@ -69,9 +69,11 @@ class VoxelKeySet {
 constexpr double kSlabMargin = 1e-3;
 
 // |a x + b y + c z + d| for the plane (a, b, c, d), in float and summed as PCL's four-wide dot
-// product sums it, (a x + c z) + (b y + d): the same bits as PCL's plane model gives. Written
-// out, not as a dot product of a four-vector made per point, whose copy through the stack
-// stalls the load after it.
+// product sums it, (a x + c z) + (b y + d): the same bits as PCL's plane model gives (in a
+// build without fused multiply-adds, as the default x86-64 one;
+// SeededPlaneModel.CountsAndMeasuresAsPclsPlaneModelDoes checks it). Written out, not as a
+// dot product of a four-vector made per point, whose copy through the stack stalls the load
+// after it.
 inline float PlaneDistanceAsPcl(const Eigen::Vector4f& plane, const pcl::PointXYZ& p) {
   const float ax = plane[0] * p.x, by = plane[1] * p.y, cz = plane[2] * p.z;
   return std::abs((ax + cz) + (by + plane[3]));
