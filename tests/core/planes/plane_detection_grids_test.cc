@@ -89,7 +89,8 @@ TEST(SeededPlaneModel, CountsAndMeasuresAsPclsPlaneModelDoes) {
     const float z = i % 3 == 0 ? u(rng) : (i % 3 == 1 ? noise(rng) : 0.3f * x + noise(rng));
     cloud->push_back(pcl::PointXYZ(x, y, z));
   }
-  for (int i = 0; i < 50; ++i) cloud->push_back(pcl::PointXYZ(float(i), 0.0f, 0.05f));  // on 0.05
+  for (int i = 0; i < 50; ++i)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(i), 0.0f, 0.05f));  // on 0.05
   detail::SeededPlaneModel model(cloud, 3);
   pcl::SampleConsensusModelPlane<pcl::PointXYZ> pcl_model(cloud, false);
   pcl::Indices subset;
