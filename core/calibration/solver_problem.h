@@ -1,13 +1,17 @@
 #pragma once
 // One solve of the bundle adjustment (internal to the calibration layer): the Ceres problem of
 // the extrinsics, the time offset, the trajectory correction knots and the planes, solved from
-// the given start, then its covariance (solver_covariance.h) and observability. The outlier
-// passes around it are SolveExtrinsics' (extrinsics_solver.h).
+// the given start, then its covariance (solver_covariance.h) and observability
+// (solver_uncertainty.cc). The outlier passes around it are SolveExtrinsics'
+// (extrinsics_solver.h).
 
+#include <array>
 #include <functional>
 #include <vector>
 
 #include "core/calibration/extrinsics_solver.h"
+#include "core/calibration/solver_covariance.h"
+#include "core/calibration/trajectory_knots.h"
 
 namespace boresight::detail {
 
@@ -48,5 +52,20 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
                        const Extrinsics& initial, double initial_time_offset_s,
                        const SolverOptions& options, const SolverIterationCallback& callback,
                        const IsFinalSolve& is_final = nullptr);
+
+// The last step of SolveOnce (solver_uncertainty.cc): from the covariance pass's result, the
+// solve's sigma0, the solver parameters' covariance (with the share of the INS attitude error
+// the attitude correction does not estimate; infinite for parameters without information) and
+// correlations, the knots' 1 sigma and the correction per line, and the observability (the
+// parameters' information with the knots marginalised). `positions`: each point's place
+// between the knots; `knot_values` (knots.count() of them, m) and `attitude_values` (as many,
+// rad; null without the attitude correction): the solved correction.
+void SetUncertainty(const CovarianceAccumulator::Result& cov,
+                    const std::vector<SolverPoint>& points,
+                    const std::vector<TrajectoryKnots::Position>& positions,
+                    const TrajectoryKnots& knots, const Eigen::Vector3d* knot_values,
+                    const Eigen::Vector3d* attitude_values,
+                    const std::array<bool, kSolverParameterCount>& fixed,
+                    const SolverOptions& options, SolverResult* result);
 
 }  // namespace boresight::detail
