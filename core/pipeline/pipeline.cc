@@ -66,26 +66,31 @@ std::string GrossTimeOffsetMessage(double correction_s, double range_s) {
 // whose clouds their point indices index (empty: line ids are flight lines). Pairs within one
 // flight line are not reported. "Before" poses the points at `before_correction_s` (as
 // RePoseLineCloud would; clouds without a trajectory as they are), "after" as they are posed.
+// The groups on `threads` threads (the same bits for any count).
 std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,
                                             const std::vector<DetectedPlane>& planes,
                                             const AssociationResult& association,
                                             const Extrinsics& before, double before_correction_s,
                                             const Extrinsics& after,
-                                            const std::vector<int>& flight_line_of) {
+                                            const std::vector<int>& flight_line_of, int threads) {
   auto flight_line = [&](int id) {
     return flight_line_of.empty() ? id : flight_line_of.at(static_cast<std::size_t>(id));
   };
   const auto index = PlaneIndex(planes);
-  std::map<std::pair<int, int>, LinePairSeparation> pairs;
   const Rigid3d b = before.ToBodyFromLidar(), a = after.ToBodyFromLidar();
-  for (const PlaneGroup& g : association.groups) {
+  // Per group, on the threads: each flight line's plane fitted to the points of all its
+  // clouds, georeferenced before and after (stored by group, added below in group order: the
+  // same bits for any thread count).
+  using Fits = std::map<int, std::pair<DetectedPlane, DetectedPlane>>;
+  std::vector<Fits> fits_of_group(association.groups.size());
+  ForEachInParallel(association.groups.size(), threads, [&](std::size_t k, std::size_t) {
+    const PlaneGroup& g = association.groups[k];
     std::map<int, std::vector<std::uint32_t>> by_line;
     for (const PlaneRef& r : g.members) {
       const DetectedPlane* p = index.at(r);
       auto& v = by_line[r.line_id];
       v.insert(v.end(), p->point_indices.begin(), p->point_indices.end());
     }
-    // Per flight line: the points of all its clouds, georeferenced before and after.
     std::map<int, std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>> points;
     for (auto& [line, idx] : by_line) {
       const LineCloud& cloud = CloudOfLine(clouds, flight_line(line));
@@ -101,14 +106,17 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
         xy.second.push_back(GeoreferencePoint(p, a));
       }
     }
-    std::map<int, std::pair<DetectedPlane, DetectedPlane>> fits;
+    Fits& fits = fits_of_group[k];
     for (auto& [line, xy] : points) {
       if (xy.first.size() < 3) continue;
       std::vector<std::uint32_t> all(xy.first.size());
-      for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<std::uint32_t>(k);
+      for (std::size_t n = 0; n < all.size(); ++n) all[n] = static_cast<std::uint32_t>(n);
       FitPlane(xy.first, all, &fits[line].first);
       FitPlane(xy.second, all, &fits[line].second);
     }
+  });
+  std::map<std::pair<int, int>, LinePairSeparation> pairs;
+  for (const Fits& fits : fits_of_group) {
     for (auto i = fits.begin(); i != fits.end(); ++i) {
       for (auto j = std::next(i); j != fits.end(); ++j) {  // distinct flight lines
         LinePairSeparation& s = pairs[{i->first, j->first}];
@@ -444,7 +452,7 @@ CalibrationResult RunCalibrationOnClouds(std::vector<LineCloud> clouds, const Ex
   // Before: the initial extrinsics at the manifest's time offset; after: the calibrated ones at
   // the calibrated offset (the clouds are posed at it now).
   result.line_pairs = Separations(clouds, last.planes, last.association, initial, 0.0, current,
-                                  last.FlightLineMap());
+                                  last.FlightLineMap(), options.planes.threads);
   result.timings.push_back({"detect planes", detect_s});
   result.timings.push_back({"associate", associate_s});
   result.timings.push_back({"solve", solve_s});
