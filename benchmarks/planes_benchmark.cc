@@ -3,6 +3,9 @@
 // scratch folder, loaded, segmented and turned into line clouds (PipelineOptions defaults);
 // the line with the most points is used.
 //   georeference              GeoreferenceLine with the true extrinsics (points/s)
+//   re_pose                   RePoseLineCloud on that line (every point's pose taken from the
+//                             trajectory again, at corrections 1 ms apart in turn): what a
+//                             cloud that kept no poses would pay per pass on top of georeference
 //   detect/<method>/truth     DetectPlanes on that line georeferenced with the truth
 //   detect/ransac/initial     ... with the scenario's initial guess (warped planes)
 //   detect/ransac/first_round ... with the initial guess and the first round's threshold
@@ -96,6 +99,21 @@ void Georeference(benchmark::State& state, const Case* c) {
     benchmark::DoNotOptimize(points.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(c->cloud.points.size()));
+}
+
+void RePose(benchmark::State& state, const Case* c) {
+  LineCloud cloud = c->cloud;
+  if (cloud.trajectory == nullptr) {
+    state.SkipWithError("the line cloud has no trajectory");
+    return;
+  }
+  double correction_s = cloud.time_offset_correction_s;
+  for (auto _ : state) {
+    correction_s = correction_s == 0.0 ? 0.001 : 0.0;
+    RePoseLineCloud(&cloud, correction_s);
+    benchmark::DoNotOptimize(cloud.points.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(cloud.points.size()));
 }
 
 using DetectFunction = PlaneDetectionResult (*)(const std::vector<Eigen::Vector3d>&, int,
@@ -206,7 +224,10 @@ std::vector<bench::Ratio> Register() {
   std::fprintf(stderr, "line %d: %zu points\n", c.cloud.line.id, c.cloud.points.size());
   const PlaneDetectionOptions defaults = c.options.planes;
   benchmark::RegisterBenchmark("georeference", Georeference, &c)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("re_pose", RePose, &c)->Unit(benchmark::kMillisecond);
   std::vector<bench::Ratio> ratios;
+  ratios.push_back({"re_pose", "georeference", "items_per_second",
+                    "points/s of taking the poses again relative to georeferencing them"});
   for (const SacMethod method : {SacMethod::kRansac, SacMethod::kMsac, SacMethod::kProsac}) {
     PlaneDetectionOptions options = defaults;
     options.method = method;

@@ -235,14 +235,14 @@ std::size_t Trajectory::IntervalAt(double t) const {
   return k;
 }
 
-PoseWithQuaternion Trajectory::Interpolate(std::size_t k, double t) const {
+QuaternionPose Trajectory::InterpolateQuaternion(std::size_t k, double t) const {
   auto node_quaternion = [&](std::size_t i) {
     const double* q = nodes_[i].quaternion_wxyz;
     return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
   };
   const double t0 = times_[k];
-  if (t == t0) return {local_from_body_[k], node_quaternion(k)};
-  if (t == times_[k + 1]) return {local_from_body_[k + 1], node_quaternion(k + 1)};
+  if (t == t0) return {node_quaternion(k), local_from_body_[k].translation};
+  if (t == times_[k + 1]) return {node_quaternion(k + 1), local_from_body_[k + 1].translation};
   const Node& a = nodes_[k];
   if (a.gap_to_next) ThrowInGap(k, t);
   const Node& b = nodes_[k + 1];
@@ -257,15 +257,31 @@ PoseWithQuaternion Trajectory::Interpolate(std::size_t k, double t) const {
   }
   const double* qa = a.quaternion_wxyz;
   const double* qb = b.quaternion_wxyz;
-  PoseWithQuaternion out;
-  out.rotation_quaternion =
-      Eigen::Quaterniond(wa * qa[0] + wb * qb[0], wa * qa[1] + wb * qb[1],
-                         wa * qa[2] + wb * qb[2], wa * qa[3] + wb * qb[3]);
-  const Eigen::Quaterniond& q = out.rotation_quaternion;
-  out.pose.rotation = MatrixFromUnitQuaternion(q.w(), q.x(), q.y(), q.z());
+  QuaternionPose out;
+  out.rotation = Eigen::Quaterniond(wa * qa[0] + wb * qb[0], wa * qa[1] + wb * qb[1],
+                                    wa * qa[2] + wb * qb[2], wa * qa[3] + wb * qb[3]);
   const Eigen::Vector3d& pa = local_from_body_[k].translation;
   const Eigen::Vector3d& pb = local_from_body_[k + 1].translation;
-  out.pose.translation = pa + s * (pb - pa);
+  out.translation_m = pa + s * (pb - pa);
+  return out;
+}
+
+PoseWithQuaternion Trajectory::Interpolate(std::size_t k, double t) const {
+  // At a record: its own matrix (made from its attitude, not from the quaternion).
+  if (t == times_[k]) {
+    const double* q = nodes_[k].quaternion_wxyz;
+    return {local_from_body_[k], Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
+  }
+  if (t == times_[k + 1]) {
+    const double* q = nodes_[k + 1].quaternion_wxyz;
+    return {local_from_body_[k + 1], Eigen::Quaterniond(q[0], q[1], q[2], q[3])};
+  }
+  const QuaternionPose qp = InterpolateQuaternion(k, t);
+  PoseWithQuaternion out;
+  out.rotation_quaternion = qp.rotation;
+  const Eigen::Quaterniond& q = out.rotation_quaternion;
+  out.pose.rotation = MatrixFromUnitQuaternion(q.w(), q.x(), q.y(), q.z());
+  out.pose.translation = qp.translation_m;
   return out;
 }
 
@@ -300,13 +316,11 @@ Trajectory::Motion Trajectory::MotionAt(double t) const {
   return m;
 }
 
-PoseWithQuaternion Trajectory::Cursor::LocalPoseAt(double t) {
+std::size_t Trajectory::Cursor::IntervalFor(double t) {
   const Trajectory& tr = *trajectory_;
   const std::vector<double>& times = tr.times_;
   std::size_t k = interval_;
-  if (k + 1 < times.size() && t >= times[k] && t <= times[k + 1]) {
-    return tr.Interpolate(k, t);
-  }
+  if (k + 1 < times.size() && t >= times[k] && t <= times[k + 1]) return k;
   if (times.empty() || !(t >= times.front() && t <= times.back())) tr.ThrowOutside(t);
   // Step forward a few intervals (the usual case for time-ordered points), else search.
   const std::size_t last = times.size() - 2;
@@ -315,7 +329,15 @@ PoseWithQuaternion Trajectory::Cursor::LocalPoseAt(double t) {
   }
   if (!(t >= times[k] && t <= times[k + 1])) k = tr.IntervalAt(t);
   interval_ = k;
-  return tr.Interpolate(k, t);
+  return k;
+}
+
+PoseWithQuaternion Trajectory::Cursor::LocalPoseAt(double t) {
+  return trajectory_->Interpolate(IntervalFor(t), t);
+}
+
+QuaternionPose Trajectory::Cursor::LocalQuaternionPoseAt(double t) {
+  return trajectory_->InterpolateQuaternion(IntervalFor(t), t);
 }
 
 std::string Trajectory::BriefReport() const {

@@ -40,6 +40,12 @@ struct TrajectoryOptions {
   void Check() const;  // throws Error explaining a bad option
 };
 
+// local_from_body as its unit quaternion and translation, without the rotation matrix.
+struct QuaternionPose {
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();
+};
+
 class Trajectory {
  public:
   // An empty trajectory (size() == 0); every time query throws.
@@ -120,8 +126,14 @@ class Trajectory {
     Rigid3d LocalFromBodyAt(double time_gps_sow) { return LocalPoseAt(time_gps_sow).pose; }
     // The same pose with the quaternion the interpolation made it from.
     PoseWithQuaternion LocalPoseAt(double time_gps_sow);
+    // Only that quaternion and the translation (the same bits), without the rotation matrix:
+    // for a caller that stores the quaternion (re-posing a line cloud).
+    QuaternionPose LocalQuaternionPoseAt(double time_gps_sow);
 
    private:
+    // The interval holding the time (throws outside the span), remembered.
+    std::size_t IntervalFor(double time_gps_sow);
+
     const Trajectory* trajectory_;
     std::size_t interval_ = 0;
   };
@@ -144,6 +156,7 @@ class Trajectory {
   [[noreturn]] void ThrowOutside(double time_gps_sow) const;
   [[noreturn]] void ThrowInGap(std::size_t k, double time_gps_sow) const;
   PoseWithQuaternion Interpolate(std::size_t k, double time_gps_sow) const;
+  QuaternionPose InterpolateQuaternion(std::size_t k, double time_gps_sow) const;
 
   std::vector<NavRecord> records_;
   std::vector<Eigen::Vector3d> velocity_local_mps_;  // per record, local frame

@@ -424,10 +424,10 @@ PosedPoint RePosedPoint(const LineCloud& cloud, const PosedPoint& point, double 
   const double begin = cloud.line.begin_time_gps_sow + correction_s;
   const double t = std::clamp(begin + point.time_since_line_start_s, trajectory.start_time(),
                               trajectory.end_time());
-  const PoseWithQuaternion pose = cursor->LocalPoseAt(t);
+  const QuaternionPose pose = cursor->LocalQuaternionPoseAt(t);
   PosedPoint p = point;
-  p.local_from_body_rotation.SetFromUnitQuaternion(pose.rotation_quaternion);
-  p.local_from_body_translation_m = pose.pose.translation;
+  p.local_from_body_rotation.SetFromUnitQuaternion(pose.rotation);
+  p.local_from_body_translation_m = pose.translation_m;
   return p;
 }
 

@@ -214,6 +214,30 @@ TEST(TrajectoryTest, CursorMatchesRandomAccess) {
   }
 }
 
+// The quaternion-only query gives the bits of the full one's quaternion and translation,
+// between records and at them.
+TEST(TrajectoryTest, QuaternionPoseMatchesTheFullPose) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<NavRecord> records;
+  for (int i = 0; i < 300; ++i) {
+    records.push_back(Record(0.005 * i, 20 * u(rng), 20 * u(rng), 180 * u(rng), 0.2 * i));
+  }
+  const Trajectory trajectory(records, "random.out");
+  Trajectory::Cursor full(trajectory), quaternion_only(trajectory);
+  std::uniform_real_distribution<double> when(trajectory.start_time(), trajectory.end_time());
+  for (int i = 0; i < 5000; ++i) {
+    const double t = (i % 7 == 0)
+                         ? records[static_cast<std::size_t>(i) % records.size()].time_gps_sow
+                         : when(rng);
+    const PoseWithQuaternion a = full.LocalPoseAt(t);
+    const QuaternionPose b = quaternion_only.LocalQuaternionPoseAt(t);
+    ASSERT_EQ(a.rotation_quaternion.coeffs(), b.rotation.coeffs()) << t;
+    ASSERT_EQ(a.pose.translation, b.translation_m) << t;
+  }
+  EXPECT_THROW(quaternion_only.LocalQuaternionPoseAt(trajectory.end_time() + 1.0), Error);
+}
+
 // Irregular record times (bursts and a long gap) exercise the search index's slow paths.
 TEST(TrajectoryTest, IntervalSearchWithIrregularTimes) {
   std::mt19937 rng(11);
