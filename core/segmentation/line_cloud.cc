@@ -64,18 +64,18 @@ struct LineCloudBuilder::LineState {
     if (!(elapsed > 0.0) || !(span > elapsed)) return 2 * points.size();
     return static_cast<std::size_t>(std::clamp(1.1 * n * span / elapsed, 2.0 * n, 8.0 * n));
   }
-  // Moves the points into fresh buffers of `capacity`, backed by huge pages where they can be.
-  // (The times keep their buffer when it is large enough: a finished line's, recycled.)
+  // Moves the points into fresh buffers of `capacity`. (The times keep their buffer when it is
+  // large enough: a finished line's, recycled.) Ordinary pages, not huge ones: the points are
+  // written and read in order, and a huge page's first write cost 0.06-3.3 ns a byte from one
+  // run to the next (the kernel compacting memory for it), ordinary pages' 0.5.
   void Reserve(std::size_t capacity) {
     std::vector<PosedPoint> more_points;
     more_points.reserve(capacity);
-    AdviseHugePages(more_points.data(), capacity * sizeof(PosedPoint));
     more_points.insert(more_points.end(), points.begin(), points.end());
     points.swap(more_points);
     if (times.capacity() < capacity) {
       std::vector<double> more_times;
       more_times.reserve(capacity);
-      AdviseHugePages(more_times.data(), capacity * sizeof(double));
       more_times.insert(more_times.end(), times.begin(), times.end());
       times.swap(more_times);
     }
