@@ -66,7 +66,7 @@ std::string GrossTimeOffsetMessage(double correction_s, double range_s) {
 // whose clouds their point indices index (empty: line ids are flight lines). Pairs within one
 // flight line are not reported. "Before" poses the points at `before_correction_s` (as
 // RePoseLineCloud would; clouds without a trajectory as they are), "after" as they are posed.
-// The groups on `threads` threads (the same bits for any count).
+// On `threads` threads (the same bits for any count).
 std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds,
                                             const std::vector<DetectedPlane>& planes,
                                             const AssociationResult& association,
@@ -78,43 +78,57 @@ std::vector<LinePairSeparation> Separations(const std::vector<LineCloud>& clouds
   };
   const auto index = PlaneIndex(planes);
   const Rigid3d b = before.ToBodyFromLidar(), a = after.ToBodyFromLidar();
-  // Per group, on the threads: each flight line's plane fitted to the points of all its
-  // clouds, georeferenced before and after (stored by group, added below in group order: the
-  // same bits for any thread count).
-  using Fits = std::map<int, std::pair<DetectedPlane, DetectedPlane>>;
-  std::vector<Fits> fits_of_group(association.groups.size());
-  ForEachInParallel(association.groups.size(), threads, [&](std::size_t k, std::size_t) {
-    const PlaneGroup& g = association.groups[k];
+  // Each group's plane in each flight line, fitted to the points of all that line's clouds,
+  // georeferenced before and after: one task per group and flight line, on the threads (the
+  // fits stored by task, the pairs added below in group order: the same bits for any count).
+  struct Task {
+    std::size_t group = 0;
+    int flight_line = 0;
+    std::vector<std::pair<const LineCloud*, std::vector<std::uint32_t>>> parts;  // in line order
+  };
+  std::vector<Task> tasks;
+  for (std::size_t k = 0; k < association.groups.size(); ++k) {
     std::map<int, std::vector<std::uint32_t>> by_line;
-    for (const PlaneRef& r : g.members) {
+    for (const PlaneRef& r : association.groups[k].members) {
       const DetectedPlane* p = index.at(r);
       auto& v = by_line[r.line_id];
       v.insert(v.end(), p->point_indices.begin(), p->point_indices.end());
     }
-    std::map<int, std::pair<std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3d>>> points;
+    std::map<int, std::size_t> task_of_line;
     for (auto& [line, idx] : by_line) {
-      const LineCloud& cloud = CloudOfLine(clouds, flight_line(line));
+      const int fl = flight_line(line);
+      const auto [it, added] = task_of_line.emplace(fl, tasks.size());
+      if (added) tasks.push_back({k, fl, {}});
+      tasks[it->second].parts.emplace_back(&CloudOfLine(clouds, fl), std::move(idx));
+    }
+  }
+  std::vector<std::optional<std::pair<DetectedPlane, DetectedPlane>>> fit(tasks.size());
+  ForEachInParallel(tasks.size(), threads, [&](std::size_t t, std::size_t) {
+    std::vector<Eigen::Vector3d> points_before, points_after;
+    for (const auto& [cloud, idx] : tasks[t].parts) {
       const bool re_pose =
-          cloud.trajectory != nullptr && before_correction_s != cloud.time_offset_correction_s;
+          cloud->trajectory != nullptr && before_correction_s != cloud->time_offset_correction_s;
       std::optional<Trajectory::Cursor> cursor;
-      if (re_pose) cursor.emplace(*cloud.trajectory);
-      auto& xy = points[flight_line(line)];
+      if (re_pose) cursor.emplace(*cloud->trajectory);
       for (std::uint32_t i : idx) {
-        const PosedPoint& p = cloud.points[i];
-        xy.first.push_back(GeoreferencePoint(
-            re_pose ? RePosedPoint(cloud, p, before_correction_s, &*cursor) : p, b));
-        xy.second.push_back(GeoreferencePoint(p, a));
+        const PosedPoint& p = cloud->points[i];
+        points_before.push_back(GeoreferencePoint(
+            re_pose ? RePosedPoint(*cloud, p, before_correction_s, &*cursor) : p, b));
+        points_after.push_back(GeoreferencePoint(p, a));
       }
     }
-    Fits& fits = fits_of_group[k];
-    for (auto& [line, xy] : points) {
-      if (xy.first.size() < 3) continue;
-      std::vector<std::uint32_t> all(xy.first.size());
-      for (std::size_t n = 0; n < all.size(); ++n) all[n] = static_cast<std::uint32_t>(n);
-      FitPlane(xy.first, all, &fits[line].first);
-      FitPlane(xy.second, all, &fits[line].second);
-    }
+    if (points_before.size() < 3) return;
+    std::vector<std::uint32_t> all(points_before.size());
+    for (std::size_t n = 0; n < all.size(); ++n) all[n] = static_cast<std::uint32_t>(n);
+    fit[t].emplace();
+    FitPlane(points_before, all, &fit[t]->first);
+    FitPlane(points_after, all, &fit[t]->second);
   });
+  using Fits = std::map<int, std::pair<DetectedPlane, DetectedPlane>>;  // by flight line
+  std::vector<Fits> fits_of_group(association.groups.size());
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    if (fit[t]) fits_of_group[tasks[t].group][tasks[t].flight_line] = std::move(*fit[t]);
+  }
   std::map<std::pair<int, int>, LinePairSeparation> pairs;
   for (const Fits& fits : fits_of_group) {
     for (auto i = fits.begin(); i != fits.end(); ++i) {
