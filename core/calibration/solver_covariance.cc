@@ -158,13 +158,23 @@ void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vecto
   h_pp_[g] += w * jp * jp.transpose();
   weighted_sum2_ += w * r * r / point_weight;
   const long slot = static_cast<long>(std::floor(time_s / settings_.cluster_duration_s));
-  ClusterScore& c = clusters_[{g, line, slot}];
+  const std::tuple<int, int, long> cluster_key{g, line, slot};
+  if (last_cluster_ == nullptr || cluster_key != last_cluster_key_) {
+    last_cluster_ = &clusters_[cluster_key];
+    last_cluster_key_ = cluster_key;
+  }
+  ClusterScore& c = *last_cluster_;
   if (c.e.size() == 0) c.e = Eigen::VectorXd::Zero(n_);
   c.group = g;
   for (std::size_t a = 0; a < m; ++a) c.e(global.index[a]) += w * r * global.value[a];
   c.p += w * r * jp;
   if (settings_.jackknife) {
-    PlaneLineBlock& b = blocks_[{g, line}];
+    const std::pair<int, int> block_key{g, line};
+    if (last_block_ == nullptr || block_key != last_block_key_) {
+      last_block_ = &blocks_[block_key];
+      last_block_key_ = block_key;
+    }
+    PlaneLineBlock& b = *last_block_;
     if (b.h_ep.size() == 0) {
       b.local_of.assign(static_cast<std::size_t>(n_), -1);
       b.h_ep = Eigen::MatrixXd::Zero(n_, 3);

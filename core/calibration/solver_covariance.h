@@ -103,6 +103,12 @@ class CovarianceAccumulator {
   std::vector<Eigen::Matrix3d> h_pp_;
   std::map<std::tuple<int, int, long>, ClusterScore> clusters_;
   std::map<std::pair<int, int>, PlaneLineBlock> blocks_;
+  // The last point's cluster and block (the points come mostly grouped by plane and line, so
+  // most points skip the maps' searches; map entries do not move).
+  std::tuple<int, int, long> last_cluster_key_;
+  ClusterScore* last_cluster_ = nullptr;
+  std::pair<int, int> last_block_key_;
+  PlaneLineBlock* last_block_ = nullptr;
   double weighted_sum2_ = 0.0;
 };
 
