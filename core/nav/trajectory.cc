@@ -235,7 +235,9 @@ std::size_t Trajectory::IntervalAt(double t) const {
   return k;
 }
 
-QuaternionPose Trajectory::InterpolateQuaternion(std::size_t k, double t) const {
+// Inlined into both callers (all in this file): a call had cost the full pose a few ns.
+__attribute__((always_inline)) inline QuaternionPose Trajectory::InterpolateQuaternion(
+    std::size_t k, double t) const {
   auto node_quaternion = [&](std::size_t i) {
     const double* q = nodes_[i].quaternion_wxyz;
     return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
@@ -316,7 +318,7 @@ Trajectory::Motion Trajectory::MotionAt(double t) const {
   return m;
 }
 
-std::size_t Trajectory::Cursor::IntervalFor(double t) {
+__attribute__((always_inline)) inline std::size_t Trajectory::Cursor::IntervalFor(double t) {
   const Trajectory& tr = *trajectory_;
   const std::vector<double>& times = tr.times_;
   std::size_t k = interval_;
