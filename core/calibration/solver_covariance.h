@@ -53,6 +53,9 @@ struct SparseRow {
 class CovarianceAccumulator {
  public:
   CovarianceAccumulator(int global_count, int group_count, const CovarianceSettings& settings);
+  // Not copied: it points into its own maps (AddPoint's last cluster and block).
+  CovarianceAccumulator(const CovarianceAccumulator&) = delete;
+  CovarianceAccumulator& operator=(const CovarianceAccumulator&) = delete;
 
   // One point's residual r (m) with robust weight w, its global row and its plane Jacobian in
   // the plane's tangent space (two normal directions, offset). `point_weight`: the point's own
