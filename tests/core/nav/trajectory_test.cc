@@ -193,14 +193,23 @@ TEST(TrajectoryTest, CentreAcrossTheAntimeridian) {
               DegToRad(0.004) * 6.39e6 * std::cos(kOrigin.latitude_rad), 2.0);
 }
 
+// `count` records `dt_s` apart with random roll and pitch (within +-tilt_deg) and heading,
+// moving `step_m` per record.
+std::vector<NavRecord> RandomRecords(std::mt19937* rng, int count, double dt_s, double tilt_deg,
+                                     double step_m) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<NavRecord> records;
+  for (int i = 0; i < count; ++i) {
+    records.push_back(
+        Record(dt_s * i, tilt_deg * u(*rng), tilt_deg * u(*rng), 180 * u(*rng), step_m * i));
+  }
+  return records;
+}
+
 TEST(TrajectoryTest, CursorMatchesRandomAccess) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<NavRecord> records;
-  for (int i = 0; i < 500; ++i) {
-    records.push_back(Record(0.01 * i, 10 * u(rng), 10 * u(rng), 180 * u(rng), 0.5 * i));
-  }
-  const Trajectory trajectory(records, "random.out");
+  const Trajectory trajectory(RandomRecords(&rng, 500, 0.01, 10, 0.5), "random.out");
   Trajectory::Cursor cursor(trajectory);
   std::uniform_real_distribution<double> when(trajectory.start_time(), trajectory.end_time());
   double t = trajectory.start_time();
@@ -218,11 +227,7 @@ TEST(TrajectoryTest, CursorMatchesRandomAccess) {
 // between records and at them.
 TEST(TrajectoryTest, QuaternionPoseMatchesTheFullPose) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<NavRecord> records;
-  for (int i = 0; i < 300; ++i) {
-    records.push_back(Record(0.005 * i, 20 * u(rng), 20 * u(rng), 180 * u(rng), 0.2 * i));
-  }
+  const std::vector<NavRecord> records = RandomRecords(&rng, 300, 0.005, 20, 0.2);
   const Trajectory trajectory(records, "random.out");
   Trajectory::Cursor full(trajectory), quaternion_only(trajectory);
   std::uniform_real_distribution<double> when(trajectory.start_time(), trajectory.end_time());
