@@ -276,6 +276,7 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
   cloud->resize(remaining.size());
   for (std::size_t k = 0; k < remaining.size(); ++k) (*cloud)[k] = to_pcl(remaining[k]);
 
+  pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr refit_model;  // local consensus' (below)
   int attempts = 0;
   int failed_in_a_row = 0;
   const int max_attempts = 3 * options.max_planes;
@@ -314,7 +315,10 @@ PlaneDetectionResult DetectPlanes(const std::vector<Eigen::Vector3d>& points, in
         cells->Failed(seed_cell);
         continue;
       }
-      model.reset(new SeededPlaneModel(cloud, attempt_seed));
+      // Only refits here (no sampling, so no seed): one model for the whole line, which reads
+      // the pool as it is compacted (a model per attempt had copied the pool's indices twice).
+      if (!refit_model) refit_model.reset(new SeededPlaneModel(cloud, options.seed));
+      model = refit_model;
       SelectNearPlane(*cells, in_pool, pool_position, *cloud, coefficients,
                       options.distance_threshold_m, &inliers);
       // Refitted on all its inliers and inliers again while that gains points (a plane larger
