@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -102,24 +103,41 @@ ResidualStatistics ResidualStatistics::Of(std::vector<double> residuals_m) {
   s.count = residuals_m.size();
   if (residuals_m.empty()) return s;
   double sum2 = 0;
+  double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
   for (double& r : residuals_m) {
     sum2 += r * r;
     r = std::abs(r);
+    smallest = std::min(smallest, r);
+    largest = std::max(largest, r);
   }
   s.rms_m = std::sqrt(sum2 / residuals_m.size());
-  std::sort(residuals_m.begin(), residuals_m.end());
+  // The order statistics the quartiles interpolate between, each put in place on what is left
+  // above the one before (a full sort had been 1 % of a run's CPU, on one core).
+  const std::size_t n = residuals_m.size();
+  const double fractions[3] = {0.25, 0.5, 0.75};
+  std::size_t ranks[6];
+  for (int i = 0; i < 3; ++i) {
+    ranks[2 * i] = static_cast<std::size_t>(fractions[i] * (n - 1));
+    ranks[2 * i + 1] = std::min(n - 1, ranks[2 * i] + 1);
+  }
+  std::sort(std::begin(ranks), std::end(ranks));
+  std::size_t placed = 0;  // [0, placed) hold the smallest, in place
+  for (const std::size_t k : ranks) {
+    if (k < placed) continue;
+    std::nth_element(residuals_m.begin() + placed, residuals_m.begin() + k, residuals_m.end());
+    placed = k + 1;
+  }
   auto q = [&](double f) {
-    const double pos = f * (residuals_m.size() - 1);
+    const double pos = f * (n - 1);
     const std::size_t k = static_cast<std::size_t>(pos);
     const double frac = pos - k;
-    return k + 1 < residuals_m.size() ? residuals_m[k] * (1 - frac) + residuals_m[k + 1] * frac
-                                      : residuals_m[k];
+    return k + 1 < n ? residuals_m[k] * (1 - frac) + residuals_m[k + 1] * frac : residuals_m[k];
   };
-  s.q0_m = residuals_m.front();
+  s.q0_m = smallest;
   s.q1_m = q(0.25);
   s.median_m = q(0.5);
   s.q3_m = q(0.75);
-  s.q4_m = residuals_m.back();
+  s.q4_m = largest;
   return s;
 }
 

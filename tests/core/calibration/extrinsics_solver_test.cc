@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -14,6 +15,41 @@
 
 namespace boresight {
 namespace {
+
+// The quartiles of |residual| are the sorted values' (interpolated between neighbours),
+// whatever the count, with ties and signs; the rms is over the signed values.
+TEST(ResidualStatisticsTest, QuartilesAreThoseOfTheSortedMagnitudes) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  for (const std::size_t n : {1u, 2u, 3u, 4u, 5u, 8u, 10u, 1001u, 4096u}) {
+    std::vector<double> r(n);
+    for (double& v : r) v = noise(rng);
+    if (n > 4) r[1] = -r[0];  // a tie in magnitude
+    std::vector<double> sorted(n);
+    double sum2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      sorted[i] = std::abs(r[i]);
+      sum2 += r[i] * r[i];
+    }
+    std::sort(sorted.begin(), sorted.end());
+    auto q = [&](double f) {
+      const double pos = f * (n - 1);
+      const std::size_t k = static_cast<std::size_t>(pos);
+      const double frac = pos - k;
+      return k + 1 < n ? sorted[k] * (1 - frac) + sorted[k + 1] * frac : sorted[k];
+    };
+    const ResidualStatistics s = ResidualStatistics::Of(r);
+    SCOPED_TRACE(n);
+    EXPECT_EQ(s.count, n);
+    EXPECT_DOUBLE_EQ(s.rms_m, std::sqrt(sum2 / n));
+    EXPECT_EQ(s.q0_m, sorted.front());
+    EXPECT_EQ(s.q1_m, q(0.25));
+    EXPECT_EQ(s.median_m, q(0.5));
+    EXPECT_EQ(s.q3_m, q(0.75));
+    EXPECT_EQ(s.q4_m, sorted.back());
+  }
+  EXPECT_EQ(ResidualStatistics::Of({}).count, 0u);
+}
 
 using testing::InputFor;
 using testing::Perturbed;
