@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <utility>
 
 #include "core/pipeline/pipeline_internal.h"
@@ -29,21 +30,35 @@ void AddCloud(const LineCloud& cloud, std::vector<std::pair<std::uint32_t, int>>
               InformationFloor* floor) {
   if (points.empty()) return;
   const Trajectory& trajectory = *cloud.trajectory;
-  std::vector<std::pair<std::size_t, std::size_t>> order;  // (record, position in points)
-  order.reserve(points.size());
+  // The points by record, each record's in their order in `points`: a counting sort over the
+  // cloud's span of records (a sort of (record, position) pairs had been a third of the
+  // floor's CPU time).
+  std::vector<std::size_t> record_of(points.size());
+  std::size_t first_record = std::numeric_limits<std::size_t>::max(), last_record = 0;
   for (std::size_t k = 0; k < points.size(); ++k) {
-    order.emplace_back(NearestRecord(trajectory, cloud.PoseTimeOf(cloud.points[points[k].first])),
-                       k);
+    record_of[k] = NearestRecord(trajectory, cloud.PoseTimeOf(cloud.points[points[k].first]));
+    first_record = std::min(first_record, record_of[k]);
+    last_record = std::max(last_record, record_of[k]);
   }
-  std::sort(order.begin(), order.end());
-  std::vector<SolverPoint> record;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const auto& [index, group] = points[order[k].second];
-    record.push_back(detail::ToSolverPoint(cloud, cloud.points[index], group, cloud.line.id));
-    if (k + 1 == order.size() || order[k + 1].first != order[k].first) {
-      floor->AddRecord(record);
-      record.clear();
+  std::vector<std::size_t> begin_of(last_record - first_record + 2, 0);  // per record
+  for (const std::size_t r : record_of) ++begin_of[r - first_record + 1];
+  std::partial_sum(begin_of.begin(), begin_of.end(), begin_of.begin());
+  std::vector<std::uint32_t> by_record(points.size());
+  {
+    std::vector<std::size_t> next(begin_of.begin(), begin_of.end() - 1);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      by_record[next[record_of[k] - first_record]++] = static_cast<std::uint32_t>(k);
     }
+  }
+  std::vector<SolverPoint> record;
+  for (std::size_t r = 0; r + 1 < begin_of.size(); ++r) {
+    if (begin_of[r] == begin_of[r + 1]) continue;
+    for (std::size_t place = begin_of[r]; place < begin_of[r + 1]; ++place) {
+      const auto& [index, group] = points[by_record[place]];
+      record.push_back(detail::ToSolverPoint(cloud, cloud.points[index], group, cloud.line.id));
+    }
+    floor->AddRecord(record);
+    record.clear();
   }
 }
 
@@ -109,7 +124,7 @@ InformationFloorEstimate EstimateInformationFloor(
   const std::size_t line_count = clouds.size();
   const std::size_t cloud_count = line_count + turn_clouds.size();
   const InformationFloor empty = floor;
-  constexpr std::size_t kFloorsAtOnce = 8;
+  constexpr std::size_t kFloorsAtOnce = 16;
   const auto index = detail::PlaneIndex(detected);
   // The lines: each associated plane's inliers, in its flight line's cloud.
   auto add_line = [&](const LineCloud& cloud, InformationFloor* out) {
@@ -139,11 +154,22 @@ InformationFloorEstimate EstimateInformationFloor(
     }
     AddCloud(turn, std::move(points), out);
   };
+  auto cloud_at = [&](std::size_t k) -> const LineCloud& {
+    return k < line_count ? clouds[k] : turn_clouds[k - line_count];
+  };
   ThreadPool pool(threads);
   for (std::size_t first = 0; first < cloud_count; first += kFloorsAtOnce) {
     std::vector<InformationFloor> part(std::min(kFloorsAtOnce, cloud_count - first), empty);
-    pool.ForEach(part.size(), [&](std::size_t j, std::size_t) {
-      const std::size_t k = first + j;
+    // The largest clouds first, so that the last to finish is a small one (the lines had
+    // ended the stage on one core); merged in index order all the same.
+    std::vector<std::size_t> largest_first(part.size());
+    std::iota(largest_first.begin(), largest_first.end(), first);
+    std::stable_sort(largest_first.begin(), largest_first.end(), [&](std::size_t a, std::size_t b) {
+      return cloud_at(a).points.size() > cloud_at(b).points.size();
+    });
+    pool.ForEach(part.size(), [&](std::size_t task, std::size_t) {
+      const std::size_t k = largest_first[task];
+      const std::size_t j = k - first;
       if (k < line_count) {
         add_line(clouds[k], &part[j]);
       } else {
