@@ -31,7 +31,7 @@ void AddCloud(const LineCloud& cloud, std::vector<std::pair<std::uint32_t, int>>
   if (points.empty()) return;
   const Trajectory& trajectory = *cloud.trajectory;
   // The points by record, each record's in their order in `points`: a counting sort over the
-  // cloud's span of records (a sort of (record, position) pairs had been a third of the
+  // cloud's span of records (a sort of (record, position) pairs had been about a sixth of the
   // floor's CPU time).
   std::vector<std::size_t> record_of(points.size());
   std::size_t first_record = std::numeric_limits<std::size_t>::max(), last_record = 0;
