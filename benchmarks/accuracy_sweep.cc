@@ -1,6 +1,6 @@
 // Accuracy sweep: simulate -> load -> calibrate for scenarios x seeds, against the known truth.
 //
-//   boresight_accuracy_sweep [--scenarios demo,thesis] [--seeds 1-3] [--scale 1]
+//   boresight_accuracy_sweep [--scenarios demo,thesis] [--seeds 1-3] [--scale F]
 //                            [--initial-offset-deg 0] [--initial-offset-m 0]
 //                            [--set key=value ...] [--sim-set key=value ...]
 //                            [--max-points N] [--work-dir DIR] [--keep] [--jobs 1]
@@ -50,7 +50,7 @@ using Clock = std::chrono::steady_clock;
 struct SweepOptions {
   std::vector<std::string> scenarios = {"thesis", "thesis-two-heights", "recommended", "demo"};
   std::vector<std::uint64_t> seeds = {1};
-  double scale = 1.0;                        // simulation scale (line lengths), (0, 20]
+  double scale = 0.0;                        // simulation scale (line lengths); 0: the scenario's
   double initial_offset_deg = 0.0;           // each initial angle moved by +- this, deg
   double initial_offset_m = 0.0;             // each initial lever-arm component moved by +- this, m
   std::vector<std::string> pipeline_sets;    // key=value pipeline options
@@ -108,7 +108,7 @@ SimulationOptions MakeSimulationOptions(const SweepOptions& sweep, const std::st
                                         std::uint64_t seed) {
   SimulationOptions options = ScenarioOptions(scenario);
   options.seed = seed;
-  options.scale = sweep.scale;
+  if (sweep.scale > 0.0) options.scale = sweep.scale;
   for (const std::string& kv : sweep.simulation_sets) {
     const auto [key, value] = SplitKeyValue(kv, "--sim-set");
     SetSimulationKnob(key, value, &options);
@@ -200,7 +200,7 @@ RunReport RunOne(const SweepOptions& sweep, const std::string& scenario, std::ui
   const Extrinsics& truth_e = truth.body_from_lidar;
   const Extrinsics& estimate = result.estimate;
   std::ostringstream md;
-  md << "### " << scenario << ", seed " << seed << " (scale " << sweep.scale << ")\n\n";
+  md << "### " << scenario << ", seed " << seed << " (scale " << sim_options.scale << ")\n\n";
   md << "- simulated: " << Fixed(sim.flight_duration_s, 1) << " s of flight, " << sim.points
      << " returns, " << sim.scene_triangles << " scene triangles\n";
   md << "- INS attitude error, mean over the flight (turns the LiDAR as a boresight error does): "
@@ -435,7 +435,9 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seeds", seeds_text, "noise seeds: list and ranges, e.g. 1-3,7")
       ->capture_default_str();
-  app.add_option("--scale", sweep.scale, "simulation scale (line lengths), (0, 20]")
+  app.add_option("--scale", sweep.scale,
+                 "simulation scale (line lengths), (0, 20]; 0: each scenario's own (1 but for "
+                 "survey-10min)")
       ->capture_default_str();
   app.add_option("--initial-offset-deg", sweep.initial_offset_deg,
                  "move each initial angle by +- this (sign from the seed), deg")
@@ -464,6 +466,7 @@ int Main(int argc, char** argv) {
     if (!(sweep.initial_offset_deg >= 0.0) || !(sweep.initial_offset_m >= 0.0)) {
       throw Error("--initial-offset-deg and --initial-offset-m must be >= 0");
     }
+    if (!(sweep.scale >= 0.0)) throw Error("--scale must be > 0 (or 0: each scenario's own)");
     MakePipelineOptions(sweep);  // bad options fail before any simulation
     for (const std::string& s : sweep.scenarios) MakeSimulationOptions(sweep, s, 1);
 
@@ -476,7 +479,8 @@ int Main(int argc, char** argv) {
     std::ostringstream header;
     header << "# Accuracy sweep\n\n"
            << "Scenarios " << scenarios_text << "; seeds " << seeds_text << "; scale "
-           << sweep.scale << "; initial offset +-" << sweep.initial_offset_deg << " deg, +-"
+           << (sweep.scale > 0.0 ? std::to_string(sweep.scale) : std::string("the scenario's"))
+           << "; initial offset +-" << sweep.initial_offset_deg << " deg, +-"
            << sweep.initial_offset_m << " m";
     for (const std::string& kv : sweep.pipeline_sets) header << "; --set " << kv;
     for (const std::string& kv : sweep.simulation_sets) header << "; --sim-set " << kv;

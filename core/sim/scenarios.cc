@@ -302,7 +302,7 @@ void SimulationOptions::Check() const {
 }
 
 std::vector<std::string> ScenarioNames() {
-  return {"thesis", "thesis-two-heights", "recommended", "realistic", "demo"};
+  return {"thesis", "thesis-two-heights", "recommended", "realistic", "survey-10min", "demo"};
 }
 
 SimulationOptions ScenarioOptions(const std::string& name) {
@@ -338,6 +338,19 @@ SimulationOptions ScenarioOptions(const std::string& name) {
     r.ins_drift_sigma_heading_deg = 0.008;
     r.ins_drift_correlation_time_s = 60.0;
     return r;
+  }
+  if (name == "survey-10min") {
+    // `realistic` three times as long over a block three times as wide, its buildings, poles
+    // and trees as dense: every line and turn sees the town, as on a real survey (a larger
+    // `scale` alone runs the lines and the turns past the 200 m block).
+    SimulationOptions s = ScenarioOptions("realistic");
+    s.scenario = name;
+    s.scale = 3.0;
+    s.urban.size_m = 600.0;
+    s.urban.building_count = 108;
+    s.urban.pole_count = 72;
+    s.urban.tree_count = 180;
+    return s;
   }
   if (name == "recommended" || name == "demo") {
     // The VLP-16 lies on its side with its spin axis along the body's forward axis

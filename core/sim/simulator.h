@@ -128,13 +128,16 @@ struct SimulationOptions {
 //                       not known to the manifest) and INS errors wandering by 2.5 cm
 //                       horizontally, 3 cm vertically, 0.004 deg roll/pitch and 0.008 deg
 //                       heading with a 60 s correlation time, on top of the white noise.
+//   survey-10min        realistic at scale 3 (about 11 min, 450 m lines) over a 600 m block
+//                       with 108 buildings, 72 poles and 180 trees (recommended's density).
 //   demo                urban 120 m block; A1/A2 opposite pair at 35 m, C1 perpendicular at
 //                       47.5 m, D1 with A2's heading 50 m to the side at 60 m; 90 m lines at
 //                       10 m/s, 10 m turns; UAV pitch -3 on A1/A2, -6 and roll +3 on C1, -9
 //                       on D1; about 58 s. Same mount:
 //                       truth 88.8, 1.4, 91.1 / 0.08, 0.05, 0.15;
 //                       initial 90, 0, 90 / 0.05, 0.02, 0.12.
-// Names of the built-in scenarios: thesis, thesis-two-heights, recommended, demo.
+// Names of the built-in scenarios: thesis, thesis-two-heights, recommended, realistic,
+// survey-10min, demo.
 std::vector<std::string> ScenarioNames();
 // The options of a scenario. Throws Error listing the known names for an unknown one.
 SimulationOptions ScenarioOptions(const std::string& name);

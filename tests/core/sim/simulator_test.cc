@@ -629,6 +629,31 @@ TEST(SimulatorTest, ScenariosAreValidAndUnknownOnesAreNamed) {
               base.start_gps_sow, 1e-6);
 }
 
+// survey-10min is realistic three times as long over a block three times as wide, with every
+// line and its turns (a turn radius beyond the ends) over the block, as scale 3 alone is not.
+TEST(SimulatorTest, TheTenMinuteSurveyFliesOverItsBlock) {
+  const SimulationOptions survey = ScenarioOptions("survey-10min");
+  const SimulationOptions realistic = ScenarioOptions("realistic");
+  EXPECT_DOUBLE_EQ(survey.scale, 3.0);
+  EXPECT_DOUBLE_EQ(survey.urban.size_m, 3.0 * realistic.urban.size_m);
+  EXPECT_EQ(survey.urban.building_count, 9 * realistic.urban.building_count);
+  EXPECT_DOUBLE_EQ(survey.clock_offset_s, realistic.clock_offset_s);
+  EXPECT_DOUBLE_EQ(survey.ins_drift_sigma_heading_deg, realistic.ins_drift_sigma_heading_deg);
+  EXPECT_EQ(survey.truth_body_from_lidar.roll_deg, realistic.truth_body_from_lidar.roll_deg);
+  auto reach_m = [](const SimulationOptions& o) {
+    double reach = 0.0;
+    for (const FlightLineSpec& line : BuildFlightLines(o)) {
+      reach = std::max(
+          {reach, line.start_en_m.cwiseAbs().maxCoeff(), line.end_en_m.cwiseAbs().maxCoeff()});
+    }
+    return reach + o.path.turn_radius_m;
+  };
+  EXPECT_LT(reach_m(survey), 0.5 * survey.urban.size_m);
+  SimulationOptions scaled = realistic;
+  scaled.scale = 3.0;
+  EXPECT_GT(reach_m(scaled), 0.5 * scaled.urban.size_m);  // what the scenario is for
+}
+
 TEST(SimulatorTest, BadOptionsAndOutputFoldersAreErrors) {
   SimulationOptions options = SmallFlight();
   options.scale = 0.0;
