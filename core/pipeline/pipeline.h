@@ -573,10 +573,14 @@ CalibrationResult CalibratePreparedFlight(PreparedFlight&& flight, const Extrins
                                           CalibrationObserver* observer = nullptr);
 
 // Peak resident memory of this process since the last ResetPeakRss() (or since it started),
-// bytes; 0 where /proc/self/status is not readable.
+// bytes; 0 where /proc/self/status is not readable. The calibration never resets it.
 std::uint64_t PeakRssBytes();
+// Resident memory of this process now, bytes; 0 where /proc/self/statm is not readable.
+std::uint64_t ResidentBytes();
 // Resets the peak to the current resident size (Linux /proc/self/clear_refs); false where the
-// kernel does not allow it (PeakRssBytes then keeps the peak since the start).
+// kernel does not allow it (PeakRssBytes then keeps the peak since the start). For benchmarks
+// that run several calibrations in one process; a whole-process measurement then no longer
+// sees the peaks before the reset.
 bool ResetPeakRss();
 
 // The same on data already in memory (used by RunCalibration and by tests with synthetic data).

@@ -1,7 +1,10 @@
 // The stages that read a flight (core/flight/flight.h): in memory (a loaded Flight) or
 // streamed from its files; and the peak memory per stage.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -9,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <thread>
 #include <utility>
 
 #include "core/flight/flight.h"
@@ -52,11 +56,26 @@ auto TimeOf(const Flight& flight) {
 // Forwards everything to the caller's observer (which may be null) and splits the process's
 // peak resident memory by stage: the stages this file runs are started with Start(); those of
 // RunCalibrationOnClouds are recognised from its progress ("detecting planes", "associating
-// planes", "solving", and "report" after each round). Thread-safe (plane detection reports
-// from several threads).
+// planes", "solving", and "report" after each round). A stage that raised the process's peak
+// (VmHWM) gets that peak, exactly; another, the largest resident size sampled every
+// kSampleInterval while it ran. The kernel's peak is never reset, so that a whole-process
+// measurement (/usr/bin/time, the shell's) sees the run's peak: resetting it per stage had
+// hidden the run's peak from them (a ten-minute flight's 1787 MiB read as 1640). Thread-safe
+// (plane detection reports from several threads).
 class StageMemoryObserver : public CalibrationObserver {
  public:
-  explicit StageMemoryObserver(CalibrationObserver* inner) : inner_(inner) {}
+  explicit StageMemoryObserver(CalibrationObserver* inner)
+      : inner_(inner), sampler_([this] { Sample(); }) {}
+  ~StageMemoryObserver() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    sampler_.join();
+  }
+  StageMemoryObserver(const StageMemoryObserver&) = delete;
+  StageMemoryObserver& operator=(const StageMemoryObserver&) = delete;
 
   void Update(const std::string& stage, double fraction) override {
     if (stage.find("detecting planes") != std::string::npos) {
@@ -93,8 +112,9 @@ class StageMemoryObserver : public CalibrationObserver {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stage == current_) return;
     EndLocked();
-    ResetPeakRss();
     current_ = stage;
+    peak_at_start_ = PeakRssBytes();
+    sampled_ = ResidentBytes();
   }
   void End() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -111,16 +131,32 @@ class StageMemoryObserver : public CalibrationObserver {
   }
 
  private:
+  static constexpr std::chrono::milliseconds kSampleInterval{10};
+
   void EndLocked() {
     if (current_.empty()) return;
+    const std::uint64_t process_peak = PeakRssBytes();
+    const std::uint64_t stage_peak =
+        process_peak > peak_at_start_ ? process_peak : std::max(sampled_, ResidentBytes());
     std::uint64_t& peak = peaks_[current_];
-    peak = std::max(peak, PeakRssBytes());
+    peak = std::max(peak, stage_peak);
+  }
+  void Sample() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!wake_.wait_for(lock, kSampleInterval, [this] { return stop_; })) {
+      if (!current_.empty()) sampled_ = std::max(sampled_, ResidentBytes());
+    }
   }
 
   CalibrationObserver* inner_;
   mutable std::mutex mutex_;
+  std::condition_variable wake_;
   std::string current_;
+  std::uint64_t peak_at_start_ = 0;  // the process's peak as the current stage started
+  std::uint64_t sampled_ = 0;        // the largest resident size sampled in the current stage
+  bool stop_ = false;
   std::map<std::string, std::uint64_t> peaks_;
+  std::thread sampler_;  // last: it starts once the rest is built
 };
 
 // Everything after the lines are known, shared by the in-memory and the streaming path: the
@@ -203,6 +239,13 @@ std::uint64_t PeakRssBytes() {
     return kib * 1024;
   }
   return 0;
+}
+
+std::uint64_t ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::uint64_t pages = 0, resident = 0;
+  if (!(statm >> pages >> resident)) return 0;
+  return resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
 }
 
 bool ResetPeakRss() {

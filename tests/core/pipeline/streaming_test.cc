@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <vector>
 
 #include "core/flight/flight.h"
 #include "core/pipeline/pipeline.h"
@@ -194,6 +195,30 @@ TEST(Streaming, OneThreadGivesTheSameBits) {
     if (!(std::isnan(a) && std::isnan(b))) {
       EXPECT_EQ(a, b) << i;
     }
+  }
+}
+
+// The stages' peaks leave the process's own peak alone (a whole-process measurement, such as
+// /usr/bin/time's, must see the run's peak): a peak set before the run, well above what the
+// run needs, is still there after it, and no stage reports more than the process's peak.
+TEST(Streaming, StagePeaksLeaveTheProcesssPeakAlone) {
+  const std::string manifest = DemoManifest();  // simulated before the peak is set
+  const std::uint64_t resident = ResidentBytes();
+  ASSERT_GT(resident, 0u);
+  {
+    // Above anything this test's small run holds, touched page by page, then given back.
+    std::vector<char> ballast(resident + (std::size_t{512} << 20));
+    for (std::size_t i = 0; i < ballast.size(); i += 4096) ballast[i] = 1;
+  }
+  const std::uint64_t peak_before = PeakRssBytes();
+  ASSERT_GT(peak_before, resident + (std::size_t{500} << 20));
+  ASSERT_LT(ResidentBytes(), peak_before - (std::size_t{400} << 20));
+  const CalibrationResult result = CalibrateFlightFile(manifest, QuickOptions(), {});
+  EXPECT_GE(PeakRssBytes(), peak_before);
+  for (const StageTiming& t : result.timings) {
+    EXPECT_GT(t.peak_rss_bytes, 0u) << t.stage;
+    EXPECT_LE(t.peak_rss_bytes, PeakRssBytes()) << t.stage;
+    EXPECT_LT(t.peak_rss_bytes, peak_before) << t.stage << ": the run never needed the ballast";
   }
 }
 
