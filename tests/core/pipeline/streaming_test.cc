@@ -202,6 +202,9 @@ TEST(Streaming, OneThreadGivesTheSameBits) {
 // /usr/bin/time's, must see the run's peak): a peak set before the run, well above what the
 // run needs, is still there after it, and no stage reports more than the process's peak.
 TEST(Streaming, StagePeaksLeaveTheProcesssPeakAlone) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's allocator keeps freed memory and its shadow resident";
+#endif
   const std::string manifest = DemoManifest();  // simulated before the peak is set
   const std::uint64_t resident = ResidentBytes();
   ASSERT_GT(resident, 0u);
