@@ -478,9 +478,13 @@ int Main(int argc, char** argv) {
 
     std::ostringstream header;
     header << "# Accuracy sweep\n\n"
-           << "Scenarios " << scenarios_text << "; seeds " << seeds_text << "; scale "
-           << (sweep.scale > 0.0 ? std::to_string(sweep.scale) : std::string("the scenario's"))
-           << "; initial offset +-" << sweep.initial_offset_deg << " deg, +-"
+           << "Scenarios " << scenarios_text << "; seeds " << seeds_text << "; scale ";
+    if (sweep.scale > 0.0) {
+      header << sweep.scale;
+    } else {
+      header << "the scenario's";
+    }
+    header << "; initial offset +-" << sweep.initial_offset_deg << " deg, +-"
            << sweep.initial_offset_m << " m";
     for (const std::string& kv : sweep.pipeline_sets) header << "; --set " << kv;
     for (const std::string& kv : sweep.simulation_sets) header << "; --sim-set " << kv;
