@@ -164,8 +164,13 @@ struct SolverOptions {
   bool analytic_derivatives = true;
   // Points with the same plane and knots share a residual block of up to this many rows, each
   // robust on its own (RobustPointsCost); 1 gives each point its own block with Ceres' loss
-  // (the path before: the same minimum, 2-3x slower).
-  int points_per_residual_block = 64;
+  // (the path before: the same minimum, 2-3x slower). 256 rather than 64 since the blocks are
+  // compressed (the solve stage on `realistic` seed 1: 5.6 -> 4.5 s; 1024 gained nothing).
+  int points_per_residual_block = 256;
+  // A shared block with more rows than parameters hands Ceres its compression instead (the
+  // same cost, gradient and Gauss-Newton model to rounding; RobustPointsCost): Ceres' Schur
+  // elimination, on one thread, reads fewer rows.
+  bool compress_residual_blocks = true;
   double cluster_duration_s = 2.0;  // covariance clusters split a line this often, s
   bool jackknife = true;            // covariance also from leaving out one line of a plane
   // ... when there are at least this many (plane group, line) blocks: with fewer (the thesis

@@ -251,7 +251,8 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
       for (std::size_t k = begin; k < end; ++k) members.push_back(point_costs[order[k]].get());
       double* params[6];
       params_of(order[begin], params);
-      auto* block = new RobustPointsCost(std::move(members), loss_function.get());
+      auto* block = new RobustPointsCost(std::move(members), loss_function.get(),
+                                         options.compress_residual_blocks);
       block->SetParameterBlocks(std::vector<double*>(params, params + blocks_per_point));
       point_blocks.push_back(block);
       problem.AddResidualBlock(own(block), nullptr, params, blocks_per_point);

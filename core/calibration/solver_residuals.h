@@ -9,6 +9,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -331,17 +332,33 @@ struct KnotStepResidual {
 // the block's cost the points' 0.5 sum rho(r^2): the same cost, gradient and Gauss-Newton
 // model as a block per point. Owns neither the points nor the loss.
 //
+// With `compress_rows`, a block with more rows than parameters (K, its parameter blocks'
+// sizes summed) hands Ceres K + 1 rows instead: the Householder QR of [J r] on the evaluating
+// thread gives R and z (R^T R = J^T J, R^T z = J^T r) and a last row rho with a zero Jacobian,
+// |z|^2 + rho^2 = |r|^2: the same cost, gradient and Gauss-Newton model as the points' rows to
+// rounding, and Ceres' Schur elimination, which runs on one thread, reads K + 1 rows per block
+// instead of one per point. Without Jacobians the rows are zeros but the last, which carries
+// the whole cost. (The normal equations, J^T J factored, are 4x cheaper but not usable: the
+// plane's ambient columns are nearly collinear, and |z|^2 came out above |r|^2 in 2-13 % of
+// `realistic`'s blocks.)
+//
 // Evaluated on several threads (ParallelPointsEvaluation): Prepare() computes the block at the
 // values its parameter blocks hold (SetParameterBlocks) on any thread, and Evaluate() copies
 // that result when Ceres asks at the same values (compared, not assumed) and computes anew
 // otherwise. Either way the same bits.
 class RobustPointsCost : public ceres::CostFunction {
  public:
-  RobustPointsCost(std::vector<const ceres::CostFunction*> points, const ceres::LossFunction* loss)
+  RobustPointsCost(std::vector<const ceres::CostFunction*> points, const ceres::LossFunction* loss,
+                   bool compress_rows = false)
       : points_(std::move(points)), loss_(loss) {
-    set_num_residuals(static_cast<int>(points_.size()) + (loss_ != nullptr ? 1 : 0));
     *mutable_parameter_block_sizes() = points_.front()->parameter_block_sizes();
+    rows_ = static_cast<int>(points_.size()) + (loss_ != nullptr ? 1 : 0);
+    for (const int size : parameter_block_sizes()) columns_ += size;
+    compressed_ = compress_rows && rows_ > columns_ + 1;
+    set_num_residuals(compressed_ ? columns_ + 1 : rows_);
   }
+  // Whether Ceres sees the compressed rows (see above).
+  bool compressed() const { return compressed_; }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     if (prepared_ && PreparedAt(parameters) && (jacobians == nullptr || prepared_jacobians_)) {
@@ -400,7 +417,52 @@ class RobustPointsCost : public ceres::CostFunction {
     }
     return true;
   }
+  // The block as Ceres sees it: the points' rows, or their compression.
   bool Compute(double const* const* parameters, double* residuals, double** jacobians) const {
+    if (!compressed_) return ComputeRows(parameters, residuals, jacobians);
+    const std::vector<int>& sizes = parameter_block_sizes();
+    const int blocks = static_cast<int>(sizes.size());
+    thread_local std::vector<double> row_residuals, row_jacobians;
+    row_residuals.resize(static_cast<std::size_t>(rows_));
+    if (jacobians == nullptr) {
+      if (!ComputeRows(parameters, row_residuals.data(), nullptr)) return false;
+      std::fill(residuals, residuals + columns_, 0.0);
+      residuals[columns_] = Eigen::Map<const Eigen::VectorXd>(row_residuals.data(), rows_).norm();
+      return true;
+    }
+    // Every block's Jacobian, even one Ceres holds constant: a subset of R's columns is the
+    // compression of the same columns of J.
+    row_jacobians.resize(static_cast<std::size_t>(rows_) * static_cast<std::size_t>(columns_));
+    double* row_blocks[8] = {};
+    std::size_t offset = 0;
+    for (int b = 0; b < blocks; ++b) {
+      row_blocks[b] = row_jacobians.data() + offset;
+      offset += static_cast<std::size_t>(rows_) * static_cast<std::size_t>(sizes[b]);
+    }
+    if (!ComputeRows(parameters, row_residuals.data(), row_blocks)) return false;
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    Eigen::MatrixXd j(rows_, columns_ + 1);
+    for (int b = 0, column = 0; b < blocks; column += sizes[b], ++b) {
+      j.middleCols(column, sizes[b]) = Eigen::Map<const RowMajor>(row_blocks[b], rows_, sizes[b]);
+    }
+    // Q^T [J r] = [R z; 0 rho; 0 0] (Householder, on this thread): R^T R = J^T J,
+    // R^T z = J^T r and |z|^2 + rho^2 = |r|^2.
+    j.col(columns_) = Eigen::Map<const Eigen::VectorXd>(row_residuals.data(), rows_);
+    const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(j);
+    const auto& factor = qr.matrixQR();
+    for (int i = 0; i <= columns_; ++i) residuals[i] = factor(i, columns_);
+    Eigen::MatrixXd compressed =
+        factor.topLeftCorner(columns_, columns_).triangularView<Eigen::Upper>();
+    for (int b = 0, column = 0; b < blocks; column += sizes[b], ++b) {
+      if (jacobians[b] == nullptr) continue;
+      Eigen::Map<RowMajor> out(jacobians[b], columns_ + 1, sizes[b]);
+      out.topRows(columns_) = compressed.middleCols(column, sizes[b]);
+      out.row(columns_).setZero();
+    }
+    return std::isfinite(residuals[columns_]) && std::isfinite(factor(0, 0));
+  }
+  // The points' rows (see the class comment).
+  bool ComputeRows(double const* const* parameters, double* residuals, double** jacobians) const {
     const std::vector<int>& sizes = parameter_block_sizes();
     const int blocks = static_cast<int>(sizes.size());
     // Row `row` of each parameter block's Jacobian (row-major), or null where Ceres asks none.
@@ -442,6 +504,9 @@ class RobustPointsCost : public ceres::CostFunction {
 
   std::vector<const ceres::CostFunction*> points_;
   const ceres::LossFunction* loss_;
+  int rows_ = 0;     // the points' rows: one per point, with a loss one more
+  int columns_ = 0;  // the parameter blocks' sizes summed
+  bool compressed_ = false;
   std::vector<double*> blocks_;  // SetParameterBlocks
   // Prepare's result: the parameter values it was computed at, its residuals and Jacobians
   // (per parameter block, row-major, one after the other).

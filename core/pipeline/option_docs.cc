@@ -280,6 +280,12 @@ const std::map<std::string, Text>& OptionTexts() {
           "Points on the same plane (and trajectory-correction knots) share a residual block of "
           "up to this many, each with its own robust loss; 1 gives every point its own block, as "
           "before (the same minimum, slower)."}},
+        {"solver.compress_residual_blocks",
+         {"bool",
+          "A shared residual block with more points than parameters hands Ceres an equivalent "
+          "block of as many rows as parameters, plus one (the same cost, gradient and "
+          "Gauss-Newton steps to rounding): Ceres' own linear algebra, on one thread, has fewer "
+          "rows to read. false: every point's row, as before."}},
         {"solver.jackknife",
          {"bool",
           "Also estimate the uncertainty by leaving out one (plane group, line) block at a "

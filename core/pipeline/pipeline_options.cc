@@ -231,6 +231,8 @@ const std::vector<Field>& Fields() {
         BoolField("solver.analytic_derivatives", &P::solver, &SolverOptions::analytic_derivatives));
     f.push_back(IntField("solver.points_per_residual_block", &P::solver,
                          &SolverOptions::points_per_residual_block));
+    f.push_back(BoolField("solver.compress_residual_blocks", &P::solver,
+                          &SolverOptions::compress_residual_blocks));
     f.push_back(
         IntField("solver.jackknife_min_blocks", &P::solver, &SolverOptions::jackknife_min_blocks));
     f.push_back(BoolField("solver.jackknife_lines", &P::solver, &SolverOptions::jackknife_lines));

@@ -614,9 +614,9 @@ TEST(ExtrinsicsSolver, AnalyticDerivativesGiveTheAutomaticSolve) {
   }
 }
 
-// Points sharing a residual block (solver.points_per_residual_block) take the steps a block
-// per point takes, outliers and the trajectory correction included: the same solve to
-// rounding.
+// Points sharing a residual block (solver.points_per_residual_block), its rows as they are or
+// compressed (solver.compress_residual_blocks), take the steps a block per point takes,
+// outliers and the trajectory correction included: the same solve to rounding.
 TEST(ExtrinsicsSolver, PointsInSharedBlocksGiveTheSolveOfABlockPerPoint) {
   const auto spec = RichSpec(1);
   auto [points, planes] = InputFor(spec, 40);
@@ -633,18 +633,23 @@ TEST(ExtrinsicsSolver, PointsInSharedBlocksGiveTheSolveOfABlockPerPoint) {
     const Extrinsics start = Perturbed(spec.truth, 1.0, 0.05);
     options.points_per_residual_block = 1;
     const SolverResult per_point = SolveExtrinsics(points, planes, start, options);
-    options.points_per_residual_block = 64;
-    const SolverResult shared = SolveExtrinsics(points, planes, start, options);
     ASSERT_TRUE(per_point.usable) << per_point.BriefReport();
-    ASSERT_TRUE(shared.usable) << shared.BriefReport();
-    EXPECT_EQ(shared.iterations.size(), per_point.iterations.size());
-    EXPECT_EQ(shared.outliers_rejected, per_point.outliers_rejected);
-    for (int i = 0; i < 6; ++i) {
-      EXPECT_NEAR(shared.estimate[i], per_point.estimate[i], 1e-9) << i;
-      EXPECT_NEAR(shared.Sigma()[i], per_point.Sigma()[i], 1e-9 * per_point.Sigma()[i]) << i;
+    for (const auto& [block_points, compress] :
+         {std::pair{64, false}, std::pair{64, true}, std::pair{256, true}}) {
+      SCOPED_TRACE(std::to_string(block_points) + (compress ? " compressed" : " as they are"));
+      options.points_per_residual_block = block_points;
+      options.compress_residual_blocks = compress;
+      const SolverResult shared = SolveExtrinsics(points, planes, start, options);
+      ASSERT_TRUE(shared.usable) << shared.BriefReport();
+      EXPECT_EQ(shared.iterations.size(), per_point.iterations.size());
+      EXPECT_EQ(shared.outliers_rejected, per_point.outliers_rejected);
+      for (int i = 0; i < 6; ++i) {
+        EXPECT_NEAR(shared.estimate[i], per_point.estimate[i], 1e-9) << i;
+        EXPECT_NEAR(shared.Sigma()[i], per_point.Sigma()[i], 1e-9 * per_point.Sigma()[i]) << i;
+      }
+      EXPECT_NEAR(shared.time_offset_s, per_point.time_offset_s, 1e-12);
+      EXPECT_NEAR(shared.final_cost, per_point.final_cost, 1e-9 * per_point.final_cost);
     }
-    EXPECT_NEAR(shared.time_offset_s, per_point.time_offset_s, 1e-12);
-    EXPECT_NEAR(shared.final_cost, per_point.final_cost, 1e-9 * per_point.final_cost);
   }
   SolverOptions bad;
   bad.points_per_residual_block = 0;

@@ -87,6 +87,52 @@ TEST(RobustPointsCost, HasTheCostGradientAndGaussNewtonModelOfABlockPerPoint) {
   EXPECT_LT((normal_b - normal_a).norm(), 1e-10 * normal_a.norm());
   EXPECT_EQ(jacobian_b.num_rows, static_cast<int>(points.size()) + 1);  // + the rest of rho
 
+  // Compressed, the block is K + 1 = 12 rows with the same cost, gradient and J^T J, with the
+  // loss and without, also where Ceres holds the extrinsics constant.
+  for (const ceres::LossFunction* block_loss : {static_cast<const ceres::LossFunction*>(&loss),
+                                                static_cast<const ceres::LossFunction*>(nullptr)}) {
+    for (const bool constant_extrinsics : {false, true}) {
+      SCOPED_TRACE(std::string(block_loss != nullptr ? "Huber" : "no loss") +
+                   (constant_extrinsics ? ", extrinsics constant" : ""));
+      ceres::Problem reference(options), compressed(options);
+      for (const auto& cost : costs) {
+        reference.AddResidualBlock(cost.get(), const_cast<ceres::LossFunction*>(block_loss),
+                                   extrinsics, plane);
+      }
+      RobustPointsCost small(members, block_loss, true);
+      ASSERT_TRUE(small.compressed());
+      EXPECT_EQ(small.num_residuals(), kP + 4 + 1);
+      compressed.AddResidualBlock(&small, nullptr, extrinsics, plane);
+      if (constant_extrinsics) {
+        reference.SetParameterBlockConstant(extrinsics);
+        compressed.SetParameterBlockConstant(extrinsics);
+      }
+      double cost_r = 0, cost_c = 0, cost_c_only = 0;
+      std::vector<double> gradient_r, gradient_c;
+      ceres::CRSMatrix jacobian_r, jacobian_c;
+      reference.Evaluate(ceres::Problem::EvaluateOptions(), &cost_r, nullptr, &gradient_r,
+                         &jacobian_r);
+      compressed.Evaluate(ceres::Problem::EvaluateOptions(), &cost_c, nullptr, &gradient_c,
+                          &jacobian_c);
+      compressed.Evaluate(ceres::Problem::EvaluateOptions(), &cost_c_only, nullptr, nullptr,
+                          nullptr);  // the residuals alone: zeros but the last
+      EXPECT_NEAR(cost_c, cost_r, 1e-12 * cost_r);
+      EXPECT_NEAR(cost_c_only, cost_r, 1e-12 * cost_r);
+      ASSERT_EQ(gradient_c.size(), gradient_r.size());
+      for (std::size_t k = 0; k < gradient_r.size(); ++k) {
+        EXPECT_NEAR(gradient_c[k], gradient_r[k], 1e-10 * (1.0 + std::abs(gradient_r[k]))) << k;
+      }
+      const Eigen::MatrixXd normal_r = Normal(jacobian_r), normal_c = Normal(jacobian_c);
+      ASSERT_EQ(normal_c.rows(), normal_r.rows());
+      EXPECT_LT((normal_c - normal_r).norm(), 1e-10 * normal_r.norm());
+      EXPECT_EQ(jacobian_c.num_rows, kP + 4 + 1);
+    }
+  }
+  // A block no taller than its parameters is left as it is.
+  const std::vector<const ceres::CostFunction*> few(members.begin(), members.begin() + kP + 4);
+  EXPECT_FALSE(RobustPointsCost(few, &loss, true).compressed());
+  EXPECT_EQ(RobustPointsCost(few, &loss, true).num_residuals(), kP + 4 + 1);
+
   // Without a loss, the block is the points' rows as they are.
   RobustPointsCost plain(members, nullptr);
   EXPECT_EQ(plain.num_residuals(), static_cast<int>(points.size()));
@@ -149,6 +195,27 @@ TEST(RobustPointsCost, PreparedResultIsUsedOnlyAtTheValuesItWasComputedAt) {
   prepared.Prepare(false);
   evaluate(prepared, &r_b, &e_b, &p_b);
   EXPECT_EQ(e_a, e_b);
+
+  // Compressed, the same: the prepared rows are those computed on the spot.
+  RobustPointsCost fresh_small(members, &loss, true), prepared_small(members, &loss, true);
+  ASSERT_TRUE(prepared_small.compressed());
+  prepared_small.SetParameterBlocks({extrinsics, plane});
+  const int small_rows = fresh_small.num_residuals();
+  auto evaluate_small = [&](const RobustPointsCost& block, std::vector<double>* r,
+                            std::vector<double>* j_e, std::vector<double>* j_p) {
+    r->assign(small_rows, 0.0);
+    j_e->assign(small_rows * kP, 0.0);
+    j_p->assign(small_rows * 4, 0.0);
+    double* jacobians[2] = {j_e->data(), j_p->data()};
+    const double* params[2] = {extrinsics, plane};
+    ASSERT_TRUE(block.Evaluate(params, r->data(), jacobians));
+  };
+  prepared_small.Prepare(true);
+  evaluate_small(fresh_small, &r_a, &e_a, &p_a);
+  evaluate_small(prepared_small, &r_b, &e_b, &p_b);
+  EXPECT_EQ(r_a, r_b);
+  EXPECT_EQ(e_a, e_b);
+  EXPECT_EQ(p_a, p_b);
 }
 
 }  // namespace
