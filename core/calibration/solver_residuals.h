@@ -338,9 +338,9 @@ struct KnotStepResidual {
 // |z|^2 + rho^2 = |r|^2: the same cost, gradient and Gauss-Newton model as the points' rows to
 // rounding, and Ceres' Schur elimination, which runs on one thread, reads K + 1 rows per block
 // instead of one per point. Without Jacobians the rows are zeros but the last, which carries
-// the whole cost. (The normal equations, J^T J factored, are 4x cheaper but not usable: the
-// plane's ambient columns are nearly collinear, and |z|^2 came out above |r|^2 in 2-13 % of
-// `realistic`'s blocks.)
+// the whole cost. (The normal equations, J^T J factored, take about a quarter of the
+// operations but fail here: the plane's ambient columns are nearly collinear, and |z|^2 came
+// out above |r|^2 in 2-13 % of `realistic`'s blocks.)
 //
 // Evaluated on several threads (ParallelPointsEvaluation): Prepare() computes the block at the
 // values its parameter blocks hold (SetParameterBlocks) on any thread, and Evaluate() copies
