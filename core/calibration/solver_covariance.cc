@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <unordered_map>
 
 #include "core/util/parallel.h"
 
@@ -140,65 +141,110 @@ Eigen::MatrixXd FreeInverse(const Eigen::MatrixXd& normal, const std::vector<boo
 CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
                                              const CovarianceSettings& settings)
     : n_(global_count),
+      group_count_(group_count),
       settings_(settings),
-      h_ee_(Eigen::MatrixXd::Zero(global_count, global_count)),
-      h_ep_(group_count, Eigen::MatrixXd::Zero(global_count, 3)),
-      h_pp_(group_count, Eigen::Matrix3d::Zero()) {}
+      h_ee_(Eigen::MatrixXd::Zero(global_count, global_count)) {}
 
 void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vector3d& jp, double r,
                                      double w, int g, int line, double time_s,
                                      double point_weight) {
-  const std::size_t m = global.index.size();
-  for (std::size_t a = 0; a < m; ++a) {
-    const int ia = global.index[a];
-    const double va = w * global.value[a];
-    for (std::size_t b = 0; b < m; ++b) h_ee_(ia, global.index[b]) += va * global.value[b];
-    h_ep_[g].row(ia) += va * jp.transpose();
-  }
-  h_pp_[g] += w * jp * jp.transpose();
-  weighted_sum2_ += w * r * r / point_weight;
-  const long slot = static_cast<long>(std::floor(time_s / settings_.cluster_duration_s));
-  const std::tuple<int, int, long> cluster_key{g, line, slot};
-  if (last_cluster_ == nullptr || cluster_key != last_cluster_key_) {
-    last_cluster_ = &clusters_[cluster_key];
-    last_cluster_key_ = cluster_key;
-  }
-  ClusterScore& c = *last_cluster_;
-  if (c.e.size() == 0) c.e = Eigen::VectorXd::Zero(n_);
-  c.group = g;
-  for (std::size_t a = 0; a < m; ++a) c.e(global.index[a]) += w * r * global.value[a];
-  c.p += w * r * jp;
-  if (settings_.jackknife) {
-    const std::pair<int, int> block_key{g, line};
+  PointTerms terms;
+  terms.global = global;
+  terms.plane = jp;
+  terms.r = r;
+  terms.w = w;
+  terms.group = g;
+  terms.line = line;
+  terms.time_s = time_s;
+  terms.point_weight = point_weight;
+  AddPoints({terms}, 1, 1);
+}
+
+void CovarianceAccumulator::AddPoints(const std::vector<PointTerms>& points, std::size_t count,
+                                      int threads) {
+  // Each point's block and cluster, found here (the maps are not for several threads), and
+  // the points grouped by block in their order.
+  std::vector<std::pair<PlaneLineBlock*, std::vector<std::size_t>>> tasks;
+  std::vector<ClusterScore*> cluster_of(count);
+  std::unordered_map<const PlaneLineBlock*, std::size_t> task_of;
+  std::size_t task = 0;
+  const PlaneLineBlock* task_block = nullptr;
+  for (std::size_t i = 0; i < count; ++i) {
+    const PointTerms& t = points[i];
+    const long slot = static_cast<long>(std::floor(t.time_s / settings_.cluster_duration_s));
+    const std::tuple<int, int, long> cluster_key{t.group, t.line, slot};
+    if (last_cluster_ == nullptr || cluster_key != last_cluster_key_) {
+      last_cluster_ = &clusters_[cluster_key];
+      last_cluster_key_ = cluster_key;
+      if (last_cluster_->e.size() == 0) last_cluster_->e = Eigen::VectorXd::Zero(n_);
+      last_cluster_->group = t.group;
+    }
+    cluster_of[i] = last_cluster_;
+    const std::pair<int, int> block_key{t.group, t.line};
     if (last_block_ == nullptr || block_key != last_block_key_) {
       last_block_ = &blocks_[block_key];
       last_block_key_ = block_key;
+      PlaneLineBlock& b = *last_block_;
+      if (b.h_ep.size() == 0) {
+        b.local_of.assign(static_cast<std::size_t>(n_), -1);
+        b.h_ep = Eigen::MatrixXd::Zero(n_, 3);
+        b.b_e = Eigen::VectorXd::Zero(n_);
+      }
+      b.group = t.group;
     }
-    PlaneLineBlock& b = *last_block_;
-    if (b.h_ep.size() == 0) {
-      b.local_of.assign(static_cast<std::size_t>(n_), -1);
-      b.h_ep = Eigen::MatrixXd::Zero(n_, 3);
-      b.b_e = Eigen::VectorXd::Zero(n_);
+    if (last_block_ != task_block) {  // a new block, or this call's first point
+      const auto [at, added] = task_of.emplace(last_block_, tasks.size());
+      if (added) tasks.push_back({last_block_, {}});
+      task = at->second;
+      task_block = last_block_;
     }
-    b.group = g;
-    int local[64];
-    std::vector<int> more;  // a row wider than the stack's
-    int* l = local;
-    if (m > 64) {
-      more.resize(m);
-      l = more.data();
-    }
-    for (std::size_t a = 0; a < m; ++a) l[a] = b.Local(global.index[a]);
-    for (std::size_t a = 0; a < m; ++a) {
-      const int ia = global.index[a];
-      const double va = w * global.value[a];
-      for (std::size_t k = 0; k < m; ++k) b.h_ss(l[a], l[k]) += va * global.value[k];
-      b.h_ep.row(ia) += va * jp.transpose();
-      b.b_e(ia) += va * r;
-    }
-    b.h_pp += w * jp * jp.transpose();
-    b.b_p += w * r * jp;
+    tasks[task].second.push_back(i);
   }
+  ForEachInParallel(tasks.size(), threads, [&](std::size_t k, std::size_t) {
+    PlaneLineBlock& b = *tasks[k].first;
+    std::vector<int> local;
+    for (const std::size_t i : tasks[k].second) {
+      const PointTerms& t = points[i];
+      const SparseRow& global = t.global;
+      const std::size_t m = global.index.size();
+      local.resize(m);
+      for (std::size_t a = 0; a < m; ++a) local[a] = b.Local(global.index[a]);
+      const double w = t.w, r = t.r;
+      const Eigen::Vector3d& jp = t.plane;
+      for (std::size_t a = 0; a < m; ++a) {
+        const int ia = global.index[a];
+        const double va = w * global.value[a];
+        for (std::size_t c = 0; c < m; ++c) b.h_ss(local[a], local[c]) += va * global.value[c];
+        b.h_ep.row(ia) += va * jp.transpose();
+        b.b_e(ia) += va * r;
+      }
+      b.h_pp += w * jp * jp.transpose();
+      b.b_p += w * r * jp;
+      b.weighted_sum2 += w * r * r / t.point_weight;
+      ClusterScore& cluster = *cluster_of[i];
+      for (std::size_t a = 0; a < m; ++a) cluster.e(global.index[a]) += w * r * global.value[a];
+      cluster.p += w * r * jp;
+    }
+  });
+}
+
+CovarianceAccumulator::Sums CovarianceAccumulator::Summed() const {
+  Sums sums;
+  sums.h_ee = h_ee_;
+  sums.h_ep.assign(static_cast<std::size_t>(group_count_), Eigen::MatrixXd::Zero(n_, 3));
+  sums.h_pp.assign(static_cast<std::size_t>(group_count_), Eigen::Matrix3d::Zero());
+  for (const auto& [key, b] : blocks_) {  // in key order: the same bits for any thread count
+    for (std::size_t x = 0; x < b.support.size(); ++x) {
+      for (std::size_t y = 0; y < b.support.size(); ++y) {
+        sums.h_ee(b.support[x], b.support[y]) +=
+            b.h_ss(static_cast<Eigen::Index>(x), static_cast<Eigen::Index>(y));
+      }
+    }
+    sums.h_ep[static_cast<std::size_t>(b.group)] += b.h_ep;
+    sums.h_pp[static_cast<std::size_t>(b.group)] += b.h_pp;
+    sums.weighted_sum2 += b.weighted_sum2;
+  }
+  return sums;
 }
 
 void CovarianceAccumulator::AddInformation(int i, int j, double value) { h_ee_(i, j) += value; }
@@ -218,20 +264,24 @@ int CovarianceAccumulator::PlaneLineBlock::Local(int global_index) {
 
 CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bool>& fixed,
                                                             double dof) const {
-  const int group_count = static_cast<int>(h_pp_.size());
+  const int group_count = group_count_;
+  const Sums sums = Summed();
+  const Eigen::MatrixXd& h_ee = sums.h_ee;
+  const std::vector<Eigen::MatrixXd>& h_ep = sums.h_ep;
+  const std::vector<Eigen::Matrix3d>& h_pp = sums.h_pp;
   Result out;
   out.sigma0_m =
-      dof > 0 ? std::sqrt(weighted_sum2_ / dof) : std::numeric_limits<double>::quiet_NaN();
+      dof > 0 ? std::sqrt(sums.weighted_sum2 / dof) : std::numeric_limits<double>::quiet_NaN();
   // The planes marginalised: h_ee - H W H^T, H = [h_ep per group], W = diag(h_pp^-1), as one
   // product.
-  Eigen::MatrixXd schur = h_ee_;
+  Eigen::MatrixXd schur = h_ee;
   std::vector<Eigen::Matrix3d> h_pp_inv(group_count);
   {
     Eigen::MatrixXd h(n_, 3 * group_count), hw(n_, 3 * group_count);
     for (int g = 0; g < group_count; ++g) {
-      h_pp_inv[g] = PseudoInverse3(h_pp_[g]);
-      h.middleCols<3>(3 * g) = h_ep_[g];
-      hw.middleCols<3>(3 * g) = h_ep_[g] * h_pp_inv[g];
+      h_pp_inv[g] = PseudoInverse3(h_pp[g]);
+      h.middleCols<3>(3 * g) = h_ep[g];
+      hw.middleCols<3>(3 * g) = h_ep[g] * h_pp_inv[g];
     }
     schur.noalias() -= hw * h.transpose();
   }
@@ -268,7 +318,7 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
       for (std::size_t j = 0; j < width; ++j) {
         const ClusterScore& score = *scores[begin + j];
         v.col(static_cast<Eigen::Index>(j)) =
-            score.e - h_ep_[score.group] * (h_pp_inv[score.group] * score.p);
+            score.e - h_ep[score.group] * (h_pp_inv[score.group] * score.p);
       }
       sums[c] = (schur_inv * v).rowwise().squaredNorm();
     });
@@ -303,12 +353,12 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     for (int j = 0; j < count; ++j) {
       const PlaneLineBlock& b = *left_out[static_cast<std::size_t>(j)];
       const int g = b.group;
-      const Eigen::MatrixXd ep = h_ep_[g] - b.h_ep;
-      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b.h_pp);
+      const Eigen::MatrixXd ep = h_ep[g] - b.h_ep;
+      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp[g] - b.h_pp);
       const Eigen::VectorXd rhs = b.b_e - ep * (pp_inv * b.b_p);
       for (int a = 0; a < m; ++a) {
         r(a) += rhs(known[a]);
-        sides.block<1, 3>(a, 6 * j) = h_ep_[g].row(known[a]);
+        sides.block<1, 3>(a, 6 * j) = h_ep[g].row(known[a]);
         sides.block<1, 3>(a, 6 * j + 3) = ep.row(known[a]);
       }
       weighted.middleCols<3>(6 * j) = sides.middleCols<3>(6 * j) * h_pp_inv[g];
@@ -366,7 +416,7 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     ForEachInParallel(static_cast<std::size_t>(group_count), settings_.threads,
                       [&](std::size_t g, std::size_t) {
                         Eigen::MatrixXd h(m, 3);
-                        for (int a = 0; a < m; ++a) h.row(a) = h_ep_[g].row(known[a]);
+                        for (int a = 0; a < m; ++a) h.row(a) = h_ep[g].row(known[a]);
                         s_inv_h_ep[g] = s_inv * h;
                       });
   }
@@ -395,11 +445,11 @@ CovarianceAccumulator::Result CovarianceAccumulator::Finish(const std::vector<bo
     for (int j = 0; j < count; ++j) {
       const PlaneLineBlock& b = *left_out[static_cast<std::size_t>(j)];
       const int g = b.group;
-      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp_[g] - b.h_pp);
+      const Eigen::Matrix3d pp_inv = PseudoInverse3(h_pp[g] - b.h_pp);
       const Eigen::Vector3d c = pp_inv * b.b_p;
       for (int a = 0; a < m; ++a) {
-        u_head.row(a).segment<3>(6 * j) = h_ep_[g].row(known[a]);
-        u_head.row(a).segment<3>(6 * j + 3) = h_ep_[g].row(known[a]) - b.h_ep.row(known[a]);
+        u_head.row(a).segment<3>(6 * j) = h_ep[g].row(known[a]);
+        u_head.row(a).segment<3>(6 * j + 3) = h_ep[g].row(known[a]) - b.h_ep.row(known[a]);
       }
       w.block<3, 3>(6 * j, 6 * j) = h_pp_inv[g];
       w.block<3, 3>(6 * j + 3, 6 * j + 3) = -pp_inv;

@@ -63,6 +63,19 @@ class CovarianceAccumulator {
   // points' distances (r / sqrt(point_weight)), a lone point's noise.
   void AddPoint(const SparseRow& global, const Eigen::Vector3d& plane, double r, double w,
                 int group, int line, double time_s, double point_weight = 1.0);
+  // AddPoint's arguments, for AddPoints.
+  struct PointTerms {
+    SparseRow global;
+    Eigen::Vector3d plane = Eigen::Vector3d::Zero();
+    double r = 0.0, w = 1.0;
+    int group = 0, line = 0;
+    double time_s = 0.0, point_weight = 1.0;
+  };
+  // The first `count` of `points`, as AddPoint one after the other would add them (the same
+  // bits), each (plane group, line) block's points on one of `threads` threads: every sum is
+  // kept per block, in its points' order, and the blocks are summed in their order by
+  // Finish, so the bits do not depend on the thread count.
+  void AddPoints(const std::vector<PointTerms>& points, std::size_t count, int threads);
   // A prior's information on parameter pairs (reported units): h(i, j) += value.
   void AddInformation(int i, int j, double value);
 
@@ -97,13 +110,21 @@ class CovarianceAccumulator {
     Eigen::Matrix3d h_pp = Eigen::Matrix3d::Zero();
     Eigen::VectorXd b_e;
     Eigen::Vector3d b_p = Eigen::Vector3d::Zero();
+    double weighted_sum2 = 0.0;  // w r^2 / point_weight summed
   };
+  // The whole flight's sums, from the blocks in key order and the priors (h_ee_).
+  struct Sums {
+    Eigen::MatrixXd h_ee;
+    std::vector<Eigen::MatrixXd> h_ep;  // per group, n x 3
+    std::vector<Eigen::Matrix3d> h_pp;
+    double weighted_sum2 = 0.0;
+  };
+  Sums Summed() const;
 
   int n_;
+  int group_count_;
   CovarianceSettings settings_;
-  Eigen::MatrixXd h_ee_;
-  std::vector<Eigen::MatrixXd> h_ep_;  // per group, n x 3
-  std::vector<Eigen::Matrix3d> h_pp_;
+  Eigen::MatrixXd h_ee_;  // the priors' information (AddInformation); the points' are per block
   std::map<std::tuple<int, int, long>, ClusterScore> clusters_;
   std::map<std::pair<int, int>, PlaneLineBlock> blocks_;
   // The last point's cluster and block (the points come mostly grouped by plane and line, so
@@ -112,7 +133,6 @@ class CovarianceAccumulator {
   ClusterScore* last_cluster_ = nullptr;
   std::pair<int, int> last_block_key_;
   PlaneLineBlock* last_block_ = nullptr;
-  double weighted_sum2_ = 0.0;
 };
 
 // A normal matrix over its free parameters (not `fixed`), scaled to a unit diagonal (d: one

@@ -425,52 +425,50 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   CovarianceAccumulator accumulator(global_count, group_count, settings);
   std::vector<Eigen::Vector3d> b1(group_count), b2(group_count);
   for (int g = 0; g < group_count; ++g) TangentBasis(planes[g].head<3>(), &b1[g], &b2[g]);
-  // Each point's residual and Jacobians, a batch at a time on the threads, then added to the
-  // accumulator in point order.
-  struct PointJacobian {
-    double r;
-    double j_e[kP], j_plane[4], j_k0[3], j_k1[3], j_a0[3], j_a1[3];
-  };
-  constexpr std::size_t kBatchPoints = 16 * kChunkPoints;
-  std::vector<PointJacobian> batch(std::min(points.size(), kBatchPoints));
-  SparseRow row;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (i % kBatchPoints == 0) {
-      for_each_point(i, std::min(points.size(), i + kBatchPoints), [&](std::size_t k) {
-        PointJacobian& pj = batch[k - i];
-        double* params[6];
-        params_of(k, params);
-        double* jac[6] = {pj.j_e, pj.j_plane, pj.j_k0, pj.j_k1, pj.j_a0, pj.j_a1};
-        point_costs[k]->Evaluate(params, &pj.r, jac);
-      });
-    }
-    const PointJacobian& pj = batch[i % kBatchPoints];
-    const int g = points[i].group;
-    const double r = pj.r;
-    const double *j_e = pj.j_e, *j_plane = pj.j_plane, *j_k0 = pj.j_k0, *j_k1 = pj.j_k1;
-    const double *j_a0 = pj.j_a0, *j_a1 = pj.j_a1;
-    row.Clear();
-    for (int k = 0; k < kP; ++k) {
-      if (!fixed[k]) row.Push(k, j_e[k] * ToSolverUnits(k));
-    }
-    if (knot_count > 0) {
-      const int base = kP + 3 * positions[i].knot;
-      for (int a = 0; a < 3; ++a) row.Push(base + a, j_k0[a]);
-      for (int a = 0; a < 3; ++a) row.Push(base + 3 + a, j_k1[a]);
-    }
-    if (attitude) {
-      const int base = attitude_base + 3 * positions[i].knot;
-      for (int a = 0; a < 3; ++a) {
-        if (knots.estimated(a)) row.Push(base + a, j_a0[a]);
+  // Each point's residual, Jacobians and covariance terms, a batch at a time on the threads,
+  // then added to the accumulator (each plane-line block's points on one thread, in order).
+  constexpr std::size_t kBatchPoints = 4 * kChunkPoints;
+  std::vector<CovarianceAccumulator::PointTerms> batch(std::min(points.size(), kBatchPoints));
+  for (std::size_t begin = 0; begin < points.size(); begin += kBatchPoints) {
+    const std::size_t end = std::min(points.size(), begin + kBatchPoints);
+    for_each_point(begin, end, [&](std::size_t i) {
+      double r = 0.0;
+      double j_e[kP], j_plane[4], j_k0[3], j_k1[3], j_a0[3], j_a1[3];
+      double* params[6];
+      params_of(i, params);
+      double* jac[6] = {j_e, j_plane, j_k0, j_k1, j_a0, j_a1};
+      point_costs[i]->Evaluate(params, &r, jac);
+      CovarianceAccumulator::PointTerms& t = batch[i - begin];
+      SparseRow& row = t.global;
+      row.Clear();
+      for (int k = 0; k < kP; ++k) {
+        if (!fixed[k]) row.Push(k, j_e[k] * ToSolverUnits(k));
       }
-      for (int a = 0; a < 3; ++a) {
-        if (knots.estimated(a)) row.Push(base + 3 + a, j_a1[a]);
+      if (knot_count > 0) {
+        const int base = kP + 3 * positions[i].knot;
+        for (int a = 0; a < 3; ++a) row.Push(base + a, j_k0[a]);
+        for (int a = 0; a < 3; ++a) row.Push(base + 3 + a, j_k1[a]);
       }
-    }
-    const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
-    const Eigen::Vector3d jp(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
-    const double w = RobustWeight(options.loss, options.loss_scale_m, r);
-    accumulator.AddPoint(row, jp, r, w, g, points[i].line_id, points[i].time_s, weights[i]);
+      if (attitude) {
+        const int base = attitude_base + 3 * positions[i].knot;
+        for (int a = 0; a < 3; ++a) {
+          if (knots.estimated(a)) row.Push(base + a, j_a0[a]);
+        }
+        for (int a = 0; a < 3; ++a) {
+          if (knots.estimated(a)) row.Push(base + 3 + a, j_a1[a]);
+        }
+      }
+      const int g = points[i].group;
+      const Eigen::Vector3d jn(j_plane[0], j_plane[1], j_plane[2]);
+      t.plane = Eigen::Vector3d(jn.dot(b1[g]), jn.dot(b2[g]), j_plane[3]);
+      t.r = r;
+      t.w = RobustWeight(options.loss, options.loss_scale_m, r);
+      t.group = g;
+      t.line = points[i].line_id;
+      t.time_s = points[i].time_s;
+      t.point_weight = weights[i];
+    });
+    accumulator.AddPoints(batch, end - begin, threads);
   }
   for (const ParameterPriorResidual& p : priors) {
     // The prior enters with the weight it has in the cost (point_sigma / prior_sigma).

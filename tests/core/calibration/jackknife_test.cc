@@ -200,6 +200,74 @@ TEST(CovarianceAccumulator, LowRankJackknifeGivesTheSolvePerBlock) {
   EXPECT_FALSE(ra.line_jackknife_variance == rb.line_jackknife_variance);
 }
 
+// AddPoints gives the bits of AddPoint one point after the other on any thread count and in
+// any batch size, with the points of a block spread over the batches and the blocks
+// interleaved (each block's sums are its own, in its points' order; Finish adds the blocks in
+// their order).
+TEST(CovarianceAccumulator, AddPointsGivesTheBitsOfAddPointOnAnyThreadCount) {
+  constexpr int kKnots = 30, kGroups = 5, kLines = 6, kPoints = 3000;
+  const int n = 7 + 3 * kKnots;
+  std::mt19937 rng(23);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<int> group_of(0, kGroups - 1), line_of(0, kLines - 1);
+  std::vector<CovarianceAccumulator::PointTerms> points(kPoints);
+  for (int i = 0; i < kPoints; ++i) {
+    CovarianceAccumulator::PointTerms& t = points[static_cast<std::size_t>(i)];
+    // Runs of a few points from the same block, the blocks revisited.
+    if (i % 7 == 0 || i == 0) {
+      t.group = group_of(rng);
+      t.line = line_of(rng);
+    } else {
+      t.group = points[static_cast<std::size_t>(i - 1)].group;
+      t.line = points[static_cast<std::size_t>(i - 1)].line;
+    }
+    for (int k = 0; k < 7; ++k) t.global.Push(k, unit(rng));
+    const int knot = 4 * t.line + i % 3;
+    for (int c = 0; c < 6; ++c) t.global.Push(7 + 3 * knot + c, unit(rng));
+    t.plane = Eigen::Vector3d(unit(rng), unit(rng), 1.0);
+    t.r = 0.01 * unit(rng);
+    t.w = 0.5 + 0.5 * std::abs(unit(rng));
+    t.time_s = 10.0 * t.line + 0.01 * i;
+    t.point_weight = 1.0 + 0.1 * std::abs(unit(rng));
+  }
+  CovarianceSettings settings;
+  settings.threads = 1;
+  settings.jackknife_min_blocks = 5;
+  settings.jackknife_min_lines = 3;
+  const std::vector<bool> fixed(static_cast<std::size_t>(n), false);
+  const double dof = kPoints - n - 3.0 * kGroups;
+  auto finish = [&](CovarianceAccumulator& a) {
+    for (int k = 7; k < n; ++k) a.AddInformation(k, k, 4.0);  // the knots' prior
+    return a.Finish(fixed, dof);
+  };
+  CovarianceAccumulator one_by_one(n, kGroups, settings);
+  for (const auto& t : points) {
+    one_by_one.AddPoint(t.global, t.plane, t.r, t.w, t.group, t.line, t.time_s, t.point_weight);
+  }
+  const CovarianceAccumulator::Result expected = finish(one_by_one);
+  ASSERT_TRUE(expected.covariance.allFinite());
+  ASSERT_GT(expected.jackknife_variance.cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_GT(expected.line_jackknife_variance.cwiseAbs().maxCoeff(), 0.0);
+  for (const int threads : {1, 2, 3}) {
+    for (const std::size_t batch : {std::size_t{1}, std::size_t{37}, std::size_t{kPoints}}) {
+      SCOPED_TRACE(std::to_string(threads) + " threads, batches of " + std::to_string(batch));
+      CovarianceAccumulator a(n, kGroups, settings);
+      for (std::size_t begin = 0; begin < points.size(); begin += batch) {
+        const std::size_t end = std::min(points.size(), begin + batch);
+        const std::vector<CovarianceAccumulator::PointTerms> part(points.begin() + begin,
+                                                                  points.begin() + end);
+        a.AddPoints(part, part.size(), threads);
+      }
+      const CovarianceAccumulator::Result got = finish(a);
+      EXPECT_EQ(got.sigma0_m, expected.sigma0_m);
+      EXPECT_TRUE(got.covariance == expected.covariance);
+      EXPECT_TRUE(got.sandwich_variance == expected.sandwich_variance);
+      EXPECT_TRUE(got.jackknife_variance == expected.jackknife_variance);
+      EXPECT_TRUE(got.line_jackknife_variance == expected.line_jackknife_variance);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace boresight::detail
 
