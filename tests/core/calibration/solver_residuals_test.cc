@@ -166,9 +166,9 @@ TEST(RobustPointsCost, PreparedResultIsUsedOnlyAtTheValuesItWasComputedAt) {
   double plane[4] = {0.0, 0.0, 1.0, 10.0};
   RobustPointsCost fresh(members, &loss), prepared(members, &loss);
   prepared.SetParameterBlocks({extrinsics, plane});
-  const int rows = fresh.num_residuals();
   auto evaluate = [&](const RobustPointsCost& block, std::vector<double>* r,
                       std::vector<double>* j_e, std::vector<double>* j_p) {
+    const int rows = block.num_residuals();
     r->assign(rows, 0.0);
     j_e->assign(rows * kP, 0.0);
     j_p->assign(rows * 4, 0.0);
@@ -200,19 +200,10 @@ TEST(RobustPointsCost, PreparedResultIsUsedOnlyAtTheValuesItWasComputedAt) {
   RobustPointsCost fresh_small(members, &loss, true), prepared_small(members, &loss, true);
   ASSERT_TRUE(prepared_small.compressed());
   prepared_small.SetParameterBlocks({extrinsics, plane});
-  const int small_rows = fresh_small.num_residuals();
-  auto evaluate_small = [&](const RobustPointsCost& block, std::vector<double>* r,
-                            std::vector<double>* j_e, std::vector<double>* j_p) {
-    r->assign(small_rows, 0.0);
-    j_e->assign(small_rows * kP, 0.0);
-    j_p->assign(small_rows * 4, 0.0);
-    double* jacobians[2] = {j_e->data(), j_p->data()};
-    const double* params[2] = {extrinsics, plane};
-    ASSERT_TRUE(block.Evaluate(params, r->data(), jacobians));
-  };
   prepared_small.Prepare(true);
-  evaluate_small(fresh_small, &r_a, &e_a, &p_a);
-  evaluate_small(prepared_small, &r_b, &e_b, &p_b);
+  ASSERT_LT(prepared_small.num_residuals(), fresh.num_residuals());
+  evaluate(fresh_small, &r_a, &e_a, &p_a);
+  evaluate(prepared_small, &r_b, &e_b, &p_b);
   EXPECT_EQ(r_a, r_b);
   EXPECT_EQ(e_a, e_b);
   EXPECT_EQ(p_a, p_b);
