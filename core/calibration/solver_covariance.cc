@@ -148,16 +148,7 @@ CovarianceAccumulator::CovarianceAccumulator(int global_count, int group_count,
 void CovarianceAccumulator::AddPoint(const SparseRow& global, const Eigen::Vector3d& jp, double r,
                                      double w, int g, int line, double time_s,
                                      double point_weight) {
-  PointTerms terms;
-  terms.global = global;
-  terms.plane = jp;
-  terms.r = r;
-  terms.w = w;
-  terms.group = g;
-  terms.line = line;
-  terms.time_s = time_s;
-  terms.point_weight = point_weight;
-  AddPoints({terms}, 1, 1);
+  AddPoints({PointTerms{global, jp, r, w, g, line, time_s, point_weight}}, 1, 1);
 }
 
 void CovarianceAccumulator::AddPoints(const std::vector<PointTerms>& points, std::size_t count,
