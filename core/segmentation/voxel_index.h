@@ -38,6 +38,23 @@ class VoxelIndex {
  public:
   static constexpr std::uint32_t kNone = ~std::uint32_t{0};  // an empty voxel of a block
 
+  VoxelIndex() = default;
+  // Move-only; an index moved from is empty and can be used again.
+  VoxelIndex(VoxelIndex&& other) noexcept { *this = std::move(other); }
+  VoxelIndex& operator=(VoxelIndex&& other) noexcept {
+    if (this == &other) return *this;
+    table_ = std::move(other.table_);
+    chunks_ = std::move(other.chunks_);
+    cache_ = std::move(other.cache_);
+    other.chunks_.clear();
+    other.cache_.clear();
+    bricks_ = std::exchange(other.bricks_, 0);
+    bricks_written_ = std::exchange(other.bricks_written_, 0);
+    mask_ = std::exchange(other.mask_, 0);
+    shift_ = std::exchange(other.shift_, 63);
+    return *this;
+  }
+
   // The value stored for `key`, or stores `value` there; second = true when it was stored.
   // The pointer is valid until the next Insert.
   std::pair<std::uint32_t*, bool> Insert(std::uint64_t key, std::uint32_t value) {
@@ -60,16 +77,16 @@ class VoxelIndex {
   // Starts loading the table slot of `key`'s brick into the cache (for a key located a few
   // points later).
   void Prefetch(std::uint64_t key) const {
-    if (table_size_ == 0) return;
+    if (TableSize() == 0) return;
     __builtin_prefetch(&Table()[Slot(BrickOf(key))]);
   }
   std::size_t Bytes() const {
-    return (table_size_ + cache_.size()) * sizeof(BrickEntry) +
+    return (TableSize() + cache_.size()) * sizeof(BrickEntry) +
            bricks_written_ * kBrickVoxels * sizeof(std::uint32_t);
   }
   // Empty, keeping the memory (pages already faulted in) for the next line.
   void Reset() {
-    std::fill_n(Table(), table_size_, BrickEntry());
+    std::fill_n(Table(), TableSize(), BrickEntry());
     std::fill(cache_.begin(), cache_.end(), BrickEntry());
     bricks_ = 0;
   }
@@ -119,10 +136,10 @@ class VoxelIndex {
 
   // The block of `brick`, made (all empty) if it has none yet.
   std::size_t BlockOf(std::uint64_t brick) {
-    if (table_size_ == 0) Grow();  // the first brick: the table and the cache are made
+    if (TableSize() == 0) Grow();  // the first brick: the table and the cache are made
     BrickEntry& cached = cache_[Mix(brick) >> kCacheShift];
     if (cached.brick == brick) return cached.block;
-    if (2 * (bricks_ + 1) > table_size_) Grow();
+    if (2 * (bricks_ + 1) > TableSize()) Grow();
     BrickEntry* table = Table();
     std::size_t slot = Slot(brick);
     while (table[slot].brick != kEmpty && table[slot].brick != brick) slot = (slot + 1) & mask_;
@@ -144,13 +161,13 @@ class VoxelIndex {
   // huge pages where the kernel gives them: its lookups are random, and on small pages each
   // misses the TLB as well as the cache.
   void Grow() {
-    const std::size_t capacity = table_size_ == 0 ? 1024 : 2 * table_size_;
+    const std::size_t capacity = TableSize() == 0 ? 1024 : 2 * TableSize();
     const std::size_t bytes = capacity * sizeof(BrickEntry);
     PageBlock grown(bytes, bytes >= (std::size_t{2} << 20));
     BrickEntry* table = static_cast<BrickEntry*>(grown.data());
     std::uninitialized_fill_n(table, capacity, BrickEntry());
     const BrickEntry* old = Table();
-    const std::size_t old_size = table_size_;
+    const std::size_t old_size = TableSize();
     mask_ = capacity - 1;
     shift_ = 64 - __builtin_ctzll(capacity);
     for (std::size_t k = 0; k < old_size; ++k) {
@@ -161,7 +178,6 @@ class VoxelIndex {
       table[slot] = e;
     }
     table_ = std::move(grown);
-    table_size_ = capacity;
     cache_.resize(kCacheSize);
   }
 
@@ -172,8 +188,9 @@ class VoxelIndex {
     std::uint32_t block = 0;
   };
   BrickEntry* Table() const { return static_cast<BrickEntry*>(table_.data()); }
-  PageBlock table_;  // table_size_ BrickEntry: open addressing; brick kEmpty, a free slot
-  std::size_t table_size_ = 0;
+  // The table's slots (0 for an index moved from: PageBlock's move empties it).
+  std::size_t TableSize() const { return table_.bytes() / sizeof(BrickEntry); }
+  PageBlock table_;  // open addressing; brick kEmpty: a free slot
   std::vector<PageBlock> chunks_;
   std::vector<BrickEntry> cache_;  // kCacheSize, direct mapped; made with the table
   std::size_t bricks_ = 0;         // blocks in use

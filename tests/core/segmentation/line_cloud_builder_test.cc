@@ -253,6 +253,45 @@ TEST(VoxelIndex, StoresOneValuePerKeyAcrossManyBricksAndAfterAReset) {
     EXPECT_GT(index.Bytes(), std::size_t{40000} * 64 * sizeof(std::uint32_t));
     index.Reset();
   }
+  // Moved, the index keeps its values; the one moved from is empty and serves again.
+  for (const std::uint64_t key : keys) index.Insert(key, reference.at(key));
+  VoxelIndex moved = std::move(index);
+  EXPECT_EQ(index.Bytes(), 0u);  // NOLINT(bugprone-use-after-move): empty by design
+  for (const auto& [key, value] : reference) {
+    const auto [stored, inserted] = moved.Insert(key, 0);
+    ASSERT_FALSE(inserted);
+    ASSERT_EQ(*stored, value);
+  }
+  std::map<std::uint64_t, std::uint32_t> again;
+  for (std::size_t k = 0; k < 1000; ++k) {
+    const std::uint32_t next = static_cast<std::uint32_t>(again.size());
+    const auto [value, inserted] = index.Insert(keys[k], next);
+    ASSERT_EQ(inserted, again.count(keys[k]) == 0);
+    if (inserted) again.emplace(keys[k], next);
+    ASSERT_EQ(*value, again.at(keys[k]));
+  }
+}
+
+TEST(VoxelIndex, BricksStackedInZKeepTheirOwnValues) {
+  // A 3 km tall column of 0.2 m voxels over a 2 x 2 m patch (bricks differing only in z, as on
+  // a wall or a mast): every voxel its own value, found again.
+  VoxelIndex index;
+  std::vector<std::uint64_t> keys;
+  for (int z = 0; z < 15000; ++z) {
+    for (int x = 0; x < 10; ++x) {
+      for (int y = 0; y < 10; y += 3)
+        keys.push_back(
+            VoxelKey(Eigen::Vector3d(x, y, z) * 0.2 + Eigen::Vector3d::Constant(0.1), 5.0));
+    }
+  }
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    ASSERT_TRUE(index.Insert(keys[i], static_cast<std::uint32_t>(i)).second) << "voxel " << i;
+  }
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const auto [value, inserted] = index.Insert(keys[i], 0);
+    ASSERT_FALSE(inserted);
+    ASSERT_EQ(*value, static_cast<std::uint32_t>(i)) << "voxel " << i;
+  }
 }
 
 TEST(LineCloudBuilder, MemoryGrowsWithKeptVoxelsNotWithRawPoints) {
