@@ -262,8 +262,9 @@ TEST(VoxelIndex, StoresOneValuePerKeyAcrossManyBricksAndAfterAReset) {
     ASSERT_FALSE(inserted);
     ASSERT_EQ(*stored, value);
   }
+  // The last keys first: their bricks are the ones the index last looked up.
   std::map<std::uint64_t, std::uint32_t> again;
-  for (std::size_t k = 0; k < 1000; ++k) {
+  for (std::size_t k = keys.size() - 1; k + 1000 >= keys.size(); --k) {
     const std::uint32_t next = static_cast<std::uint32_t>(again.size());
     const auto [value, inserted] = index.Insert(keys[k], next);
     ASSERT_EQ(inserted, again.count(keys[k]) == 0);
