@@ -380,7 +380,9 @@ TEST(ExtrinsicsSolverObservability, TrajectoryInflationByHand) {
             std::string::npos)
       << with.parameters[2].trajectory_note;
   for (int i = 0; i < kSolverParameterCount; ++i) {
-    if (i != 2) EXPECT_TRUE(with.parameters[i].trajectory_note.empty()) << i;
+    if (i != 2) {
+      EXPECT_TRUE(with.parameters[i].trajectory_note.empty()) << i;
+    }
   }
   EXPECT_NE(with.Summary().find("trajectory.position_error_sigma_m"), std::string::npos);
   const ObservabilityReport without = AnalyzeObservability(marginal, covariance, fixed, options);
