@@ -236,10 +236,14 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
     auto key = [&](std::size_t i) {
       return std::make_pair(points[i].group, knot_count > 0 ? positions[i].knot : 0);
     };
-    std::vector<std::size_t> order(points.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+    // In the order of key(i), ties in index order.
+    std::vector<int> knot_of(points.size(), 0), group_of(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      group_of[i] = points[i].group;
+      if (knot_count > 0) knot_of[i] = positions[i].knot;
+    }
+    const std::vector<std::size_t> order =
+        OrderByKeys(group_of, group_count, knot_of, std::max(knot_count, 1));
     for (std::size_t begin = 0; begin < order.size();) {
       std::size_t end = begin + 1;
       while (end < order.size() && end - begin < points_per_block &&
@@ -513,6 +517,23 @@ SolverResult SolveOnce(const std::vector<SolverPoint>& points,
   if (cancelled)
     result.message = "cancelled after " + std::to_string(result.iterations.size()) + " iterations";
   return result;
+}
+
+std::vector<std::size_t> OrderByKeys(const std::vector<int>& major, int major_count,
+                                     const std::vector<int>& minor, int minor_count) {
+  const std::size_t n = major.size();
+  auto counting_pass = [n](const std::vector<int>& key, int count,
+                           const std::vector<std::size_t>& in) {
+    std::vector<std::size_t> start(static_cast<std::size_t>(count) + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[static_cast<std::size_t>(key[i]) + 1];
+    for (int k = 0; k < count; ++k) start[k + 1] += start[k];
+    std::vector<std::size_t> out(n);
+    for (std::size_t i : in) out[start[static_cast<std::size_t>(key[i])]++] = i;
+    return out;
+  };
+  std::vector<std::size_t> identity(n);
+  for (std::size_t i = 0; i < n; ++i) identity[i] = i;
+  return counting_pass(major, major_count, counting_pass(minor, minor_count, identity));
 }
 
 void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2) {

@@ -26,6 +26,11 @@ inline const char* UnitOf(int i) { return IsAngle(i) ? " deg" : IsTime(i) ? " s"
 // space in the solver and the information floor).
 void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* b1, Eigen::Vector3d* b2);
 
+// The indices 0 .. n-1 ordered by (major[i], minor[i]), ties in index order: what a stable
+// sort by that pair gives, in two counting passes (O(n + counts)). Keys in [0, count).
+std::vector<std::size_t> OrderByKeys(const std::vector<int>& major, int major_count,
+                                     const std::vector<int>& minor, int minor_count);
+
 // Each point's share of a lone point's weight for the INS record noise it shares with the
 // other points of its plane group and line in one record's time (RecordNoise): one per point,
 // all 1 when `noise` is off. `planes` are the groups' planes (local frame), `body_from_lidar`

@@ -4,9 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
+
+#include "core/calibration/solver_problem.h"
 
 namespace boresight::detail {
 namespace {
@@ -207,6 +213,33 @@ TEST(RobustPointsCost, PreparedResultIsUsedOnlyAtTheValuesItWasComputedAt) {
   EXPECT_EQ(r_a, r_b);
   EXPECT_EQ(e_a, e_b);
   EXPECT_EQ(p_a, p_b);
+}
+
+// The points' residual blocks are cut from OrderByKeys' order (plane, knot interval): it must
+// be the order a stable sort by that pair gives, ties (the same block) in the points' order.
+TEST(OrderByKeys, IsTheStableSortByMajorThenMinorKey) {
+  std::mt19937 rng(7);
+  for (const auto& [n, major_count, minor_count] : {std::array<int, 3>{0, 1, 1},
+                                                    {1, 1, 1},
+                                                    {5000, 1, 1},
+                                                    {5000, 37, 1},
+                                                    {5000, 1, 53},
+                                                    {20000, 300, 90},
+                                                    {3, 1000, 1000}}) {
+    std::uniform_int_distribution<int> major_key(0, major_count - 1), minor_key(0, minor_count - 1);
+    std::vector<int> major(static_cast<std::size_t>(n)), minor(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      major[static_cast<std::size_t>(i)] = major_key(rng);
+      minor[static_cast<std::size_t>(i)] = minor_key(rng);
+    }
+    std::vector<std::size_t> expected(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < expected.size(); ++i) expected[i] = i;
+    std::stable_sort(expected.begin(), expected.end(), [&](std::size_t a, std::size_t b) {
+      return std::make_pair(major[a], minor[a]) < std::make_pair(major[b], minor[b]);
+    });
+    EXPECT_EQ(OrderByKeys(major, major_count, minor, minor_count), expected)
+        << n << " points, " << major_count << " x " << minor_count << " keys";
+  }
 }
 
 }  // namespace
