@@ -32,12 +32,12 @@ set_tests_properties(boresight_studio_version_without_display PROPERTIES
 set_tests_properties(boresight_studio_links_no_qt5 PROPERTIES LABELS gui TIMEOUT 30)
 
 # The main window's state without a flight, the heading chart, the difference-map tab on a
-# hand-computed map, plane matching and the 3D view's point renderer and depth on their own
-# (no demo flight: quick).
+# hand-computed map, plane matching, the 3D view's point renderer and depth, and the session
+# worker's cancellation on their own (no demo flight: quick).
 boresight_add_test(boresight_ui_window_test
   SOURCES gui_test_support.cc heading_chart_test.cc window_state_test.cc
           difference_map_view_test.cc html_report_test.cc point_splat_test.cc
-          cloud_view_test.cc
+          cloud_view_test.cc session_worker_test.cc
   DEPS boresight_ui Qt6::Test
   LABELS gui
   TIMEOUT 120

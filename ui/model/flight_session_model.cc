@@ -65,7 +65,13 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   connect(worker_, &SessionWorker::failed, this, &FlightSessionModel::OnFailed);
   connect(worker_, &SessionWorker::cancelled, this, &FlightSessionModel::OnCancelled);
   thread_->start();
-  strip_qa_ = new StripQaModel(this, worker_);
+  qa_thread_ = new QThread(this);
+  qa_thread_->setObjectName(QStringLiteral("boresight-strip-qa"));
+  qa_worker_ = new SessionWorker();
+  qa_worker_->moveToThread(qa_thread_);
+  connect(qa_thread_, &QThread::finished, qa_worker_, &QObject::deleteLater);
+  qa_thread_->start(QThread::LowPriority);
+  strip_qa_ = new StripQaModel(this, qa_worker_);
 
   detect_timer_ = new QTimer(this);
   detect_timer_->setSingleShot(true);
@@ -78,10 +84,12 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
 }
 
 FlightSessionModel::~FlightSessionModel() {
-  worker_->Cancel();
-  worker_->SupersedeStripQa(std::numeric_limits<int>::max());
+  worker_->Cancel(std::numeric_limits<int>::max());
+  qa_worker_->SupersedeStripQa(std::numeric_limits<int>::max());
   thread_->quit();
+  qa_thread_->quit();
   thread_->wait();
+  qa_thread_->wait();
 }
 
 // --- opening ---------------------------------------------------------------------------------
@@ -160,7 +168,7 @@ void FlightSessionModel::Cancel() {
   if (!busy()) return;
   static const char* kNames[] = {"", "Loading", "Plane detection", "Calibration"};
   const QString what = tr(kNames[static_cast<int>(job_)]);
-  worker_->Cancel();
+  worker_->Cancel(job_id_);
   cancelled_job_id_ = job_id_;
   cancel_timer_.start();
   last_worker_stop_ms_ = -1.0;
@@ -400,8 +408,9 @@ void FlightSessionModel::RunCalibration() {
   }
   if (busy()) {
     if (job_ == Job::kDetecting) {
-      // The calibration detects planes itself: drop the preview detection.
-      worker_->Cancel();
+      // The calibration detects planes itself: drop the preview detection (only it: the
+      // calibration's request, queued next, has a later job number).
+      worker_->Cancel(job_id_);
       detection_pending_ = false;
       FinishJob();
     } else {
@@ -463,7 +472,8 @@ void FlightSessionModel::OnFailed(int job, const QString& what, const QString& m
 void FlightSessionModel::OnCancelled(int job, const QString& what) {
   OnWorkerStopped(job);
   if (!IsCurrent(job)) return;
-  // Cancelled from elsewhere than Cancel() (the worker's flag was set for a replaced job).
+  // Cancelled from elsewhere than Cancel() (a replaced job, as the preview detection that a
+  // calibration replaces).
   FinishJob();
   pending_session_.reset();
   emit jobCancelled(what);

@@ -14,11 +14,11 @@ namespace boresight::ui {
 namespace {
 
 // Forwards core progress as queued signals, at most ~20 per second, and answers the core's
-// cancellation polls from the worker's flag.
+// cancellation polls for job `job` from the worker's highest cancelled job number.
 class SignalProgress : public CalibrationObserver {
  public:
-  SignalProgress(SessionWorker* worker, const std::atomic<bool>* cancel, int job)
-      : worker_(worker), cancel_(cancel), job_(job) {
+  SignalProgress(SessionWorker* worker, const std::atomic<int>* cancelled_through, int job)
+      : worker_(worker), cancelled_through_(cancelled_through), job_(job) {
     timer_.start();
   }
   void Update(const std::string& stage, double fraction) override {
@@ -28,7 +28,7 @@ class SignalProgress : public CalibrationObserver {
       emit worker_->progress(job_, QString::fromStdString(stage), fraction);
     }
   }
-  bool IsCancelRequested() const override { return cancel_->load(); }
+  bool IsCancelRequested() const override { return cancelled_through_->load() >= job_; }
   void OnSolverIteration(int outer_iteration, const SolverIteration& iteration) override {
     trace_.push_back({outer_iteration, iteration});
     emit worker_->solverIteration(job_, outer_iteration, iteration);
@@ -40,7 +40,7 @@ class SignalProgress : public CalibrationObserver {
 
  private:
   SessionWorker* worker_;
-  const std::atomic<bool>* cancel_;
+  const std::atomic<int>* cancelled_through_;
   int job_;
   QElapsedTimer timer_;
   std::string last_stage_;
@@ -84,11 +84,17 @@ class SupersededCheck : public ProgressSink {
 
 SessionWorker::SessionWorker() = default;
 
+void SessionWorker::Cancel(int job) {
+  int seen = cancelled_through_.load();
+  while (seen < job && !cancelled_through_.compare_exchange_weak(seen, job)) {
+  }
+}
+
 void SessionWorker::Load(const LoadRequest& request) {
-  cancel_.store(false);
-  SignalProgress sink(this, &cancel_, request.job);
+  SignalProgress sink(this, &cancelled_through_, request.job);
   const auto start = std::chrono::steady_clock::now();
   try {
+    if (sink.IsCancelRequested()) throw Cancelled();  // cancelled while queued: not run
     request.options.Check();
     if (request.simulate_if_missing && !QFileInfo::exists(request.manifest_path)) {
       const QString dir = QFileInfo(request.manifest_path).absolutePath();
@@ -137,10 +143,10 @@ void SessionWorker::Load(const LoadRequest& request) {
 }
 
 void SessionWorker::Detect(const DetectRequest& request) {
-  cancel_.store(false);
-  SignalProgress sink(this, &cancel_, request.job);
+  SignalProgress sink(this, &cancelled_through_, request.job);
   const auto start = std::chrono::steady_clock::now();
   try {
+    if (sink.IsCancelRequested()) throw Cancelled();  // cancelled while queued: not run
     request.options.Check();
     // As the calibration's first round (manual decisions name planes of whole lines).
     PipelineOptions options = request.options;
@@ -183,9 +189,9 @@ void SessionWorker::Detect(const DetectRequest& request) {
 }
 
 void SessionWorker::Calibrate(const CalibrateRequest& request) {
-  cancel_.store(false);
-  SignalProgress sink(this, &cancel_, request.job);
+  SignalProgress sink(this, &cancelled_through_, request.job);
   try {
+    if (sink.IsCancelRequested()) throw Cancelled();  // cancelled while queued: not run
     auto result = std::make_shared<CalibrationResult>(CalibratePreparedFlight(
         *request.flight, request.initial, request.options, request.manual, &sink));
     if (sink.IsCancelRequested() && result->solve.cancelled) {
@@ -201,9 +207,9 @@ void SessionWorker::Calibrate(const CalibrateRequest& request) {
 }
 
 void SessionWorker::ExportPoints(const ExportPointsRequest& request) {
-  cancel_.store(false);
-  SignalProgress sink(this, &cancel_, request.job);
+  SignalProgress sink(this, &cancelled_through_, request.job);
   try {
+    if (sink.IsCancelRequested()) throw Cancelled();  // cancelled while queued: not run
     const ExportResult result =
         ExportFlight(request.manifest_path.toStdString(), request.body_from_lidar,
                      request.lidar_time_offset_s, request.options, &sink);

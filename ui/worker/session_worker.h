@@ -2,8 +2,9 @@
 // The worker that runs the core's long stages off the GUI thread. It lives on its own QThread
 // (owned by FlightSessionModel); requests arrive as queued slot calls carrying copies of the
 // options, results leave as queued signals carrying copies or shared immutable data. One
-// request runs at a time. Cancel() may be called from any thread and stops the running
-// request at the core's next cancellation check (well under a second).
+// request runs at a time. Cancel(job) may be called from any thread: it stops that job's
+// request, and every earlier job's, at the core's next cancellation check (well under a
+// second), and one still waiting in the queue is answered `cancelled` without running.
 
 #include <QObject>
 #include <QString>
@@ -63,8 +64,9 @@ class SessionWorker : public QObject {
 
  public:
   SessionWorker();
-  // Thread-safe.
-  void Cancel() { cancel_.store(true); }
+  // Thread-safe: cancels the requests of job numbers up to `job` (the model's numbers only
+  // grow; a later job's request is not affected, whenever it runs).
+  void Cancel(int job);
   // Thread-safe: strip QA requests with an id below `id` stop at their next cancellation
   // check (a newer one supersedes them); the jobs above are not affected.
   void SupersedeStripQa(int id) { latest_strip_qa_.store(id); }
@@ -95,7 +97,7 @@ class SessionWorker : public QObject {
   void failed(int job, const QString& what, const QString& message);
 
  private:
-  std::atomic<bool> cancel_{false};
+  std::atomic<int> cancelled_through_{0};  // the highest job number cancelled
   std::atomic<int> latest_strip_qa_{0};
 };
 
