@@ -750,14 +750,17 @@ TEST_F(StudioTest, CancelDuringLoadingAndDetection) {
   MainWindow second;
   PrepareSecondWindow(&second);
   FlightSessionModel* m = second.model();
-  // A fit of the ground plane or the posing of a batch is not interrupted: up to 1.3 s here
-  // with two builds beside the test.
-  constexpr double kStopMs = 2000.0;
+  // Within a second, as for a calibration: with three busy loops beside the test, 21-160 ms
+  // (a fit of the ground plane or the posing of a batch is not interrupted). It had been up to
+  // 5.9 s while the detection waited behind the strip QA on the same worker thread.
+  constexpr double kStopMs = 1000.0;
 
   second.OpenPath(model()->manifest_path());
   ASSERT_EQ(m->job(), FlightSessionModel::Job::kLoading);
   Pump(200);
-  ASSERT_TRUE(m->busy()) << "the flight loaded before it could be cancelled";
+  // (A GUI thread starved for seconds can see the load end, and the detection start, first.)
+  ASSERT_EQ(m->job(), FlightSessionModel::Job::kLoading)
+      << "the flight loaded before it could be cancelled";
   m->Cancel();
   EXPECT_TRUE(Idle(m));
   ASSERT_TRUE(WaitUntil([&] { return m->last_worker_stop_ms() >= 0; }, 10000));
