@@ -750,9 +750,10 @@ TEST_F(StudioTest, CancelDuringLoadingAndDetection) {
   MainWindow second;
   PrepareSecondWindow(&second);
   FlightSessionModel* m = second.model();
-  // Within a second, as for a calibration: with three busy loops beside the test, 21-160 ms
-  // (a fit of the ground plane or the posing of a batch is not interrupted). It had been up to
-  // 5.9 s while the detection waited behind the strip QA on the same worker thread.
+  // Within a second, as for a calibration: with three busy loops beside the test, 25-125 ms
+  // for the load and 21-81 ms for the detection (a fit of the ground plane or the posing of a
+  // batch is not interrupted). The detection's had been up to 5.9 s while it waited behind the
+  // strip QA on the same worker thread.
   constexpr double kStopMs = 1000.0;
 
   second.OpenPath(model()->manifest_path());
