@@ -70,7 +70,7 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   qa_worker_ = new SessionWorker();
   qa_worker_->moveToThread(qa_thread_);
   connect(qa_thread_, &QThread::finished, qa_worker_, &QObject::deleteLater);
-  qa_thread_->start(QThread::LowPriority);
+  qa_thread_->start();
   strip_qa_ = new StripQaModel(this, qa_worker_);
 
   detect_timer_ = new QTimer(this);
