@@ -65,13 +65,7 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
   connect(worker_, &SessionWorker::failed, this, &FlightSessionModel::OnFailed);
   connect(worker_, &SessionWorker::cancelled, this, &FlightSessionModel::OnCancelled);
   thread_->start();
-  qa_thread_ = new QThread(this);
-  qa_thread_->setObjectName(QStringLiteral("boresight-strip-qa"));
-  qa_worker_ = new SessionWorker();
-  qa_worker_->moveToThread(qa_thread_);
-  connect(qa_thread_, &QThread::finished, qa_worker_, &QObject::deleteLater);
-  qa_thread_->start();
-  strip_qa_ = new StripQaModel(this, qa_worker_);
+  strip_qa_ = new StripQaModel(this, worker_);
 
   detect_timer_ = new QTimer(this);
   detect_timer_->setSingleShot(true);
@@ -85,11 +79,9 @@ FlightSessionModel::FlightSessionModel(QObject* parent) : QObject(parent) {
 
 FlightSessionModel::~FlightSessionModel() {
   worker_->Cancel(std::numeric_limits<int>::max());
-  qa_worker_->SupersedeStripQa(std::numeric_limits<int>::max());
+  worker_->SupersedeStripQa(std::numeric_limits<int>::max());
   thread_->quit();
-  qa_thread_->quit();
   thread_->wait();
-  qa_thread_->wait();
 }
 
 // --- opening ---------------------------------------------------------------------------------

@@ -235,11 +235,7 @@ class FlightSessionModel : public QObject {
   void ScheduleDetection();
 
   QThread* thread_ = nullptr;
-  SessionWorker* worker_ = nullptr;  // loading, detection, calibration, export: one at a time
-  // The strip QA's own worker and thread: its maps and profiles, asked for on every load and
-  // calibration, never hold up (nor wait behind) the user's job; the two share the cores.
-  QThread* qa_thread_ = nullptr;
-  SessionWorker* qa_worker_ = nullptr;
+  SessionWorker* worker_ = nullptr;
   StripQaModel* strip_qa_ = nullptr;
   QTimer* detect_timer_ = nullptr;
   Job job_ = Job::kNone;

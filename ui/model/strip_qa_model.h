@@ -1,7 +1,7 @@
 #pragma once
 // The strip-alignment QA of the open flight: the strip-difference map and the profile along a
 // section, each with the initial (tuned) extrinsics and, once there is a calibration, with the
-// calibrated ones. Computed on a worker thread of its own (SessionWorker::ComputeStripQa),
+// calibrated ones. Computed by the session's worker thread (SessionWorker::ComputeStripQa),
 // again whenever the flight, the calibration, the initial extrinsics, the section or the map's
 // cell size change; a newer request supersedes a running one. Owned by FlightSessionModel.
 
@@ -25,7 +25,7 @@ class StripQaModel : public QObject {
  public:
   StripQaModel(FlightSessionModel* session, SessionWorker* worker);
 
-  // A request is being computed (or waits in its worker's queue behind an older one).
+  // A request is being computed (or waits behind the worker's running job).
   bool busy() const { return requested_ != answered_; }
 
   const ProfileSection& section() const { return section_; }
